@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.20)
+project(petune VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PETUNE_WERROR "Treat warnings in petune's own code as errors" ON)
+option(PETUNE_BUILD_BENCHMARKS "Build the Google Benchmark executable petune_bench" ON)
+include(CTest)  # provides BUILD_TESTING
+
+# Warnings for our own targets only (dependencies are included as SYSTEM).
+add_library(petune_warnings INTERFACE)
+target_compile_options(petune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                 -Wnon-virtual-dtor)
+if(PETUNE_WERROR)
+  target_compile_options(petune_warnings INTERFACE -Werror)
+endif()
+
+# All dependencies come from Debian packages.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(LAPACK REQUIRED)
+find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(core/io)
+add_subdirectory(core/theory)
+add_subdirectory(cli)
+
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(PETUNE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

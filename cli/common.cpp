@@ -1,0 +1,43 @@
+#include "common.hpp"
+
+#include <exception>
+#include <iostream>
+
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+
+namespace petune::cli {
+
+void AddProblemArgs(CLI::App* command, ProblemArgs* args) {
+  command->add_option("PROBLEM", args->file, "Problem file (JSON, see README)")->required();
+  command
+      ->add_option("--set", args->sets,
+                   "Override a parameter, NAME=VALUE (VALUE is JSON; repeatable), e.g. "
+                   "--set iota_S=1 --set sigma.3=0.5 --set K=[[-6,-4]]")
+      ->type_name("NAME=VALUE")
+      ->take_all()
+      ->allow_extra_args(false);
+}
+
+Problem LoadProblem(const ProblemArgs& args) {
+  nlohmann::json document = io::ReadJsonFile(args.file);
+  for (const std::string& assignment : args.sets) io::ApplyOverride(document, assignment);
+  return io::ParseProblem(document);
+}
+
+int RunGuarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::cerr << "petune: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const Error& e) {
+    std::cerr << "petune: " << e.what() << "\n";
+    return kExitFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "petune: internal error: " << e.what() << "\n";
+    return kExitFailed;
+  }
+}
+
+}  // namespace petune::cli

@@ -1,0 +1,38 @@
+// Shared plumbing of the petune subcommands.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "petune/core/model.hpp"
+
+namespace petune::cli {
+
+// Exit codes (DESIGN.md §5).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;    // valid input, but fails what was asked
+inline constexpr int kExitBadInput = 2;  // bad input
+
+// PROBLEM positional + repeated --set NAME=VALUE.
+struct ProblemArgs {
+  std::string file;
+  std::vector<std::string> sets;
+};
+void AddProblemArgs(CLI::App* command, ProblemArgs* args);
+
+// Reads the file, applies the overrides in order, parses and validates.
+// Throws petune::InputError.
+Problem LoadProblem(const ProblemArgs& args);
+
+// Runs a command body, turning petune's typed errors into a one-line message
+// on stderr ("petune: <message>") and the exit code.
+int RunGuarded(const std::function<int()>& body);
+
+// Registration of each subcommand; `exit_code` receives the command's status.
+void RegisterSimulateCommand(CLI::App& app, int* exit_code);
+void RegisterCheckCommand(CLI::App& app, int* exit_code);
+void RegisterReproduceCommand(CLI::App& app, int* exit_code);
+
+}  // namespace petune::cli

@@ -1,0 +1,4 @@
+#include "common.hpp"
+namespace petune::cli {
+void RegisterReproduceCommand(CLI::App&, int*) {}
+}  // namespace petune::cli

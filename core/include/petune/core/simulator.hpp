@@ -1,0 +1,131 @@
+// The PET multi-agent simulator (DESIGN.md §1).
+//
+// Drake-style split: a Simulator is built once from a validated Problem and
+// is immutable; every run uses its own SimulationContext (all buffers), so
+// one Simulator drives many simultaneous runs on many threads. Nothing is
+// allocated on the heap inside the integration loop.
+//
+// Semantics the paper leaves open (DESIGN.md §1):
+//  * t = 0 is an event of every channel; counts are triggers at 0 < t <= horizon.
+//  * At an instant on several grids: PETM-A decisions of all agents first (on
+//    the pre-event states), then sensor sampling, PETM-B, PETM-C.
+//  * Periods T and 𝒯^i need not be commensurate: the merged grid of all
+//    sampling instants is simulated; instants closer than 1e-9·period merge.
+//  * Signals sampled at an instant (y_mi, ψ_i, ω_i) are left limits: the held
+//    actuator value that PETM-C may replace at that instant is still applied.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "petune/core/model.hpp"
+
+namespace petune {
+
+enum class Channel { kA = 0, kB = 1, kC = 2 };  // PETM-A, PETM-B, PETM-C
+const char* ChannelName(Channel channel);       // "PETM-A", ...
+
+enum class SimulationStatus {
+  kNotRun,     // Summary not filled yet
+  kCompleted,  // reached the horizon
+  kDiverged,   // a state became non-finite or exceeded the divergence limit
+};
+const char* SimulationStatusName(SimulationStatus status);
+
+// A threshold ι e^{−γt} (+ ῑ) below the floating-point resolution of the
+// quantity it is compared with: triggers from then on fire on round-off.
+struct RoundOffWarning {
+  Channel channel;
+  int follower;      // 1-based
+  double time;       // first trigger with the threshold below round-off
+  double threshold;  // threshold at that time
+  double noise;      // round-off level of the compared quantity
+  std::string Message() const;
+};
+
+struct ChannelEvents {
+  // Trigger instants t > 0 per follower (t = 0 is an event but not a trigger).
+  std::vector<std::vector<double>> times;
+  std::vector<int> counts;  // per follower, counts[i] == times[i].size() when recorded
+  int total() const;
+  // Smallest interval between consecutive events including t = 0; NaN when
+  // no follower triggered.
+  double min_inter_event = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Sampled trajectories, one column per grid instant (merged grid).
+struct Trajectories {
+  std::vector<double> t;
+  Eigen::MatrixXd v;                  // nv x samples, leader state
+  std::vector<Eigen::MatrixXd> r;     // per follower: reference −F_i v (ne x samples)
+  std::vector<Eigen::MatrixXd> y;     // per follower: y_mi (ny x samples)
+  std::vector<Eigen::MatrixXd> e;     // per follower: e_i (ne x samples)
+  std::vector<Eigen::MatrixXd> u;     // per follower: u_i applied (m x samples)
+  std::vector<Eigen::VectorXd> e_norm;  // per follower: ‖e_i‖ (samples)
+};
+
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kNotRun;
+  std::string message;  // why it diverged
+  double end_time = 0.0;
+
+  std::array<ChannelEvents, 3> events;  // indexed by Channel
+  int messages = 0;  // PETM-A broadcasts x out-degree + PETM-B + PETM-C (Table 1)
+
+  // Metrics on the RK4 step grid. NaN convergence_time = not converged.
+  double convergence_time = std::numeric_limits<double>::quiet_NaN();
+  double final_error = 0.0;     // max_i ‖e_i‖ over [horizon − final_window, horizon]
+  double max_error = 0.0;       // max_i ‖e_i‖ over the whole run
+  double iae = 0.0;             // Σ_i ∫ ‖e_i‖ dt
+  double ise = 0.0;             // Σ_i ∫ ‖e_i‖² dt
+  double control_effort = 0.0;  // Σ_i ∫ ‖u_i‖² dt
+
+  std::vector<RoundOffWarning> warnings;
+  bool has_trajectories = false;
+  Trajectories trajectories;
+
+  bool converged() const { return convergence_time == convergence_time; }
+  const ChannelEvents& channel(Channel c) const { return events[static_cast<int>(c)]; }
+  std::string BriefReport() const;
+};
+
+struct RunOptions {
+  bool record_trajectories = true;  // false: summary-only mode (for tuning)
+  bool record_event_times = true;   // false: counts and min inter-event only
+  double divergence_limit = 1e8;    // any state beyond this: diverged
+};
+
+class SimulationContext;  // per-run state and buffers (opaque)
+
+class Simulator {
+ public:
+  // Validates the problem (throws InputError naming the first issue) and
+  // precomputes everything that does not change during a run.
+  explicit Simulator(Problem problem);
+  ~Simulator();
+  Simulator(Simulator&&) noexcept;
+  Simulator& operator=(Simulator&&) noexcept;
+
+  const Problem& problem() const;
+
+  // A context sized for this simulator; reuse it for many runs.
+  std::unique_ptr<SimulationContext> CreateContext() const;
+
+  // Runs one simulation from the problem's initial state.
+  SimulationResult Simulate(SimulationContext& context, const RunOptions& options = {}) const;
+  SimulationResult Simulate(const RunOptions& options = {}) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: build, run once.
+SimulationResult Simulate(const Problem& problem, const RunOptions& options = {});
+
+}  // namespace petune

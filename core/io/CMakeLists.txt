@@ -1,0 +1,10 @@
+# petune::io — the problem file: JSON <-> the model's plain structs, and
+# parameter overrides by name (--set).
+add_library(petune_io
+  src/problem_io.cpp
+  src/parameters.cpp
+)
+add_library(petune::io ALIAS petune_io)
+target_include_directories(petune_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(petune_io PUBLIC petune::core nlohmann_json::nlohmann_json
+                      PRIVATE petune_warnings)

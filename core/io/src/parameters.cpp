@@ -1,0 +1,1 @@
+// PLACEHOLDER (io helper replaces this file)

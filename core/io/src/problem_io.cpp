@@ -1,0 +1,2 @@
+// PLACEHOLDER (io helper replaces this file)
+#include "petune/io/problem_io.hpp"

@@ -1,0 +1,2 @@
+// PLACEHOLDER
+#include "petune/core/simulator.hpp"

@@ -1,0 +1,9 @@
+# petune::theory — assumption checks, certified bounds, parameterisations.
+# Eigen + SLICOT (Lyapunov SB03MD, Riccati SB02OD, pole placement SB01BD).
+add_library(petune_theory
+  src/theory.cpp
+)
+add_library(petune::theory ALIAS petune_theory)
+target_include_directories(petune_theory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(petune_theory PUBLIC petune::core
+                      PRIVATE ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran petune_warnings)

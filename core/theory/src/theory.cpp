@@ -1,0 +1,1 @@
+// PLACEHOLDER (theory helper replaces this file)

@@ -1,0 +1,1 @@
+# tests for cli (add petune_add_test(...) calls here)

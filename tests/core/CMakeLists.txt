@@ -1,0 +1,1 @@
+# tests for core (add petune_add_test(...) calls here)

@@ -1,0 +1,1 @@
+# tests for io (add petune_add_test(...) calls here)

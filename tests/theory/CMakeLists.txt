@@ -1,0 +1,1 @@
+# tests for theory (add petune_add_test(...) calls here)
