@@ -1,2 +1,606 @@
-// PLACEHOLDER
+// The PET multi-agent simulator: classical RK4 on the stacked state between
+// the instants of the merged sampling grid; the event logic of PETM-A/B/C at
+// those instants (DESIGN.md §1; semantics documented in simulator.hpp).
 #include "petune/core/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "follower_kernel.hpp"
+#include "petune/core/errors.hpp"
+
+namespace petune {
+
+namespace {
+
+using Eigen::Index;
+using Eigen::Map;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using internal::FollowerHeld;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+// Round-off level of ‖a − b‖ for a, b of size ‖a‖, ‖b‖: a few ulps of each,
+// accumulated over the many RK4 additions that produce them.
+constexpr double kRoundOffUlps = 8.0;
+
+// Everything about follower i that does not change during a run.
+struct FollowerData {
+  Index n = 0, m = 0, ne = 0, ny = 0;
+  internal::FollowerLayout layout;
+  std::vector<int> in_neighbors;  // 0-based j with a_ij = 1
+  double a_i0 = 0.0;
+  double degree = 0.0;  // Σ_j a_ij + a_i0
+  int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
+  FollowerDesign design;
+  InitialEstimates initial;
+  std::unique_ptr<internal::FollowerKernel> kernel;
+};
+
+}  // namespace
+
+struct Simulator::Impl {
+  Problem problem;
+  Index nv = 0;
+  Index state_size = 0;
+  std::vector<FollowerData> followers;
+
+  void Rhs(SimulationContext::Buffers& c, const VectorXd& y, VectorXd& dy) const;
+};
+
+struct SimulationContext::Buffers {
+  VectorXd y, k1, k2, k3, k4, tmp;
+  std::vector<FollowerHeld> held;
+  std::vector<char> fire_a;  // PETM-A decisions of all agents at one instant
+};
+
+SimulationContext::SimulationContext(std::unique_ptr<Buffers> buffers)
+    : buffers_(std::move(buffers)) {}
+SimulationContext::~SimulationContext() = default;
+SimulationContext::SimulationContext(SimulationContext&&) noexcept = default;
+SimulationContext& SimulationContext::operator=(SimulationContext&&) noexcept = default;
+
+namespace {
+
+// ‖x‖ of an Eigen expression, safe for empty vectors.
+template <typename T>
+double Norm(const T& x) {
+  return x.size() == 0 ? 0.0 : x.norm();
+}
+
+double Threshold(double iota, double gamma, double t, double floor) {
+  return iota * std::exp(-gamma * t) + floor;
+}
+
+}  // namespace
+
+// The right-hand side of the stacked ODE between sampling instants.
+void Simulator::Impl::Rhs(SimulationContext::Buffers& c, const VectorXd& y, VectorXd& dy) const {
+  const MatrixXd& S = problem.system.leader.S;
+  dy.head(nv).noalias() = S.lazyProduct(y.head(nv));  // eq:1
+  for (size_t i = 0; i < followers.size(); ++i) {
+    followers[i].kernel->Rhs(y.data(), dy.data(), c.held[i]);
+  }
+}
+
+namespace {
+
+// Ŝ_i' = μ1 Σ_j a_ij (Ŝ_j(t̄_j) − Ŝ_i(t̄_i)) with Ŝ_0 = S (eq:5-1-1).
+void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c) {
+  const MatrixXd& S = s.problem.system.leader.S;
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c.held[i];
+    h.dS = (-f.degree) * h.S_b;
+    if (f.a_i0 != 0.0) h.dS += S;
+    for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
+    h.dS *= s.problem.design.mu1;
+  }
+}
+
+void RecordEvent(SimulationResult& r, Channel ch, int i, double t, const RunOptions& options,
+                 FollowerHeld& h) {
+  ChannelEvents& ev = r.events[static_cast<int>(ch)];
+  ++ev.counts[i];
+  if (options.record_event_times) ev.times[i].push_back(t);  // capacity reserved
+  const double gap = t - h.last_event[static_cast<int>(ch)];
+  if (!(ev.min_inter_event <= gap)) ev.min_inter_event = gap;
+  h.last_event[static_cast<int>(ch)] = t;
+}
+
+// Reports the first trigger whose threshold is below the round-off level.
+void CheckRoundOff(SimulationResult& r, Channel ch, int i, double t, double threshold,
+                   double noise, FollowerHeld& h) {
+  const int k = static_cast<int>(ch);
+  if (h.warned[k] || threshold >= noise) return;
+  h.warned[k] = true;
+  r.warnings.push_back(RoundOffWarning{ch, i + 1, t, threshold, noise});
+}
+
+// The merged grid of all sampling instants: PETM-A at kT, follower i's sensor
+// (PETM-B/C) at p·𝒯^i. Instants are computed as k·period (no accumulation).
+class SamplingGrid {
+ public:
+  SamplingGrid(const Problem& p) : T_(p.design.T), horizon_(p.simulation.horizon) {
+    double smallest = T_;
+    for (const auto& fd : p.design.followers) {
+      Ts_.push_back(fd.Ts);
+      smallest = std::min(smallest, fd.Ts);
+    }
+    p_.assign(Ts_.size(), 0);
+    merge_tol_ = 1e-9 * smallest;
+  }
+  // Advances to the next instant after the current one; false past the horizon.
+  bool Next() {
+    double next = static_cast<double>(k_ + 1) * T_;
+    for (size_t i = 0; i < Ts_.size(); ++i) next = std::min(next, (p_[i] + 1) * Ts_[i]);
+    if (next > horizon_ + merge_tol_) return false;
+    on_a_ = std::abs((k_ + 1) * T_ - next) <= merge_tol_;
+    if (on_a_) ++k_;
+    for (size_t i = 0; i < Ts_.size(); ++i) {
+      if (std::abs((p_[i] + 1) * Ts_[i] - next) <= merge_tol_) ++p_[i];
+    }
+    now_ = next;
+    return true;
+  }
+  double now() const { return now_; }
+  bool on_a() const { return on_a_; }
+  // True when the current instant is on follower i's sensor grid.
+  bool on_sensor(size_t i) const { return std::abs(p_[i] * Ts_[i] - now_) <= merge_tol_; }
+
+ private:
+  double T_, horizon_, merge_tol_ = 0;
+  std::vector<double> Ts_;
+  long k_ = 0;
+  std::vector<long> p_;
+  double now_ = 0;
+  bool on_a_ = false;
+};
+
+Index StepsFor(double dt, double max_step) {
+  return std::max<Index>(1, static_cast<Index>(std::ceil(dt / max_step - 1e-9)));
+}
+
+}  // namespace
+
+const char* ChannelName(Channel channel) {
+  switch (channel) {
+    case Channel::kA: return "PETM-A";
+    case Channel::kB: return "PETM-B";
+    case Channel::kC: return "PETM-C";
+  }
+  return "?";
+}
+
+const char* SimulationStatusName(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kNotRun: return "not run";
+    case SimulationStatus::kCompleted: return "completed";
+    case SimulationStatus::kDiverged: return "diverged";
+  }
+  return "?";
+}
+
+std::string RoundOffWarning::Message() const {
+  std::ostringstream os;
+  os << ChannelName(channel) << " follower " << follower << ": from t = " << time
+     << " s the threshold (" << threshold << ") is below the round-off level (" << noise
+     << "); its triggers from then on are numerical noise (add a floor, e.g. "
+     << (channel == Channel::kA   ? "larger iota or smaller gamma"
+         : channel == Channel::kB ? "iota_psi_bar"
+                                  : "iota_omega_bar")
+     << ")";
+  return os.str();
+}
+
+int ChannelEvents::total() const {
+  int sum = 0;
+  for (int c : counts) sum += c;
+  return sum;
+}
+
+std::string SimulationResult::BriefReport() const {
+  std::ostringstream os;
+  os << "status " << SimulationStatusName(status) << ", events A/B/C "
+     << channel(Channel::kA).total() << "/" << channel(Channel::kB).total() << "/"
+     << channel(Channel::kC).total() << ", messages " << messages << ", convergence ";
+  if (converged()) {
+    os << convergence_time << " s";
+  } else {
+    os << "none";
+  }
+  os << ", final error " << final_error;
+  return os.str();
+}
+
+Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
+    : impl_(std::make_unique<Impl>()) {
+  const std::vector<ValidationIssue> issues = Validate(problem);
+  if (!issues.empty()) throw InputError(issues.front().path, issues.front().message);
+  Impl& s = *impl_;
+  s.problem = std::move(problem);
+  const System& sys = s.problem.system;
+  s.nv = sys.nv();
+  const Index nv = s.nv;
+  const int N = sys.N();
+  const MatrixXd W = AdjacencyMatrix(sys);
+  const VectorXd a0 = LeaderAdjacency(sys);
+  Index offset = nv;
+  s.followers.resize(N);
+  for (int i = 0; i < N; ++i) {
+    const FollowerModel& fm = sys.followers[i];
+    FollowerData& f = s.followers[i];
+    f.n = fm.n();
+    f.m = fm.m();
+    f.ne = fm.ne();
+    f.ny = fm.ny();
+    f.design = s.problem.design.followers[i];
+    for (int j = 0; j < N; ++j) {
+      if (W(i, j) != 0.0) f.in_neighbors.push_back(j);
+    }
+    f.a_i0 = a0(i);
+    f.degree = W.row(i).sum() + a0(i);
+    f.out_degree = static_cast<int>(W.col(i).sum());
+    if (static_cast<int>(s.problem.simulation.initial.size()) == N) {
+      f.initial = s.problem.simulation.initial[i];
+    }
+    internal::FollowerLayout& lay = f.layout;
+    lay.off_x = offset;
+    lay.off_xh = lay.off_x + f.n;
+    lay.off_vh = lay.off_xh + f.n;
+    lay.off_vb = lay.off_vh + nv;
+    lay.off_Z = lay.off_vb + nv;
+    lay.off_Sh = lay.off_Z + (f.n + f.m) * nv;
+    lay.end = lay.off_Sh + nv * nv;
+    offset = lay.end;
+  }
+  s.state_size = offset;
+  // Kernels last: they need every follower's layout for the coupling terms.
+  const internal::KernelSettings settings{
+      s.problem.design.mu2, s.problem.design.kappa, s.problem.design.petm_c,
+      s.problem.simulation.observer_input == ObserverInput::kOmega};
+  for (int i = 0; i < N; ++i) {
+    FollowerData& f = s.followers[i];
+    internal::KernelInputs in{&sys.followers[i], &f.design, nv, f.layout, {}, f.a_i0, f.degree,
+                              settings};
+    for (int j : f.in_neighbors) in.neighbour_vb_offsets.push_back(s.followers[j].layout.off_vb);
+    f.kernel = force_dynamic_kernels_ ? internal::MakeDynamicFollowerKernel(in)
+                                      : internal::MakeFollowerKernel(in);
+  }
+}
+
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+
+const Problem& Simulator::problem() const { return impl_->problem; }
+
+std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
+  const Impl& s = *impl_;
+  auto c = std::make_unique<SimulationContext::Buffers>();
+  c->y.resize(s.state_size);
+  c->k1.resize(s.state_size);
+  c->k2.resize(s.state_size);
+  c->k3.resize(s.state_size);
+  c->k4.resize(s.state_size);
+  c->tmp.resize(s.state_size);
+  c->fire_a.assign(s.followers.size(), 0);
+  c->held.resize(s.followers.size());
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c->held[i];
+    h.S_b.resize(s.nv, s.nv);
+    h.dS.resize(s.nv, s.nv);
+    h.corr.resize(f.n);
+    h.u_held.resize(f.m);
+    h.psi_held.resize(f.ny);
+    h.ym_held.resize(f.ny);
+    h.omega.resize(f.m);
+    h.ym.resize(f.ny);
+    h.psi.resize(f.ny);
+    h.e.resize(f.ne);
+    h.scratch_coupling.resize(s.nv);
+    h.scratch_y.resize(std::max(f.ny, f.ne));
+    h.scratch_y2.resize(std::max(f.ny, f.ne));
+    h.scratch_R.resize(f.n + f.ne, s.nv);
+    h.scratch_G.resize(f.m, s.nv);
+  }
+  return std::make_unique<SimulationContext>(std::move(c));
+}
+
+SimulationResult Simulator::Simulate(const RunOptions& options) const {
+  auto context = CreateContext();
+  return Simulate(*context, options);
+}
+
+SimulationResult Simulator::Simulate(SimulationContext& context, const RunOptions& options) const {
+  const Impl& s = *impl_;
+  SimulationContext::Buffers& c = context.buffers();
+  const Problem& p = s.problem;
+  const Index nv = s.nv;
+  const int N = static_cast<int>(s.followers.size());
+  const bool petm_c = p.design.petm_c;
+  const bool observer_omega = p.simulation.observer_input == ObserverInput::kOmega;
+  const bool and_rule = p.simulation.trigger_rule == TriggerRule::kAnd;
+  const bool output_b = p.simulation.petm_b_signal == PetmBSignal::kOutput;
+  const double horizon = p.simulation.horizon;
+  const double max_step = p.simulation.max_step;
+  const double tol = p.simulation.convergence_tol;
+  const double final_from = horizon - p.simulation.final_window - 1e-12;
+
+  // --- Result buffers, sized up front so the loop never allocates.
+  SimulationResult r;
+  const SamplingGrid grid0(p);
+  for (int ch = 0; ch < 3; ++ch) {
+    ChannelEvents& ev = r.events[ch];
+    ev.counts.assign(N, 0);
+    ev.times.resize(N);
+    if (options.record_event_times) {
+      for (int i = 0; i < N; ++i) {
+        const double period = ch == 0 ? p.design.T : p.design.followers[i].Ts;
+        ev.times[i].reserve(static_cast<size_t>(horizon / period) + 2);
+      }
+    }
+  }
+  r.warnings.reserve(3 * N);
+  size_t samples = 1;
+  {
+    SamplingGrid g = grid0;
+    double t_prev = 0;
+    while (g.Next()) {
+      samples += StepsFor(g.now() - t_prev, max_step);
+      t_prev = g.now();
+    }
+  }
+  Trajectories& tr = r.trajectories;
+  if (options.record_trajectories) {
+    r.has_trajectories = true;
+    tr.t.reserve(samples);
+    tr.v.resize(nv, samples);
+    for (int i = 0; i < N; ++i) {
+      const FollowerData& f = s.followers[i];
+      tr.r.emplace_back(f.ne, samples);
+      tr.y.emplace_back(f.ny, samples);
+      tr.e.emplace_back(f.ne, samples);
+      tr.u.emplace_back(f.m, samples);
+      tr.e_norm.emplace_back(samples);
+    }
+  }
+
+  // --- Initial state (estimators default to zero, DESIGN.md §1).
+  VectorXd& y = c.y;
+  y.setZero();
+  y.segment(0, nv) = p.system.leader.v0;
+  for (int i = 0; i < N; ++i) {
+    const FollowerData& f = s.followers[i];
+    const InitialEstimates& init = f.initial;
+    y.segment(f.layout.off_x, f.n) = p.system.followers[i].x0;
+    if (init.x_hat.size() > 0) y.segment(f.layout.off_xh, f.n) = init.x_hat;
+    if (init.v_hat.size() > 0) y.segment(f.layout.off_vh, nv) = init.v_hat;
+    Map<MatrixXd> Z(y.data() + f.layout.off_Z, f.n + f.m, nv);
+    if (init.X_hat.size() > 0) Z.topRows(f.n) = init.X_hat;
+    if (init.U_hat.size() > 0) Z.bottomRows(f.m) = init.U_hat;
+    Map<MatrixXd> Sh(y.data() + f.layout.off_Sh, nv, nv);
+    if (init.S_hat.size() > 0) Sh = init.S_hat;
+    FollowerHeld& h = c.held[i];
+    h.last_event[0] = h.last_event[1] = h.last_event[2] = 0.0;
+    h.warned[0] = h.warned[1] = h.warned[2] = false;
+  }
+
+  // t = 0 is an event of every channel (not counted).
+  for (int i = 0; i < N; ++i) {
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c.held[i];
+    h.S_b = Map<const MatrixXd>(y.data() + f.layout.off_Sh, nv, nv);
+    y.segment(f.layout.off_vb, nv) = y.segment(f.layout.off_vh, nv);  // v̄_i(0) = v̂_i(0)
+  }
+  UpdateObserverSlopes(s, c);
+  for (int i = 0; i < N; ++i) {
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c.held[i];
+    f.kernel->Omega(y.data(), h);
+    h.u_held = h.omega;  // PETM-C event at 0: u_i(0) = ω_i(0)
+    f.kernel->Outputs(y.data(), h.omega, h);
+    f.kernel->Psi(y.data(), h);
+    h.psi_held = h.psi;
+    h.ym_held = h.ym;
+    f.kernel->Correction(y.data(), h.omega, h);
+  }
+
+  // Metrics bookkeeping on the step grid.
+  double conv_candidate = kNaN;
+  double prev_sum_e = 0, prev_sum_e2 = 0, prev_sum_u2 = 0;
+  double t_prev_sample = 0;
+  bool first_sample = true;
+  auto sample = [&](double t) {
+    double max_e = 0, sum_e = 0, sum_e2 = 0, sum_u2 = 0;
+    for (int i = 0; i < N; ++i) {
+      const FollowerData& f = s.followers[i];
+      FollowerHeld& h = c.held[i];
+      f.kernel->Omega(y.data(), h);
+      const VectorXd& u = petm_c ? h.u_held : h.omega;
+      f.kernel->Outputs(y.data(), u, h);
+      const double en = Norm(h.e);
+      max_e = std::max(max_e, en);
+      sum_e += en;
+      sum_e2 += en * en;
+      sum_u2 += u.squaredNorm();
+      if (options.record_trajectories) {
+        const Index k = static_cast<Index>(tr.t.size());
+        tr.y[i].col(k) = h.ym;
+        tr.e[i].col(k) = h.e;
+        tr.u[i].col(k) = u;
+        tr.e_norm[i](k) = en;
+        tr.r[i].col(k).noalias() = p.system.followers[i].F.lazyProduct(y.head(nv));
+        tr.r[i].col(k) *= -1.0;
+      }
+    }
+    if (options.record_trajectories) {
+      tr.v.col(static_cast<Index>(tr.t.size())) = y.segment(0, nv);
+      tr.t.push_back(t);
+    }
+    if (!first_sample) {
+      const double dt = t - t_prev_sample;
+      r.iae += 0.5 * dt * (sum_e + prev_sum_e);
+      r.ise += 0.5 * dt * (sum_e2 + prev_sum_e2);
+      r.control_effort += 0.5 * dt * (sum_u2 + prev_sum_u2);
+    }
+    first_sample = false;
+    prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2;
+    t_prev_sample = t;
+    r.max_error = std::max(r.max_error, max_e);
+    if (t >= final_from) r.final_error = std::max(r.final_error, max_e);
+    if (max_e >= tol) {
+      conv_candidate = kNaN;
+    } else if (!(conv_candidate == conv_candidate)) {
+      conv_candidate = t;
+    }
+  };
+  sample(0.0);
+
+  // --- Main loop over the merged sampling grid.
+  SamplingGrid grid = grid0;
+  double t = 0.0;
+  r.status = SimulationStatus::kCompleted;
+  while (grid.Next()) {
+    const double t_next = grid.now();
+    const Index steps = StepsFor(t_next - t, max_step);
+    const double h_step = (t_next - t) / static_cast<double>(steps);
+    for (Index k = 0; k < steps; ++k) {
+      // Classical RK4; held quantities are constant on the whole interval.
+      s.Rhs(c, y, c.k1);
+      c.tmp = y + (0.5 * h_step) * c.k1;
+      s.Rhs(c, c.tmp, c.k2);
+      c.tmp = y + (0.5 * h_step) * c.k2;
+      s.Rhs(c, c.tmp, c.k3);
+      c.tmp = y + h_step * c.k3;
+      s.Rhs(c, c.tmp, c.k4);
+      y += (h_step / 6.0) * (c.k1 + 2.0 * c.k2 + 2.0 * c.k3 + c.k4);
+      const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
+      const double size = y.cwiseAbs().maxCoeff();
+      if (!(size <= options.divergence_limit)) {  // also catches NaN
+        r.status = SimulationStatus::kDiverged;
+        r.end_time = t_step;
+        r.message = "state exceeded " + std::to_string(options.divergence_limit) +
+                    " (or became non-finite) at t = " + std::to_string(t_step) + " s";
+        break;
+      }
+      if (k + 1 < steps) sample(t_step);
+    }
+    if (r.status == SimulationStatus::kDiverged) break;
+    t = t_next;
+
+    // 1) PETM-A (eq:26, eq:9, eq:10-3): decisions of all agents on the
+    //    pre-event states, then the broadcasts.
+    if (grid.on_a()) {
+      bool any = false;
+      for (int i = 0; i < N; ++i) {
+        const FollowerData& f = s.followers[i];
+        FollowerHeld& h = c.held[i];
+        Map<const MatrixXd> Sh(y.data() + f.layout.off_Sh, nv, nv);
+        const auto vh = y.segment(f.layout.off_vh, nv);
+        const auto vb = y.segment(f.layout.off_vb, nv);
+        const double thr_S = Threshold(f.design.iota_S, f.design.gamma_S, t, 0.0);
+        const double thr_v = Threshold(f.design.iota_v, f.design.gamma_v, t, 0.0);
+        const double dS = (Sh - h.S_b).norm();  // Frobenius
+        const double dv = Norm(vh - vb);
+        const bool fire_S = dS > thr_S;
+        const bool fire_v = dv > thr_v;
+        const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
+        c.fire_a[i] = fire;
+        if (fire) {
+          any = true;
+          const double noise_S = kRoundOffUlps * kEps * (Sh.norm() + h.S_b.norm());
+          const double noise_v = kRoundOffUlps * kEps * (Norm(vh) + Norm(vb));
+          // The test that fired with a threshold under round-off.
+          if (fire_S && thr_S < noise_S) {
+            CheckRoundOff(r, Channel::kA, i, t, thr_S, noise_S, h);
+          } else if (fire_v && thr_v < noise_v) {
+            CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
+          }
+        }
+      }
+      if (any) {
+        for (int i = 0; i < N; ++i) {
+          if (!c.fire_a[i]) continue;
+          const FollowerData& f = s.followers[i];
+          FollowerHeld& h = c.held[i];
+          h.S_b = Map<const MatrixXd>(y.data() + f.layout.off_Sh, nv, nv);
+          y.segment(f.layout.off_vb, nv) = y.segment(f.layout.off_vh, nv);
+          RecordEvent(r, Channel::kA, i, t, options, h);
+          r.messages += f.out_degree;
+        }
+        UpdateObserverSlopes(s, c);
+      }
+    }
+
+    // 2) Sensor sampling, PETM-B (eq:26-1-1, eq:17-2 / eq:17-2-1 / eq:17-2-2),
+    //    then PETM-C (eq:26-1-1-1).
+    for (int i = 0; i < N; ++i) {
+      if (!grid.on_sensor(i)) continue;
+      const FollowerData& f = s.followers[i];
+      FollowerHeld& h = c.held[i];
+      f.kernel->Omega(y.data(), h);
+      const VectorXd& u = petm_c ? h.u_held : h.omega;  // left limit
+      f.kernel->Outputs(y.data(), u, h);
+      f.kernel->Psi(y.data(), h);
+      const double thr_b = Threshold(f.design.iota_psi, f.design.gamma_psi, t, f.design.iota_psi_bar);
+      const double dist_b = output_b ? Norm(h.ym - h.ym_held) : Norm(h.psi - h.psi_held);
+      if (dist_b > thr_b) {
+        const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_held))
+                                      : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_held));
+        CheckRoundOff(r, Channel::kB, i, t, thr_b, noise, h);
+        h.psi_held = h.psi;
+        h.ym_held = h.ym;
+        RecordEvent(r, Channel::kB, i, t, options, h);
+        ++r.messages;
+      }
+      const VectorXd& u_obs = (petm_c && observer_omega) ? h.omega : u;
+      f.kernel->Correction(y.data(), u_obs, h);
+      if (petm_c) {
+        const double thr_c =
+            Threshold(f.design.iota_omega, f.design.gamma_omega, t, f.design.iota_omega_bar);
+        if (Norm(h.omega - h.u_held) > thr_c) {
+          CheckRoundOff(r, Channel::kC, i, t, thr_c,
+                        kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_held)), h);
+          h.u_held = h.omega;
+          RecordEvent(r, Channel::kC, i, t, options, h);
+          ++r.messages;
+        }
+      }
+    }
+    sample(t);
+  }
+  r.final_v = y.head(nv);
+  for (int i = 0; i < N; ++i) {
+    const internal::FollowerLayout& lay = s.followers[i].layout;
+    const Index n = s.followers[i].n, m = s.followers[i].m;
+    r.final_x.push_back(y.segment(lay.off_x, n));
+    InitialEstimates est;
+    est.S_hat = Map<const MatrixXd>(y.data() + lay.off_Sh, nv, nv);
+    est.v_hat = y.segment(lay.off_vh, nv);
+    const Map<const MatrixXd> Z(y.data() + lay.off_Z, n + m, nv);
+    est.X_hat = Z.topRows(n);
+    est.U_hat = Z.bottomRows(m);
+    est.x_hat = y.segment(lay.off_xh, n);
+    r.final_estimates.push_back(std::move(est));
+  }
+  if (r.status == SimulationStatus::kCompleted) {
+    r.end_time = t;
+    r.convergence_time = conv_candidate;
+  } else {
+    r.convergence_time = kNaN;
+    r.final_error = std::numeric_limits<double>::infinity();
+  }
+  return r;
+}
+
+SimulationResult Simulate(const Problem& problem, const RunOptions& options) {
+  return Simulator(problem).Simulate(options);
+}
+
+}  // namespace petune

@@ -1,1 +1,2 @@
-# tests for core (add petune_add_test(...) calls here)
+petune_add_test(test_simulator test_simulator.cpp)
+target_link_libraries(test_simulator PRIVATE petune::core)

@@ -1,1 +1,9 @@
-# tests for io (add petune_add_test(...) calls here)
+# tests for io: the problem file, overrides, the parameter table, Validate.
+petune_add_test(test_io
+  test_problem_io.cpp
+  test_overrides.cpp
+  test_parameters.cpp
+  test_validate.cpp
+  test_result_json.cpp
+)
+target_link_libraries(test_io PRIVATE petune::io)

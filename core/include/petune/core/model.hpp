@@ -102,7 +102,7 @@ struct SimulationOptions {
   PetmBSignal petm_b_signal = PetmBSignal::kPsi;
   // Largest RK4 step (s). Each interval of the merged sampling grid is split
   // into equal steps no longer than this.
-  double max_step = 0.0025;
+  double max_step = 0.01;
   // Metrics: convergence time tolerance on max_i ‖e_i‖ and the final window.
   double convergence_tol = 0.02;
   double final_window = 2.0;

@@ -20,6 +20,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "petune/core/model.hpp"
@@ -84,6 +85,12 @@ struct SimulationResult {
   double ise = 0.0;             // Σ_i ∫ ‖e_i‖² dt
   double control_effort = 0.0;  // Σ_i ∫ ‖u_i‖² dt
 
+  // States at end_time: the leader, the plants and the estimators (Ŝ_i, v̂_i,
+  // X̂_i, Û_i, x̂_i), e.g. to check convergence or to warm-start a run.
+  Eigen::VectorXd final_v;
+  std::vector<Eigen::VectorXd> final_x;
+  std::vector<InitialEstimates> final_estimates;
+
   std::vector<RoundOffWarning> warnings;
   bool has_trajectories = false;
   Trajectories trajectories;
@@ -99,13 +106,29 @@ struct RunOptions {
   double divergence_limit = 1e8;    // any state beyond this: diverged
 };
 
-class SimulationContext;  // per-run state and buffers (opaque)
+// Per-run state and buffers of one Simulator (opaque). Create it with
+// Simulator::CreateContext(); one context per thread.
+class SimulationContext {
+ public:
+  struct Buffers;
+  explicit SimulationContext(std::unique_ptr<Buffers> buffers);
+  ~SimulationContext();
+  SimulationContext(SimulationContext&&) noexcept;
+  SimulationContext& operator=(SimulationContext&&) noexcept;
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
 
 class Simulator {
  public:
   // Validates the problem (throws InputError naming the first issue) and
   // precomputes everything that does not change during a run.
-  explicit Simulator(Problem problem);
+  explicit Simulator(Problem problem) : Simulator(std::move(problem), false) {}
+  // Testing hook: `force_dynamic_kernels` uses the Eigen::Dynamic arithmetic
+  // for every follower instead of the fixed-size fast paths.
+  Simulator(Problem problem, bool force_dynamic_kernels);
   ~Simulator();
   Simulator(Simulator&&) noexcept;
   Simulator& operator=(Simulator&&) noexcept;
