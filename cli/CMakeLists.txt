@@ -6,7 +6,8 @@ add_executable(petune
   simulate_command.cpp
   check_command.cpp
   reproduce_command.cpp
+  tune_command.cpp
 )
-target_link_libraries(petune PRIVATE petune::io petune::theory petune::core CLI11::CLI11
+target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::theory petune::core CLI11::CLI11
                       petune_warnings)
 target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}")

@@ -1,5 +1,218 @@
-// PLACEHOLDER (theory helper replaces this file)
+// `petune check PROBLEM [--set NAME=VALUE]... [--json]`: the paper's
+// assumptions and bounds for one design, and the verdict "certified".
+//
+// Exit status: 0 certified; 1 valid input but an assumption or bound fails;
+// 2 bad input (RunGuarded).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
 #include "common.hpp"
+#include "petune/theory/theory.hpp"
+
 namespace petune::cli {
-void RegisterCheckCommand(CLI::App&, int*) {}
+namespace {
+
+using nlohmann::json;
+
+struct CheckArgs {
+  ProblemArgs problem;
+  bool json = false;
+  std::string reading = "paper";
+};
+
+// JSON has no inf / NaN: non-finite numbers become null.
+json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+std::string Fmt(double x) {
+  if (std::isnan(x)) return "-";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", x);
+  return buffer;
+}
+
+std::string Percent(double fraction) {
+  if (!std::isfinite(fraction)) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f %%", 100.0 * fraction);
+  return buffer;
+}
+
+theory::PhiReading ParseReading(const std::string& name) {
+  if (name == "printed") return theory::PhiReading::kPrinted;
+  if (name == "derived") return theory::PhiReading::kDerived;
+  return theory::PhiReading::kPaper;
+}
+
+json CheckToJson(const theory::Check& c, bool bound) {
+  json j = {{"name", c.name},         {"follower", c.follower},   {"passed", c.passed},
+            {"required", c.required}, {"value", Number(c.value)}, {"limit", Number(c.limit)},
+            {"label", c.label},       {"message", c.message}};
+  if (bound) j["margin_percent"] = Number(100.0 * c.margin);
+  return j;
+}
+
+json UltimateBoundToJson(const theory::UltimateBound& u) {
+  return {{"meaningful", u.meaningful},
+          {"message", u.message},
+          {"delta_3", Number(u.delta_3)},
+          {"delta_4", Number(u.delta_4)},
+          {"delta_x_tilde", Number(u.delta_x_tilde)},
+          {"delta_x_bar", Number(u.delta_x_bar)},
+          {"denominator_tilde", Number(u.denominator_tilde)},
+          {"denominator_bar", Number(u.denominator_bar)},
+          {"phi_1", Number(u.phi_1)},
+          {"phi_2", Number(u.phi_2)},
+          {"phi_3", Number(u.phi_3)},
+          {"phi_4", Number(u.phi_4)},
+          {"phi_5", Number(u.phi_5)},
+          {"phi_6", Number(u.phi_6)},
+          {"phi_7", Number(u.phi_7)},
+          {"phi_8", Number(u.phi_8)}};
+}
+
+json ReportToJson(const std::string& file, const Problem& problem,
+                  const theory::CertificationReport& r) {
+  const theory::BoundsReport& b = r.bounds;
+  json Ts = json::array(), Ts_max = json::array(), Ts_max_actuator = json::array();
+  json Ts_max_petm_c = json::array(), binding = json::array();
+  json phi8 = json::array(), ultimate = json::array();
+  for (const theory::FollowerBounds& f : b.followers) {
+    Ts.push_back(Number(f.Ts));
+    Ts_max.push_back(Number(f.Ts_max));
+    Ts_max_actuator.push_back(Number(f.Ts_max_actuator));
+    Ts_max_petm_c.push_back(Number(f.Ts_max_petm_c));
+    binding.push_back(f.petm_c_binding.empty() ? json(nullptr) : json(f.petm_c_binding));
+    phi8.push_back(f.phi.meaningful ? Number(f.phi.phi_8) : json(nullptr));
+    ultimate.push_back(UltimateBoundToJson(f.phi));
+  }
+  json assumptions = json::array(), bounds = json::array(), failures = json::array();
+  for (const theory::Check& c : r.assumptions.checks) assumptions.push_back(CheckToJson(c, false));
+  for (const theory::Check& c : b.checks) bounds.push_back(CheckToJson(c, true));
+  for (const theory::Check& c : r.Failures()) failures.push_back(c.message);
+
+  json out = {{"problem", file},
+              {"certified", r.certified},
+              {"verdict", r.BriefReport()},
+              {"petm_c", b.petm_c},
+              {"mu_max", Number(b.mu_max)},
+              {"T", Number(b.T)},
+              {"T_max", Number(b.T_max)},
+              {"T_margin_percent", Number(100.0 * (1.0 - b.T / b.T_max))},
+              {"Ts", Ts},
+              {"Ts_max", Ts_max},
+              {"Ts_max_actuator", Ts_max_actuator},
+              {"Ts_max_petm_c", Ts_max_petm_c},
+              {"Ts_max_petm_c_binding", binding},
+              {"theory",
+               {{"epsilon", problem.theory.epsilon},
+                {"zeta1", problem.theory.zeta1},
+                {"zeta2", Number(b.zeta2)},
+                {"zeta2_derived", problem.theory.derive_zeta2},
+                {"zeta3", problem.theory.zeta3},
+                {"phi_reading", theory::ToString(b.reading)}}},
+              {"assumptions", assumptions},
+              {"bounds", bounds},
+              {"failures", failures}};
+  if (b.petm_c) {
+    out["phi8"] = phi8;
+    out["phi8_max"] = Number(b.phi8_max);
+    out["ultimate_bound"] = ultimate;
+  }
+  return out;
+}
+
+void PrintRows(std::ostream& os, const std::vector<theory::Check>& checks, bool bound) {
+  int width = 5;
+  for (const theory::Check& c : checks) width = std::max(width, static_cast<int>(c.label.size()));
+  char line[512];
+  std::snprintf(line, sizeof line, "  %-*s  %-8s  %-6s  %-12s  %s", width, "check", "follower",
+                "result", "value", bound ? "limit         margin" : "limit");
+  os << line << "\n";
+  for (const theory::Check& c : checks) {
+    const std::string who = c.follower == 0 ? "-" : std::to_string(c.follower);
+    const char* result = c.passed ? "pass" : (c.required ? "FAIL" : "note");
+    const std::string limit = Fmt(c.limit);
+    std::snprintf(line, sizeof line, "  %-*s  %-8s  %-6s  %-12s  %-12s  %s", width, c.label.c_str(),
+                  who.c_str(), result, Fmt(c.value).c_str(), limit.c_str(),
+                  bound ? Percent(c.margin).c_str() : "");
+    std::string text = line;
+    text.erase(text.find_last_not_of(' ') + 1);
+    os << text << "\n";
+  }
+}
+
+void PrintReport(std::ostream& os, const std::string& file, const Problem& problem,
+                 const theory::CertificationReport& r) {
+  const theory::BoundsReport& b = r.bounds;
+  os << "petune check " << file << "\n"
+     << problem.system.N() << " followers, PETM-C " << (b.petm_c ? "on" : "off")
+     << ", mu_max = " << Fmt(b.mu_max) << ", T = " << Fmt(b.T) << " s, T_max = " << Fmt(b.T_max)
+     << " s\n\nAssumptions\n";
+  PrintRows(os, r.assumptions.checks, false);
+  os << "\nBounds\n";
+  PrintRows(os, b.checks, true);
+  if (b.petm_c) {
+    os << "\nUltimate bound (eq:phi8, " << theory::ToString(b.reading)
+       << " reading; epsilon = " << Fmt(problem.theory.epsilon)
+       << ", zeta1 = " << Fmt(problem.theory.zeta1) << ", zeta2 = " << Fmt(b.zeta2)
+       << (problem.theory.derive_zeta2 ? " (derived)" : "")
+       << ", zeta3 = " << Fmt(problem.theory.zeta3) << "): max_i phi_i8 = " << Fmt(b.phi8_max)
+       << "\n";
+  }
+  std::vector<const theory::Check*> notes;
+  for (const theory::Check& c : r.checks) {
+    if (!c.required && !c.passed) notes.push_back(&c);
+  }
+  if (!notes.empty()) {
+    os << "\nNotes\n";
+    for (const theory::Check* c : notes) os << "  " << c->message << "\n";
+  }
+  const std::vector<theory::Check> failures = r.Failures();
+  if (r.certified) {
+    os << "\nVerdict: certified\n";
+  } else {
+    os << "\nVerdict: NOT certified (" << failures.size() << " failed check"
+       << (failures.size() == 1 ? "" : "s") << ")\n";
+    for (const theory::Check& c : failures) os << "  " << c.message << "\n";
+  }
+}
+
+}  // namespace
+
+void RegisterCheckCommand(CLI::App& app, int* exit_code) {
+  CLI::App* command = app.add_subcommand(
+      "check",
+      "Check the paper's assumptions and bounds (T_max, Ts_max, phi_8) for a design; exit 0 "
+      "when certified, 1 when not, 2 on bad input");
+  auto args = std::make_shared<CheckArgs>();
+  AddProblemArgs(command, &args->problem);
+  command->add_flag("--json", args->json, "Print the report as one JSON object on stdout");
+  command
+      ->add_option("--phi-reading", args->reading,
+                   "How eq:phi1..eq:phi8 are read: paper (reproduces the paper's 0.43, default), "
+                   "printed (as typeset), derived (see docs/theory.md)")
+      ->check(CLI::IsMember({"paper", "printed", "derived"}));
+  command->callback([args, exit_code] {
+    *exit_code = RunGuarded([&args] {
+      const Problem problem = LoadProblem(args->problem);
+      const theory::CertificationReport report =
+          theory::Certify(problem, ParseReading(args->reading));
+      if (args->json) {
+        std::cout << ReportToJson(args->problem.file, problem, report).dump(2) << "\n";
+      } else {
+        PrintReport(std::cout, args->problem.file, problem, report);
+      }
+      return report.certified ? kExitOk : kExitFailed;
+    });
+  });
+}
+
 }  // namespace petune::cli

@@ -34,5 +34,7 @@ int RunGuarded(const std::function<int()>& body);
 void RegisterSimulateCommand(CLI::App& app, int* exit_code);
 void RegisterCheckCommand(CLI::App& app, int* exit_code);
 void RegisterReproduceCommand(CLI::App& app, int* exit_code);
+void RegisterTuneCommand(CLI::App& app, int* exit_code);
+void RegisterDesignCommand(CLI::App& app, int* exit_code);
 
 }  // namespace petune::cli

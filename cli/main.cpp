@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   petune::cli::RegisterCheckCommand(app, &exit_code);
   petune::cli::RegisterSimulateCommand(app, &exit_code);
   petune::cli::RegisterReproduceCommand(app, &exit_code);
+  petune::cli::RegisterTuneCommand(app, &exit_code);
+  petune::cli::RegisterDesignCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,7 @@ add_library(petune_core
   src/model.cpp
   src/validate.cpp
   src/simulator.cpp
+  src/follower_kernel.cpp
   src/paper_example.cpp
 )
 add_library(petune::core ALIAS petune_core)

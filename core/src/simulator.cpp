@@ -414,7 +414,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   // Metrics bookkeeping on the step grid.
   double conv_candidate = kNaN;
   double prev_sum_e = 0, prev_sum_e2 = 0, prev_sum_u2 = 0;
-  double t_prev_sample = 0;
+  double t_prev_sample = 0, prev_max_e = 0;
   bool first_sample = true;
   auto sample = [&](double t) {
     double max_e = 0, sum_e = 0, sum_e2 = 0, sum_u2 = 0;
@@ -443,22 +443,27 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       tr.v.col(static_cast<Index>(tr.t.size())) = y.segment(0, nv);
       tr.t.push_back(t);
     }
-    if (!first_sample) {
+    r.max_error = std::max(r.max_error, max_e);
+    if (t >= final_from) r.final_error = std::max(r.final_error, max_e);
+    if (first_sample) {
+      if (max_e < tol) conv_candidate = 0.0;
+    } else {
       const double dt = t - t_prev_sample;
       r.iae += 0.5 * dt * (sum_e + prev_sum_e);
       r.ise += 0.5 * dt * (sum_e2 + prev_sum_e2);
       r.control_effort += 0.5 * dt * (sum_u2 + prev_sum_u2);
+      // Convergence time: the last downward crossing of tol by max_i ‖e_i‖,
+      // linearly interpolated between samples (first-order independent of
+      // the step size).
+      if (max_e >= tol) {
+        conv_candidate = kNaN;
+      } else if (prev_max_e >= tol) {
+        conv_candidate = t_prev_sample + dt * (prev_max_e - tol) / (prev_max_e - max_e);
+      }
     }
     first_sample = false;
-    prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2;
+    prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2, prev_max_e = max_e;
     t_prev_sample = t;
-    r.max_error = std::max(r.max_error, max_e);
-    if (t >= final_from) r.final_error = std::max(r.final_error, max_e);
-    if (max_e >= tol) {
-      conv_candidate = kNaN;
-    } else if (!(conv_candidate == conv_candidate)) {
-      conv_candidate = t;
-    }
   };
   sample(0.0);
 

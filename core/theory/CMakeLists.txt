@@ -2,6 +2,11 @@
 # Eigen + SLICOT (Lyapunov SB03MD, Riccati SB02OD, pole placement SB01BD).
 add_library(petune_theory
   src/theory.cpp
+  src/assumptions.cpp
+  src/bounds.cpp
+  src/lyapunov.cpp
+  src/lambert_w.cpp
+  src/parameterisation.cpp
 )
 add_library(petune::theory ALIAS petune_theory)
 target_include_directories(petune_theory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -49,7 +49,7 @@ TEST(PaperExample, DefaultDesignMatchesIndependentImplementation) {
   EXPECT_EQ(Counts(r, Channel::kB), (std::vector<int>{27, 26, 19, 21}));
   EXPECT_EQ(Counts(r, Channel::kC), (std::vector<int>{0, 0, 0, 0}));
   ASSERT_TRUE(r.converged());
-  EXPECT_NEAR(r.convergence_time, 4.58, 0.011);
+  EXPECT_NEAR(r.convergence_time, 4.58, 0.005);
   // Messages as the paper's Table 1 counts them: follower 1 broadcasts to 2
   // and 3, followers 2 and 3 to 4, follower 4 to nobody; plus PETM-B.
   EXPECT_EQ(r.messages, 17 * 2 + 23 + 23 + 0 + (27 + 26 + 19 + 21));
@@ -105,6 +105,8 @@ TEST(Numerics, DefaultStepAgreesWithFourTimesFinerStep) {
     }
   }
   EXPECT_LT(worst, 1e-6);
+  // The convergence time is interpolated between samples: step-independent.
+  EXPECT_NEAR(coarse.convergence_time, fine.convergence_time, 1e-3);
 }
 
 TEST(Numerics, FixedSizeKernelsMatchDynamicKernels) {

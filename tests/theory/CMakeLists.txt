@@ -1,1 +1,3 @@
-# tests for theory (add petune_add_test(...) calls here)
+# tests for theory: assumption checks, bounds, φ8 readings, parameterisations.
+petune_add_test(test_theory test_theory.cpp)
+target_link_libraries(test_theory PRIVATE petune::theory)

@@ -1,0 +1,99 @@
+#include "petune/io/result_files.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <tuple>
+#include <vector>
+
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+
+namespace petune::io {
+
+namespace {
+
+std::ofstream OpenForWriting(const std::string& file) {
+  std::ofstream out(file);
+  if (!out) throw Error("cannot write '" + file + "': " + std::strerror(errno));
+  out.precision(17);
+  return out;
+}
+
+void Close(std::ofstream& out, const std::string& file) {
+  out.close();
+  if (!out) throw Error("error while writing '" + file + "'");
+}
+
+}  // namespace
+
+void WriteTrajectoriesCsv(const std::string& file, const Problem& problem,
+                          const SimulationResult& result) {
+  if (!result.has_trajectories) throw Error("no trajectories were recorded");
+  const Trajectories& tr = result.trajectories;
+  std::ofstream out = OpenForWriting(file);
+  out << "t";
+  for (Eigen::Index k = 0; k < tr.v.rows(); ++k) out << ",v_" << k + 1;
+  const int N = problem.system.N();
+  for (int i = 0; i < N; ++i) {
+    const int f = i + 1;
+    for (Eigen::Index k = 0; k < tr.r[i].rows(); ++k) out << ",r" << f << "_" << k + 1;
+    for (Eigen::Index k = 0; k < tr.y[i].rows(); ++k) out << ",y" << f << "_" << k + 1;
+    for (Eigen::Index k = 0; k < tr.e[i].rows(); ++k) out << ",e" << f << "_" << k + 1;
+    for (Eigen::Index k = 0; k < tr.u[i].rows(); ++k) out << ",u" << f << "_" << k + 1;
+    out << ",e" << f << "_norm";
+  }
+  out << "\n";
+  for (size_t s = 0; s < tr.t.size(); ++s) {
+    const Eigen::Index c = static_cast<Eigen::Index>(s);
+    out << tr.t[s];
+    for (Eigen::Index k = 0; k < tr.v.rows(); ++k) out << "," << tr.v(k, c);
+    for (int i = 0; i < N; ++i) {
+      for (const Eigen::MatrixXd* m : {&tr.r[i], &tr.y[i], &tr.e[i], &tr.u[i]}) {
+        for (Eigen::Index k = 0; k < m->rows(); ++k) out << "," << (*m)(k, c);
+      }
+      out << "," << tr.e_norm[i](c);
+    }
+    out << "\n";
+  }
+  Close(out, file);
+}
+
+void WriteEventsCsv(const std::string& file, const SimulationResult& result) {
+  std::vector<std::tuple<double, int, int>> rows;  // t, channel, follower
+  for (int ch = 0; ch < 3; ++ch) {
+    const ChannelEvents& ev = result.events[ch];
+    for (size_t i = 0; i < ev.times.size(); ++i) {
+      for (double t : ev.times[i]) rows.emplace_back(t, ch, static_cast<int>(i) + 1);
+    }
+  }
+  std::sort(rows.begin(), rows.end());
+  std::ofstream out = OpenForWriting(file);
+  out << "channel,follower,t\n";
+  for (const auto& [t, ch, follower] : rows) {
+    out << ChannelName(static_cast<Channel>(ch)) << "," << follower << "," << t << "\n";
+  }
+  Close(out, file);
+}
+
+void WriteSimulationDirectory(const std::string& dir, const Problem& problem,
+                              const SimulationResult& result) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("cannot create directory '" + dir + "': " + ec.message());
+  const std::filesystem::path base(dir);
+  WriteTrajectoriesCsv((base / "trajectories.csv").string(), problem, result);
+  WriteEventsCsv((base / "events.csv").string(), result);
+  for (const auto& [name, document] :
+       {std::pair{"summary.json", ResultToJson(problem, result)},
+        std::pair{"problem.json", ProblemToJson(problem)}}) {
+    const std::string file = (base / name).string();
+    std::ofstream out = OpenForWriting(file);
+    out << document.dump(2) << "\n";
+    Close(out, file);
+  }
+}
+
+}  // namespace petune::io

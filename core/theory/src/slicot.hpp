@@ -1,0 +1,38 @@
+// Private declarations of the SLICOT 5.0 routines petune calls (libslicot-dev).
+//
+// Fortran calling convention (gfortran): every argument by pointer, arrays
+// column-major (Eigen's default storage), and one hidden `size_t` length per
+// CHARACTER argument appended at the end of the list, in order.
+#pragma once
+
+#include <cstddef>
+
+extern "C" {
+
+// Solves op(A)ᵀ X + X op(A) = scale·C (DICO = 'C'); X overwrites C.
+void sb03md_(const char* dico, const char* job, const char* fact, const char* trana, const int* n,
+             double* a, const int* lda, double* u, const int* ldu, double* c, const int* ldc,
+             double* scale, double* sep, double* ferr, double* wr, double* wi, int* iwork,
+             double* dwork, const int* ldwork, int* info, std::size_t dico_len, std::size_t job_len,
+             std::size_t fact_len, std::size_t trana_len);
+
+// Pole placement: F such that A + B F has the eigenvalues WR + j·WI.
+void sb01bd_(const char* dico, const int* n, const int* m, const int* np, const double* alpha,
+             double* a, const int* lda, const double* b, const int* ldb, double* wr, double* wi,
+             int* nfp, int* nap, int* nup, double* f, const int* ldf, double* z, const int* ldz,
+             const double* tol, double* dwork, const int* ldwork, int* iwarn, int* info,
+             std::size_t dico_len);
+
+// Continuous algebraic Riccati equation Q + AᵀX + XA − (L + XB) R⁻¹ (L + XB)ᵀ = 0.
+// Q, R and L are modified internally (restored on exit): pass copies.
+void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo,
+             const char* jobl, const char* sort, const int* n, const int* m, const int* p,
+             const double* a, const int* lda, const double* b, const int* ldb, double* q,
+             const int* ldq, double* r, const int* ldr, double* l, const int* ldl, double* rcond,
+             double* x, const int* ldx, double* alfar, double* alfai, double* beta, double* s,
+             const int* lds, double* t, const int* ldt, double* u, const int* ldu,
+             const double* tol, int* iwork, double* dwork, const int* ldwork, int* bwork, int* info,
+             std::size_t dico_len, std::size_t jobb_len, std::size_t fact_len, std::size_t uplo_len,
+             std::size_t jobl_len, std::size_t sort_len);
+
+}  // extern "C"

@@ -1,0 +1,11 @@
+# petune::tuning — parameter spaces, batch evaluator, optimiser adapters
+# (NLopt, Ceres, Ipopt), run journal (SQLite), export.
+add_library(petune_tuning
+  src/tuning.cpp
+)
+add_library(petune::tuning ALIAS petune_tuning)
+target_include_directories(petune_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(petune_tuning
+  PUBLIC petune::objectives petune::io petune::theory petune::core nlohmann_json::nlohmann_json
+  PRIVATE NLopt::nlopt Ceres::ceres PkgConfig::IPOPT SQLite::SQLite3 Threads::Threads
+          petune_warnings)
