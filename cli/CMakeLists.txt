@@ -7,6 +7,7 @@ add_executable(petune
   check_command.cpp
   reproduce_command.cpp
   tune_command.cpp
+  design_command.cpp
 )
 target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::theory petune::core CLI11::CLI11
                       petune_warnings)

@@ -1,6 +1,175 @@
-// PLACEHOLDER (tuning helper replaces this file)
+// `petune tune PROBLEM --spec SPEC --out DIR [--threads N] [--seed S] [--resume]`
+// and `petune design PROBLEM [--spec SPEC]`.
+//
+// tune writes DIR/best.json (a complete problem file), DIR/history.csv,
+// DIR/run.sqlite (the journal; --resume continues it) and DIR/report.md.
+// Exit status: 0 a feasible design was found; 1 none feasible or
+// interrupted (SIGINT; the journal stays consistent, resume with --resume);
+// 2 bad input.
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "common.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/tuning/tuner.hpp"
+
 namespace petune::cli {
-void RegisterTuneCommand(CLI::App&, int*) {}
-void RegisterDesignCommand(CLI::App&, int*) {}
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;  // the only global: set by SIGINT
+extern "C" void OnSigint(int) { g_interrupted = 1; }
+
+struct TuneArgs {
+  ProblemArgs problem;
+  std::string spec;
+  std::string out;
+  int threads = 0;
+  long long seed = -1;
+  bool resume = false;
+  bool json = false;
+};
+
+std::string Clock(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--";
+  char b[32];
+  const long t = static_cast<long>(s + 0.5);
+  std::snprintf(b, sizeof b, "%02ld:%02ld", t / 60, t % 60);
+  return b;
+}
+
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
+  void operator()(const tuning::Progress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    const bool last = p.done >= p.budget;
+    if (!last && now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::seconds(2)))
+      return;
+    last_ = now;
+    char best[64] = "-";
+    if (p.has_best)
+      std::snprintf(best, sizeof best, "%.6g%s", p.best_objective, p.best_feasible ? "" : " (infeasible)");
+    if (tty_) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * static_cast<double>(p.done) / p.budget);
+      std::string bar(filled, '#');
+      bar.resize(width, '.');
+      std::fprintf(stderr, "\r[%s] %lld/%lld best %s  %.0f eval/s  ETA %s   ", bar.c_str(),
+                   static_cast<long long>(p.done), static_cast<long long>(p.budget), best,
+                   p.per_second, Clock(p.eta).c_str());
+    } else {
+      std::fprintf(stderr, "petune tune: %lld/%lld evaluations, best %s, %.0f eval/s, ETA %s\n",
+                   static_cast<long long>(p.done), static_cast<long long>(p.budget), best,
+                   p.per_second, Clock(p.eta).c_str());
+    }
+    printed_ = true;
+  }
+  void Finish() {
+    if (tty_ && printed_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool tty_;
+  bool printed_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw Error("cannot write " + path.string());
+  out << text;
+}
+
+int RunTune(const TuneArgs& args) {
+  const Problem problem = LoadProblem(args.problem);
+  const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (ec) throw InputError("--out", "cannot create " + args.out + ": " + ec.message());
+  const std::filesystem::path dir(args.out);
+
+  tuning::TuneOptions options;
+  options.threads = args.threads;
+  options.journal_path = (dir / "run.sqlite").string();
+  options.resume = args.resume;
+  if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  g_interrupted = 0;
+  options.stop = [] { return g_interrupted != 0; };
+  ProgressPrinter printer;
+  options.on_progress = [&](const tuning::Progress& p) { printer(p); };
+  auto previous = std::signal(SIGINT, OnSigint);
+  tuning::TuneSummary s;
+  try {
+    s = tuning::Tune(problem, spec, options);
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    printer.Finish();
+    throw;
+  }
+  std::signal(SIGINT, previous);
+  printer.Finish();
+
+  WriteText(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
+  tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
+  WriteText(dir / "report.md", tuning::ReportMarkdown(s, spec));
+
+  auto metric = [](const objectives::MetricValues& m, const char* k) {
+    const auto it = m.find(k);
+    return it == m.end() ? std::nan("") : it->second;
+  };
+  if (args.json) {
+    nlohmann::json j = {{"status", s.status},
+                        {"evaluations", s.optimize.evaluations},
+                        {"replayed", s.optimize.replayed},
+                        {"best_index", s.optimize.best_index},
+                        {"best_objective", s.best_fitness.empty() ? 0.0 : s.best_fitness[0]},
+                        {"baseline_objective", s.baseline_fitness[0]},
+                        {"feasible", s.best_feasible},
+                        {"wall_time", s.optimize.wall_time},
+                        {"out", args.out}};
+    nlohmann::json bm = nlohmann::json::object(), sm = nlohmann::json::object();
+    for (const auto& [k, v] : s.best.metrics) bm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    for (const auto& [k, v] : s.baseline.metrics) sm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    j["best_metrics"] = bm;
+    j["baseline_metrics"] = sm;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << s.BriefReport() << "\n";
+    std::printf("start: messages %g, convergence_time %g s;  best: messages %g, convergence_time %g s\n",
+                metric(s.baseline.metrics, "messages"), metric(s.baseline.metrics, "convergence_time"),
+                metric(s.best.metrics, "messages"), metric(s.best.metrics, "convergence_time"));
+    std::cout << "wrote " << (dir / "best.json").string() << ", history.csv, run.sqlite, report.md\n";
+  }
+  if (s.status == "stopped") {
+    std::cerr << "petune: interrupted after " << s.optimize.evaluations
+              << " evaluations; continue with --resume\n";
+    return kExitFailed;
+  }
+  return s.best_feasible ? kExitOk : kExitFailed;
+}
+
+}  // namespace
+
+void RegisterTuneCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<TuneArgs>();
+  CLI::App* cmd = app.add_subcommand("tune", "Tune a design by simulation (spec: docs/tuning.md)");
+  AddProblemArgs(cmd, &args->problem);
+  cmd->add_option("--spec", args->spec, "Tuning spec (JSON)")->required();
+  cmd->add_option("--out", args->out, "Output directory")->required();
+  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->seed, "Override the spec's seed")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
+  cmd->add_flag("--json", args->json, "Print the result as one JSON object");
+  cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunTune(*args); }); });
+}
+
 }  // namespace petune::cli

@@ -1,1 +1,5 @@
-# tests for cli (add petune_add_test(...) calls here)
+# End-to-end tests of the petune executable.
+petune_add_test(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE petune::io petune::core)
+target_compile_definitions(test_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli petune)

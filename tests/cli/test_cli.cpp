@@ -1,0 +1,142 @@
+// End-to-end: the petune executable's outputs and exit codes against the
+// library and against the paper.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "petune/core/simulator.hpp"
+#include "petune/io/problem_io.hpp"
+
+namespace {
+
+const std::string kExample = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/problem.json";
+
+struct Output {
+  int status;
+  std::string out;
+};
+
+// Runs `petune ARGS` (stderr to /dev/null unless asked) and captures stdout.
+Output Petune(const std::string& args, bool with_stderr = false) {
+  const std::string cmd =
+      std::string(PETUNE_EXE) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Cli, SimulateJsonMatchesTheLibrary) {
+  const Output o = Petune("simulate " + kExample + " --json");
+  ASSERT_EQ(o.status, 0);
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  const petune::SimulationResult r = petune::Simulate(petune::io::LoadProblemFile(kExample));
+  EXPECT_EQ(j["events"]["petm_a"], nlohmann::json(r.channel(petune::Channel::kA).counts));
+  EXPECT_EQ(j["events"]["petm_b"], nlohmann::json(r.channel(petune::Channel::kB).counts));
+  EXPECT_EQ(j["events"]["petm_c"], nlohmann::json({0, 0, 0, 0}));
+  EXPECT_EQ(j["metrics"]["messages"], 173);
+  EXPECT_EQ(j["metrics"]["events_total"], 106 + 93);
+  EXPECT_DOUBLE_EQ(j["metrics"]["convergence_time"].get<double>(), r.convergence_time);
+  EXPECT_TRUE(j["certified"].get<bool>());
+}
+
+TEST(Cli, SetAndTolChangeTheRun) {
+  const nlohmann::json loose =
+      nlohmann::json::parse(Petune("simulate " + kExample + " --json --tol 0.1").out);
+  const nlohmann::json tight =
+      nlohmann::json::parse(Petune("simulate " + kExample + " --json").out);
+  EXPECT_LT(loose["metrics"]["convergence_time"].get<double>(),
+            tight["metrics"]["convergence_time"].get<double>());
+  const nlohmann::json zero = nlohmann::json::parse(
+      Petune("simulate " + kExample + " --json --set sigma=0 --set rho=0").out);
+  EXPECT_NEAR(zero["events"]["petm_b"][0].get<int>(), 971, 2);  // Table 3
+  const nlohmann::json one = nlohmann::json::parse(
+      Petune("simulate " + kExample + " --json --set sigma.1=0 --set rho.1=0").out);
+  EXPECT_GT(one["events"]["petm_b"][0].get<int>(), 900);
+  EXPECT_LT(one["events"]["petm_b"][1].get<int>(), 100);
+}
+
+TEST(Cli, BadInputExitsTwoWithOneLineNamingTheField) {
+  Output o = Petune("simulate " + kExample + " --set iota_s=1", true);
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("iota_S"), std::string::npos) << o.out;
+  EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  o = Petune("simulate " + kExample + " --set T=-1", true);
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("design.T"), std::string::npos) << o.out;
+  o = Petune("simulate /nonexistent.json", true);
+  EXPECT_EQ(o.status, 2);
+  o = Petune("simulate", true);
+  EXPECT_EQ(o.status, 2);
+}
+
+TEST(Cli, CheckExitCodes) {
+  EXPECT_EQ(Petune("check " + kExample).status, 0);
+  EXPECT_EQ(Petune("check " + kExample + " --set T=0.06").status, 1);  // T_max = 0.0535
+  EXPECT_EQ(Petune("check " + kExample + " --set K=[[5,5]]").status, 1);
+  EXPECT_EQ(Petune("check " + kExample + " --set mu1=-3").status, 2);
+  const nlohmann::json j = nlohmann::json::parse(Petune("check " + kExample + " --json").out);
+  EXPECT_NEAR(j["T_max"].get<double>(), 0.0535, 5e-5);
+  EXPECT_TRUE(j["certified"].get<bool>());
+}
+
+TEST(Cli, SimulateWarnsOnUncertifiedDesignButSucceeds) {
+  const Output o = Petune("simulate " + kExample + " --set T=0.06", true);
+  EXPECT_EQ(o.status, 0);
+  EXPECT_NE(o.out.find("not certified"), std::string::npos);
+}
+
+TEST(Cli, OutDirectoryHasTrajectoriesEventsAndSummary) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_test_out_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(Petune("simulate " + kExample + " --out " + dir.string()).status, 0);
+  std::ifstream events(dir / "events.csv");
+  std::string line;
+  int rows = -1;  // header
+  while (std::getline(events, line)) ++rows;
+  EXPECT_EQ(rows, 106 + 93);
+  std::ifstream traj(dir / "trajectories.csv");
+  rows = -1;
+  while (std::getline(traj, line)) ++rows;
+  EXPECT_EQ(rows, 1501);  // t = 0, 0.01, ..., 15 at the default step
+  // The problem written there reproduces the run exactly.
+  const nlohmann::json again = nlohmann::json::parse(
+      Petune("simulate " + (dir / "problem.json").string() + " --json").out);
+  std::ifstream summary_file(dir / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  EXPECT_EQ(again["metrics"], summary["metrics"]);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, ReproduceConfirmsEveryTrendOfThePaper) {
+  const Output o = Petune("reproduce --json");
+  ASSERT_EQ(o.status, 0);
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  ASSERT_GE(j["trends"].size(), 7u);
+  for (const auto& t : j["trends"]) EXPECT_TRUE(t["holds"].get<bool>()) << t["statement"];
+  // Table 5, first row: the paper's error 0.0008 and 286 PETM-B triggers per agent.
+  const auto& row = j["tables"]["table5"]["rows"][0]["petune"];
+  EXPECT_NEAR(row[1].get<double>(), 0.0008, 0.0001);
+  EXPECT_NEAR(row[3].get<double>(), 286, 10);
+}
+
+TEST(Cli, HelpExplainsEverySubcommand) {
+  const Output o = Petune("--help");
+  EXPECT_EQ(o.status, 0);
+  for (const char* sub : {"simulate", "check", "reproduce"}) {
+    EXPECT_NE(o.out.find(sub), std::string::npos) << sub;
+    EXPECT_EQ(Petune(std::string(sub) + " --help").status, 0) << sub;
+  }
+}
+
+}  // namespace
