@@ -4,6 +4,9 @@ add_library(petune_core
   src/validate.cpp
   src/simulator.cpp
   src/follower_kernel.cpp
+  src/follower_kernel_nv1.cpp
+  src/follower_kernel_nv2.cpp
+  src/follower_kernel_nv3.cpp
   src/paper_example.cpp
 )
 add_library(petune::core ALIAS petune_core)

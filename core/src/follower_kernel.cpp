@@ -1,261 +1,30 @@
-#include "follower_kernel.hpp"
-
-#include <utility>
+// Dispatch to the fastest follower kernel (see follower_kernel.hpp).
+#include "follower_kernel_impl.hpp"
 
 namespace petune::internal {
 
-namespace {
-
-using Eigen::Dynamic;
-using Eigen::Index;
-using Eigen::Map;
-
-constexpr int Sum(int a, int b) { return (a == Dynamic || b == Dynamic) ? Dynamic : a + b; }
-
-template <int R, int C>
-using Mat = Eigen::Matrix<double, R, C>;
-template <int R>
-using Vec = Eigen::Matrix<double, R, 1>;
-template <int R, int C>
-using CMap = Map<const Mat<R, C>>;
-template <int R, int C>
-using MMap = Map<Mat<R, C>>;
-
-// kN states, kM inputs, kNE = dim e_i, kNY = dim y_mi, kNV = dim v; any of
-// them may be Eigen::Dynamic (then sizes come from the model at run time).
-template <int kN, int kM, int kNE, int kNY, int kNV>
-class Kernel final : public FollowerKernel {
-  static constexpr int kZ = Sum(kN, kM);   // rows of Z = col(X̂, Û)
-  static constexpr int kR = Sum(kN, kNE);  // rows of the residual R
-
- public:
-  explicit Kernel(const KernelInputs& in)
-      : n_(in.model->n()),
-        m_(in.model->m()),
-        ne_(in.model->ne()),
-        ny_(in.model->ny()),
-        nv_(in.nv),
-        lay_(in.layout),
-        neighbours_(in.neighbour_vb_offsets),
-        a_i0_(in.a_i0),
-        degree_(in.degree),
-        s_(in.settings),
-        sigma_(in.design->sigma),
-        rho_(in.design->rho) {
-    const FollowerModel& f = *in.model;
-    A_ = f.A, B_ = f.B, C_ = f.C, D_ = f.D, E_ = f.E, F_ = f.F;
-    Cm_ = f.Cm, Dm_ = f.Dm, Fm_ = f.Fm;
-    K_ = in.design->K;
-    L_ = in.design->L;
-    M_.resize(n_ + ne_, n_ + m_);
-    M_ << f.A, f.B, f.C, f.D;
-    Mt_ = M_.transpose();
-    W_.resize(n_ + ne_, nv_);
-    W_ << f.E, f.F;
-    // Zero blocks are common (the paper's E = D = Dm = Fm = 0): skip them.
-    has_E_ = !f.E.isZero(0.0);
-    has_D_ = !f.D.isZero(0.0);
-    has_Dm_ = !f.Dm.isZero(0.0);
-    has_Fm_ = !f.Fm.isZero(0.0);
-    has_F_ = !f.F.isZero(0.0);
-  }
-
-  void Rhs(const double* y, double* dy, FollowerHeld& h) const override {
-    CMap<kNV, 1> v(y, nv_);
-    CMap<kN, 1> x(y + lay_.off_x, n_);
-    CMap<kN, 1> xh(y + lay_.off_xh, n_);
-    CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
-    CMap<kZ, kNV> Z(y + lay_.off_Z, n_ + m_, nv_);  // col(X̂_i, Û_i), eq:6
-    CMap<kNV, kNV> Sh(y + lay_.off_Sh, nv_, nv_);   // Ŝ_i(t)
-    CMap<kNV, kNV> S_b(h.S_b.data(), nv_, nv_);
-
-    // eq:5-1-1: Ŝ_i' is constant between events.
-    MMap<kNV, kNV>(dy + lay_.off_Sh, nv_, nv_) = CMap<kNV, kNV>(h.dS.data(), nv_, nv_);
-    // eq:7-2-1: v̄_i' = Ŝ_i(t̄_i) v̄_i.
-    MMap<kNV, 1>(dy + lay_.off_vb, nv_).noalias() = S_b.lazyProduct(vb);
-    // eq:6-1: v̂_i' = Ŝ_i(t̄_i) v̂_i + μ2 Σ_j a_ij (v̄_j − v̄_i), j = 0 is v(t).
-    MMap<kNV, 1> coupling(h.scratch_coupling.data(), nv_);
-    coupling = (-degree_) * vb;
-    if (a_i0_ != 0.0) coupling += a_i0_ * v;
-    for (Index off : neighbours_) coupling += CMap<kNV, 1>(y + off, nv_);
-    MMap<kNV, 1> dvh(dy + lay_.off_vh, nv_);
-    dvh.noalias() = S_b.lazyProduct(vh);
-    dvh += s_.mu2 * coupling;
-
-    // eq:5 without Kronecker products: R = J Z Ŝ − M Z − W and
-    // χ̂' = −κ vec(Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
-    MMap<kR, kNV> R(h.scratch_R.data(), n_ + ne_, nv_);
-    R.noalias() = -M_.lazyProduct(Z);
-    R.topRows(n_).noalias() += Z.topRows(n_).lazyProduct(Sh);
-    R -= W_;
-    MMap<kZ, kNV> dZ(dy + lay_.off_Z, n_ + m_, nv_);
-    dZ.noalias() = Mt_.lazyProduct(R);
-    dZ.topRows(n_).noalias() -= R.topRows(n_).lazyProduct(Sh.transpose());
-    dZ *= s_.kappa;
-
-    // eq:12-2, eq:10 / eq:10-2.
-    Omega(y, h);
-    CMap<kM, 1> u(s_.petm_c ? h.u_held.data() : h.omega.data(), m_);
-    CMap<kM, 1> u_obs(s_.petm_c && s_.observer_omega ? h.omega.data() : u.data(), m_);
-
-    // eq:2-1: x' = A x + B u + E v.
-    MMap<kN, 1> dx(dy + lay_.off_x, n_);
-    dx.noalias() = A_.lazyProduct(x);
-    dx.noalias() += B_.lazyProduct(u);
-    if (has_E_) dx.noalias() += E_.lazyProduct(v);
-    // eq:11: x̂' = A x̂ + B ω + E v̂ + (correction held since τ_p).
-    MMap<kN, 1> dxh(dy + lay_.off_xh, n_);
-    dxh.noalias() = A_.lazyProduct(xh);
-    dxh.noalias() += B_.lazyProduct(u_obs);
-    if (has_E_) dxh.noalias() += E_.lazyProduct(vh);
-    dxh += CMap<kN, 1>(h.corr.data(), n_);
-  }
-
-  void Omega(const double* y, FollowerHeld& h) const override {
-    CMap<kN, 1> xh(y + lay_.off_xh, n_);
-    CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
-    CMap<kZ, kNV> Z(y + lay_.off_Z, n_ + m_, nv_);
-    // ω = K x̂ + (Û − K X̂) v̂ (eq:12-2)
-    MMap<kM, kNV> G(h.scratch_G.data(), m_, nv_);
-    G = Z.bottomRows(m_);
-    G.noalias() -= K_.lazyProduct(Z.topRows(n_));
-    MMap<kM, 1> omega(h.omega.data(), m_);
-    omega.noalias() = K_.lazyProduct(xh);
-    omega.noalias() += G.lazyProduct(vh);
-  }
-
-  void Outputs(const double* y, const Eigen::VectorXd& u_in, FollowerHeld& h) const override {
-    CMap<kNV, 1> v(y, nv_);
-    CMap<kN, 1> x(y + lay_.off_x, n_);
-    CMap<kM, 1> u(u_in.data(), m_);
-    MMap<kNE, 1> e(h.e.data(), ne_);
-    e.noalias() = C_.lazyProduct(x);
-    if (has_D_) e.noalias() += D_.lazyProduct(u);
-    if (has_F_) e.noalias() += F_.lazyProduct(v);
-    MMap<kNY, 1> ym(h.ym.data(), ny_);
-    ym.noalias() = Cm_.lazyProduct(x);
-    if (has_Dm_) ym.noalias() += Dm_.lazyProduct(u);
-    if (has_Fm_) ym.noalias() += Fm_.lazyProduct(v);
-  }
-
-  void Psi(const double* y, FollowerHeld& h) const override {
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
-    MMap<kNY, 1> psi(h.psi.data(), ny_);
-    psi = -CMap<kNY, 1>(h.ym.data(), ny_);
-    if (sigma_ != 0.0 && has_Fm_) psi.noalias() += sigma_ * Fm_.lazyProduct(vb);
-    // ρ F v̄ lives in y_m's space only when ne = ny (Validate enforces ρ = 0 otherwise).
-    if (rho_ != 0.0 && has_F_) {
-      MMap<kNY, 1>(h.scratch_y.data(), ny_).noalias() = F_.lazyProduct(vb);
-      psi -= rho_ * CMap<kNY, 1>(h.scratch_y.data(), ny_);
-    }
-  }
-
-  void Correction(const double* y, const Eigen::VectorXd& u_obs_in,
-                  FollowerHeld& h) const override {
-    CMap<kN, 1> xh(y + lay_.off_xh, n_);
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
-    CMap<kM, 1> u_obs(u_obs_in.data(), m_);
-    MMap<kNY, 1> innovation(h.scratch_y.data(), ny_);
-    innovation.noalias() = Cm_.lazyProduct(xh);
-    if (has_Dm_) innovation.noalias() += Dm_.lazyProduct(u_obs);
-    if (rho_ != 0.0 && has_F_) {
-      MMap<kNY, 1>(h.scratch_y2.data(), ny_).noalias() = F_.lazyProduct(vb);
-      innovation += rho_ * CMap<kNY, 1>(h.scratch_y2.data(), ny_);
-    }
-    if (sigma_ != 1.0 && has_Fm_) innovation.noalias() += (1.0 - sigma_) * Fm_.lazyProduct(vb);
-    innovation += CMap<kNY, 1>(h.psi_held.data(), ny_);
-    MMap<kN, 1>(h.corr.data(), n_).noalias() = L_.lazyProduct(innovation);
-  }
-
- private:
-  Index n_, m_, ne_, ny_, nv_;
-  FollowerLayout lay_;
-  std::vector<Index> neighbours_;
-  double a_i0_, degree_;
-  KernelSettings s_;
-  double sigma_, rho_;
-  Mat<kN, kN> A_;
-  Mat<kN, kM> B_;
-  Mat<kNE, kN> C_;
-  Mat<kNE, kM> D_;
-  Mat<kN, kNV> E_;
-  Mat<kNE, kNV> F_;
-  Mat<kNY, kN> Cm_;
-  Mat<kNY, kM> Dm_;
-  Mat<kNY, kNV> Fm_;
-  Mat<kM, kN> K_;
-  Mat<kN, kNY> L_;
-  Mat<kR, kZ> M_;
-  Mat<kZ, kR> Mt_;
-  Mat<kR, kNV> W_;
-  bool has_E_ = true, has_D_ = true, has_Dm_ = true, has_Fm_ = true, has_F_ = true;
-};
-
-using Factory = std::unique_ptr<FollowerKernel> (*)(const KernelInputs&);
-
-template <int kN, int kM, int kNE, int kNY, int kNV>
-std::unique_ptr<FollowerKernel> Make(const KernelInputs& in) {
-  return std::make_unique<Kernel<kN, kM, kNE, kNY, kNV>>(in);
-}
-
-// Fixed-size instantiations: n ≤ 4 states, m ≤ 2 inputs, ne = ny ≤ 2,
-// nv ≤ 3 (constants, one sinusoid, sinusoid + constant).
-constexpr int kMaxN = 4, kMaxM = 2, kMaxE = 2, kMaxV = 3;
-
-template <int kN, int kM, int kE, int kV>
-constexpr Factory FixedFactory() {
-  return &Make<kN, kM, kE, kE, kV>;
-}
-
-template <int kN, int kM, int kE>
-Factory PickV(Index nv) {
-  switch (nv) {
-    case 1: return FixedFactory<kN, kM, kE, 1>();
-    case 2: return FixedFactory<kN, kM, kE, 2>();
-    case 3: return FixedFactory<kN, kM, kE, 3>();
-  }
-  return nullptr;
-}
-template <int kN, int kM>
-Factory PickE(Index ne, Index nv) {
-  switch (ne) {
-    case 1: return PickV<kN, kM, 1>(nv);
-    case 2: return PickV<kN, kM, 2>(nv);
-  }
-  return nullptr;
-}
-template <int kN>
-Factory PickM(Index m, Index ne, Index nv) {
-  switch (m) {
-    case 1: return PickE<kN, 1>(ne, nv);
-    case 2: return PickE<kN, 2>(ne, nv);
-  }
-  return nullptr;
-}
-Factory PickFixed(Index n, Index m, Index ne, Index nv) {
-  switch (n) {
-    case 1: return PickM<1>(m, ne, nv);
-    case 2: return PickM<2>(m, ne, nv);
-    case 3: return PickM<3>(m, ne, nv);
-    case 4: return PickM<4>(m, ne, nv);
-  }
-  return nullptr;
-}
-static_assert(kMaxN == 4 && kMaxM == 2 && kMaxE == 2 && kMaxV == 3, "update the Pick* switches");
-
-}  // namespace
+// One translation unit per nv (follower_kernel_nv*.cpp).
+kernel_impl::Factory PickFixedKernelNv1(Eigen::Index n, Eigen::Index m, Eigen::Index ne);
+kernel_impl::Factory PickFixedKernelNv2(Eigen::Index n, Eigen::Index m, Eigen::Index ne);
+kernel_impl::Factory PickFixedKernelNv3(Eigen::Index n, Eigen::Index m, Eigen::Index ne);
 
 std::unique_ptr<FollowerKernel> MakeDynamicFollowerKernel(const KernelInputs& in) {
-  return Make<Dynamic, Dynamic, Dynamic, Dynamic, Dynamic>(in);
+  using Eigen::Dynamic;
+  return kernel_impl::Make<Dynamic, Dynamic, Dynamic, Dynamic, Dynamic>(in);
 }
 
 std::unique_ptr<FollowerKernel> MakeFollowerKernel(const KernelInputs& in) {
   const FollowerModel& f = *in.model;
+  kernel_impl::Factory make = nullptr;
   if (f.ne() == f.ny()) {
-    if (Factory make = PickFixed(f.n(), f.m(), f.ne(), in.nv)) return make(in);
+    switch (in.nv) {
+      case 1: make = PickFixedKernelNv1(f.n(), f.m(), f.ne()); break;
+      case 2: make = PickFixedKernelNv2(f.n(), f.m(), f.ne()); break;
+      case 3: make = PickFixedKernelNv3(f.n(), f.m(), f.ne()); break;
+      default: break;
+    }
   }
-  return MakeDynamicFollowerKernel(in);
+  return make != nullptr ? make(in) : MakeDynamicFollowerKernel(in);
 }
 
 }  // namespace petune::internal

@@ -80,8 +80,14 @@ double Threshold(double iota, double gamma, double t, double floor) {
 
 // The right-hand side of the stacked ODE between sampling instants.
 void Simulator::Impl::Rhs(SimulationContext::Buffers& c, const VectorXd& y, VectorXd& dy) const {
+  // eq:1, v' = S v; a plain loop: nv is tiny and Eigen's dynamic-size
+  // product dispatch would cost more than the arithmetic.
   const MatrixXd& S = problem.system.leader.S;
-  dy.head(nv).noalias() = S.lazyProduct(y.head(nv));  // eq:1
+  for (Index r = 0; r < nv; ++r) {
+    double sum = 0.0;
+    for (Index k = 0; k < nv; ++k) sum += S(r, k) * y[k];
+    dy[r] = sum;
+  }
   for (size_t i = 0; i < followers.size(); ++i) {
     followers[i].kernel->Rhs(y.data(), dy.data(), c.held[i]);
   }

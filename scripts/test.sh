@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The whole test suite on a fresh Debian 12 machine: dependencies, Release
+# build (tests, benchmark, executable), ctest, the benchmark smoke run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR=${BUILD_DIR:-build} bash scripts/build.sh
+BUILD_DIR=${BUILD_DIR:-build}
+ctest --test-dir "$BUILD_DIR" --output-on-failure --parallel "$(nproc)" --timeout 600
+# The benchmark must run (its figures are reported from separate, longer runs).
+"$BUILD_DIR/bench/petune_bench" --benchmark_min_time=0.05 >/dev/null
+echo "benchmark smoke run: ok"
