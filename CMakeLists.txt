@@ -11,6 +11,7 @@ endif()
 
 option(PETUNE_WERROR "Treat warnings in petune's own code as errors" ON)
 option(PETUNE_BUILD_BENCHMARKS "Build the Google Benchmark executable petune_bench" ON)
+option(PETUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 include(CTest)  # provides BUILD_TESTING
 
 # Warnings for our own targets only (dependencies are included as SYSTEM).
@@ -19,6 +20,10 @@ target_compile_options(petune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
                                                  -Wnon-virtual-dtor)
 if(PETUNE_WERROR)
   target_compile_options(petune_warnings INTERFACE -Werror)
+endif()
+if(PETUNE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # All dependencies come from Debian packages.

@@ -7,16 +7,23 @@
 
 namespace {
 
-// One full 15 s simulation of the paper's example (default design), summary
-// mode (no trajectories, no event times): what a tuner evaluates.
-void BM_SimulatePaperExample(benchmark::State& state) {
-  const petune::Simulator simulator(petune::PaperExampleProblem());
+// Times repeated runs of one simulator with one reused context.
+void RunSimulations(benchmark::State& state, const petune::Problem& problem,
+                    const petune::RunOptions& options, bool dynamic_kernels = false) {
+  const petune::Simulator simulator(problem, dynamic_kernels);
   auto context = simulator.CreateContext();
-  const petune::RunOptions summary{false, false};
   for (auto _ : state) {
-    petune::SimulationResult r = simulator.Simulate(*context, summary);
+    petune::SimulationResult r = simulator.Simulate(*context, options);
     benchmark::DoNotOptimize(r.messages);
   }
+}
+
+const petune::RunOptions kSummary{false, false};  // what a tuner evaluates
+
+// One full 15 s simulation of the paper's example (default design), summary
+// mode (no trajectories, no event times).
+void BM_SimulatePaperExample(benchmark::State& state) {
+  RunSimulations(state, petune::PaperExampleProblem(), kSummary);
 }
 BENCHMARK(BM_SimulatePaperExample)->Unit(benchmark::kMillisecond);
 
@@ -25,36 +32,19 @@ void BM_SimulatePaperExamplePetmC(benchmark::State& state) {
   petune::Problem p = petune::PaperExampleProblem();
   p.design.petm_c = true;
   for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = 0.001;
-  const petune::Simulator simulator(p);
-  auto context = simulator.CreateContext();
-  const petune::RunOptions summary{false, false};
-  for (auto _ : state) {
-    petune::SimulationResult r = simulator.Simulate(*context, summary);
-    benchmark::DoNotOptimize(r.messages);
-  }
+  RunSimulations(state, p, kSummary);
 }
 BENCHMARK(BM_SimulatePaperExamplePetmC)->Unit(benchmark::kMillisecond);
 
 // Full recording (trajectories + event times), as `petune simulate --out`.
 void BM_SimulatePaperExampleRecorded(benchmark::State& state) {
-  const petune::Simulator simulator(petune::PaperExampleProblem());
-  auto context = simulator.CreateContext();
-  for (auto _ : state) {
-    petune::SimulationResult r = simulator.Simulate(*context, petune::RunOptions{});
-    benchmark::DoNotOptimize(r.messages);
-  }
+  RunSimulations(state, petune::PaperExampleProblem(), petune::RunOptions{});
 }
 BENCHMARK(BM_SimulatePaperExampleRecorded)->Unit(benchmark::kMillisecond);
 
-// The Eigen::Dynamic fallback kernels (followers of unusual sizes).
+// The Eigen::Dynamic fallback kernels (followers of sizes without a fast path).
 void BM_SimulatePaperExampleDynamicKernels(benchmark::State& state) {
-  const petune::Simulator simulator(petune::PaperExampleProblem(), true);
-  auto context = simulator.CreateContext();
-  const petune::RunOptions summary{false, false};
-  for (auto _ : state) {
-    petune::SimulationResult r = simulator.Simulate(*context, summary);
-    benchmark::DoNotOptimize(r.messages);
-  }
+  RunSimulations(state, petune::PaperExampleProblem(), kSummary, true);
 }
 BENCHMARK(BM_SimulatePaperExampleDynamicKernels)->Unit(benchmark::kMillisecond);
 

@@ -8,6 +8,8 @@ add_executable(petune
   reproduce_command.cpp
   tune_command.cpp
   design_command.cpp
+  plot_command.cpp
+  plots.cpp
 )
 target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::theory petune::core CLI11::CLI11
                       petune_warnings)

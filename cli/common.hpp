@@ -36,5 +36,6 @@ void RegisterCheckCommand(CLI::App& app, int* exit_code);
 void RegisterReproduceCommand(CLI::App& app, int* exit_code);
 void RegisterTuneCommand(CLI::App& app, int* exit_code);
 void RegisterDesignCommand(CLI::App& app, int* exit_code);
+void RegisterPlotCommand(CLI::App& app, int* exit_code);
 
 }  // namespace petune::cli

@@ -1,6 +1,74 @@
-// `petune design PROBLEM [--spec SPEC]`: a design from the theory alone (Ipopt).
+// `petune design PROBLEM [--spec SPEC] [--out FILE] [--json]`: a certified
+// design from the theory alone (Ipopt, no simulation): the largest
+// guaranteed inter-event times at a required decay rate. FILE is a complete
+// problem file, a starting point for `petune tune`.
+// Exit status: 0 designed and certified; 1 Ipopt failed; 2 bad input.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "common.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/tuning/design.hpp"
 
 namespace petune::cli {
-void RegisterDesignCommand(CLI::App&, int*) {}
+namespace {
+
+struct DesignArgs {
+  ProblemArgs problem;
+  std::string spec;
+  std::string out;
+  bool json = false;
+};
+
+int RunDesign(const DesignArgs& args) {
+  const Problem problem = LoadProblem(args.problem);
+  const tuning::DesignOptions options = args.spec.empty()
+                                            ? tuning::DesignOptions{}
+                                            : tuning::ParseDesignSpec(io::ReadJsonFile(args.spec));
+  const tuning::DesignSummary s = tuning::DesignFromTheory(problem, options);
+  const nlohmann::json designed = io::ProblemToJson(s.problem);
+  if (!args.out.empty()) {
+    std::ofstream out(args.out);
+    if (!out) throw InputError("--out", "cannot write " + args.out);
+    out << designed.dump(2) << "\n";
+  }
+  if (args.json) {
+    nlohmann::json j = {{"status", s.status},         {"success", s.success},
+                        {"iterations", s.iterations}, {"mu", s.mu},
+                        {"T_max", s.T_max},           {"T_max_start", s.T_max_start},
+                        {"Ts_max", s.Ts_max},         {"Ts_max_start", s.Ts_max_start},
+                        {"T", s.problem.design.T},    {"problem", designed}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << s.BriefReport() << "\n";
+    std::printf("decay rate >= %g 1/s, periods at %g of their bounds: T = %.5g s\n",
+                options.decay_rate, options.period_fraction, s.problem.design.T);
+    for (std::size_t i = 0; i < s.Ts_max.size(); ++i)
+      std::printf("  follower %zu: Ts_max %.5g -> %.5g s, Ts = %.5g s\n", i + 1,
+                  i < s.Ts_max_start.size() ? s.Ts_max_start[i] : std::nan(""), s.Ts_max[i],
+                  s.problem.design.followers[i].Ts);
+    if (!args.out.empty()) std::cout << "wrote " << args.out << "\n";
+  }
+  return s.success ? kExitOk : kExitFailed;
+}
+
+}  // namespace
+
+void RegisterDesignCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<DesignArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("design",
+                         "Certified design from the theory alone (Ipopt): largest guaranteed "
+                         "inter-event times at a required decay rate");
+  AddProblemArgs(cmd, &args->problem);
+  cmd->add_option("--spec", args->spec, "Design spec (JSON, docs/tuning.md)");
+  cmd->add_option("--out", args->out, "Write the designed problem file here");
+  cmd->add_flag("--json", args->json, "Print the result as one JSON object");
+  cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunDesign(*args); }); });
+}
+
 }  // namespace petune::cli

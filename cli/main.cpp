@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   petune::cli::RegisterReproduceCommand(app, &exit_code);
   petune::cli::RegisterTuneCommand(app, &exit_code);
   petune::cli::RegisterDesignCommand(app, &exit_code);
+  petune::cli::RegisterPlotCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

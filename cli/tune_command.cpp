@@ -56,7 +56,8 @@ class ProgressPrinter {
     last_ = now;
     char best[64] = "-";
     if (p.has_best)
-      std::snprintf(best, sizeof best, "%.6g%s", p.best_objective, p.best_feasible ? "" : " (infeasible)");
+      std::snprintf(best, sizeof best, "%.6g%s", p.best_objective,
+                    p.best_feasible ? "" : " (infeasible)");
     if (tty_) {
       const int width = 30;
       const int filled = static_cast<int>(width * static_cast<double>(p.done) / p.budget);
@@ -136,17 +137,21 @@ int RunTune(const TuneArgs& args) {
                         {"wall_time", s.optimize.wall_time},
                         {"out", args.out}};
     nlohmann::json bm = nlohmann::json::object(), sm = nlohmann::json::object();
-    for (const auto& [k, v] : s.best.metrics) bm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-    for (const auto& [k, v] : s.baseline.metrics) sm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    for (const auto& [k, v] : s.best.metrics)
+      bm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    for (const auto& [k, v] : s.baseline.metrics)
+      sm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
     j["best_metrics"] = bm;
     j["baseline_metrics"] = sm;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << s.BriefReport() << "\n";
-    std::printf("start: messages %g, convergence_time %g s;  best: messages %g, convergence_time %g s\n",
-                metric(s.baseline.metrics, "messages"), metric(s.baseline.metrics, "convergence_time"),
-                metric(s.best.metrics, "messages"), metric(s.best.metrics, "convergence_time"));
-    std::cout << "wrote " << (dir / "best.json").string() << ", history.csv, run.sqlite, report.md\n";
+    std::printf(
+        "start: messages %g, convergence_time %g s;  best: messages %g, convergence_time %g s\n",
+        metric(s.baseline.metrics, "messages"), metric(s.baseline.metrics, "convergence_time"),
+        metric(s.best.metrics, "messages"), metric(s.best.metrics, "convergence_time"));
+    std::cout << "wrote " << (dir / "best.json").string()
+              << ", history.csv, run.sqlite, report.md\n";
   }
   if (s.status == "stopped") {
     std::cerr << "petune: interrupted after " << s.optimize.evaluations

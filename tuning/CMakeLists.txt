@@ -1,7 +1,16 @@
 # petune::tuning — parameter spaces, batch evaluator, optimiser adapters
 # (NLopt, Ceres, Ipopt), run journal (SQLite), export.
 add_library(petune_tuning
-  src/tuning.cpp
+  src/spec.cpp
+  src/space.cpp
+  src/problem.cpp
+  src/evaluator.cpp
+  src/ceres_fit.cpp
+  src/ceres_tuning.cpp
+  src/journal.cpp
+  src/optimizer.cpp
+  src/tuner.cpp
+  src/design.cpp
 )
 add_library(petune::tuning ALIAS petune_tuning)
 target_include_directories(petune_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

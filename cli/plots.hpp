@@ -1,0 +1,52 @@
+// Figures of petune output directories, as gnuplot scripts plus the derived
+// data they read (used by `petune plot`). Nothing here runs gnuplot or
+// prints: the builders only read the directory and return file contents.
+//
+// Adding figures for a new kind of output directory (tune, pareto, ...):
+// write a builder `FigureSet XxxFigures(const std::filesystem::path& dir,
+// const FigureContext&)` and add a DirectoryKind entry to the table in
+// plots.cpp; PlanFigures picks the first kind whose files are present.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace petune::cli::plots {
+
+enum class Format { kPng, kSvg };
+
+// Where and how the figures are written.
+struct FigureContext {
+  std::filesystem::path fig_dir;  // absolute; scripts, data and figures go here
+  Format format = Format::kPng;
+};
+
+// A file to write into fig_dir: `name` is relative to it.
+struct OutputFile {
+  std::string name;
+  std::string contents;
+};
+
+// The scripts (one per figure, `<figure>.gp` drawing `<figure>.<format>`)
+// and the data files they read.
+struct FigureSet {
+  std::string kind;              // e.g. "simulate"
+  std::filesystem::path source;  // the directory the figures describe
+  std::vector<OutputFile> data;
+  std::vector<OutputFile> scripts;
+};
+
+// Figures of a `petune simulate --out DIR` directory (trajectories.csv,
+// events.csv, summary.json, problem.json). Throws petune::InputError when a
+// file is missing or malformed.
+FigureSet SimulationFigures(const std::filesystem::path& dir, const FigureContext& context);
+
+// Detects what kind of petune output `dir` is and builds its figures.
+// Throws petune::InputError (missing directory, unknown or unsupported kind).
+FigureSet PlanFigures(const std::filesystem::path& dir, const FigureContext& context);
+
+// `text` as a single-quoted gnuplot string literal ('' escapes a quote).
+std::string GnuplotString(const std::string& text);
+
+}  // namespace petune::cli::plots

@@ -1,0 +1,264 @@
+#include "petune/objectives/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <random>
+
+#include "petune/theory/theory.hpp"
+
+namespace petune::objectives {
+namespace {
+
+const char* const kChannelSuffix[3] = {"a", "b", "c"};
+
+double NotConvergedTime(const Problem& problem, const MetricsOptions& options) {
+  return std::isnan(options.not_converged_time) ? 2.0 * problem.simulation.horizon
+                                                : options.not_converged_time;
+}
+
+// U(−1, 1) from a 64-bit engine without std::uniform_real_distribution, whose
+// output is implementation-defined: scenarios must not change with the libc++.
+double Symmetric(std::mt19937_64& engine) {
+  return 2.0 * (static_cast<double>(engine() >> 11) * 0x1.0p-53) - 1.0;
+}
+
+}  // namespace
+
+const char* EvaluationStatusName(EvaluationStatus status) {
+  switch (status) {
+    case EvaluationStatus::kOk:
+      return "ok";
+    case EvaluationStatus::kNotConverged:
+      return "not_converged";
+    case EvaluationStatus::kDiverged:
+      return "diverged";
+    case EvaluationStatus::kUncertified:
+      return "uncertified";
+    case EvaluationStatus::kInvalid:
+      return "invalid";
+  }
+  return "invalid";
+}
+
+int Severity(EvaluationStatus status) { return static_cast<int>(status); }
+
+bool MetricsOptions::IsValid(std::string* error) const {
+  if (!(std::isnan(not_converged_time) ||
+        (std::isfinite(not_converged_time) && not_converged_time > 0.0))) {
+    *error = "not_converged_time must be NaN (2 x horizon) or a positive number";
+    return false;
+  }
+  if (!(std::isfinite(failure_value) && failure_value > 0.0)) {
+    *error = "failure_value must be a positive finite number";
+    return false;
+  }
+  return true;
+}
+
+const std::vector<std::string>& MetricNames() {
+  static const std::vector<std::string> names = {"events_a",
+                                                 "events_b",
+                                                 "events_c",
+                                                 "events_total",
+                                                 "messages",
+                                                 "convergence_time",
+                                                 "iae",
+                                                 "ise",
+                                                 "final_error",
+                                                 "max_error",
+                                                 "control_effort",
+                                                 "min_inter_event_a",
+                                                 "min_inter_event_b",
+                                                 "min_inter_event_c",
+                                                 "margin_T",
+                                                 "margin_Ts",
+                                                 "certified",
+                                                 "phi8_max",
+                                                 "decay_rate",
+                                                 "ultimate_bound"};
+  return names;
+}
+
+bool IsMetricName(const std::string& name, int followers) {
+  const auto& names = MetricNames();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return true;
+  for (const char* c : kChannelSuffix) {
+    const std::string prefix = std::string("events_") + c + ".";
+    if (name.rfind(prefix, 0) == 0) {
+      const std::string rest = name.substr(prefix.size());
+      if (rest.empty() || rest.size() > 4 ||
+          !std::all_of(rest.begin(), rest.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+        return false;
+      const int i = std::stoi(rest);
+      return i >= 1 && i <= followers;
+    }
+  }
+  return false;
+}
+
+MetricValues TheoryMargins(const Problem& problem) {
+  MetricValues m;
+  m["margin_T"] = -1.0;
+  m["margin_Ts"] = -1.0;
+  m["certified"] = 0.0;
+  m["phi8_max"] = -1.0;
+  try {
+    const theory::CertificationReport report = theory::Certify(problem);
+    m["certified"] = report.certified ? 1.0 : 0.0;
+    const theory::BoundsReport& b = report.bounds;
+    if (std::isfinite(b.T_max) && b.T_max > 0) m["margin_T"] = 1.0 - b.T / b.T_max;
+    double ts = std::numeric_limits<double>::infinity();
+    for (const theory::FollowerBounds& f : b.followers) {
+      const double bound = problem.design.petm_c ? f.Ts_max_petm_c : f.Ts_max;
+      ts = std::min(ts, std::isfinite(bound) && bound > 0 ? 1.0 - f.Ts / bound : -1.0);
+    }
+    if (std::isfinite(ts)) m["margin_Ts"] = ts;
+    if (problem.design.petm_c && std::isfinite(b.phi8_max)) m["phi8_max"] = b.phi8_max;
+  } catch (const std::exception&) {
+    // A bound that cannot be computed leaves the pessimistic defaults.
+  }
+  return m;
+}
+
+Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std::string reason,
+                            const MetricsOptions& options) {
+  Evaluation e;
+  e.status = status;
+  e.reason = std::move(reason);
+  for (const std::string& name : MetricNames()) e.metrics[name] = options.failure_value;
+  e.metrics["certified"] = 0.0;
+  e.metrics["margin_T"] = e.metrics["margin_Ts"] = -1.0;
+  e.metrics["decay_rate"] = 0.0;
+  for (int c = 0; c < 3; ++c)
+    for (int i = 1; i <= problem.system.N(); ++i)
+      e.metrics[std::string("events_") + kChannelSuffix[c] + "." + std::to_string(i)] =
+          options.failure_value;
+  return e;
+}
+
+Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result,
+                          const MetricsOptions& options) {
+  if (result.status != SimulationStatus::kCompleted) {
+    return FailedEvaluation(problem, EvaluationStatus::kDiverged,
+                            result.message.empty() ? "diverged" : result.message, options);
+  }
+  Evaluation e;
+  MetricValues& m = e.metrics;
+  int total = 0;
+  for (int c = 0; c < 3; ++c) {
+    const ChannelEvents& ev = result.events[c];
+    const int count = ev.total();
+    total += count;
+    m[std::string("events_") + kChannelSuffix[c]] = count;
+    for (int i = 0; i < problem.system.N(); ++i) {
+      const int ci = i < static_cast<int>(ev.counts.size()) ? ev.counts[i] : 0;
+      m[std::string("events_") + kChannelSuffix[c] + "." + std::to_string(i + 1)] = ci;
+    }
+    // No trigger at all: the guaranteed interval is the whole horizon.
+    m[std::string("min_inter_event_") + kChannelSuffix[c]] =
+        std::isnan(ev.min_inter_event) ? problem.simulation.horizon : ev.min_inter_event;
+  }
+  m["events_total"] = total;
+  m["messages"] = result.messages;
+  m["convergence_time"] =
+      result.converged() ? result.convergence_time : NotConvergedTime(problem, options);
+  m["iae"] = result.iae;
+  m["ise"] = result.ise;
+  m["final_error"] = result.final_error;
+  m["max_error"] = result.max_error;
+  m["control_effort"] = result.control_effort;
+  if (options.theory_margins) {
+    for (const auto& [k, v] : TheoryMargins(problem)) m[k] = v;
+  }
+  bool finite = true;
+  for (const auto& [k, v] : m) finite = finite && std::isfinite(v);
+  if (!finite) {
+    return FailedEvaluation(problem, EvaluationStatus::kDiverged, "non-finite metric", options);
+  }
+  if (!result.converged()) {
+    e.status = EvaluationStatus::kNotConverged;
+    e.reason = "max_i |e_i| not below " + std::to_string(problem.simulation.convergence_tol) +
+               " at the horizon";
+  } else {
+    e.status = EvaluationStatus::kOk;
+  }
+  return e;
+}
+
+bool ScenarioOptions::IsValid(std::string* error) const {
+  if (count < 0 || count > 100000) {
+    *error = "count must lie in [0, 100000]";
+    return false;
+  }
+  if (!(std::isfinite(x0_spread) && x0_spread >= 0) ||
+      !(std::isfinite(v0_spread) && v0_spread >= 0)) {
+    *error = "spreads must be finite and >= 0";
+    return false;
+  }
+  if (count == 0 && !include_nominal) {
+    *error = "no scenario: count is 0 and the nominal scenario is excluded";
+    return false;
+  }
+  return true;
+}
+
+std::vector<Problem> MakeScenarios(const Problem& problem, const ScenarioOptions& options) {
+  std::vector<Problem> out;
+  if (options.include_nominal) out.push_back(problem);
+  for (int k = 0; k < options.count; ++k) {
+    // One engine per scenario, seeded from (seed, k): scenario k does not
+    // depend on how many scenarios there are.
+    std::seed_seq seq{static_cast<std::uint32_t>(options.seed),
+                      static_cast<std::uint32_t>(options.seed >> 32),
+                      static_cast<std::uint32_t>(k)};
+    std::mt19937_64 engine(seq);
+    Problem p = problem;
+    for (Eigen::Index j = 0; j < p.system.leader.v0.size(); ++j)
+      p.system.leader.v0[j] += options.v0_spread * Symmetric(engine);
+    for (FollowerModel& f : p.system.followers)
+      for (Eigen::Index j = 0; j < f.x0.size(); ++j)
+        f.x0[j] += options.x0_spread * Symmetric(engine);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggregate aggregate) {
+  if (evaluations.empty()) return {};
+  if (evaluations.size() == 1) return evaluations.front();
+  Evaluation out;
+  out.status = EvaluationStatus::kOk;
+  for (std::size_t k = 0; k < evaluations.size(); ++k) {
+    const Evaluation& e = evaluations[k];
+    if (Severity(e.status) > Severity(out.status)) {
+      out.status = e.status;
+      out.reason = "scenario " + std::to_string(k) + ": " + e.reason;
+    }
+  }
+  for (const auto& [name, first] : evaluations.front().metrics) {
+    if (name == "margin_T" || name == "margin_Ts" || name == "certified" || name == "phi8_max") {
+      out.metrics[name] = first;
+      continue;
+    }
+    // "max" is the worst case: the largest value, except for minimum
+    // inter-event times and decay rates, where smaller is worse.
+    const bool smaller_is_worse = name.rfind("min_inter_event", 0) == 0 || name == "decay_rate";
+    double acc = aggregate == Aggregate::kMax
+                     ? (smaller_is_worse ? 1.0 : -1.0) * std::numeric_limits<double>::infinity()
+                     : 0.0;
+    for (const Evaluation& e : evaluations) {
+      const auto it = e.metrics.find(name);
+      const double v = it == e.metrics.end() ? first : it->second;
+      if (aggregate == Aggregate::kMean) {
+        acc += v;
+      } else {
+        acc = smaller_is_worse ? std::min(acc, v) : std::max(acc, v);
+      }
+    }
+    out.metrics[name] = aggregate == Aggregate::kMax ? acc : acc / evaluations.size();
+  }
+  return out;
+}
+
+}  // namespace petune::objectives

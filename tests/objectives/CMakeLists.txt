@@ -1,0 +1,3 @@
+# tests for objectives: metrics, penalties, scenarios, aggregation.
+petune_add_test(test_objectives test_metrics.cpp)
+target_link_libraries(test_objectives PRIVATE petune::tuning)

@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "petune/core/paper_example.hpp"
+#include "petune/core/simulator.hpp"
+#include "petune/objectives/metrics.hpp"
+
+namespace petune::objectives {
+namespace {
+
+TEST(Metrics, PaperExampleCountsAndMargins) {
+  const Problem p = PaperExampleProblem();
+  const SimulationResult r = Simulate(p, RunOptions{false, false});
+  const Evaluation e = EvaluateResult(p, r);
+  EXPECT_EQ(e.status, EvaluationStatus::kOk);
+  EXPECT_EQ(e.metrics.at("messages"), 173);
+  EXPECT_EQ(e.metrics.at("events_a"), 106);
+  EXPECT_EQ(e.metrics.at("events_b"), 93);
+  EXPECT_EQ(e.metrics.at("events_a.1"), 17);
+  EXPECT_EQ(e.metrics.at("events_b.4"), 21);
+  EXPECT_EQ(e.metrics.at("events_total"), 199);
+  EXPECT_NEAR(e.metrics.at("convergence_time"), 4.58, 0.02);
+  EXPECT_EQ(e.metrics.at("certified"), 1.0);
+  EXPECT_GT(e.metrics.at("margin_T"), 0.8);
+  EXPECT_GT(e.metrics.at("margin_Ts"), 0.8);
+  for (const char* name :
+       {"iae", "ise", "final_error", "control_effort", "min_inter_event_a", "min_inter_event_b"})
+    EXPECT_TRUE(std::isfinite(e.metrics.at(name))) << name;
+}
+
+TEST(Metrics, NotConvergedIsPenalisedNotACrash) {
+  Problem p = PaperExampleProblem();
+  p.simulation.horizon = 1.0;  // far too short to converge
+  const Evaluation e = EvaluateResult(p, Simulate(p, RunOptions{false, false}));
+  EXPECT_EQ(e.status, EvaluationStatus::kNotConverged);
+  EXPECT_FALSE(e.reason.empty());
+  EXPECT_EQ(e.metrics.at("convergence_time"), 2.0);  // 2 x horizon
+  MetricsOptions o;
+  o.not_converged_time = 99;
+  EXPECT_EQ(
+      EvaluateResult(p, Simulate(p, RunOptions{false, false}), o).metrics.at("convergence_time"),
+      99);
+}
+
+TEST(Metrics, DivergedIsPenalised) {
+  Problem p = PaperExampleProblem();
+  for (FollowerDesign& d : p.design.followers)
+    d.K = Eigen::MatrixXd::Constant(1, 2, 5.0);  // unstable
+  const SimulationResult r = Simulate(p, RunOptions{false, false, 1e3});
+  const Evaluation e = EvaluateResult(p, r);
+  EXPECT_EQ(e.status, EvaluationStatus::kDiverged);
+  EXPECT_EQ(e.metrics.at("messages"), MetricsOptions{}.failure_value);
+  EXPECT_EQ(e.metrics.at("certified"), 0.0);
+}
+
+TEST(Metrics, NamesAreKnown) {
+  EXPECT_TRUE(IsMetricName("messages", 4));
+  EXPECT_TRUE(IsMetricName("events_b.4", 4));
+  EXPECT_FALSE(IsMetricName("events_b.5", 4));
+  EXPECT_FALSE(IsMetricName("message", 4));
+  std::string error;
+  EXPECT_TRUE(MetricsOptions{}.IsValid(&error));
+}
+
+TEST(Scenarios, ReproducibleFromSeedAndIndependentOfCount) {
+  const Problem p = PaperExampleProblem();
+  ScenarioOptions o;
+  o.count = 3;
+  o.seed = 7;
+  o.x0_spread = 0.1;
+  o.v0_spread = 0.05;
+  const auto a = MakeScenarios(p, o);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a[0].system.followers[0].x0, p.system.followers[0].x0);  // nominal first
+  EXPECT_NE(a[1].system.followers[0].x0, p.system.followers[0].x0);
+  o.count = 5;
+  const auto b = MakeScenarios(p, o);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a[k].system.leader.v0, b[k].system.leader.v0);
+    EXPECT_EQ(a[k].system.followers[3].x0, b[k].system.followers[3].x0);
+  }
+  o.seed = 8;
+  EXPECT_NE(MakeScenarios(p, o)[1].system.leader.v0, a[1].system.leader.v0);
+}
+
+TEST(Scenarios, AggregateMaxAndMean) {
+  Evaluation a, b;
+  a.status = EvaluationStatus::kOk;
+  b.status = EvaluationStatus::kNotConverged;
+  b.reason = "slow";
+  a.metrics = {{"messages", 10}, {"certified", 1}};
+  b.metrics = {{"messages", 20}, {"certified", 1}};
+  const Evaluation mx = AggregateEvaluations({a, b}, Aggregate::kMax);
+  EXPECT_EQ(mx.metrics.at("messages"), 20);
+  EXPECT_EQ(mx.status, EvaluationStatus::kNotConverged);
+  EXPECT_NE(mx.reason.find("scenario 1"), std::string::npos);
+  EXPECT_EQ(AggregateEvaluations({a, b}, Aggregate::kMean).metrics.at("messages"), 15);
+}
+
+}  // namespace
+}  // namespace petune::objectives

@@ -1,0 +1,9 @@
+# tests for tuning: every method on analytic problems (one harness), the
+# spec's validation, determinism across thread counts, kill-and-resume.
+petune_add_test(test_tuning
+  test_harness.cpp
+  test_spec.cpp
+  test_run.cpp
+  test_design_ceres.cpp
+)
+target_link_libraries(test_tuning PRIVATE petune::tuning)

@@ -1,0 +1,123 @@
+#include <gtest/gtest.h>
+
+#include "petune/core/errors.hpp"
+#include "petune/core/paper_example.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/theory/theory.hpp"
+#include "petune/tuning/problem.hpp"
+#include "petune/tuning/space.hpp"
+#include "petune/tuning/spec.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using nlohmann::json;
+
+json Minimal() {
+  return json::parse(R"({
+    "parameters": [{"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log"}],
+    "objective": {"minimize": "messages", "constraints": ["convergence_time <= baseline"]}
+  })");
+}
+
+std::string ErrorOf(const json& spec) {
+  try {
+    ParseTuningSpec(spec, PaperExampleProblem());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Spec, ParsesMinimalAndExamples) {
+  const TuningSpec s = ParseTuningSpec(Minimal(), PaperExampleProblem());
+  EXPECT_EQ(s.parameters.size(), 1u);
+  EXPECT_EQ(s.objective.constraints.size(), 1u);
+  EXPECT_TRUE(s.objective.constraints[0].baseline);
+  EXPECT_EQ(s.method.name, "cobyla");
+  const Problem paper = io::LoadProblemFile(PETUNE_SOURCE_DIR "/examples/paper/problem.json");
+  const TuningSpec t =
+      ParseTuningSpec(io::ReadJsonFile(PETUNE_SOURCE_DIR "/examples/paper/tune.json"), paper);
+  EXPECT_GT(t.parameters.size(), 5u);
+}
+
+TEST(Spec, ErrorsNameTheField) {
+  json j = Minimal();
+  j["parameters"][0]["upper"] = 0.01;
+  EXPECT_EQ(ErrorOf(j).rfind("parameters[0].upper:", 0), 0u) << ErrorOf(j);
+  j = Minimal();
+  j["parameters"][0]["name"] = "iota_sp";
+  EXPECT_NE(ErrorOf(j).find("parameters[0].name:"), std::string::npos);
+  j = Minimal();
+  j["objective"]["constraints"][0] = "convergence_tim <= 3";
+  EXPECT_EQ(ErrorOf(j).rfind("objective.constraints[0]:", 0), 0u) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("convergence_time"), std::string::npos);  // suggestion
+  j = Minimal();
+  j["objective"]["constraints"][0] = "final_error < 0.01";
+  EXPECT_EQ(ErrorOf(j).rfind("objective.constraints[0]:", 0), 0u);
+  j = Minimal();
+  j["method"] = {{"name", "cobila"}};
+  EXPECT_EQ(ErrorOf(j).rfind("method.name:", 0), 0u);
+  j = Minimal();
+  j["budgett"] = 3;
+  EXPECT_EQ(ErrorOf(j).rfind("budgett:", 0), 0u);
+  j = Minimal();
+  j["budget"] = 0;
+  EXPECT_EQ(ErrorOf(j).rfind("budget:", 0), 0u);
+  j = Minimal();
+  j["parameters"].push_back({{"name", "mu1"}, {"lower", 1}, {"upper", 5}, {"per_follower", true}});
+  EXPECT_EQ(ErrorOf(j).rfind("parameters[1].per_follower:", 0), 0u);
+  j = Minimal();
+  j["parameters"].push_back({{"name", "T_fraction"}, {"lower", 0.1}, {"upper", 1.5}});
+  EXPECT_EQ(ErrorOf(j).rfind("parameters[1].lower:", 0), 0u);
+  j = Minimal();
+  j["parameters"].push_back({{"name", "K_poles"}, {"lower", -5}, {"upper", 1}});
+  EXPECT_EQ(ErrorOf(j).rfind("parameters[1].upper:", 0), 0u);
+  j = Minimal();
+  j["parameters"].push_back({{"name", "K_poles"}, {"lower", -5}, {"upper", -1}});
+  j["parameters"].push_back({{"name", "K"}, {"lower", -5}, {"upper", -1}});
+  EXPECT_EQ(ErrorOf(j).rfind("parameters[2].name:", 0), 0u);
+  j = Minimal();
+  j["parameters"][0]["followers"] = {1, 5};
+  EXPECT_EQ(ErrorOf(j).rfind("parameters[0].followers[1]:", 0), 0u);
+  j = Minimal();
+  j["scenarios"] = {{"count", 2}, {"aggregate", "median"}};
+  EXPECT_EQ(ErrorOf(j).rfind("scenarios.aggregate:", 0), 0u);
+}
+
+TEST(Space, CertifiedParameterisationsDecode) {
+  const Problem base = PaperExampleProblem();
+  const json j = json::parse(R"({
+    "parameters": [
+      {"name": "mu1", "lower": 1, "upper": 10, "scale": "log"},
+      {"name": "K_poles", "lower": -8, "upper": -0.5, "per_follower": true},
+      {"name": "L_poles", "lower": -8, "upper": -0.5, "scale": "log"},
+      {"name": "T_fraction", "lower": 0.1, "upper": 0.9},
+      {"name": "Ts_fraction", "lower": 0.1, "upper": 0.9, "per_follower": true}
+    ],
+    "objective": {"minimize": "messages"}})");
+  const TuningSpec spec = ParseTuningSpec(j, base);
+  const ParameterSpace space(base, spec.parameters);
+  EXPECT_EQ(space.dimension(), 1u + 8u + 2u + 1u + 4u);
+  EXPECT_EQ(space.names()[1], "K_poles.1[0]");
+  const Vector x0 = space.Initial();
+  for (std::size_t k = 0; k < x0.size(); ++k) {
+    EXPECT_GE(x0[k], space.lower()[k]);
+    EXPECT_LE(x0[k], space.upper()[k]);
+  }
+  // The initial point reproduces the paper's design (up to rounding).
+  const Problem p0 = space.Decode(x0);
+  EXPECT_NEAR(p0.design.T, base.design.T, 1e-12);
+  EXPECT_NEAR(p0.design.followers[2].K(0, 1), base.design.followers[2].K(0, 1), 1e-9);
+  // Corners of the box are certified too.
+  for (const Vector* corner : {&space.lower(), &space.upper()}) {
+    const Problem p = space.Decode(*corner);
+    EXPECT_TRUE(theory::Certify(p).certified) << theory::Certify(p).BriefReport();
+  }
+  const Vector e = space.External(space.upper());
+  EXPECT_NEAR(e[0], 10.0, 1e-12);
+  EXPECT_NEAR(e[9], -8.0, 1e-12);  // log10 of −pole: the upper end is the fastest pole
+}
+
+}  // namespace
+}  // namespace petune::tuning

@@ -1,0 +1,61 @@
+// Batch evaluation over a thread pool. Results come back in the order of the
+// inputs and each depends on its x alone, so a batch gives bit-identical
+// results with 1 thread and with N.
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "petune/tuning/problem.hpp"
+
+namespace petune::tuning {
+
+// Fixed workers running parallel-for jobs; one job at a time.
+class ThreadPool {
+ public:
+  // threads <= 0: all cores (std::thread::hardware_concurrency).
+  explicit ThreadPool(int threads = 0);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int size() const { return size_; }
+  // Calls task(i) for i in [0, n) across the workers and the caller; returns
+  // when all are done, rethrowing the exception of the lowest failing i.
+  void ParallelFor(std::size_t n, const std::function<void(std::size_t)>& task);
+
+ private:
+  void Work();
+  void RunShare();
+  int size_ = 1;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  const std::function<void(std::size_t)>* task_ = nullptr;
+  std::size_t n_ = 0, next_ = 0, finished_ = 0;
+  std::size_t generation_ = 0;
+  int busy_ = 0;
+  bool stop_ = false;
+  std::vector<std::exception_ptr> errors_;
+};
+
+int DefaultThreadCount();
+
+class BatchEvaluator {
+ public:
+  BatchEvaluator(const TuningProblem& problem, ThreadPool& pool) : problem_(problem), pool_(pool) {}
+  std::vector<EvaluationDetail> Evaluate(const std::vector<Vector>& xs) const;
+  const TuningProblem& problem() const { return problem_; }
+  int threads() const { return pool_.size(); }
+
+ private:
+  const TuningProblem& problem_;
+  ThreadPool& pool_;
+};
+
+}  // namespace petune::tuning

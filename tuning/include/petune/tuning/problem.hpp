@@ -1,0 +1,94 @@
+// One problem interface for every optimiser, pagmo-style: fitness(x) returns
+// the objectives followed by the inequality constraints (each ≤ 0 when
+// satisfied), bounds() the box. Implementations must be thread-safe
+// (fitness is const and called from many threads at once).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "petune/core/model.hpp"
+#include "petune/objectives/metrics.hpp"
+#include "petune/tuning/space.hpp"
+#include "petune/tuning/spec.hpp"
+
+namespace petune::tuning {
+
+using Vector = std::vector<double>;
+
+// Everything one evaluation produces (what the journal stores).
+struct EvaluationDetail {
+  Vector fitness;                     // nobj objectives, then nic constraints
+  Vector residuals;                   // least-squares problems only
+  objectives::Evaluation evaluation;  // status, reason, metrics
+  nlohmann::json parameters;          // the decoded design (problem file "design" section)
+  double wall_time = 0.0;             // s (filled by BatchEvaluator)
+};
+
+class TuningProblem {
+ public:
+  virtual ~TuningProblem() = default;
+  virtual Vector fitness(const Vector& x) const = 0;
+  virtual std::pair<Vector, Vector> get_bounds() const = 0;
+  virtual std::size_t get_nobj() const { return 1; }
+  virtual std::size_t get_nic() const { return 0; }  // inequality constraints (≤ 0)
+  virtual std::size_t get_nec() const { return 0; }  // equality constraints (not used yet)
+  virtual std::string get_name() const { return "problem"; }
+  // Least-squares form (Ceres): ½‖r(x)‖² is fitness[0].
+  virtual bool has_residuals() const { return false; }
+  virtual std::size_t residual_count() const { return 0; }
+  // The full evaluation; the default wraps fitness().
+  virtual EvaluationDetail Evaluate(const Vector& x) const;
+};
+
+// A constraint vector is satisfied when every entry is ≤ tolerance.
+double ConstraintViolation(const Vector& fitness, std::size_t nobj);
+
+// The simulation-based problem of a tuning spec: x -> design (ParameterSpace)
+// -> scenarios -> simulations -> metrics -> weighted objective + constraints.
+class SimulationProblem final : public TuningProblem {
+ public:
+  // `baseline` holds the starting design's metrics for constraints written
+  // "metric <= baseline" (EvaluateBaseline computes them).
+  SimulationProblem(const Problem& base, const TuningSpec& spec,
+                    const objectives::MetricValues& baseline);
+
+  Vector fitness(const Vector& x) const override { return Evaluate(x).fitness; }
+  std::pair<Vector, Vector> get_bounds() const override;
+  std::size_t get_nic() const override { return limits_.size(); }
+  std::string get_name() const override { return "petune simulation problem"; }
+  bool has_residuals() const override { return residual_count_ > 0; }
+  std::size_t residual_count() const override { return residual_count_; }
+  EvaluationDetail Evaluate(const Vector& x) const override;
+
+  // The metrics of one explicit problem (the same pipeline as Evaluate).
+  objectives::Evaluation EvaluateProblem(const Problem& problem, Vector* residuals = nullptr) const;
+  // fitness from metrics (objective, normalised constraints).
+  Vector FitnessFromMetrics(const objectives::MetricValues& metrics) const;
+
+  const ParameterSpace& space() const { return space_; }
+  const TuningSpec& spec() const { return spec_; }
+  // The resolved constraint limits (baseline substituted).
+  const std::vector<double>& limits() const { return limits_; }
+
+ private:
+  ParameterSpace space_;
+  TuningSpec spec_;
+  std::vector<double> limits_;
+  bool trajectories_ = false;
+  std::size_t residual_count_ = 0;
+};
+
+// The metrics of the base problem's own design (no decoding), for baselines
+// and reports.
+objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec& spec);
+
+// Decay fit ‖e(t)‖ ≈ a e^{−λ t} + b on max_i ‖e_i(t)‖ (Ceres, see ceres_fit.hpp),
+// added as decay_rate (λ) and ultimate_bound (b).
+void AddDecayMetrics(const SimulationResult& result, objectives::MetricValues* metrics);
+
+}  // namespace petune::tuning

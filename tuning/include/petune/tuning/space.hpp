@@ -1,0 +1,58 @@
+// The parameter space: decision vector x <-> design. Optimisers see x in
+// internal coordinates (log10 of the value for log-scaled parameters, of
+// −pole for log-scaled poles) within box bounds; Decode applies x to the
+// starting problem in a fixed order — numbers, then gains, then the period
+// fractions (T_max depends on μ, 𝒯_max,i on K_i, L_i) — so that every point
+// of a space built only from certified parameterisations is certified.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "petune/core/model.hpp"
+#include "petune/tuning/spec.hpp"
+
+namespace petune::tuning {
+
+class ParameterSpace {
+ public:
+  // Throws InputError when a parameter does not fit the problem.
+  ParameterSpace(const Problem& base, std::vector<FreeParameter> parameters);
+
+  std::size_t dimension() const { return lower_.size(); }
+  const std::vector<double>& lower() const { return lower_; }  // internal coordinates
+  const std::vector<double>& upper() const { return upper_; }
+  // One name per variable: "iota_psi.2", "K_poles.1[0]", "mu1".
+  const std::vector<std::string>& names() const { return names_; }
+
+  // The starting point: the spec's initial values, else the base design's
+  // (clamped into the bounds).
+  std::vector<double> Initial() const;
+
+  // The base problem with x applied. Throws petune::Error (InputError or
+  // NumericalError) when the design cannot be built.
+  Problem Decode(const std::vector<double>& x) const;
+
+  // x in the parameters' own units (the inverse of the internal scaling).
+  std::vector<double> External(const std::vector<double>& x) const;
+  std::vector<double> Internal(const std::vector<double>& external) const;
+
+  const Problem& base() const { return base_; }
+  const std::vector<FreeParameter>& parameters() const { return parameters_; }
+
+ private:
+  struct Block {
+    std::size_t parameter;  // index into parameters_
+    int follower;           // 1-based; 0 = shared
+    std::size_t offset;     // first variable
+    std::size_t width;
+  };
+  Problem base_;
+  std::vector<FreeParameter> parameters_;
+  std::vector<Block> blocks_;
+  std::vector<double> lower_, upper_;
+  std::vector<std::string> names_;
+  std::vector<bool> log_, negate_;  // per variable
+};
+
+}  // namespace petune::tuning

@@ -1,0 +1,99 @@
+// The tuning spec (docs/tuning.md): free parameters with bounds and scales,
+// certified parameterisations, the objective and its constraints, the method
+// and its options, the budget, the seed and the scenarios.
+//
+// ParseTuningSpec validates everything against the problem (follower count,
+// metric names) and throws petune::InputError naming the field, e.g.
+// "parameters[2].upper: must be greater than lower (0.5)".
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "petune/core/model.hpp"
+#include "petune/objectives/metrics.hpp"
+
+namespace petune::tuning {
+
+enum class Scale { kLinear, kLog };
+
+// What a free parameter sets in the design.
+enum class ParameterRole {
+  kNumber,      // a §5 number parameter (mu1, iota_psi, sigma, ...)
+  kTFraction,   // T = θ · T_max(μ, graph)          (eq:10-1), θ ∈ (0, 1)
+  kTsFraction,  // 𝒯^i = θ_i · 𝒯_max,i(K_i, L_i)     (eq:16-1 / eq:16-1-2-1)
+  kKPoles,      // K_i from real closed-loop poles of A_i + B_i K_i (n_i values)
+  kLPoles,      // L_i from real poles of A_i + L_i C_mi (n_i values)
+  kKLqr,        // K_i = LQR(diag(q), I): n_i state weights
+  kLKalman,     // L_i = Kalman(diag(w), I): n_i process weights
+  kKEntries,    // K_i entries, row-major (m_i n_i values; not Hurwitz by construction)
+  kLEntries,    // L_i entries, row-major (n_i ny_i values)
+};
+
+struct FreeParameter {
+  std::string name;  // as written in the spec ("iota_psi", "K_poles", ...)
+  ParameterRole role = ParameterRole::kNumber;
+  double lower = 0.0, upper = 1.0;  // in the parameter's own units (poles: < 0)
+  Scale scale = Scale::kLinear;     // log: log10 of the value (poles: of −pole)
+  // Followers (1-based) with their own variables; empty = one shared value
+  // for all followers (or a design-wide parameter such as mu1).
+  std::vector<int> followers;
+  std::vector<double> initial;  // empty: from the problem's design; 1 or width values
+};
+
+enum class ConstraintOp { kLessEqual, kGreaterEqual };
+
+struct Constraint {
+  std::string metric;
+  ConstraintOp op = ConstraintOp::kLessEqual;
+  bool baseline = false;  // limit = the starting design's value of the metric
+  double limit = 0.0;     // when !baseline (resolved to the baseline value before a run)
+  std::string text;       // as written, for reports
+};
+
+struct ObjectiveSpec {
+  std::vector<std::pair<std::string, double>> weights;  // f = Σ w · metric (minimised)
+  std::vector<Constraint> constraints;                  // g ≤ 0 each, normalised by |limit|
+  std::vector<std::string> Metrics() const;             // every metric used
+};
+
+struct MethodSpec {
+  // "cobyla", "bobyqa", "direct_l", "crs2", "isres", "mlsl", "neldermead",
+  // "sbplx" (NLopt), "random" (batch uniform sampling), "ceres".
+  std::string name = "cobyla";
+  std::string local = "bobyqa";  // mlsl's local solver and auglag's subsidiary choice
+  double initial_step = 0.1;     // local methods: fraction of each variable's range
+  double xtol_rel = 1e-8;        // NLopt stopping tolerance on x (relative)
+  double ftol_rel = 0.0;         // NLopt stopping tolerance on f (0: off)
+  int population = 0;            // crs2 / isres / mlsl population (0: NLopt's default)
+  int local_budget = 0;          // evaluations per local solve (mlsl, auglag); 0: budget / 10
+  int batch = 0;                 // random: points per batch (0: 8 x threads, at least 16)
+  bool start_at_initial = true;  // random: evaluate the initial point first
+  // ceres: the least-squares objective, "ise" (residuals ‖e(t)‖ √dt over time).
+  std::string residuals = "ise";
+};
+
+struct TuningSpec {
+  std::vector<FreeParameter> parameters;
+  ObjectiveSpec objective;
+  MethodSpec method;
+  std::int64_t budget = 500;  // evaluations
+  std::uint64_t seed = 1;
+  objectives::ScenarioOptions scenarios;
+  objectives::MetricsOptions metrics;
+  bool require_certified = true;  // an uncertified design is a failed evaluation
+  nlohmann::json source;          // the spec as read
+
+  // Metrics that need trajectories (decay_rate, ultimate_bound, ceres residuals).
+  bool NeedsTrajectories() const;
+};
+
+// Parses and validates a spec for `problem`. Throws InputError naming the field.
+TuningSpec ParseTuningSpec(const nlohmann::json& document, const Problem& problem);
+
+// The names a spec may use for free parameters besides the §5 numbers.
+const std::vector<std::string>& ParameterisationNames();
+
+}  // namespace petune::tuning

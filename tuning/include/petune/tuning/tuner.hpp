@@ -1,0 +1,60 @@
+// A complete tuning run: baseline, parameter space, simulation problem,
+// method, journal (create or resume), best design, and the exports of
+// `petune tune` (best.json, history.csv, report.md).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "petune/core/model.hpp"
+#include "petune/objectives/metrics.hpp"
+#include "petune/tuning/optimizer.hpp"
+#include "petune/tuning/spec.hpp"
+
+namespace petune::tuning {
+
+struct TuneOptions {
+  int threads = 0;                                   // <= 0: all cores
+  std::string journal_path;                          // "" = no journal (resume impossible)
+  bool resume = false;                               // continue the journal at journal_path
+  std::optional<std::uint64_t> seed;                 // overrides the spec's seed
+  std::function<bool()> stop;                        // polled before each evaluation batch
+  std::function<void(const Progress&)> on_progress;  // after each evaluation
+  // A candidate is feasible when every normalised constraint g <= this: it
+  // absorbs round-off such as the starting point's 1e-14 s convergence-time
+  // difference from the baseline (T = θ T_max is the start's T to an ulp).
+  double constraint_tolerance = 1e-12;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct TuneSummary {
+  std::string status = "not run";  // "improved", "no improvement", "infeasible", "stopped"
+  OptimizeSummary optimize;
+  std::uint64_t seed = 0;
+  objectives::Evaluation baseline;  // the starting design
+  objectives::Evaluation best;      // the best evaluation's metrics
+  Vector best_fitness, baseline_fitness;
+  bool best_feasible = false;
+  Problem start_problem, best_problem;
+  std::vector<std::string> variable_names;
+  Vector best_external;        // best x in the parameters' units
+  std::vector<double> limits;  // resolved constraint limits
+  std::string BriefReport() const;
+};
+
+// Runs the spec on `problem` (whose design is the starting design).
+// Throws InputError for a bad spec / options / mismatched journal, Error when
+// the journal cannot be written.
+TuneSummary Tune(const Problem& problem, const TuningSpec& spec, const TuneOptions& options);
+
+// Exports. best.json: a complete problem file (io::ProblemToJson) with the
+// tuned design; `petune simulate` on it reproduces the reported metrics.
+nlohmann::json BestProblemJson(const TuneSummary& summary);
+void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const TuningSpec& spec);
+std::string ReportMarkdown(const TuneSummary& summary, const TuningSpec& spec);
+
+}  // namespace petune::tuning

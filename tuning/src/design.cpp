@@ -1,0 +1,324 @@
+#include "petune/tuning/design.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "petune/core/errors.hpp"
+#include "petune/theory/parameterisation.hpp"
+#include "petune/theory/theory.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// Decision vector: [log μ, (K poles_i, L poles_i) for i = 1..N].
+class DesignNlp final : public Ipopt::TNLP {
+ public:
+  DesignNlp(const Problem& p, const DesignOptions& o, double lambda_H)
+      : problem_(p), options_(o), lambda_H_(lambda_H) {
+    n_ = 1;
+    for (const FollowerModel& f : p.system.followers) n_ += 2 * static_cast<Index>(f.n());
+    best_.assign(n_, 0.0);
+  }
+
+  // Starting poles: the current design's (real parts), clamped into the box.
+  std::vector<double> Start() const {
+    std::vector<double> x;
+    x.push_back(std::log(std::clamp(std::max(problem_.design.mu1, problem_.design.mu2),
+                                    options_.decay_rate / lambda_H_ * 1.0001, options_.mu_max)));
+    for (int i = 0; i < problem_.system.N(); ++i) {
+      const FollowerModel& f = problem_.system.followers[i];
+      const FollowerDesign& d = problem_.design.followers[i];
+      for (const Eigen::MatrixXd& M :
+           {Eigen::MatrixXd(f.A + f.B * d.K), Eigen::MatrixXd(f.A + d.L * f.Cm)}) {
+        Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+        std::vector<double> poles;
+        for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k)
+          poles.push_back(es.eigenvalues()[k].real());
+        std::sort(poles.begin(), poles.end());
+        // Distinct poles: pole placement of a repeated pole is ill-conditioned.
+        for (std::size_t k = 0; k < poles.size(); ++k)
+          x.push_back(std::clamp(poles[k], -options_.pole_limit, -options_.decay_rate) -
+                      1e-3 * static_cast<double>(k));
+      }
+    }
+    for (std::size_t k = 1; k < x.size(); ++k)
+      x[k] = std::clamp(x[k], -options_.pole_limit, -options_.decay_rate);
+    return x;
+  }
+
+  // The design at x (periods from the fraction); throws on failure.
+  Problem Apply(const Number* x) const {
+    Problem p = problem_;
+    const double mu = std::exp(x[0]);
+    p.design.mu1 = p.design.mu2 = mu;
+    Index k = 1;
+    for (int i = 0; i < p.system.N(); ++i) {
+      const FollowerModel& f = p.system.followers[i];
+      std::vector<std::complex<double>> kp, lp;
+      for (Eigen::Index j = 0; j < f.n(); ++j) kp.emplace_back(x[k++], 0.0);
+      for (Eigen::Index j = 0; j < f.n(); ++j) lp.emplace_back(x[k++], 0.0);
+      p.design.followers[i].K = theory::GainFromPoles(f.A, f.B, kp);
+      p.design.followers[i].L = theory::ObserverGainFromPoles(f.A, f.Cm, lp);
+    }
+    theory::ApplyPeriodFractions(p, options_.period_fraction, {options_.period_fraction});
+    return p;
+  }
+
+  // Σ log bounds of follower i from its block of x.
+  double FollowerTerm(int i, const Number* block) const {
+    const FollowerModel& f = problem_.system.followers[i];
+    std::vector<std::complex<double>> kp, lp;
+    for (Eigen::Index j = 0; j < f.n(); ++j) kp.emplace_back(block[j], 0.0);
+    for (Eigen::Index j = 0; j < f.n(); ++j) lp.emplace_back(block[f.n() + j], 0.0);
+    const Eigen::MatrixXd L = theory::ObserverGainFromPoles(f.A, f.Cm, lp);
+    double v = std::log(theory::SensorPeriodMax(f.A, L, f.Cm));
+    if (problem_.design.petm_c) {
+      const Eigen::MatrixXd K = theory::GainFromPoles(f.A, f.B, kp);
+      v += std::log(theory::ActuatorPeriodMax(f.A, f.B, K));
+    }
+    return v;
+  }
+
+  // −objective (Ipopt minimises). log T_max = −log μ + const.
+  bool Objective(const Number* x, double* f) const {
+    try {
+      double v =
+          options_.weight_T * std::log(theory::TMax(HMatrix(problem_.system), std::exp(x[0])));
+      Index k = 1;
+      for (int i = 0; i < problem_.system.N(); ++i) {
+        v += FollowerTerm(i, x + k);
+        k += 2 * static_cast<Index>(problem_.system.followers[i].n());
+      }
+      *f = -v;
+      return std::isfinite(v);
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = n_;
+    m = 1;
+    nnz_jac = 1;
+    nnz_h = 0;
+    style = TNLP::C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index n, Number* xl, Number* xu, Index, Number* gl, Number* gu) override {
+    xl[0] = std::log(1e-6);
+    xu[0] = std::log(options_.mu_max);
+    for (Index k = 1; k < n; ++k) xl[k] = -options_.pole_limit, xu[k] = -options_.decay_rate;
+    gl[0] = std::log(options_.decay_rate);  // log μ + log λ_min(H) ≥ log α
+    gu[0] = 2e19;
+    return true;
+  }
+  bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool,
+                          Number*) override {
+    const std::vector<double> s = Start();
+    std::copy(s.begin(), s.begin() + n, x);
+    return true;
+  }
+  bool eval_f(Index, const Number* x, bool, Number& obj) override { return Objective(x, &obj); }
+  bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    std::vector<double> xp(x, x + n);
+    grad[0] = options_.weight_T;  // −d(w_T log T_max)/d log μ = w_T, exactly
+    // Each follower's term depends on its own block only: central differences there.
+    Index k = 1;
+    for (int i = 0; i < problem_.system.N(); ++i) {
+      const Index width = 2 * static_cast<Index>(problem_.system.followers[i].n());
+      for (Index j = k; j < k + width; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+        xp[j] = x[j] + h;
+        double fp = 0, fm = 0;
+        try {
+          fp = -FollowerTerm(i, xp.data() + k);
+          xp[j] = x[j] - h;
+          fm = -FollowerTerm(i, xp.data() + k);
+        } catch (const std::exception&) {
+          return false;
+        }
+        xp[j] = x[j];
+        grad[j] = (fp - fm) / (2 * h);
+      }
+      k += width;
+    }
+    return true;
+  }
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    g[0] = x[0] + std::log(lambda_H_);
+    return true;
+  }
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols,
+                  Number* values) override {
+    if (values == nullptr) {
+      rows[0] = 0;
+      cols[0] = 0;
+    } else {
+      values[0] = 1.0;
+    }
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
+                         const Number*, Index, const Number*, const Number*, Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    best_.assign(x, x + n);
+    objective_ = -obj;
+  }
+
+  const std::vector<double>& best() const { return best_; }
+  double objective() const { return objective_; }
+
+ private:
+  const Problem& problem_;
+  const DesignOptions& options_;
+  double lambda_H_;
+  Index n_ = 0;
+  std::vector<double> best_;
+  double objective_ = 0.0;
+};
+
+double Number_(const nlohmann::json& j, const std::string& key) {
+  if (!j.is_number() || !std::isfinite(j.get<double>()))
+    throw InputError(key, "expected a finite number");
+  return j.get<double>();
+}
+
+std::vector<double> SensorBounds(const Problem& p) {
+  std::vector<double> out;
+  for (int i = 0; i < p.system.N(); ++i) {
+    const FollowerModel& f = p.system.followers[i];
+    const FollowerDesign& d = p.design.followers[i];
+    double b = theory::SensorPeriodMax(f.A, d.L, f.Cm);
+    if (p.design.petm_c) b = std::min(b, theory::ActuatorPeriodMax(f.A, f.B, d.K));
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace
+
+bool DesignOptions::IsValid(std::string* error) const {
+  if (!(decay_rate > 0 && std::isfinite(decay_rate)))
+    return *error = "decay_rate must be > 0", false;
+  if (!(pole_limit > decay_rate && std::isfinite(pole_limit)))
+    return *error = "pole_limit must exceed decay_rate", false;
+  if (!(mu_max > 0 && std::isfinite(mu_max))) return *error = "mu_max must be > 0", false;
+  if (!(period_fraction > 0 && period_fraction < 1))
+    return *error = "period_fraction must lie in (0, 1)", false;
+  if (!(weight_T >= 0 && std::isfinite(weight_T))) return *error = "weight_T must be >= 0", false;
+  if (max_iterations < 1) return *error = "max_iterations must be >= 1", false;
+  if (!(tolerance > 0)) return *error = "tolerance must be > 0", false;
+  return true;
+}
+
+DesignOptions ParseDesignSpec(const nlohmann::json& j) {
+  if (!j.is_object()) throw InputError("spec", "expected an object");
+  DesignOptions o;
+  for (const auto& [k, v] : j.items()) {
+    if (k == "decay_rate") {
+      o.decay_rate = Number_(v, k);
+    } else if (k == "pole_limit") {
+      o.pole_limit = Number_(v, k);
+    } else if (k == "mu_max") {
+      o.mu_max = Number_(v, k);
+    } else if (k == "period_fraction") {
+      o.period_fraction = Number_(v, k);
+    } else if (k == "weight_T") {
+      o.weight_T = Number_(v, k);
+    } else if (k == "max_iterations") {
+      if (!v.is_number_integer()) throw InputError(k, "expected an integer");
+      o.max_iterations = v.get<int>();
+    } else if (k == "tolerance") {
+      o.tolerance = Number_(v, k);
+    } else if (k != "description") {
+      throw InputError(k,
+                       "unknown key (decay_rate, pole_limit, mu_max, period_fraction, "
+                       "weight_T, max_iterations, tolerance)");
+    }
+  }
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError(error.substr(0, error.find(' ')), error);
+  return o;
+}
+
+std::string DesignSummary::BriefReport() const {
+  char b[200];
+  std::snprintf(b, sizeof b, "design %s (%s, %d iterations): mu = %.4g, T_max %.4g -> %.4g s",
+                success ? "found" : "failed", status.c_str(), iterations, mu, T_max_start, T_max);
+  return b;
+}
+
+DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("design", error);
+  const theory::AssumptionReport assumptions = theory::CheckAssumptions(problem);
+  for (const theory::Check& c : assumptions.checks)
+    if (c.required && !c.passed && c.name != "A_BK_hurwitz" && c.name != "A_LCm_hurwitz")
+      throw InputError(c.name, c.message);
+  const Eigen::MatrixXd H = HMatrix(problem.system);
+  const Eigen::VectorXcd ev = H.eigenvalues();
+  double lambda = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < ev.size(); ++k) lambda = std::min(lambda, ev[k].real());
+
+  DesignSummary s;
+  try {
+    s.T_max_start = theory::TMax(H, std::max(problem.design.mu1, problem.design.mu2));
+    s.Ts_max_start = SensorBounds(problem);
+  } catch (const std::exception&) {
+    // the starting design may be uncertifiable: nothing to compare with
+  }
+  Ipopt::SmartPtr<DesignNlp> nlp = new DesignNlp(problem, options, lambda);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");  // no banner: library code never prints
+  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+  app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+  app->Options()->SetNumericValue("tol", options.tolerance);
+  if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt: initialisation failed");
+  const Ipopt::ApplicationReturnStatus rc =
+      app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  switch (rc) {
+    case Ipopt::Solve_Succeeded:
+      s.status = "Solve_Succeeded";
+      break;
+    case Ipopt::Solved_To_Acceptable_Level:
+      s.status = "Solved_To_Acceptable_Level";
+      break;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      s.status = "Maximum_Iterations_Exceeded";
+      break;
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      s.status = "Search_Direction_Becomes_Too_Small";
+      break;
+    default:
+      s.status = "Ipopt status " + std::to_string(static_cast<int>(rc));
+      break;
+  }
+  s.success = rc == Ipopt::Solve_Succeeded || rc == Ipopt::Solved_To_Acceptable_Level ||
+              rc == Ipopt::Search_Direction_Becomes_Too_Small;
+  if (IsValid(app->Statistics())) s.iterations = app->Statistics()->IterationCount();
+  std::vector<double> x = nlp->best();
+  if (x.empty() || !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); })) {
+    x = nlp->Start();
+    s.success = false;
+  }
+  s.problem = nlp->Apply(x.data());
+  s.objective = nlp->objective();
+  s.mu = s.problem.design.mu1;
+  s.T_max = theory::TMax(H, s.mu);
+  s.Ts_max = SensorBounds(s.problem);
+  s.success = s.success && theory::Certify(s.problem).certified;
+  return s;
+}
+
+}  // namespace petune::tuning

@@ -1,0 +1,105 @@
+#include "petune/tuning/evaluator.hpp"
+
+#include <chrono>
+
+namespace petune::tuning {
+
+int DefaultThreadCount() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+ThreadPool::ThreadPool(int threads) : size_(threads <= 0 ? DefaultThreadCount() : threads) {
+  for (int k = 1; k < size_; ++k) workers_.emplace_back([this] { Work(); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+void ThreadPool::RunShare() {
+  for (;;) {
+    std::size_t i = 0;
+    const std::function<void(std::size_t)>* task = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (task_ == nullptr || next_ >= n_) return;
+      i = next_++;
+      task = task_;
+    }
+    std::exception_ptr error;
+    try {
+      (*task)(i);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error) errors_[i] = error;
+    if (++finished_ == n_) done_.notify_all();
+  }
+}
+
+void ThreadPool::Work() {
+  std::size_t seen = 0;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      ++busy_;
+    }
+    RunShare();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      --busy_;
+    }
+    done_.notify_all();
+  }
+}
+
+void ThreadPool::ParallelFor(std::size_t n, const std::function<void(std::size_t)>& task) {
+  if (n == 0) return;
+  if (workers_.empty() || n == 1) {
+    for (std::size_t i = 0; i < n; ++i) task(i);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    task_ = &task;
+    n_ = n;
+    next_ = 0;
+    finished_ = 0;
+    errors_.assign(n, nullptr);
+    ++generation_;
+  }
+  wake_.notify_all();
+  RunShare();
+  std::vector<std::exception_ptr> errors;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [&] { return finished_ == n_ && busy_ == 0; });
+    task_ = nullptr;
+    errors.swap(errors_);
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+std::vector<EvaluationDetail> BatchEvaluator::Evaluate(const std::vector<Vector>& xs) const {
+  std::vector<EvaluationDetail> out(xs.size());
+  pool_.ParallelFor(xs.size(), [&](std::size_t i) {
+    const auto start = std::chrono::steady_clock::now();
+    out[i] = problem_.Evaluate(xs[i]);
+    out[i].wall_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  });
+  return out;
+}
+
+}  // namespace petune::tuning

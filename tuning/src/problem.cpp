@@ -1,0 +1,190 @@
+#include "petune/tuning/problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+
+#include "petune/core/errors.hpp"
+#include "petune/core/simulator.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/theory/theory.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using objectives::Evaluation;
+using objectives::EvaluationStatus;
+
+// Resampling grid of the ISE residuals: fixed, so that a change of the
+// sampling periods (T_fraction) does not change the residual count.
+constexpr std::size_t kResidualSamples = 400;
+
+double Metric(const objectives::MetricValues& m, const std::string& name) {
+  const auto it = m.find(name);
+  return it == m.end() ? 0.0 : it->second;
+}
+
+// r_k = √(h Σ_i ‖e_i(t_k)‖²) on a uniform grid: Σ r_k² ≈ ISE.
+Vector IseResiduals(const SimulationResult& r, double horizon) {
+  Vector out(kResidualSamples, 0.0);
+  const Trajectories& tr = r.trajectories;
+  if (!r.has_trajectories || tr.t.size() < 2) return out;
+  const double h = horizon / kResidualSamples;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < kResidualSamples; ++k) {
+    const double t = (k + 0.5) * h;
+    while (j + 2 < tr.t.size() && tr.t[j + 1] < t) ++j;
+    const double t0 = tr.t[j], t1 = tr.t[j + 1];
+    const double w = t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
+    double sq = 0.0;
+    for (const Eigen::VectorXd& en : tr.e_norm) {
+      const double e = (1 - w) * en[j] + w * en[j + 1];
+      sq += e * e;
+    }
+    out[k] = std::sqrt(h * sq);
+  }
+  return out;
+}
+
+}  // namespace
+
+EvaluationDetail TuningProblem::Evaluate(const Vector& x) const {
+  EvaluationDetail d;
+  d.fitness = fitness(x);
+  d.evaluation.status = EvaluationStatus::kOk;
+  for (std::size_t k = 0; k < d.fitness.size(); ++k) {
+    std::string name = "f";
+    name += std::to_string(k);
+    d.evaluation.metrics[name] = d.fitness[k];
+  }
+  return d;
+}
+
+double ConstraintViolation(const Vector& fitness, std::size_t nobj) {
+  double v = 0.0;
+  for (std::size_t k = nobj; k < fitness.size(); ++k) v += std::max(0.0, fitness[k]);
+  return v;
+}
+
+SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec,
+                                     const objectives::MetricValues& baseline)
+    : space_(base, spec.parameters), spec_(spec) {
+  for (const Constraint& c : spec_.objective.constraints) {
+    if (c.baseline) {
+      const auto it = baseline.find(c.metric);
+      if (it == baseline.end())
+        throw InputError("objective.constraints", "no baseline value of '" + c.metric + "'");
+      limits_.push_back(it->second);
+    } else {
+      limits_.push_back(c.limit);
+    }
+  }
+  trajectories_ = spec_.NeedsTrajectories();
+  if (spec_.method.name == "ceres") {
+    const std::size_t scenarios =
+        static_cast<std::size_t>(spec_.scenarios.count) + (spec_.scenarios.include_nominal ? 1 : 0);
+    residual_count_ = kResidualSamples * scenarios;
+  }
+}
+
+std::pair<Vector, Vector> SimulationProblem::get_bounds() const {
+  return {space_.lower(), space_.upper()};
+}
+
+Vector SimulationProblem::FitnessFromMetrics(const objectives::MetricValues& m) const {
+  Vector f;
+  double objective = 0.0;
+  for (const auto& [name, w] : spec_.objective.weights) objective += w * Metric(m, name);
+  f.push_back(objective);
+  for (std::size_t k = 0; k < limits_.size(); ++k) {
+    const Constraint& c = spec_.objective.constraints[k];
+    const double scale = std::abs(limits_[k]) > 0 ? std::abs(limits_[k]) : 1.0;
+    const double value = Metric(m, c.metric);
+    f.push_back((c.op == ConstraintOp::kLessEqual ? value - limits_[k] : limits_[k] - value) /
+                scale);
+  }
+  return f;
+}
+
+objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem,
+                                                          Vector* residuals) const {
+  objectives::MetricsOptions options = spec_.metrics;
+  options.theory_margins = false;  // once per design, below
+  const objectives::MetricValues margins = objectives::TheoryMargins(problem);
+  if (spec_.require_certified && margins.at("certified") != 1.0) {
+    std::string why = "not certified";
+    try {
+      why = theory::Certify(problem).BriefReport();
+    } catch (const std::exception& e) {
+      why = std::string("not certified: ") + e.what();
+    }
+    Evaluation e =
+        objectives::FailedEvaluation(problem, EvaluationStatus::kUncertified, why, options);
+    if (residuals != nullptr)
+      residuals->assign(residual_count_, std::sqrt(options.failure_value /
+                                                   std::max<std::size_t>(1, residual_count_)));
+    return e;
+  }
+  std::vector<Evaluation> evaluations;
+  if (residuals != nullptr) residuals->clear();
+  try {
+    for (const Problem& scenario : objectives::MakeScenarios(problem, spec_.scenarios)) {
+      const Simulator simulator(scenario);
+      const SimulationResult result = simulator.Simulate(RunOptions{trajectories_, false});
+      Evaluation e = objectives::EvaluateResult(scenario, result, options);
+      if (trajectories_ && e.status != EvaluationStatus::kDiverged) {
+        AddDecayMetrics(result, &e.metrics);
+      }
+      if (residuals != nullptr) {
+        Vector r = IseResiduals(result, scenario.simulation.horizon);
+        if (e.status == EvaluationStatus::kDiverged)
+          std::fill(r.begin(), r.end(), std::sqrt(options.failure_value / kResidualSamples));
+        residuals->insert(residuals->end(), r.begin(), r.end());
+      }
+      evaluations.push_back(std::move(e));
+    }
+  } catch (const Error& e) {
+    if (residuals != nullptr)
+      residuals->assign(residual_count_, std::sqrt(options.failure_value /
+                                                   std::max<std::size_t>(1, residual_count_)));
+    return objectives::FailedEvaluation(problem, EvaluationStatus::kInvalid, e.what(), options);
+  }
+  Evaluation out = objectives::AggregateEvaluations(evaluations, spec_.scenarios.aggregate);
+  for (const auto& [k, v] : margins) out.metrics[k] = v;
+  return out;
+}
+
+EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {
+  EvaluationDetail d;
+  Problem problem;
+  try {
+    problem = space_.Decode(x);
+  } catch (const std::exception& e) {
+    d.evaluation = objectives::FailedEvaluation(space_.base(), EvaluationStatus::kInvalid, e.what(),
+                                                spec_.metrics);
+    d.fitness = FitnessFromMetrics(d.evaluation.metrics);
+    if (residual_count_ > 0)
+      d.residuals.assign(residual_count_, std::sqrt(spec_.metrics.failure_value / residual_count_));
+    if (residual_count_ > 0) d.fitness[0] = 0.5 * spec_.metrics.failure_value;
+    return d;
+  }
+  d.evaluation = EvaluateProblem(problem, residual_count_ > 0 ? &d.residuals : nullptr);
+  d.fitness = FitnessFromMetrics(d.evaluation.metrics);
+  if (residual_count_ > 0) {
+    double s = 0.0;
+    for (double r : d.residuals) s += r * r;
+    d.fitness[0] = 0.5 * s;
+  }
+  d.parameters = io::ProblemToJson(problem)["design"];
+  return d;
+}
+
+objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec& spec) {
+  // A space-free problem: the same pipeline on the problem's own design.
+  TuningSpec s = spec;
+  s.objective.constraints.clear();
+  SimulationProblem sp(problem, s, {});
+  return sp.EvaluateProblem(problem);
+}
+
+}  // namespace petune::tuning

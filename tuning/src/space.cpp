@@ -1,0 +1,258 @@
+#include "petune/tuning/space.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+
+#include "petune/core/errors.hpp"
+#include "petune/io/parameters.hpp"
+#include "petune/theory/parameterisation.hpp"
+#include "petune/theory/theory.hpp"
+
+namespace petune::tuning {
+namespace {
+
+std::size_t Width(const FreeParameter& p, const FollowerModel& f) {
+  switch (p.role) {
+    case ParameterRole::kNumber:
+    case ParameterRole::kTFraction:
+    case ParameterRole::kTsFraction:
+      return 1;
+    case ParameterRole::kKPoles:
+    case ParameterRole::kLPoles:
+    case ParameterRole::kKLqr:
+    case ParameterRole::kLKalman:
+      return static_cast<std::size_t>(f.n());
+    case ParameterRole::kKEntries:
+      return static_cast<std::size_t>(f.m() * f.n());
+    case ParameterRole::kLEntries:
+      return static_cast<std::size_t>(f.n() * f.ny());
+  }
+  return 1;
+}
+
+// Sorted real parts of a closed loop's eigenvalues: the starting poles.
+std::vector<double> RealPoles(const Eigen::MatrixXd& M) {
+  Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+  std::vector<double> poles;
+  for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k)
+    poles.push_back(es.eigenvalues()[k].real());
+  std::sort(poles.begin(), poles.end());
+  return poles;
+}
+
+double Clamp(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
+
+}  // namespace
+
+ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> parameters)
+    : base_(base), parameters_(std::move(parameters)) {
+  const int N = base_.system.N();
+  if (static_cast<int>(base_.design.followers.size()) != N)
+    throw InputError("design.followers", "expected one design per follower");
+  for (std::size_t k = 0; k < parameters_.size(); ++k) {
+    const FreeParameter& p = parameters_[k];
+    std::vector<int> owners = p.followers;
+    if (owners.empty()) owners.push_back(0);
+    for (int i : owners) {
+      const FollowerModel& f = base_.system.followers[i == 0 ? 0 : i - 1];
+      const std::size_t width = Width(p, f);
+      if (!p.initial.empty() && p.initial.size() != 1 && p.initial.size() != width)
+        throw InputError("parameters[" + std::to_string(k) + "].initial",
+                         "expected 1 or " + std::to_string(width) + " values");
+      blocks_.push_back({k, i, lower_.size(), width});
+      const bool poles = p.role == ParameterRole::kKPoles || p.role == ParameterRole::kLPoles;
+      const bool log = p.scale == Scale::kLog;
+      for (std::size_t w = 0; w < width; ++w) {
+        std::string name = p.name;
+        if (i > 0) name.append(".").append(std::to_string(i));
+        if (width > 1) name.append("[").append(std::to_string(w)).append("]");
+        names_.push_back(name);
+        log_.push_back(log);
+        negate_.push_back(poles);
+        double lo = p.lower, hi = p.upper;
+        if (poles) std::swap(lo, hi), lo = -lo, hi = -hi;  // magnitudes
+        if (log) lo = std::log10(lo), hi = std::log10(hi);
+        if (poles && !log) std::swap(lo, hi), lo = -lo, hi = -hi;  // back to pole values
+        lower_.push_back(lo);
+        upper_.push_back(hi);
+      }
+    }
+  }
+}
+
+std::vector<double> ParameterSpace::External(const std::vector<double>& x) const {
+  std::vector<double> e(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    e[k] = log_[k] ? std::pow(10.0, x[k]) : x[k];
+    if (log_[k] && negate_[k]) e[k] = -e[k];
+  }
+  return e;
+}
+
+std::vector<double> ParameterSpace::Internal(const std::vector<double>& external) const {
+  std::vector<double> x(external.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    double v = external[k];
+    if (log_[k]) v = std::log10(negate_[k] ? -v : v);
+    x[k] = v;
+  }
+  return x;
+}
+
+std::vector<double> ParameterSpace::Initial() const {
+  std::vector<double> ext(dimension(), 0.0);
+  const Design& d = base_.design;
+  for (const Block& b : blocks_) {
+    const FreeParameter& p = parameters_[b.parameter];
+    const int fi = b.follower == 0 ? 0 : b.follower - 1;
+    const FollowerModel& f = base_.system.followers[fi];
+    const FollowerDesign& fd = d.followers[fi];
+    std::vector<double> v(b.width, 0.0);
+    if (!p.initial.empty()) {
+      for (std::size_t w = 0; w < b.width; ++w)
+        v[w] = p.initial.size() == 1 ? p.initial[0] : p.initial[w];
+    } else {
+      switch (p.role) {
+        case ParameterRole::kNumber: {
+          const io::Parameter* q = io::FindParameter(p.name);
+          v[0] = q->design_number != nullptr ? d.*(q->design_number) : fd.*(q->follower_number);
+          break;
+        }
+        case ParameterRole::kTFraction:
+          try {
+            v[0] = d.T / theory::TMax(HMatrix(base_.system), std::max(d.mu1, d.mu2));
+          } catch (const std::exception&) {
+            v[0] = 0.5 * (p.lower + p.upper);
+          }
+          break;
+        case ParameterRole::kTsFraction:
+          try {
+            double bound = theory::SensorPeriodMax(f.A, fd.L, f.Cm);
+            if (d.petm_c) bound = std::min(bound, theory::ActuatorPeriodMax(f.A, f.B, fd.K));
+            v[0] = fd.Ts / bound;
+          } catch (const std::exception&) {
+            v[0] = 0.5 * (p.lower + p.upper);
+          }
+          break;
+        case ParameterRole::kKPoles:
+          v = RealPoles(f.A + f.B * fd.K);
+          break;
+        case ParameterRole::kLPoles:
+          v = RealPoles(f.A + fd.L * f.Cm);
+          break;
+        case ParameterRole::kKLqr:
+        case ParameterRole::kLKalman:
+          for (double& x : v)
+            x = p.scale == Scale::kLog ? std::sqrt(p.lower * p.upper) : 0.5 * (p.lower + p.upper);
+          break;
+        case ParameterRole::kKEntries:
+          for (Eigen::Index r = 0; r < fd.K.rows(); ++r)
+            for (Eigen::Index c = 0; c < fd.K.cols(); ++c) v[r * fd.K.cols() + c] = fd.K(r, c);
+          break;
+        case ParameterRole::kLEntries:
+          for (Eigen::Index r = 0; r < fd.L.rows(); ++r)
+            for (Eigen::Index c = 0; c < fd.L.cols(); ++c) v[r * fd.L.cols() + c] = fd.L(r, c);
+          break;
+      }
+    }
+    for (std::size_t w = 0; w < b.width; ++w) ext[b.offset + w] = Clamp(v[w], p.lower, p.upper);
+  }
+  std::vector<double> x = Internal(ext);
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = Clamp(x[k], lower_[k], upper_[k]);
+  return x;
+}
+
+Problem ParameterSpace::Decode(const std::vector<double>& x) const {
+  if (x.size() != dimension())
+    throw InputError("x", "expected " + std::to_string(dimension()) + " values");
+  const std::vector<double> e = External(x);
+  Problem p = base_;
+  Design& d = p.design;
+  const int N = p.system.N();
+  auto targets = [&](const Block& b) {
+    std::vector<int> t;
+    if (b.follower > 0) {
+      t.push_back(b.follower - 1);
+    } else {
+      for (int i = 0; i < N; ++i) t.push_back(i);
+    }
+    return t;
+  };
+  // Pass 1: numbers; pass 2: gains; pass 3: period fractions.
+  for (int pass = 1; pass <= 3; ++pass) {
+    for (const Block& b : blocks_) {
+      const FreeParameter& fp = parameters_[b.parameter];
+      const double* v = e.data() + b.offset;
+      const ParameterRole r = fp.role;
+      const bool is_gain = r == ParameterRole::kKPoles || r == ParameterRole::kLPoles ||
+                           r == ParameterRole::kKLqr || r == ParameterRole::kLKalman ||
+                           r == ParameterRole::kKEntries || r == ParameterRole::kLEntries;
+      const bool is_period = r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction;
+      if ((pass == 1 && r != ParameterRole::kNumber) || (pass == 2 && !is_gain) ||
+          (pass == 3 && !is_period))
+        continue;
+      if (r == ParameterRole::kNumber) {
+        const io::Parameter* q = io::FindParameter(fp.name);
+        if (q->design_number != nullptr) {
+          d.*(q->design_number) = v[0];
+        } else {
+          for (int i : targets(b)) d.followers[i].*(q->follower_number) = v[0];
+        }
+        continue;
+      }
+      if (r == ParameterRole::kTFraction) {
+        d.T = theory::CertifiedT(v[0], p.system, std::max(d.mu1, d.mu2));
+        continue;
+      }
+      for (int i : targets(b)) {
+        const FollowerModel& f = p.system.followers[i];
+        FollowerDesign& fd = d.followers[i];
+        const std::vector<double> vals(v, v + b.width);
+        switch (r) {
+          case ParameterRole::kTsFraction:
+            fd.Ts = theory::CertifiedTs(v[0], f, fd.K, fd.L, d.petm_c);
+            break;
+          case ParameterRole::kKPoles:
+          case ParameterRole::kLPoles: {
+            const std::vector<std::complex<double>> poles(vals.begin(), vals.end());
+            if (r == ParameterRole::kKPoles) {
+              fd.K = theory::GainFromPoles(f.A, f.B, poles);
+            } else {
+              fd.L = theory::ObserverGainFromPoles(f.A, f.Cm, poles);
+            }
+            break;
+          }
+          case ParameterRole::kKLqr: {
+            const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(vals.data(), b.width);
+            fd.K =
+                theory::LqrGain(f.A, f.B, q.asDiagonal(), Eigen::MatrixXd::Identity(f.m(), f.m()));
+            break;
+          }
+          case ParameterRole::kLKalman: {
+            const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(vals.data(), b.width);
+            fd.L = theory::KalmanGain(f.A, f.Cm, w.asDiagonal(),
+                                      Eigen::MatrixXd::Identity(f.ny(), f.ny()));
+            break;
+          }
+          case ParameterRole::kKEntries:
+            fd.K.resize(f.m(), f.n());
+            for (Eigen::Index rr = 0; rr < f.m(); ++rr)
+              for (Eigen::Index c = 0; c < f.n(); ++c) fd.K(rr, c) = vals[rr * f.n() + c];
+            break;
+          case ParameterRole::kLEntries:
+            fd.L.resize(f.n(), f.ny());
+            for (Eigen::Index rr = 0; rr < f.n(); ++rr)
+              for (Eigen::Index c = 0; c < f.ny(); ++c) fd.L(rr, c) = vals[rr * f.ny() + c];
+            break;
+          default:
+            break;
+        }
+      }
+    }
+  }
+  return p;
+}
+
+}  // namespace petune::tuning

@@ -1,0 +1,196 @@
+#include "petune/tuning/tuner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/theory/theory.hpp"
+#include "petune/tuning/journal.hpp"
+#include "petune/tuning/problem.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using nlohmann::json;
+
+std::string Fmt(double x, const char* format = "%.6g") {
+  if (std::isnan(x)) return "nan";
+  char b[64];
+  std::snprintf(b, sizeof b, format, x);
+  return b;
+}
+
+double Get(const objectives::MetricValues& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+}
+
+}  // namespace
+
+bool TuneOptions::IsValid(std::string* error) const {
+  if (!(constraint_tolerance >= 0)) {
+    *error = "constraint_tolerance must be >= 0";
+    return false;
+  }
+  if (resume && journal_path.empty()) {
+    *error = "resume needs a journal path";
+    return false;
+  }
+  return true;
+}
+
+std::string TuneSummary::BriefReport() const {
+  std::ostringstream os;
+  os << "tune " << status << ": " << optimize.BriefReport();
+  return os.str();
+}
+
+TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("options", error);
+  TuningSpec spec = spec_in;
+  if (options.seed) {
+    if (spec.scenarios.seed == spec.seed) spec.scenarios.seed = *options.seed;
+    spec.seed = *options.seed;
+  }
+  TuneSummary s;
+  s.seed = spec.seed;
+  s.start_problem = problem;
+  s.baseline = EvaluateBaseline(problem, spec);
+  const SimulationProblem sp(problem, spec, s.baseline.metrics);
+  s.limits = sp.limits();
+  s.baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
+  s.variable_names = sp.space().names();
+
+  const json meta = {{"spec", spec.source},
+                     {"problem", io::ProblemToJson(problem)},
+                     {"seed", spec.seed},
+                     {"format", "petune-journal-1"}};
+  std::unique_ptr<Journal> journal;
+  OptimizeOptions oo;
+  if (!options.journal_path.empty()) {
+    if (options.resume) {
+      journal = Journal::Open(options.journal_path);
+      const json stored = journal->meta();
+      for (const char* key : {"spec", "problem", "seed"})
+        if (!stored.contains(key) || stored[key] != meta[key])
+          throw InputError("--resume", std::string("the journal's ") + key +
+                                           " differs from this run's; resume needs the same "
+                                           "problem, spec and seed");
+      oo.replay = journal->Load();
+    } else {
+      journal = Journal::Create(options.journal_path, meta);
+    }
+  }
+  ThreadPool pool(options.threads);
+  oo.budget = spec.budget;
+  oo.seed = spec.seed;
+  oo.pool = &pool;
+  oo.journal = journal.get();
+  oo.stop = options.stop;
+  oo.constraint_tolerance = options.constraint_tolerance;
+  if (options.on_progress)
+    oo.on_evaluation = [&](const EvaluationRecord&, const Progress& p) { options.on_progress(p); };
+  s.optimize = Optimize(sp, spec.method, sp.space().Initial(), oo);
+
+  if (s.optimize.best_index >= 0) {
+    const EvaluationRecord& best = s.optimize.history[s.optimize.best_index];
+    s.best = best.detail.evaluation;
+    s.best_fitness = best.detail.fitness;
+    s.best_feasible = s.optimize.best_feasible;
+    s.best_external = sp.space().External(best.x);
+    s.best_problem = sp.space().Decode(best.x);
+  } else {
+    s.best_problem = problem;
+  }
+  const bool baseline_feasible =
+      ConstraintViolation(s.baseline_fitness, 1) <= options.constraint_tolerance * s.limits.size();
+  if (s.optimize.status == "stopped") {
+    s.status = "stopped";
+  } else if (!s.best_feasible) {
+    s.status = "infeasible";
+  } else if (!baseline_feasible || s.best_fitness[0] < s.baseline_fitness[0]) {
+    s.status = "improved";
+  } else {
+    s.status = "no improvement";
+  }
+  return s;
+}
+
+json BestProblemJson(const TuneSummary& summary) { return io::ProblemToJson(summary.best_problem); }
+
+void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const TuningSpec& spec) {
+  std::ofstream out(path);
+  if (!out) throw Error("cannot write " + path);
+  std::set<std::string> metric_names;
+  for (const EvaluationRecord& r : summary.optimize.history)
+    for (const auto& [k, v] : r.detail.evaluation.metrics) metric_names.insert(k);
+  out << "index,status,objective";
+  for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k) out << ",g" << k;
+  for (const std::string& n : summary.variable_names) out << "," << n;
+  for (const std::string& n : metric_names) out << "," << n;
+  out << ",wall_time,reason\n";
+  // The decoder maps x to external units; rebuild it from the start problem.
+  const ParameterSpace space(summary.start_problem, spec.parameters);
+  for (const EvaluationRecord& r : summary.optimize.history) {
+    out << r.index << "," << objectives::EvaluationStatusName(r.detail.evaluation.status);
+    for (double f : r.detail.fitness) out << "," << Fmt(f, "%.17g");
+    for (double v : space.External(r.x)) out << "," << Fmt(v, "%.17g");
+    for (const std::string& n : metric_names)
+      out << "," << Fmt(Get(r.detail.evaluation.metrics, n), "%.17g");
+    std::string reason = r.detail.evaluation.reason;
+    for (char& c : reason)
+      if (c == ',' || c == '\n' || c == '"') c = ' ';
+    out << "," << Fmt(r.wall_time, "%.6f") << "," << reason << "\n";
+  }
+}
+
+std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
+  std::ostringstream os;
+  os << "# petune tune report\n\n";
+  os << "Status: **" << s.status << "** — " << s.optimize.BriefReport() << "\n\n";
+  os << "Method `" << spec.method.name << "`, budget " << spec.budget << ", seed " << s.seed
+     << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
+  os << "## Objective\n\nminimise ";
+  for (std::size_t k = 0; k < spec.objective.weights.size(); ++k)
+    os << (k ? " + " : "") << Fmt(spec.objective.weights[k].second) << " · `"
+       << spec.objective.weights[k].first << "`";
+  os << "\n\n";
+  for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
+    os << "- subject to `" << spec.objective.constraints[k].text << "` (limit " << Fmt(s.limits[k])
+       << ")\n";
+  os << "\n## Free parameters\n\n| variable | start | best |\n|---|---|---|\n";
+  const ParameterSpace space(s.start_problem, spec.parameters);
+  const Vector start = space.External(space.Initial());
+  for (std::size_t k = 0; k < s.variable_names.size(); ++k)
+    os << "| `" << s.variable_names[k] << "` | " << Fmt(start[k]) << " | "
+       << (k < s.best_external.size() ? Fmt(s.best_external[k]) : "-") << " |\n";
+  os << "\n## Best design against the starting design\n\n| metric | start | best "
+        "|\n|---|---|---|\n";
+  for (const char* m :
+       {"messages", "events_a", "events_b", "events_c", "convergence_time", "final_error", "iae",
+        "ise", "control_effort", "margin_T", "margin_Ts", "certified"})
+    os << "| `" << m << "` | " << Fmt(Get(s.baseline.metrics, m)) << " | "
+       << Fmt(Get(s.best.metrics, m)) << " |\n";
+  os << "\nBaseline status: " << objectives::EvaluationStatusName(s.baseline.status)
+     << "; best status: " << objectives::EvaluationStatusName(s.best.status) << "\n\n";
+  os << "## Certificate of the best design\n\n";
+  try {
+    const theory::CertificationReport c = theory::Certify(s.best_problem);
+    os << c.BriefReport()
+       << "\n\n| check | follower | value | limit | margin |\n|---|---|---|---|---|\n";
+    for (const theory::Check& ch : c.checks)
+      if (!std::isnan(ch.margin))
+        os << "| " << ch.name << " | " << ch.follower << " | " << Fmt(ch.value) << " | "
+           << Fmt(ch.limit) << " | " << Fmt(100 * ch.margin, "%.1f") << " % |\n";
+  } catch (const std::exception& e) {
+    os << "certification failed: " << e.what() << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace petune::tuning
