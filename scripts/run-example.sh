@@ -1,11 +1,21 @@
 #!/usr/bin/env bash
-# The main job on the bundled example: build petune, check the paper's design
-# against the theory, simulate it and write the results to runs/paper/.
+# The main job on the bundled example (the paper's): build petune, check the
+# design against the theory, simulate and plot it, tune it for fewer
+# messages at no slower convergence, and simulate the tuned design.
+# Results in ${OUT:-runs/paper}/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh >/dev/null
 PETUNE=build/cli/petune
 OUT=${OUT:-runs/paper}
-"$PETUNE" check examples/paper/problem.json
+EXAMPLE=examples/paper/problem.json
+mkdir -p "$OUT"
+"$PETUNE" check "$EXAMPLE"
 echo
-"$PETUNE" simulate examples/paper/problem.json --out "$OUT/simulate"
+"$PETUNE" simulate "$EXAMPLE" --out "$OUT/simulate"
+"$PETUNE" plot "$OUT/simulate"
+echo
+"$PETUNE" tune "$EXAMPLE" --spec examples/paper/tune.json --out "$OUT/tune"
+echo
+"$PETUNE" simulate "$OUT/tune/best.json" --out "$OUT/tune/simulate"
+"$PETUNE" plot "$OUT/tune/simulate"
