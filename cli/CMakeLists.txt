@@ -7,6 +7,8 @@ add_executable(petune
   check_command.cpp
   reproduce_command.cpp
   tune_command.cpp
+  pareto_command.cpp
+  export_command.cpp
   design_command.cpp
   plot_command.cpp
   plots.cpp

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   petune::cli::RegisterReproduceCommand(app, &exit_code);
   petune::cli::RegisterTuneCommand(app, &exit_code);
   petune::cli::RegisterDesignCommand(app, &exit_code);
+  petune::cli::RegisterParetoCommand(app, &exit_code);
+  petune::cli::RegisterExportCommand(app, &exit_code);
   petune::cli::RegisterPlotCommand(app, &exit_code);
   try {
     app.parse(argc, argv);

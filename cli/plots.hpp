@@ -42,6 +42,11 @@ struct FigureSet {
 // file is missing or malformed.
 FigureSet SimulationFigures(const std::filesystem::path& dir, const FigureContext& context);
 
+// Figures of a `petune pareto --out DIR` directory (front.csv, front.json,
+// hypervolume.csv): the front with the knee and the starting design, and
+// the hypervolume against evaluations.
+FigureSet ParetoFigures(const std::filesystem::path& dir, const FigureContext& context);
+
 // Detects what kind of petune output `dir` is and builds its figures.
 // Throws petune::InputError (missing directory, unknown or unsupported kind).
 FigureSet PlanFigures(const std::filesystem::path& dir, const FigureContext& context);

@@ -19,3 +19,12 @@ echo
 echo
 "$PETUNE" simulate "$OUT/tune/best.json" --out "$OUT/tune/simulate"
 "$PETUNE" plot "$OUT/tune/simulate"
+echo
+# The main job: the Pareto front of messages against convergence time, its
+# figures, and the knee design exported and simulated.
+"$PETUNE" pareto "$EXAMPLE" --spec examples/paper/pareto.json --out "$OUT/pareto"
+"$PETUNE" plot "$OUT/pareto"
+"$PETUNE" export "$OUT/pareto" --pick knee -o "$OUT/pareto/knee.json"
+"$PETUNE" export "$OUT/pareto" --pick knee --format c-header -o "$OUT/pareto/knee.h"
+"$PETUNE" simulate "$OUT/pareto/knee.json" --out "$OUT/pareto/knee"
+"$PETUNE" plot "$OUT/pareto/knee"

@@ -1,5 +1,6 @@
 # petune::tuning — parameter spaces, batch evaluator, optimiser adapters
-# (NLopt, Ceres, Ipopt), run journal (SQLite), export.
+# (NLopt, Ceres, Ipopt), run journal (SQLite), export, Pareto fronts (pagmo2).
+find_package(Pagmo REQUIRED)
 add_library(petune_tuning
   src/spec.cpp
   src/space.cpp
@@ -11,10 +12,11 @@ add_library(petune_tuning
   src/optimizer.cpp
   src/tuner.cpp
   src/design.cpp
+  src/pareto.cpp
 )
 add_library(petune::tuning ALIAS petune_tuning)
 target_include_directories(petune_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(petune_tuning
   PUBLIC petune::objectives petune::io petune::theory petune::core nlohmann_json::nlohmann_json
-  PRIVATE NLopt::nlopt Ceres::ceres PkgConfig::IPOPT SQLite::SQLite3 Threads::Threads
+  PRIVATE Pagmo::pagmo NLopt::nlopt Ceres::ceres PkgConfig::IPOPT SQLite::SQLite3 Threads::Threads
           petune_warnings)

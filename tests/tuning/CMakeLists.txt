@@ -5,5 +5,6 @@ petune_add_test(test_tuning
   test_spec.cpp
   test_run.cpp
   test_design_ceres.cpp
+  test_pareto.cpp
 )
 target_link_libraries(test_tuning PRIVATE petune::tuning)

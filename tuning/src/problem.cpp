@@ -93,9 +93,13 @@ std::pair<Vector, Vector> SimulationProblem::get_bounds() const {
 
 Vector SimulationProblem::FitnessFromMetrics(const objectives::MetricValues& m) const {
   Vector f;
-  double objective = 0.0;
-  for (const auto& [name, w] : spec_.objective.weights) objective += w * Metric(m, name);
-  f.push_back(objective);
+  if (spec_.objective.objectives.empty()) {
+    double objective = 0.0;
+    for (const auto& [name, w] : spec_.objective.weights) objective += w * Metric(m, name);
+    f.push_back(objective);
+  } else {
+    for (const std::string& name : spec_.objective.objectives) f.push_back(Metric(m, name));
+  }
   for (std::size_t k = 0; k < limits_.size(); ++k) {
     const Constraint& c = spec_.objective.constraints[k];
     const double scale = std::abs(limits_[k]) > 0 ? std::abs(limits_[k]) : 1.0;

@@ -252,8 +252,20 @@ ObjectiveSpec ParseObjective(const json& j, const Problem& problem) {
       CheckMetric(name, "objective.minimize." + name, problem);
       o.weights.emplace_back(name, Number(w, "objective.minimize." + name));
     }
+  } else if (m.is_array()) {
+    if (m.size() < 2 || m.size() > 3)
+      throw InputError("objective.minimize", "a list of objectives holds 2 or 3 metric names");
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      const std::string path = "objective.minimize[" + std::to_string(k) + "]";
+      const std::string name = String(m[k], path);
+      CheckMetric(name, path, problem);
+      if (std::find(o.objectives.begin(), o.objectives.end(), name) != o.objectives.end())
+        throw InputError(path, "duplicate objective '" + name + "'");
+      o.objectives.push_back(name);
+    }
   } else {
-    throw InputError("objective.minimize", "expected a metric name or an object of metric weights");
+    throw InputError("objective.minimize",
+                     "expected a metric name, an object of metric weights or a list of metrics");
   }
   if (j.contains("constraints")) {
     const json& cs = j["constraints"];
@@ -357,6 +369,7 @@ const std::vector<std::string>& ParameterisationNames() { return kParameterisati
 std::vector<std::string> ObjectiveSpec::Metrics() const {
   std::vector<std::string> out;
   for (const auto& [name, w] : weights) out.push_back(name);
+  for (const std::string& name : objectives) out.push_back(name);
   for (const Constraint& c : constraints) out.push_back(c.metric);
   return out;
 }
@@ -371,9 +384,10 @@ bool TuningSpec::NeedsTrajectories() const {
 TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
   CheckKeys(document, "",
             {"parameters", "objective", "method", "budget", "seed", "scenarios", "metrics",
-             "require_certified", "description"});
+             "require_certified", "description", "pareto"});
   TuningSpec spec;
   spec.source = document;
+  if (document.contains("pareto")) spec.pareto = document["pareto"];
   if (document.contains("seed"))
     spec.seed = static_cast<std::uint64_t>(Integer(document["seed"], "seed", 0, INT64_MAX));
   if (!document.contains("parameters")) throw InputError("parameters", "missing");

@@ -52,6 +52,9 @@ std::string TuneSummary::BriefReport() const {
 TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("options", error);
+  if (!spec_in.objective.objectives.empty())
+    throw InputError("objective.minimize",
+                     "a list of objectives is multi-objective: use petune pareto");
   TuningSpec spec = spec_in;
   if (options.seed) {
     if (spec.scenarios.seed == spec.seed) spec.scenarios.seed = *options.seed;

@@ -59,6 +59,7 @@ class SimulationProblem final : public TuningProblem {
 
   Vector fitness(const Vector& x) const override { return Evaluate(x).fitness; }
   std::pair<Vector, Vector> get_bounds() const override;
+  std::size_t get_nobj() const override { return spec_.objective.ObjectiveCount(); }
   std::size_t get_nic() const override { return limits_.size(); }
   std::string get_name() const override { return "petune simulation problem"; }
   bool has_residuals() const override { return residual_count_ > 0; }
@@ -67,7 +68,7 @@ class SimulationProblem final : public TuningProblem {
 
   // The metrics of one explicit problem (the same pipeline as Evaluate).
   objectives::Evaluation EvaluateProblem(const Problem& problem, Vector* residuals = nullptr) const;
-  // fitness from metrics (objective, normalised constraints).
+  // fitness from metrics (objective(s), normalised constraints).
   Vector FitnessFromMetrics(const objectives::MetricValues& metrics) const;
 
   const ParameterSpace& space() const { return space_; }

@@ -55,8 +55,12 @@ struct Constraint {
 
 struct ObjectiveSpec {
   std::vector<std::pair<std::string, double>> weights;  // f = Σ w · metric (minimised)
-  std::vector<Constraint> constraints;                  // g ≤ 0 each, normalised by |limit|
-  std::vector<std::string> Metrics() const;             // every metric used
+  // Multi-objective form ("minimize": ["messages", "convergence_time"]): each
+  // metric is its own objective (petune pareto); weights is then empty.
+  std::vector<std::string> objectives;
+  std::size_t ObjectiveCount() const { return objectives.empty() ? 1 : objectives.size(); }
+  std::vector<Constraint> constraints;       // g ≤ 0 each, normalised by |limit|
+  std::vector<std::string> Metrics() const;  // every metric used
 };
 
 struct MethodSpec {
@@ -85,6 +89,7 @@ struct TuningSpec {
   objectives::MetricsOptions metrics;
   bool require_certified = true;  // an uncertified design is a failed evaluation
   nlohmann::json source;          // the spec as read
+  nlohmann::json pareto;          // the "pareto" section as read (petune pareto; null if absent)
 
   // Metrics that need trajectories (decay_rate, ultimate_bound, ceres residuals).
   bool NeedsTrajectories() const;

@@ -1,0 +1,175 @@
+// `petune pareto PROBLEM --spec SPEC --out DIR [--threads N] [--seed S] [--resume]`
+//
+// Multi-objective search (docs/pareto.md). Writes DIR/front.csv,
+// DIR/front.json, DIR/hypervolume.csv and DIR/run.sqlite (the journal;
+// --resume continues it). Exit status: 0 a front was found; 1 nothing
+// feasible (the least-infeasible designs are reported) or interrupted; 2 bad
+// input.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "common.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/tuning/pareto.hpp"
+
+namespace petune::cli {
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;  // the only global: set by SIGINT
+extern "C" void OnParetoSigint(int) { g_interrupted = 1; }
+
+struct ParetoArgs {
+  ProblemArgs problem;
+  std::string spec;
+  std::string out;
+  int threads = 0;
+  long long seed = -1;
+  bool resume = false;
+};
+
+std::string Clock(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--";
+  char b[32];
+  const long t = static_cast<long>(s + 0.5);
+  std::snprintf(b, sizeof b, "%02ld:%02ld", t / 60, t % 60);
+  return b;
+}
+
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
+  void operator()(const tuning::ParetoProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::seconds(2))) return;
+    last_ = now;
+    if (tty_) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * static_cast<double>(p.done) / p.budget);
+      std::string bar(std::min(filled, width), '#');
+      bar.resize(width, '.');
+      std::fprintf(stderr, "\r[%s] %lld/%lld gen %lld front %zu HV %.6g  ETA %s   ", bar.c_str(),
+                   static_cast<long long>(p.done), static_cast<long long>(p.budget),
+                   static_cast<long long>(p.generation), p.front_size, p.hypervolume,
+                   Clock(p.eta).c_str());
+    } else {
+      std::fprintf(stderr,
+                   "petune pareto: %lld/%lld evaluations, generation %lld, front %zu, "
+                   "hypervolume %.6g, ETA %s\n",
+                   static_cast<long long>(p.done), static_cast<long long>(p.budget),
+                   static_cast<long long>(p.generation), p.front_size, p.hypervolume,
+                   Clock(p.eta).c_str());
+    }
+    printed_ = true;
+  }
+  void Finish() {
+    if (tty_ && printed_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool tty_;
+  bool printed_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+int RunPareto(const ParetoArgs& args) {
+  const Problem problem = LoadProblem(args.problem);
+  const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (ec) throw InputError("--out", "cannot create " + args.out + ": " + ec.message());
+  const std::filesystem::path dir(args.out);
+
+  tuning::ParetoOptions options;
+  options.threads = args.threads;
+  options.journal_path = (dir / "run.sqlite").string();
+  options.resume = args.resume;
+  if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  g_interrupted = 0;
+  options.stop = [] { return g_interrupted != 0; };
+  ProgressPrinter printer;
+  options.on_generation = [&](const tuning::ParetoProgress& p) { printer(p); };
+  auto previous = std::signal(SIGINT, OnParetoSigint);
+  tuning::ParetoSummary s;
+  try {
+    s = tuning::RunPareto(problem, spec, options);
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    printer.Finish();
+    throw;
+  }
+  std::signal(SIGINT, previous);
+  printer.Finish();
+
+  nlohmann::json front = tuning::FrontJson(s, spec);
+  front["petune_version"] = PETUNE_VERSION;
+  {
+    std::ofstream out(dir / "front.json");
+    if (!out) throw Error("cannot write " + (dir / "front.json").string());
+    out << front.dump(2) << "\n";
+  }
+  tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
+  tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
+
+  std::cout << s.BriefReport() << "\n";
+  std::printf("reference point (%s):", s.reference_rule.c_str());
+  for (double r : s.reference) std::printf(" %g", r);
+  std::printf("\nstarting design:");
+  for (std::size_t k = 0; k < s.objective_names.size(); ++k)
+    std::printf(" %s %g", s.objective_names[k].c_str(), s.baseline_objectives[k]);
+  std::printf("\n");
+  if (s.knee >= 0) {
+    const tuning::ParetoPoint& k = s.front[static_cast<std::size_t>(s.knee)];
+    std::printf("knee #%lld:", static_cast<long long>(k.id));
+    for (std::size_t j = 0; j < s.objective_names.size(); ++j)
+      std::printf(" %s %g", s.objective_names[j].c_str(), k.objectives[j]);
+    std::printf("\n");
+  }
+  std::size_t dominating = 0;
+  for (const tuning::ParetoPoint& p : s.front)
+    if (tuning::Dominates(p.objectives, s.baseline_objectives)) ++dominating;
+  std::printf("%zu of %zu front points dominate the starting design\n", dominating, s.front.size());
+  if (s.front.empty()) {
+    std::cout << "no feasible design (certified and converged) was found; the least-infeasible:\n";
+    for (std::int64_t i : s.least_infeasible) {
+      const auto& r = s.history[static_cast<std::size_t>(i)];
+      std::printf("  #%lld %s: %s\n", static_cast<long long>(i),
+                  objectives::EvaluationStatusName(r.detail.evaluation.status),
+                  r.detail.evaluation.reason.c_str());
+    }
+  }
+  std::cout << "wrote " << (dir / "front.csv").string()
+            << ", front.json, hypervolume.csv, run.sqlite\n";
+  if (s.status == "stopped") {
+    std::cerr << "petune: interrupted after " << s.evaluations
+              << " evaluations; continue with --resume\n";
+    return kExitFailed;
+  }
+  return s.front.empty() ? kExitFailed : kExitOk;
+}
+
+}  // namespace
+
+void RegisterParetoCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<ParetoArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "pareto", "Multi-objective search: Pareto front, hypervolume, knee (docs/pareto.md)");
+  AddProblemArgs(cmd, &args->problem);
+  cmd->add_option("--spec", args->spec, "Tuning spec with a list of objectives (JSON)")->required();
+  cmd->add_option("--out", args->out, "Output directory")->required();
+  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->seed, "Override the spec's seed")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
+  cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunPareto(*args); }); });
+}
+
+}  // namespace petune::cli

@@ -1,0 +1,201 @@
+// Pareto archive (non-domination, hypervolume, knee) against hand-computed
+// fronts; small multi-objective runs on the paper's example: identical
+// fronts with 1 and N threads, resume, export round trip, C header.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "petune/core/errors.hpp"
+#include "petune/core/paper_example.hpp"
+#include "petune/core/simulator.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/objectives/metrics.hpp"
+#include "petune/tuning/pareto.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using nlohmann::json;
+
+TEST(ParetoArchive, KeepsOnlyNonDominatedPoints) {
+  ParetoArchive a(2);
+  EXPECT_TRUE(a.Add(0, {3, 3}));
+  EXPECT_TRUE(a.Add(1, {1, 4}));
+  EXPECT_TRUE(a.Add(2, {4, 1}));
+  EXPECT_FALSE(a.Add(3, {3, 3}));  // equal: the earlier id stays
+  EXPECT_FALSE(a.Add(4, {5, 5}));  // dominated
+  EXPECT_TRUE(a.Add(5, {2, 2}));   // dominates {3, 3}
+  const std::vector<ParetoPoint> f = a.Front();
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0].id, 1);
+  EXPECT_EQ(f[1].id, 5);
+  EXPECT_EQ(f[2].id, 2);
+  for (const ParetoPoint& p : f)
+    for (const ParetoPoint& q : f) EXPECT_FALSE(Dominates(p.objectives, q.objectives));
+  EXPECT_TRUE(Dominates({1, 2}, {1, 3}));
+  EXPECT_FALSE(Dominates({1, 3}, {1, 3}));
+}
+
+TEST(ParetoArchive, HypervolumeMatchesHandComputation) {
+  // Front {1,4}, {2,2}, {4,1}, reference (5,5):
+  // staircase areas 1*1 (x 1..2, y 4..5) + 2*3 (x 2..4, y 2..5) + 1*4 (x 4..5, y 1..5) = 11.
+  ParetoArchive a(2);
+  a.Add(0, {1, 4});
+  a.Add(1, {2, 2});
+  a.Add(2, {4, 1});
+  EXPECT_NEAR(a.Hypervolume({5, 5}), 11.0, 1e-12);
+  // Points outside the reference box do not count: reference (3, 5) sees {1,4}, {2,2}.
+  EXPECT_NEAR(a.Hypervolume({3, 5}), 1.0 * 1 + 1.0 * 3, 1e-12);
+  EXPECT_EQ(a.Hypervolume({0.5, 0.5}), 0.0);
+  // 3 objectives: one point (1,1,1) and reference (2,3,4): 1*2*3 = 6.
+  ParetoArchive b(3);
+  b.Add(0, {1, 1, 1});
+  EXPECT_NEAR(b.Hypervolume({2, 3, 4}), 6.0, 1e-12);
+  b.Add(1, {0.5, 2, 1});  // adds 0.5*1*3 = 1.5
+  EXPECT_NEAR(b.Hypervolume({2, 3, 4}), 7.5, 1e-12);
+}
+
+TEST(ParetoArchive, KneeIsClosestToTheIdealPoint) {
+  // Scaled to [0,1]: {0,1}, {0.1,0.2}, {1,0}: the middle one is the knee.
+  ParetoArchive a(2);
+  a.Add(7, {0, 10});
+  a.Add(8, {1, 2});
+  a.Add(9, {10, 0});
+  const std::int64_t k = a.Knee();
+  ASSERT_GE(k, 0);
+  EXPECT_EQ(a.Front()[static_cast<std::size_t>(k)].id, 8);
+  EXPECT_EQ(ParetoArchive(2).Knee(), -1);
+}
+
+TuningSpec SmallSpec(int budget) {
+  json j = json::parse(R"({
+    "parameters": [
+      {"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log", "per_follower": true},
+      {"name": "gamma_psi", "lower": 0.2, "upper": 3, "scale": "log"},
+      {"name": "K_poles", "lower": -8, "upper": -0.5},
+      {"name": "Ts_fraction", "lower": 0.05, "upper": 0.9}
+    ],
+    "objective": {"minimize": ["messages", "convergence_time"]},
+    "pareto": {"algorithm": "nsga2", "population": 8},
+    "seed": 5
+  })");
+  j["budget"] = budget;
+  return ParseTuningSpec(j, PaperExampleProblem());
+}
+
+std::vector<std::pair<std::int64_t, Vector>> Ids(const ParetoSummary& s) {
+  std::vector<std::pair<std::int64_t, Vector>> out;
+  for (const ParetoPoint& p : s.front) out.emplace_back(p.id, p.objectives);
+  return out;
+}
+
+TEST(ParetoRun, IdenticalFrontsWithOneAndTwoThreads) {
+  const TuningSpec spec = SmallSpec(40);
+  ParetoOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, o1);
+  const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, o2);
+  EXPECT_EQ(a.status, "front");
+  EXPECT_FALSE(a.front.empty());
+  EXPECT_EQ(Ids(a), Ids(b));
+  ASSERT_EQ(a.hypervolume.size(), b.hypervolume.size());
+  for (std::size_t k = 0; k < a.hypervolume.size(); ++k)
+    EXPECT_EQ(a.hypervolume[k].hypervolume, b.hypervolume[k].hypervolume);
+  // Hypervolume never decreases (archive over all evaluations).
+  for (std::size_t k = 1; k < a.hypervolume.size(); ++k)
+    EXPECT_GE(a.hypervolume[k].hypervolume, a.hypervolume[k - 1].hypervolume);
+  // Every front point is feasible and non-dominated by any feasible evaluation.
+  for (const ParetoPoint& p : a.front)
+    for (const EvaluationRecord& r : a.history)
+      if (FrontFeasible(r, 2, 1e-12)) {
+        EXPECT_FALSE(Dominates(Vector(r.detail.fitness.begin(), r.detail.fitness.begin() + 2),
+                               p.objectives));
+      }
+}
+
+TEST(ParetoRun, OtherAlgorithmsRun) {
+  for (const char* algorithm : {"moead", "nspso", "epsilon"}) {
+    TuningSpec spec = SmallSpec(32);
+    spec.pareto["algorithm"] = algorithm;
+    ParetoOptions o;
+    o.threads = 2;
+    const ParetoSummary s = RunPareto(PaperExampleProblem(), spec, o);
+    EXPECT_EQ(s.status, "front") << algorithm;
+    EXPECT_LE(s.evaluations, 32) << algorithm;
+  }
+}
+
+TEST(ParetoRun, ResumeEqualsUninterruptedRun) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_pareto_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string journal = (dir / "run.sqlite").string();
+  const TuningSpec spec = SmallSpec(40);
+  ParetoOptions full;
+  full.threads = 2;
+  const ParetoSummary reference = RunPareto(PaperExampleProblem(), spec, full);
+
+  ParetoOptions first;
+  first.threads = 2;
+  first.journal_path = journal;
+  int batches = 0;
+  first.stop = [&] { return ++batches > 3; };
+  const ParetoSummary stopped = RunPareto(PaperExampleProblem(), spec, first);
+  EXPECT_EQ(stopped.status, "stopped");
+  EXPECT_LT(stopped.evaluations, 40);
+
+  ParetoOptions again;
+  again.threads = 1;
+  again.journal_path = journal;
+  again.resume = true;
+  const ParetoSummary resumed = RunPareto(PaperExampleProblem(), spec, again);
+  EXPECT_EQ(resumed.replayed, stopped.evaluations);
+  EXPECT_EQ(Ids(resumed), Ids(reference));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ParetoExport, JsonRoundTripReproducesMetricsAndHeaderCompiles) {
+  const TuningSpec spec = SmallSpec(24);
+  ParetoOptions o;
+  o.threads = 2;
+  const ParetoSummary s = RunPareto(PaperExampleProblem(), spec, o);
+  ASSERT_FALSE(s.front.empty());
+  const json front = json::parse(FrontJson(s, spec).dump());  // through text, as on disk
+  for (const char* pick : {"knee", "best:messages", "best:convergence_time"}) {
+    const json& point = PickFrontPoint(front, pick);
+    const Problem problem = io::ParseProblem(json::parse(PointProblemJson(front, point).dump()));
+    const objectives::Evaluation e = objectives::EvaluateResult(
+        problem, Simulator(problem).Simulate(RunOptions{false, false}), spec.metrics);
+    EXPECT_EQ(e.metrics.at("messages"), point["metrics"]["messages"].get<double>()) << pick;
+    EXPECT_EQ(e.metrics.at("convergence_time"), point["metrics"]["convergence_time"].get<double>())
+        << pick;
+  }
+  EXPECT_THROW(PickFrontPoint(front, "nonsense"), InputError);
+  EXPECT_THROW(PickFrontPoint(front, "123456"), InputError);
+  const json& knee = PickFrontPoint(front, "knee");
+  const std::string header = DesignCHeader(io::ParseProblem(PointProblemJson(front, knee)),
+                                           PointProvenance(front, knee, "test"));
+  const std::filesystem::path h = std::filesystem::temp_directory_path() /
+                                  ("petune_design_" + std::to_string(::getpid()) + ".h");
+  std::ofstream(h) << header;
+  const std::string cmd = "cc -std=c99 -pedantic -fsyntax-only -x c " + h.string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << header;
+  std::filesystem::remove(h);
+  EXPECT_EQ(SpecHash(json::parse(R"({"b":1,"a":2})")), SpecHash(json::parse(R"({"a":2,"b":1})")));
+}
+
+TEST(ParetoSpec, RejectsBadSettings) {
+  EXPECT_THROW(ParseParetoSettings(json{{"algorithm", "nope"}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"population", 10}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"reference", {1.0}}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"bogus", 1}}, 2), InputError);
+  EXPECT_EQ(ParseParetoSettings(json(), 2).algorithm, "nsga2");
+}
+
+}  // namespace
+}  // namespace petune::tuning

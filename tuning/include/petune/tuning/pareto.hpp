@@ -1,0 +1,157 @@
+// Multi-objective search (petune pareto, docs/pareto.md): a Pareto archive
+// over every evaluation, pagmo2's multi-objective algorithms (NSGA-II,
+// MOEA/D, NSPSO) and an NLopt ε-constraint sweep driving the batch
+// evaluator through the EvaluationLog (budget, stop, journal, replay), the
+// hypervolume after every generation and a knee point.
+//
+// The objectives are the metrics listed in the spec's objective.minimize
+// array (2 or 3); only certified, converged evaluations that satisfy the
+// spec's constraints enter the archive.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "petune/core/model.hpp"
+#include "petune/objectives/metrics.hpp"
+#include "petune/tuning/optimizer.hpp"
+#include "petune/tuning/spec.hpp"
+
+namespace petune::tuning {
+
+// a dominates b (minimisation): a ≤ b everywhere and a < b somewhere.
+bool Dominates(const Vector& a, const Vector& b);
+
+struct ParetoPoint {
+  std::int64_t id = 0;  // the evaluation index (history position)
+  Vector objectives;
+  Vector x;  // internal coordinates
+};
+
+// The non-dominated set of every point added. A point equal in every
+// objective to one already in the archive does not enter (the earlier id is
+// kept), so the archive is independent of thread count and deterministic.
+class ParetoArchive {
+ public:
+  ParetoArchive() = default;
+  explicit ParetoArchive(std::size_t nobj) : nobj_(nobj) {}
+  // True when the point entered the front (dominated points it removes).
+  bool Add(std::int64_t id, const Vector& objectives, const Vector& x = {});
+  // Sorted by the first objective, then the second, ..., then id.
+  std::vector<ParetoPoint> Front() const;
+  std::size_t size() const { return points_.size(); }
+  std::size_t nobj() const { return nobj_; }
+  // pagmo2's exact hypervolume of the points that strictly dominate
+  // `reference` (0 when none does).
+  double Hypervolume(const Vector& reference) const;
+  // Index into Front() of the knee (docs/pareto.md): each objective scaled to
+  // [0, 1] over the front, the point closest (Euclidean) to the ideal point
+  // (0, ..., 0); ties go to the earlier position. -1 when empty.
+  std::int64_t Knee() const;
+
+ private:
+  std::size_t nobj_ = 0;
+  std::vector<ParetoPoint> points_;
+};
+
+// The "pareto" section of a spec.
+struct ParetoSettings {
+  // "nsga2", "moead", "nspso" (pagmo2) or "epsilon" (NLopt ε-constraint sweep).
+  std::string algorithm = "nsga2";
+  int population = 32;                   // pagmo algorithms; nsga2: a multiple of 4, >= 8
+  int generations = 0;                   // 0: as many as the budget allows
+  Vector reference;                      // hypervolume reference point; empty: the default rule
+  int epsilon_steps = 8;                 // epsilon: levels of the second objective
+  std::string epsilon_method = "sbplx";  // epsilon: the NLopt local method
+  bool IsValid(std::string* error) const;
+};
+
+// Parses spec.pareto (null: defaults). Throws InputError naming the field.
+ParetoSettings ParseParetoSettings(const nlohmann::json& section, std::size_t nobj);
+const std::vector<std::string>& ParetoAlgorithmNames();
+
+struct ParetoProgress {
+  std::int64_t generation = 0;
+  std::int64_t done = 0;  // evaluations (replayed included)
+  std::int64_t budget = 0;
+  std::int64_t replayed = 0;
+  std::size_t front_size = 0;
+  double hypervolume = 0.0;
+  double elapsed = 0.0;  // s
+  double eta = 0.0;      // s
+};
+
+struct ParetoOptions {
+  int threads = 0;                                           // <= 0: all cores
+  std::string journal_path;                                  // "" = no journal
+  bool resume = false;                                       // continue the journal at journal_path
+  std::optional<std::uint64_t> seed;                         // overrides the spec's seed
+  std::function<bool()> stop;                                // polled before each batch
+  std::function<void(const ParetoProgress&)> on_generation;  // after each generation
+  double constraint_tolerance = 1e-12;  // spec constraints g <= this are satisfied
+  bool IsValid(std::string* error) const;
+};
+
+struct HypervolumeEntry {
+  std::int64_t generation = 0;
+  std::int64_t evaluations = 0;
+  std::size_t front_size = 0;
+  double hypervolume = 0.0;
+};
+
+struct ParetoSummary {
+  std::string status = "not run";  // "front", "infeasible" (nothing feasible), "stopped"
+  std::string algorithm;
+  std::uint64_t seed = 0;
+  std::vector<std::string> objective_names;
+  std::vector<std::string> variable_names;
+  Vector reference;  // the hypervolume reference point used
+  std::string reference_rule;
+  ParetoArchive archive;
+  std::vector<ParetoPoint> front;  // archive.Front()
+  std::int64_t knee = -1;          // index into front
+  std::vector<HypervolumeEntry> hypervolume;
+  std::vector<EvaluationRecord> history;
+  std::vector<std::int64_t> least_infeasible;  // history indices, when nothing is feasible
+  objectives::Evaluation baseline;             // the starting design
+  Vector baseline_objectives;
+  Problem start_problem;
+  std::int64_t evaluations = 0, replayed = 0;
+  double wall_time = 0.0;
+  std::string BriefReport() const;
+};
+
+// Whether an evaluation may enter the front: certified and converged (status
+// ok), finite objectives, every spec constraint within the tolerance.
+bool FrontFeasible(const EvaluationRecord& record, std::size_t nobj, double tolerance);
+
+// Throws InputError for a spec that is not multi-objective, bad settings or a
+// mismatched journal; Error when the journal cannot be written.
+ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec,
+                        const ParetoOptions& options);
+
+// Exports (docs/pareto.md). front.json holds the base problem, the spec, the
+// reference point, the knee and every front point with its objectives,
+// parameters, metrics and design section.
+nlohmann::json FrontJson(const ParetoSummary& summary, const TuningSpec& spec);
+void WriteFrontCsv(const std::string& path, const ParetoSummary& summary, const TuningSpec& spec);
+void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& summary);
+
+// FNV-1a 64 of the canonical (sorted-key) JSON dump, as 16 hex digits.
+std::string SpecHash(const nlohmann::json& spec);
+
+// export: the front point picked by "knee", "best:METRIC" or an id, from a
+// front.json document. Throws InputError when nothing matches.
+const nlohmann::json& PickFrontPoint(const nlohmann::json& front, const std::string& pick);
+// The complete problem file of a picked point (base problem, its design).
+nlohmann::json PointProblemJson(const nlohmann::json& front, const nlohmann::json& point);
+nlohmann::json PointProvenance(const nlohmann::json& front, const nlohmann::json& point,
+                               const std::string& version);
+// A C header with the design constants (one struct per follower).
+std::string DesignCHeader(const Problem& problem, const nlohmann::json& provenance);
+
+}  // namespace petune::tuning

@@ -1,0 +1,731 @@
+#include "petune/tuning/pareto.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <pagmo/algorithms/moead.hpp>
+#include <pagmo/algorithms/nsga2.hpp>
+#include <pagmo/algorithms/nspso.hpp>
+#include <pagmo/batch_evaluators/member_bfe.hpp>
+#include <pagmo/bfe.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+#include <pagmo/threading.hpp>
+#include <pagmo/utils/hypervolume.hpp>
+#include <random>
+#include <sstream>
+
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/tuning/evaluator.hpp"
+#include "petune/tuning/journal.hpp"
+#include "petune/tuning/problem.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using nlohmann::json;
+
+std::string Fmt(double x, const char* format = "%.17g") {
+  if (std::isnan(x)) return "nan";
+  char b[64];
+  std::snprintf(b, sizeof b, format, x);
+  return b;
+}
+
+json Num(double v) { return std::isfinite(v) ? json(v) : json(); }
+
+double Get(const objectives::MetricValues& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+}
+
+// The pagmo UDP: every fitness call goes through the EvaluationLog (budget,
+// journal, replay), batches through the BatchEvaluator's thread pool.
+struct LogUdp {
+  EvaluationLog* log = nullptr;
+  std::size_t nobj = 2;
+  Vector lower, upper;
+  double failure = 1e9;
+  double tolerance = 0.0;
+
+  Vector Objectives(const EvaluationRecord* r) const {
+    Vector f(nobj, failure);
+    if (r == nullptr) return f;
+    const Vector& fit = r->detail.fitness;
+    const double violation = ConstraintViolation(fit, nobj);
+    for (std::size_t k = 0; k < nobj && k < fit.size(); ++k) {
+      double v = std::isfinite(fit[k]) ? std::min(fit[k], failure) : failure;
+      // Spec constraints: penalised (pagmo's MO algorithms take none).
+      if (violation > tolerance) v += failure * std::min(1.0, violation);
+      f[k] = v;
+    }
+    return f;
+  }
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    const std::vector<const EvaluationRecord*> r = log->Evaluate({x});
+    return Objectives(r.empty() ? nullptr : r[0]);
+  }
+  pagmo::vector_double batch_fitness(const pagmo::vector_double& dvs) const {
+    const std::size_t dim = lower.size();
+    const std::size_t n = dim == 0 ? 0 : dvs.size() / dim;
+    std::vector<Vector> xs(n);
+    for (std::size_t i = 0; i < n; ++i)
+      xs[i].assign(dvs.begin() + static_cast<std::ptrdiff_t>(i * dim),
+                   dvs.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
+    const std::vector<const EvaluationRecord*> r = log->Evaluate(xs);
+    pagmo::vector_double out;
+    out.reserve(n * nobj);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector f = Objectives(i < r.size() ? r[i] : nullptr);
+      out.insert(out.end(), f.begin(), f.end());
+    }
+    return out;
+  }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
+    return {lower, upper};
+  }
+  pagmo::vector_double::size_type get_nobj() const { return nobj; }
+  pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
+  std::string get_name() const { return "petune pareto problem"; }
+};
+
+// fitness of the ε-constraint subproblem: f0 subject to f1 <= ε (normalised)
+// and the spec's constraints.
+class EpsilonProblem final : public TuningProblem {
+ public:
+  EpsilonProblem(const SimulationProblem& base, double epsilon) : base_(base), epsilon_(epsilon) {}
+  Vector fitness(const Vector& x) const override { return Evaluate(x).fitness; }
+  std::pair<Vector, Vector> get_bounds() const override { return base_.get_bounds(); }
+  std::size_t get_nic() const override { return base_.get_nic() + base_.get_nobj() - 1; }
+  EvaluationDetail Evaluate(const Vector& x) const override {
+    EvaluationDetail d = base_.Evaluate(x);
+    const std::size_t nobj = base_.get_nobj();
+    Vector f{d.fitness[0]};
+    const double scale = std::abs(epsilon_) > 0 ? std::abs(epsilon_) : 1.0;
+    for (std::size_t k = 1; k < nobj; ++k) f.push_back((d.fitness[k] - epsilon_) / scale);
+    f.insert(f.end(), d.fitness.begin() + static_cast<std::ptrdiff_t>(nobj), d.fitness.end());
+    d.fitness = std::move(f);
+    return d;
+  }
+
+ private:
+  const SimulationProblem& base_;
+  double epsilon_;
+};
+
+}  // namespace
+
+bool Dominates(const Vector& a, const Vector& b) {
+  bool strictly = false;
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    if (a[k] > b[k]) return false;
+    if (a[k] < b[k]) strictly = true;
+  }
+  return strictly;
+}
+
+bool ParetoArchive::Add(std::int64_t id, const Vector& objectives, const Vector& x) {
+  if (objectives.size() != nobj_) throw Error("ParetoArchive: wrong objective count");
+  for (const ParetoPoint& p : points_)
+    if (Dominates(p.objectives, objectives) || p.objectives == objectives) return false;
+  points_.erase(
+      std::remove_if(points_.begin(), points_.end(),
+                     [&](const ParetoPoint& p) { return Dominates(objectives, p.objectives); }),
+      points_.end());
+  points_.push_back({id, objectives, x});
+  return true;
+}
+
+std::vector<ParetoPoint> ParetoArchive::Front() const {
+  std::vector<ParetoPoint> out = points_;
+  std::sort(out.begin(), out.end(), [](const ParetoPoint& a, const ParetoPoint& b) {
+    if (a.objectives != b.objectives) return a.objectives < b.objectives;
+    return a.id < b.id;
+  });
+  return out;
+}
+
+double ParetoArchive::Hypervolume(const Vector& reference) const {
+  std::vector<pagmo::vector_double> pts;
+  for (const ParetoPoint& p : points_) {
+    bool inside = true;
+    for (std::size_t k = 0; k < nobj_; ++k)
+      if (!(p.objectives[k] < reference[k])) inside = false;
+    if (inside) pts.push_back(p.objectives);
+  }
+  if (pts.empty()) return 0.0;
+  const pagmo::hypervolume hv(pts, true);
+  return hv.compute(reference);
+}
+
+std::int64_t ParetoArchive::Knee() const {
+  const std::vector<ParetoPoint> front = Front();
+  if (front.empty()) return -1;
+  Vector lo(nobj_, std::numeric_limits<double>::infinity()), hi(nobj_, -lo[0]);
+  for (const ParetoPoint& p : front)
+    for (std::size_t k = 0; k < nobj_; ++k) {
+      lo[k] = std::min(lo[k], p.objectives[k]);
+      hi[k] = std::max(hi[k], p.objectives[k]);
+    }
+  std::int64_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < front.size(); ++i) {
+    double d = 0.0;
+    for (std::size_t k = 0; k < nobj_; ++k) {
+      const double span = hi[k] - lo[k];
+      const double z = span > 0 ? (front[i].objectives[k] - lo[k]) / span : 0.0;
+      d += z * z;
+    }
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<std::int64_t>(i);
+    }
+  }
+  return best;
+}
+
+const std::vector<std::string>& ParetoAlgorithmNames() {
+  static const std::vector<std::string> names{"nsga2", "moead", "nspso", "epsilon"};
+  return names;
+}
+
+bool ParetoSettings::IsValid(std::string* error) const {
+  const auto& names = ParetoAlgorithmNames();
+  if (std::find(names.begin(), names.end(), algorithm) == names.end()) {
+    *error = "algorithm: unknown '" + algorithm + "' (nsga2, moead, nspso, epsilon)";
+    return false;
+  }
+  if (population < 4 || population > 100000) {
+    *error = "population: must be in [4, 100000]";
+    return false;
+  }
+  if (algorithm == "nsga2" && (population % 4 != 0 || population < 8)) {
+    *error = "population: nsga2 needs a multiple of 4, at least 8";
+    return false;
+  }
+  if (generations < 0) {
+    *error = "generations: must be >= 0";
+    return false;
+  }
+  if (epsilon_steps < 2) {
+    *error = "epsilon_steps: must be >= 2";
+    return false;
+  }
+  for (double r : reference)
+    if (!std::isfinite(r)) {
+      *error = "reference: must be finite";
+      return false;
+    }
+  return true;
+}
+
+ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
+  ParetoSettings s;
+  if (section.is_null()) return s;
+  if (!section.is_object()) throw InputError("pareto", "expected an object");
+  for (const auto& [k, v] : section.items()) {
+    const std::string path = "pareto." + k;
+    if (k == "algorithm") {
+      if (!v.is_string()) throw InputError(path, "expected a string");
+      s.algorithm = v.get<std::string>();
+    } else if (k == "population" || k == "generations" || k == "epsilon_steps") {
+      if (!v.is_number_integer()) throw InputError(path, "expected an integer");
+      const int n = v.get<int>();
+      (k == "population" ? s.population : k == "generations" ? s.generations : s.epsilon_steps) = n;
+    } else if (k == "epsilon_method") {
+      if (!v.is_string()) throw InputError(path, "expected a string");
+      s.epsilon_method = v.get<std::string>();
+    } else if (k == "reference") {
+      if (!v.is_array() || v.size() != nobj)
+        throw InputError(path, "expected " + std::to_string(nobj) + " numbers (one per objective)");
+      for (const json& r : v) {
+        if (!r.is_number()) throw InputError(path, "expected numbers");
+        s.reference.push_back(r.get<double>());
+      }
+    } else {
+      throw InputError(path,
+                       "unknown key (algorithm, population, generations, reference, "
+                       "epsilon_steps, epsilon_method)");
+    }
+  }
+  std::string error;
+  if (!s.IsValid(&error)) throw InputError("pareto", error);
+  return s;
+}
+
+bool ParetoOptions::IsValid(std::string* error) const {
+  if (!(constraint_tolerance >= 0)) {
+    *error = "constraint_tolerance must be >= 0";
+    return false;
+  }
+  if (resume && journal_path.empty()) {
+    *error = "resume needs a journal path";
+    return false;
+  }
+  return true;
+}
+
+bool FrontFeasible(const EvaluationRecord& r, std::size_t nobj, double tolerance) {
+  if (r.detail.evaluation.status != objectives::EvaluationStatus::kOk) return false;
+  if (r.detail.fitness.size() < nobj) return false;
+  for (std::size_t k = 0; k < nobj; ++k)
+    if (!std::isfinite(r.detail.fitness[k])) return false;
+  for (std::size_t k = nobj; k < r.detail.fitness.size(); ++k)
+    if (!(r.detail.fitness[k] <= tolerance)) return false;
+  return true;
+}
+
+std::string ParetoSummary::BriefReport() const {
+  std::ostringstream os;
+  os << "pareto " << status << ": " << algorithm << ", " << evaluations << " evaluations ("
+     << replayed << " replayed), front of " << front.size() << " points, hypervolume "
+     << Fmt(hypervolume.empty() ? 0.0 : hypervolume.back().hypervolume, "%.6g") << ", "
+     << Fmt(wall_time, "%.2f") << " s";
+  return os.str();
+}
+
+ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
+                        const ParetoOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("options", error);
+  if (spec_in.objective.objectives.size() < 2)
+    throw InputError("objective.minimize",
+                     "petune pareto needs a list of 2 or 3 objectives, e.g. [\"messages\", "
+                     "\"convergence_time\"]");
+  TuningSpec spec = spec_in;
+  if (options.seed) {
+    if (spec.scenarios.seed == spec.seed) spec.scenarios.seed = *options.seed;
+    spec.seed = *options.seed;
+  }
+  const std::size_t nobj = spec.objective.objectives.size();
+  const ParetoSettings settings = ParseParetoSettings(spec.pareto, nobj);
+  const auto start = std::chrono::steady_clock::now();
+
+  ParetoSummary s;
+  s.algorithm = settings.algorithm;
+  s.seed = spec.seed;
+  s.objective_names = spec.objective.objectives;
+  s.start_problem = problem;
+  s.baseline = EvaluateBaseline(problem, spec);
+  const SimulationProblem sp(problem, spec, s.baseline.metrics);
+  s.variable_names = sp.space().names();
+  const Vector baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
+  s.baseline_objectives.assign(baseline_fitness.begin(),
+                               baseline_fitness.begin() + static_cast<std::ptrdiff_t>(nobj));
+  s.archive = ParetoArchive(nobj);
+
+  const json meta = {{"spec", spec.source},
+                     {"problem", io::ProblemToJson(problem)},
+                     {"seed", spec.seed},
+                     {"format", "petune-pareto-journal-1"}};
+  std::unique_ptr<Journal> journal;
+  OptimizeOptions oo;
+  if (!options.journal_path.empty()) {
+    if (options.resume) {
+      journal = Journal::Open(options.journal_path);
+      const json stored = journal->meta();
+      for (const char* key : {"spec", "problem", "seed", "format"})
+        if (!stored.contains(key) || stored[key] != meta[key])
+          throw InputError("--resume", std::string("the journal's ") + key +
+                                           " differs from this run's; resume needs the same "
+                                           "problem, spec and seed");
+      oo.replay = journal->Load();
+    } else {
+      journal = Journal::Create(options.journal_path, meta);
+    }
+  }
+  ThreadPool pool(options.threads);
+  const BatchEvaluator evaluator(sp, pool);
+  oo.budget = spec.budget;
+  oo.seed = spec.seed;
+  oo.pool = &pool;
+  oo.journal = journal.get();
+  oo.stop = options.stop;
+  oo.constraint_tolerance = options.constraint_tolerance;
+  EvaluationLog log(evaluator, oo);
+
+  // Reference point (docs/pareto.md).
+  bool have_reference = !settings.reference.empty();
+  if (have_reference) {
+    s.reference = settings.reference;
+    s.reference_rule = "spec (pareto.reference)";
+  } else if (s.baseline.status == objectives::EvaluationStatus::kOk) {
+    for (double b : s.baseline_objectives) s.reference.push_back(b > 0 ? 1.1 * b : 1.0);
+    s.reference_rule = "1.1 x the starting design's objectives";
+    have_reference = true;
+  }
+
+  std::size_t harvested = 0;
+  std::int64_t generation = 0;
+  auto harvest = [&] {
+    const auto& records = log.records();
+    for (; harvested < records.size(); ++harvested) {
+      const EvaluationRecord& r = records[harvested];
+      if (FrontFeasible(r, nobj, options.constraint_tolerance))
+        s.archive.Add(r.index,
+                      Vector(r.detail.fitness.begin(),
+                             r.detail.fitness.begin() + static_cast<std::ptrdiff_t>(nobj)),
+                      r.x);
+    }
+    if (!have_reference && s.archive.size() > 0) {
+      s.reference.assign(nobj, -std::numeric_limits<double>::infinity());
+      for (const ParetoPoint& p : s.archive.Front())
+        for (std::size_t k = 0; k < nobj; ++k)
+          s.reference[k] = std::max(s.reference[k], p.objectives[k]);
+      for (double& r : s.reference) r = r > 0 ? 1.1 * r : r + 1.0;
+      s.reference_rule = "1.1 x the worst objectives of the first feasible front";
+      have_reference = true;
+    }
+    HypervolumeEntry e;
+    e.generation = generation;
+    e.evaluations = log.size();
+    e.front_size = s.archive.size();
+    e.hypervolume = have_reference ? s.archive.Hypervolume(s.reference) : 0.0;
+    s.hypervolume.push_back(e);
+    if (options.on_generation) {
+      ParetoProgress p;
+      p.generation = generation;
+      p.done = log.size();
+      p.budget = spec.budget;
+      p.replayed = log.progress().replayed;
+      p.front_size = e.front_size;
+      p.hypervolume = e.hypervolume;
+      p.elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double fresh = static_cast<double>(p.done - p.replayed);
+      p.eta = fresh > 0 ? p.elapsed / fresh * static_cast<double>(p.budget - p.done) : 0.0;
+      options.on_generation(p);
+    }
+    ++generation;
+  };
+
+  const unsigned seed32 = static_cast<unsigned>(spec.seed & 0xffffffffu);
+  const Vector lower = sp.space().lower(), upper = sp.space().upper();
+  const std::size_t dim = lower.size();
+  const Vector x0 = sp.space().Initial();
+
+  if (settings.algorithm == "epsilon") {
+    // ε-constraint sweep: minimise objective 0 subject to objective 1 <= ε for
+    // ε from 1.0 down to 0.5 x the starting design's value (objectives beyond
+    // the second stay free), each from the starting design.
+    log.Evaluate({x0});
+    harvest();
+    const std::int64_t per = std::max<std::int64_t>(
+        1, (spec.budget - 1) / static_cast<std::int64_t>(settings.epsilon_steps));
+    MethodSpec method;
+    method.name = settings.epsilon_method;
+    method.initial_step = 0.2;
+    const double b1 = s.baseline_objectives[1];
+    std::int64_t offset = log.size();
+    for (int k = 0; k < settings.epsilon_steps && !log.Exhausted() && !log.StopRequested(); ++k) {
+      const double eps = b1 * (1.0 - 0.5 * k / (settings.epsilon_steps - 1));
+      const EpsilonProblem ep(sp, eps);
+      OptimizeOptions so;
+      so.budget = std::min(per, spec.budget - log.size());
+      so.seed = spec.seed + static_cast<std::uint64_t>(k);
+      so.pool = &pool;
+      so.stop = options.stop;
+      so.constraint_tolerance = options.constraint_tolerance;
+      // Sub-runs are not journalled individually; their evaluations enter the
+      // run's log (and journal) by replay of the sub-run history below.
+      const OptimizeSummary sub = Optimize(ep, method, x0, so);
+      std::vector<Vector> xs;
+      for (const EvaluationRecord& r : sub.history) xs.push_back(r.x);
+      log.Evaluate(xs);
+      offset = log.size();
+      harvest();
+      if (sub.status == "stopped") break;
+    }
+    (void)offset;
+  } else {
+    LogUdp udp;
+    udp.log = &log;
+    udp.nobj = nobj;
+    udp.lower = lower;
+    udp.upper = upper;
+    udp.failure = spec.metrics.failure_value;
+    udp.tolerance = options.constraint_tolerance;
+    const pagmo::problem prob(udp);
+    // Initial population: the starting design, then uniform points.
+    std::mt19937_64 rng(spec.seed);
+    std::vector<Vector> xs{x0};
+    while (xs.size() < static_cast<std::size_t>(settings.population)) {
+      Vector x(dim);
+      for (std::size_t j = 0; j < dim; ++j) {
+        const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+        x[j] = lower[j] + u * (upper[j] - lower[j]);
+      }
+      xs.push_back(std::move(x));
+    }
+    const std::vector<const EvaluationRecord*> first = log.Evaluate(xs);
+    pagmo::population pop(prob, 0u, seed32);
+    for (std::size_t i = 0; i < first.size(); ++i) pop.push_back(xs[i], udp.Objectives(first[i]));
+    harvest();
+    const auto pop_size = static_cast<std::int64_t>(settings.population);
+    if (static_cast<std::int64_t>(first.size()) == pop_size) {
+      pagmo::algorithm algo;
+      if (settings.algorithm == "nsga2") {
+        pagmo::nsga2 a(1u, 0.95, 10., 1.0 / static_cast<double>(dim), 50., seed32);
+        a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
+        algo = pagmo::algorithm(a);
+      } else if (settings.algorithm == "nspso") {
+        pagmo::nspso a(1u, 0.6, 2.0, 2.0, 1.0, 0.5, 60u, "crowding distance", false, seed32);
+        a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
+        algo = pagmo::algorithm(a);
+      } else {
+        const auto neighbours =
+            static_cast<pagmo::population::size_type>(std::min<std::int64_t>(20, pop_size - 1));
+        algo =
+            pagmo::algorithm(pagmo::moead(1u, nobj == 2 ? "grid" : "low discrepancy", "tchebycheff",
+                                          neighbours, 1.0, 0.5, 20., 0.9, 2u, true, seed32));
+      }
+      while (!log.StopRequested() && spec.budget - log.size() >= pop_size &&
+             (settings.generations == 0 || generation <= settings.generations)) {
+        pop = algo.evolve(pop);
+        harvest();
+      }
+    }
+  }
+
+  s.history.assign(log.records().begin(), log.records().end());
+  s.evaluations = log.size();
+  s.replayed = log.progress().replayed;
+  s.front = s.archive.Front();
+  s.knee = s.archive.Knee();
+  if (s.front.empty()) {
+    std::vector<std::int64_t> order;
+    for (const EvaluationRecord& r : s.history) order.push_back(r.index);
+    auto key = [&](std::int64_t i) {
+      const EvaluationRecord& r = s.history[static_cast<std::size_t>(i)];
+      double sum = ConstraintViolation(r.detail.fitness, nobj);
+      for (std::size_t k = 0; k < nobj && k < r.detail.fitness.size(); ++k)
+        sum += r.detail.fitness[k] /
+               std::max(1e-300, std::abs(s.reference.empty() ? 1.0 : s.reference[k]));
+      return std::make_tuple(objectives::Severity(r.detail.evaluation.status), sum, i);
+    };
+    std::sort(order.begin(), order.end(),
+              [&](std::int64_t a, std::int64_t b) { return key(a) < key(b); });
+    order.resize(std::min<std::size_t>(order.size(), 5));
+    s.least_infeasible = order;
+  }
+  s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (log.StopRequested())
+    s.status = "stopped";
+  else
+    s.status = s.front.empty() ? "infeasible" : "front";
+  return s;
+}
+
+std::string SpecHash(const json& spec) {
+  const std::string text = spec.dump();  // nlohmann objects are key-sorted: canonical
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char b[32];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+namespace {
+
+json MetricsJson(const objectives::MetricValues& m) {
+  json j = json::object();
+  for (const auto& [k, v] : m) j[k] = Num(v);
+  return j;
+}
+
+json PointJson(const ParetoSummary& s, const ParameterSpace& space, const EvaluationRecord& r,
+               std::size_t nobj) {
+  json p;
+  p["id"] = r.index;
+  json obj = json::object();
+  for (std::size_t k = 0; k < nobj; ++k) obj[s.objective_names[k]] = Num(r.detail.fitness[k]);
+  p["objectives"] = obj;
+  json par = json::object();
+  const Vector ext = space.External(r.x);
+  for (std::size_t k = 0; k < ext.size(); ++k) par[s.variable_names[k]] = Num(ext[k]);
+  p["parameters"] = par;
+  p["x"] = r.x;
+  p["status"] = objectives::EvaluationStatusName(r.detail.evaluation.status);
+  p["reason"] = r.detail.evaluation.reason;
+  p["metrics"] = MetricsJson(r.detail.evaluation.metrics);
+  json margins = json::object();
+  for (const auto& [k, v] : r.detail.evaluation.metrics)
+    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = Num(v);
+  p["margins"] = margins;
+  p["design"] = r.detail.parameters;
+  return p;
+}
+
+}  // namespace
+
+json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
+  const std::size_t nobj = s.objective_names.size();
+  const ParameterSpace space(s.start_problem, spec.parameters);
+  json j;
+  j["format"] = "petune-front-1";
+  j["status"] = s.status;
+  j["algorithm"] = s.algorithm;
+  j["seed"] = s.seed;
+  j["spec_hash"] = SpecHash(spec.source);
+  j["objectives"] = s.objective_names;
+  j["reference"] = s.reference;
+  j["reference_rule"] = s.reference_rule;
+  j["hypervolume"] = s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume;
+  j["evaluations"] = s.evaluations;
+  j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
+  j["knee_rule"] =
+      "objectives scaled to [0,1] over the front; the point closest to the ideal (0,...,0)";
+  j["baseline"] = {{"objectives", s.baseline_objectives},
+                   {"status", objectives::EvaluationStatusName(s.baseline.status)},
+                   {"metrics", MetricsJson(s.baseline.metrics)}};
+  j["problem"] = io::ProblemToJson(s.start_problem);
+  j["spec"] = spec.source;
+  json points = json::array();
+  for (const ParetoPoint& p : s.front)
+    points.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(p.id)], nobj));
+  j["points"] = points;
+  json li = json::array();
+  for (std::int64_t i : s.least_infeasible)
+    li.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(i)], nobj));
+  j["least_infeasible"] = li;
+  return j;
+}
+
+void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const TuningSpec& spec) {
+  std::ofstream out(path);
+  if (!out) throw Error("cannot write " + path);
+  const std::size_t nobj = s.objective_names.size();
+  const ParameterSpace space(s.start_problem, spec.parameters);
+  const std::vector<std::string> margins{"margin_T", "margin_Ts"};
+  out << "id,knee";
+  for (const std::string& n : s.objective_names) out << "," << n;
+  for (const std::string& n : s.variable_names) out << "," << n;
+  for (const std::string& n : margins) out << "," << n;
+  out << "\n";
+  for (std::size_t i = 0; i < s.front.size(); ++i) {
+    const EvaluationRecord& r = s.history[static_cast<std::size_t>(s.front[i].id)];
+    out << r.index << "," << (static_cast<std::int64_t>(i) == s.knee ? 1 : 0);
+    for (std::size_t k = 0; k < nobj; ++k) out << "," << Fmt(r.detail.fitness[k]);
+    for (double v : space.External(r.x)) out << "," << Fmt(v);
+    for (const std::string& n : margins) out << "," << Fmt(Get(r.detail.evaluation.metrics, n));
+    out << "\n";
+  }
+}
+
+void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& s) {
+  std::ofstream out(path);
+  if (!out) throw Error("cannot write " + path);
+  out << "generation,evaluations,front_size,hypervolume\n";
+  for (const HypervolumeEntry& e : s.hypervolume)
+    out << e.generation << "," << e.evaluations << "," << e.front_size << "," << Fmt(e.hypervolume)
+        << "\n";
+}
+
+const json& PickFrontPoint(const json& front, const std::string& pick) {
+  if (!front.contains("points") || !front["points"].is_array() || front["points"].empty())
+    throw InputError("front.json", "the front is empty");
+  const json& points = front["points"];
+  auto by_id = [&](std::int64_t id) -> const json& {
+    for (const json& p : points)
+      if (p["id"].get<std::int64_t>() == id) return p;
+    throw InputError("--pick", "no front point with id " + std::to_string(id));
+  };
+  if (pick == "knee") {
+    if (front["knee"].is_null()) throw InputError("--pick", "the front has no knee");
+    return by_id(front["knee"].get<std::int64_t>());
+  }
+  if (pick.rfind("best:", 0) == 0) {
+    const std::string metric = pick.substr(5);
+    const json* best = nullptr;
+    for (const json& p : points) {
+      if (!p["metrics"].contains(metric))
+        throw InputError("--pick", "unknown metric '" + metric + "'");
+      const json& v = p["metrics"][metric];
+      if (!v.is_number()) continue;
+      if (best == nullptr || v.get<double>() < (*best)["metrics"][metric].get<double>()) best = &p;
+    }
+    if (best == nullptr) throw InputError("--pick", "no point has a value of '" + metric + "'");
+    return *best;
+  }
+  std::size_t used = 0;
+  long long id = 0;
+  try {
+    id = std::stoll(pick, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != pick.size())
+    throw InputError("--pick", "expected knee, best:METRIC or a point id, got '" + pick + "'");
+  return by_id(id);
+}
+
+json PointProblemJson(const json& front, const json& point) {
+  json problem = front["problem"];
+  problem["design"] = point["design"];
+  return problem;
+}
+
+json PointProvenance(const json& front, const json& point, const std::string& version) {
+  return {{"petune_version", version},   {"spec_hash", front.value("spec_hash", "")},
+          {"seed", front["seed"]},       {"algorithm", front["algorithm"]},
+          {"point_id", point["id"]},     {"objectives", point["objectives"]},
+          {"metrics", point["metrics"]}, {"certificate_margins", point["margins"]}};
+}
+
+std::string DesignCHeader(const Problem& problem, const json& provenance) {
+  std::ostringstream os;
+  const Design& d = problem.design;
+  auto num = [](double v) { return Fmt(v); };
+  auto matrix = [&](const Eigen::MatrixXd& m) {
+    std::ostringstream o;
+    o << "{";
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+      o << (r ? ", " : "") << "{";
+      for (Eigen::Index c = 0; c < m.cols(); ++c) o << (c ? ", " : "") << num(m(r, c));
+      o << "}";
+    }
+    o << "}";
+    return o.str();
+  };
+  std::string prov = provenance.dump();
+  for (std::size_t p = prov.find("*/"); p != std::string::npos; p = prov.find("*/"))
+    prov.replace(p, 2, "* /");
+  os << "/* PET controller design constants exported by petune.\n"
+     << " * provenance: " << prov << "\n */\n"
+     << "#ifndef PETUNE_DESIGN_H\n#define PETUNE_DESIGN_H\n\n"
+     << "#define PETUNE_FOLLOWER_COUNT " << d.followers.size() << "\n\n"
+     << "/* Design-wide constants: mu1, mu2 (eq:5-1-1, eq:6-1), kappa (eq:5), PETM-A\n"
+     << " * sampling period T [s] (eq:10-1), PETM-C on/off. */\n"
+     << "typedef struct {\n  double mu1, mu2, kappa, T;\n  int petm_c;\n} petune_design_t;\n"
+     << "static const petune_design_t petune_design = {" << num(d.mu1) << ", " << num(d.mu2) << ", "
+     << num(d.kappa) << ", " << num(d.T) << ", " << (d.petm_c ? 1 : 0) << "};\n";
+  for (std::size_t i = 0; i < d.followers.size(); ++i) {
+    const FollowerDesign& f = d.followers[i];
+    const std::string t = "petune_follower" + std::to_string(i + 1) + "_t";
+    os << "\n/* Follower " << i + 1 << ": K (" << f.K.rows() << "x" << f.K.cols() << "), L ("
+       << f.L.rows() << "x" << f.L.cols() << "), sigma, rho, sensor period Ts [s], PETM-A/B/C "
+       << "thresholds. */\n"
+       << "typedef struct {\n  double K[" << f.K.rows() << "][" << f.K.cols() << "];\n"
+       << "  double L[" << f.L.rows() << "][" << f.L.cols() << "];\n"
+       << "  double sigma, rho, Ts;\n  double iota_S, gamma_S, iota_v, gamma_v;\n"
+       << "  double iota_psi, gamma_psi, iota_psi_bar;\n"
+       << "  double iota_omega, gamma_omega, iota_omega_bar;\n} " << t << ";\n"
+       << "static const " << t << " petune_follower" << i + 1 << " = {" << matrix(f.K) << ", "
+       << matrix(f.L) << ", " << num(f.sigma) << ", " << num(f.rho) << ", " << num(f.Ts) << ", "
+       << num(f.iota_S) << ", " << num(f.gamma_S) << ", " << num(f.iota_v) << ", " << num(f.gamma_v)
+       << ", " << num(f.iota_psi) << ", " << num(f.gamma_psi) << ", " << num(f.iota_psi_bar) << ", "
+       << num(f.iota_omega) << ", " << num(f.gamma_omega) << ", " << num(f.iota_omega_bar)
+       << "};\n";
+  }
+  os << "\n#endif /* PETUNE_DESIGN_H */\n";
+  return os.str();
+}
+
+}  // namespace petune::tuning
