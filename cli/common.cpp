@@ -1,5 +1,8 @@
 #include "common.hpp"
 
+#include <csignal>
+#include <cmath>
+#include <cstdio>
 #include <exception>
 #include <iostream>
 
@@ -7,6 +10,26 @@
 #include "petune/io/problem_io.hpp"
 
 namespace petune::cli {
+
+namespace {
+volatile std::sig_atomic_t g_interrupted = 0;  // the CLI's only global: set by SIGINT
+extern "C" void OnSigint(int) { g_interrupted = 1; }
+}  // namespace
+
+SigintScope::SigintScope() {
+  g_interrupted = 0;
+  previous_ = std::signal(SIGINT, OnSigint);
+}
+SigintScope::~SigintScope() { std::signal(SIGINT, previous_); }
+bool SigintScope::Interrupted() { return g_interrupted != 0; }
+
+std::string FormatClock(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  char buffer[32];
+  const long t = static_cast<long>(seconds + 0.5);
+  std::snprintf(buffer, sizeof buffer, "%02ld:%02ld", t / 60, t % 60);
+  return buffer;
+}
 
 void AddProblemArgs(CLI::App* command, ProblemArgs* args) {
   command->add_option("PROBLEM", args->file, "Problem file (JSON, see README)")->required();

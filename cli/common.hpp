@@ -30,6 +30,23 @@ Problem LoadProblem(const ProblemArgs& args);
 // on stderr ("petune: <message>") and the exit code.
 int RunGuarded(const std::function<int()>& body);
 
+// Seconds as MM:SS for progress lines; "--:--" when unknown.
+std::string FormatClock(double seconds);
+
+// While alive, SIGINT (Ctrl-C) sets a flag instead of killing the process,
+// so a long run can stop cleanly through the library's stop predicate.
+class SigintScope {
+ public:
+  SigintScope();
+  ~SigintScope();
+  SigintScope(const SigintScope&) = delete;
+  SigintScope& operator=(const SigintScope&) = delete;
+  static bool Interrupted();
+
+ private:
+  void (*previous_)(int);
+};
+
 // Registration of each subcommand; `exit_code` receives the command's status.
 void RegisterSimulateCommand(CLI::App& app, int* exit_code);
 void RegisterCheckCommand(CLI::App& app, int* exit_code);

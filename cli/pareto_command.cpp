@@ -24,8 +24,6 @@
 namespace petune::cli {
 namespace {
 
-volatile std::sig_atomic_t g_interrupted = 0;  // the only global: set by SIGINT
-extern "C" void OnParetoSigint(int) { g_interrupted = 1; }
 
 struct ParetoArgs {
   ProblemArgs problem;
@@ -35,14 +33,6 @@ struct ParetoArgs {
   long long seed = -1;
   bool resume = false;
 };
-
-std::string Clock(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--";
-  char b[32];
-  const long t = static_cast<long>(s + 0.5);
-  std::snprintf(b, sizeof b, "%02ld:%02ld", t / 60, t % 60);
-  return b;
-}
 
 class ProgressPrinter {
  public:
@@ -59,14 +49,14 @@ class ProgressPrinter {
       std::fprintf(stderr, "\r[%s] %lld/%lld gen %lld front %zu HV %.6g  ETA %s   ", bar.c_str(),
                    static_cast<long long>(p.done), static_cast<long long>(p.budget),
                    static_cast<long long>(p.generation), p.front_size, p.hypervolume,
-                   Clock(p.eta).c_str());
+                   FormatClock(p.eta).c_str());
     } else {
       std::fprintf(stderr,
                    "petune pareto: %lld/%lld evaluations, generation %lld, front %zu, "
                    "hypervolume %.6g, ETA %s\n",
                    static_cast<long long>(p.done), static_cast<long long>(p.budget),
                    static_cast<long long>(p.generation), p.front_size, p.hypervolume,
-                   Clock(p.eta).c_str());
+                   FormatClock(p.eta).c_str());
     }
     printed_ = true;
   }
@@ -93,20 +83,19 @@ int RunPareto(const ParetoArgs& args) {
   options.journal_path = (dir / "run.sqlite").string();
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
-  g_interrupted = 0;
-  options.stop = [] { return g_interrupted != 0; };
+  options.stop = [] { return SigintScope::Interrupted(); };
   ProgressPrinter printer;
   options.on_generation = [&](const tuning::ParetoProgress& p) { printer(p); };
-  auto previous = std::signal(SIGINT, OnParetoSigint);
   tuning::ParetoSummary s;
-  try {
-    s = tuning::RunPareto(problem, spec, options);
-  } catch (...) {
-    std::signal(SIGINT, previous);
-    printer.Finish();
-    throw;
+  {
+    const SigintScope sigint;
+    try {
+      s = tuning::RunPareto(problem, spec, options);
+    } catch (...) {
+      printer.Finish();
+      throw;
+    }
   }
-  std::signal(SIGINT, previous);
   printer.Finish();
 
   nlohmann::json front = tuning::FrontJson(s, spec);

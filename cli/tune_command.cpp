@@ -24,8 +24,6 @@
 namespace petune::cli {
 namespace {
 
-volatile std::sig_atomic_t g_interrupted = 0;  // the only global: set by SIGINT
-extern "C" void OnSigint(int) { g_interrupted = 1; }
 
 struct TuneArgs {
   ProblemArgs problem;
@@ -36,14 +34,6 @@ struct TuneArgs {
   bool resume = false;
   bool json = false;
 };
-
-std::string Clock(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--";
-  char b[32];
-  const long t = static_cast<long>(s + 0.5);
-  std::snprintf(b, sizeof b, "%02ld:%02ld", t / 60, t % 60);
-  return b;
-}
 
 class ProgressPrinter {
  public:
@@ -65,11 +55,11 @@ class ProgressPrinter {
       bar.resize(width, '.');
       std::fprintf(stderr, "\r[%s] %lld/%lld best %s  %.0f eval/s  ETA %s   ", bar.c_str(),
                    static_cast<long long>(p.done), static_cast<long long>(p.budget), best,
-                   p.per_second, Clock(p.eta).c_str());
+                   p.per_second, FormatClock(p.eta).c_str());
     } else {
       std::fprintf(stderr, "petune tune: %lld/%lld evaluations, best %s, %.0f eval/s, ETA %s\n",
                    static_cast<long long>(p.done), static_cast<long long>(p.budget), best,
-                   p.per_second, Clock(p.eta).c_str());
+                   p.per_second, FormatClock(p.eta).c_str());
     }
     printed_ = true;
   }
@@ -102,20 +92,19 @@ int RunTune(const TuneArgs& args) {
   options.journal_path = (dir / "run.sqlite").string();
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
-  g_interrupted = 0;
-  options.stop = [] { return g_interrupted != 0; };
+  options.stop = [] { return SigintScope::Interrupted(); };
   ProgressPrinter printer;
   options.on_progress = [&](const tuning::Progress& p) { printer(p); };
-  auto previous = std::signal(SIGINT, OnSigint);
   tuning::TuneSummary s;
-  try {
-    s = tuning::Tune(problem, spec, options);
-  } catch (...) {
-    std::signal(SIGINT, previous);
-    printer.Finish();
-    throw;
+  {
+    const SigintScope sigint;
+    try {
+      s = tuning::Tune(problem, spec, options);
+    } catch (...) {
+      printer.Finish();
+      throw;
+    }
   }
-  std::signal(SIGINT, previous);
   printer.Finish();
 
   WriteText(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
