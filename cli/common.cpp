@@ -1,9 +1,10 @@
 #include "common.hpp"
 
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <iostream>
 
 #include "petune/core/errors.hpp"
@@ -40,6 +41,32 @@ void AddProblemArgs(CLI::App* command, ProblemArgs* args) {
       ->type_name("NAME=VALUE")
       ->take_all()
       ->allow_extra_args(false);
+}
+
+void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_help) {
+  AddProblemArgs(command, &args->problem);
+  command->add_option("--spec", args->spec, spec_help)->required();
+  command->add_option("--out", args->out, "Output directory")->required();
+  command->add_option("--threads", args->threads, "Worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--seed", args->seed, "Override the spec's seed")
+      ->check(CLI::NonNegativeNumber);
+  command->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
+}
+
+std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::string& option) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(option, "cannot create " + dir + ": " + ec.message());
+  return std::filesystem::path(dir);
+}
+
+void WriteTextFile(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream out(file);
+  if (!out) throw Error("cannot write " + file.string());
+  out << text;
+  out.close();
+  if (!out) throw Error("error while writing " + file.string());
 }
 
 Problem LoadProblem(const ProblemArgs& args) {

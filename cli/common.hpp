@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -29,6 +30,24 @@ Problem LoadProblem(const ProblemArgs& args);
 // Runs a command body, turning petune's typed errors into a one-line message
 // on stderr ("petune: <message>") and the exit code.
 int RunGuarded(const std::function<int()>& body);
+
+// The arguments of the search commands (tune, pareto): PROBLEM [--set ...]
+// --spec SPEC --out DIR [--threads N] [--seed S] [--resume].
+struct SearchArgs {
+  ProblemArgs problem;
+  std::string spec;
+  std::string out;
+  int threads = 0;      // 0: all cores
+  long long seed = -1;  // < 0: the spec's seed
+  bool resume = false;
+};
+void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_help);
+
+// Creates DIR (and parents); InputError naming `option` when it cannot.
+std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::string& option);
+
+// Writes a whole text file; petune::Error when it cannot.
+void WriteTextFile(const std::filesystem::path& file, const std::string& text);
 
 // Seconds as MM:SS for progress lines; "--:--" when unknown.
 std::string FormatClock(double seconds);

@@ -25,12 +25,6 @@ struct ExportArgs {
   std::string out;
 };
 
-void Write(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path);
-  out << text;
-}
-
 int RunExport(const ExportArgs& args) {
   const std::filesystem::path file = std::filesystem::path(args.dir) / "front.json";
   if (!std::filesystem::exists(file))
@@ -48,8 +42,9 @@ int RunExport(const ExportArgs& args) {
   if (args.out.empty()) {
     std::cout << text;
   } else {
-    Write(args.out, text);
-    if (args.format == "json") Write(args.out + ".provenance.json", provenance.dump(2) + "\n");
+    WriteTextFile(args.out, text);
+    if (args.format == "json")
+      WriteTextFile(args.out + ".provenance.json", provenance.dump(2) + "\n");
     std::cerr << "petune export: point #" << point["id"] << " -> " << args.out << "\n";
   }
   return kExitOk;

@@ -24,19 +24,14 @@
 namespace petune::cli {
 namespace {
 
-
-struct ParetoArgs {
-  ProblemArgs problem;
-  std::string spec;
-  std::string out;
-  int threads = 0;
-  long long seed = -1;
-  bool resume = false;
-};
+using ParetoArgs = SearchArgs;
 
 class ProgressPrinter {
  public:
   ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
+  ~ProgressPrinter() { Finish(); }
+  ProgressPrinter(const ProgressPrinter&) = delete;
+  ProgressPrinter& operator=(const ProgressPrinter&) = delete;
   void operator()(const tuning::ParetoProgress& p) {
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::seconds(2))) return;
@@ -62,6 +57,7 @@ class ProgressPrinter {
   }
   void Finish() {
     if (tty_ && printed_) std::fprintf(stderr, "\n");
+    printed_ = false;
   }
 
  private:
@@ -73,10 +69,7 @@ class ProgressPrinter {
 int RunPareto(const ParetoArgs& args) {
   const Problem problem = LoadProblem(args.problem);
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
-  std::error_code ec;
-  std::filesystem::create_directories(args.out, ec);
-  if (ec) throw InputError("--out", "cannot create " + args.out + ": " + ec.message());
-  const std::filesystem::path dir(args.out);
+  const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
 
   tuning::ParetoOptions options;
   options.threads = args.threads;
@@ -84,27 +77,17 @@ int RunPareto(const ParetoArgs& args) {
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   options.stop = [] { return SigintScope::Interrupted(); };
-  ProgressPrinter printer;
-  options.on_generation = [&](const tuning::ParetoProgress& p) { printer(p); };
   tuning::ParetoSummary s;
   {
+    ProgressPrinter printer;  // ends its line however the run ends
+    options.on_generation = [&](const tuning::ParetoProgress& p) { printer(p); };
     const SigintScope sigint;
-    try {
-      s = tuning::RunPareto(problem, spec, options);
-    } catch (...) {
-      printer.Finish();
-      throw;
-    }
+    s = tuning::RunPareto(problem, spec, options);
   }
-  printer.Finish();
 
   nlohmann::json front = tuning::FrontJson(s, spec);
   front["petune_version"] = PETUNE_VERSION;
-  {
-    std::ofstream out(dir / "front.json");
-    if (!out) throw Error("cannot write " + (dir / "front.json").string());
-    out << front.dump(2) << "\n";
-  }
+  WriteTextFile(dir / "front.json", front.dump(2) + "\n");
   tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
 
@@ -151,13 +134,7 @@ void RegisterParetoCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<ParetoArgs>();
   CLI::App* cmd = app.add_subcommand(
       "pareto", "Multi-objective search: Pareto front, hypervolume, knee (docs/pareto.md)");
-  AddProblemArgs(cmd, &args->problem);
-  cmd->add_option("--spec", args->spec, "Tuning spec with a list of objectives (JSON)")->required();
-  cmd->add_option("--out", args->out, "Output directory")->required();
-  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", args->seed, "Override the spec's seed")->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
+  AddSearchArgs(cmd, args.get(), "Tuning spec with a list of objectives (JSON)");
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunPareto(*args); }); });
 }
 

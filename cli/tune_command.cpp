@@ -24,20 +24,16 @@
 namespace petune::cli {
 namespace {
 
-
-struct TuneArgs {
-  ProblemArgs problem;
-  std::string spec;
-  std::string out;
-  int threads = 0;
-  long long seed = -1;
-  bool resume = false;
+struct TuneArgs : SearchArgs {
   bool json = false;
 };
 
 class ProgressPrinter {
  public:
   ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
+  ~ProgressPrinter() { Finish(); }
+  ProgressPrinter(const ProgressPrinter&) = delete;
+  ProgressPrinter& operator=(const ProgressPrinter&) = delete;
   void operator()(const tuning::Progress& p) {
     const auto now = std::chrono::steady_clock::now();
     const bool last = p.done >= p.budget;
@@ -65,6 +61,7 @@ class ProgressPrinter {
   }
   void Finish() {
     if (tty_ && printed_) std::fprintf(stderr, "\n");
+    printed_ = false;
   }
 
  private:
@@ -73,19 +70,10 @@ class ProgressPrinter {
   std::chrono::steady_clock::time_point last_{};
 };
 
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path.string());
-  out << text;
-}
-
 int RunTune(const TuneArgs& args) {
   const Problem problem = LoadProblem(args.problem);
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
-  std::error_code ec;
-  std::filesystem::create_directories(args.out, ec);
-  if (ec) throw InputError("--out", "cannot create " + args.out + ": " + ec.message());
-  const std::filesystem::path dir(args.out);
+  const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
 
   tuning::TuneOptions options;
   options.threads = args.threads;
@@ -93,23 +81,17 @@ int RunTune(const TuneArgs& args) {
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   options.stop = [] { return SigintScope::Interrupted(); };
-  ProgressPrinter printer;
-  options.on_progress = [&](const tuning::Progress& p) { printer(p); };
   tuning::TuneSummary s;
   {
+    ProgressPrinter printer;  // ends its line however the run ends
+    options.on_progress = [&](const tuning::Progress& p) { printer(p); };
     const SigintScope sigint;
-    try {
-      s = tuning::Tune(problem, spec, options);
-    } catch (...) {
-      printer.Finish();
-      throw;
-    }
+    s = tuning::Tune(problem, spec, options);
   }
-  printer.Finish();
 
-  WriteText(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
+  WriteTextFile(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
   tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
-  WriteText(dir / "report.md", tuning::ReportMarkdown(s, spec));
+  WriteTextFile(dir / "report.md", tuning::ReportMarkdown(s, spec));
 
   auto metric = [](const objectives::MetricValues& m, const char* k) {
     const auto it = m.find(k);
@@ -155,13 +137,7 @@ int RunTune(const TuneArgs& args) {
 void RegisterTuneCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<TuneArgs>();
   CLI::App* cmd = app.add_subcommand("tune", "Tune a design by simulation (spec: docs/tuning.md)");
-  AddProblemArgs(cmd, &args->problem);
-  cmd->add_option("--spec", args->spec, "Tuning spec (JSON)")->required();
-  cmd->add_option("--out", args->out, "Output directory")->required();
-  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", args->seed, "Override the spec's seed")->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
+  AddSearchArgs(cmd, args.get(), "Tuning spec (JSON)");
   cmd->add_flag("--json", args->json, "Print the result as one JSON object");
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunTune(*args); }); });
 }

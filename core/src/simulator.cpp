@@ -353,17 +353,16 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     }
   }
   r.warnings.reserve(3 * N);
-  size_t samples = 1;
-  {
+  Trajectories& tr = r.trajectories;
+  if (options.record_trajectories) {
+    // One sample at t = 0 and one per RK4 step: walk the grid once to count.
+    size_t samples = 1;
     SamplingGrid g = grid0;
     double t_prev = 0;
     while (g.Next()) {
       samples += StepsFor(g.now() - t_prev, max_step);
       t_prev = g.now();
     }
-  }
-  Trajectories& tr = r.trajectories;
-  if (options.record_trajectories) {
     r.has_trajectories = true;
     tr.t.reserve(samples);
     tr.v.resize(nv, samples);

@@ -19,6 +19,7 @@
 #include <random>
 #include <sstream>
 
+#include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/evaluator.hpp"
@@ -31,18 +32,12 @@ namespace {
 using nlohmann::json;
 
 std::string Fmt(double x, const char* format = "%.17g") {
-  if (std::isnan(x)) return "nan";
-  char b[64];
-  std::snprintf(b, sizeof b, format, x);
-  return b;
+  return internal::FormatNumber(x, format);
 }
 
-json Num(double v) { return std::isfinite(v) ? json(v) : json(); }
+using internal::NumberOrNull;
 
-double Get(const objectives::MetricValues& m, const std::string& k) {
-  const auto it = m.find(k);
-  return it == m.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
-}
+using internal::MetricOrNaN;
 
 // The pagmo UDP: every fitness call goes through the EvaluationLog (budget,
 // journal, replay), batches through the BatchEvaluator's thread pool.
@@ -536,7 +531,7 @@ namespace {
 
 json MetricsJson(const objectives::MetricValues& m) {
   json j = json::object();
-  for (const auto& [k, v] : m) j[k] = Num(v);
+  for (const auto& [k, v] : m) j[k] = NumberOrNull(v);
   return j;
 }
 
@@ -545,11 +540,11 @@ json PointJson(const ParetoSummary& s, const ParameterSpace& space, const Evalua
   json p;
   p["id"] = r.index;
   json obj = json::object();
-  for (std::size_t k = 0; k < nobj; ++k) obj[s.objective_names[k]] = Num(r.detail.fitness[k]);
+  for (std::size_t k = 0; k < nobj; ++k) obj[s.objective_names[k]] = NumberOrNull(r.detail.fitness[k]);
   p["objectives"] = obj;
   json par = json::object();
   const Vector ext = space.External(r.x);
-  for (std::size_t k = 0; k < ext.size(); ++k) par[s.variable_names[k]] = Num(ext[k]);
+  for (std::size_t k = 0; k < ext.size(); ++k) par[s.variable_names[k]] = NumberOrNull(ext[k]);
   p["parameters"] = par;
   p["x"] = r.x;
   p["status"] = objectives::EvaluationStatusName(r.detail.evaluation.status);
@@ -557,7 +552,7 @@ json PointJson(const ParetoSummary& s, const ParameterSpace& space, const Evalua
   p["metrics"] = MetricsJson(r.detail.evaluation.metrics);
   json margins = json::object();
   for (const auto& [k, v] : r.detail.evaluation.metrics)
-    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = Num(v);
+    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = NumberOrNull(v);
   p["margins"] = margins;
   p["design"] = r.detail.parameters;
   return p;
@@ -614,7 +609,7 @@ void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const Tuning
     out << r.index << "," << (static_cast<std::int64_t>(i) == s.knee ? 1 : 0);
     for (std::size_t k = 0; k < nobj; ++k) out << "," << Fmt(r.detail.fitness[k]);
     for (double v : space.External(r.x)) out << "," << Fmt(v);
-    for (const std::string& n : margins) out << "," << Fmt(Get(r.detail.evaluation.metrics, n));
+    for (const std::string& n : margins) out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n));
     out << "\n";
   }
 }

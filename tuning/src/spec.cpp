@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/parameters.hpp"
 
@@ -12,11 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fmt(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
-}
+std::string Fmt(double x) { return internal::FormatNumber(x, "%.6g"); }
 
 void CheckKeys(const json& j, const std::string& path, const std::vector<std::string_view>& keys) {
   if (!j.is_object()) throw InputError(path.empty() ? "spec" : path, "expected an object");

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
@@ -18,16 +19,10 @@ namespace {
 using nlohmann::json;
 
 std::string Fmt(double x, const char* format = "%.6g") {
-  if (std::isnan(x)) return "nan";
-  char b[64];
-  std::snprintf(b, sizeof b, format, x);
-  return b;
+  return internal::FormatNumber(x, format);
 }
 
-double Get(const objectives::MetricValues& m, const std::string& k) {
-  const auto it = m.find(k);
-  return it == m.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
-}
+using internal::MetricOrNaN;
 
 }  // namespace
 
@@ -144,7 +139,7 @@ void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const 
     for (double f : r.detail.fitness) out << "," << Fmt(f, "%.17g");
     for (double v : space.External(r.x)) out << "," << Fmt(v, "%.17g");
     for (const std::string& n : metric_names)
-      out << "," << Fmt(Get(r.detail.evaluation.metrics, n), "%.17g");
+      out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n), "%.17g");
     std::string reason = r.detail.evaluation.reason;
     for (char& c : reason)
       if (c == ',' || c == '\n' || c == '"') c = ' ';
@@ -177,8 +172,8 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   for (const char* m :
        {"messages", "events_a", "events_b", "events_c", "convergence_time", "final_error", "iae",
         "ise", "control_effort", "margin_T", "margin_Ts", "certified"})
-    os << "| `" << m << "` | " << Fmt(Get(s.baseline.metrics, m)) << " | "
-       << Fmt(Get(s.best.metrics, m)) << " |\n";
+    os << "| `" << m << "` | " << Fmt(MetricOrNaN(s.baseline.metrics, m)) << " | "
+       << Fmt(MetricOrNaN(s.best.metrics, m)) << " |\n";
   os << "\nBaseline status: " << objectives::EvaluationStatusName(s.baseline.status)
      << "; best status: " << objectives::EvaluationStatusName(s.best.status) << "\n\n";
   os << "## Certificate of the best design\n\n";

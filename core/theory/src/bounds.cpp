@@ -62,6 +62,20 @@ SamplingBound MakeSamplingBound(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   return b;
 }
 
+// A "value < limit" bound check (message filled in by the caller).
+Check UpperBoundCheck(const char* name, int follower, double value, double limit,
+                      const char* label) {
+  Check c;
+  c.name = name;
+  c.follower = follower;
+  c.value = value;
+  c.limit = limit;
+  c.passed = value < limit;
+  c.margin = internal::Margin(value, limit);
+  c.label = label;
+  return c;
+}
+
 }  // namespace
 
 double TMax(const Eigen::MatrixXd& H, double mu_max) { return ComputeTMax(H, mu_max).T_max; }
@@ -228,13 +242,7 @@ BoundsReport ComputeBounds(const Problem& problem, PhiReading reading) {
     report.T_error = e.what();
   }
   {
-    Check c;
-    c.name = "T_max";
-    c.value = report.T;
-    c.limit = report.T_max;
-    c.passed = report.T < report.T_max;
-    c.margin = internal::Margin(c.value, c.limit);
-    c.label = "T < T_max (eq:10-1)";
+    Check c = UpperBoundCheck("T_max", 0, report.T, report.T_max, "T < T_max (eq:10-1)");
     if (!report.T_error.empty()) {
       c.message = "T_max (eq:10-1) has no value: " + report.T_error;
     } else {
@@ -298,14 +306,7 @@ BoundsReport ComputeBounds(const Problem& problem, PhiReading reading) {
     }
 
     {
-      Check c;
-      c.name = "Ts_max";
-      c.follower = who;
-      c.value = fb.Ts;
-      c.limit = fb.Ts_max;
-      c.passed = fb.Ts < fb.Ts_max;
-      c.margin = internal::Margin(c.value, c.limit);
-      c.label = "Ts < Ts_max (eq:16-1)";
+      Check c = UpperBoundCheck("Ts_max", who, fb.Ts, fb.Ts_max, "Ts < Ts_max (eq:16-1)");
       if (!fb.sensor_error.empty()) {
         c.message = Who(who) + "Ts_max (eq:16-1) has no value: " + fb.sensor_error;
       } else {
@@ -316,14 +317,8 @@ BoundsReport ComputeBounds(const Problem& problem, PhiReading reading) {
       report.checks.push_back(c);
     }
     if (design.petm_c) {
-      Check c;
-      c.name = "Ts_max_petm_c";
-      c.follower = who;
-      c.value = fb.Ts;
-      c.limit = fb.Ts_max_petm_c;
-      c.passed = fb.Ts < fb.Ts_max_petm_c;
-      c.margin = internal::Margin(c.value, c.limit);
-      c.label = "Ts < Ts_max, PETM-C (eq:16-1-2-1)";
+      Check c = UpperBoundCheck("Ts_max_petm_c", who, fb.Ts, fb.Ts_max_petm_c,
+                                "Ts < Ts_max, PETM-C (eq:16-1-2-1)");
       if (fb.petm_c_binding.empty()) {
         c.message = Who(who) + "Ts_max with PETM-C has no value: " +
                     (fb.sensor_error.empty() ? fb.actuator_error : fb.sensor_error);

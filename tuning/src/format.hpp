@@ -1,0 +1,34 @@
+// Private to petune::tuning: small formatting helpers shared by the writers
+// (history.csv, front.csv, report.md, spec errors).
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "petune/objectives/metrics.hpp"
+
+namespace petune::tuning::internal {
+
+// printf-style formatting of one number; "nan" for NaN.
+inline std::string FormatNumber(double x, const char* format) {
+  if (std::isnan(x)) return "nan";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, x);
+  return buffer;
+}
+
+// A JSON number, or null when not finite.
+inline nlohmann::json NumberOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+// A named metric, NaN when absent.
+inline double MetricOrNaN(const objectives::MetricValues& metrics, const std::string& name) {
+  const auto it = metrics.find(name);
+  return it == metrics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+}
+
+}  // namespace petune::tuning::internal
