@@ -7,6 +7,7 @@
 // input.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -24,7 +25,9 @@
 namespace petune::cli {
 namespace {
 
-using ParetoArgs = SearchArgs;
+struct ParetoArgs : SearchArgs {
+  std::vector<std::string> initial;  // --initial FILE...
+};
 
 class ProgressPrinter {
  public:
@@ -77,6 +80,11 @@ int RunPareto(const ParetoArgs& args) {
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   options.stop = [] { return SigintScope::Interrupted(); };
+  for (const std::string& file : args.initial) {
+    ProblemArgs initial;
+    initial.file = file;
+    options.initial_designs.push_back({file, LoadProblem(initial)});
+  }
   tuning::ParetoSummary s;
   {
     ProgressPrinter printer;  // ends its line however the run ends
@@ -92,6 +100,7 @@ int RunPareto(const ParetoArgs& args) {
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
 
   std::cout << s.BriefReport() << "\n";
+  for (const std::string& note : s.notes) std::cerr << "petune: note: " << note << "\n";
   std::printf("reference point (%s):", s.reference_rule.c_str());
   for (double r : s.reference) std::printf(" %g", r);
   std::printf("\nstarting design:");
@@ -104,6 +113,15 @@ int RunPareto(const ParetoArgs& args) {
     for (std::size_t j = 0; j < s.objective_names.size(); ++j)
       std::printf(" %s %g", s.objective_names[j].c_str(), k.objectives[j]);
     std::printf("\n");
+  }
+  for (const auto& [label, id] : s.initial_points) {
+    const auto& r = s.history[static_cast<std::size_t>(id)];
+    std::printf("initial design %s (#%lld):", label.c_str(), static_cast<long long>(id));
+    for (std::size_t j = 0; j < s.objective_names.size() && j < r.detail.fitness.size(); ++j)
+      std::printf(" %s %g", s.objective_names[j].c_str(), r.detail.fitness[j]);
+    const bool on_front = std::any_of(s.front.begin(), s.front.end(),
+                                      [&](const tuning::ParetoPoint& p) { return p.id == id; });
+    std::printf("%s\n", on_front ? " (on the front)" : "");
   }
   std::size_t dominating = 0;
   for (const tuning::ParetoPoint& p : s.front)
@@ -135,6 +153,10 @@ void RegisterParetoCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "pareto", "Multi-objective search: Pareto front, hypervolume, knee (docs/pareto.md)");
   AddSearchArgs(cmd, args.get(), "Tuning spec with a list of objectives (JSON)");
+  cmd->add_option("--initial", args->initial,
+                  "A known design (problem file of the same system, e.g. a tune run's "
+                  "best.json) to put into the initial population; repeatable")
+      ->check(CLI::ExistingFile);
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunPareto(*args); }); });
 }
 

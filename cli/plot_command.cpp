@@ -1,23 +1,33 @@
-// petune plot DIR [--format png|svg] [--out FIGDIR]
+// petune plot DIR [--pick knee|best:METRIC|ID|none]... [--format png|svg] [--out FIGDIR]
 //
-// Writes gnuplot scripts (*.gp) and the data they derive (events_petm_*.csv)
-// into FIGDIR (default DIR/figures), then runs gnuplot on each script. Without
-// gnuplot on PATH the scripts are still written and the command succeeds.
+// Writes gnuplot scripts (*.gp) and the data they derive into FIGDIR (default
+// DIR/figures), then runs gnuplot on each script. For a tune or pareto
+// directory it also simulates the chosen designs (tune: best.json; pareto:
+// each --pick, default the knee) into FIGDIR/<label>/ — a complete simulate
+// directory — and draws their figures there. Without gnuplot on PATH the
+// scripts are still written and the command succeeds.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <vector>
 
 #include "common.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/simulator.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/io/result_files.hpp"
+#include "petune/tuning/pareto.hpp"
 #include "plots.hpp"
 
 namespace petune::cli {
@@ -29,8 +39,83 @@ namespace fs = std::filesystem;
 struct PlotArgs {
   std::string dir;
   std::string format = "png";
-  std::string out_dir;  // empty: DIR/figures
+  std::string out_dir;             // empty: DIR/figures
+  std::vector<std::string> picks;  // pareto: empty = {"knee"}; "none": no design
 };
+
+// A design of a tune / pareto directory to simulate and draw.
+struct PickedDesign {
+  std::string label;        // subdirectory of FIGDIR: "knee", "best-messages", "point-17", "best"
+  std::string description;  // for the summary line
+  nlohmann::json problem;   // complete problem file
+};
+
+std::string Short(double value) {
+  std::ostringstream os;
+  os << std::setprecision(4) << value;
+  return os.str();
+}
+
+std::string Label(const std::string& pick, const nlohmann::json& point) {
+  if (pick == "knee") return "knee";
+  if (pick.rfind("best:", 0) == 0) return "best-" + pick.substr(5);
+  return "point-" + point.at("id").dump();
+}
+
+std::vector<PickedDesign> PickDesigns(const fs::path& dir, plots::DirectoryKind kind,
+                                      const std::vector<std::string>& picks) {
+  std::vector<PickedDesign> out;
+  const bool none = std::find(picks.begin(), picks.end(), "none") != picks.end();
+  if (none && picks.size() > 1) throw InputError("--pick", "'none' cannot be combined");
+  if (kind == plots::DirectoryKind::kSimulate) {
+    if (!picks.empty())
+      throw InputError("--pick", "applies to tune and pareto directories, not to a simulate one");
+    return out;
+  }
+  if (none) return out;
+  if (kind == plots::DirectoryKind::kTune) {
+    for (const std::string& pick : picks)
+      if (pick != "best")
+        throw InputError("--pick", "a tune directory has one design: 'best' (got '" + pick + "')");
+    out.push_back(
+        {"best", "the tuned design (best.json)", io::ReadJsonFile((dir / "best.json").string())});
+    return out;
+  }
+  const nlohmann::json front = io::ReadJsonFile((dir / "front.json").string());
+  if (front.at("points").empty()) return out;  // nothing feasible: no design to draw
+  std::vector<std::string> wanted = picks.empty() ? std::vector<std::string>{"knee"} : picks;
+  for (const std::string& pick : wanted) {
+    const nlohmann::json& point = tuning::PickFrontPoint(front, pick);
+    std::string label = Label(pick, point);
+    if (std::any_of(out.begin(), out.end(),
+                    [&](const PickedDesign& d) { return d.label == label; }))
+      continue;
+    std::ostringstream description;
+    description << "front point #" << point.at("id").dump() << " (" << pick << ":";
+    for (const std::string& name : front.at("objectives").get<std::vector<std::string>>()) {
+      const nlohmann::json& value = point.at("objectives").at(name);
+      description << " " << name << " " << (value.is_number() ? Short(value.get<double>()) : "-");
+    }
+    description << ")";
+    out.push_back({label, description.str(), tuning::PointProblemJson(front, point)});
+  }
+  return out;
+}
+
+// Simulates `design` with recording into `dir` (a complete simulate
+// directory); returns the simulated metrics line.
+std::string SimulateInto(const PickedDesign& design, const fs::path& dir) {
+  const Problem problem = io::ParseProblem(design.problem);
+  RunOptions options;
+  options.record_trajectories = true;
+  options.record_event_times = true;
+  const SimulationResult result = Simulator(problem).Simulate(options);
+  io::WriteSimulationDirectory(dir.string(), problem, result);
+  std::ostringstream os;
+  os << "messages " << result.messages << ", convergence time "
+     << (result.converged() ? Short(result.convergence_time) + " s" : std::string("not converged"));
+  return os.str();
+}
 
 // The first executable `program` in $PATH.
 std::optional<fs::path> FindOnPath(const std::string& program) {
@@ -95,6 +180,39 @@ void Relay(const std::string& script, const std::string& text) {
   }
 }
 
+void WriteSet(const plots::FigureSet& set, const fs::path& fig_dir) {
+  std::error_code ec;
+  fs::create_directories(fig_dir, ec);
+  if (ec) throw Error("cannot create directory '" + fig_dir.string() + "': " + ec.message());
+  for (const plots::OutputFile& file : set.data) WriteFile(fig_dir / file.name, file.contents);
+  for (const plots::OutputFile& file : set.scripts) WriteFile(fig_dir / file.name, file.contents);
+}
+
+// Runs gnuplot on every script of `set`; returns the figure names drawn and
+// counts the failures.
+std::string Render(const fs::path& gnuplot, const plots::FigureSet& set, const fs::path& fig_dir,
+                   const char* extension, int* failures) {
+  std::error_code ec;
+  std::string figures;
+  for (const plots::OutputFile& file : set.scripts) {
+    const fs::path script = fig_dir / file.name;
+    const std::string stem = script.stem().string();
+    const fs::path figure = fig_dir / (stem + "." + extension);
+    fs::remove(figure, ec);
+    const RunOutput run = Run(ShellQuote(gnuplot.string()) + " " + ShellQuote(script.string()));
+    Relay(file.name, run.text);
+    if (run.status != 0 || !fs::is_regular_file(figure, ec)) {
+      std::cerr << "petune: gnuplot failed on " << script.string()
+                << (run.status > 0 ? " (exit status " + std::to_string(run.status) + ")" : "")
+                << "\n";
+      ++*failures;
+      continue;
+    }
+    figures += (figures.empty() ? "" : ", ") + stem + "." + extension;
+  }
+  return figures;
+}
+
 int RunPlot(const PlotArgs& args) {
   plots::FigureContext context;
   context.format = args.format == "svg" ? plots::Format::kSvg : plots::Format::kPng;
@@ -102,26 +220,41 @@ int RunPlot(const PlotArgs& args) {
   context.fig_dir = fs::absolute(args.out_dir.empty() ? dir / "figures" : fs::path(args.out_dir))
                         .lexically_normal();
   const plots::FigureSet set = plots::PlanFigures(dir, context);
+  const std::vector<PickedDesign> designs =
+      PickDesigns(dir, *plots::DetectDirectory(dir), args.picks);
 
-  std::error_code ec;
-  fs::create_directories(context.fig_dir, ec);
-  if (ec) {
-    throw Error("cannot create directory '" + context.fig_dir.string() + "': " + ec.message());
+  // The directory's own figures, then one simulate directory per design.
+  struct Job {
+    plots::FigureSet set;
+    fs::path fig_dir;
+    std::string what;
+  };
+  std::vector<Job> jobs;
+  WriteSet(set, context.fig_dir);
+  jobs.push_back({set, context.fig_dir, "plotted " + set.kind + " output " + set.source.string()});
+  for (const PickedDesign& design : designs) {
+    plots::FigureContext sub = context;
+    sub.fig_dir = context.fig_dir / design.label;
+    const std::string metrics = SimulateInto(design, sub.fig_dir);
+    plots::FigureSet figures = plots::SimulationFigures(sub.fig_dir, sub);
+    WriteSet(figures, sub.fig_dir);
+    jobs.push_back({std::move(figures), sub.fig_dir,
+                    "simulated " + design.description + ": " + metrics + "\n  into " +
+                        sub.fig_dir.string() +
+                        "/{trajectories.csv, events.csv, summary.json, "
+                        "problem.json}"});
   }
-  for (const plots::OutputFile& file : set.data)
-    WriteFile(context.fig_dir / file.name, file.contents);
-  for (const plots::OutputFile& file : set.scripts) {
-    WriteFile(context.fig_dir / file.name, file.contents);
-  }
-  const std::string figdir = context.fig_dir.string();
 
   const std::optional<fs::path> gnuplot = FindOnPath("gnuplot");
   if (!gnuplot) {
+    const std::string figdir = context.fig_dir.string();
     // The suggested command, with the directory quoted for the shell when needed.
     const bool plain = figdir.find_first_not_of(
                            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789/._-+") ==
                        std::string::npos;
+    for (const Job& job : jobs) std::cout << job.what << "\n";
     std::cerr << "petune: gnuplot not found: wrote the scripts and data to " << figdir
+              << (designs.empty() ? "" : " (and its subdirectories)")
               << "; install gnuplot-nox and run gnuplot " << (plain ? figdir : ShellQuote(figdir))
               << "/*.gp\n";
     return kExitOk;
@@ -129,29 +262,17 @@ int RunPlot(const PlotArgs& args) {
 
   const char* extension = context.format == plots::Format::kSvg ? "svg" : "png";
   int failures = 0;
-  std::string figures;
-  for (const plots::OutputFile& file : set.scripts) {
-    const fs::path script = context.fig_dir / file.name;
-    const std::string stem = script.stem().string();
-    const fs::path figure = context.fig_dir / (stem + "." + extension);
-    fs::remove(figure, ec);
-    const RunOutput run = Run(ShellQuote(gnuplot->string()) + " " + ShellQuote(script.string()));
-    Relay(file.name, run.text);
-    if (run.status != 0 || !fs::is_regular_file(figure, ec)) {
-      std::cerr << "petune: gnuplot failed on " << script.string()
-                << (run.status > 0 ? " (exit status " + std::to_string(run.status) + ")" : "")
-                << "\n";
-      ++failures;
-      continue;
-    }
-    figures += (figures.empty() ? "" : ", ") + stem + "." + extension;
+  std::size_t scripts = 0;
+  for (const Job& job : jobs) {
+    const std::string figures = Render(*gnuplot, job.set, job.fig_dir, extension, &failures);
+    scripts += job.set.scripts.size();
+    std::cout << job.what << "\nwrote " << job.fig_dir.string() << "/{" << figures
+              << "} (scripts: *.gp)\n";
   }
   if (failures > 0) {
-    throw Error(std::to_string(failures) + " of " + std::to_string(set.scripts.size()) +
-                " figures failed; the scripts are in " + figdir);
+    throw Error(std::to_string(failures) + " of " + std::to_string(scripts) +
+                " figures failed; the scripts are in " + context.fig_dir.string());
   }
-  std::cout << "plotted " << set.kind << " output " << set.source.string() << "\nwrote " << figdir
-            << "/{" << figures << "} (scripts: *.gp)\n";
   return kExitOk;
 }
 
@@ -161,10 +282,17 @@ void RegisterPlotCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<PlotArgs>();
   CLI::App* cmd = app.add_subcommand(
       "plot",
-      "Draw figures of an output directory with gnuplot: for `simulate --out DIR`, outputs vs "
-      "the leader's reference, errors, event rasters, inter-event times and inputs. The "
-      "gnuplot scripts and derived data are always written next to the figures.");
-  cmd->add_option("DIR", args->dir, "Output directory of `petune simulate --out DIR`")->required();
+      "Draw figures of an output directory with gnuplot. simulate: outputs vs the leader's "
+      "reference, errors, event rasters, inter-event times and inputs. tune: the progress of "
+      "the objective, and the tuned design simulated and drawn. pareto: the front and the "
+      "hypervolume, and the picked designs (default the knee) simulated and drawn. The gnuplot "
+      "scripts and derived data are always written next to the figures.");
+  cmd->add_option("DIR", args->dir,
+                  "Output directory of `petune simulate`, `petune tune` or `petune pareto`")
+      ->required();
+  cmd->add_option("--pick", args->picks,
+                  "pareto: the designs to simulate and draw, each knee, best:METRIC or a point "
+                  "id (default knee; none for no design); tune: best. Repeatable");
   cmd->add_option("--format", args->format, "Figure format (default png)")
       ->check(CLI::IsMember({"png", "svg"}));
   cmd->add_option("--out", args->out_dir,

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/paper_example.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace petune::cli::plots {
@@ -706,39 +707,6 @@ bool Exists(const fs::path& path) {
   return fs::exists(path, ec);
 }
 
-// A kind of petune output directory: `locate` returns the directory whose
-// files the builder reads, or nothing when `dir` is not of this kind.
-struct DirectoryKind {
-  const char* name;
-  std::function<std::optional<fs::path>(const fs::path&)> locate;
-  std::function<FigureSet(const fs::path&, const FigureContext&)> build;
-};
-
-const std::vector<DirectoryKind>& Kinds() {
-  static const std::vector<DirectoryKind> kinds = {
-      {"pareto",
-       [](const fs::path& dir) -> std::optional<fs::path> {
-         if (IsFile(dir / "front.csv") && IsFile(dir / "front.json")) return dir;
-         return std::nullopt;
-       },
-       ParetoFigures},
-      {"simulate",
-       [](const fs::path& dir) -> std::optional<fs::path> {
-         if (IsFile(dir / "trajectories.csv")) return dir;
-         return std::nullopt;
-       },
-       SimulationFigures},
-      // tune / pareto directories that carry a simulation of their chosen design.
-      {"simulate",
-       [](const fs::path& dir) -> std::optional<fs::path> {
-         if (IsFile(dir / "simulate" / "trajectories.csv")) return dir / "simulate";
-         return std::nullopt;
-       },
-       SimulationFigures},
-  };
-  return kinds;
-}
-
 }  // namespace
 
 std::string GnuplotString(const std::string& text) {
@@ -770,6 +738,14 @@ std::string ParetoTerminal(const FigureContext& context, const std::string& figu
   return os.str();
 }
 
+// "the paper's design" when `problem` is the paper's example with its own
+// design (examples/paper/problem.json), else "starting design".
+std::string StartingLabel(const nlohmann::json* problem) {
+  if (problem != nullptr && *problem == io::ProblemToJson(PaperExampleProblem()))
+    return "the paper's design (start)";
+  return "starting design";
+}
+
 std::string AxisLabel(const std::string& metric) {
   if (metric == "convergence_time") return "convergence time [s]";
   if (metric == "messages") return "messages [count]";
@@ -779,54 +755,201 @@ std::string AxisLabel(const std::string& metric) {
 
 }  // namespace
 
-// Figures of a `petune pareto --out DIR` directory: the front (knee and the
-// starting design marked) and the hypervolume against evaluations.
+// Figures of a `petune pareto --out DIR` directory: the front (knee, the
+// starting design and any initial designs marked; with 3 objectives the
+// third is the colour) and the hypervolume against evaluations.
 FigureSet ParetoFigures(const fs::path& dir, const FigureContext& context) {
   const fs::path d = fs::absolute(dir).lexically_normal();
   const nlohmann::json front = io::ReadJsonFile((d / "front.json").string());
   const std::vector<std::string> names = front.at("objectives").get<std::vector<std::string>>();
   if (names.size() < 2) throw InputError((d / "front.json").string(), "fewer than 2 objectives");
+  const bool third = names.size() >= 3;
   FigureSet set;
   set.kind = "pareto";
   set.source = d;
-  std::ostringstream pts, knee, start;
-  pts << names[0] << "," << names[1] << ",id\n";
+  auto row = [&](const nlohmann::json& objectives) {
+    std::ostringstream os;
+    os << std::setprecision(17);
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const nlohmann::json& v = objectives.is_array() ? objectives.at(k) : objectives.at(names[k]);
+      os << (k ? "," : "") << (v.is_number() ? v.get<double>() : std::nan(""));
+    }
+    return os.str();
+  };
+  std::ostringstream pts, knee, start, initial;
+  for (std::size_t k = 0; k < names.size(); ++k) pts << names[k] << ",";
+  pts << "id\n";
   for (const nlohmann::json& p : front.at("points")) {
-    const double a = p["objectives"][names[0]].get<double>();
-    const double b = p["objectives"][names[1]].get<double>();
-    pts << std::setprecision(17) << a << "," << b << "," << p["id"] << "\n";
-    if (!front["knee"].is_null() && p["id"] == front["knee"])
-      knee << std::setprecision(17) << a << "," << b << "\n";
+    pts << row(p["objectives"]) << "," << p["id"] << "\n";
+    if (!front["knee"].is_null() && p["id"] == front["knee"]) knee << row(p["objectives"]) << "\n";
   }
-  const nlohmann::json& base = front.at("baseline").at("objectives");
-  start << std::setprecision(17) << base[0].get<double>() << "," << base[1].get<double>() << "\n";
+  start << row(front.at("baseline").at("objectives")) << "\n";
+  std::size_t n_initial = 0;
+  if (const nlohmann::json* list = Find(front, "initial_designs")) {
+    for (const nlohmann::json& i : *list) {
+      if (i.value("status", "") != "ok") continue;  // not converged: not on these axes
+      initial << row(i.at("objectives")) << "\n";
+      ++n_initial;
+    }
+  }
+  const std::string nan_row = third ? "nan,nan,nan\n" : "nan,nan\n";
   set.data.push_back({"front_points.csv", pts.str()});
-  set.data.push_back({"front_knee.csv", knee.str().empty() ? "nan,nan\n" : knee.str()});
+  set.data.push_back({"front_knee.csv", knee.str().empty() ? nan_row : knee.str()});
   set.data.push_back({"front_start.csv", start.str()});
+  set.data.push_back({"front_initial.csv", initial.str().empty() ? nan_row : initial.str()});
   auto data = [&](const char* name) { return GnuplotString((context.fig_dir / name).string()); };
   std::ostringstream f;
   f << ParetoTerminal(context, "front") << "set title 'Pareto front ("
     << front.value("algorithm", "") << ", " << front.value("evaluations", 0)
-    << " evaluations): " << names[0] << " against " << names[1] << "'\n"
+    << " evaluations): " << names[0] << " against " << names[1]
+    << (third ? ", colour: " + names[2] : std::string()) << "'\n"
     << "set xlabel " << GnuplotString(AxisLabel(names[0])) << "\nset ylabel "
-    << GnuplotString(AxisLabel(names[1])) << "\nset key top right box opaque\n"
-    << "plot " << data("front_points.csv")
-    << " every ::1 using 1:2 with steps lc rgb '#9ecae1' lw 1.5 notitle, \\\n  "
-    << data("front_points.csv")
-    << " every ::1 using 1:2 with points pt 7 ps 1.1 lc rgb '#1f77b4' title 'front', \\\n  "
-    << data("front_knee.csv")
+    << GnuplotString(AxisLabel(names[1])) << "\nset key top right box opaque\n";
+  // A front spanning more than a decade of the first objective reads better
+  // on a log axis; the reference point bounds the hypervolume's region.
+  double lo0 = std::numeric_limits<double>::infinity(), hi0 = 0.0;
+  for (const nlohmann::json& p : front.at("points")) {
+    const nlohmann::json& v = p["objectives"][names[0]];
+    if (!v.is_number()) continue;
+    lo0 = std::min(lo0, v.get<double>());
+    hi0 = std::max(hi0, v.get<double>());
+  }
+  if (lo0 > 0 && hi0 / lo0 > 10.0) {
+    // Autoscaling a log axis rounds out to whole decades; keep to the data.
+    f << "set logscale x\nset mxtics 10\nset xrange [" << std::setprecision(6) << lo0 / 1.25 << ":"
+      << hi0 * 1.25 << "]\n";
+  }
+  const nlohmann::json& reference = front.at("reference");
+  if (reference.is_array() && reference.size() >= 2 && reference[0].is_number() &&
+      reference[1].is_number()) {
+    f << std::setprecision(17) << "set arrow 1 from " << reference[0].get<double>()
+      << ", graph 0 to " << reference[0].get<double>() << ", graph 1 nohead dt 3 lc rgb '#808080'\n"
+      << "set arrow 2 from graph 0, first " << reference[1].get<double>() << " to graph 1, first "
+      << reference[1].get<double>() << " nohead dt 3 lc rgb '#808080'\n"
+      << "set label 2 'hypervolume reference' at " << reference[0].get<double>() << ", "
+      << reference[1].get<double>() << " offset 0.5,0.6 font ',9' tc rgb '#606060'\n";
+  }
+  if (third) {
+    f << "set cblabel " << GnuplotString(AxisLabel(names[2])) << "\nset palette rgb 33,13,10\n"
+      << "plot " << data("front_points.csv")
+      << " every ::1 using 1:2:3 with points pt 7 ps 1.3 lc palette title 'front', \\\n  ";
+  } else {
+    f << "plot " << data("front_points.csv")
+      << " every ::1 using 1:2 with steps lc rgb '#9ecae1' lw 1.5 notitle, \\\n  "
+      << data("front_points.csv")
+      << " every ::1 using 1:2 with points pt 7 ps 1.1 lc rgb '#1f77b4' title 'front', \\\n  ";
+  }
+  f << data("front_knee.csv")
     << " using 1:2 with points pt 9 ps 2.6 lc rgb '#d62728' title 'knee', \\\n  "
-    << data("front_start.csv")
-    << " using 1:2 with points pt 5 ps 2.0 lc rgb '#000000' title \"starting (paper's) design\"\n";
+    << data("front_start.csv") << " using 1:2 with points pt 5 ps 2.0 lc rgb '#000000' title "
+    << GnuplotString(StartingLabel(Find(front, "problem")));
+  if (n_initial > 0) {
+    f << ", \\\n  " << data("front_initial.csv")
+      << " using 1:2 with points pt 13 ps 2.2 lc rgb '#2ca02c' title 'initial design"
+      << (n_initial > 1 ? "s" : "") << " (--initial)'";
+  }
+  f << "\n";
   set.scripts.push_back({"front.gp", f.str()});
   std::ostringstream h;
   h << ParetoTerminal(context, "hypervolume")
     << "set title 'Hypervolume of the archive (reference point " << front.at("reference").dump()
-    << ")'\nset xlabel 'evaluations'\nset ylabel 'hypervolume [" << names[0] << " x " << names[1]
-    << " units]'\nset key bottom right box\n"
+    << ")'\nset xlabel 'evaluations'\nset ylabel 'hypervolume [" << names[0];
+  for (std::size_t k = 1; k < names.size(); ++k) h << " x " << names[k];
+  h << " units]'\nset key bottom right box\n"
     << "plot " << GnuplotString((d / "hypervolume.csv").string())
     << " every ::1 using 2:4 with linespoints pt 7 ps 0.5 lc rgb '#1f77b4' title 'hypervolume'\n";
   set.scripts.push_back({"hypervolume.gp", h.str()});
+  return set;
+}
+
+// Figures of a `petune tune --out DIR` directory: the objective of every
+// evaluation, the best feasible value so far and the starting design's.
+FigureSet TuneFigures(const fs::path& dir, const FigureContext& context) {
+  const fs::path d = fs::absolute(dir).lexically_normal();
+  const Csv history = ReadCsv(d / "history.csv");
+  if (history.header.size() < 3 || history.header[0] != "index" || history.header[1] != "status" ||
+      history.header[2] != "objective")
+    throw InputError(history.file, "expected the columns index,status,objective,...");
+  std::vector<size_t> g_columns;
+  for (size_t c = 3; c < history.header.size(); ++c)
+    if (std::regex_match(history.header[c], std::regex("^g[0-9]+$"))) g_columns.push_back(c);
+  std::string objective = "objective";
+  std::optional<double> baseline;
+  std::optional<nlohmann::json> start_problem;
+  const fs::path summary_file = d / "summary.json";
+  if (IsFile(summary_file)) {
+    const nlohmann::json summary = io::ReadJsonFile(summary_file.string());
+    if (const nlohmann::json* o = Find(summary, "objective"))
+      if (o->contains("text") && (*o)["text"].is_string()) objective = (*o)["text"];
+    baseline = NumberAt(summary, "baseline_objective");
+    if (const nlohmann::json* p = Find(summary, "problem")) start_problem = *p;
+  }
+  // The tolerance of TuneOptions::constraint_tolerance.
+  constexpr double kTolerance = 1e-12;
+  std::ostringstream feasible, infeasible, best;
+  feasible << "evaluation," << objective << "\n";
+  infeasible << "evaluation," << objective << "\n";
+  best << "evaluation,best\n";
+  double best_value = std::numeric_limits<double>::infinity();
+  size_t n_feasible = 0, n_infeasible = 0, n_failed = 0;
+  for (size_t r = 0; r < history.rows.size(); ++r) {
+    const double index = Number(history, r, 0);
+    if (history.rows[r][1] != "ok") {
+      ++n_failed;
+      continue;
+    }
+    const double f = Number(history, r, 2);
+    bool ok = std::isfinite(f);
+    for (size_t c : g_columns) ok = ok && Number(history, r, c) <= kTolerance;
+    (ok ? feasible : infeasible) << std::setprecision(17) << index << "," << f << "\n";
+    ++(ok ? n_feasible : n_infeasible);
+    if (ok && f < best_value) {
+      best_value = f;
+      best << std::setprecision(17) << index << "," << f << "\n";
+    }
+  }
+  if (std::isfinite(best_value))
+    best << std::setprecision(17) << Number(history, history.rows.size() - 1, 0) << ","
+         << best_value << "\n";
+  FigureSet set;
+  set.kind = "tune";
+  set.source = d;
+  set.data.push_back({"tune_feasible.csv", feasible.str()});
+  set.data.push_back({"tune_infeasible.csv", infeasible.str()});
+  set.data.push_back({"tune_best.csv", best.str()});
+  auto data = [&](const char* name) { return GnuplotString((context.fig_dir / name).string()); };
+  std::ostringstream f;
+  f << ParetoTerminal(context, "progress") << "set title "
+    << GnuplotString("Tuning progress: " + std::to_string(history.rows.size()) + " evaluations (" +
+                     std::to_string(n_feasible) + " feasible, " + std::to_string(n_infeasible) +
+                     " violate a constraint, " + std::to_string(n_failed) +
+                     " not converged / failed, not drawn)")
+    << "\nset xlabel 'evaluation'\nset ylabel " << GnuplotString("objective: " + objective)
+    << "\nset key top right box opaque\n";
+  if (baseline) {
+    f << "starting = " << std::setprecision(17) << *baseline << "\n";
+    // Around the best and the start: the rest of the cloud, often orders of
+    // magnitude worse, would flatten the progress line.
+    const double low = std::min(best_value, *baseline), high = std::max(best_value, *baseline);
+    if (std::isfinite(low) && high > 0) {
+      const double span = std::max(high - low, 0.05 * std::abs(high));
+      f << "set yrange [" << low - 0.5 * span << ":" << high + 1.5 * span << "]\n"
+        << "set label 1 'points outside the range are not shown' at graph 0.02, graph 0.04 "
+           "font ',9' tc rgb '#606060'\n";
+    }
+  }
+  f << "plot " << data("tune_infeasible.csv")
+    << " every ::1 using 1:2 with points pt 7 ps 0.35 lc rgb '#c7c7c7' title 'violates a "
+       "constraint', \\\n  "
+    << data("tune_feasible.csv")
+    << " every ::1 using 1:2 with points pt 7 ps 0.45 lc rgb '#6baed6' title 'feasible', \\\n  "
+    << data("tune_best.csv")
+    << " every ::1 using 1:2 with steps lw 2.2 lc rgb '#d62728' title 'best feasible so far'";
+  if (baseline)
+    f << ", \\\n  starting with lines dt 2 lw 1.5 lc rgb '#000000' title "
+      << GnuplotString(StartingLabel(start_problem ? &*start_problem : nullptr));
+  f << "\n";
+  set.scripts.push_back({"progress.gp", f.str()});
   return set;
 }
 
@@ -877,24 +1000,34 @@ FigureSet SimulationFigures(const fs::path& dir, const FigureContext& context) {
   return set;
 }
 
-FigureSet PlanFigures(const fs::path& dir, const FigureContext& context) {
+std::optional<DirectoryKind> DetectDirectory(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     throw InputError(dir.string(), Exists(dir) ? "not a directory" : "no such directory");
   }
-  for (const DirectoryKind& kind : Kinds()) {
-    if (const std::optional<fs::path> source = kind.locate(dir)) {
-      return kind.build(*source, context);
-    }
-  }
-  if (Exists(dir / "best") || Exists(dir / "front.csv")) {
+  if (IsFile(dir / "front.csv") && IsFile(dir / "front.json")) return DirectoryKind::kPareto;
+  if (IsFile(dir / "history.csv") && IsFile(dir / "best.json")) return DirectoryKind::kTune;
+  if (IsFile(dir / "trajectories.csv")) return DirectoryKind::kSimulate;
+  return std::nullopt;
+}
+
+FigureSet PlanFigures(const fs::path& dir, const FigureContext& context) {
+  const std::optional<DirectoryKind> kind = DetectDirectory(dir);
+  if (!kind) {
     throw InputError(dir.string(),
-                     "tune/pareto output directories are not yet supported by plot (no "
-                     "simulate/trajectories.csv inside)");
+                     "not a petune output directory: expected the --out DIR of `petune "
+                     "simulate` (trajectories.csv), `petune tune` (history.csv, best.json) or "
+                     "`petune pareto` (front.csv, front.json)");
   }
-  throw InputError(dir.string(),
-                   "no trajectories.csv: expected the output directory of `petune simulate "
-                   "PROBLEM --out DIR`");
+  switch (*kind) {
+    case DirectoryKind::kPareto:
+      return ParetoFigures(dir, context);
+    case DirectoryKind::kTune:
+      return TuneFigures(dir, context);
+    case DirectoryKind::kSimulate:
+      break;
+  }
+  return SimulationFigures(dir, context);
 }
 
 }  // namespace petune::cli::plots

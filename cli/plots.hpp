@@ -2,13 +2,13 @@
 // data they read (used by `petune plot`). Nothing here runs gnuplot or
 // prints: the builders only read the directory and return file contents.
 //
-// Adding figures for a new kind of output directory (tune, pareto, ...):
-// write a builder `FigureSet XxxFigures(const std::filesystem::path& dir,
-// const FigureContext&)` and add a DirectoryKind entry to the table in
-// plots.cpp; PlanFigures picks the first kind whose files are present.
+// Adding figures for a new kind of output directory: write a builder
+// `FigureSet XxxFigures(const std::filesystem::path& dir, const
+// FigureContext&)`, a DirectoryKind and its files in DetectDirectory.
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,8 +47,20 @@ FigureSet SimulationFigures(const std::filesystem::path& dir, const FigureContex
 // the hypervolume against evaluations.
 FigureSet ParetoFigures(const std::filesystem::path& dir, const FigureContext& context);
 
-// Detects what kind of petune output `dir` is and builds its figures.
-// Throws petune::InputError (missing directory, unknown or unsupported kind).
+// Figures of a `petune tune --out DIR` directory (history.csv, best.json,
+// summary.json when present): the objective against evaluations with the
+// best feasible value so far.
+FigureSet TuneFigures(const std::filesystem::path& dir, const FigureContext& context);
+
+enum class DirectoryKind { kSimulate, kTune, kPareto };
+
+// What kind of petune output `dir` is; nothing when it is none. Throws
+// petune::InputError when `dir` is not a directory.
+std::optional<DirectoryKind> DetectDirectory(const std::filesystem::path& dir);
+
+// Detects what kind of petune output `dir` is and builds its own figures
+// (not those of the designs a tune or pareto directory holds: `petune plot`
+// simulates those). Throws petune::InputError (missing directory, unknown kind).
 FigureSet PlanFigures(const std::filesystem::path& dir, const FigureContext& context);
 
 // `text` as a single-quoted gnuplot string literal ('' escapes a quote).

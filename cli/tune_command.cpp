@@ -2,7 +2,8 @@
 // and `petune design PROBLEM [--spec SPEC]`.
 //
 // tune writes DIR/best.json (a complete problem file), DIR/history.csv,
-// DIR/run.sqlite (the journal; --resume continues it) and DIR/report.md.
+// DIR/summary.json, DIR/report.md and DIR/run.sqlite (the journal; --resume
+// continues it).
 // Exit status: 0 a feasible design was found; 1 none feasible or
 // interrupted (SIGINT; the journal stays consistent, resume with --resume);
 // 2 bad input.
@@ -92,6 +93,9 @@ int RunTune(const TuneArgs& args) {
   WriteTextFile(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
   tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
   WriteTextFile(dir / "report.md", tuning::ReportMarkdown(s, spec));
+  nlohmann::json summary = tuning::TuneSummaryJson(s, spec);
+  summary["petune_version"] = PETUNE_VERSION;
+  WriteTextFile(dir / "summary.json", summary.dump(2) + "\n");
 
   auto metric = [](const objectives::MetricValues& m, const char* k) {
     const auto it = m.find(k);
@@ -122,7 +126,7 @@ int RunTune(const TuneArgs& args) {
         metric(s.baseline.metrics, "messages"), metric(s.baseline.metrics, "convergence_time"),
         metric(s.best.metrics, "messages"), metric(s.best.metrics, "convergence_time"));
     std::cout << "wrote " << (dir / "best.json").string()
-              << ", history.csv, run.sqlite, report.md\n";
+              << ", history.csv, summary.json, report.md, run.sqlite\n";
   }
   if (s.status == "stopped") {
     std::cerr << "petune: interrupted after " << s.optimize.evaluations

@@ -4,7 +4,8 @@ target_link_libraries(test_cli PRIVATE petune::io petune::core)
 target_compile_definitions(test_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_cli petune)
 
-# `petune plot` end to end (gnuplot figures of a simulate directory).
+# `petune plot` end to end (simulate, tune and pareto directories).
 petune_add_test(test_plot test_plot.cpp)
+target_link_libraries(test_plot PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plot PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_plot petune)

@@ -1,13 +1,16 @@
-// End-to-end: `petune plot` on a `petune simulate --out` directory.
+// End-to-end: `petune plot` on simulate, tune and pareto output directories.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -82,14 +85,11 @@ TEST_F(Plot, DrawsEveryFigureAsPngWithItsScript) {
   }
 }
 
-TEST_F(Plot, SvgIntoOutAndNestedSimulateDirectory) {
+TEST_F(Plot, SvgIntoOut) {
   if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
-  // A tune/pareto-like directory carrying its design's simulation in simulate/.
-  const fs::path tune = *dir_ / "tune";
-  fs::create_directories(tune / "best");
-  fs::copy(*dir_ / "sim", tune / "simulate", fs::copy_options::recursive);
   const fs::path out = *dir_ / "svg figures";
-  const Output o = Petune("plot " + tune.string() + " --format svg --out '" + out.string() + "'");
+  const Output o =
+      Petune("plot " + (*dir_ / "sim").string() + " --format svg --out '" + out.string() + "'");
   ASSERT_EQ(o.status, 0) << o.out;
   for (const char* figure : kFigures) {
     const fs::path svg = out / (std::string(figure) + ".svg");
@@ -98,6 +98,98 @@ TEST_F(Plot, SvgIntoOutAndNestedSimulateDirectory) {
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_NE(text.find("<svg"), std::string::npos) << svg;
   }
+}
+
+nlohmann::json ReadJson(const fs::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
+void WriteSpec(const fs::path& file, const std::string& objective, int budget) {
+  std::ofstream(file) << R"({"parameters": [
+      {"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log", "per_follower": true},
+      {"name": "gamma_psi", "lower": 0.2, "upper": 3, "scale": "log"},
+      {"name": "Ts_fraction", "lower": 0.05, "upper": 0.9}],
+    "objective": {"minimize": )"
+                      << objective
+                      << R"(}, "method": {"name": "random"}, "pareto": {"population": 8},
+    "seed": 3, "budget": )"
+                      << budget << "}\n";
+}
+
+TEST_F(Plot, TuneDirectoryProgressAndTheTunedDesign) {
+  const fs::path spec = *dir_ / "tune_spec.json";
+  WriteSpec(spec, "\"messages\"", 24);
+  const fs::path tune = *dir_ / "tune";
+  Output o = Petune("tune " + kExample + " --spec " + spec.string() + " --out " + tune.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  ASSERT_TRUE(fs::is_regular_file(tune / "summary.json"));
+  o = Petune("plot " + tune.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const fs::path best = tune / "figures" / "best";
+  // The tuned design was simulated: its counts are those the tune run reported.
+  const nlohmann::json simulated = ReadJson(best / "summary.json");
+  const nlohmann::json summary = ReadJson(tune / "summary.json");
+  EXPECT_EQ(simulated["metrics"]["messages"], summary["best_metrics"]["messages"]);
+  EXPECT_EQ(ReadJson(best / "problem.json"), ReadJson(tune / "best.json"));
+  // history.csv has 24 evaluations: the derived data has one row per ok evaluation.
+  std::ifstream feasible(tune / "figures" / "tune_feasible.csv");
+  std::ifstream infeasible(tune / "figures" / "tune_infeasible.csv");
+  const auto lines = [](std::ifstream& in) {
+    return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+  };
+  EXPECT_LE(lines(feasible) - 1 + lines(infeasible) - 1, 24);
+  if (GnuplotAvailable()) {
+    EXPECT_TRUE(IsPng(tune / "figures" / "progress.png"));
+    for (const char* figure : kFigures)
+      EXPECT_TRUE(IsPng(best / (std::string(figure) + ".png"))) << figure;
+  }
+  o = Petune("plot " + tune.string() + " --pick knee");
+  EXPECT_EQ(o.status, 2) << o.out;
+}
+
+TEST_F(Plot, ParetoDirectoryFrontAndPickedDesigns) {
+  const fs::path spec = *dir_ / "pareto_spec.json";
+  WriteSpec(spec, "[\"messages\", \"convergence_time\"]", 24);
+  const fs::path pareto = *dir_ / "pareto";
+  Output o =
+      Petune("pareto " + kExample + " --spec " + spec.string() + " --out " + pareto.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  o = Petune("plot " + pareto.string() + " --pick knee --pick best:messages");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json front = ReadJson(pareto / "front.json");
+  for (const auto& [label, pick] :
+       {std::pair<const char*, std::string>{"knee", "knee"}, {"best-messages", "best:messages"}}) {
+    const fs::path d = pareto / "figures" / label;
+    ASSERT_TRUE(fs::is_regular_file(d / "summary.json")) << label << "\n" << o.out;
+    // The picked point, found independently: the knee id, or the least messages.
+    nlohmann::json point;
+    for (const nlohmann::json& p : front["points"]) {
+      const bool better = point.is_null() || p["objectives"]["messages"].get<double>() <
+                                                 point["objectives"]["messages"].get<double>();
+      if (pick == "knee" ? p["id"] == front["knee"] : better) point = p;
+    }
+    ASSERT_FALSE(point.is_null());
+    const nlohmann::json simulated = ReadJson(d / "summary.json")["metrics"];
+    EXPECT_EQ(simulated["messages"], point["metrics"]["messages"]) << label;
+    EXPECT_EQ(simulated["convergence_time"], point["metrics"]["convergence_time"]) << label;
+    if (GnuplotAvailable()) {
+      for (const char* figure : kFigures)
+        EXPECT_TRUE(IsPng(d / (std::string(figure) + ".png"))) << label << " " << figure;
+    }
+  }
+  if (GnuplotAvailable()) {
+    EXPECT_TRUE(IsPng(pareto / "figures" / "front.png"));
+    EXPECT_TRUE(IsPng(pareto / "figures" / "hypervolume.png"));
+  }
+  // --pick none: the front only; a bad pick: exit 2, one line.
+  const fs::path only = *dir_ / "front only";
+  o = Petune("plot " + pareto.string() + " --pick none --out '" + only.string() + "'");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_FALSE(fs::exists(only / "knee"));
+  o = Petune("plot " + pareto.string() + " --pick 99999");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
 }
 
 TEST_F(Plot, WithoutGnuplotWritesScriptsAndSucceeds) {
@@ -122,14 +214,16 @@ TEST_F(Plot, BadDirectoriesExitTwoWithOneLine) {
   fs::create_directories(empty);
   o = Petune("plot " + empty.string());
   EXPECT_EQ(o.status, 2) << o.out;
-  EXPECT_NE(o.out.find("trajectories.csv"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("trajectories.csv"), std::string::npos) << o.out;  // says what is expected
   EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
-  const fs::path pareto = *dir_ / "pareto";
+  const fs::path pareto = *dir_ / "half_pareto";
   fs::create_directories(pareto);
   std::ofstream(pareto / "front.csv") << "x\n";
   o = Petune("plot " + pareto.string());
   EXPECT_EQ(o.status, 2) << o.out;
-  EXPECT_NE(o.out.find("not yet supported"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("not a petune output directory"), std::string::npos) << o.out;
+  o = Petune("plot " + (*dir_ / "sim").string() + " --pick knee");
+  EXPECT_EQ(o.status, 2) << o.out;
   o = Petune("plot " + (*dir_ / "sim").string() + " --format jpg");
   EXPECT_EQ(o.status, 2) << o.out;
 }

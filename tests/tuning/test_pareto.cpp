@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/tuning/pareto.hpp"
+#include "petune/tuning/space.hpp"
 
 namespace petune::tuning {
 namespace {
@@ -157,6 +159,123 @@ TEST(ParetoRun, ResumeEqualsUninterruptedRun) {
   EXPECT_EQ(resumed.replayed, stopped.evaluations);
   EXPECT_EQ(Ids(resumed), Ids(reference));
   std::filesystem::remove_all(dir);
+}
+
+TEST(ParetoRun, EpsilonSweepEvaluatesThroughTheLogAndResumes) {
+  TuningSpec spec = SmallSpec(30);
+  spec.pareto = json{{"algorithm", "epsilon"}, {"epsilon_steps", 3}};
+  ParetoOptions full;
+  full.threads = 2;
+  const ParetoSummary reference = RunPareto(PaperExampleProblem(), spec, full);
+  EXPECT_EQ(reference.status, "front");
+  EXPECT_EQ(reference.evaluations, static_cast<std::int64_t>(reference.history.size()));
+  EXPECT_GT(reference.evaluations, 20);  // the sub-runs' budgets add up to the run's
+  // Every sub-run starts from the starting design; it is simulated once.
+  const Vector& x0 = reference.history.front().x;
+  EXPECT_EQ(std::count_if(reference.history.begin(), reference.history.end(),
+                          [&](const EvaluationRecord& r) { return r.x == x0; }),
+            1);
+
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_eps_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ParetoOptions first;
+  first.threads = 1;
+  first.journal_path = (dir / "run.sqlite").string();
+  int polls = 0;
+  first.stop = [&] { return ++polls > 12; };
+  const ParetoSummary stopped = RunPareto(PaperExampleProblem(), spec, first);
+  EXPECT_EQ(stopped.status, "stopped");
+  EXPECT_LT(stopped.evaluations, reference.evaluations);
+  ParetoOptions again = full;
+  again.journal_path = first.journal_path;
+  again.resume = true;
+  const ParetoSummary resumed = RunPareto(PaperExampleProblem(), spec, again);
+  EXPECT_EQ(resumed.replayed, stopped.evaluations);
+  EXPECT_EQ(resumed.evaluations, reference.evaluations);
+  EXPECT_EQ(Ids(resumed), Ids(reference));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ParetoRun, InitialDesignsJoinTheFirstPopulation) {
+  const Problem base = PaperExampleProblem();
+  const TuningSpec spec = SmallSpec(16);
+  // A design of the space that is much cheaper in messages than the paper's:
+  // large PETM-B thresholds, slow decay.
+  const ParameterSpace space(base, spec.parameters);
+  Vector x = space.Initial();
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (space.names()[k].rfind("iota_psi", 0) == 0) x[k] = space.upper()[k];
+  const Problem good = space.Decode(x);
+  ParetoOptions o;
+  o.threads = 2;
+  o.initial_designs.push_back({"good.json", good});
+  const ParetoSummary s = RunPareto(base, spec, o);
+  ASSERT_EQ(s.initial_points.size(), 1u);
+  EXPECT_EQ(s.initial_points[0].first, "good.json");
+  const EvaluationRecord& r = s.history[static_cast<std::size_t>(s.initial_points[0].second)];
+  EXPECT_EQ(r.index, 1);  // right after the starting design
+  for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(r.x[k], x[k], 1e-9);
+  EXPECT_TRUE(s.notes.empty());
+  // Its messages are those of simulating it directly.
+  const objectives::Evaluation direct = objectives::EvaluateResult(
+      good, Simulator(good).Simulate(RunOptions{false, false}), spec.metrics);
+  EXPECT_EQ(r.detail.fitness[0], direct.metrics.at("messages"));
+  // front.json lists it.
+  const json front = FrontJson(s, spec);
+  ASSERT_EQ(front["initial_designs"].size(), 1u);
+  EXPECT_EQ(front["initial_designs"][0]["id"], 1);
+
+  // A design of another system is refused; one outside the box gets a note.
+  Problem other = base;
+  other.system.followers[0].A(0, 0) += 1.0;
+  ParetoOptions bad = o;
+  bad.initial_designs = {{"other.json", other}};
+  EXPECT_THROW(RunPareto(base, spec, bad), InputError);
+  Problem outside = good;
+  for (FollowerDesign& f : outside.design.followers) f.iota_psi = 1e3;
+  ParetoOptions clamped = o;
+  clamped.initial_designs = {{"outside.json", outside}};
+  EXPECT_EQ(RunPareto(base, spec, clamped).notes.size(), 1u);
+}
+
+TEST(ParetoRun, ThreeObjectivesWithPetmC) {
+  Problem base = PaperExampleProblem();
+  base.design.petm_c = true;
+  for (FollowerDesign& f : base.design.followers) f.iota_omega_bar = 0.001;
+  json j = json::parse(R"({
+    "parameters": [
+      {"name": "iota_psi_bar", "lower": 1e-4, "upper": 0.05, "scale": "log"},
+      {"name": "iota_omega_bar", "lower": 1e-4, "upper": 0.05, "scale": "log"},
+      {"name": "Ts_fraction", "lower": 0.05, "upper": 0.9}
+    ],
+    "objective": {"minimize": ["messages", "convergence_time", "final_error"]},
+    "pareto": {"algorithm": "nsga2", "population": 8},
+    "budget": 24, "seed": 2
+  })");
+  const TuningSpec spec = ParseTuningSpec(j, base);
+  ParetoOptions o;
+  o.threads = 2;
+  const ParetoSummary s = RunPareto(base, spec, o);
+  ASSERT_EQ(s.status, "front");
+  ASSERT_EQ(s.reference.size(), 3u);
+  for (const ParetoPoint& p : s.front) {
+    ASSERT_EQ(p.objectives.size(), 3u);
+    for (const ParetoPoint& q : s.front) EXPECT_FALSE(Dominates(p.objectives, q.objectives));
+    // The third objective is the simulated final error of that design.
+    const EvaluationRecord& r = s.history[static_cast<std::size_t>(p.id)];
+    EXPECT_EQ(p.objectives[2], r.detail.evaluation.metrics.at("final_error"));
+  }
+  // Each point's three objectives are those of simulating its exported design.
+  const json front = json::parse(FrontJson(s, spec).dump());
+  for (const json& point : front["points"]) {
+    const Problem p = io::ParseProblem(PointProblemJson(front, point));
+    const objectives::Evaluation e = objectives::EvaluateResult(
+        p, Simulator(p).Simulate(RunOptions{false, false}), spec.metrics);
+    for (const char* m : {"messages", "convergence_time", "final_error"})
+      EXPECT_EQ(e.metrics.at(m), point["objectives"][m].get<double>()) << m;
+  }
+  EXPECT_EQ(FrontJson(s, spec)["objectives"].size(), 3u);
 }
 
 TEST(ParetoExport, JsonRoundTripReproducesMetricsAndHeaderCompiles) {

@@ -117,6 +117,25 @@ TEST(Space, CertifiedParameterisationsDecode) {
   const Vector e = space.External(space.upper());
   EXPECT_NEAR(e[0], 10.0, 1e-12);
   EXPECT_NEAR(e[9], -8.0, 1e-12);  // log10 of −pole: the upper end is the fastest pole
+
+  // Coordinates inverts Decode: a design built from x maps back to x (poles
+  // come back sorted, so x's pole pairs are drawn sorted: slow, then fast).
+  Vector x(space.dimension());
+  for (std::size_t k = 0; k < x.size(); ++k)
+    x[k] = space.lower()[k] +
+           (0.2 + 0.6 * static_cast<double>(k % 5) / 4.0) * (space.upper()[k] - space.lower()[k]);
+  for (std::size_t k = 1; k + 1 < 11; k += 2) {
+    // External pole values ascending = the order RealPoles returns.
+    const Vector pe = space.External(x);
+    if (!(pe[k] <= pe[k + 1])) std::swap(x[k], x[k + 1]);
+  }
+  const Vector back = space.Coordinates(space.Decode(x).design);
+  ASSERT_EQ(back.size(), x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(back[k], x[k], 1e-9) << space.names()[k];
+  // A design outside the box comes back clamped into it.
+  Design fast = base.design;
+  fast.mu1 = 1000.0;
+  EXPECT_DOUBLE_EQ(space.Coordinates(fast)[0], space.upper()[0]);
 }
 
 }  // namespace

@@ -89,17 +89,38 @@ struct LogUdp {
   std::string get_name() const { return "petune pareto problem"; }
 };
 
-// fitness of the ε-constraint subproblem: f0 subject to f1 <= ε (normalised)
-// and the spec's constraints.
-class EpsilonProblem final : public TuningProblem {
+// The ε-constraint subproblem: f0 subject to f1 <= ε (normalised) and the
+// spec's constraints. Every evaluation goes through the run's EvaluationLog,
+// so each point is simulated once, journalled, and replayed on resume. The
+// sub-run must call Evaluate from one thread (Optimize with a 1-thread pool).
+class LoggedEpsilonProblem final : public TuningProblem {
  public:
-  EpsilonProblem(const SimulationProblem& base, double epsilon) : base_(base), epsilon_(epsilon) {}
+  // `start`: the already evaluated starting point, which every sub-run
+  // evaluates first (taken from it instead of simulated again); may be null.
+  LoggedEpsilonProblem(const SimulationProblem& base, EvaluationLog& log,
+                       const EvaluationRecord* start, double epsilon, double failure)
+      : base_(base), log_(log), start_(start), epsilon_(epsilon), failure_(failure) {}
   Vector fitness(const Vector& x) const override { return Evaluate(x).fitness; }
   std::pair<Vector, Vector> get_bounds() const override { return base_.get_bounds(); }
   std::size_t get_nic() const override { return base_.get_nic() + base_.get_nobj() - 1; }
   EvaluationDetail Evaluate(const Vector& x) const override {
-    EvaluationDetail d = base_.Evaluate(x);
     const std::size_t nobj = base_.get_nobj();
+    std::vector<const EvaluationRecord*> r;
+    if (start_ != nullptr && x == start_->x) {
+      r.push_back(start_);
+    } else {
+      r = log_.Evaluate({x});
+    }
+    EvaluationDetail d;
+    if (r.empty()) {
+      // Budget or stop reached between the sub-run's own checks: a failure
+      // value it never keeps (its stop predicate ends it next).
+      d.fitness.assign(1 + get_nic(), failure_);
+      d.evaluation.status = objectives::EvaluationStatus::kInvalid;
+      d.evaluation.reason = "not evaluated (budget or stop)";
+      return d;
+    }
+    d = r[0]->detail;
     Vector f{d.fitness[0]};
     const double scale = std::abs(epsilon_) > 0 ? std::abs(epsilon_) : 1.0;
     for (std::size_t k = 1; k < nobj; ++k) f.push_back((d.fitness[k] - epsilon_) / scale);
@@ -110,8 +131,35 @@ class EpsilonProblem final : public TuningProblem {
 
  private:
   const SimulationProblem& base_;
+  EvaluationLog& log_;
+  const EvaluationRecord* start_;
   double epsilon_;
+  double failure_;
 };
+
+// The largest |a − b| / max(1, |b|) over the numbers of two JSON documents of
+// the same shape; infinity when the shapes differ.
+double MaxRelativeDifference(const json& a, const json& b) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::abs(x - y) / std::max(1.0, std::abs(y));
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return std::numeric_limits<double>::infinity();
+  if (a.is_object()) {
+    double m = 0.0;
+    for (const auto& [k, v] : a.items()) {
+      if (!b.contains(k)) return std::numeric_limits<double>::infinity();
+      m = std::max(m, MaxRelativeDifference(v, b.at(k)));
+    }
+    return m;
+  }
+  if (a.is_array()) {
+    double m = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) m = std::max(m, MaxRelativeDifference(a[k], b[k]));
+    return m;
+  }
+  return a == b ? 0.0 : std::numeric_limits<double>::infinity();
+}
 
 }  // namespace
 
@@ -314,9 +362,29 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
                                baseline_fitness.begin() + static_cast<std::ptrdiff_t>(nobj));
   s.archive = ParetoArchive(nobj);
 
+  // Known designs (e.g. a tuned best.json) as starting points.
+  std::vector<Vector> initial_x;
+  const json base_json = io::ProblemToJson(problem);
+  for (const InitialDesign& d : options.initial_designs) {
+    const json seed_json = io::ProblemToJson(d.problem);
+    if (seed_json.at("system") != base_json.at("system"))
+      throw InputError(d.label,
+                       "its system differs from the problem's (an initial design must "
+                       "be a design of the same plant and graph)");
+    const Vector x = sp.space().Coordinates(d.problem.design);
+    const double diff = MaxRelativeDifference(io::ProblemToJson(sp.space().Decode(x)).at("design"),
+                                              seed_json.at("design"));
+    if (diff > 1e-9)
+      s.notes.push_back("initial design " + d.label +
+                        " is not exactly in the parameter space (clamped to its bounds, or a "
+                        "parameter the space does not free differs): max relative difference " +
+                        Fmt(diff, "%.3g"));
+    initial_x.push_back(x);
+  }
   const json meta = {{"spec", spec.source},
-                     {"problem", io::ProblemToJson(problem)},
+                     {"problem", base_json},
                      {"seed", spec.seed},
+                     {"initial", initial_x},
                      {"format", "petune-pareto-journal-1"}};
   std::unique_ptr<Journal> journal;
   OptimizeOptions oo;
@@ -324,7 +392,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     if (options.resume) {
       journal = Journal::Open(options.journal_path);
       const json stored = journal->meta();
-      for (const char* key : {"spec", "problem", "seed", "format"})
+      for (const char* key : {"spec", "problem", "seed", "initial", "format"})
         if (!stored.contains(key) || stored[key] != meta[key])
           throw InputError("--resume", std::string("the journal's ") + key +
                                            " differs from this run's; resume needs the same "
@@ -402,40 +470,43 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   const Vector lower = sp.space().lower(), upper = sp.space().upper();
   const std::size_t dim = lower.size();
   const Vector x0 = sp.space().Initial();
+  std::vector<Vector> starts{x0};
+  for (const Vector& x : initial_x) starts.push_back(x);
+  // The evaluations of the initial designs are first[1], first[2], ...
+  auto note_initial = [&](const std::vector<const EvaluationRecord*>& first) {
+    for (std::size_t k = 1; k < first.size() && k <= options.initial_designs.size(); ++k)
+      s.initial_points.push_back({options.initial_designs[k - 1].label, first[k]->index});
+  };
 
   if (settings.algorithm == "epsilon") {
     // ε-constraint sweep: minimise objective 0 subject to objective 1 <= ε for
     // ε from 1.0 down to 0.5 x the starting design's value (objectives beyond
-    // the second stay free), each from the starting design.
-    log.Evaluate({x0});
+    // the second stay free), each from the starting design. The sub-runs
+    // evaluate through `log` (LoggedEpsilonProblem), one point at a time.
+    const std::vector<const EvaluationRecord*> first = log.Evaluate(starts);
+    const EvaluationRecord* start_record = first.empty() ? nullptr : first[0];
+    note_initial(first);
     harvest();
     const std::int64_t per = std::max<std::int64_t>(
-        1, (spec.budget - 1) / static_cast<std::int64_t>(settings.epsilon_steps));
+        1, (spec.budget - log.size()) / static_cast<std::int64_t>(settings.epsilon_steps));
     MethodSpec method;
     method.name = settings.epsilon_method;
     method.initial_step = 0.2;
     const double b1 = s.baseline_objectives[1];
-    std::int64_t offset = log.size();
+    ThreadPool serial(1);  // the sub-run calls the log from this thread only
     for (int k = 0; k < settings.epsilon_steps && !log.Exhausted() && !log.StopRequested(); ++k) {
       const double eps = b1 * (1.0 - 0.5 * k / (settings.epsilon_steps - 1));
-      const EpsilonProblem ep(sp, eps);
+      const LoggedEpsilonProblem ep(sp, log, start_record, eps, spec.metrics.failure_value);
       OptimizeOptions so;
       so.budget = std::min(per, spec.budget - log.size());
       so.seed = spec.seed + static_cast<std::uint64_t>(k);
-      so.pool = &pool;
-      so.stop = options.stop;
+      so.pool = &serial;
+      so.stop = [&log] { return log.StopRequested() || log.Exhausted(); };
       so.constraint_tolerance = options.constraint_tolerance;
-      // Sub-runs are not journalled individually; their evaluations enter the
-      // run's log (and journal) by replay of the sub-run history below.
       const OptimizeSummary sub = Optimize(ep, method, x0, so);
-      std::vector<Vector> xs;
-      for (const EvaluationRecord& r : sub.history) xs.push_back(r.x);
-      log.Evaluate(xs);
-      offset = log.size();
       harvest();
       if (sub.status == "stopped") break;
     }
-    (void)offset;
   } else {
     LogUdp udp;
     udp.log = &log;
@@ -445,9 +516,15 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     udp.failure = spec.metrics.failure_value;
     udp.tolerance = options.constraint_tolerance;
     const pagmo::problem prob(udp);
-    // Initial population: the starting design, then uniform points.
+    // Initial population: the starting design, the given initial designs,
+    // then uniform points.
     std::mt19937_64 rng(spec.seed);
-    std::vector<Vector> xs{x0};
+    std::vector<Vector> xs = starts;
+    if (xs.size() > static_cast<std::size_t>(settings.population)) {
+      s.notes.push_back("only the first " + std::to_string(settings.population - 1) +
+                        " initial designs fit the population");
+      xs.resize(static_cast<std::size_t>(settings.population));
+    }
     while (xs.size() < static_cast<std::size_t>(settings.population)) {
       Vector x(dim);
       for (std::size_t j = 0; j < dim; ++j) {
@@ -459,6 +536,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     const std::vector<const EvaluationRecord*> first = log.Evaluate(xs);
     pagmo::population pop(prob, 0u, seed32);
     for (std::size_t i = 0; i < first.size(); ++i) pop.push_back(xs[i], udp.Objectives(first[i]));
+    note_initial(first);
     harvest();
     const auto pop_size = static_cast<std::int64_t>(settings.population);
     if (static_cast<std::int64_t>(first.size()) == pop_size) {
@@ -540,7 +618,8 @@ json PointJson(const ParetoSummary& s, const ParameterSpace& space, const Evalua
   json p;
   p["id"] = r.index;
   json obj = json::object();
-  for (std::size_t k = 0; k < nobj; ++k) obj[s.objective_names[k]] = NumberOrNull(r.detail.fitness[k]);
+  for (std::size_t k = 0; k < nobj; ++k)
+    obj[s.objective_names[k]] = NumberOrNull(r.detail.fitness[k]);
   p["objectives"] = obj;
   json par = json::object();
   const Vector ext = space.External(r.x);
@@ -586,6 +665,22 @@ json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
   for (const ParetoPoint& p : s.front)
     points.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(p.id)], nobj));
   j["points"] = points;
+  json initial = json::array();
+  for (const auto& [label, id] : s.initial_points) {
+    const EvaluationRecord& r = s.history[static_cast<std::size_t>(id)];
+    json o = json::object();
+    for (std::size_t k = 0; k < nobj && k < r.detail.fitness.size(); ++k)
+      o[s.objective_names[k]] = NumberOrNull(r.detail.fitness[k]);
+    const bool on_front = std::any_of(s.front.begin(), s.front.end(),
+                                      [&](const ParetoPoint& p) { return p.id == id; });
+    initial.push_back({{"label", label},
+                       {"id", id},
+                       {"status", objectives::EvaluationStatusName(r.detail.evaluation.status)},
+                       {"objectives", o},
+                       {"on_front", on_front}});
+  }
+  j["initial_designs"] = initial;
+  j["notes"] = s.notes;
   json li = json::array();
   for (std::int64_t i : s.least_infeasible)
     li.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(i)], nobj));
@@ -609,7 +704,8 @@ void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const Tuning
     out << r.index << "," << (static_cast<std::int64_t>(i) == s.knee ? 1 : 0);
     for (std::size_t k = 0; k < nobj; ++k) out << "," << Fmt(r.detail.fitness[k]);
     for (double v : space.External(r.x)) out << "," << Fmt(v);
-    for (const std::string& n : margins) out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n));
+    for (const std::string& n : margins)
+      out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n));
     out << "\n";
   }
 }

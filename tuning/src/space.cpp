@@ -101,16 +101,25 @@ std::vector<double> ParameterSpace::Internal(const std::vector<double>& external
   return x;
 }
 
-std::vector<double> ParameterSpace::Initial() const {
+std::vector<double> ParameterSpace::Initial() const { return Extract(base_.design, true); }
+
+std::vector<double> ParameterSpace::Coordinates(const Design& design) const {
+  if (design.followers.size() != base_.design.followers.size())
+    throw InputError(
+        "design.followers",
+        "expected " + std::to_string(base_.design.followers.size()) + " follower designs");
+  return Extract(design, false);
+}
+
+std::vector<double> ParameterSpace::Extract(const Design& d, bool use_spec_initial) const {
   std::vector<double> ext(dimension(), 0.0);
-  const Design& d = base_.design;
   for (const Block& b : blocks_) {
     const FreeParameter& p = parameters_[b.parameter];
     const int fi = b.follower == 0 ? 0 : b.follower - 1;
     const FollowerModel& f = base_.system.followers[fi];
     const FollowerDesign& fd = d.followers[fi];
     std::vector<double> v(b.width, 0.0);
-    if (!p.initial.empty()) {
+    if (use_spec_initial && !p.initial.empty()) {
       for (std::size_t w = 0; w < b.width; ++w)
         v[w] = p.initial.size() == 1 ? p.initial[0] : p.initial[w];
     } else {

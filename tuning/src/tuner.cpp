@@ -18,9 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fmt(double x, const char* format = "%.6g") {
-  return internal::FormatNumber(x, format);
-}
+std::string Fmt(double x, const char* format = "%.6g") { return internal::FormatNumber(x, format); }
 
 using internal::MetricOrNaN;
 
@@ -145,6 +143,59 @@ void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const 
       if (c == ',' || c == '\n' || c == '"') c = ' ';
     out << "," << Fmt(r.wall_time, "%.6f") << "," << reason << "\n";
   }
+}
+
+namespace {
+
+std::string ObjectiveText(const TuningSpec& spec) {
+  std::string text;
+  for (std::size_t k = 0; k < spec.objective.weights.size(); ++k) {
+    const auto& [metric, weight] = spec.objective.weights[k];
+    if (k > 0) text += " + ";
+    if (weight != 1.0) text += Fmt(weight, "%g") + " ";
+    text += metric;
+  }
+  return text;
+}
+
+nlohmann::json MetricsObject(const objectives::MetricValues& metrics) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : metrics) j[k] = internal::NumberOrNull(v);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
+  nlohmann::json j;
+  j["format"] = "petune-tune-1";
+  j["status"] = s.status;
+  j["method"] = spec.method.name;
+  j["seed"] = s.seed;
+  j["budget"] = spec.budget;
+  j["evaluations"] = s.optimize.evaluations;
+  j["replayed"] = s.optimize.replayed;
+  j["wall_time"] = s.optimize.wall_time;
+  nlohmann::json terms = nlohmann::json::array();
+  for (const auto& [metric, weight] : spec.objective.weights)
+    terms.push_back({{"metric", metric}, {"weight", weight}});
+  j["objective"] = {{"text", ObjectiveText(spec)}, {"terms", terms}};
+  nlohmann::json constraints = nlohmann::json::array();
+  for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
+    constraints.push_back(
+        {{"text", spec.objective.constraints[k].text},
+         {"limit", k < s.limits.size() ? internal::NumberOrNull(s.limits[k]) : nlohmann::json()}});
+  j["constraints"] = constraints;
+  j["best_index"] = s.optimize.best_index;
+  j["best_objective"] =
+      s.best_fitness.empty() ? nlohmann::json() : internal::NumberOrNull(s.best_fitness[0]);
+  j["baseline_objective"] =
+      s.baseline_fitness.empty() ? nlohmann::json() : internal::NumberOrNull(s.baseline_fitness[0]);
+  j["best_feasible"] = s.best_feasible;
+  j["baseline_metrics"] = MetricsObject(s.baseline.metrics);
+  j["best_metrics"] = MetricsObject(s.best.metrics);
+  j["problem"] = io::ProblemToJson(s.start_problem);  // the starting problem
+  return j;
 }
 
 std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "petune/core/model.hpp"
@@ -85,6 +86,15 @@ struct ParetoProgress {
   double eta = 0.0;      // s
 };
 
+// A known design to put into the initial population (pagmo) or to evaluate
+// first (epsilon): e.g. the best.json of a tune run. Its system must be the
+// problem's; it is mapped into the spec's parameter space
+// (ParameterSpace::Coordinates), with a note when that is not exact.
+struct InitialDesign {
+  std::string label;  // for messages, e.g. the file name
+  Problem problem;
+};
+
 struct ParetoOptions {
   int threads = 0;                                           // <= 0: all cores
   std::string journal_path;                                  // "" = no journal
@@ -92,7 +102,8 @@ struct ParetoOptions {
   std::optional<std::uint64_t> seed;                         // overrides the spec's seed
   std::function<bool()> stop;                                // polled before each batch
   std::function<void(const ParetoProgress&)> on_generation;  // after each generation
-  double constraint_tolerance = 1e-12;  // spec constraints g <= this are satisfied
+  double constraint_tolerance = 1e-12;         // spec constraints g <= this are satisfied
+  std::vector<InitialDesign> initial_designs;  // evaluated right after the starting design
   bool IsValid(std::string* error) const;
 };
 
@@ -122,6 +133,9 @@ struct ParetoSummary {
   Problem start_problem;
   std::int64_t evaluations = 0, replayed = 0;
   double wall_time = 0.0;
+  std::vector<std::string> notes;  // e.g. an initial design not exactly in the space
+  // (label, evaluation index) of each ParetoOptions::initial_designs entry evaluated.
+  std::vector<std::pair<std::string, std::int64_t>> initial_points;
   std::string BriefReport() const;
 };
 

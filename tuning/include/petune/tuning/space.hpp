@@ -29,6 +29,13 @@ class ParameterSpace {
   // (clamped into the bounds).
   std::vector<double> Initial() const;
 
+  // `design` (of the base problem's system) in internal coordinates, clamped
+  // into the bounds: how a known design (e.g. a tuned best.json) becomes a
+  // starting point. Parameterisations that cannot be inverted (LQR / Kalman
+  // weights) take the middle of their range, and poles only their real
+  // parts, so Decode(Coordinates(d)) need not be d exactly.
+  std::vector<double> Coordinates(const Design& design) const;
+
   // The base problem with x applied. Throws petune::Error (InputError or
   // NumericalError) when the design cannot be built.
   Problem Decode(const std::vector<double>& x) const;
@@ -47,6 +54,8 @@ class ParameterSpace {
     std::size_t offset;     // first variable
     std::size_t width;
   };
+  std::vector<double> Extract(const Design& design, bool use_spec_initial) const;
+
   Problem base_;
   std::vector<FreeParameter> parameters_;
   std::vector<Block> blocks_;

@@ -56,5 +56,10 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec, const TuneOptio
 nlohmann::json BestProblemJson(const TuneSummary& summary);
 void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const TuningSpec& spec);
 std::string ReportMarkdown(const TuneSummary& summary, const TuningSpec& spec);
+// summary.json (format "petune-tune-1"): status, method, seed, budget,
+// evaluations, the objective (terms and text), constraints with their
+// resolved limits, best index / objective / feasibility, the baseline's and
+// the best design's metrics, the starting problem. For scripts and `petune plot`.
+nlohmann::json TuneSummaryJson(const TuneSummary& summary, const TuningSpec& spec);
 
 }  // namespace petune::tuning
