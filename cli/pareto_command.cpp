@@ -21,6 +21,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/pareto.hpp"
+#include "petune/tuning/problem.hpp"
 
 namespace petune::cli {
 namespace {
@@ -128,12 +129,23 @@ int RunPareto(const ParetoArgs& args) {
     if (tuning::Dominates(p.objectives, s.baseline_objectives)) ++dominating;
   std::printf("%zu of %zu front points dominate the starting design\n", dominating, s.front.size());
   if (s.front.empty()) {
-    std::cout << "no feasible design (certified and converged) was found; the least-infeasible:\n";
+    std::cout << "no feasible design (certified, converged and within the spec's constraints) "
+                 "was found; the least infeasible:\n";
+    const std::size_t nobj = s.objective_names.size();
     for (std::int64_t i : s.least_infeasible) {
       const auto& r = s.history[static_cast<std::size_t>(i)];
-      std::printf("  #%lld %s: %s\n", static_cast<long long>(i),
-                  objectives::EvaluationStatusName(r.detail.evaluation.status),
-                  r.detail.evaluation.reason.c_str());
+      std::printf("  #%lld %s", static_cast<long long>(i),
+                  objectives::EvaluationStatusName(r.detail.evaluation.status));
+      if (r.detail.evaluation.status == objectives::EvaluationStatus::kOk) {
+        std::printf(", violates the constraints by %g (normalised)",
+                    tuning::ConstraintViolation(r.detail.fitness, nobj));
+      } else if (!r.detail.evaluation.reason.empty()) {
+        std::printf(" (%s)", r.detail.evaluation.reason.c_str());
+      }
+      std::printf(":");
+      for (std::size_t j = 0; j < nobj && j < r.detail.fitness.size(); ++j)
+        std::printf(" %s %g", s.objective_names[j].c_str(), r.detail.fitness[j]);
+      std::printf("\n");
     }
   }
   std::cout << "wrote " << (dir / "front.csv").string()

@@ -146,13 +146,6 @@ std::string ShellQuote(const std::string& text) {
   return out + "'";
 }
 
-void WriteFile(const fs::path& file, const std::string& contents) {
-  std::ofstream out(file, std::ios::binary);
-  out << contents;
-  out.close();
-  if (!out) throw Error("cannot write '" + file.string() + "'");
-}
-
 struct RunOutput {
   int status = -1;   // exit status, -1 when it did not exit normally
   std::string text;  // stdout and stderr
@@ -184,8 +177,9 @@ void WriteSet(const plots::FigureSet& set, const fs::path& fig_dir) {
   std::error_code ec;
   fs::create_directories(fig_dir, ec);
   if (ec) throw Error("cannot create directory '" + fig_dir.string() + "': " + ec.message());
-  for (const plots::OutputFile& file : set.data) WriteFile(fig_dir / file.name, file.contents);
-  for (const plots::OutputFile& file : set.scripts) WriteFile(fig_dir / file.name, file.contents);
+  for (const plots::OutputFile& file : set.data) WriteTextFile(fig_dir / file.name, file.contents);
+  for (const plots::OutputFile& file : set.scripts)
+    WriteTextFile(fig_dir / file.name, file.contents);
 }
 
 // Runs gnuplot on every script of `set`; returns the figure names drawn and

@@ -829,33 +829,50 @@ FigureSet ParetoFigures(const fs::path& dir, const FigureContext& context) {
       << "set label 2 'hypervolume reference' at " << reference[0].get<double>() << ", "
       << reference[1].get<double>() << " offset 0.5,0.6 font ',9' tc rgb '#606060'\n";
   }
-  if (third) {
-    f << "set cblabel " << GnuplotString(AxisLabel(names[2])) << "\nset palette rgb 33,13,10\n"
-      << "plot " << data("front_points.csv")
-      << " every ::1 using 1:2:3 with points pt 7 ps 1.3 lc palette title 'front', \\\n  ";
+  if (front.at("points").empty()) {
+    // Nothing feasible: only the starting design, and say so.
+    const nlohmann::json& b = front.at("baseline").at("objectives");
+    if (b.size() >= 2 && b[0].is_number() && b[1].is_number()) {
+      f << std::setprecision(17) << "set xrange [" << 0.5 * b[0].get<double>() << ":"
+        << 1.5 * b[0].get<double>() << "]\nset yrange [" << 0.5 * b[1].get<double>() << ":"
+        << 1.5 * b[1].get<double>() << "]\n";
+    }
+    f << "set label 3 'no feasible design: the front is empty (see front.json, "
+         "least_infeasible)' at graph 0.5, graph 0.92 center tc rgb '#d62728'\n"
+      << "plot " << data("front_start.csv")
+      << " using 1:2 with points pt 5 ps 2.0 lc rgb '#000000' title "
+      << GnuplotString(StartingLabel(Find(front, "problem"))) << "\n";
+    set.scripts.push_back({"front.gp", f.str()});
   } else {
-    f << "plot " << data("front_points.csv")
-      << " every ::1 using 1:2 with steps lc rgb '#9ecae1' lw 1.5 notitle, \\\n  "
-      << data("front_points.csv")
-      << " every ::1 using 1:2 with points pt 7 ps 1.1 lc rgb '#1f77b4' title 'front', \\\n  ";
+    if (third) {
+      f << "set cblabel " << GnuplotString(AxisLabel(names[2])) << "\nset palette rgb 33,13,10\n"
+        << "plot " << data("front_points.csv")
+        << " every ::1 using 1:2:3 with points pt 7 ps 1.3 lc palette title 'front', \\\n  ";
+    } else {
+      f << "plot " << data("front_points.csv")
+        << " every ::1 using 1:2 with steps lc rgb '#9ecae1' lw 1.5 notitle, \\\n  "
+        << data("front_points.csv")
+        << " every ::1 using 1:2 with points pt 7 ps 1.1 lc rgb '#1f77b4' title 'front', \\\n  ";
+    }
+    f << data("front_knee.csv")
+      << " using 1:2 with points pt 9 ps 2.6 lc rgb '#d62728' title 'knee', \\\n  "
+      << data("front_start.csv") << " using 1:2 with points pt 5 ps 2.0 lc rgb '#000000' title "
+      << GnuplotString(StartingLabel(Find(front, "problem")));
+    if (n_initial > 0) {
+      f << ", \\\n  " << data("front_initial.csv")
+        << " using 1:2 with points pt 13 ps 2.2 lc rgb '#2ca02c' title 'initial design"
+        << (n_initial > 1 ? "s" : "") << " (--initial)'";
+    }
+    f << "\n";
+    set.scripts.push_back({"front.gp", f.str()});
   }
-  f << data("front_knee.csv")
-    << " using 1:2 with points pt 9 ps 2.6 lc rgb '#d62728' title 'knee', \\\n  "
-    << data("front_start.csv") << " using 1:2 with points pt 5 ps 2.0 lc rgb '#000000' title "
-    << GnuplotString(StartingLabel(Find(front, "problem")));
-  if (n_initial > 0) {
-    f << ", \\\n  " << data("front_initial.csv")
-      << " using 1:2 with points pt 13 ps 2.2 lc rgb '#2ca02c' title 'initial design"
-      << (n_initial > 1 ? "s" : "") << " (--initial)'";
-  }
-  f << "\n";
-  set.scripts.push_back({"front.gp", f.str()});
   std::ostringstream h;
   h << ParetoTerminal(context, "hypervolume")
     << "set title 'Hypervolume of the archive (reference point " << front.at("reference").dump()
     << ")'\nset xlabel 'evaluations'\nset ylabel 'hypervolume [" << names[0];
   for (std::size_t k = 1; k < names.size(); ++k) h << " x " << names[k];
   h << " units]'\nset key bottom right box\n"
+    << (front.value("hypervolume", 0.0) > 0 ? "set yrange [0:*]\n" : "set yrange [0:1]\n")
     << "plot " << GnuplotString((d / "hypervolume.csv").string())
     << " every ::1 using 2:4 with linespoints pt 7 ps 0.5 lc rgb '#1f77b4' title 'hypervolume'\n";
   set.scripts.push_back({"hypervolume.gp", h.str()});
