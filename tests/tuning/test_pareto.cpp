@@ -71,6 +71,16 @@ TEST(ParetoArchive, KneeIsClosestToTheIdealPoint) {
   ASSERT_GE(k, 0);
   EXPECT_EQ(a.Front()[static_cast<std::size_t>(k)].id, 8);
   EXPECT_EQ(ParetoArchive(2).Knee(), -1);
+  // Only the points inside the reference box compete: with reference (5, 11)
+  // {0,10} and {1,2} remain; scaled they are (0,1) and (1,0), a tie that goes
+  // to the earlier front position, {0,10}. Adding {2,1} inside: scaled
+  // {0,10} (0,1), {1,2} (0.5,1/9), {2,1} (1,0): {1,2} is the knee again.
+  EXPECT_EQ(a.Front()[static_cast<std::size_t>(a.Knee({5, 11}))].id, 7);
+  a.Add(10, {2, 1});
+  EXPECT_EQ(a.Front()[static_cast<std::size_t>(a.Knee({5, 11}))].id, 8);
+  // No point inside: the whole front.
+  EXPECT_EQ(a.Front()[static_cast<std::size_t>(a.Knee({-1, -1}))].id,
+            a.Front()[static_cast<std::size_t>(a.Knee())].id);
 }
 
 TuningSpec SmallSpec(int budget) {

@@ -206,18 +206,28 @@ double ParetoArchive::Hypervolume(const Vector& reference) const {
   return hv.compute(reference);
 }
 
-std::int64_t ParetoArchive::Knee() const {
+std::int64_t ParetoArchive::Knee(const Vector& reference) const {
   const std::vector<ParetoPoint> front = Front();
   if (front.empty()) return -1;
-  Vector lo(nobj_, std::numeric_limits<double>::infinity()), hi(nobj_, -lo[0]);
-  for (const ParetoPoint& p : front)
-    for (std::size_t k = 0; k < nobj_; ++k) {
-      lo[k] = std::min(lo[k], p.objectives[k]);
-      hi[k] = std::max(hi[k], p.objectives[k]);
-    }
-  std::int64_t best = 0;
-  double best_d = std::numeric_limits<double>::infinity();
+  // The candidates: the points inside the reference box when there are any.
+  std::vector<std::size_t> candidates;
   for (std::size_t i = 0; i < front.size(); ++i) {
+    bool inside = reference.size() == nobj_;
+    for (std::size_t k = 0; inside && k < nobj_; ++k)
+      inside = front[i].objectives[k] < reference[k];
+    if (inside) candidates.push_back(i);
+  }
+  if (candidates.empty())
+    for (std::size_t i = 0; i < front.size(); ++i) candidates.push_back(i);
+  Vector lo(nobj_, std::numeric_limits<double>::infinity()), hi(nobj_, -lo[0]);
+  for (std::size_t i : candidates)
+    for (std::size_t k = 0; k < nobj_; ++k) {
+      lo[k] = std::min(lo[k], front[i].objectives[k]);
+      hi[k] = std::max(hi[k], front[i].objectives[k]);
+    }
+  std::int64_t best = static_cast<std::int64_t>(candidates.front());
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i : candidates) {
     double d = 0.0;
     for (std::size_t k = 0; k < nobj_; ++k) {
       const double span = hi[k] - lo[k];
@@ -568,7 +578,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.evaluations = log.size();
   s.replayed = log.progress().replayed;
   s.front = s.archive.Front();
-  s.knee = s.archive.Knee();
+  s.knee = s.archive.Knee(s.reference);
   if (s.front.empty()) {
     std::vector<std::int64_t> order;
     for (const EvaluationRecord& r : s.history) order.push_back(r.index);
@@ -655,7 +665,8 @@ json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
   j["evaluations"] = s.evaluations;
   j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
   j["knee_rule"] =
-      "objectives scaled to [0,1] over the front; the point closest to the ideal (0,...,0)";
+      "among the front points inside the reference box (all when none is): objectives scaled "
+      "to [0,1] over them; the point closest to the ideal (0,...,0)";
   j["baseline"] = {{"objectives", s.baseline_objectives},
                    {"status", objectives::EvaluationStatusName(s.baseline.status)},
                    {"metrics", MetricsJson(s.baseline.metrics)}};

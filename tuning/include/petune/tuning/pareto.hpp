@@ -49,10 +49,12 @@ class ParetoArchive {
   // pagmo2's exact hypervolume of the points that strictly dominate
   // `reference` (0 when none does).
   double Hypervolume(const Vector& reference) const;
-  // Index into Front() of the knee (docs/pareto.md): each objective scaled to
-  // [0, 1] over the front, the point closest (Euclidean) to the ideal point
-  // (0, ..., 0); ties go to the earlier position. -1 when empty.
-  std::int64_t Knee() const;
+  // Index into Front() of the knee (docs/pareto.md): among the points that
+  // strictly dominate `reference` (the hypervolume's region; all points when
+  // none does or `reference` is empty), each objective scaled to [0, 1] over
+  // them, the point closest (Euclidean) to the ideal (0, ..., 0); ties go to
+  // the earlier position. -1 when empty.
+  std::int64_t Knee(const Vector& reference = {}) const;
 
  private:
   std::size_t nobj_ = 0;
