@@ -746,6 +746,15 @@ std::string StartingLabel(const nlohmann::json* problem) {
   return "starting design";
 }
 
+// The unit of a metric, for products of objectives (hypervolume).
+std::string Unit(const std::string& metric) {
+  if (metric == "messages") return "messages";
+  if (metric.rfind("events_", 0) == 0) return "triggers";
+  if (metric == "convergence_time") return "s";
+  if (metric == "final_error") return "output units";
+  return metric;
+}
+
 std::string AxisLabel(const std::string& metric) {
   if (metric == "convergence_time") return "convergence time [s]";
   if (metric == "messages") return "messages [count]";
@@ -867,11 +876,21 @@ FigureSet ParetoFigures(const fs::path& dir, const FigureContext& context) {
     set.scripts.push_back({"front.gp", f.str()});
   }
   std::ostringstream h;
-  h << ParetoTerminal(context, "hypervolume")
-    << "set title 'Hypervolume of the archive (reference point " << front.at("reference").dump()
-    << ")'\nset xlabel 'evaluations'\nset ylabel 'hypervolume [" << names[0];
-  for (std::size_t k = 1; k < names.size(); ++k) h << " x " << names[k];
-  h << " units]'\nset key bottom right box\n"
+  h << ParetoTerminal(context, "hypervolume") << "set title ";
+  {
+    std::ostringstream title;
+    title << std::setprecision(4) << "Hypervolume of the archive (reference point (";
+    const nlohmann::json& ref = front.at("reference");
+    for (std::size_t k = 0; k < ref.size(); ++k)
+      title << (k ? ", " : "") << (ref[k].is_number() ? ref[k].get<double>() : std::nan(""));
+    title << ")";
+    if (const nlohmann::json* rule = Find(front, "reference_rule"))
+      if (rule->is_string()) title << ": " << rule->get<std::string>();
+    h << GnuplotString(title.str() + ")") << "\nset xlabel 'evaluations'\n";
+  }
+  h << "set ylabel 'hypervolume [" << Unit(names[0]);
+  for (std::size_t k = 1; k < names.size(); ++k) h << " x " << Unit(names[k]);
+  h << "]'\nset key bottom right box\n"
     << (front.value("hypervolume", 0.0) > 0 ? "set yrange [0:*]\n" : "set yrange [0:1]\n")
     << "plot " << GnuplotString((d / "hypervolume.csv").string())
     << " every ::1 using 2:4 with linespoints pt 7 ps 0.5 lc rgb '#1f77b4' title 'hypervolume'\n";
