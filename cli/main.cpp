@@ -5,10 +5,9 @@
 #include "common.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "petune " PETUNE_VERSION
-      " — check, simulate and tune periodic event-triggered (PET) controllers for "
-      "leader-follower linear multi-agent systems (Zheng, Shi, Agarwal, Lim)."};
+  CLI::App app{"petune " PETUNE_VERSION
+               " — check, simulate and tune periodic event-triggered (PET) controllers for "
+               "leader-follower linear multi-agent systems (Zheng, Shi, Agarwal, Lim)."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "petune " PETUNE_VERSION);
   int exit_code = petune::cli::kExitOk;

@@ -168,7 +168,10 @@ void RegisterParetoCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--initial", args->initial,
                   "A known design (problem file of the same system, e.g. a tune run's "
                   "best.json) to put into the initial population; repeatable")
-      ->check(CLI::ExistingFile);
+      ->type_name("FILE")
+      ->check(CLI::ExistingFile)
+      ->take_all()
+      ->allow_extra_args(false);
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunPareto(*args); }); });
 }
 

@@ -286,7 +286,10 @@ void RegisterPlotCommand(CLI::App& app, int* exit_code) {
       ->required();
   cmd->add_option("--pick", args->picks,
                   "pareto: the designs to simulate and draw, each knee, best:METRIC or a point "
-                  "id (default knee; none for no design); tune: best. Repeatable");
+                  "id (default knee; none for no design); tune: best. Repeatable")
+      ->type_name("PICK")
+      ->take_all()
+      ->allow_extra_args(false);
   cmd->add_option("--format", args->format, "Figure format (default png)")
       ->check(CLI::IsMember({"png", "svg"}));
   cmd->add_option("--out", args->out_dir,

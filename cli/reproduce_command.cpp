@@ -62,13 +62,14 @@ Reproduction Reproduce() {
 
   // Table 1: PETM-A per transmitting pair; pair j-i counts j's broadcasts.
   {
-    Table t{"table1", "Table 1: PETM-A triggers under different iota_S = iota_v, gamma_S = gamma_v",
+    Table t{"table1",
+            "Table 1: PETM-A triggers under different iota_S = iota_v, gamma_S = gamma_v",
             "pair j-i counts follower j's broadcasts; follower 4 sends to nobody",
             {"1-2", "1-3", "2-4", "3-4"},
             {}};
     const double iota[3] = {2, 1, 0.5}, gamma[3] = {1, 2, 2.5};
-    const std::vector<std::vector<double>> paper = {{18, 18, 26, 25}, {30, 30, 37, 37},
-                                                    {79, 79, 120, 94}};
+    const std::vector<std::vector<double>> paper = {
+        {18, 18, 26, 25}, {30, 30, 37, 37}, {79, 79, 120, 94}};
     for (int k = 0; k < 3; ++k) {
       const SimulationResult r = Run([&](Problem& p) {
         for (auto& f : p.design.followers) {
@@ -79,24 +80,28 @@ Reproduction Reproduce() {
       const std::vector<int>& a = r.channel(Channel::kA).counts;
       std::ostringstream label;
       label << "iota = " << iota[k] << ", gamma = " << gamma[k];
-      t.rows.push_back({label.str(), paper[k], {double(a[0]), double(a[0]), double(a[1]), double(a[2])}});
+      t.rows.push_back(
+          {label.str(), paper[k], {double(a[0]), double(a[0]), double(a[1]), double(a[2])}});
     }
     bool holds = true;
     for (int c = 0; c < 4; ++c) {
       holds = holds && Increasing({t.rows[0].petune[c], t.rows[1].petune[c], t.rows[2].petune[c]});
     }
-    out.trends.push_back({"Table 1: smaller iota / larger gamma -> more PETM-A triggers (every pair)",
-                          holds});
+    out.trends.push_back(
+        {"Table 1: smaller iota / larger gamma -> more PETM-A triggers (every pair)", holds});
     out.tables.push_back(t);
   }
 
   // Table 2: PETM-B per agent under (iota_psi, gamma_psi).
   {
-    Table t{"table2", "Table 2: PETM-B triggers under different iota_psi, gamma_psi", "",
-            {"1", "2", "3", "4"}, {}};
+    Table t{"table2",
+            "Table 2: PETM-B triggers under different iota_psi, gamma_psi",
+            "",
+            {"1", "2", "3", "4"},
+            {}};
     const double iota[3] = {3, 2, 0.5}, gamma[3] = {0.5, 1, 1};
-    const std::vector<std::vector<double>> paper = {{14, 14, 10, 11}, {27, 26, 20, 24},
-                                                    {32, 39, 41, 60}};
+    const std::vector<std::vector<double>> paper = {
+        {14, 14, 10, 11}, {27, 26, 20, 24}, {32, 39, 41, 60}};
     for (int k = 0; k < 3; ++k) {
       const SimulationResult r = Run([&](Problem& p) {
         for (auto& f : p.design.followers) {
@@ -127,13 +132,12 @@ Reproduction Reproduce() {
     });
     const SimulationResult red = Run([](Problem& p) {
       for (auto& f : p.design.followers) {
-        f.iota_S = f.iota_v = 0.5, f.gamma_S = f.gamma_v = 2.5, f.iota_psi = 0.5,
-        f.gamma_psi = 1;
+        f.iota_S = f.iota_v = 0.5, f.gamma_S = f.gamma_v = 2.5, f.iota_psi = 0.5, f.gamma_psi = 1;
       }
     });
     std::ostringstream s;
-    s << std::setprecision(3) << "Fig. 5: larger iota / smaller gamma converge more slowly (" << blue.convergence_time
-      << " s vs " << red.convergence_time << " s)";
+    s << std::setprecision(3) << "Fig. 5: larger iota / smaller gamma converge more slowly ("
+      << blue.convergence_time << " s vs " << red.convergence_time << " s)";
     out.trends.push_back({s.str(), blue.convergence_time > red.convergence_time});
   }
 
@@ -149,8 +153,8 @@ Reproduction Reproduce() {
     }
     std::ostringstream s;
     s << std::setprecision(3) << "Fig. 4: mu = 1 -> 2 -> 3 converges faster, 2 -> 3 only "
-      << "slightly (IAE " << iae[0] << ", " << iae[1] << ", " << iae[2]
-      << "; convergence time " << conv[0] << ", " << conv[1] << ", " << conv[2] << " s)";
+      << "slightly (IAE " << iae[0] << ", " << iae[1] << ", " << iae[2] << "; convergence time "
+      << conv[0] << ", " << conv[1] << ", " << conv[2] << " s)";
     out.trends.push_back({s.str(), iae[0] > iae[1] && iae[1] > iae[2] &&
                                        iae[0] - iae[1] > iae[1] - iae[2] && conv[0] > conv[1] &&
                                        conv[1] > conv[2]});
@@ -158,7 +162,8 @@ Reproduction Reproduce() {
 
   // Table 3: PETM-B under sigma = rho.
   {
-    Table t{"table3", "Table 3: PETM-B triggers under different sigma_i = rho_i",
+    Table t{"table3",
+            "Table 3: PETM-B triggers under different sigma_i = rho_i",
             "the paper gives one number per column (total or one agent, unstated); petune "
             "shows agents 1..4 and their mean. The paper's 34 at sigma = rho = 1 also differs "
             "from its own Table 2 (27 26 20 24) for the same design",
@@ -182,8 +187,8 @@ Reproduction Reproduce() {
     }
     out.trends.push_back(
         {"Table 3: PETM-B triggers fall from sigma = rho = 0 to 1 and rise again to 1.2",
-         means[0] > means[1] && means[1] > means[2] && means[2] > means[3] &&
-             means[3] < means[4] && means[4] < means[5]});
+         means[0] > means[1] && means[1] > means[2] && means[2] > means[3] && means[3] < means[4] &&
+             means[4] < means[5]});
     out.tables.push_back(t);
   }
 
@@ -211,14 +216,14 @@ Reproduction Reproduce() {
       c.push_back(r.channel(Channel::kC).total() / 4.0);
       std::ostringstream label;
       label << "bar = " << bars[k];
-      t.rows.push_back(
-          {label.str(), {}, {paper_err[k], err.back(), paper_b[k], b.back(), paper_c[k], c.back()}});
+      t.rows.push_back({label.str(),
+                        {},
+                        {paper_err[k], err.back(), paper_b[k], b.back(), paper_c[k], c.back()}});
     }
-    out.trends.push_back({"Table 5: larger iota_bar -> larger regulation error",
-                          Increasing(err)});
-    out.trends.push_back({"Table 5: larger iota_bar -> fewer PETM-B and PETM-C triggers",
-                          Increasing({-b[0], -b[1], -b[2], -b[3]}) &&
-                              Increasing({-c[0], -c[1], -c[2], -c[3]})});
+    out.trends.push_back({"Table 5: larger iota_bar -> larger regulation error", Increasing(err)});
+    out.trends.push_back(
+        {"Table 5: larger iota_bar -> fewer PETM-B and PETM-C triggers",
+         Increasing({-b[0], -b[1], -b[2], -b[3]}) && Increasing({-c[0], -c[1], -c[2], -c[3]})});
     out.tables.push_back(t);
   }
   return out;
@@ -243,7 +248,8 @@ void Print(std::ostream& os, const Reproduction& r) {
     const bool paired = !t.rows.empty() && !t.rows[0].paper.empty();
     os << "  " << std::left << std::setw(30) << "" << std::right;
     if (paired) {
-      os << std::setw(22) << "paper" << "   " << std::setw(22) << "petune";
+      os << std::setw(22) << "paper"
+         << "   " << std::setw(22) << "petune";
     } else {
       for (const auto& c : t.columns) os << std::setw(10) << c;
     }
@@ -272,7 +278,8 @@ void Print(std::ostream& os, const Reproduction& r) {
     os << "\n";
   }
   os << "Trends the paper states:\n";
-  for (const Trend& t : r.trends) os << "  [" << (t.holds ? "holds" : "FAILS") << "] " << t.statement << "\n";
+  for (const Trend& t : r.trends)
+    os << "  [" << (t.holds ? "holds" : "FAILS") << "] " << t.statement << "\n";
 }
 
 json ToJson(const Reproduction& r) {
@@ -282,8 +289,8 @@ json ToJson(const Reproduction& r) {
     for (const Row& row : t.rows) {
       rows.push_back({{"label", row.label}, {"paper", row.paper}, {"petune", row.petune}});
     }
-    out["tables"][t.id] = {{"title", t.title}, {"columns", t.columns}, {"rows", rows},
-                           {"note", t.note}};
+    out["tables"][t.id] = {
+        {"title", t.title}, {"columns", t.columns}, {"rows", rows}, {"note", t.note}};
   }
   out["trends"] = json::array();
   for (const Trend& t : r.trends) {

@@ -45,7 +45,8 @@ void PrintCountsRow(std::ostream& os, const std::string& label, const std::vecto
   if (enabled) {
     os << std::setw(9) << total << "\n";
   } else {
-    os << std::setw(9) << "off" << "\n";
+    os << std::setw(9) << "off"
+       << "\n";
   }
 }
 
@@ -60,11 +61,13 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
   os << "\n\n";
   os << std::left << std::setw(18) << "triggers (t > 0)" << std::right;
   for (int i = 1; i <= N; ++i) os << std::setw(7) << ("#" + std::to_string(i));
-  os << std::setw(9) << "total" << "\n";
+  os << std::setw(9) << "total"
+     << "\n";
   PrintCountsRow(os, "PETM-A broadcasts", r.channel(Channel::kA).counts, true);
   PrintCountsRow(os, "PETM-B (sensor)", r.channel(Channel::kB).counts, true);
   PrintCountsRow(os, "PETM-C (actuator)", r.channel(Channel::kC).counts, p.design.petm_c);
-  const int a_messages = r.messages - r.channel(Channel::kB).total() - r.channel(Channel::kC).total();
+  const int a_messages =
+      r.messages - r.channel(Channel::kB).total() - r.channel(Channel::kC).total();
   os << "\nmessages          " << r.messages << "  (PETM-A " << a_messages
      << " = broadcasts x receivers, PETM-B " << r.channel(Channel::kB).total() << ", PETM-C "
      << r.channel(Channel::kC).total() << ")\n";
@@ -94,8 +97,7 @@ int RunSimulate(const SimulateArgs& args) {
   // The paper's guarantees are a warning here, not a failure (`check` fails).
   const theory::CertificationReport certificate = theory::Certify(problem);
   if (!certificate.certified) {
-    std::cerr << "petune: warning: design is not certified: " << certificate.BriefReport()
-              << "\n";
+    std::cerr << "petune: warning: design is not certified: " << certificate.BriefReport() << "\n";
   }
   const Simulator simulator(problem);
   RunOptions options;
