@@ -146,6 +146,22 @@ TEST_F(Plot, TuneDirectoryProgressAndTheTunedDesign) {
   }
   o = Petune("plot " + tune.string() + " --pick knee");
   EXPECT_EQ(o.status, 2) << o.out;
+
+  // export of a tune directory: best.json itself (with provenance), or a C
+  // header that compiles.
+  o = Petune("export " + tune.string() + " -o " + (*dir_ / "tuned.json").string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_EQ(ReadJson(*dir_ / "tuned.json"), ReadJson(tune / "best.json"));
+  const nlohmann::json provenance = ReadJson(*dir_ / "tuned.json.provenance.json");
+  EXPECT_EQ(provenance["metrics"]["messages"], summary["best_metrics"]["messages"]);
+  EXPECT_EQ(provenance["spec_hash"].get<std::string>().size(), 16u);
+  const fs::path header = *dir_ / "tuned.h";
+  o = Petune("export " + tune.string() + " --format c-header -o " + header.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  o = RunShell("cc -std=c99 -pedantic -fsyntax-only -x c " + header.string());
+  EXPECT_EQ(o.status, 0) << o.out;
+  o = Petune("export " + tune.string() + " --pick knee");
+  EXPECT_EQ(o.status, 2) << o.out;
 }
 
 TEST_F(Plot, ParetoDirectoryFrontAndPickedDesigns) {

@@ -11,6 +11,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/journal.hpp"
+#include "petune/tuning/pareto.hpp"
 #include "petune/tuning/problem.hpp"
 
 namespace petune::tuning {
@@ -194,8 +195,24 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   j["best_feasible"] = s.best_feasible;
   j["baseline_metrics"] = MetricsObject(s.baseline.metrics);
   j["best_metrics"] = MetricsObject(s.best.metrics);
+  j["spec_hash"] = SpecHash(spec.source);
   j["problem"] = io::ProblemToJson(s.start_problem);  // the starting problem
   return j;
+}
+
+nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& version) {
+  nlohmann::json margins = nlohmann::json::object();
+  const nlohmann::json metrics = summary.value("best_metrics", nlohmann::json::object());
+  for (const auto& [k, v] : metrics.items())
+    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = v;
+  return {{"petune_version", version},
+          {"spec_hash", summary.value("spec_hash", "")},
+          {"seed", summary.value("seed", nlohmann::json())},
+          {"method", summary.value("method", "")},
+          {"objective", summary.value("objective", nlohmann::json())},
+          {"best_index", summary.value("best_index", nlohmann::json())},
+          {"metrics", metrics},
+          {"certificate_margins", margins}};
 }
 
 std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {

@@ -58,8 +58,12 @@ void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const 
 std::string ReportMarkdown(const TuneSummary& summary, const TuningSpec& spec);
 // summary.json (format "petune-tune-1"): status, method, seed, budget,
 // evaluations, the objective (terms and text), constraints with their
-// resolved limits, best index / objective / feasibility, the baseline's and
+// resolved limits, spec hash, best index / objective / feasibility, the baseline's and
 // the best design's metrics, the starting problem. For scripts and `petune plot`.
 nlohmann::json TuneSummaryJson(const TuneSummary& summary, const TuningSpec& spec);
+// export of a tune directory: the provenance of best.json (petune version,
+// spec hash, seed, method, objective, metrics, certificate margins) from its
+// summary.json document.
+nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& version);
 
 }  // namespace petune::tuning
