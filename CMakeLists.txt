@@ -12,6 +12,9 @@ endif()
 option(PETUNE_WERROR "Treat warnings in petune's own code as errors" ON)
 option(PETUNE_BUILD_BENCHMARKS "Build the Google Benchmark executable petune_bench" ON)
 option(PETUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# OFF builds only the Eigen::Dynamic follower kernel (the simulator's results
+# are the same, only slower): a quick build for sanitizer jobs.
+option(PETUNE_FIXED_KERNELS "Build the fixed-size follower kernels (the fast path)" ON)
 include(CTest)  # provides BUILD_TESTING
 
 # Warnings for our own targets only (dependencies are included as SYSTEM).

@@ -4,11 +4,17 @@ add_library(petune_core
   src/validate.cpp
   src/simulator.cpp
   src/follower_kernel.cpp
-  src/follower_kernel_nv1.cpp
-  src/follower_kernel_nv2.cpp
-  src/follower_kernel_nv3.cpp
   src/paper_example.cpp
 )
+# The fixed-size kernels are most of core's build time (PETUNE_FIXED_KERNELS).
+if(PETUNE_FIXED_KERNELS)
+  target_sources(petune_core PRIVATE
+    src/follower_kernel_nv1.cpp
+    src/follower_kernel_nv2.cpp
+    src/follower_kernel_nv3.cpp
+  )
+endif()
+target_compile_definitions(petune_core PRIVATE PETUNE_FIXED_KERNELS=$<BOOL:${PETUNE_FIXED_KERNELS}>)
 add_library(petune::core ALIAS petune_core)
 target_include_directories(petune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(petune_core PUBLIC Eigen3::Eigen PRIVATE petune_warnings)

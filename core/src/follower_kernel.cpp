@@ -1,12 +1,19 @@
 // Dispatch to the fastest follower kernel (see follower_kernel.hpp).
 #include "follower_kernel_impl.hpp"
 
+// CMake's PETUNE_FIXED_KERNELS: 0 builds only the Eigen::Dynamic kernel.
+#ifndef PETUNE_FIXED_KERNELS
+#define PETUNE_FIXED_KERNELS 1
+#endif
+
 namespace petune::internal {
 
+#if PETUNE_FIXED_KERNELS
 // One translation unit per nv (follower_kernel_nv*.cpp).
 kernel_impl::Factory PickFixedKernelNv1(Eigen::Index n, Eigen::Index m, Eigen::Index ne);
 kernel_impl::Factory PickFixedKernelNv2(Eigen::Index n, Eigen::Index m, Eigen::Index ne);
 kernel_impl::Factory PickFixedKernelNv3(Eigen::Index n, Eigen::Index m, Eigen::Index ne);
+#endif
 
 std::unique_ptr<FollowerKernel> MakeDynamicFollowerKernel(const KernelInputs& in) {
   using Eigen::Dynamic;
@@ -14,8 +21,9 @@ std::unique_ptr<FollowerKernel> MakeDynamicFollowerKernel(const KernelInputs& in
 }
 
 std::unique_ptr<FollowerKernel> MakeFollowerKernel(const KernelInputs& in) {
-  const FollowerModel& f = *in.model;
   kernel_impl::Factory make = nullptr;
+#if PETUNE_FIXED_KERNELS
+  const FollowerModel& f = *in.model;
   if (f.ne() == f.ny()) {
     switch (in.nv) {
       case 1: make = PickFixedKernelNv1(f.n(), f.m(), f.ne()); break;
@@ -24,6 +32,7 @@ std::unique_ptr<FollowerKernel> MakeFollowerKernel(const KernelInputs& in) {
       default: break;
     }
   }
+#endif
   return make != nullptr ? make(in) : MakeDynamicFollowerKernel(in);
 }
 
