@@ -188,6 +188,23 @@ TEST(RoundTrip, ExportIsCompleteAndExplicit) {
   EXPECT_FALSE(document["simulation"].contains("initial_estimates"));  // all zero
 }
 
+TEST(RoundTrip, EmptyInitialEstimatesWithRows) {
+  // Found by fuzz/fuzz_problem.cpp: [[]] is an empty (= zero) estimate like
+  // [], but parsed as 1x0 it came back from the export (which omits empty
+  // estimates) as 0x0.
+  json document = Paper();
+  document["simulation"]["initial_estimates"] = {{"S_hat", json::array({json::array()})},
+                                                 {"X_hat", {json::array(), json::array()}},
+                                                 {"U_hat", json::array({json::array()})}};
+  const Problem problem = ParseProblem(document);
+  for (const InitialEstimates& estimates : problem.simulation.initial) {
+    EXPECT_EQ(estimates.S_hat.rows(), 0);
+    EXPECT_EQ(estimates.X_hat.rows(), 0);
+    EXPECT_EQ(estimates.U_hat.rows(), 0);
+  }
+  ExpectRoundTrip(problem);
+}
+
 // --- structural errors -------------------------------------------------------
 
 TEST(ParseErrors, DocumentNotAnObject) {

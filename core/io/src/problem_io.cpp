@@ -463,19 +463,27 @@ Design ParseDesign(const json* value, const System& system) {
   return design;
 }
 
+// An empty estimate ([] or [[]], [[], []], ...) means zero; it is kept as
+// 0x0, the form ProblemToJson omits, so that the round trip is exact.
+Eigen::MatrixXd ReadEstimateMatrix(const json& value, const std::string& path) {
+  Eigen::MatrixXd matrix = ReadMatrix(value, path);
+  if (matrix.size() == 0) matrix.resize(0, 0);
+  return matrix;
+}
+
 InitialEstimates ParseInitialEstimates(const json& value, const std::string& path) {
   RequireObject(value, path);
   CheckKeys(value, path, kInitialEstimateKeys);
   // A missing entry stays empty, meaning zero (model.hpp).
   InitialEstimates estimates;
   if (const json* item = Find(value, "S_hat"))
-    estimates.S_hat = ReadMatrix(*item, Join(path, "S_hat"));
+    estimates.S_hat = ReadEstimateMatrix(*item, Join(path, "S_hat"));
   if (const json* item = Find(value, "v_hat"))
     estimates.v_hat = ReadVector(*item, Join(path, "v_hat"));
   if (const json* item = Find(value, "X_hat"))
-    estimates.X_hat = ReadMatrix(*item, Join(path, "X_hat"));
+    estimates.X_hat = ReadEstimateMatrix(*item, Join(path, "X_hat"));
   if (const json* item = Find(value, "U_hat"))
-    estimates.U_hat = ReadMatrix(*item, Join(path, "U_hat"));
+    estimates.U_hat = ReadEstimateMatrix(*item, Join(path, "U_hat"));
   if (const json* item = Find(value, "x_hat"))
     estimates.x_hat = ReadVector(*item, Join(path, "x_hat"));
   return estimates;
