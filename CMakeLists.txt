@@ -15,6 +15,8 @@ option(PETUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 # OFF builds only the Eigen::Dynamic follower kernel (the simulator's results
 # are the same, only slower): a quick build for sanitizer jobs.
 option(PETUNE_FIXED_KERNELS "Build the fixed-size follower kernels (the fast path)" ON)
+# libFuzzer targets in fuzz/ (clang only; see scripts/sanitize.sh).
+option(PETUNE_FUZZ "Build the libFuzzer targets (clang)" OFF)
 include(CTest)  # provides BUILD_TESTING
 
 # Warnings for our own targets only (dependencies are included as SYSTEM).
@@ -27,6 +29,17 @@ endif()
 if(PETUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 under the sanitizers gives a false -Wmaybe-uninitialized inside
+  # std::regex (libstdc++'s headers, inlined into our code).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(petune_warnings INTERFACE -Wno-error=maybe-uninitialized)
+  endif()
+endif()
+if(PETUNE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PETUNE_FUZZ needs clang (libFuzzer), e.g. CXX=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # All dependencies come from Debian packages.
@@ -56,4 +69,7 @@ endif()
 if(PETUNE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(PETUNE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

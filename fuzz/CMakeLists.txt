@@ -1,0 +1,6 @@
+# libFuzzer targets (PETUNE_FUZZ=ON, clang only; scripts/sanitize.sh builds and
+# runs them). Link-time -fsanitize=fuzzer brings libFuzzer's main; the
+# libraries are compiled with -fsanitize=fuzzer-no-link (top level).
+add_executable(petune_fuzz_problem fuzz_problem.cpp)
+target_link_libraries(petune_fuzz_problem PRIVATE petune::io petune::core petune_warnings)
+target_link_options(petune_fuzz_problem PRIVATE -fsanitize=fuzzer)
