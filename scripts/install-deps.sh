@@ -9,6 +9,9 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev coinor-libipopt-dev libpagmo-dev
   libsqlite3-dev libgtest-dev libbenchmark-dev gnuplot-nox
+  # scripts/sanitize.sh: clang with libFuzzer and the sanitizer runtimes
+  # (libclang-rt-14-dev is only recommended by clang-14), llvm-symbolizer.
+  clang-14 libclang-rt-14-dev llvm-14
 )
 
 missing=()

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh Debian 12 machine: dependencies, Release
-# build (tests, benchmark, executable), ctest, the benchmark smoke run.
+# build (tests, benchmark, executable), ctest, the benchmark smoke run, then
+# the sanitizer and fuzz jobs (scripts/sanitize.sh; PETUNE_SKIP_SANITIZE=1
+# skips them, PETUNE_SKIP_FUZZ=1 only the fuzzing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build} bash scripts/build.sh
@@ -9,3 +11,4 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure --parallel "$(nproc)" --timeou
 # The benchmark must run (its figures are reported from separate, longer runs).
 "$BUILD_DIR/bench/petune_bench" --benchmark_min_time=0.05 >/dev/null
 echo "benchmark smoke run: ok"
+bash scripts/sanitize.sh
