@@ -1,8 +1,9 @@
 // Private to petune::core: the per-follower arithmetic of the simulator.
 //
 // The right-hand side is evaluated 4 times per RK4 step for every follower,
-// on matrices of a handful of entries. Eigen's dynamic-size products cost
-// more in dispatch than in arithmetic at these sizes, so the kernel is a
+// on matrices of a handful of entries, and each evaluation is followed at
+// once by that stage's update of the follower's states (FollowerKernel::Stage). Eigen's
+// dynamic-size products cost more in dispatch than in arithmetic at these sizes, so the kernel is a
 // template over the follower's dimensions: common small sizes are
 // instantiated with fixed-size (fully unrolled, stack-only) Eigen types and
 // everything else falls back to the Eigen::Dynamic instantiation.
@@ -27,9 +28,9 @@ struct FollowerHeld {
   Eigen::VectorXd ym_held;   // y_mi(τ̄_q), PETM-B on the output (eq:17-2-2)
   // Outputs of the last Omega()/Outputs()/Psi() call.
   Eigen::VectorXd omega, e, ym, psi;
-  // Scratch of the kernels (so the Eigen::Dynamic kernel never allocates).
-  Eigen::VectorXd scratch_coupling, scratch_y, scratch_y2;
-  Eigen::MatrixXd scratch_R, scratch_G;
+  // Temporaries of the Eigen::Dynamic kernel (FollowerKernel::ScratchSize()
+  // entries) so that it never allocates; fixed-size kernels use the stack.
+  Eigen::VectorXd scratch;
   double last_event[3] = {0, 0, 0};
   bool warned[3] = {false, false, false};
 };
@@ -45,17 +46,38 @@ struct KernelSettings {
   bool observer_omega = false;  // x̂_i driven by ω_i instead of the applied u_i
 };
 
+// One stage s of the classical RK4 step y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4).
+// Each follower applies its part as soon as its k_s is known, with the
+// operations of that formula in its order (so the result is the same, bit for
+// bit, as forming k1..k4 first and combining them):
+//   kFirst:  acc = k1,          out = y + a k1
+//   kMiddle: acc = acc + 2 k_s, out = y + a k_s      (s = 2, 3)
+//   kLast:   y = y + h6 (acc + k4)
+enum class StageKind { kFirst, kMiddle, kLast };
+struct StageStep {
+  StageKind kind;
+  double a;   // h/2 or h: where the next stage evaluates
+  double h6;  // h/6 (kLast)
+};
+
 class FollowerKernel {
  public:
   virtual ~FollowerKernel() = default;
-  // Derivatives of this follower's states (eq:5-1-1, eq:6-1, eq:7-2-1, eq:5,
-  // eq:2-1, eq:11). `y` and `dy` are the whole stacked vectors; the leader
-  // state is y[0..nv).
-  virtual void Rhs(const double* y, double* dy, FollowerHeld& h) const = 0;
+  // Entries of FollowerHeld::scratch this kernel needs.
+  virtual Eigen::Index ScratchSize() const = 0;
+  // Derivatives k_s of this follower's states at the stage point `in`
+  // (eq:5-1-1, eq:6-1, eq:7-2-1, eq:5, eq:2-1, eq:11), then the stage update
+  // of its segment of `out`, `y`, `acc` (see StageStep). All four are whole
+  // stacked vectors; the leader state is in[0..nv). `out` is unused by kLast,
+  // which updates `y` in place (the other followers read `in`, not `y`).
+  virtual void Stage(const double* in, double* out, double* y, double* acc, const StageStep& step,
+                     FollowerHeld& h) const = 0;
   // ω_i (eq:12-2) into h.omega.
   virtual void Omega(const double* y, FollowerHeld& h) const = 0;
   // e_i and y_mi (eq:2, eq:2-2) for input u into h.e, h.ym.
   virtual void Outputs(const double* y, const Eigen::VectorXd& u, FollowerHeld& h) const = 0;
+  // Whether Outputs() depends on u (D_i or Dm_i non-zero).
+  virtual bool OutputsUseInput() const = 0;
   // ψ_i = σ Fm v̄_i − ρ F v̄_i − y_mi (eq:12) into h.psi; needs h.ym.
   virtual void Psi(const double* y, FollowerHeld& h) const = 0;
   // Held observer correction of eq:11 at a sensor instant into h.corr:

@@ -17,6 +17,15 @@ using Eigen::Map;
 
 constexpr int Sum(int a, int b) { return (a == Dynamic || b == Dynamic) ? Dynamic : a + b; }
 
+// Rows rounded up to whole SIMD packets of doubles. Eigen vectorizes a
+// fixed-size lazy product along the rows only when their number is a
+// multiple of the packet size; otherwise every coefficient is a scalar dot
+// product with shuffles (for R and Ẑ' below, 3 rows in the paper's example).
+constexpr int kPacket = Eigen::internal::packet_traits<double>::size;
+constexpr int Pad(int rows) {
+  return rows == Dynamic ? Dynamic : (rows + kPacket - 1) / kPacket * kPacket;
+}
+
 template <int R, int C>
 using Mat = Eigen::Matrix<double, R, C>;
 template <int R>
@@ -26,12 +35,40 @@ using CMap = Map<const Mat<R, C>>;
 template <int R, int C>
 using MMap = Map<Mat<R, C>>;
 
+// Temporaries of a kernel call: fixed-size ones are locals (on the stack, in
+// registers), Eigen::Dynamic ones are carved out of FollowerHeld::scratch
+// from `skip` entries on, so that no kernel allocates.
+class Scratch {
+ public:
+  explicit Scratch(Eigen::VectorXd& buffer, Index skip = 0)
+      : next_(buffer.data() + skip), end_(buffer.data() + buffer.size()) {}
+  template <int R, int C>
+  auto Take(Index rows, Index cols) {
+    if constexpr (R != Dynamic && C != Dynamic) {
+      return Mat<R, C>();
+    } else {
+      double* p = next_;
+      next_ += rows * cols;
+      eigen_assert(next_ <= end_);
+      return MMap<R, C>(p, rows, cols);
+    }
+  }
+
+ private:
+  double* next_;
+  double* end_;
+};
+
 // kN states, kM inputs, kNE = dim e_i, kNY = dim y_mi, kNV = dim v; any of
 // them may be Eigen::Dynamic (then sizes come from the model at run time).
 template <int kN, int kM, int kNE, int kNY, int kNV>
 class Kernel final : public FollowerKernel {
   static constexpr int kZ = Sum(kN, kM);   // rows of Z = col(X̂, Û)
   static constexpr int kR = Sum(kN, kNE);  // rows of the residual R
+  // The same padded with zero rows (that are computed, never stored).
+  static constexpr int kZp = Pad(kZ), kRp = Pad(kR);
+  static constexpr bool kFixed =
+      kN != Dynamic && kM != Dynamic && kNE != Dynamic && kNY != Dynamic && kNV != Dynamic;
 
  public:
   explicit Kernel(const KernelInputs& in)
@@ -52,11 +89,18 @@ class Kernel final : public FollowerKernel {
     Cm_ = f.Cm, Dm_ = f.Dm, Fm_ = f.Fm;
     K_ = in.design->K;
     L_ = in.design->L;
-    M_.resize(n_ + ne_, n_ + m_);
-    M_ << f.A, f.B, f.C, f.D;
-    Mt_ = M_.transpose();
-    W_.resize(n_ + ne_, nv_);
-    W_ << f.E, f.F;
+    // M = [A B; C D], W = [E; F] (eq:5); Mp_, Mtp_, Wp_ padded with zeros.
+    const Index zp = kZp == Dynamic ? n_ + m_ : kZp;
+    const Index rp = kRp == Dynamic ? n_ + ne_ : kRp;
+    Eigen::MatrixXd M(n_ + ne_, n_ + m_), W(n_ + ne_, nv_);
+    M << f.A, f.B, f.C, f.D;
+    W << f.E, f.F;
+    Mp_.setZero(rp, n_ + m_);
+    Mp_.topRows(n_ + ne_) = M;
+    Mtp_.setZero(zp, n_ + ne_);
+    Mtp_.topRows(n_ + m_) = M.transpose();
+    Wp_.setZero(rp, nv_);
+    Wp_.topRows(n_ + ne_) = W;
     // Zero blocks are common (the paper's E = D = Dm = Fm = 0): skip them.
     has_E_ = !f.E.isZero(0.0);
     has_D_ = !f.D.isZero(0.0);
@@ -65,70 +109,35 @@ class Kernel final : public FollowerKernel {
     has_F_ = !f.F.isZero(0.0);
   }
 
-  // flatten: GCC otherwise leaves Eigen's tiny fixed-size loops as calls.
-  [[gnu::flatten]] void Rhs(const double* y, double* dy, FollowerHeld& h) const override {
-    CMap<kNV, 1> v(y, nv_);
-    CMap<kN, 1> x(y + lay_.off_x, n_);
-    CMap<kN, 1> xh(y + lay_.off_xh, n_);
-    CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
-    CMap<kZ, kNV> Z(y + lay_.off_Z, n_ + m_, nv_);  // col(X̂_i, Û_i), eq:6
-    CMap<kNV, kNV> Sh(y + lay_.off_Sh, nv_, nv_);   // Ŝ_i(t)
-    CMap<kNV, kNV> S_b(h.S_b.data(), nv_, nv_);
+  Index ScratchSize() const override {
+    // Stage(): the derivative of the segment, coupling, R, G, ω (Dynamic: no
+    // padding); Correction() and Psi() need less.
+    return Segment() + nv_ + (n_ + ne_) * nv_ + m_ * nv_ + m_ + 2 * ny_;
+  }
 
-    // eq:5-1-1: Ŝ_i' is constant between events.
-    MMap<kNV, kNV>(dy + lay_.off_Sh, nv_, nv_) = CMap<kNV, kNV>(h.dS.data(), nv_, nv_);
-    // eq:7-2-1: v̄_i' = Ŝ_i(t̄_i) v̄_i.
-    MMap<kNV, 1>(dy + lay_.off_vb, nv_).noalias() = S_b.lazyProduct(vb);
-    // eq:6-1: v̂_i' = Ŝ_i(t̄_i) v̂_i + μ2 Σ_j a_ij (v̄_j − v̄_i), j = 0 is v(t).
-    MMap<kNV, 1> coupling(h.scratch_coupling.data(), nv_);
-    coupling = (-degree_) * vb;
-    if (a_i0_ != 0.0) coupling += a_i0_ * v;
-    for (Index off : neighbours_) coupling += CMap<kNV, 1>(y + off, nv_);
-    MMap<kNV, 1> dvh(dy + lay_.off_vh, nv_);
-    dvh.noalias() = S_b.lazyProduct(vh);
-    dvh += s_.mu2 * coupling;
-
-    // eq:5 without Kronecker products: R = J Z Ŝ − M Z − W and
-    // χ̂' = −κ vec(Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
-    MMap<kR, kNV> R(h.scratch_R.data(), n_ + ne_, nv_);
-    R.noalias() = -M_.lazyProduct(Z);
-    R.template topRows<kN>(n_).noalias() += Z.template topRows<kN>(n_).lazyProduct(Sh);
-    R -= W_;
-    MMap<kZ, kNV> dZ(dy + lay_.off_Z, n_ + m_, nv_);
-    dZ.noalias() = Mt_.lazyProduct(R);
-    dZ.template topRows<kN>(n_).noalias() -= R.template topRows<kN>(n_).lazyProduct(Sh.transpose());
-    dZ *= s_.kappa;
-
-    // eq:12-2, eq:10 / eq:10-2.
-    Omega(y, h);
-    CMap<kM, 1> u(s_.petm_c ? h.u_held.data() : h.omega.data(), m_);
-    CMap<kM, 1> u_obs(s_.petm_c && s_.observer_omega ? h.omega.data() : u.data(), m_);
-
-    // eq:2-1: x' = A x + B u + E v.
-    MMap<kN, 1> dx(dy + lay_.off_x, n_);
-    dx.noalias() = A_.lazyProduct(x);
-    dx.noalias() += B_.lazyProduct(u);
-    if (has_E_) dx.noalias() += E_.lazyProduct(v);
-    // eq:11: x̂' = A x̂ + B ω + E v̂ + (correction held since τ_p).
-    MMap<kN, 1> dxh(dy + lay_.off_xh, n_);
-    dxh.noalias() = A_.lazyProduct(xh);
-    dxh.noalias() += B_.lazyProduct(u_obs);
-    if (has_E_) dxh.noalias() += E_.lazyProduct(vh);
-    dxh += CMap<kN, 1>(h.corr.data(), n_);
+  void Stage(const double* in, double* out, double* y, double* acc, const StageStep& step,
+             FollowerHeld& h) const override {
+    // One instantiation per kind: the stage update has no branches.
+    switch (step.kind) {
+      case StageKind::kFirst:
+        StageOf<StageKind::kFirst>(in, out, y, acc, step, h);
+        break;
+      case StageKind::kMiddle:
+        StageOf<StageKind::kMiddle>(in, out, y, acc, step, h);
+        break;
+      case StageKind::kLast:
+        StageOf<StageKind::kLast>(in, out, y, acc, step, h);
+        break;
+    }
   }
 
   [[gnu::flatten]] void Omega(const double* y, FollowerHeld& h) const override {
+    Scratch scratch(h.scratch);
     CMap<kN, 1> xh(y + lay_.off_xh, n_);
     CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
     CMap<kZ, kNV> Z(y + lay_.off_Z, n_ + m_, nv_);
-    // ω = K x̂ + (Û − K X̂) v̂ (eq:12-2)
-    MMap<kM, kNV> G(h.scratch_G.data(), m_, nv_);
-    G = Z.template bottomRows<kM>(m_);
-    G.noalias() -= K_.lazyProduct(Z.template topRows<kN>(n_));
     MMap<kM, 1> omega(h.omega.data(), m_);
-    omega.noalias() = K_.lazyProduct(xh);
-    omega.noalias() += G.lazyProduct(vh);
+    ComputeOmega(xh, vh, Z, omega, scratch);
   }
 
   [[gnu::flatten]] void Outputs(const double* y, const Eigen::VectorXd& u_in,
@@ -146,29 +155,35 @@ class Kernel final : public FollowerKernel {
     if (has_Fm_) ym.noalias() += Fm_.lazyProduct(v);
   }
 
+  bool OutputsUseInput() const override { return has_D_ || has_Dm_; }
+
   void Psi(const double* y, FollowerHeld& h) const override {
+    Scratch scratch(h.scratch);
     CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
     MMap<kNY, 1> psi(h.psi.data(), ny_);
     psi = -CMap<kNY, 1>(h.ym.data(), ny_);
     if (sigma_ != 0.0 && has_Fm_) psi.noalias() += sigma_ * Fm_.lazyProduct(vb);
     // ρ F v̄ lives in y_m's space only when ne = ny (Validate enforces ρ = 0 otherwise).
     if (rho_ != 0.0 && has_F_) {
-      MMap<kNY, 1>(h.scratch_y.data(), ny_).noalias() = F_.lazyProduct(vb);
-      psi -= rho_ * CMap<kNY, 1>(h.scratch_y.data(), ny_);
+      auto Fvb = scratch.Take<kNY, 1>(ny_, 1);
+      Fvb.noalias() = F_.lazyProduct(vb);
+      psi -= rho_ * Fvb;
     }
   }
 
   void Correction(const double* y, const Eigen::VectorXd& u_obs_in,
                   FollowerHeld& h) const override {
+    Scratch scratch(h.scratch);
     CMap<kN, 1> xh(y + lay_.off_xh, n_);
     CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
     CMap<kM, 1> u_obs(u_obs_in.data(), m_);
-    MMap<kNY, 1> innovation(h.scratch_y.data(), ny_);
+    auto innovation = scratch.Take<kNY, 1>(ny_, 1);
     innovation.noalias() = Cm_.lazyProduct(xh);
     if (has_Dm_) innovation.noalias() += Dm_.lazyProduct(u_obs);
     if (rho_ != 0.0 && has_F_) {
-      MMap<kNY, 1>(h.scratch_y2.data(), ny_).noalias() = F_.lazyProduct(vb);
-      innovation += rho_ * CMap<kNY, 1>(h.scratch_y2.data(), ny_);
+      auto Fvb = scratch.Take<kNY, 1>(ny_, 1);
+      Fvb.noalias() = F_.lazyProduct(vb);
+      innovation += rho_ * Fvb;
     }
     if (sigma_ != 1.0 && has_Fm_) innovation.noalias() += (1.0 - sigma_) * Fm_.lazyProduct(vb);
     innovation += CMap<kNY, 1>(h.psi_held.data(), ny_);
@@ -176,6 +191,126 @@ class Kernel final : public FollowerKernel {
   }
 
  private:
+  // flatten: GCC otherwise leaves Eigen's tiny fixed-size loops as calls.
+  template <StageKind kKind>
+  [[gnu::flatten]] void StageOf(const double* in, double* out, double* y, double* acc,
+                                const StageStep& step, FollowerHeld& h) const {
+    double* const k = h.scratch.data();  // Eigen::Dynamic: the segment's derivative
+    Scratch scratch(h.scratch, Segment());
+    CMap<kNV, 1> v(in, nv_);
+    CMap<kN, 1> x(in + lay_.off_x, n_);
+    CMap<kN, 1> xh(in + lay_.off_xh, n_);
+    CMap<kNV, 1> vh(in + lay_.off_vh, nv_);
+    CMap<kNV, 1> vb(in + lay_.off_vb, nv_);
+    CMap<kZ, kNV> Z(in + lay_.off_Z, n_ + m_, nv_);  // col(X̂_i, Û_i), eq:6
+    CMap<kNV, kNV> Sh(in + lay_.off_Sh, nv_, nv_);   // Ŝ_i(t)
+    CMap<kNV, kNV> S_b(h.S_b.data(), nv_, nv_);
+
+    // eq:7-2-1: v̄_i' = Ŝ_i(t̄_i) v̄_i.
+    auto dvb = Derivative<kNV, 1>(k, lay_.off_vb, nv_, 1);
+    dvb.noalias() = S_b.lazyProduct(vb);
+    // eq:6-1: v̂_i' = Ŝ_i(t̄_i) v̂_i + μ2 Σ_j a_ij (v̄_j − v̄_i), j = 0 is v(t).
+    auto coupling = scratch.Take<kNV, 1>(nv_, 1);
+    coupling = (-degree_) * vb;
+    if (a_i0_ != 0.0) coupling += a_i0_ * v;
+    for (Index off : neighbours_) coupling += CMap<kNV, 1>(in + off, nv_);
+    auto dvh = Derivative<kNV, 1>(k, lay_.off_vh, nv_, 1);
+    dvh.noalias() = S_b.lazyProduct(vh);
+    dvh += s_.mu2 * coupling;
+
+    // eq:5 without Kronecker products: R = J Z Ŝ − M Z − W and
+    // χ̂' = −κ vec(Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
+    // (Padded: rows ≥ n + ne of R and ≥ n + m of Ẑ' are zero.)
+    auto R = scratch.Take<kRp, kNV>(Mp_.rows(), nv_);
+    R.noalias() = -Mp_.lazyProduct(Z);
+    R.template topRows<kN>(n_).noalias() += Z.template topRows<kN>(n_).lazyProduct(Sh);
+    R -= Wp_;
+    auto dZp = Derivative<kZp, kNV>(k, lay_.off_Z, Mtp_.rows(), nv_);
+    dZp.noalias() = Mtp_.lazyProduct(R.template topRows<kR>(n_ + ne_));
+    dZp.template topRows<kN>(n_).noalias() -=
+        R.template topRows<kN>(n_).lazyProduct(Sh.transpose());
+    dZp *= s_.kappa;
+    const auto dZ = dZp.template topRows<kZ>(n_ + m_);
+
+    // eq:12-2, eq:10 / eq:10-2.
+    auto omega = scratch.Take<kM, 1>(m_, 1);
+    ComputeOmega(xh, vh, Z, omega, scratch);
+    CMap<kM, 1> u(s_.petm_c ? h.u_held.data() : omega.data(), m_);
+    CMap<kM, 1> u_obs(s_.petm_c && s_.observer_omega ? omega.data() : u.data(), m_);
+
+    // eq:2-1: x' = A x + B u + E v.
+    auto dx = Derivative<kN, 1>(k, lay_.off_x, n_, 1);
+    dx.noalias() = A_.lazyProduct(x);
+    dx.noalias() += B_.lazyProduct(u);
+    if (has_E_) dx.noalias() += E_.lazyProduct(v);
+    // eq:11: x̂' = A x̂ + B ω + E v̂ + (correction held since τ_p).
+    auto dxh = Derivative<kN, 1>(k, lay_.off_xh, n_, 1);
+    dxh.noalias() = A_.lazyProduct(xh);
+    dxh.noalias() += B_.lazyProduct(u_obs);
+    if (has_E_) dxh.noalias() += E_.lazyProduct(vh);
+    dxh += CMap<kN, 1>(h.corr.data(), n_);
+
+    // eq:5-1-1: Ŝ_i' is constant between events.
+    CMap<kNV, kNV> dSh(h.dS.data(), nv_, nv_);
+    if constexpr (kFixed) {
+      // The stage update, piece by piece while the derivatives are in registers.
+      Update<kKind>(step, lay_.off_x, dx, out, y, acc);
+      Update<kKind>(step, lay_.off_xh, dxh, out, y, acc);
+      Update<kKind>(step, lay_.off_vh, dvh, out, y, acc);
+      Update<kKind>(step, lay_.off_vb, dvb, out, y, acc);
+      Update<kKind>(step, lay_.off_Z, dZ, out, y, acc);
+      Update<kKind>(step, lay_.off_Sh, dSh, out, y, acc);
+    } else {
+      // One update of the whole segment (k holds it in layout order).
+      MMap<Dynamic, Dynamic>(k + lay_.off_Sh - lay_.off_x, nv_, nv_) = dSh;
+      Update<kKind>(step, lay_.off_x, CMap<Dynamic, 1>(k, Segment()), out, y, acc);
+    }
+  }
+
+  // Length of this follower's segment of the stacked state, x_i … Ŝ_i.
+  Index Segment() const { return lay_.end - lay_.off_x; }
+
+  // The derivative of the states at layout offset `off`: a local for fixed
+  // sizes; for Eigen::Dynamic, its place in the segment's derivative `k`.
+  template <int R, int C>
+  auto Derivative(double* k, Index off, Index rows, Index cols) const {
+    if constexpr (kFixed) {
+      return Mat<R, C>();
+    } else {
+      return MMap<R, C>(k + off - lay_.off_x, rows, cols);
+    }
+  }
+
+  // ω = K x̂ + (Û − K X̂) v̂ (eq:12-2)
+  template <typename Out>
+  void ComputeOmega(const CMap<kN, 1>& xh, const CMap<kNV, 1>& vh, const CMap<kZ, kNV>& Z,
+                    Out& omega, Scratch& scratch) const {
+    auto G = scratch.Take<kM, kNV>(m_, nv_);
+    G = Z.template bottomRows<kM>(m_);
+    G.noalias() -= K_.lazyProduct(Z.template topRows<kN>(n_));
+    omega.noalias() = K_.lazyProduct(xh);
+    omega.noalias() += G.lazyProduct(vh);
+  }
+
+  // The stage update (StageStep) of the states at `off` whose derivative is k.
+  template <StageKind kKind, typename Derived>
+  static void Update(const StageStep& step, Index off, const Eigen::MatrixBase<Derived>& k,
+                     double* out, double* y, double* acc) {
+    using Block = Mat<Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
+    const Index rows = k.rows(), cols = k.cols();
+    Map<Block> a(acc + off, rows, cols);
+    Map<Block> yk(y + off, rows, cols);
+    if constexpr (kKind == StageKind::kFirst) {
+      a = k;
+      Map<Block>(out + off, rows, cols) = yk + step.a * k;
+    } else if constexpr (kKind == StageKind::kMiddle) {
+      a = a + 2.0 * k;
+      Map<Block>(out + off, rows, cols) = yk + step.a * k;
+    } else {
+      yk = yk + step.h6 * (a + k);
+    }
+  }
+
   Index n_, m_, ne_, ny_, nv_;
   FollowerLayout lay_;
   std::vector<Index> neighbours_;
@@ -193,9 +328,9 @@ class Kernel final : public FollowerKernel {
   Mat<kNY, kNV> Fm_;
   Mat<kM, kN> K_;
   Mat<kN, kNY> L_;
-  Mat<kR, kZ> M_;
-  Mat<kZ, kR> Mt_;
-  Mat<kR, kNV> W_;
+  Mat<kRp, kZ> Mp_;
+  Mat<kZp, kR> Mtp_;
+  Mat<kRp, kNV> Wp_;
   bool has_E_ = true, has_D_ = true, has_Dm_ = true, has_Fm_ = true, has_F_ = true;
 };
 

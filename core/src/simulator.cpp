@@ -21,6 +21,8 @@ using Eigen::Map;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using internal::FollowerHeld;
+using internal::StageKind;
+using internal::StageStep;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -37,6 +39,8 @@ struct FollowerData {
   double degree = 0.0;  // Σ_j a_ij + a_i0
   int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
   FollowerDesign design;
+  // Indices into Simulator::Impl::decay_rates of γ_S, γ_v, γ_ψ, γ_ω.
+  int decay_S = 0, decay_v = 0, decay_psi = 0, decay_omega = 0;
   InitialEstimates initial;
   std::unique_ptr<internal::FollowerKernel> kernel;
 };
@@ -48,14 +52,24 @@ struct Simulator::Impl {
   Index nv = 0;
   Index state_size = 0;
   std::vector<FollowerData> followers;
+  // The distinct decay rates γ of all thresholds: followers and channels
+  // usually share them, and e^{−γt} is then evaluated once per instant.
+  std::vector<double> decay_rates;
 
-  void Rhs(SimulationContext::Buffers& c, const VectorXd& y, VectorXd& dy) const;
+  // One RK4 stage of the whole stacked state (see internal::StageStep).
+  template <StageKind kKind>
+  void Stage(SimulationContext::Buffers& c, const double* in, double* out,
+             const StageStep& step) const;
 };
 
 struct SimulationContext::Buffers {
-  VectorXd y, k1, k2, k3, k4, tmp;
+  VectorXd y;
+  VectorXd acc;               // k1 + 2 k2 + 2 k3 of the current RK4 step
+  VectorXd stage_a, stage_b;  // the stage points y + (h/2) k1, y + (h/2) k2, y + h k3
   std::vector<FollowerHeld> held;
-  std::vector<char> fire_a;  // PETM-A decisions of all agents at one instant
+  std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
+  std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
+  std::vector<double> decay_time;
 };
 
 SimulationContext::SimulationContext(std::unique_ptr<Buffers> buffers)
@@ -72,24 +86,52 @@ double Norm(const T& x) {
   return x.size() == 0 ? 0.0 : x.norm();
 }
 
-double Threshold(double iota, double gamma, double t, double floor) {
-  return iota * std::exp(-gamma * t) + floor;
+// e^{−γ t} for decay rate k of the thresholds (eq:26, eq:26-1-1,
+// eq:26-1-1-1-1), computed at most once per instant t.
+double Decay(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t) {
+  if (c.decay_time[k] != t) {
+    c.decay[k] = std::exp(-s.decay_rates[k] * t);
+    c.decay_time[k] = t;
+  }
+  return c.decay[k];
+}
+
+// The threshold ι e^{−γt} + ῑ, given e^{−γt}.
+double Threshold(double iota, double decay, double floor) { return iota * decay + floor; }
+
+int DecayIndex(std::vector<double>& rates, double gamma) {
+  const auto it = std::find(rates.begin(), rates.end(), gamma);
+  if (it != rates.end()) return static_cast<int>(it - rates.begin());
+  rates.push_back(gamma);
+  return static_cast<int>(rates.size()) - 1;
 }
 
 }  // namespace
 
-// The right-hand side of the stacked ODE between sampling instants.
-void Simulator::Impl::Rhs(SimulationContext::Buffers& c, const VectorXd& y, VectorXd& dy) const {
+template <StageKind kKind>
+void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, double* out,
+                            const StageStep& step) const {
+  double* y = c.y.data();
+  double* acc = c.acc.data();
   // eq:1, v' = S v; a plain loop: nv is tiny and Eigen's dynamic-size
-  // product dispatch would cost more than the arithmetic.
+  // product dispatch would cost more than the arithmetic. The leader's
+  // stage update is written out as in FollowerKernel::Stage.
   const MatrixXd& S = problem.system.leader.S;
   for (Index r = 0; r < nv; ++r) {
-    double sum = 0.0;
-    for (Index k = 0; k < nv; ++k) sum += S(r, k) * y[k];
-    dy[r] = sum;
+    double k = 0.0;
+    for (Index j = 0; j < nv; ++j) k += S(r, j) * in[j];
+    if constexpr (kKind == StageKind::kFirst) {
+      acc[r] = k;
+      out[r] = y[r] + step.a * k;
+    } else if constexpr (kKind == StageKind::kMiddle) {
+      acc[r] = acc[r] + 2.0 * k;
+      out[r] = y[r] + step.a * k;
+    } else {
+      y[r] = y[r] + step.h6 * (acc[r] + k);
+    }
   }
   for (size_t i = 0; i < followers.size(); ++i) {
-    followers[i].kernel->Rhs(y.data(), dy.data(), c.held[i]);
+    followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
   }
 }
 
@@ -251,6 +293,10 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
     f.a_i0 = a0(i);
     f.degree = W.row(i).sum() + a0(i);
     f.out_degree = static_cast<int>(W.col(i).sum());
+    f.decay_S = DecayIndex(s.decay_rates, f.design.gamma_S);
+    f.decay_v = DecayIndex(s.decay_rates, f.design.gamma_v);
+    f.decay_psi = DecayIndex(s.decay_rates, f.design.gamma_psi);
+    f.decay_omega = DecayIndex(s.decay_rates, f.design.gamma_omega);
     if (static_cast<int>(s.problem.simulation.initial.size()) == N) {
       f.initial = s.problem.simulation.initial[i];
     }
@@ -289,12 +335,12 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   const Impl& s = *impl_;
   auto c = std::make_unique<SimulationContext::Buffers>();
   c->y.resize(s.state_size);
-  c->k1.resize(s.state_size);
-  c->k2.resize(s.state_size);
-  c->k3.resize(s.state_size);
-  c->k4.resize(s.state_size);
-  c->tmp.resize(s.state_size);
+  c->acc.resize(s.state_size);
+  c->stage_a.resize(s.state_size);
+  c->stage_b.resize(s.state_size);
   c->fire_a.assign(s.followers.size(), 0);
+  c->decay.assign(s.decay_rates.size(), 0.0);
+  c->decay_time.assign(s.decay_rates.size(), kNaN);
   c->held.resize(s.followers.size());
   for (size_t i = 0; i < s.followers.size(); ++i) {
     const FollowerData& f = s.followers[i];
@@ -309,11 +355,7 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     h.ym.resize(f.ny);
     h.psi.resize(f.ny);
     h.e.resize(f.ne);
-    h.scratch_coupling.resize(s.nv);
-    h.scratch_y.resize(std::max(f.ny, f.ne));
-    h.scratch_y2.resize(std::max(f.ny, f.ne));
-    h.scratch_R.resize(f.n + f.ne, s.nv);
-    h.scratch_G.resize(f.m, s.nv);
+    h.scratch.resize(f.kernel->ScratchSize());
   }
   return std::make_unique<SimulationContext>(std::move(c));
 }
@@ -395,6 +437,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     h.last_event[0] = h.last_event[1] = h.last_event[2] = 0.0;
     h.warned[0] = h.warned[1] = h.warned[2] = false;
   }
+  std::fill(c.decay_time.begin(), c.decay_time.end(), kNaN);
 
   // t = 0 is an event of every channel (not counted).
   for (int i = 0; i < N; ++i) {
@@ -421,14 +464,22 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   double prev_sum_e = 0, prev_sum_e2 = 0, prev_sum_u2 = 0;
   double t_prev_sample = 0, prev_max_e = 0;
   bool first_sample = true;
-  auto sample = [&](double t) {
-    double max_e = 0, sum_e = 0, sum_e2 = 0, sum_u2 = 0;
+  // ω_i, e_i and y_mi at the current y for the applied input, after every
+  // RK4 step: the sampling instant's checks and the metrics share them.
+  auto evaluate_outputs = [&] {
     for (int i = 0; i < N; ++i) {
       const FollowerData& f = s.followers[i];
       FollowerHeld& h = c.held[i];
       f.kernel->Omega(y.data(), h);
+      f.kernel->Outputs(y.data(), petm_c ? h.u_held : h.omega, h);
+    }
+  };
+  // Metrics of the outputs of evaluate_outputs().
+  auto sample = [&](double t) {
+    double max_e = 0, sum_e = 0, sum_e2 = 0, sum_u2 = 0;
+    for (int i = 0; i < N; ++i) {
+      FollowerHeld& h = c.held[i];
       const VectorXd& u = petm_c ? h.u_held : h.omega;
-      f.kernel->Outputs(y.data(), u, h);
       const double en = Norm(h.e);
       max_e = std::max(max_e, en);
       sum_e += en;
@@ -470,6 +521,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2, prev_max_e = max_e;
     t_prev_sample = t;
   };
+  evaluate_outputs();
   sample(0.0);
 
   // --- Main loop over the merged sampling grid.
@@ -480,25 +532,30 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     const double t_next = grid.now();
     const Index steps = StepsFor(t_next - t, max_step);
     const double h_step = (t_next - t) / static_cast<double>(steps);
+    const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0};
+    const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0};
+    const StageStep stage3{StageKind::kMiddle, h_step, 0.0};
+    const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0};
+    double* const point_a = c.stage_a.data();
+    double* const point_b = c.stage_b.data();
     for (Index k = 0; k < steps; ++k) {
-      // Classical RK4; held quantities are constant on the whole interval.
-      s.Rhs(c, y, c.k1);
-      c.tmp = y + (0.5 * h_step) * c.k1;
-      s.Rhs(c, c.tmp, c.k2);
-      c.tmp = y + (0.5 * h_step) * c.k2;
-      s.Rhs(c, c.tmp, c.k3);
-      c.tmp = y + h_step * c.k3;
-      s.Rhs(c, c.tmp, c.k4);
-      y += (h_step / 6.0) * (c.k1 + 2.0 * c.k2 + 2.0 * c.k3 + c.k4);
+      // Classical RK4, y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4); held quantities
+      // are constant on the whole interval.
+      s.Stage<StageKind::kFirst>(c, y.data(), point_a, stage1);  // k1 at y
+      s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
+      s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
+      s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
       const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
+      // A NaN anywhere makes the sum NaN (an infinity is caught by the max).
       const double size = y.cwiseAbs().maxCoeff();
-      if (!(size <= options.divergence_limit)) {  // also catches NaN
+      if (!(size <= options.divergence_limit) || std::isnan(y.sum())) {
         r.status = SimulationStatus::kDiverged;
         r.end_time = t_step;
         r.message = "state exceeded " + std::to_string(options.divergence_limit) +
                     " (or became non-finite) at t = " + std::to_string(t_step) + " s";
         break;
       }
+      evaluate_outputs();
       if (k + 1 < steps) sample(t_step);
     }
     if (r.status == SimulationStatus::kDiverged) break;
@@ -514,8 +571,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         Map<const MatrixXd> Sh(y.data() + f.layout.off_Sh, nv, nv);
         const auto vh = y.segment(f.layout.off_vh, nv);
         const auto vb = y.segment(f.layout.off_vb, nv);
-        const double thr_S = Threshold(f.design.iota_S, f.design.gamma_S, t, 0.0);
-        const double thr_v = Threshold(f.design.iota_v, f.design.gamma_v, t, 0.0);
+        const double thr_S = Threshold(f.design.iota_S, Decay(s, c, f.decay_S, t), 0.0);
+        const double thr_v = Threshold(f.design.iota_v, Decay(s, c, f.decay_v, t), 0.0);
         const double dS = (Sh - h.S_b).norm();  // Frobenius
         const double dv = Norm(vh - vb);
         const bool fire_S = dS > thr_S;
@@ -554,11 +611,11 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       if (!grid.on_sensor(i)) continue;
       const FollowerData& f = s.followers[i];
       FollowerHeld& h = c.held[i];
-      f.kernel->Omega(y.data(), h);
+      // ω_i, e_i, y_mi from evaluate_outputs(): PETM-A changed only v̄_i.
       const VectorXd& u = petm_c ? h.u_held : h.omega;  // left limit
-      f.kernel->Outputs(y.data(), u, h);
       f.kernel->Psi(y.data(), h);
-      const double thr_b = Threshold(f.design.iota_psi, f.design.gamma_psi, t, f.design.iota_psi_bar);
+      const double thr_b =
+          Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
       const double dist_b = output_b ? Norm(h.ym - h.ym_held) : Norm(h.psi - h.psi_held);
       if (dist_b > thr_b) {
         const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_held))
@@ -573,13 +630,15 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       f.kernel->Correction(y.data(), u_obs, h);
       if (petm_c) {
         const double thr_c =
-            Threshold(f.design.iota_omega, f.design.gamma_omega, t, f.design.iota_omega_bar);
+            Threshold(f.design.iota_omega, Decay(s, c, f.decay_omega, t), f.design.iota_omega_bar);
         if (Norm(h.omega - h.u_held) > thr_c) {
           CheckRoundOff(r, Channel::kC, i, t, thr_c,
                         kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_held)), h);
           h.u_held = h.omega;
           RecordEvent(r, Channel::kC, i, t, options, h);
           ++r.messages;
+          // The metrics see the new input.
+          if (f.kernel->OutputsUseInput()) f.kernel->Outputs(y.data(), h.u_held, h);
         }
       }
     }
