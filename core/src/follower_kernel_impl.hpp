@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <utility>
 
 #include "follower_kernel.hpp"
@@ -107,12 +108,15 @@ class Kernel final : public FollowerKernel {
     has_Dm_ = !f.Dm.isZero(0.0);
     has_Fm_ = !f.Fm.isZero(0.0);
     has_F_ = !f.F.isZero(0.0);
+    if (!(SegmentOffsets() == LayoutOffsets())) {
+      throw std::logic_error("follower kernel: state layout differs from FollowerLayout");
+    }
   }
 
   Index ScratchSize() const override {
     // Stage(): the derivative of the segment, coupling, R, G, ω (Dynamic: no
     // padding); Correction() and Psi() need less.
-    return Segment() + nv_ + (n_ + ne_) * nv_ + m_ * nv_ + m_ + 2 * ny_;
+    return (lay_.end - lay_.off_x) + nv_ + (n_ + ne_) * nv_ + m_ * nv_ + m_ + 2 * ny_;
   }
 
   void Stage(const double* in, double* out, double* y, double* acc, const StageStep& step,
@@ -195,26 +199,28 @@ class Kernel final : public FollowerKernel {
   template <StageKind kKind>
   [[gnu::flatten]] void StageOf(const double* in, double* out, double* y, double* acc,
                                 const StageStep& step, FollowerHeld& h) const {
-    double* const k = h.scratch.data();  // Eigen::Dynamic: the segment's derivative
-    Scratch scratch(h.scratch, Segment());
+    const Offsets o = SegmentOffsets();
+    const double* const seg = in + lay_.off_x;  // this follower's states at the stage point
+    double* const k = h.scratch.data();         // Eigen::Dynamic: the segment's derivative
+    Scratch scratch(h.scratch, o.end);
     CMap<kNV, 1> v(in, nv_);
-    CMap<kN, 1> x(in + lay_.off_x, n_);
-    CMap<kN, 1> xh(in + lay_.off_xh, n_);
-    CMap<kNV, 1> vh(in + lay_.off_vh, nv_);
-    CMap<kNV, 1> vb(in + lay_.off_vb, nv_);
-    CMap<kZ, kNV> Z(in + lay_.off_Z, n_ + m_, nv_);  // col(X̂_i, Û_i), eq:6
-    CMap<kNV, kNV> Sh(in + lay_.off_Sh, nv_, nv_);   // Ŝ_i(t)
+    CMap<kN, 1> x(seg, n_);
+    CMap<kN, 1> xh(seg + o.xh, n_);
+    CMap<kNV, 1> vh(seg + o.vh, nv_);
+    CMap<kNV, 1> vb(seg + o.vb, nv_);
+    CMap<kZ, kNV> Z(seg + o.Z, n_ + m_, nv_);  // col(X̂_i, Û_i), eq:6
+    CMap<kNV, kNV> Sh(seg + o.Sh, nv_, nv_);   // Ŝ_i(t)
     CMap<kNV, kNV> S_b(h.S_b.data(), nv_, nv_);
 
     // eq:7-2-1: v̄_i' = Ŝ_i(t̄_i) v̄_i.
-    auto dvb = Derivative<kNV, 1>(k, lay_.off_vb, nv_, 1);
+    auto dvb = Derivative<kNV, 1>(k + o.vb, nv_, 1);
     dvb.noalias() = S_b.lazyProduct(vb);
     // eq:6-1: v̂_i' = Ŝ_i(t̄_i) v̂_i + μ2 Σ_j a_ij (v̄_j − v̄_i), j = 0 is v(t).
     auto coupling = scratch.Take<kNV, 1>(nv_, 1);
     coupling = (-degree_) * vb;
     if (a_i0_ != 0.0) coupling += a_i0_ * v;
     for (Index off : neighbours_) coupling += CMap<kNV, 1>(in + off, nv_);
-    auto dvh = Derivative<kNV, 1>(k, lay_.off_vh, nv_, 1);
+    auto dvh = Derivative<kNV, 1>(k + o.vh, nv_, 1);
     dvh.noalias() = S_b.lazyProduct(vh);
     dvh += s_.mu2 * coupling;
 
@@ -225,7 +231,7 @@ class Kernel final : public FollowerKernel {
     R.noalias() = -Mp_.lazyProduct(Z);
     R.template topRows<kN>(n_).noalias() += Z.template topRows<kN>(n_).lazyProduct(Sh);
     R -= Wp_;
-    auto dZp = Derivative<kZp, kNV>(k, lay_.off_Z, Mtp_.rows(), nv_);
+    auto dZp = Derivative<kZp, kNV>(k + o.Z, Mtp_.rows(), nv_);
     dZp.noalias() = Mtp_.lazyProduct(R.template topRows<kR>(n_ + ne_));
     dZp.template topRows<kN>(n_).noalias() -=
         R.template topRows<kN>(n_).lazyProduct(Sh.transpose());
@@ -239,12 +245,12 @@ class Kernel final : public FollowerKernel {
     CMap<kM, 1> u_obs(s_.petm_c && s_.observer_omega ? omega.data() : u.data(), m_);
 
     // eq:2-1: x' = A x + B u + E v.
-    auto dx = Derivative<kN, 1>(k, lay_.off_x, n_, 1);
+    auto dx = Derivative<kN, 1>(k, n_, 1);
     dx.noalias() = A_.lazyProduct(x);
     dx.noalias() += B_.lazyProduct(u);
     if (has_E_) dx.noalias() += E_.lazyProduct(v);
     // eq:11: x̂' = A x̂ + B ω + E v̂ + (correction held since τ_p).
-    auto dxh = Derivative<kN, 1>(k, lay_.off_xh, n_, 1);
+    auto dxh = Derivative<kN, 1>(k + o.xh, n_, 1);
     dxh.noalias() = A_.lazyProduct(xh);
     dxh.noalias() += B_.lazyProduct(u_obs);
     if (has_E_) dxh.noalias() += E_.lazyProduct(vh);
@@ -252,32 +258,55 @@ class Kernel final : public FollowerKernel {
 
     // eq:5-1-1: Ŝ_i' is constant between events.
     CMap<kNV, kNV> dSh(h.dS.data(), nv_, nv_);
+    // The stage update of this follower's segment.
+    const double a = step.a, h6 = step.h6;
+    double* const out_seg = kKind == StageKind::kLast ? nullptr : out + lay_.off_x;
+    double* const y_seg = y + lay_.off_x;
+    double* const acc_seg = acc + lay_.off_x;
     if constexpr (kFixed) {
-      // The stage update, piece by piece while the derivatives are in registers.
-      Update<kKind>(step, lay_.off_x, dx, out, y, acc);
-      Update<kKind>(step, lay_.off_xh, dxh, out, y, acc);
-      Update<kKind>(step, lay_.off_vh, dvh, out, y, acc);
-      Update<kKind>(step, lay_.off_vb, dvb, out, y, acc);
-      Update<kKind>(step, lay_.off_Z, dZ, out, y, acc);
-      Update<kKind>(step, lay_.off_Sh, dSh, out, y, acc);
+      // Piece by piece, while the derivatives are in registers.
+      Update<kKind>(a, h6, 0, dx, out_seg, y_seg, acc_seg);
+      Update<kKind>(a, h6, o.xh, dxh, out_seg, y_seg, acc_seg);
+      Update<kKind>(a, h6, o.vh, dvh, out_seg, y_seg, acc_seg);
+      Update<kKind>(a, h6, o.vb, dvb, out_seg, y_seg, acc_seg);
+      Update<kKind>(a, h6, o.Z, dZ, out_seg, y_seg, acc_seg);
+      Update<kKind>(a, h6, o.Sh, dSh, out_seg, y_seg, acc_seg);
     } else {
-      // One update of the whole segment (k holds it in layout order).
-      MMap<Dynamic, Dynamic>(k + lay_.off_Sh - lay_.off_x, nv_, nv_) = dSh;
-      Update<kKind>(step, lay_.off_x, CMap<Dynamic, 1>(k, Segment()), out, y, acc);
+      // The whole segment at once (k holds it in layout order).
+      MMap<Dynamic, Dynamic>(k + o.Sh, nv_, nv_) = dSh;
+      Update<kKind>(a, h6, 0, CMap<Dynamic, 1>(k, o.end), out_seg, y_seg, acc_seg);
     }
   }
 
-  // Length of this follower's segment of the stacked state, x_i … Ŝ_i.
-  Index Segment() const { return lay_.end - lay_.off_x; }
+  // Offsets of x̂_i, v̂_i, v̄_i, Ẑ_i, Ŝ_i and the end of this follower's
+  // segment relative to x_i (FollowerLayout); compile-time constants for
+  // fixed sizes, so the kernel needs no address arithmetic.
+  struct Offsets {
+    Index xh, vh, vb, Z, Sh, end;
+    bool operator==(const Offsets&) const = default;
+  };
+  Offsets SegmentOffsets() const {
+    if constexpr (kFixed) {
+      constexpr int kVh = 2 * kN, kVb = kVh + kNV, kZo = kVb + kNV, kSh = kZo + kZ * kNV;
+      return {kN, kVh, kVb, kZo, kSh, kSh + kNV * kNV};
+    } else {
+      return LayoutOffsets();
+    }
+  }
+  Offsets LayoutOffsets() const {
+    const Index x = lay_.off_x;
+    return {lay_.off_xh - x, lay_.off_vh - x, lay_.off_vb - x,
+            lay_.off_Z - x,  lay_.off_Sh - x, lay_.end - x};
+  }
 
-  // The derivative of the states at layout offset `off`: a local for fixed
-  // sizes; for Eigen::Dynamic, its place in the segment's derivative `k`.
+  // The derivative of some states: a local for fixed sizes; for
+  // Eigen::Dynamic, the place `at` in the segment's derivative.
   template <int R, int C>
-  auto Derivative(double* k, Index off, Index rows, Index cols) const {
+  auto Derivative(double* at, Index rows, Index cols) const {
     if constexpr (kFixed) {
       return Mat<R, C>();
     } else {
-      return MMap<R, C>(k + off - lay_.off_x, rows, cols);
+      return MMap<R, C>(at, rows, cols);
     }
   }
 
@@ -292,22 +321,23 @@ class Kernel final : public FollowerKernel {
     omega.noalias() += G.lazyProduct(vh);
   }
 
-  // The stage update (StageStep) of the states at `off` whose derivative is k.
+  // The stage update (StageStep: a, h6) of the states at `off` of the
+  // segments `out`, `y`, `acc`, whose derivative is k.
   template <StageKind kKind, typename Derived>
-  static void Update(const StageStep& step, Index off, const Eigen::MatrixBase<Derived>& k,
+  static void Update(double a, double h6, Index off, const Eigen::MatrixBase<Derived>& k,
                      double* out, double* y, double* acc) {
     using Block = Mat<Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
     const Index rows = k.rows(), cols = k.cols();
-    Map<Block> a(acc + off, rows, cols);
+    Map<Block> sum(acc + off, rows, cols);
     Map<Block> yk(y + off, rows, cols);
     if constexpr (kKind == StageKind::kFirst) {
-      a = k;
-      Map<Block>(out + off, rows, cols) = yk + step.a * k;
+      sum = k;
+      Map<Block>(out + off, rows, cols) = yk + a * k;
     } else if constexpr (kKind == StageKind::kMiddle) {
-      a = a + 2.0 * k;
-      Map<Block>(out + off, rows, cols) = yk + step.a * k;
+      sum = sum + 2.0 * k;
+      Map<Block>(out + off, rows, cols) = yk + a * k;
     } else {
-      yk = yk + step.h6 * (a + k);
+      yk = yk + h6 * (sum + k);
     }
   }
 
