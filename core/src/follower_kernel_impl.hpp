@@ -121,17 +121,23 @@ class Kernel final : public FollowerKernel {
 
   void Stage(const double* in, double* out, double* y, double* acc, const StageStep& step,
              FollowerHeld& h) const override {
-    // One instantiation per kind: the stage update has no branches.
-    switch (step.kind) {
-      case StageKind::kFirst:
-        StageOf<StageKind::kFirst>(in, out, y, acc, step, h);
-        break;
-      case StageKind::kMiddle:
-        StageOf<StageKind::kMiddle>(in, out, y, acc, step, h);
-        break;
-      case StageKind::kLast:
-        StageOf<StageKind::kLast>(in, out, y, acc, step, h);
-        break;
+    if constexpr (kFixed) {
+      // One instantiation per kind: the stage update has no branches.
+      switch (step.kind) {
+        case StageKind::kFirst:
+          StageOf<kFirst>(in, out, y, acc, step, h);
+          break;
+        case StageKind::kMiddle:
+          StageOf<kMiddle>(in, out, y, acc, step, h);
+          break;
+        case StageKind::kLast:
+          StageOf<kLast>(in, out, y, acc, step, h);
+          break;
+      }
+    } else {
+      // One body for all kinds: its many run-time-sized loops predict
+      // better when shared by all stages.
+      StageOf<kAnyKind>(in, out, y, acc, step, h);
     }
   }
 
@@ -196,7 +202,13 @@ class Kernel final : public FollowerKernel {
 
  private:
   // flatten: GCC otherwise leaves Eigen's tiny fixed-size loops as calls.
-  template <StageKind kKind>
+  // The stage kind as a template argument, or kAnyKind: step.kind.
+  static constexpr int kFirst = static_cast<int>(StageKind::kFirst);
+  static constexpr int kMiddle = static_cast<int>(StageKind::kMiddle);
+  static constexpr int kLast = static_cast<int>(StageKind::kLast);
+  static constexpr int kAnyKind = -1;
+
+  template <int kKind>
   [[gnu::flatten]] void StageOf(const double* in, double* out, double* y, double* acc,
                                 const StageStep& step, FollowerHeld& h) const {
     const Offsets o = SegmentOffsets();
@@ -259,22 +271,23 @@ class Kernel final : public FollowerKernel {
     // eq:5-1-1: Ŝ_i' is constant between events.
     CMap<kNV, kNV> dSh(h.dS.data(), nv_, nv_);
     // The stage update of this follower's segment.
+    const StageKind kind = kKind == kAnyKind ? step.kind : static_cast<StageKind>(kKind);
     const double a = step.a, h6 = step.h6;
-    double* const out_seg = kKind == StageKind::kLast ? nullptr : out + lay_.off_x;
+    double* const out_seg = kind == StageKind::kLast ? nullptr : out + lay_.off_x;
     double* const y_seg = y + lay_.off_x;
     double* const acc_seg = acc + lay_.off_x;
     if constexpr (kFixed) {
       // Piece by piece, while the derivatives are in registers.
-      Update<kKind>(a, h6, 0, dx, out_seg, y_seg, acc_seg);
-      Update<kKind>(a, h6, o.xh, dxh, out_seg, y_seg, acc_seg);
-      Update<kKind>(a, h6, o.vh, dvh, out_seg, y_seg, acc_seg);
-      Update<kKind>(a, h6, o.vb, dvb, out_seg, y_seg, acc_seg);
-      Update<kKind>(a, h6, o.Z, dZ, out_seg, y_seg, acc_seg);
-      Update<kKind>(a, h6, o.Sh, dSh, out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, 0, dx, out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, o.xh, dxh, out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, o.vh, dvh, out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, o.vb, dvb, out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, o.Z, dZ, out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, o.Sh, dSh, out_seg, y_seg, acc_seg);
     } else {
       // The whole segment at once (k holds it in layout order).
       MMap<Dynamic, Dynamic>(k + o.Sh, nv_, nv_) = dSh;
-      Update<kKind>(a, h6, 0, CMap<Dynamic, 1>(k, o.end), out_seg, y_seg, acc_seg);
+      Update(kind, a, h6, 0, CMap<Dynamic, 1>(k, o.end), out_seg, y_seg, acc_seg);
     }
   }
 
@@ -321,19 +334,20 @@ class Kernel final : public FollowerKernel {
     omega.noalias() += G.lazyProduct(vh);
   }
 
-  // The stage update (StageStep: a, h6) of the states at `off` of the
-  // segments `out`, `y`, `acc`, whose derivative is k.
-  template <StageKind kKind, typename Derived>
-  static void Update(double a, double h6, Index off, const Eigen::MatrixBase<Derived>& k,
-                     double* out, double* y, double* acc) {
+  // The stage update (StageStep: kind, a, h6) of the states at `off` of the
+  // segments `out`, `y`, `acc`, whose derivative is k. (`kind` is a constant
+  // in the fixed-size instantiations: the branches fold away.)
+  template <typename Derived>
+  static void Update(StageKind kind, double a, double h6, Index off,
+                     const Eigen::MatrixBase<Derived>& k, double* out, double* y, double* acc) {
     using Block = Mat<Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
     const Index rows = k.rows(), cols = k.cols();
     Map<Block> sum(acc + off, rows, cols);
     Map<Block> yk(y + off, rows, cols);
-    if constexpr (kKind == StageKind::kFirst) {
+    if (kind == StageKind::kFirst) {
       sum = k;
       Map<Block>(out + off, rows, cols) = yk + a * k;
-    } else if constexpr (kKind == StageKind::kMiddle) {
+    } else if (kind == StageKind::kMiddle) {
       sum = sum + 2.0 * k;
       Map<Block>(out + off, rows, cols) = yk + a * k;
     } else {
