@@ -72,6 +72,9 @@ class FollowerKernel {
   // which updates `y` in place (the other followers read `in`, not `y`).
   virtual void Stage(const double* in, double* out, double* y, double* acc, const StageStep& step,
                      FollowerHeld& h) const = 0;
+  // PETM-A's distances (eq:26) at y: ‖Ŝ_i − Ŝ_i(t̄_i)‖_F and ‖v̂_i − v̄_i‖.
+  virtual void PetmADistances(const double* y, const FollowerHeld& h, double& dS,
+                              double& dv) const = 0;
   // ω_i (eq:12-2) into h.omega.
   virtual void Omega(const double* y, FollowerHeld& h) const = 0;
   // e_i and y_mi (eq:2, eq:2-2) for input u into h.e, h.ym.

@@ -141,6 +141,15 @@ class Kernel final : public FollowerKernel {
     }
   }
 
+  [[gnu::flatten]] void PetmADistances(const double* y, const FollowerHeld& h, double& dS,
+                                       double& dv) const override {
+    CMap<kNV, kNV> Sh(y + lay_.off_Sh, nv_, nv_);
+    CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
+    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
+    dS = (Sh - CMap<kNV, kNV>(h.S_b.data(), nv_, nv_)).norm();  // Frobenius
+    dv = (vh - vb).norm();
+  }
+
   [[gnu::flatten]] void Omega(const double* y, FollowerHeld& h) const override {
     Scratch scratch(h.scratch);
     CMap<kN, 1> xh(y + lay_.off_xh, n_);

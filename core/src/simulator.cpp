@@ -108,18 +108,20 @@ int DecayIndex(std::vector<double>& rates, double gamma) {
 
 }  // namespace
 
-template <StageKind kKind>
-void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, double* out,
-                            const StageStep& step) const {
-  double* y = c.y.data();
-  double* acc = c.acc.data();
-  // eq:1, v' = S v; a plain loop: nv is tiny and Eigen's dynamic-size
-  // product dispatch would cost more than the arithmetic. The leader's
-  // stage update is written out as in FollowerKernel::Stage.
-  const MatrixXd& S = problem.system.leader.S;
+namespace {
+
+// The leader's part of an RK4 stage: eq:1, v' = S v, and the stage update
+// written out as in FollowerKernel::Stage. Plain loops, with a compile-time
+// trip count for kNV > 0: nv is tiny and Eigen's dynamic-size product
+// dispatch would cost more than the arithmetic.
+template <StageKind kKind, int kNV>
+void LeaderStage(const MatrixXd& S, const double* in, double* out, double* y, double* acc,
+                 const StageStep& step) {
+  const Index nv = kNV > 0 ? kNV : S.rows();
+  const double* const s = S.data();  // column-major
   for (Index r = 0; r < nv; ++r) {
     double k = 0.0;
-    for (Index j = 0; j < nv; ++j) k += S(r, j) * in[j];
+    for (Index j = 0; j < nv; ++j) k += s[j * nv + r] * in[j];
     if constexpr (kKind == StageKind::kFirst) {
       acc[r] = k;
       out[r] = y[r] + step.a * k;
@@ -129,6 +131,30 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
     } else {
       y[r] = y[r] + step.h6 * (acc[r] + k);
     }
+  }
+}
+
+}  // namespace
+
+template <StageKind kKind>
+void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, double* out,
+                            const StageStep& step) const {
+  double* y = c.y.data();
+  double* acc = c.acc.data();
+  const MatrixXd& S = problem.system.leader.S;
+  switch (nv) {
+    case 1:
+      LeaderStage<kKind, 1>(S, in, out, y, acc, step);
+      break;
+    case 2:
+      LeaderStage<kKind, 2>(S, in, out, y, acc, step);
+      break;
+    case 3:
+      LeaderStage<kKind, 3>(S, in, out, y, acc, step);
+      break;
+    default:
+      LeaderStage<kKind, 0>(S, in, out, y, acc, step);
+      break;
   }
   for (size_t i = 0; i < followers.size(); ++i) {
     followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
@@ -573,8 +599,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         const auto vb = y.segment(f.layout.off_vb, nv);
         const double thr_S = Threshold(f.design.iota_S, Decay(s, c, f.decay_S, t), 0.0);
         const double thr_v = Threshold(f.design.iota_v, Decay(s, c, f.decay_v, t), 0.0);
-        const double dS = (Sh - h.S_b).norm();  // Frobenius
-        const double dv = Norm(vh - vb);
+        double dS = 0, dv = 0;
+        f.kernel->PetmADistances(y.data(), h, dS, dv);
         const bool fire_S = dS > thr_S;
         const bool fire_v = dv > thr_v;
         const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
