@@ -1,4 +1,4 @@
 petune_add_test(test_simulator test_simulator.cpp)
 target_link_libraries(test_simulator PRIVATE petune::core)
-petune_add_test(test_simulator_golden test_simulator_golden.cpp)
-target_link_libraries(test_simulator_golden PRIVATE petune::core)
+petune_add_test(test_simulator_variants test_simulator_variants.cpp)
+target_link_libraries(test_simulator_variants PRIVATE petune::core)

@@ -1,0 +1,214 @@
+// The simulator over a set of variants (every option and both kernel paths):
+// the fixed-size kernels against the independent Eigen::Dynamic kernels
+// (identical trigger instants, metrics and final states to round-off), and
+// summary mode against recorded mode (bit for bit).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "petune/core/paper_example.hpp"
+#include "petune/core/simulator.hpp"
+
+namespace petune {
+namespace {
+
+struct Variant {
+  const char* name;
+  std::function<Problem()> make;
+  bool dynamic_kernels = false;
+};
+
+Problem PetmC(double floor) {
+  Problem p = PaperExampleProblem();
+  p.design.petm_c = true;
+  for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = floor;
+  return p;
+}
+
+// Non-zero E, D, Dm, Fm (the paper's are zero): the kernels' optional terms.
+Problem DenseFollowerProblem() {
+  Problem p = PetmC(0.001);
+  FollowerModel& f = p.system.followers[2];
+  f.E = (Eigen::MatrixXd(2, 2) << 0.0, 0.1, -0.05, 0.02).finished();
+  f.D = (Eigen::MatrixXd(1, 1) << 0.05).finished();
+  f.Dm = (Eigen::MatrixXd(1, 1) << 0.02).finished();
+  f.Fm = (Eigen::MatrixXd(1, 2) << 0.1, -0.1).finished();
+  p.design.followers[2].sigma = 0.7;
+  p.design.followers[2].rho = 0.4;
+  return p;
+}
+
+// A follower with 3 states and 2 inputs and 2 outputs among 2-state ones.
+Problem HeterogeneousProblem() {
+  Problem p = PaperExampleProblem();
+  FollowerModel f;
+  f.A = (Eigen::MatrixXd(3, 3) << 0, 1, 0, 0, -0.2, 0.5, 0, 0, -1).finished();
+  f.B = (Eigen::MatrixXd(3, 2) << 0, 0, 1, 0, 0, 1).finished();
+  f.C = (Eigen::MatrixXd(2, 3) << 1, 0, 0, 0, 0, 1).finished();
+  f.D = Eigen::MatrixXd::Zero(2, 2);
+  f.E = Eigen::MatrixXd::Zero(3, 2);
+  f.F = (Eigen::MatrixXd(2, 2) << -1, 0, 0, -1).finished();
+  f.Cm = f.C;
+  f.Dm = Eigen::MatrixXd::Zero(2, 2);
+  f.Fm = Eigen::MatrixXd::Zero(2, 2);
+  f.x0 = (Eigen::VectorXd(3) << 0.3, 0.0, -0.2).finished();
+  p.system.followers[1] = f;
+  FollowerDesign& d = p.design.followers[1];
+  d.K = (Eigen::MatrixXd(2, 3) << -4, -4, -0.5, 0, 0, -2).finished();
+  d.L = (Eigen::MatrixXd(3, 2) << -5, 0, -6, -0.5, 0, -4).finished();
+  return p;
+}
+
+std::vector<Variant> Variants() {
+  std::vector<Variant> v;
+  v.push_back({"paper", [] { return PaperExampleProblem(); }});
+  v.push_back({"petm_c_0.001", [] { return PetmC(0.001); }});
+  v.push_back({"petm_c_0.02", [] { return PetmC(0.02); }});
+  v.push_back({"petm_c_omega", [] {
+                 Problem p = PetmC(0.001);
+                 p.simulation.observer_input = ObserverInput::kOmega;
+                 return p;
+               }});
+  v.push_back({"output_b", [] {
+                 Problem p = PaperExampleProblem();
+                 p.simulation.petm_b_signal = PetmBSignal::kOutput;
+                 return p;
+               }});
+  v.push_back({"and_rule", [] {
+                 Problem p = PaperExampleProblem();
+                 p.simulation.trigger_rule = TriggerRule::kAnd;
+                 return p;
+               }});
+  v.push_back({"sigma_rho_0", [] {
+                 Problem p = PaperExampleProblem();
+                 for (auto& f : p.design.followers) f.sigma = f.rho = 0.0;
+                 return p;
+               }});
+  v.push_back({"merged_grid", [] {
+                 // Non-commensurate periods, several RK4 steps per interval,
+                 // per-follower decay rates.
+                 Problem p = PetmC(0.001);
+                 p.design.T = 0.0123;
+                 const double Ts[4] = {0.013, 0.007, 0.011, 0.0095};
+                 const double gamma[4] = {1.0, 0.8, 1.3, 0.6};
+                 for (int i = 0; i < 4; ++i) {
+                   p.design.followers[i].Ts = Ts[i];
+                   p.design.followers[i].gamma_psi = gamma[i];
+                   p.design.followers[i].gamma_omega = gamma[3 - i];
+                 }
+                 p.design.followers[1].gamma_S = 0.9;
+                 p.simulation.max_step = 0.004;
+                 return p;
+               }});
+  v.push_back({"dense_follower", [] { return DenseFollowerProblem(); }});
+  v.push_back({"heterogeneous", [] { return HeterogeneousProblem(); }});
+  v.push_back({"heterogeneous_c", [] {
+                 Problem p = HeterogeneousProblem();
+                 p.design.petm_c = true;
+                 for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = 0.001;
+                 return p;
+               }});
+  v.push_back({"dynamic_petm_c", [] { return PetmC(0.001); }, true});
+  v.push_back({"dynamic_dense", [] { return DenseFollowerProblem(); }, true});
+  return v;
+}
+
+// What is compared: per channel the counts and Σ t, Σ t² of the trigger
+// instants per follower (a moved instant changes them by at least a period);
+// the metrics; Σ |entries| of the final states.
+struct Fingerprint {
+  const char* name;
+  std::vector<int> counts;         // channel-major, N per channel
+  std::vector<double> time_sums;   // channel-major: Σ t per follower
+  std::vector<double> time_sums2;  // channel-major: Σ t² per follower
+  int messages;
+  double convergence_time, final_error, max_error, iae, ise, control_effort;
+  double state_sum;
+};
+
+Fingerprint Measure(const char* name, const SimulationResult& r) {
+  Fingerprint g{name,          {},          {},    {},    r.messages,       r.convergence_time,
+                r.final_error, r.max_error, r.iae, r.ise, r.control_effort, 0.0};
+  for (const ChannelEvents& ev : r.events) {
+    for (size_t i = 0; i < ev.counts.size(); ++i) {
+      g.counts.push_back(ev.counts[i]);
+      double s = 0, s2 = 0;
+      for (double t : ev.times[i]) s += t, s2 += t * t;
+      g.time_sums.push_back(s);
+      g.time_sums2.push_back(s2);
+    }
+  }
+  double sum = r.final_v.cwiseAbs().sum();
+  for (size_t i = 0; i < r.final_x.size(); ++i) {
+    const InitialEstimates& e = r.final_estimates[i];
+    sum += r.final_x[i].cwiseAbs().sum() + e.S_hat.cwiseAbs().sum() + e.v_hat.cwiseAbs().sum() +
+           e.X_hat.cwiseAbs().sum() + e.U_hat.cwiseAbs().sum() + e.x_hat.cwiseAbs().sum();
+  }
+  g.state_sum = sum;
+  return g;
+}
+
+SimulationResult RunVariant(const Variant& v, const RunOptions& options = {}) {
+  return Simulator(v.make(), v.dynamic_kernels).Simulate(options);
+}
+
+void ExpectClose(double expected, double actual, double rel, const std::string& what) {
+  if (std::isnan(expected)) {
+    EXPECT_TRUE(std::isnan(actual)) << what;
+    return;
+  }
+  EXPECT_LE(std::abs(actual - expected), rel * std::abs(expected) + 1e-300)
+      << what << ": expected " << expected << ", got " << actual;
+}
+
+TEST(Variants, FixedSizeKernelsMatchTheDynamicKernels) {
+  for (Variant v : Variants()) {
+    if (v.dynamic_kernels) continue;  // already the Dynamic path
+    const std::string name = v.name;
+    const Fingerprint fixed = Measure(v.name, RunVariant(v));
+    v.dynamic_kernels = true;
+    const Fingerprint dynamic = Measure(v.name, RunVariant(v));
+    EXPECT_EQ(fixed.counts, dynamic.counts) << name;
+    EXPECT_EQ(fixed.messages, dynamic.messages) << name;
+    for (size_t j = 0; j < dynamic.time_sums.size() && j < fixed.time_sums.size(); ++j) {
+      ExpectClose(dynamic.time_sums[j], fixed.time_sums[j], 1e-12, name + " Σt");
+      ExpectClose(dynamic.time_sums2[j], fixed.time_sums2[j], 1e-12, name + " Σt²");
+    }
+    // Round-off accumulated over 1500+ RK4 steps; a changed trigger decision
+    // would move these by far more.
+    const double rel = 1e-10;
+    ExpectClose(dynamic.convergence_time, fixed.convergence_time, rel, name + " convergence_time");
+    ExpectClose(dynamic.final_error, fixed.final_error, 1e-8, name + " final_error");
+    ExpectClose(dynamic.max_error, fixed.max_error, rel, name + " max_error");
+    ExpectClose(dynamic.iae, fixed.iae, rel, name + " iae");
+    ExpectClose(dynamic.ise, fixed.ise, rel, name + " ise");
+    ExpectClose(dynamic.control_effort, fixed.control_effort, rel, name + " control_effort");
+    ExpectClose(dynamic.state_sum, fixed.state_sum, rel, name + " state_sum");
+  }
+}
+
+TEST(Variants, SummaryModeEqualsRecordedMode) {
+  // Summary mode (what tuners run) must make the same decisions and compute
+  // the same metrics, bit for bit, as the fully recorded run.
+  for (const Variant& v : Variants()) {
+    const SimulationResult full = RunVariant(v);
+    const SimulationResult summary = RunVariant(v, RunOptions{false, false});
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(full.events[c].counts, summary.events[c].counts) << v.name;
+      const double a = full.events[c].min_inter_event, b = summary.events[c].min_inter_event;
+      EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << v.name;
+    }
+    EXPECT_EQ(full.iae, summary.iae) << v.name;
+    EXPECT_EQ(full.ise, summary.ise) << v.name;
+    EXPECT_EQ(full.control_effort, summary.control_effort) << v.name;
+    EXPECT_EQ(full.final_v, summary.final_v) << v.name;
+    const double a = full.convergence_time, b = summary.convergence_time;
+    EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << v.name;
+  }
+}
+
+}  // namespace
+}  // namespace petune
