@@ -28,13 +28,25 @@ echo "== sanitizer build (clang-14, ASan+UBSan, Dynamic kernel only) in $BUILD_D
 # Warnings are GCC's job (the main build has -Werror); clang's extra ones
 # must not fail this job. A unity build compiles Eigen's decompositions once
 # per target instead of once per file (about a third less build time); it
-# needs distinct names for file-local helpers within a target.
-CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-  -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
-  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
-cmake --build "$BUILD_DIR" --parallel "$(nproc)" \
-  --target test_simulator test_io test_theory petune_fuzz_problem
+# needs distinct names for file-local helpers within a target, so when it
+# fails the build is done again file by file.
+configure() {
+  CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+    -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
+    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD="$1" >/dev/null
+}
+build() {
+  cmake --build "$BUILD_DIR" --parallel "$(nproc)" \
+    --target test_simulator test_io test_theory petune_fuzz_problem
+}
+configure ON
+if ! build; then
+  echo "sanitizer build: the unity build failed (two files of a target defining the same" \
+    "file-local name?); building file by file" >&2
+  configure OFF
+  build
+fi
 echo "sanitizer build: $((SECONDS - START)) s"
 
 # Reports with function names and file:line.
