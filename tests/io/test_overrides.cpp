@@ -132,6 +132,9 @@ TEST(OverrideErrors, MalformedAssignment) {
   ExpectOverrideError("=3", "missing parameter name");
   ExpectOverrideError("mu1=", "missing value");
   ExpectOverrideError("K=[[-6,-4]", "not valid JSON");
+  // Control characters are escaped: the message stays one line.
+  ExpectOverrideError("T=1\n2", "'T=1\\n2': the value is not valid JSON");
+  ExpectOverrideError("io\rta_S=1", "unknown parameter 'io\\rta_S'");
 }
 
 // The value's type and range are checked when the document is parsed.

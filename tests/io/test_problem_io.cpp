@@ -262,6 +262,14 @@ TEST(ParseErrors, UnknownKeySuggestsCloseName) {
   ExpectParseError(document, "theory.zeta4", "did you mean zeta1");
 }
 
+TEST(ParseErrors, UnknownKeyWithControlCharactersIsNamedOnOneLine) {
+  // Found by fuzz/fuzz_problem.cpp: a key "observer_t\nohminput" (an escaped
+  // newline in the JSON text) put a line break into the message.
+  json document = Paper();
+  document["simulation"]["observer_t\nohm\x01input"] = 1;
+  ExpectParseError(document, "simulation.observer_t\\nohm\\x01input", "unknown key");
+}
+
 TEST(ParseErrors, WrongJsonTypes) {
   json document = Paper();
   document["design"]["mu1"] = "3";
