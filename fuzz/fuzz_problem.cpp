@@ -2,12 +2,14 @@
 // ApplyOverride (`--set NAME=VALUE`) and ParseProblem, the code every command
 // runs on user input.
 //
-// Input: the text of a problem file, optionally followed by a NUL byte and
-// override assignments, one per line ("sigma.3=0.5\nT=0.02").
+// Input: the text of a problem file, optionally followed by override
+// assignments, each after a NUL byte ("...}\0sigma.3=0.5\0T=0.02").
 //
 // Properties (any violation aborts, and libFuzzer keeps the input):
 //  * no crash, no sanitizer report, no other exception than petune::InputError
-//    (problem_io.hpp: every error of the file and of --set is an InputError);
+//    (problem_io.hpp: every error of the file and of --set is an InputError,
+//    whose message is one line);
+//  * a rejected override leaves the document as it was;
 //  * a problem that parses round-trips through ProblemToJson / ParseProblem
 //    identically (doubles compared by their bits), also through JSON text, and
 //    ProblemToJson of the result is the same document again.
@@ -52,7 +54,7 @@ bool OnlyInputError(const char* stage, Action&& action) {
     return true;
   } catch (const petune::InputError& error) {
     const std::string_view what = error.what();
-    if (what.find('\n') != std::string_view::npos) {
+    if (what.find_first_of("\n\r") != std::string_view::npos) {
       Fail(std::string(stage) + ": InputError message is not one line: " + error.what());
     }
     if (g_verbose) std::fprintf(stderr, "%s: InputError: %s\n", stage, error.what());
@@ -216,11 +218,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   std::size_t begin = 0;
   while (begin < overrides.size()) {
-    std::size_t end = overrides.find('\n', begin);
+    std::size_t end = overrides.find('\0', begin);
     if (end == std::string_view::npos) end = overrides.size();
     const std::string assignment(overrides.substr(begin, end - begin));
     begin = end + 1;
-    OnlyInputError("ApplyOverride", [&] { petune::io::ApplyOverride(document, assignment); });
+    const json before = document;
+    if (!OnlyInputError("ApplyOverride",
+                        [&] { petune::io::ApplyOverride(document, assignment); }) &&
+        document != before) {
+      Fail("a rejected override changed the document: " + assignment);
+    }
   }
 
   Problem problem;

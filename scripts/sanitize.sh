@@ -71,16 +71,17 @@ fi
 echo "== fuzz: problem file parser and --set overrides, ${FUZZ_SECONDS} s"
 T0=$SECONDS
 FUZZ_DIR=$BUILD_DIR/fuzz
-# Seeds: fuzz/seeds/ and the bundled problems, bare and followed by NUL and
-# --set lines (the input format of fuzz/fuzz_problem.cpp). The corpus grows
-# in the build directory and is kept between runs (never committed).
+# Seeds: fuzz/seeds/ and the bundled problems, bare and followed by --set
+# assignments after NUL bytes (the input format of fuzz/fuzz_problem.cpp).
+# The corpus grows in the build directory and is kept between runs (never
+# committed).
 mkdir -p "$FUZZ_DIR/seeds" "$FUZZ_DIR/corpus" "$FUZZ_DIR/artifacts"
 for problem in examples/*/problem.json; do
   name=$(basename "$(dirname "$problem")")
   cp "$problem" "$FUZZ_DIR/seeds/$name.json"
   { cat "$problem"
-    printf '\0sigma.1=0.5\nT=0.02\npetm_c=true\ntrigger_rule=and\nobserver_input=omega\n'
-    printf 'horizon=1e400\nK.1=[[-6,-4]]\nzeta2=0.5\nrho=0\nmax_step=0.001\n'
+    printf '\0%s' sigma.1=0.5 T=0.02 petm_c=true trigger_rule=and observer_input=omega \
+      horizon=1e400 'K.1=[[-6,-4]]' zeta2=0.5 rho=0 max_step=0.001
   } >"$FUZZ_DIR/seeds/$name-overrides"
 done
 rm -f "$FUZZ_DIR"/artifacts/*
