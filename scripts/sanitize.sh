@@ -28,13 +28,25 @@ echo "== sanitizer build (clang-14, ASan+UBSan, Dynamic kernel only) in $BUILD_D
 # Warnings are GCC's job (the main build has -Werror); clang's extra ones
 # must not fail this job. A unity build compiles Eigen's decompositions once
 # per target instead of once per file (about a third less build time); it
-# needs distinct names for file-local helpers within a target.
-CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-  -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
-  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
-cmake --build "$BUILD_DIR" --parallel "$(nproc)" \
-  --target test_simulator test_io test_theory petune_fuzz_problem
+# needs distinct names for file-local helpers within a target, so when it
+# fails the build is done again file by file.
+configure() {
+  CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+    -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
+    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD="$1" >/dev/null
+}
+build() {
+  cmake --build "$BUILD_DIR" --parallel "$(nproc)" \
+    --target test_simulator test_io test_theory petune_fuzz_problem
+}
+configure ON
+if ! build; then
+  echo "sanitizer build: the unity build failed (two files of a target defining the same" \
+    "file-local name?); building file by file" >&2
+  configure OFF
+  build
+fi
 echo "sanitizer build: $((SECONDS - START)) s"
 
 # Reports with function names and file:line.
@@ -59,16 +71,17 @@ fi
 echo "== fuzz: problem file parser and --set overrides, ${FUZZ_SECONDS} s"
 T0=$SECONDS
 FUZZ_DIR=$BUILD_DIR/fuzz
-# Seeds: fuzz/seeds/ and the bundled problems, bare and followed by NUL and
-# --set lines (the input format of fuzz/fuzz_problem.cpp). The corpus grows
-# in the build directory and is kept between runs (never committed).
+# Seeds: fuzz/seeds/ and the bundled problems, bare and followed by --set
+# assignments after NUL bytes (the input format of fuzz/fuzz_problem.cpp).
+# The corpus grows in the build directory and is kept between runs (never
+# committed).
 mkdir -p "$FUZZ_DIR/seeds" "$FUZZ_DIR/corpus" "$FUZZ_DIR/artifacts"
 for problem in examples/*/problem.json; do
   name=$(basename "$(dirname "$problem")")
   cp "$problem" "$FUZZ_DIR/seeds/$name.json"
   { cat "$problem"
-    printf '\0sigma.1=0.5\nT=0.02\npetm_c=true\ntrigger_rule=and\nobserver_input=omega\n'
-    printf 'horizon=1e400\nK.1=[[-6,-4]]\nzeta2=0.5\nrho=0\nmax_step=0.001\n'
+    printf '\0%s' sigma.1=0.5 T=0.02 petm_c=true trigger_rule=and observer_input=omega \
+      horizon=1e400 'K.1=[[-6,-4]]' zeta2=0.5 rho=0 max_step=0.001
   } >"$FUZZ_DIR/seeds/$name-overrides"
 done
 rm -f "$FUZZ_DIR"/artifacts/*
