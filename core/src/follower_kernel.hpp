@@ -28,6 +28,7 @@ struct FollowerHeld {
   Eigen::VectorXd ym_held;   // y_mi(τ̄_q), PETM-B on the output (eq:17-2-2)
   // Outputs of the last Omega()/Outputs()/Psi() call.
   Eigen::VectorXd omega, e, ym, psi;
+  double e_norm = 0, u_squared_norm = 0;  // ‖e_i‖, ‖u_i‖² of the last Outputs()
   // Temporaries of the Eigen::Dynamic kernel (FollowerKernel::ScratchSize()
   // entries) so that it never allocates; fixed-size kernels use the stack.
   Eigen::VectorXd scratch;
@@ -77,10 +78,11 @@ class FollowerKernel {
                               double& dv) const = 0;
   // ω_i (eq:12-2) into h.omega.
   virtual void Omega(const double* y, FollowerHeld& h) const = 0;
-  // e_i and y_mi (eq:2, eq:2-2) for input u into h.e, h.ym.
+  // e_i and y_mi (eq:2, eq:2-2) for input u into h.e, h.ym (and their norms).
   virtual void Outputs(const double* y, const Eigen::VectorXd& u, FollowerHeld& h) const = 0;
-  // Whether Outputs() depends on u (D_i or Dm_i non-zero).
-  virtual bool OutputsUseInput() const = 0;
+  // Omega(), then Outputs() for the applied input (h.u_held under PETM-C,
+  // else ω_i): what the simulator evaluates after every RK4 step.
+  virtual void EvaluateOutputs(const double* y, FollowerHeld& h) const = 0;
   // ψ_i = σ Fm v̄_i − ρ F v̄_i − y_mi (eq:12) into h.psi; needs h.ym.
   virtual void Psi(const double* y, FollowerHeld& h) const = 0;
   // Held observer correction of eq:11 at a sensor instant into h.corr:

@@ -119,8 +119,8 @@ class Kernel final : public FollowerKernel {
     return (lay_.end - lay_.off_x) + nv_ + (n_ + ne_) * nv_ + m_ * nv_ + m_ + 2 * ny_;
   }
 
-  void Stage(const double* in, double* out, double* y, double* acc, const StageStep& step,
-             FollowerHeld& h) const override {
+  [[gnu::flatten]] void Stage(const double* in, double* out, double* y, double* acc,
+                              const StageStep& step, FollowerHeld& h) const override {
     if constexpr (kFixed) {
       // One instantiation per kind: the stage update has no branches.
       switch (step.kind) {
@@ -172,9 +172,14 @@ class Kernel final : public FollowerKernel {
     ym.noalias() = Cm_.lazyProduct(x);
     if (has_Dm_) ym.noalias() += Dm_.lazyProduct(u);
     if (has_Fm_) ym.noalias() += Fm_.lazyProduct(v);
+    h.e_norm = e.norm();
+    h.u_squared_norm = u.squaredNorm();
   }
 
-  bool OutputsUseInput() const override { return has_D_ || has_Dm_; }
+  [[gnu::flatten]] void EvaluateOutputs(const double* y, FollowerHeld& h) const override {
+    Omega(y, h);
+    Outputs(y, s_.petm_c ? h.u_held : h.omega, h);
+  }
 
   void Psi(const double* y, FollowerHeld& h) const override {
     Scratch scratch(h.scratch);

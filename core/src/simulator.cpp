@@ -88,7 +88,8 @@ double Norm(const T& x) {
 
 // e^{−γ t} for decay rate k of the thresholds (eq:26, eq:26-1-1,
 // eq:26-1-1-1-1), computed at most once per instant t.
-double Decay(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t) {
+[[gnu::always_inline]] inline double Decay(const Simulator::Impl& s, SimulationContext::Buffers& c,
+                                           int k, double t) {
   if (c.decay_time[k] != t) {
     c.decay[k] = std::exp(-s.decay_rates[k] * t);
     c.decay_time[k] = t;
@@ -496,8 +497,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     for (int i = 0; i < N; ++i) {
       const FollowerData& f = s.followers[i];
       FollowerHeld& h = c.held[i];
-      f.kernel->Omega(y.data(), h);
-      f.kernel->Outputs(y.data(), petm_c ? h.u_held : h.omega, h);
+      f.kernel->EvaluateOutputs(y.data(), h);
     }
   };
   // Metrics of the outputs of evaluate_outputs().
@@ -506,11 +506,11 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     for (int i = 0; i < N; ++i) {
       FollowerHeld& h = c.held[i];
       const VectorXd& u = petm_c ? h.u_held : h.omega;
-      const double en = Norm(h.e);
+      const double en = h.e_norm;
       max_e = std::max(max_e, en);
       sum_e += en;
       sum_e2 += en * en;
-      sum_u2 += u.squaredNorm();
+      sum_u2 += h.u_squared_norm;
       if (options.record_trajectories) {
         const Index k = static_cast<Index>(tr.t.size());
         tr.y[i].col(k) = h.ym;
@@ -663,8 +663,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
           h.u_held = h.omega;
           RecordEvent(r, Channel::kC, i, t, options, h);
           ++r.messages;
-          // The metrics see the new input.
-          if (f.kernel->OutputsUseInput()) f.kernel->Outputs(y.data(), h.u_held, h);
+          // The metrics see the new input (‖u_i‖², and e_i, y_mi through D_i, Dm_i).
+          f.kernel->Outputs(y.data(), h.u_held, h);
         }
       }
     }
