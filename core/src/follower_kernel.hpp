@@ -2,11 +2,12 @@
 //
 // The right-hand side is evaluated 4 times per RK4 step for every follower,
 // on matrices of a handful of entries, and each evaluation is followed at
-// once by that stage's update of the follower's states (FollowerKernel::Stage). Eigen's
-// dynamic-size products cost more in dispatch than in arithmetic at these sizes, so the kernel is a
-// template over the follower's dimensions: common small sizes are
-// instantiated with fixed-size (fully unrolled, stack-only) Eigen types and
-// everything else falls back to the Eigen::Dynamic instantiation.
+// once by that stage's update of the follower's states (FollowerKernel::Stage).
+// Eigen's dynamic-size products cost more in dispatch than in arithmetic at
+// these sizes, so the kernel is a template over the follower's dimensions:
+// common small sizes are instantiated with fixed-size (fully unrolled,
+// stack-only) Eigen types and everything else falls back to the
+// Eigen::Dynamic instantiation.
 #pragma once
 
 #include <Eigen/Core>
@@ -78,7 +79,7 @@ class FollowerKernel {
                               double& dv) const = 0;
   // ω_i (eq:12-2) into h.omega.
   virtual void Omega(const double* y, FollowerHeld& h) const = 0;
-  // e_i and y_mi (eq:2, eq:2-2) for input u into h.e, h.ym (and their norms).
+  // e_i and y_mi (eq:2, eq:2-2) for input u into h.e, h.ym; ‖e_i‖, ‖u‖² too.
   virtual void Outputs(const double* y, const Eigen::VectorXd& u, FollowerHeld& h) const = 0;
   // Omega(), then Outputs() for the applied input (h.u_held under PETM-C,
   // else ω_i): what the simulator evaluates after every RK4 step.
