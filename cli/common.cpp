@@ -1,11 +1,15 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <exception>
 #include <fstream>
 #include <iostream>
+#include <utility>
 
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
@@ -23,6 +27,39 @@ SigintScope::SigintScope() {
 }
 SigintScope::~SigintScope() { std::signal(SIGINT, previous_); }
 bool SigintScope::Interrupted() { return g_interrupted != 0; }
+
+ProgressLine::ProgressLine(std::string command)
+    : command_(std::move(command)), tty_(isatty(STDERR_FILENO) == 1) {}
+
+ProgressLine::~ProgressLine() {
+  if (tty_ && printed_) std::fprintf(stderr, "\n");
+}
+
+bool ProgressLine::Due(bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::seconds(2)))
+    return false;
+  last_ = now;
+  return true;
+}
+
+void ProgressLine::Show(std::int64_t done, std::int64_t budget, const std::string& terminal_text,
+                        const std::string& plain_text) {
+  if (tty_) {
+    constexpr int kWidth = 30;
+    const double fraction =
+        budget > 0 ? static_cast<double>(done) / static_cast<double>(budget) : 0;
+    std::string bar(static_cast<std::size_t>(std::clamp(kWidth * fraction, 0.0, 1.0 * kWidth)),
+                    '#');
+    bar.resize(kWidth, '.');
+    std::fprintf(stderr, "\r[%s] %lld/%lld %s   ", bar.c_str(), static_cast<long long>(done),
+                 static_cast<long long>(budget), terminal_text.c_str());
+  } else {
+    std::fprintf(stderr, "petune %s: %lld/%lld evaluations, %s\n", command_.c_str(),
+                 static_cast<long long>(done), static_cast<long long>(budget), plain_text.c_str());
+  }
+  printed_ = true;
+}
 
 std::string FormatClock(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";

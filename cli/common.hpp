@@ -2,6 +2,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -51,6 +53,29 @@ void WriteTextFile(const std::filesystem::path& file, const std::string& text);
 
 // Seconds as MM:SS for progress lines; "--:--" when unknown.
 std::string FormatClock(double seconds);
+
+// The progress line of a long run on stderr: on a terminal a bar of
+// done/budget followed by `terminal_text`, redrawn in place at most every
+// 100 ms; otherwise "petune COMMAND: plain_text" at most every 2 s. The
+// destructor ends a redrawn line, however the run ends.
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::string command);
+  ~ProgressLine();
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  // Whether an update is due now (always when `force`, e.g. the last one);
+  // call Show right after a true answer.
+  bool Due(bool force = false);
+  void Show(std::int64_t done, std::int64_t budget, const std::string& terminal_text,
+            const std::string& plain_text);
+
+ private:
+  std::string command_;
+  bool tty_;
+  bool printed_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
 
 // While alive, SIGINT (Ctrl-C) sets a flag instead of killing the process,
 // so a long run can stop cleanly through the library's stop predicate.

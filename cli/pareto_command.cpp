@@ -5,12 +5,8 @@
 // --resume continues it). Exit status: 0 a front was found; 1 nothing
 // feasible (the least-infeasible designs are reported) or interrupted; 2 bad
 // input.
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -30,45 +26,18 @@ struct ParetoArgs : SearchArgs {
   std::vector<std::string> initial;  // --initial FILE...
 };
 
-class ProgressPrinter {
- public:
-  ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
-  ~ProgressPrinter() { Finish(); }
-  ProgressPrinter(const ProgressPrinter&) = delete;
-  ProgressPrinter& operator=(const ProgressPrinter&) = delete;
-  void operator()(const tuning::ParetoProgress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::seconds(2))) return;
-    last_ = now;
-    if (tty_) {
-      const int width = 30;
-      const int filled = static_cast<int>(width * static_cast<double>(p.done) / p.budget);
-      std::string bar(std::min(filled, width), '#');
-      bar.resize(width, '.');
-      std::fprintf(stderr, "\r[%s] %lld/%lld gen %lld front %zu HV %.6g  ETA %s   ", bar.c_str(),
-                   static_cast<long long>(p.done), static_cast<long long>(p.budget),
-                   static_cast<long long>(p.generation), p.front_size, p.hypervolume,
-                   FormatClock(p.eta).c_str());
-    } else {
-      std::fprintf(stderr,
-                   "petune pareto: %lld/%lld evaluations, generation %lld, front %zu, "
-                   "hypervolume %.6g, ETA %s\n",
-                   static_cast<long long>(p.done), static_cast<long long>(p.budget),
-                   static_cast<long long>(p.generation), p.front_size, p.hypervolume,
-                   FormatClock(p.eta).c_str());
-    }
-    printed_ = true;
-  }
-  void Finish() {
-    if (tty_ && printed_) std::fprintf(stderr, "\n");
-    printed_ = false;
-  }
-
- private:
-  bool tty_;
-  bool printed_ = false;
-  std::chrono::steady_clock::time_point last_{};
-};
+// pareto's progress: generation, front size, hypervolume and the ETA.
+void ShowProgress(ProgressLine& line, const tuning::ParetoProgress& p) {
+  if (!line.Due()) return;
+  char terminal[160], plain[160];
+  std::snprintf(terminal, sizeof terminal, "gen %lld front %zu HV %.6g  ETA %s",
+                static_cast<long long>(p.generation), p.front_size, p.hypervolume,
+                FormatClock(p.eta).c_str());
+  std::snprintf(plain, sizeof plain, "generation %lld, front %zu, hypervolume %.6g, ETA %s",
+                static_cast<long long>(p.generation), p.front_size, p.hypervolume,
+                FormatClock(p.eta).c_str());
+  line.Show(p.done, p.budget, terminal, plain);
+}
 
 int RunPareto(const ParetoArgs& args) {
   const Problem problem = LoadProblem(args.problem);
@@ -88,8 +57,8 @@ int RunPareto(const ParetoArgs& args) {
   }
   tuning::ParetoSummary s;
   {
-    ProgressPrinter printer;  // ends its line however the run ends
-    options.on_generation = [&](const tuning::ParetoProgress& p) { printer(p); };
+    ProgressLine line("pareto");  // ends its line however the run ends
+    options.on_generation = [&](const tuning::ParetoProgress& p) { ShowProgress(line, p); };
     const SigintScope sigint;
     s = tuning::RunPareto(problem, spec, options);
   }

@@ -7,10 +7,6 @@
 // Exit status: 0 a feasible design was found; 1 none feasible or
 // interrupted (SIGINT; the journal stays consistent, resume with --resume);
 // 2 bad input.
-#include <unistd.h>
-
-#include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -29,47 +25,20 @@ struct TuneArgs : SearchArgs {
   bool json = false;
 };
 
-class ProgressPrinter {
- public:
-  ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
-  ~ProgressPrinter() { Finish(); }
-  ProgressPrinter(const ProgressPrinter&) = delete;
-  ProgressPrinter& operator=(const ProgressPrinter&) = delete;
-  void operator()(const tuning::Progress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    const bool last = p.done >= p.budget;
-    if (!last && now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::seconds(2)))
-      return;
-    last_ = now;
-    char best[64] = "-";
-    if (p.has_best)
-      std::snprintf(best, sizeof best, "%.6g%s", p.best_objective,
-                    p.best_feasible ? "" : " (infeasible)");
-    if (tty_) {
-      const int width = 30;
-      const int filled = static_cast<int>(width * static_cast<double>(p.done) / p.budget);
-      std::string bar(filled, '#');
-      bar.resize(width, '.');
-      std::fprintf(stderr, "\r[%s] %lld/%lld best %s  %.0f eval/s  ETA %s   ", bar.c_str(),
-                   static_cast<long long>(p.done), static_cast<long long>(p.budget), best,
-                   p.per_second, FormatClock(p.eta).c_str());
-    } else {
-      std::fprintf(stderr, "petune tune: %lld/%lld evaluations, best %s, %.0f eval/s, ETA %s\n",
-                   static_cast<long long>(p.done), static_cast<long long>(p.budget), best,
-                   p.per_second, FormatClock(p.eta).c_str());
-    }
-    printed_ = true;
-  }
-  void Finish() {
-    if (tty_ && printed_) std::fprintf(stderr, "\n");
-    printed_ = false;
-  }
-
- private:
-  bool tty_;
-  bool printed_ = false;
-  std::chrono::steady_clock::time_point last_{};
-};
+// tune's progress: the best objective so far, the rate and the ETA.
+void ShowProgress(ProgressLine& line, const tuning::Progress& p) {
+  if (!line.Due(p.done >= p.budget)) return;
+  char best[64] = "-";
+  if (p.has_best)
+    std::snprintf(best, sizeof best, "%.6g%s", p.best_objective,
+                  p.best_feasible ? "" : " (infeasible)");
+  char terminal[160], plain[160];
+  std::snprintf(terminal, sizeof terminal, "best %s  %.0f eval/s  ETA %s", best, p.per_second,
+                FormatClock(p.eta).c_str());
+  std::snprintf(plain, sizeof plain, "best %s, %.0f eval/s, ETA %s", best, p.per_second,
+                FormatClock(p.eta).c_str());
+  line.Show(p.done, p.budget, terminal, plain);
+}
 
 int RunTune(const TuneArgs& args) {
   const Problem problem = LoadProblem(args.problem);
@@ -84,8 +53,8 @@ int RunTune(const TuneArgs& args) {
   options.stop = [] { return SigintScope::Interrupted(); };
   tuning::TuneSummary s;
   {
-    ProgressPrinter printer;  // ends its line however the run ends
-    options.on_progress = [&](const tuning::Progress& p) { printer(p); };
+    ProgressLine line("tune");  // ends its line however the run ends
+    options.on_progress = [&](const tuning::Progress& p) { ShowProgress(line, p); };
     const SigintScope sigint;
     s = tuning::Tune(problem, spec, options);
   }
@@ -102,22 +71,10 @@ int RunTune(const TuneArgs& args) {
     return it == m.end() ? std::nan("") : it->second;
   };
   if (args.json) {
-    nlohmann::json j = {{"status", s.status},
-                        {"evaluations", s.optimize.evaluations},
-                        {"replayed", s.optimize.replayed},
-                        {"best_index", s.optimize.best_index},
-                        {"best_objective", s.best_fitness.empty() ? 0.0 : s.best_fitness[0]},
-                        {"baseline_objective", s.baseline_fitness[0]},
-                        {"feasible", s.best_feasible},
-                        {"wall_time", s.optimize.wall_time},
-                        {"out", args.out}};
-    nlohmann::json bm = nlohmann::json::object(), sm = nlohmann::json::object();
-    for (const auto& [k, v] : s.best.metrics)
-      bm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-    for (const auto& [k, v] : s.baseline.metrics)
-      sm[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-    j["best_metrics"] = bm;
-    j["baseline_metrics"] = sm;
+    // summary.json without the starting problem (the input), plus where it went.
+    nlohmann::json j = summary;
+    j.erase("problem");
+    j["out"] = args.out;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << s.BriefReport() << "\n";

@@ -121,9 +121,16 @@ TEST_F(Plot, TuneDirectoryProgressAndTheTunedDesign) {
   const fs::path spec = *dir_ / "tune_spec.json";
   WriteSpec(spec, "\"messages\"", 24);
   const fs::path tune = *dir_ / "tune";
-  Output o = Petune("tune " + kExample + " --spec " + spec.string() + " --out " + tune.string());
+  // stdout only: the progress lines go to stderr.
+  Output o = RunShell("(" + std::string(PETUNE_EXE) + " tune " + kExample + " --spec " +
+                      spec.string() + " --out " + tune.string() + " --json 2>/dev/null)");
   ASSERT_EQ(o.status, 0) << o.out;
   ASSERT_TRUE(fs::is_regular_file(tune / "summary.json"));
+  // --json prints summary.json (without the starting problem) and the directory.
+  const nlohmann::json printed = nlohmann::json::parse(o.out);
+  EXPECT_EQ(printed["best_metrics"], ReadJson(tune / "summary.json")["best_metrics"]);
+  EXPECT_EQ(printed["out"], tune.string());
+  EXPECT_FALSE(printed.contains("problem"));
   o = Petune("plot " + tune.string());
   ASSERT_EQ(o.status, 0) << o.out;
   const fs::path best = tune / "figures" / "best";

@@ -16,6 +16,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/theory/theory.hpp"
+#include "petune/tuning/journal.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::tuning {
@@ -141,6 +142,35 @@ TEST(Run, ResumeRejectsADifferentSpec) {
   Tune(PaperExampleProblem(), Spec("random", 8, 0), o);
   o.resume = true;
   EXPECT_THROW(Tune(PaperExampleProblem(), Spec("random", 9, 0), o), InputError);
+}
+
+TEST(Run, JournalForRunChecksEveryMetaKey) {
+  const std::string path = TempPath("meta.sqlite");
+  const json meta = {{"spec", {{"budget", 3}}}, {"seed", 1}, {"format", "petune-journal-1"}};
+  {
+    const std::unique_ptr<Journal> created = Journal::ForRun(path, false, meta, nullptr);
+    EvaluationRecord r;
+    r.x = {0.5};
+    r.detail.fitness = {2.0};
+    created->Append(r);
+  }
+  std::vector<EvaluationRecord> replay;
+  Journal::ForRun(path, true, meta, &replay);
+  ASSERT_EQ(replay.size(), 1u);
+  EXPECT_EQ(replay[0].x, Vector{0.5});
+  // A journal of another kind of run (pareto's format) is refused, naming the key.
+  json other = meta;
+  other["format"] = "petune-pareto-journal-1";
+  try {
+    Journal::ForRun(path, true, other, &replay);
+    ADD_FAILURE() << "a different format was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("format"), std::string::npos) << e.what();
+  }
+  // A key the journal lacks is a difference too.
+  other = meta;
+  other["initial"] = json::array();
+  EXPECT_THROW(Journal::ForRun(path, true, other, &replay), InputError);
 }
 
 TEST(Run, BestJsonReproducesTheMetrics) {

@@ -112,6 +112,20 @@ std::unique_ptr<Journal> Journal::Open(const std::string& path) {
   return j;
 }
 
+std::unique_ptr<Journal> Journal::ForRun(const std::string& path, bool resume, const json& meta,
+                                         std::vector<EvaluationRecord>* replay) {
+  if (!resume) return Create(path, meta);
+  std::unique_ptr<Journal> journal = Open(path);
+  const json stored = journal->meta();
+  for (const auto& [key, value] : meta.items())
+    if (!stored.contains(key) || stored[key] != value)
+      throw InputError("--resume", "the journal's " + key +
+                                       " differs from this run's; resume needs the same "
+                                       "problem, spec and seed");
+  *replay = journal->Load();
+  return journal;
+}
+
 Journal::~Journal() { sqlite3_close(db_); }
 
 json Journal::meta() const {

@@ -25,6 +25,7 @@
 #include "petune/tuning/evaluator.hpp"
 #include "petune/tuning/journal.hpp"
 #include "petune/tuning/problem.hpp"
+#include "run_setup.hpp"
 
 namespace petune::tuning {
 namespace {
@@ -312,15 +313,7 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
 }
 
 bool ParetoOptions::IsValid(std::string* error) const {
-  if (!(constraint_tolerance >= 0)) {
-    *error = "constraint_tolerance must be >= 0";
-    return false;
-  }
-  if (resume && journal_path.empty()) {
-    *error = "resume needs a journal path";
-    return false;
-  }
-  return true;
+  return internal::ValidRunOptions(constraint_tolerance, resume, journal_path, error);
 }
 
 bool FrontFeasible(const EvaluationRecord& r, std::size_t nobj, double tolerance) {
@@ -350,11 +343,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     throw InputError("objective.minimize",
                      "petune pareto needs a list of 2 or 3 objectives, e.g. [\"messages\", "
                      "\"convergence_time\"]");
-  TuningSpec spec = spec_in;
-  if (options.seed) {
-    if (spec.scenarios.seed == spec.seed) spec.scenarios.seed = *options.seed;
-    spec.seed = *options.seed;
-  }
+  const TuningSpec spec = internal::WithSeed(spec_in, options.seed);
   const std::size_t nobj = spec.objective.objectives.size();
   const ParetoSettings settings = ParseParetoSettings(spec.pareto, nobj);
   const auto start = std::chrono::steady_clock::now();
@@ -396,22 +385,11 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
                      {"seed", spec.seed},
                      {"initial", initial_x},
                      {"format", "petune-pareto-journal-1"}};
-  std::unique_ptr<Journal> journal;
   OptimizeOptions oo;
-  if (!options.journal_path.empty()) {
-    if (options.resume) {
-      journal = Journal::Open(options.journal_path);
-      const json stored = journal->meta();
-      for (const char* key : {"spec", "problem", "seed", "initial", "format"})
-        if (!stored.contains(key) || stored[key] != meta[key])
-          throw InputError("--resume", std::string("the journal's ") + key +
-                                           " differs from this run's; resume needs the same "
-                                           "problem, spec and seed");
-      oo.replay = journal->Load();
-    } else {
-      journal = Journal::Create(options.journal_path, meta);
-    }
-  }
+  const std::unique_ptr<Journal> journal =
+      options.journal_path.empty()
+          ? nullptr
+          : Journal::ForRun(options.journal_path, options.resume, meta, &oo.replay);
   ThreadPool pool(options.threads);
   const BatchEvaluator evaluator(sp, pool);
   oo.budget = spec.budget;

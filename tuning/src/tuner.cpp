@@ -13,6 +13,7 @@
 #include "petune/tuning/journal.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/problem.hpp"
+#include "run_setup.hpp"
 
 namespace petune::tuning {
 namespace {
@@ -26,15 +27,7 @@ using internal::MetricOrNaN;
 }  // namespace
 
 bool TuneOptions::IsValid(std::string* error) const {
-  if (!(constraint_tolerance >= 0)) {
-    *error = "constraint_tolerance must be >= 0";
-    return false;
-  }
-  if (resume && journal_path.empty()) {
-    *error = "resume needs a journal path";
-    return false;
-  }
-  return true;
+  return internal::ValidRunOptions(constraint_tolerance, resume, journal_path, error);
 }
 
 std::string TuneSummary::BriefReport() const {
@@ -49,11 +42,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   if (!spec_in.objective.objectives.empty())
     throw InputError("objective.minimize",
                      "a list of objectives is multi-objective: use petune pareto");
-  TuningSpec spec = spec_in;
-  if (options.seed) {
-    if (spec.scenarios.seed == spec.seed) spec.scenarios.seed = *options.seed;
-    spec.seed = *options.seed;
-  }
+  const TuningSpec spec = internal::WithSeed(spec_in, options.seed);
   TuneSummary s;
   s.seed = spec.seed;
   s.start_problem = problem;
@@ -67,22 +56,11 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
                      {"problem", io::ProblemToJson(problem)},
                      {"seed", spec.seed},
                      {"format", "petune-journal-1"}};
-  std::unique_ptr<Journal> journal;
   OptimizeOptions oo;
-  if (!options.journal_path.empty()) {
-    if (options.resume) {
-      journal = Journal::Open(options.journal_path);
-      const json stored = journal->meta();
-      for (const char* key : {"spec", "problem", "seed"})
-        if (!stored.contains(key) || stored[key] != meta[key])
-          throw InputError("--resume", std::string("the journal's ") + key +
-                                           " differs from this run's; resume needs the same "
-                                           "problem, spec and seed");
-      oo.replay = journal->Load();
-    } else {
-      journal = Journal::Create(options.journal_path, meta);
-    }
-  }
+  const std::unique_ptr<Journal> journal =
+      options.journal_path.empty()
+          ? nullptr
+          : Journal::ForRun(options.journal_path, options.resume, meta, &oo.replay);
   ThreadPool pool(options.threads);
   oo.budget = spec.budget;
   oo.seed = spec.seed;

@@ -31,6 +31,12 @@ class Journal {
   // resume. Throws petune::Error when SQLite fails.
   static std::unique_ptr<Journal> Create(const std::string& path, const nlohmann::json& meta);
   static std::unique_ptr<Journal> Open(const std::string& path);
+  // A run's journal: created with `meta`, or with `resume` opened, checked
+  // to hold the same value for every key of `meta` (InputError naming the
+  // first that differs) and its evaluations loaded into *replay.
+  static std::unique_ptr<Journal> ForRun(const std::string& path, bool resume,
+                                         const nlohmann::json& meta,
+                                         std::vector<EvaluationRecord>* replay);
   ~Journal();
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
