@@ -31,4 +31,19 @@ inline double MetricOrNaN(const objectives::MetricValues& metrics, const std::st
   return it == metrics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
 }
 
+// Metrics as a JSON object (non-finite values as null).
+inline nlohmann::json MetricsJson(const objectives::MetricValues& metrics) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : metrics) j[k] = NumberOrNull(v);
+  return j;
+}
+
+// The certificate entries of a metrics object: margin_T, margin_Ts, ..., certified.
+inline nlohmann::json CertificateMargins(const nlohmann::json& metrics) {
+  nlohmann::json margins = nlohmann::json::object();
+  for (const auto& [k, v] : metrics.items())
+    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = v;
+  return margins;
+}
+
 }  // namespace petune::tuning::internal

@@ -39,6 +39,7 @@ std::string Fmt(double x, const char* format = "%.17g") {
 using internal::NumberOrNull;
 
 using internal::MetricOrNaN;
+using internal::MetricsJson;
 
 // The pagmo UDP: every fitness call goes through the EvaluationLog (budget,
 // journal, replay), batches through the BatchEvaluator's thread pool.
@@ -595,12 +596,6 @@ std::string SpecHash(const json& spec) {
 
 namespace {
 
-json MetricsJson(const objectives::MetricValues& m) {
-  json j = json::object();
-  for (const auto& [k, v] : m) j[k] = NumberOrNull(v);
-  return j;
-}
-
 json PointJson(const ParetoSummary& s, const ParameterSpace& space, const EvaluationRecord& r,
                std::size_t nobj) {
   json p;
@@ -617,10 +612,7 @@ json PointJson(const ParetoSummary& s, const ParameterSpace& space, const Evalua
   p["status"] = objectives::EvaluationStatusName(r.detail.evaluation.status);
   p["reason"] = r.detail.evaluation.reason;
   p["metrics"] = MetricsJson(r.detail.evaluation.metrics);
-  json margins = json::object();
-  for (const auto& [k, v] : r.detail.evaluation.metrics)
-    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = NumberOrNull(v);
-  p["margins"] = margins;
+  p["margins"] = internal::CertificateMargins(p["metrics"]);
   p["design"] = r.detail.parameters;
   return p;
 }

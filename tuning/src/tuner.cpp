@@ -137,12 +137,6 @@ std::string ObjectiveText(const TuningSpec& spec) {
   return text;
 }
 
-nlohmann::json MetricsObject(const objectives::MetricValues& metrics) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [k, v] : metrics) j[k] = internal::NumberOrNull(v);
-  return j;
-}
-
 }  // namespace
 
 nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
@@ -171,18 +165,15 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   j["baseline_objective"] =
       s.baseline_fitness.empty() ? nlohmann::json() : internal::NumberOrNull(s.baseline_fitness[0]);
   j["best_feasible"] = s.best_feasible;
-  j["baseline_metrics"] = MetricsObject(s.baseline.metrics);
-  j["best_metrics"] = MetricsObject(s.best.metrics);
+  j["baseline_metrics"] = internal::MetricsJson(s.baseline.metrics);
+  j["best_metrics"] = internal::MetricsJson(s.best.metrics);
   j["spec_hash"] = SpecHash(spec.source);
   j["problem"] = io::ProblemToJson(s.start_problem);  // the starting problem
   return j;
 }
 
 nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& version) {
-  nlohmann::json margins = nlohmann::json::object();
   const nlohmann::json metrics = summary.value("best_metrics", nlohmann::json::object());
-  for (const auto& [k, v] : metrics.items())
-    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = v;
   return {{"petune_version", version},
           {"spec_hash", summary.value("spec_hash", "")},
           {"seed", summary.value("seed", nlohmann::json())},
@@ -190,7 +181,7 @@ nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& 
           {"objective", summary.value("objective", nlohmann::json())},
           {"best_index", summary.value("best_index", nlohmann::json())},
           {"metrics", metrics},
-          {"certificate_margins", margins}};
+          {"certificate_margins", internal::CertificateMargins(metrics)}};
 }
 
 std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
@@ -199,11 +190,7 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   os << "Status: **" << s.status << "** — " << s.optimize.BriefReport() << "\n\n";
   os << "Method `" << spec.method.name << "`, budget " << spec.budget << ", seed " << s.seed
      << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
-  os << "## Objective\n\nminimise ";
-  for (std::size_t k = 0; k < spec.objective.weights.size(); ++k)
-    os << (k ? " + " : "") << Fmt(spec.objective.weights[k].second) << " · `"
-       << spec.objective.weights[k].first << "`";
-  os << "\n\n";
+  os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";
   for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
     os << "- subject to `" << spec.objective.constraints[k].text << "` (limit " << Fmt(s.limits[k])
        << ")\n";
