@@ -4,3 +4,5 @@
 add_executable(petune_fuzz_problem fuzz_problem.cpp)
 target_link_libraries(petune_fuzz_problem PRIVATE petune::io petune::core petune_warnings)
 target_link_options(petune_fuzz_problem PRIVATE -fsanitize=fuzzer)
+# The problem comparison shared with the io tests.
+target_include_directories(petune_fuzz_problem PRIVATE ${PROJECT_SOURCE_DIR}/tests/io)

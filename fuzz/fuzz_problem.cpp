@@ -15,7 +15,6 @@
 //    ProblemToJson of the result is the same document again.
 #include <unistd.h>
 
-#include <bit>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -24,10 +23,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/model.hpp"
 #include "petune/io/problem_io.hpp"
+#include "problem_compare.hpp"
 
 namespace {
 
@@ -66,102 +67,11 @@ bool OnlyInputError(const char* stage, Action&& action) {
   }
 }
 
-// --- bit-for-bit comparison of two problems ------------------------------
-
-class Compare {
- public:
-  void Number(double a, double b, const std::string& what) {
-    if (std::bit_cast<std::uint64_t>(a) != std::bit_cast<std::uint64_t>(b)) Differ(what);
-  }
-  void Flag(bool a, bool b, const std::string& what) {
-    if (a != b) Differ(what);
-  }
-  template <typename T>
-  void Equal(const T& a, const T& b, const std::string& what) {
-    if (!(a == b)) Differ(what);
-  }
-  void Matrix(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::string& what) {
-    if (a.rows() != b.rows() || a.cols() != b.cols()) return Differ(what + " (shape)");
-    for (Eigen::Index r = 0; r < a.rows(); ++r) {
-      for (Eigen::Index c = 0; c < a.cols(); ++c) Number(a(r, c), b(r, c), what);
-    }
-  }
-
- private:
-  static void Differ(const std::string& what) { Fail("round trip changed " + what); }
-};
-
+// Aborts when the round trip changed any field (problem_compare.hpp, the
+// field list the io tests use too).
 void ExpectIdentical(const Problem& a, const Problem& b) {
-  Compare check;
-  check.Matrix(a.system.leader.S, b.system.leader.S, "S");
-  check.Matrix(a.system.leader.v0, b.system.leader.v0, "v0");
-  check.Equal(a.system.followers.size(), b.system.followers.size(), "N");
-  for (std::size_t i = 0; i < a.system.followers.size(); ++i) {
-    const petune::FollowerModel &x = a.system.followers[i], &y = b.system.followers[i];
-    const std::string f = "follower " + std::to_string(i + 1) + " ";
-    check.Matrix(x.A, y.A, f + "A");
-    check.Matrix(x.B, y.B, f + "B");
-    check.Matrix(x.C, y.C, f + "C");
-    check.Matrix(x.D, y.D, f + "D");
-    check.Matrix(x.E, y.E, f + "E");
-    check.Matrix(x.F, y.F, f + "F");
-    check.Matrix(x.Cm, y.Cm, f + "Cm");
-    check.Matrix(x.Dm, y.Dm, f + "Dm");
-    check.Matrix(x.Fm, y.Fm, f + "Fm");
-    check.Matrix(x.x0, y.x0, f + "x0");
-  }
-  check.Equal(a.system.graph.leader_to, b.system.graph.leader_to, "leader_to");
-  check.Equal(a.system.graph.edges, b.system.graph.edges, "edges");
-
-  check.Number(a.design.mu1, b.design.mu1, "mu1");
-  check.Number(a.design.mu2, b.design.mu2, "mu2");
-  check.Number(a.design.kappa, b.design.kappa, "kappa");
-  check.Number(a.design.T, b.design.T, "T");
-  check.Flag(a.design.petm_c, b.design.petm_c, "petm_c");
-  check.Equal(a.design.followers.size(), b.design.followers.size(), "design.followers");
-  for (std::size_t i = 0; i < a.design.followers.size(); ++i) {
-    const petune::FollowerDesign &x = a.design.followers[i], &y = b.design.followers[i];
-    const std::string f = "design " + std::to_string(i + 1) + " ";
-    check.Matrix(x.K, y.K, f + "K");
-    check.Matrix(x.L, y.L, f + "L");
-    check.Number(x.sigma, y.sigma, f + "sigma");
-    check.Number(x.rho, y.rho, f + "rho");
-    check.Number(x.Ts, y.Ts, f + "Ts");
-    check.Number(x.iota_S, y.iota_S, f + "iota_S");
-    check.Number(x.gamma_S, y.gamma_S, f + "gamma_S");
-    check.Number(x.iota_v, y.iota_v, f + "iota_v");
-    check.Number(x.gamma_v, y.gamma_v, f + "gamma_v");
-    check.Number(x.iota_psi, y.iota_psi, f + "iota_psi");
-    check.Number(x.gamma_psi, y.gamma_psi, f + "gamma_psi");
-    check.Number(x.iota_psi_bar, y.iota_psi_bar, f + "iota_psi_bar");
-    check.Number(x.iota_omega, y.iota_omega, f + "iota_omega");
-    check.Number(x.gamma_omega, y.gamma_omega, f + "gamma_omega");
-    check.Number(x.iota_omega_bar, y.iota_omega_bar, f + "iota_omega_bar");
-  }
-
-  const petune::SimulationOptions &s = a.simulation, &t = b.simulation;
-  check.Number(s.horizon, t.horizon, "horizon");
-  check.Equal(s.trigger_rule, t.trigger_rule, "trigger_rule");
-  check.Equal(s.observer_input, t.observer_input, "observer_input");
-  check.Equal(s.petm_b_signal, t.petm_b_signal, "petm_b_signal");
-  check.Number(s.max_step, t.max_step, "max_step");
-  check.Number(s.convergence_tol, t.convergence_tol, "convergence_tol");
-  check.Number(s.final_window, t.final_window, "final_window");
-  check.Equal(s.initial.size(), t.initial.size(), "initial_estimates");
-  for (std::size_t i = 0; i < s.initial.size(); ++i) {
-    const std::string f = "initial " + std::to_string(i + 1) + " ";
-    check.Matrix(s.initial[i].S_hat, t.initial[i].S_hat, f + "S_hat");
-    check.Matrix(s.initial[i].v_hat, t.initial[i].v_hat, f + "v_hat");
-    check.Matrix(s.initial[i].X_hat, t.initial[i].X_hat, f + "X_hat");
-    check.Matrix(s.initial[i].U_hat, t.initial[i].U_hat, f + "U_hat");
-    check.Matrix(s.initial[i].x_hat, t.initial[i].x_hat, f + "x_hat");
-  }
-
-  check.Number(a.theory.epsilon, b.theory.epsilon, "epsilon");
-  check.Number(a.theory.zeta1, b.theory.zeta1, "zeta1");
-  check.Number(a.theory.zeta2, b.theory.zeta2, "zeta2");
-  check.Number(a.theory.zeta3, b.theory.zeta3, "zeta3");
-  check.Flag(a.theory.derive_zeta2, b.theory.derive_zeta2, "derive_zeta2");
+  const std::vector<std::string> differences = petune::io::testing::Differences(a, b);
+  if (!differences.empty()) Fail("round trip changed " + differences.front());
 }
 
 // A parsed problem must come back from its own export, directly and as text.

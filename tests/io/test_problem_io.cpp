@@ -47,6 +47,24 @@ class TempFile {
 
 // --- the bundled examples -------------------------------------------------
 
+TEST(ProblemCompare, NamesEachDifferingField) {
+  const Problem a = PaperExampleProblem();
+  EXPECT_TRUE(testing::Differences(a, a).empty());
+  Problem b = a;
+  b.design.followers[2].iota_psi_bar = 1e-3;
+  b.system.followers[0].D(0, 0) = -0.0;  // equal to 0.0, other bits
+  b.simulation.initial.resize(1);        // empty estimates (0x0) vs none
+  const std::vector<std::string> d = testing::Differences(a, b);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_NE(d[0].find("follower 1 D(0,0)"), std::string::npos) << d[0];
+  EXPECT_NE(d[1].find("design 3 iota_psi_bar"), std::string::npos) << d[1];
+  EXPECT_NE(d[2].find("initial_estimates count"), std::string::npos) << d[2];
+  Problem c = a;
+  c.design.followers[0].K.resize(2, 1);
+  ASSERT_EQ(testing::Differences(a, c).size(), 1u);
+  EXPECT_NE(testing::Differences(a, c)[0].find("design 1 K: shape 1x2 vs 2x1"), std::string::npos);
+}
+
 TEST(ProblemFile, PaperExampleFileIsThePaperExample) {
   ExpectIdentical(LoadProblemFile(ExamplePath("paper")), PaperExampleProblem());
 }
