@@ -89,6 +89,10 @@ void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_
   command->add_option("--seed", args->seed, "Override the spec's seed")
       ->check(CLI::NonNegativeNumber);
   command->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
+  command->add_option("--budget", args->budget,
+                      "Override the spec's budget (evaluations); with --resume a finished run "
+                      "is extended to this budget and ends where an uninterrupted run would")
+      ->check(CLI::PositiveNumber);
 }
 
 std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::string& option) {

@@ -42,6 +42,7 @@ struct SearchArgs {
   int threads = 0;      // 0: all cores
   long long seed = -1;  // < 0: the spec's seed
   bool resume = false;
+  long long budget = -1;  // < 0: the spec's budget
 };
 void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_help);
 

@@ -24,7 +24,31 @@ namespace {
 
 struct ParetoArgs : SearchArgs {
   std::vector<std::string> initial;  // --initial FILE...
+  std::string reference;             // --reference 400,10
+  bool no_prune = false;
 };
+
+// "400,10" -> {400, 10}.
+std::vector<double> ParseReference(const std::string& text) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string item = text.substr(pos, comma - pos);
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw InputError("--reference", "expected numbers separated by commas, e.g. 400,10");
+    out.push_back(v);
+    pos = comma + 1;
+  }
+  return out;
+}
 
 // pareto's progress: generation, front size, hypervolume and the ETA.
 void ShowProgress(ProgressLine& line, const tuning::ParetoProgress& p) {
@@ -49,6 +73,9 @@ int RunPareto(const ParetoArgs& args) {
   options.journal_path = (dir / "run.sqlite").string();
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  if (args.budget > 0) options.budget = args.budget;
+  if (!args.reference.empty()) options.reference = ParseReference(args.reference);
+  options.prune = !args.no_prune;
   options.stop = [] { return SigintScope::Interrupted(); };
   for (const std::string& file : args.initial) {
     ProblemArgs initial;
@@ -141,6 +168,13 @@ void RegisterParetoCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::ExistingFile)
       ->take_all()
       ->allow_extra_args(false);
+  cmd->add_option("--reference", args->reference,
+                  "Hypervolume reference point, one number per objective (e.g. 400,10); "
+                  "overrides pareto.reference. Designs outside its box are out of scope")
+      ->type_name("R1,R2[,R3]");
+  cmd->add_flag("--no-prune", args->no_prune,
+                "Simulate out-of-scope designs to the horizon (the front is the same; "
+                "for comparisons)");
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunPareto(*args); }); });
 }
 

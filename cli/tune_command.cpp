@@ -50,6 +50,7 @@ int RunTune(const TuneArgs& args) {
   options.journal_path = (dir / "run.sqlite").string();
   options.resume = args.resume;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  if (args.budget > 0) options.budget = args.budget;
   options.stop = [] { return SigintScope::Interrupted(); };
   tuning::TuneSummary s;
   {

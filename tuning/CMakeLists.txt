@@ -13,6 +13,9 @@ add_library(petune_tuning
   src/tuner.cpp
   src/design.cpp
   src/pareto.cpp
+  src/pareto_pagmo.cpp
+  src/pareto_epsilon.cpp
+  src/pagmo_adapter.cpp
 )
 add_library(petune::tuning ALIAS petune_tuning)
 target_include_directories(petune_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -256,6 +256,7 @@ const char* SimulationStatusName(SimulationStatus status) {
     case SimulationStatus::kNotRun: return "not run";
     case SimulationStatus::kCompleted: return "completed";
     case SimulationStatus::kDiverged: return "diverged";
+    case SimulationStatus::kStopped: return "stopped (out of scope)";
   }
   return "?";
 }
@@ -406,6 +407,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   const double max_step = p.simulation.max_step;
   const double tol = p.simulation.convergence_tol;
   const double final_from = horizon - p.simulation.final_window - 1e-12;
+  const bool stop_at_exit = options.stop_out_of_scope;
 
   // --- Result buffers, sized up front so the loop never allocates.
   SimulationResult r;
@@ -543,6 +545,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         conv_candidate = t_prev_sample + dt * (prev_max_e - tol) / (prev_max_e - max_e);
       }
     }
+    if (max_e >= tol && t > options.convergence_deadline && !r.scope_exit.out())
+      r.scope_exit = {ScopeExitReason::kConvergence, t, r.messages, max_e, kNaN};
     first_sample = false;
     prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2, prev_max_e = max_e;
     t_prev_sample = t;
@@ -582,9 +586,17 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         break;
       }
       evaluate_outputs();
-      if (k + 1 < steps) sample(t_step);
+      if (k + 1 < steps) {
+        sample(t_step);
+        if (stop_at_exit && r.scope_exit.out()) break;
+      }
     }
     if (r.status == SimulationStatus::kDiverged) break;
+    if (stop_at_exit && r.scope_exit.out()) {
+      r.status = SimulationStatus::kStopped;
+      r.end_time = r.scope_exit.time;
+      break;
+    }
     t = t_next;
 
     // 1) PETM-A (eq:26, eq:9, eq:10-3): decisions of all agents on the
@@ -668,7 +680,14 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         }
       }
     }
+    if (r.messages > options.message_limit && !r.scope_exit.out())
+      r.scope_exit = {ScopeExitReason::kMessages, t, r.messages, prev_max_e, conv_candidate};
     sample(t);
+    if (stop_at_exit && r.scope_exit.out()) {
+      r.status = SimulationStatus::kStopped;
+      r.end_time = r.scope_exit.time;
+      break;
+    }
   }
   r.final_v = y.head(nv);
   for (int i = 0; i < N; ++i) {
@@ -687,9 +706,11 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   if (r.status == SimulationStatus::kCompleted) {
     r.end_time = t;
     r.convergence_time = conv_candidate;
-  } else {
+  } else if (r.status == SimulationStatus::kDiverged) {
     r.convergence_time = kNaN;
     r.final_error = std::numeric_limits<double>::infinity();
+  } else {
+    r.convergence_time = kNaN;  // stopped: unknown, beyond the deadline
   }
   return r;
 }

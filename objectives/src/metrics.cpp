@@ -31,6 +31,8 @@ const char* EvaluationStatusName(EvaluationStatus status) {
       return "ok";
     case EvaluationStatus::kNotConverged:
       return "not_converged";
+    case EvaluationStatus::kOutOfScope:
+      return "out_of_scope";
     case EvaluationStatus::kDiverged:
       return "diverged";
     case EvaluationStatus::kUncertified:
@@ -139,7 +141,7 @@ Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std
 
 Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result,
                           const MetricsOptions& options) {
-  if (result.status != SimulationStatus::kCompleted) {
+  if (result.status == SimulationStatus::kDiverged || result.status == SimulationStatus::kNotRun) {
     return FailedEvaluation(problem, EvaluationStatus::kDiverged,
                             result.message.empty() ? "diverged" : result.message, options);
   }
@@ -176,7 +178,20 @@ Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result
   if (!finite) {
     return FailedEvaluation(problem, EvaluationStatus::kDiverged, "non-finite metric", options);
   }
-  if (!result.converged()) {
+  if (result.scope_exit.out()) {
+    e.status = EvaluationStatus::kOutOfScope;
+    const ScopeExit& x = result.scope_exit;
+    m["scope_exit_time"] = x.time;
+    m["scope_exit_messages"] = x.messages;
+    m["scope_exit_error"] = x.max_error;
+    if (std::isfinite(x.convergence_so_far)) m["scope_exit_convergence"] = x.convergence_so_far;
+    e.reason = result.scope_exit.reason == ScopeExitReason::kMessages
+                   ? "out of scope: over the message limit at t = "
+                   : "out of scope: not converged by the deadline (max_i |e_i| >= tol at t = ";
+    e.reason += std::to_string(result.scope_exit.time) +
+                (result.scope_exit.reason == ScopeExitReason::kMessages ? " s" : " s)");
+    if (result.status == SimulationStatus::kStopped) e.reason += "; pruned there";
+  } else if (!result.converged()) {
     e.status = EvaluationStatus::kNotConverged;
     e.reason = "max_i |e_i| not below " + std::to_string(problem.simulation.convergence_tol) +
                " at the horizon";

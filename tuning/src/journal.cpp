@@ -27,7 +27,7 @@ Vector FromNumbers(const json& a) {
 
 objectives::EvaluationStatus StatusFromName(const std::string& s) {
   using S = objectives::EvaluationStatus;
-  for (S st : {S::kOk, S::kNotConverged, S::kDiverged, S::kUncertified, S::kInvalid})
+  for (S st : {S::kOk, S::kNotConverged, S::kOutOfScope, S::kDiverged, S::kUncertified, S::kInvalid})
     if (s == objectives::EvaluationStatusName(st)) return st;
   return S::kInvalid;
 }

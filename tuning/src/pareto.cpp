@@ -25,6 +25,7 @@
 #include "petune/tuning/evaluator.hpp"
 #include "petune/tuning/journal.hpp"
 #include "petune/tuning/problem.hpp"
+#include "pareto_search.hpp"
 #include "run_setup.hpp"
 
 namespace petune::tuning {
@@ -40,104 +41,6 @@ using internal::NumberOrNull;
 
 using internal::MetricOrNaN;
 using internal::MetricsJson;
-
-// The pagmo UDP: every fitness call goes through the EvaluationLog (budget,
-// journal, replay), batches through the BatchEvaluator's thread pool.
-struct LogUdp {
-  EvaluationLog* log = nullptr;
-  std::size_t nobj = 2;
-  Vector lower, upper;
-  double failure = 1e9;
-  double tolerance = 0.0;
-
-  Vector Objectives(const EvaluationRecord* r) const {
-    Vector f(nobj, failure);
-    if (r == nullptr) return f;
-    const Vector& fit = r->detail.fitness;
-    const double violation = ConstraintViolation(fit, nobj);
-    for (std::size_t k = 0; k < nobj && k < fit.size(); ++k) {
-      double v = std::isfinite(fit[k]) ? std::min(fit[k], failure) : failure;
-      // Spec constraints: penalised (pagmo's MO algorithms take none).
-      if (violation > tolerance) v += failure * std::min(1.0, violation);
-      f[k] = v;
-    }
-    return f;
-  }
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    const std::vector<const EvaluationRecord*> r = log->Evaluate({x});
-    return Objectives(r.empty() ? nullptr : r[0]);
-  }
-  pagmo::vector_double batch_fitness(const pagmo::vector_double& dvs) const {
-    const std::size_t dim = lower.size();
-    const std::size_t n = dim == 0 ? 0 : dvs.size() / dim;
-    std::vector<Vector> xs(n);
-    for (std::size_t i = 0; i < n; ++i)
-      xs[i].assign(dvs.begin() + static_cast<std::ptrdiff_t>(i * dim),
-                   dvs.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
-    const std::vector<const EvaluationRecord*> r = log->Evaluate(xs);
-    pagmo::vector_double out;
-    out.reserve(n * nobj);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vector f = Objectives(i < r.size() ? r[i] : nullptr);
-      out.insert(out.end(), f.begin(), f.end());
-    }
-    return out;
-  }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    return {lower, upper};
-  }
-  pagmo::vector_double::size_type get_nobj() const { return nobj; }
-  pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
-  std::string get_name() const { return "petune pareto problem"; }
-};
-
-// The ε-constraint subproblem: f0 subject to f1 <= ε (normalised) and the
-// spec's constraints. Every evaluation goes through the run's EvaluationLog,
-// so each point is simulated once, journalled, and replayed on resume. The
-// sub-run must call Evaluate from one thread (Optimize with a 1-thread pool).
-class LoggedEpsilonProblem final : public TuningProblem {
- public:
-  // `start`: the already evaluated starting point, which every sub-run
-  // evaluates first (taken from it instead of simulated again); may be null.
-  LoggedEpsilonProblem(const SimulationProblem& base, EvaluationLog& log,
-                       const EvaluationRecord* start, double epsilon, double failure)
-      : base_(base), log_(log), start_(start), epsilon_(epsilon), failure_(failure) {}
-  Vector fitness(const Vector& x) const override { return Evaluate(x).fitness; }
-  std::pair<Vector, Vector> get_bounds() const override { return base_.get_bounds(); }
-  std::size_t get_nic() const override { return base_.get_nic() + base_.get_nobj() - 1; }
-  EvaluationDetail Evaluate(const Vector& x) const override {
-    const std::size_t nobj = base_.get_nobj();
-    std::vector<const EvaluationRecord*> r;
-    if (start_ != nullptr && x == start_->x) {
-      r.push_back(start_);
-    } else {
-      r = log_.Evaluate({x});
-    }
-    EvaluationDetail d;
-    if (r.empty()) {
-      // Budget or stop reached between the sub-run's own checks: a failure
-      // value it never keeps (its stop predicate ends it next).
-      d.fitness.assign(1 + get_nic(), failure_);
-      d.evaluation.status = objectives::EvaluationStatus::kInvalid;
-      d.evaluation.reason = "not evaluated (budget or stop)";
-      return d;
-    }
-    d = r[0]->detail;
-    Vector f{d.fitness[0]};
-    const double scale = std::abs(epsilon_) > 0 ? std::abs(epsilon_) : 1.0;
-    for (std::size_t k = 1; k < nobj; ++k) f.push_back((d.fitness[k] - epsilon_) / scale);
-    f.insert(f.end(), d.fitness.begin() + static_cast<std::ptrdiff_t>(nobj), d.fitness.end());
-    d.fitness = std::move(f);
-    return d;
-  }
-
- private:
-  const SimulationProblem& base_;
-  EvaluationLog& log_;
-  const EvaluationRecord* start_;
-  double epsilon_;
-  double failure_;
-};
 
 // The largest |a − b| / max(1, |b|) over the numbers of two JSON documents of
 // the same shape; infinity when the shapes differ.
@@ -271,6 +174,22 @@ bool ParetoSettings::IsValid(std::string* error) const {
     *error = "epsilon_steps: must be >= 2";
     return false;
   }
+  if (!(scope_factor >= 1 && scope_factor <= 1e6)) {
+    *error = "scope_factor: must be in [1, 1e6]";
+    return false;
+  }
+  if (!(tied_fraction >= 0 && tied_fraction < 1)) {
+    *error = "tied_fraction: must be in [0, 1)";
+    return false;
+  }
+  if (!(crossover >= 0 && crossover <= 1)) {
+    *error = "crossover: must be in [0, 1]";
+    return false;
+  }
+  if (!(eta_c >= 1 && eta_c <= 100) || !(eta_m >= 1 && eta_m <= 100)) {
+    *error = "eta_c, eta_m: must be in [1, 100]";
+    return false;
+  }
   for (double r : reference)
     if (!std::isfinite(r)) {
       *error = "reference: must be finite";
@@ -283,18 +202,55 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
   ParetoSettings s;
   if (section.is_null()) return s;
   if (!section.is_object()) throw InputError("pareto", "expected an object");
+  auto integer = [](const json& v, const std::string& path) {
+    if (!v.is_number_integer()) throw InputError(path, "expected an integer");
+    // Range-checked before narrowing (no silent 32-bit wrap-around).
+    if (v.is_number_unsigned() ? v.get<std::uint64_t>() > 100000000u
+                               : (v.get<std::int64_t>() > 100000000 ||
+                                  v.get<std::int64_t>() < -100000000))
+      throw InputError(path, "out of range");
+    return static_cast<int>(v.get<std::int64_t>());
+  };
+  auto number = [](const json& v, const std::string& path) {
+    if (!v.is_number()) throw InputError(path, "expected a number");
+    return v.get<double>();
+  };
+  auto boolean = [](const json& v, const std::string& path) {
+    if (!v.is_boolean()) throw InputError(path, "expected true or false");
+    return v.get<bool>();
+  };
   for (const auto& [k, v] : section.items()) {
     const std::string path = "pareto." + k;
     if (k == "algorithm") {
       if (!v.is_string()) throw InputError(path, "expected a string");
       s.algorithm = v.get<std::string>();
-    } else if (k == "population" || k == "generations" || k == "epsilon_steps") {
-      if (!v.is_number_integer()) throw InputError(path, "expected an integer");
-      const int n = v.get<int>();
-      (k == "population" ? s.population : k == "generations" ? s.generations : s.epsilon_steps) = n;
+    } else if (k == "population") {
+      s.population = integer(v, path);
+    } else if (k == "generations") {
+      s.generations = integer(v, path);
+    } else if (k == "epsilon_steps") {
+      s.epsilon_steps = integer(v, path);
     } else if (k == "epsilon_method") {
       if (!v.is_string()) throw InputError(path, "expected a string");
       s.epsilon_method = v.get<std::string>();
+      const std::vector<std::string> local{"cobyla", "bobyqa", "neldermead", "sbplx"};
+      if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
+        throw InputError(path, "unknown '" + s.epsilon_method +
+                                   "' (cobyla, bobyqa, neldermead, sbplx)");
+    } else if (k == "tied_fraction") {
+      s.tied_fraction = number(v, path);
+    } else if (k == "crossover") {
+      s.crossover = number(v, path);
+    } else if (k == "eta_c") {
+      s.eta_c = number(v, path);
+    } else if (k == "eta_m") {
+      s.eta_m = number(v, path);
+    } else if (k == "scope_factor") {
+      s.scope_factor = number(v, path);
+    } else if (k == "scope") {
+      s.scope = boolean(v, path);
+    } else if (k == "prune") {
+      s.prune = boolean(v, path);
     } else if (k == "reference") {
       if (!v.is_array() || v.size() != nobj)
         throw InputError(path, "expected " + std::to_string(nobj) + " numbers (one per objective)");
@@ -304,8 +260,9 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       }
     } else {
       throw InputError(path,
-                       "unknown key (algorithm, population, generations, reference, "
-                       "epsilon_steps, epsilon_method)");
+                       "unknown key (algorithm, population, generations, reference, scope, "
+                       "prune, scope_factor, tied_fraction, crossover, eta_c, eta_m, epsilon_steps, "
+                       "epsilon_method)");
     }
   }
   std::string error;
@@ -344,9 +301,17 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     throw InputError("objective.minimize",
                      "petune pareto needs a list of 2 or 3 objectives, e.g. [\"messages\", "
                      "\"convergence_time\"]");
-  const TuningSpec spec = internal::WithSeed(spec_in, options.seed);
+  const TuningSpec spec =
+      internal::WithBudget(internal::WithSeed(spec_in, options.seed), options.budget);
   const std::size_t nobj = spec.objective.objectives.size();
-  const ParetoSettings settings = ParseParetoSettings(spec.pareto, nobj);
+  ParetoSettings settings = ParseParetoSettings(spec.pareto, nobj);
+  if (!options.reference.empty()) {
+    if (options.reference.size() != nobj)
+      throw InputError("--reference", "expected " + std::to_string(nobj) +
+                                          " numbers (one per objective)");
+    settings.reference = options.reference;
+  }
+  if (!options.prune) settings.prune = false;
   const auto start = std::chrono::steady_clock::now();
 
   ParetoSummary s;
@@ -355,11 +320,41 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;
   s.baseline = EvaluateBaseline(problem, spec);
-  const SimulationProblem sp(problem, spec, s.baseline.metrics);
+  {
+    const SimulationProblem plain(problem, spec, s.baseline.metrics);
+    const Vector f = plain.FitnessFromMetrics(s.baseline.metrics);
+    s.baseline_objectives.assign(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(nobj));
+  }
+  // Reference points (docs/pareto.md): the given one (spec or --reference),
+  // which is also the search's scope, and the default rule's.
+  const bool baseline_ok = s.baseline.status == objectives::EvaluationStatus::kOk;
+  if (baseline_ok) {
+    for (double b : s.baseline_objectives) s.default_reference.push_back(b > 0 ? 1.1 * b : 1.0);
+  }
+  SearchScope scope;
+  bool have_reference = !settings.reference.empty();
+  if (have_reference) {
+    s.reference = settings.reference;
+    s.reference_rule = options.reference.empty() ? "spec (pareto.reference)" : "--reference";
+    if (settings.scope) {
+      for (double r : s.reference)
+        scope.objective_limits.push_back(r >= 0 ? r * settings.scope_factor
+                                                : r / settings.scope_factor);
+      for (std::size_t k = 0; k < nobj; ++k) {
+        if (s.objective_names[k] == "messages") scope.message_limit = scope.objective_limits[k];
+        if (s.objective_names[k] == "convergence_time")
+          scope.convergence_deadline = scope.objective_limits[k];
+      }
+      scope.prune = settings.prune;
+      s.scope = scope.objective_limits;
+    }
+  } else if (baseline_ok) {
+    s.reference = s.default_reference;
+    s.reference_rule = "1.1 x the starting design's objectives";
+    have_reference = true;
+  }
+  const SimulationProblem sp(problem, spec, s.baseline.metrics, scope);
   s.variable_names = sp.space().names();
-  const Vector baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
-  s.baseline_objectives.assign(baseline_fitness.begin(),
-                               baseline_fitness.begin() + static_cast<std::ptrdiff_t>(nobj));
   s.archive = ParetoArchive(nobj);
 
   // Known designs (e.g. a tuned best.json) as starting points.
@@ -381,11 +376,16 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
                         Fmt(diff, "%.3g"));
     initial_x.push_back(x);
   }
-  const json meta = {{"spec", spec.source},
+  // The budget is not part of the journal's identity: --resume with a larger
+  // budget extends a finished run (the method replays and goes on).
+  json journal_spec = spec.source;
+  journal_spec.erase("budget");
+  const json meta = {{"spec", journal_spec},
                      {"problem", base_json},
                      {"seed", spec.seed},
                      {"initial", initial_x},
-                     {"format", "petune-pareto-journal-1"}};
+                     {"reference", s.reference},
+                     {"format", "petune-pareto-journal-2"}};
   OptimizeOptions oo;
   const std::unique_ptr<Journal> journal =
       options.journal_path.empty()
@@ -400,17 +400,6 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   oo.stop = options.stop;
   oo.constraint_tolerance = options.constraint_tolerance;
   EvaluationLog log(evaluator, oo);
-
-  // Reference point (docs/pareto.md).
-  bool have_reference = !settings.reference.empty();
-  if (have_reference) {
-    s.reference = settings.reference;
-    s.reference_rule = "spec (pareto.reference)";
-  } else if (s.baseline.status == objectives::EvaluationStatus::kOk) {
-    for (double b : s.baseline_objectives) s.reference.push_back(b > 0 ? 1.1 * b : 1.0);
-    s.reference_rule = "1.1 x the starting design's objectives";
-    have_reference = true;
-  }
 
   std::size_t harvested = 0;
   std::int64_t generation = 0;
@@ -438,6 +427,8 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     e.evaluations = log.size();
     e.front_size = s.archive.size();
     e.hypervolume = have_reference ? s.archive.Hypervolume(s.reference) : 0.0;
+    e.hypervolume_default_rule =
+        s.default_reference.empty() ? 0.0 : s.archive.Hypervolume(s.default_reference);
     s.hypervolume.push_back(e);
     if (options.on_generation) {
       ParetoProgress p;
@@ -455,107 +446,45 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     ++generation;
   };
 
-  const unsigned seed32 = static_cast<unsigned>(spec.seed & 0xffffffffu);
-  const Vector lower = sp.space().lower(), upper = sp.space().upper();
-  const std::size_t dim = lower.size();
-  const Vector x0 = sp.space().Initial();
-  std::vector<Vector> starts{x0};
-  for (const Vector& x : initial_x) starts.push_back(x);
-  // The evaluations of the initial designs are first[1], first[2], ...
-  auto note_initial = [&](const std::vector<const EvaluationRecord*>& first) {
+  internal::ParetoSearchContext context{settings, spec, sp, log, s.archive};
+  context.starts.push_back(sp.space().Initial());
+  for (const Vector& x : initial_x) context.starts.push_back(x);
+  context.reference = s.scope;
+  context.baseline_objectives = s.baseline_objectives;
+  context.tolerance = options.constraint_tolerance;
+  context.planned_budget = spec_in.budget;
+  context.tied_evaluations =
+      std::llround(settings.tied_fraction * static_cast<double>(spec_in.budget));
+  // The evaluations of the initial designs are starts[1], starts[2], ...
+  context.on_starts = [&](const std::vector<const EvaluationRecord*>& first) {
     for (std::size_t k = 1; k < first.size() && k <= options.initial_designs.size(); ++k)
       s.initial_points.push_back({options.initial_designs[k - 1].label, first[k]->index});
   };
-
+  context.after_generation = harvest;
+  context.notes = &s.notes;
   if (settings.algorithm == "epsilon") {
-    // ε-constraint sweep: minimise objective 0 subject to objective 1 <= ε for
-    // ε from 1.0 down to 0.5 x the starting design's value (objectives beyond
-    // the second stay free), each from the starting design. The sub-runs
-    // evaluate through `log` (LoggedEpsilonProblem), one point at a time.
-    const std::vector<const EvaluationRecord*> first = log.Evaluate(starts);
-    const EvaluationRecord* start_record = first.empty() ? nullptr : first[0];
-    note_initial(first);
-    harvest();
-    const std::int64_t per = std::max<std::int64_t>(
-        1, (spec.budget - log.size()) / static_cast<std::int64_t>(settings.epsilon_steps));
-    MethodSpec method;
-    method.name = settings.epsilon_method;
-    method.initial_step = 0.2;
-    const double b1 = s.baseline_objectives[1];
-    ThreadPool serial(1);  // the sub-run calls the log from this thread only
-    for (int k = 0; k < settings.epsilon_steps && !log.Exhausted() && !log.StopRequested(); ++k) {
-      const double eps = b1 * (1.0 - 0.5 * k / (settings.epsilon_steps - 1));
-      const LoggedEpsilonProblem ep(sp, log, start_record, eps, spec.metrics.failure_value);
-      OptimizeOptions so;
-      so.budget = std::min(per, spec.budget - log.size());
-      so.seed = spec.seed + static_cast<std::uint64_t>(k);
-      so.pool = &serial;
-      so.stop = [&log] { return log.StopRequested() || log.Exhausted(); };
-      so.constraint_tolerance = options.constraint_tolerance;
-      const OptimizeSummary sub = Optimize(ep, method, x0, so);
-      harvest();
-      if (sub.status == "stopped") break;
-    }
+    internal::RunEpsilonSweep(context);
   } else {
-    LogUdp udp;
-    udp.log = &log;
-    udp.nobj = nobj;
-    udp.lower = lower;
-    udp.upper = upper;
-    udp.failure = spec.metrics.failure_value;
-    udp.tolerance = options.constraint_tolerance;
-    const pagmo::problem prob(udp);
-    // Initial population: the starting design, the given initial designs,
-    // then uniform points.
-    std::mt19937_64 rng(spec.seed);
-    std::vector<Vector> xs = starts;
-    if (xs.size() > static_cast<std::size_t>(settings.population)) {
-      s.notes.push_back("only the first " + std::to_string(settings.population - 1) +
-                        " initial designs fit the population");
-      xs.resize(static_cast<std::size_t>(settings.population));
-    }
-    while (xs.size() < static_cast<std::size_t>(settings.population)) {
-      Vector x(dim);
-      for (std::size_t j = 0; j < dim; ++j) {
-        const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-        x[j] = lower[j] + u * (upper[j] - lower[j]);
-      }
-      xs.push_back(std::move(x));
-    }
-    const std::vector<const EvaluationRecord*> first = log.Evaluate(xs);
-    pagmo::population pop(prob, 0u, seed32);
-    for (std::size_t i = 0; i < first.size(); ++i) pop.push_back(xs[i], udp.Objectives(first[i]));
-    note_initial(first);
-    harvest();
-    const auto pop_size = static_cast<std::int64_t>(settings.population);
-    if (static_cast<std::int64_t>(first.size()) == pop_size) {
-      pagmo::algorithm algo;
-      if (settings.algorithm == "nsga2") {
-        pagmo::nsga2 a(1u, 0.95, 10., 1.0 / static_cast<double>(dim), 50., seed32);
-        a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
-        algo = pagmo::algorithm(a);
-      } else if (settings.algorithm == "nspso") {
-        pagmo::nspso a(1u, 0.6, 2.0, 2.0, 1.0, 0.5, 60u, "crowding distance", false, seed32);
-        a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
-        algo = pagmo::algorithm(a);
-      } else {
-        const auto neighbours =
-            static_cast<pagmo::population::size_type>(std::min<std::int64_t>(20, pop_size - 1));
-        algo =
-            pagmo::algorithm(pagmo::moead(1u, nobj == 2 ? "grid" : "low discrepancy", "tchebycheff",
-                                          neighbours, 1.0, 0.5, 20., 0.9, 2u, true, seed32));
-      }
-      while (!log.StopRequested() && spec.budget - log.size() >= pop_size &&
-             (settings.generations == 0 || generation <= settings.generations)) {
-        pop = algo.evolve(pop);
-        harvest();
-      }
-    }
+    internal::RunPagmoSearch(context);
   }
 
   s.history.assign(log.records().begin(), log.records().end());
   s.evaluations = log.size();
   s.replayed = log.progress().replayed;
+  for (const EvaluationRecord& r : s.history) {
+    if (r.detail.evaluation.status != objectives::EvaluationStatus::kOutOfScope) continue;
+    ++s.out_of_scope;
+    const auto it = r.detail.evaluation.metrics.find("scope_exit_time");
+    if (r.detail.evaluation.reason.find("pruned") == std::string::npos ||
+        it == r.detail.evaluation.metrics.end())
+      continue;
+    ++s.pruned;
+    const double horizon = problem.simulation.horizon;
+    const double exit = std::max(it->second, 1e-9);
+    s.pruned_simulated_time_saved += horizon - exit;
+    // Simulation cost grows about linearly with simulated time.
+    s.pruned_wall_time_saved += r.wall_time * (horizon - exit) / exit;
+  }
   s.front = s.archive.Front();
   s.knee = s.archive.Knee(s.reference);
   if (s.front.empty()) {

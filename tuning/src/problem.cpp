@@ -66,9 +66,15 @@ double ConstraintViolation(const Vector& fitness, std::size_t nobj) {
   return v;
 }
 
+bool SearchScope::active() const {
+  if (std::isfinite(message_limit) || std::isfinite(convergence_deadline)) return true;
+  return std::any_of(objective_limits.begin(), objective_limits.end(),
+                     [](double v) { return std::isfinite(v); });
+}
+
 SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec,
-                                     const objectives::MetricValues& baseline)
-    : space_(base, spec.parameters), spec_(spec) {
+                                     const objectives::MetricValues& baseline, SearchScope scope)
+    : scope_(std::move(scope)), space_(base, spec.parameters), spec_(spec) {
   for (const Constraint& c : spec_.objective.constraints) {
     if (c.baseline) {
       const auto it = baseline.find(c.metric);
@@ -134,8 +140,15 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   try {
     for (const Problem& scenario : objectives::MakeScenarios(problem, spec_.scenarios)) {
       const Simulator simulator(scenario);
-      const SimulationResult result = simulator.Simulate(RunOptions{trajectories_, false});
+      RunOptions run;
+      run.record_trajectories = trajectories_;
+      run.record_event_times = false;
+      run.message_limit = scope_.message_limit;
+      run.convergence_deadline = scope_.convergence_deadline;
+      run.stop_out_of_scope = scope_.prune;
+      const SimulationResult result = simulator.Simulate(run);
       Evaluation e = objectives::EvaluateResult(scenario, result, options);
+      MarkOutOfScope(e, scenario.simulation.horizon);
       if (trajectories_ && e.status != EvaluationStatus::kDiverged) {
         AddDecayMetrics(result, &e.metrics);
       }
@@ -156,6 +169,20 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   Evaluation out = objectives::AggregateEvaluations(evaluations, spec_.scenarios.aggregate);
   for (const auto& [k, v] : margins) out.metrics[k] = v;
   return out;
+}
+
+void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon) const {
+  // Objectives without a simulation-time limit are checked at the end.
+  if (e.status != EvaluationStatus::kOk || scope_.objective_limits.empty()) return;
+  for (std::size_t k = 0; k < scope_.objective_limits.size(); ++k) {
+    const std::string& name = spec_.objective.objectives.at(k);
+    if (Metric(e.metrics, name) > scope_.objective_limits[k]) {
+      e.status = EvaluationStatus::kOutOfScope;
+      e.reason = "out of scope: " + name + " above " + std::to_string(scope_.objective_limits[k]);
+      e.metrics["scope_exit_time"] = horizon;
+      return;
+    }
+  }
 }
 
 EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {

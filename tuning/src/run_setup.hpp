@@ -34,4 +34,10 @@ inline TuningSpec WithSeed(TuningSpec spec, const std::optional<std::uint64_t>& 
   return spec;
 }
 
+// The spec with `budget` (when given) as its budget (--budget).
+inline TuningSpec WithBudget(TuningSpec spec, const std::optional<std::int64_t>& budget) {
+  if (budget) spec.budget = *budget;
+  return spec;
+}
+
 }  // namespace petune::tuning::internal

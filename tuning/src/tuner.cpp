@@ -42,7 +42,8 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   if (!spec_in.objective.objectives.empty())
     throw InputError("objective.minimize",
                      "a list of objectives is multi-objective: use petune pareto");
-  const TuningSpec spec = internal::WithSeed(spec_in, options.seed);
+  const TuningSpec spec =
+      internal::WithBudget(internal::WithSeed(spec_in, options.seed), options.budget);
   TuneSummary s;
   s.seed = spec.seed;
   s.start_problem = problem;
@@ -52,10 +53,14 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   s.baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
   s.variable_names = sp.space().names();
 
-  const json meta = {{"spec", spec.source},
+  // The budget is not part of the journal's identity: --resume --budget N
+  // extends a finished run.
+  json journal_spec = spec.source;
+  journal_spec.erase("budget");
+  const json meta = {{"spec", journal_spec},
                      {"problem", io::ProblemToJson(problem)},
                      {"seed", spec.seed},
-                     {"format", "petune-journal-1"}};
+                     {"format", "petune-journal-2"}};
   OptimizeOptions oo;
   const std::unique_ptr<Journal> journal =
       options.journal_path.empty()

@@ -49,34 +49,10 @@ std::string Indexed(const std::string& path, std::size_t index) {
   throw InputError(path, message);
 }
 
-// User text in a message or path with its control characters escaped ("\n"),
-// so that the message stays one line (a JSON key may hold any character).
-std::string Printable(std::string_view text) {
-  std::string printable;
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20) {
-      printable += c;
-    } else if (c == '\n') {
-      printable += "\\n";
-    } else if (c == '\r') {
-      printable += "\\r";
-    } else if (c == '\t') {
-      printable += "\\t";
-    } else {
-      constexpr char kHex[] = "0123456789abcdef";
-      printable += "\\x";
-      printable += kHex[byte >> 4];
-      printable += kHex[byte & 0xf];
-    }
-  }
-  return printable;
-}
-
 // Appended piece by piece: GCC 12 gives a false -Wrestrict on "'" + std::string.
 std::string Quoted(std::string_view text) {
   std::string quoted = "'";
-  quoted += Printable(text);
+  quoted += text;
   quoted += '\'';
   return quoted;
 }
@@ -201,7 +177,7 @@ void CheckKeys(const json& object, const std::string& path,
           " (allowed here: " + JoinNames(std::vector<std::string>(allowed.begin(), allowed.end())) +
           ")";
     }
-    Fail(Join(path, Printable(key)), message);
+    Fail(Join(path, key), message);  // InputError escapes control characters
   }
 }
 

@@ -16,13 +16,42 @@ class Error : public std::runtime_error {
 // The input (problem file, override, spec) is invalid. `path` names the
 // field in the file's terms, e.g. "system.followers[2].A"; what() is the
 // one-line message "path: problem".
+// Control characters of the path and the message (user text such as a JSON
+// key or a --set assignment may hold any) are escaped ("\n", "\x01"), so
+// what() is always one line.
 class InputError : public Error {
  public:
-  InputError(std::string path, const std::string& message)
-      : Error(path.empty() ? message : path + ": " + message), path_(std::move(path)) {}
+  InputError(const std::string& path, const std::string& message)
+      : InputError(OneLine(path), OneLine(message), 0) {}
   const std::string& path() const { return path_; }
 
+  // `text` with its control characters escaped: \n, \r, \t, else \xNN.
+  static std::string OneLine(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+      const auto byte = static_cast<unsigned char>(c);
+      if (byte >= 0x20) {
+        out += c;
+      } else if (c == '\n') {
+        out += "\\n";
+      } else if (c == '\r') {
+        out += "\\r";
+      } else if (c == '\t') {
+        out += "\\t";
+      } else {
+        constexpr char kHex[] = "0123456789abcdef";
+        out += "\\x";
+        out += kHex[byte >> 4];
+        out += kHex[byte & 0xf];
+      }
+    }
+    return out;
+  }
+
  private:
+  InputError(std::string path, const std::string& message, int)
+      : Error(path.empty() ? message : path + ": " + message), path_(std::move(path)) {}
   std::string path_;
 };
 

@@ -34,6 +34,7 @@ enum class SimulationStatus {
   kNotRun,     // Summary not filled yet
   kCompleted,  // reached the horizon
   kDiverged,   // a state became non-finite or exceeded the divergence limit
+  kStopped,    // ended early: out of the caller's scope (RunOptions::stop_out_of_scope)
 };
 const char* SimulationStatusName(SimulationStatus status);
 
@@ -69,6 +70,21 @@ struct Trajectories {
   std::vector<Eigen::VectorXd> e_norm;  // per follower: ‖e_i‖ (samples)
 };
 
+// The first instant at which a run left the caller's scope (RunOptions).
+enum class ScopeExitReason { kNone, kMessages, kConvergence };
+struct ScopeExit {
+  ScopeExitReason reason = ScopeExitReason::kNone;
+  double time = std::numeric_limits<double>::quiet_NaN();  // s
+  // The run at that instant (what a pruned run still knows): messages so
+  // far, max_i ‖e_i‖ at the latest step, and the convergence time it would
+  // have if the error stayed below tol from then on (NaN when it is not
+  // below tol).
+  int messages = 0;
+  double max_error = std::numeric_limits<double>::quiet_NaN();
+  double convergence_so_far = std::numeric_limits<double>::quiet_NaN();
+  bool out() const { return reason != ScopeExitReason::kNone; }
+};
+
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kNotRun;
   std::string message;  // why it diverged
@@ -92,6 +108,7 @@ struct SimulationResult {
   std::vector<InitialEstimates> final_estimates;
 
   std::vector<RoundOffWarning> warnings;
+  ScopeExit scope_exit;  // kNone unless RunOptions set a scope and the run left it
   bool has_trajectories = false;
   Trajectories trajectories;
 
@@ -104,6 +121,16 @@ struct RunOptions {
   bool record_trajectories = true;  // false: summary-only mode (for tuning)
   bool record_event_times = true;   // false: counts and min inter-event only
   double divergence_limit = 1e8;    // any state beyond this: diverged
+  // Scope (the pruning of tuning runs, docs/pareto.md). A run leaves it when
+  // it has sent more than `message_limit` messages, or when max_i ‖e_i‖ >= tol
+  // at a step after `convergence_deadline` (its convergence time, the last
+  // downward crossing of tol, then exceeds the deadline). The first such
+  // instant is SimulationResult::scope_exit; with `stop_out_of_scope` the
+  // run ends there (status kStopped), otherwise it goes on to the horizon
+  // with the same scope_exit. Both limits are off (infinite) by default.
+  double message_limit = std::numeric_limits<double>::infinity();
+  double convergence_deadline = std::numeric_limits<double>::infinity();
+  bool stop_out_of_scope = false;
 };
 
 // Per-run state and buffers of one Simulator (opaque). Create it with

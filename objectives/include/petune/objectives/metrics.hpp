@@ -22,6 +22,8 @@ using MetricValues = std::map<std::string, double>;
 enum class EvaluationStatus {
   kOk,            // simulated to the horizon and converged
   kNotConverged,  // completed, but max_i ‖e_i‖ did not stay below the tolerance
+  kOutOfScope,    // left the run's scope (RunOptions: too many messages, or not converged
+                  // by the deadline); pruned when the simulation stopped there
   kDiverged,      // non-finite or exploding state
   kUncertified,   // the design fails the theory's checks (required certificate)
   kInvalid,       // the design could not be built (e.g. unassignable poles)
@@ -47,7 +49,10 @@ struct MetricsOptions {
 const std::vector<std::string>& MetricNames();
 bool IsMetricName(const std::string& name, int followers);
 
-// Metrics of one completed or diverged simulation of `problem`.
+// Metrics of one completed, stopped or diverged simulation of `problem`. A run
+// that left its scope (SimulationResult::scope_exit) is kOutOfScope with the
+// metric "scope_exit_time" (s) besides the others (those of a stopped run
+// count up to the stop).
 struct Evaluation {
   EvaluationStatus status = EvaluationStatus::kInvalid;
   std::string reason;  // why it is not "ok" ("" when ok)

@@ -70,6 +70,21 @@ struct ParetoSettings {
   Vector reference;                      // hypervolume reference point; empty: the default rule
   int epsilon_steps = 8;                 // epsilon: levels of the second objective
   std::string epsilon_method = "sbplx";  // epsilon: the NLopt local method
+  // pagmo algorithms: the share of the budget spent first in the tied space
+  // (every per-follower parameter one shared value; docs/pareto.md); 0: off.
+  double tied_fraction = 0.4;
+  // nsga2: crossover probability and the SBX / polynomial-mutation
+  // distribution indices (mutation probability 1 / dimension).
+  double crossover = 0.95, eta_c = 10.0, eta_m = 50.0;
+  // With a reference point: designs outside its box are out of scope (never
+  // on the front; the search sees them as worse than any point inside), and
+  // with `prune` their simulations stop as soon as that is certain.
+  bool scope = true;
+  bool prune = true;
+  // The scope's box is the reference point times this factor per objective
+  // (>= 1): a margin beyond the reference lets the search approach the box
+  // from outside.
+  double scope_factor = 1.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -106,6 +121,9 @@ struct ParetoOptions {
   std::function<void(const ParetoProgress&)> on_generation;  // after each generation
   double constraint_tolerance = 1e-12;         // spec constraints g <= this are satisfied
   std::vector<InitialDesign> initial_designs;  // evaluated right after the starting design
+  Vector reference;                    // overrides pareto.reference (--reference); empty: none
+  bool prune = true;                   // false: no pruning whatever the spec says (--no-prune)
+  std::optional<std::int64_t> budget;  // overrides the spec's budget (--budget; extends on resume)
   bool IsValid(std::string* error) const;
 };
 
@@ -113,7 +131,8 @@ struct HypervolumeEntry {
   std::int64_t generation = 0;
   std::int64_t evaluations = 0;
   std::size_t front_size = 0;
-  double hypervolume = 0.0;
+  double hypervolume = 0.0;               // at ParetoSummary::reference
+  double hypervolume_default_rule = 0.0;  // at ParetoSummary::default_reference
 };
 
 struct ParetoSummary {
@@ -124,6 +143,11 @@ struct ParetoSummary {
   std::vector<std::string> variable_names;
   Vector reference;  // the hypervolume reference point used
   std::string reference_rule;
+  Vector default_reference;  // 1.1 x the starting design's objectives (empty: it failed)
+  Vector scope;              // the search scope's box (empty: none)
+  std::int64_t out_of_scope = 0, pruned = 0;  // evaluations
+  double pruned_simulated_time_saved = 0.0;   // s of simulated time not run
+  double pruned_wall_time_saved = 0.0;        // s, estimated (cost linear in simulated time)
   ParetoArchive archive;
   std::vector<ParetoPoint> front;  // archive.Front()
   std::int64_t knee = -1;          // index into front

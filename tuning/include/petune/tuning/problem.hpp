@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -48,6 +49,21 @@ class TuningProblem {
 // A constraint vector is satisfied when every entry is ≤ tolerance.
 double ConstraintViolation(const Vector& fitness, std::size_t nobj);
 
+// The region a search cares about (petune pareto's reference box): a design
+// with more than `message_limit` messages or a convergence time above
+// `convergence_deadline` in any scenario, or any objective above its entry of
+// `objective_limits`, is out of scope (status kOutOfScope, never feasible).
+// With `prune`, its simulation stops as soon as that is certain; the fitness
+// of an out-of-scope design depends only on when it left the scope
+// (scope_exit_time), so pruning changes no search and no front.
+struct SearchScope {
+  double message_limit = std::numeric_limits<double>::infinity();
+  double convergence_deadline = std::numeric_limits<double>::infinity();
+  std::vector<double> objective_limits;  // per objective; empty or +inf: none
+  bool prune = true;
+  bool active() const;
+};
+
 // The simulation-based problem of a tuning spec: x -> design (ParameterSpace)
 // -> scenarios -> simulations -> metrics -> weighted objective + constraints.
 class SimulationProblem final : public TuningProblem {
@@ -55,7 +71,7 @@ class SimulationProblem final : public TuningProblem {
   // `baseline` holds the starting design's metrics for constraints written
   // "metric <= baseline" (EvaluateBaseline computes them).
   SimulationProblem(const Problem& base, const TuningSpec& spec,
-                    const objectives::MetricValues& baseline);
+                    const objectives::MetricValues& baseline, SearchScope scope = {});
 
   Vector fitness(const Vector& x) const override { return Evaluate(x).fitness; }
   std::pair<Vector, Vector> get_bounds() const override;
@@ -75,8 +91,11 @@ class SimulationProblem final : public TuningProblem {
   const TuningSpec& spec() const { return spec_; }
   // The resolved constraint limits (baseline substituted).
   const std::vector<double>& limits() const { return limits_; }
+  const SearchScope& scope() const { return scope_; }
 
  private:
+  void MarkOutOfScope(objectives::Evaluation& e, double horizon) const;
+  SearchScope scope_;
   ParameterSpace space_;
   TuningSpec spec_;
   std::vector<double> limits_;

@@ -21,6 +21,7 @@ struct TuneOptions {
   std::string journal_path;                          // "" = no journal (resume impossible)
   bool resume = false;                               // continue the journal at journal_path
   std::optional<std::uint64_t> seed;                 // overrides the spec's seed
+  std::optional<std::int64_t> budget;                // overrides the spec's budget (extends on resume)
   std::function<bool()> stop;                        // polled before each evaluation batch
   std::function<void(const Progress&)> on_progress;  // after each evaluation
   // A candidate is feasible when every normalised constraint g <= this: it

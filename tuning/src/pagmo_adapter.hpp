@@ -1,0 +1,90 @@
+// Private to petune::tuning: the one pagmo2 user-defined problem (UDP) that
+// tune's pagmo methods and pareto's algorithms share. Every fitness call goes
+// through the run's EvaluationLog (budget, stop, journal, replay), batches
+// through the BatchEvaluator's thread pool. A UDP may search a reduced
+// space (the tied stage, TiedMap) whose points it expands before evaluating.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <pagmo/problem.hpp>
+#include <pagmo/threading.hpp>
+#include <pagmo/types.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "petune/tuning/optimizer.hpp"
+#include "petune/tuning/problem.hpp"
+
+namespace petune::tuning::internal {
+
+// The tied form of a parameter space: every per-follower parameter that
+// covers all followers with one width becomes one shared variable (block),
+// the others stay as they are. `source[k]` lists the full-space variables
+// that tied variable k sets.
+class TiedMap {
+ public:
+  explicit TiedMap(const ParameterSpace& full);
+  std::size_t tied_dimension() const { return source_.size(); }
+  std::size_t full_dimension() const { return full_dim_; }
+  bool reduces() const { return source_.size() < full_dim_; }
+  Vector Expand(const Vector& tied) const;
+  // The mean over the followers of each tied variable (exact for a design
+  // whose followers share their values).
+  Vector Project(const Vector& full) const;
+  const Vector& lower() const { return lower_; }
+  const Vector& upper() const { return upper_; }
+
+ private:
+  std::size_t full_dim_ = 0;
+  std::vector<std::vector<std::size_t>> source_;
+  Vector lower_, upper_;
+};
+
+// What the pagmo algorithms see of an evaluation (minimised objectives).
+struct FitnessRule {
+  std::size_t nobj = 1;
+  double failure = 1e9;    // cap of every objective
+  double tolerance = 0.0;  // spec constraints g <= tolerance hold
+  // Single-objective pagmo methods (tune): fitness[0] plus failure × the
+  // normalised constraint violation (pagmo's unconstrained algorithms).
+  // Multi-objective: the same penalty on every objective.
+  bool penalise_constraints = true;
+  // A design that left the search scope (SearchScope) during its simulation
+  // is placed where what is known at the exit puts it, outside the scope's
+  // box, so the search can approach the box from outside: messages so far
+  // extrapolated to the horizon; the convergence time it had reached, or the
+  // exit time (scaled up by how far the error was above tol); any other
+  // objective reference[k] + max(|reference[k]|, 1) · (1 − t_exit / horizon).
+  // Only what a pruned run knows is used, so pruning changes nothing.
+  // Empty reference: no scope.
+  Vector reference;
+  std::vector<std::string> names;  // the objectives' metric names
+  double horizon = 1.0;
+  double tol = 0.02;  // the convergence tolerance
+
+  Vector Objectives(const EvaluationRecord* r) const;
+};
+
+struct LogUdp {
+  EvaluationLog* log = nullptr;
+  FitnessRule rule;
+  Vector lower, upper;            // of the searched space
+  const TiedMap* tied = nullptr;  // non-null: the searched space is the tied one
+
+  Vector ToFull(const Vector& x) const { return tied == nullptr ? x : tied->Expand(x); }
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    const std::vector<const EvaluationRecord*> r = log->Evaluate({ToFull(x)});
+    return rule.Objectives(r.empty() ? nullptr : r[0]);
+  }
+  pagmo::vector_double batch_fitness(const pagmo::vector_double& dvs) const;
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
+    return {lower, upper};
+  }
+  pagmo::vector_double::size_type get_nobj() const { return rule.nobj; }
+  pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
+  std::string get_name() const { return "petune problem"; }
+};
+
+}  // namespace petune::tuning::internal

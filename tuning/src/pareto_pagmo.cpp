@@ -1,0 +1,182 @@
+// petune pareto's pagmo2 algorithms (NSGA-II, MOEA/D, NSPSO) on the run's
+// EvaluationLog, with an optional tied stage (docs/pareto.md): the first
+// `tied_fraction` of the budget searches the space in which every
+// per-follower parameter is one value shared by all followers (a much
+// smaller space that holds the coordinated designs, e.g. all thresholds
+// large: the low-communication end of the front); the rest searches the full
+// space from a population seeded with the front found so far.
+#include <algorithm>
+#include <memory>
+#include <pagmo/algorithm.hpp>
+#include <pagmo/algorithms/moead.hpp>
+#include <pagmo/algorithms/nsga2.hpp>
+#include <pagmo/algorithms/nspso.hpp>
+#include <pagmo/batch_evaluators/member_bfe.hpp>
+#include <pagmo/bfe.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+#include <pagmo/utils/multi_objective.hpp>
+#include <random>
+
+#include "pagmo_adapter.hpp"
+#include "pareto_search.hpp"
+
+namespace petune::tuning::internal {
+namespace {
+
+pagmo::algorithm MakeAlgorithm(const ParetoSettings& settings, std::size_t dim, std::size_t nobj,
+                               unsigned seed) {
+  const auto pop_size = static_cast<std::int64_t>(settings.population);
+  if (settings.algorithm == "nsga2") {
+    pagmo::nsga2 a(1u, settings.crossover, settings.eta_c, 1.0 / static_cast<double>(dim),
+                   settings.eta_m, seed);
+    a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
+    return pagmo::algorithm(a);
+  }
+  if (settings.algorithm == "nspso") {
+    pagmo::nspso a(1u, 0.6, 2.0, 2.0, 1.0, 0.5, 60u, "crowding distance", false, seed);
+    a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
+    return pagmo::algorithm(a);
+  }
+  const auto neighbours =
+      static_cast<pagmo::population::size_type>(std::min<std::int64_t>(20, pop_size - 1));
+  return pagmo::algorithm(pagmo::moead(1u, nobj == 2 ? "grid" : "low discrepancy", "tchebycheff",
+                                       neighbours, 1.0, 0.5, 20., 0.9, 2u, true, seed));
+}
+
+Vector Uniform(std::mt19937_64& rng, const Vector& lower, const Vector& upper) {
+  Vector x(lower.size());
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    x[j] = lower[j] + u * (upper[j] - lower[j]);
+  }
+  return x;
+}
+
+}  // namespace
+
+void RunPagmoSearch(ParetoSearchContext& c) {
+  const ParetoSettings& settings = c.settings;
+  const SimulationProblem& sp = c.problem;
+  EvaluationLog& log = c.log;
+  const std::size_t nobj = sp.get_nobj();
+  const auto pop_size = static_cast<std::size_t>(settings.population);
+  const unsigned seed32 = static_cast<unsigned>(c.spec.seed & 0xffffffffu);
+  std::mt19937_64 rng(c.spec.seed);
+
+  LogUdp full;
+  full.log = &log;
+  full.rule.nobj = nobj;
+  full.rule.failure = c.spec.metrics.failure_value;
+  full.rule.tolerance = c.tolerance;
+  full.rule.reference = c.reference;
+  full.rule.horizon = sp.space().base().simulation.horizon;
+  full.rule.tol = sp.space().base().simulation.convergence_tol;
+  full.rule.names = c.spec.objective.objectives;
+  full.lower = sp.space().lower();
+  full.upper = sp.space().upper();
+
+  const TiedMap tied_map(sp.space());
+  const bool staged = c.tied_evaluations > 0 && tied_map.reduces();
+  LogUdp tied = full;
+  tied.tied = &tied_map;
+  tied.lower = tied_map.lower();
+  tied.upper = tied_map.upper();
+  const LogUdp& first_udp = staged ? tied : full;
+
+  // Initial population: the starting design, the initial designs, then
+  // uniform points (of the tied space in the tied stage). A start enters the
+  // tied population only when it is a tied point itself.
+  std::vector<Vector> xs = c.starts;  // full space
+  if (xs.size() > pop_size) {
+    if (c.notes != nullptr)
+      c.notes->push_back("only the first " + std::to_string(pop_size - 1) +
+                         " initial designs fit the population");
+    xs.resize(pop_size);
+  }
+  const std::size_t nstarts = xs.size();
+  std::vector<Vector> members;  // the population's coordinates (searched space)
+  std::vector<std::size_t> member_of;  // index into xs
+  for (std::size_t k = 0; k < nstarts; ++k) {
+    if (!staged) {
+      members.push_back(xs[k]);
+      member_of.push_back(k);
+    } else {
+      const Vector t = tied_map.Project(xs[k]);
+      if (tied_map.Expand(t) == xs[k]) {
+        members.push_back(t);
+        member_of.push_back(k);
+      }
+    }
+  }
+  while (members.size() < pop_size) {
+    members.push_back(Uniform(rng, first_udp.lower, first_udp.upper));
+    member_of.push_back(xs.size());
+    xs.push_back(first_udp.ToFull(members.back()));
+  }
+  const std::vector<const EvaluationRecord*> first = log.Evaluate(xs);
+  if (c.on_starts) {
+    std::vector<const EvaluationRecord*> s(first.begin(),
+                                           first.begin() + std::min(first.size(), nstarts));
+    c.on_starts(s);
+  }
+  c.after_generation();
+  if (first.size() < xs.size()) return;  // budget or stop
+
+  const pagmo::problem first_problem(first_udp);
+  pagmo::population pop(first_problem, 0u, seed32);
+  for (std::size_t k = 0; k < members.size(); ++k)
+    pop.push_back(members[k], first_udp.rule.Objectives(first[member_of[k]]));
+
+  std::int64_t generation = 0;
+  auto evolve = [&](pagmo::algorithm& algo, pagmo::population& p, std::int64_t until) {
+    while (!log.StopRequested() && log.size() < until &&
+           c.spec.budget - log.size() >= static_cast<std::int64_t>(pop_size) &&
+           (settings.generations == 0 || generation < settings.generations)) {
+      p = algo.evolve(p);
+      ++generation;
+      c.after_generation();
+    }
+  };
+
+  if (staged) {
+    pagmo::algorithm algo = MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32);
+    evolve(algo, pop, c.tied_evaluations);
+    // The full-space population: the front so far (evenly spread along it
+    // when larger than the population), then the tied population's best.
+    const pagmo::problem full_problem(full);
+    pagmo::population next(full_problem, 0u, seed32 + 1u);
+    const std::vector<ParetoPoint> front = c.archive.Front();
+    const std::size_t take = std::min(front.size(), pop_size);
+    std::vector<Vector> chosen;
+    for (std::size_t k = 0; k < take; ++k) {
+      const std::size_t i =
+          take == 1 ? 0 : k * (front.size() - 1) / (take - 1);
+      const EvaluationRecord& r = log.records()[static_cast<std::size_t>(front[i].id)];
+      if (std::find(chosen.begin(), chosen.end(), r.x) != chosen.end()) continue;
+      chosen.push_back(r.x);
+      next.push_back(r.x, full.rule.Objectives(&r));
+    }
+    const std::vector<pagmo::vector_double::size_type> best =
+        pagmo::select_best_N_mo(pop.get_f(), pop.size());
+    for (auto i : best) {
+      if (next.size() >= pop_size) break;
+      const Vector x = tied_map.Expand(pop.get_x()[i]);
+      if (std::find(chosen.begin(), chosen.end(), x) != chosen.end()) continue;
+      chosen.push_back(x);
+      next.push_back(x, pop.get_f()[i]);
+    }
+    // Short of distinct points: uniform ones.
+    std::vector<Vector> fill;
+    while (next.size() + fill.size() < pop_size) fill.push_back(Uniform(rng, full.lower, full.upper));
+    const std::vector<const EvaluationRecord*> filled = log.Evaluate(fill);
+    if (filled.size() < fill.size()) return;
+    for (std::size_t k = 0; k < fill.size(); ++k)
+      next.push_back(fill[k], full.rule.Objectives(filled[k]));
+    pop = std::move(next);
+  }
+  pagmo::algorithm algo = MakeAlgorithm(settings, full.lower.size(), nobj, seed32);
+  evolve(algo, pop, c.spec.budget);
+}
+
+}  // namespace petune::tuning::internal

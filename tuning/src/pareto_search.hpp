@@ -1,0 +1,49 @@
+// Private to petune::tuning: the search algorithms of petune pareto, each
+// driving the run's EvaluationLog (docs/pareto.md). RunPareto sets up the
+// context (scope, journal, archive) and harvests the log after every
+// generation through `after_generation`.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "petune/tuning/optimizer.hpp"
+#include "petune/tuning/pareto.hpp"
+#include "petune/tuning/problem.hpp"
+
+namespace petune::tuning::internal {
+
+struct ParetoSearchContext {
+  ParetoSearchContext(const ParetoSettings& settings_, const TuningSpec& spec_,
+                      const SimulationProblem& problem_, EvaluationLog& log_,
+                      const ParetoArchive& archive_)
+      : settings(settings_), spec(spec_), problem(problem_), log(log_), archive(archive_) {}
+  const ParetoSettings& settings;
+  const TuningSpec& spec;
+  const SimulationProblem& problem;
+  EvaluationLog& log;
+  const ParetoArchive& archive;
+  std::vector<Vector> starts;  // the starting design, then the initial designs
+  Vector reference;            // the search scope's box (empty: no scope)
+  Vector baseline_objectives;  // the starting design's (the ε levels)
+  double tolerance = 0.0;      // spec constraints
+  // Evaluations of the tied stage (RunPagmoSearch) and the budget the
+  // ε-sweep divides: from the spec's own budget, so that --resume with a
+  // larger budget replays the run and extends it.
+  std::int64_t tied_evaluations = 0;
+  std::int64_t planned_budget = 0;
+  // The evaluations of `starts` (in order), as soon as they are known.
+  std::function<void(const std::vector<const EvaluationRecord*>&)> on_starts;
+  std::function<void()> after_generation;  // harvest the log into the archive
+  std::vector<std::string>* notes = nullptr;
+};
+
+// nsga2, moead, nspso (pagmo2), with the tied stage first when
+// settings.tied_fraction > 0 and the space has per-follower parameters.
+void RunPagmoSearch(ParetoSearchContext& context);
+
+// The NLopt ε-constraint sweep.
+void RunEpsilonSweep(ParetoSearchContext& context);
+
+}  // namespace petune::tuning::internal
