@@ -13,6 +13,12 @@ add_library(petune_tuning
   src/tuner.cpp
   src/design.cpp
   src/pareto.cpp
+  src/export.cpp
+  src/export_c.cpp
+  src/export_c_header.cpp
+  src/export_c_runtime.cpp
+  src/export_c_example.cpp
+  src/export_design_header.cpp
 )
 add_library(petune::tuning ALIAS petune_tuning)
 target_include_directories(petune_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

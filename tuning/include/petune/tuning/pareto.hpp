@@ -19,6 +19,7 @@
 
 #include "petune/core/model.hpp"
 #include "petune/objectives/metrics.hpp"
+#include "petune/tuning/export.hpp"  // DesignCHeader (moved to export_c.cpp)
 #include "petune/tuning/optimizer.hpp"
 #include "petune/tuning/spec.hpp"
 
@@ -167,7 +168,5 @@ const nlohmann::json& PickFrontPoint(const nlohmann::json& front, const std::str
 nlohmann::json PointProblemJson(const nlohmann::json& front, const nlohmann::json& point);
 nlohmann::json PointProvenance(const nlohmann::json& front, const nlohmann::json& point,
                                const std::string& version);
-// A C header with the design constants (one struct per follower).
-std::string DesignCHeader(const Problem& problem, const nlohmann::json& provenance);
 
 }  // namespace petune::tuning
