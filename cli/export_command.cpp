@@ -1,14 +1,17 @@
-// `petune export DIR --pick knee|best:METRIC|ID [--format json|c-header] [-o FILE]`
+// `petune export SOURCE [--pick knee|best:METRIC|ID] [--format json|c-header|c] [-o OUT]`
 //
-// DIR is a pareto output directory (the picked front point) or a tune one
-// (its best.json; --pick best, the default there).
+// SOURCE is a pareto output directory (the picked front point), a tune one
+// (its best.json; --pick best, the default there), a simulate output
+// directory (its problem.json) or a problem file (e.g. `petune design --out`).
 // json: a complete problem file of the design (`petune simulate` reproduces
-// its metrics exactly) and, next to it, FILE.provenance.json (petune
-// version, spec hash, seed, metrics, certificate margins); without -o the
-// problem goes to stdout and the provenance is not written.
-// c-header: the design constants, one struct per follower.
+// its metrics exactly), one matrix row per line, and, next to it,
+// FILE.provenance.json (petune version, source, spec hash, seed, metrics,
+// certificate margins); without -o the problem goes to stdout and the
+// provenance is not written.
+// c-header: the design constants, matrices, graph and options.
+// c: the deployable controller (docs/deploy.md): OUT is a directory that
+// receives petune_controller.h, petune_controller.c and petune_example.c.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,8 +20,7 @@
 #include "common.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/tuning/pareto.hpp"
-#include "petune/tuning/tuner.hpp"
+#include "petune/tuning/export.hpp"
 
 namespace petune::cli {
 namespace {
@@ -31,42 +33,33 @@ struct ExportArgs {
 };
 
 int RunExport(const ExportArgs& args) {
-  const std::filesystem::path dir(args.dir);
-  nlohmann::json problem, provenance;
-  std::string what;
-  if (std::filesystem::exists(dir / "front.json")) {
-    const nlohmann::json front = io::ReadJsonFile((dir / "front.json").string());
-    const nlohmann::json& point = tuning::PickFrontPoint(front, args.pick.value_or("knee"));
-    problem = tuning::PointProblemJson(front, point);
-    provenance = tuning::PointProvenance(front, point, PETUNE_VERSION);
-    what = "point #" + point["id"].dump();
-  } else if (std::filesystem::exists(dir / "best.json") &&
-             std::filesystem::exists(dir / "summary.json")) {
-    if (args.pick && *args.pick != "best")
-      throw InputError("--pick",
-                       "a tune directory has one design: 'best' (got '" + *args.pick + "')");
-    problem = io::ReadJsonFile((dir / "best.json").string());
-    provenance =
-        tuning::TuneProvenance(io::ReadJsonFile((dir / "summary.json").string()), PETUNE_VERSION);
-    what = "the tuned design";
-  } else {
-    throw InputError("DIR", dir.string() +
-                                ": not a petune pareto (front.json) or tune (best.json, "
-                                "summary.json) output directory");
+  const tuning::ExportSource source = tuning::LoadExportSource(args.dir, args.pick, PETUNE_VERSION);
+  if (args.format == "c") {
+    if (args.out.empty())
+      throw InputError("-o", "--format c writes three files: give a directory with -o");
+    const std::filesystem::path dir = CreateOutputDirectory(args.out, "-o");
+    const tuning::ControllerSources c =
+        tuning::ControllerC(io::ParseProblem(source.problem), source.provenance);
+    WriteTextFile(dir / "petune_controller.h", c.header);
+    WriteTextFile(dir / "petune_controller.c", c.source);
+    WriteTextFile(dir / "petune_example.c", c.example);
+    std::cerr << "petune export: " << source.what << " -> " << args.out
+              << "/{petune_controller.h, petune_controller.c, petune_example.c}\n";
+    return kExitOk;
   }
   std::string text;
   if (args.format == "json") {
-    text = problem.dump(2) + "\n";
+    text = tuning::ReadableJson(source.problem);
   } else {
-    text = tuning::DesignCHeader(io::ParseProblem(problem), provenance);
+    text = tuning::DesignCHeader(io::ParseProblem(source.problem), source.provenance);
   }
   if (args.out.empty()) {
     std::cout << text;
   } else {
     WriteTextFile(args.out, text);
     if (args.format == "json")
-      WriteTextFile(args.out + ".provenance.json", provenance.dump(2) + "\n");
-    std::cerr << "petune export: " << what << " -> " << args.out << "\n";
+      WriteTextFile(args.out + ".provenance.json", tuning::ReadableJson(source.provenance));
+    std::cerr << "petune export: " << source.what << " -> " << args.out << "\n";
   }
   return kExitOk;
 }
@@ -77,14 +70,17 @@ void RegisterExportCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<ExportArgs>();
   CLI::App* cmd = app.add_subcommand(
       "export",
-      "Export a design of a pareto front or a tune run as a problem file or a C header "
-      "(docs/pareto.md)");
-  cmd->add_option("DIR", args->dir, "A petune pareto or tune output directory")->required();
+      "Export a design (pareto front point, tune result, simulate directory or problem file) "
+      "as a problem file, a C header or a deployable C controller (docs/deploy.md)");
+  cmd->add_option("SOURCE", args->dir,
+                  "A petune pareto, tune or simulate output directory, or a problem file")
+      ->required();
   cmd->add_option("--pick", args->pick,
                   "pareto: knee (default), best:METRIC or a point id; tune: best (default)");
-  cmd->add_option("--format", args->format, "json (default) or c-header")
-      ->check(CLI::IsMember({"json", "c-header"}));
-  cmd->add_option("-o,--output", args->out, "Output file (default: stdout)");
+  cmd->add_option("--format", args->format,
+                  "json (default), c-header, or c (controller library + example; -o DIR)")
+      ->check(CLI::IsMember({"json", "c-header", "c"}));
+  cmd->add_option("-o,--output", args->out, "Output file (c: directory; default: stdout)");
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunExport(*args); }); });
 }
 
