@@ -8,3 +8,7 @@ petune_add_test(test_tuning
   test_pareto.cpp
 )
 target_link_libraries(test_tuning PRIVATE petune::tuning)
+
+# The deployable C controller, built with cc and compared with the simulator.
+petune_add_test(test_export_c test_export_c.cpp)
+target_link_libraries(test_export_c PRIVATE petune::tuning)
