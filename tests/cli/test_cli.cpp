@@ -5,8 +5,10 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -115,6 +117,53 @@ TEST(Cli, OutDirectoryHasTrajectoriesEventsAndSummary) {
   std::ifstream summary_file(dir / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(summary_file);
   EXPECT_EQ(again["metrics"], summary["metrics"]);
+  std::filesystem::remove_all(dir);
+}
+
+// export from a simulate directory and from a `design` result: the JSON is
+// the problem itself (one matrix row per line); --format c builds and its
+// closed loop triggers as `simulate` does (tests/tuning/test_export_c.cpp
+// compares instant by instant).
+TEST(Cli, ExportSimulateDirectoryAndDesignResult) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_test_export_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string sim = (dir / "sim").string();
+  ASSERT_EQ(Petune("simulate " + kExample + " --set petm_c=true --out " + sim).status, 0);
+  const std::string json_out = (dir / "sim_export.json").string();
+  ASSERT_EQ(Petune("export " + sim + " -o " + json_out).status, 0);
+  std::ifstream exported(json_out), original(dir / "sim" / "problem.json");
+  const std::string text((std::istreambuf_iterator<char>(exported)), {});
+  EXPECT_EQ(nlohmann::json::parse(text), nlohmann::json::parse(original));
+  EXPECT_NE(text.find("[0.0, 1.0],\n"), std::string::npos) << text.substr(0, 300);
+  EXPECT_EQ(Petune("export " + sim + " --format c").status, 2);  // needs -o DIR
+  EXPECT_EQ(Petune("export " + sim + " --pick knee").status, 2);
+
+  const std::string designed = (dir / "designed.json").string();
+  ASSERT_EQ(Petune("design " + kExample + " --spec " + std::string(PETUNE_SOURCE_DIR) +
+                   "/examples/paper/design.json --out " + designed)
+                .status,
+            0);
+  const std::filesystem::path c = dir / "c";
+  ASSERT_EQ(Petune("export " + designed + " --format c -o " + c.string()).status, 0);
+  const std::string build = "cd " + c.string() +
+                            " && cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
+                            "petune_controller.c petune_example.c -lm -o loop 2>&1";
+  ASSERT_EQ(std::system(build.c_str()), 0);
+  FILE* pipe = popen((c / "loop").string().c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::array<int, 3> counts{0, 0, 0};
+  std::array<char, 256> line;
+  while (fgets(line.data(), line.size(), pipe) != nullptr)
+    if (line[0] >= 'A' && line[0] <= 'C' && line[1] == ' ') ++counts[line[0] - 'A'];
+  EXPECT_EQ(pclose(pipe), 0);
+  const nlohmann::json j = nlohmann::json::parse(Petune("simulate " + designed + " --json").out);
+  int a = 0, b = 0;
+  for (int n : j["events"]["petm_a"]) a += n;
+  for (int n : j["events"]["petm_b"]) b += n;
+  EXPECT_EQ(counts[0], a);
+  EXPECT_EQ(counts[1], b);
+  EXPECT_GT(a + b, 0);
   std::filesystem::remove_all(dir);
 }
 

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "export_c_text.hpp"
-#include "format.hpp"
+#include "export_c_format.hpp"
 #include "petune/tuning/export.hpp"
 
 namespace petune::tuning {
@@ -16,32 +16,11 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using nlohmann::json;
+using internal::CommentSafe;
 
-// Exact (round-trip) decimal form of a double for a C initializer.
-std::string Num(double v) { return internal::FormatNumber(v, "%.17g"); }
-
-// A fully bracketed initializer; an empty matrix becomes {{0}}.
-std::string Mat(const MatrixXd& m) {
-  if (m.rows() == 0 || m.cols() == 0) return "{{0}}";
-  std::ostringstream o;
-  o << "{";
-  for (Index r = 0; r < m.rows(); ++r) {
-    o << (r ? ", " : "") << "{";
-    for (Index c = 0; c < m.cols(); ++c) o << (c ? ", " : "") << Num(m(r, c));
-    o << "}";
-  }
-  o << "}";
-  return o.str();
-}
-
-std::string Vec(const VectorXd& v) {
-  if (v.size() == 0) return "{0}";
-  std::ostringstream o;
-  o << "{";
-  for (Index r = 0; r < v.size(); ++r) o << (r ? ", " : "") << Num(v(r));
-  o << "}";
-  return o.str();
-}
+std::string Num(double v) { return internal::CNumber(v); }
+std::string Mat(const Eigen::MatrixXd& m) { return internal::CMatrix(m); }
+std::string Vec(const Eigen::VectorXd& v) { return internal::CVector(v); }
 
 std::string Ints(const std::vector<int>& v) {
   if (v.empty()) return "{0}";
@@ -50,17 +29,6 @@ std::string Ints(const std::vector<int>& v) {
   for (std::size_t k = 0; k < v.size(); ++k) o << (k ? ", " : "") << v[k];
   o << "}";
   return o.str();
-}
-
-// Text safe inside a C comment: every "*/" becomes "* /".
-std::string CommentSafe(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    out += s[k];
-    if (s[k] == '*' && k + 1 < s.size() && s[k + 1] == '/') out += ' ';
-  }
-  return out;
 }
 
 // The provenance as a C comment body (" * " lines, no "*/" inside).

@@ -4,48 +4,18 @@
 #include <algorithm>
 #include <sstream>
 
-#include "format.hpp"
+#include "export_c_format.hpp"
 #include "petune/tuning/export.hpp"
 
 namespace petune::tuning {
 namespace {
 
 using nlohmann::json;
+using internal::CommentSafe;
 
-std::string Num(double v) { return internal::FormatNumber(v, "%.17g"); }
-
-std::string Mat(const Eigen::MatrixXd& m) {
-  if (m.rows() == 0 || m.cols() == 0) return "{{0}}";
-  std::ostringstream o;
-  o << "{";
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    o << (r ? ", " : "") << "{";
-    for (Eigen::Index c = 0; c < m.cols(); ++c) o << (c ? ", " : "") << Num(m(r, c));
-    o << "}";
-  }
-  o << "}";
-  return o.str();
-}
-
-std::string Vec(const Eigen::VectorXd& v) {
-  if (v.size() == 0) return "{0}";
-  std::ostringstream o;
-  o << "{";
-  for (Eigen::Index r = 0; r < v.size(); ++r) o << (r ? ", " : "") << Num(v(r));
-  o << "}";
-  return o.str();
-}
-
-// Text safe inside a C comment: every "*/" becomes "* /".
-std::string CommentSafe(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    out += s[k];
-    if (s[k] == '*' && k + 1 < s.size() && s[k + 1] == '/') out += ' ';
-  }
-  return out;
-}
+std::string Num(double v) { return internal::CNumber(v); }
+std::string Mat(const Eigen::MatrixXd& m) { return internal::CMatrix(m); }
+std::string Vec(const Eigen::VectorXd& v) { return internal::CVector(v); }
 
 // Provenance lines of the comment: the source run, its metrics and
 // certificate margins where known, then the whole record.
