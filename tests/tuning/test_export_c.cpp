@@ -222,6 +222,25 @@ TEST_F(ExportC, OptionsMatchSimulator) {
         Load(kHetero, {"petm_b_signal=output", "trigger_rule=and", "Ts.2=0.011", "horizon=8"}));
 }
 
+// The model terms the examples leave at zero: E_i v (eq:2-1), the
+// feedthroughs D_i u, Dm_i u and Fm_i v (eq:2, eq:2-2), σ ≠ 1 (eq:11, eq:12).
+TEST_F(ExportC, FeedthroughAndLeaderTermsMatchSimulator) {
+  json doc = io::ReadJsonFile(kPaper);
+  for (json& f : doc["system"]["followers"]) {
+    f["E"] = {{0.0, 0.0}, {0.2, -0.1}};
+    f["D"] = {{0.1}};
+    f["Dm"] = {{0.05}};
+    f["Fm"] = {{0.1, 0.05}};
+  }
+  doc["design"]["sigma"] = 0.8;
+  doc["design"]["rho"] = 0.9;
+  const Problem plain = io::ParseProblem(doc);
+  Check("feedthrough", plain);
+  io::ApplyOverride(doc, "petm_c=true");
+  io::ApplyOverride(doc, "iota_omega_bar=0.001");
+  Check("feedthrough_petm_c", io::ParseProblem(doc));
+}
+
 // The same code under AddressSanitizer and UndefinedBehaviorSanitizer, when
 // the compiler has them.
 TEST_F(ExportC, SanitizedBuildMatchesSimulator) {

@@ -13,6 +13,19 @@ static petune_controller_t ctrl[PETUNE_N_FOLLOWERS];
 static petune_sensor_t sensor[PETUNE_N_FOLLOWERS];
 static double x[PETUNE_N_FOLLOWERS][PETUNE_N_MAX], v[PETUNE_NV];
 static double u_stages[PETUNE_N_FOLLOWERS][4 * PETUNE_MAX_SUBSTEPS][PETUNE_M_MAX];
+/* The actuators: with PETM-C, the last omega_i received (eq:10-2). */
+static double actuator[PETUNE_N_FOLLOWERS][PETUNE_M_MAX];
+
+/* The input plant i receives now: the actuator's held value with PETM-C,
+ * else omega_i(t) (eq:10). */
+static const double *applied(int i) {
+  return PETUNE_PETM_C ? actuator[i] : petune_controller_input(&ctrl[i]);
+}
+
+/* The stage input of plant i at stage r of sub-step s. */
+static const double *stage_input(int i, long s, int r) {
+  return PETUNE_PETM_C ? actuator[i] : u_stages[i][4 * s + r];
+}
 
 /* e_i = C x + D u + F v and y_mi = Cm x + Dm u + Fm v (eq:2, eq:2-2). */
 static void outputs(int i, const double *u, double *e, double *ym) {
@@ -75,28 +88,28 @@ static void plant_step(long s, double h) {
   /* k1 at y */
   leader_rhs(v, kv);
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    plant_rhs(i, x[i], u_stages[i][4 * s], v, kx);
+    plant_rhs(i, x[i], stage_input(i, s, 0), v, kx);
     for (r = 0; r < plant[i].n; ++r) { ax[i][r] = kx[r]; px[i][r] = x[i][r] + a * kx[r]; }
   }
   for (r = 0; r < PETUNE_NV; ++r) { av[r] = kv[r]; pv[r] = v[r] + a * kv[r]; }
   /* k2 at y + (h/2) k1 */
   leader_rhs(pv, kv);
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    plant_rhs(i, px[i], u_stages[i][4 * s + 1], pv, kx);
+    plant_rhs(i, px[i], stage_input(i, s, 1), pv, kx);
     for (r = 0; r < plant[i].n; ++r) { ax[i][r] = ax[i][r] + 2.0 * kx[r]; qx[i][r] = x[i][r] + a * kx[r]; }
   }
   for (r = 0; r < PETUNE_NV; ++r) { av[r] = av[r] + 2.0 * kv[r]; qv[r] = v[r] + a * kv[r]; }
   /* k3 at y + (h/2) k2 */
   leader_rhs(qv, kv);
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    plant_rhs(i, qx[i], u_stages[i][4 * s + 2], qv, kx);
+    plant_rhs(i, qx[i], stage_input(i, s, 2), qv, kx);
     for (r = 0; r < plant[i].n; ++r) { ax[i][r] = ax[i][r] + 2.0 * kx[r]; px[i][r] = x[i][r] + h * kx[r]; }
   }
   for (r = 0; r < PETUNE_NV; ++r) { av[r] = av[r] + 2.0 * kv[r]; pv[r] = v[r] + h * kv[r]; }
   /* k4 at y + h k3 */
   leader_rhs(pv, kv);
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    plant_rhs(i, px[i], u_stages[i][4 * s + 3], pv, kx);
+    plant_rhs(i, px[i], stage_input(i, s, 3), pv, kx);
     for (r = 0; r < plant[i].n; ++r) x[i][r] = x[i][r] + h6 * (ax[i][r] + kx[r]);
   }
   for (r = 0; r < PETUNE_NV; ++r) v[r] = v[r] + h6 * (av[r] + kv[r]);
@@ -106,7 +119,7 @@ static void print_errors(double t) {
   double e[PETUNE_NE_MAX], ym[PETUNE_NY_MAX];
   int i, r;
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    outputs(i, petune_controller_input(&ctrl[i]), e, ym);
+    outputs(i, applied(i), e, ym);
     printf("e %.17g %d", t, i + 1);
     for (r = 0; r < plant[i].ne; ++r) printf(" %.17g", e[r]);
     printf("\n");
@@ -126,10 +139,13 @@ int main(void) {
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i)
     for (r = 0; r < plant[i].n; ++r) x[i][r] = plant[i].x0[r];
   /* t = 0: an event of every channel */
-  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) petune_controller_init(&ctrl[i], i, v, &msg[i]);
+  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
+    petune_controller_init(&ctrl[i], i, v, &msg[i]);
+    for (r = 0; r < plant[i].m; ++r) actuator[i][r] = petune_controller_input(&ctrl[i])[r];
+  }
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) deliver(&msg[i]);
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    outputs(i, petune_controller_input(&ctrl[i]), e, ym);
+    outputs(i, applied(i), e, ym);
     petune_sensor_init(&sensor[i], i, ym, petune_controller_vbar(&ctrl[i]), psi);
     petune_controller_receive_b(&ctrl[i], psi);
     petune_controller_start(&ctrl[i]);
@@ -150,7 +166,8 @@ int main(void) {
     t = t_next;
     /* 1) PETM-A: decisions of all agents, then the broadcasts */
     if (grid.on_a) {
-      for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) fire[i] = petune_controller_petm_a(&ctrl[i], t, &msg[i]);
+      for (i = 0; i < PETUNE_N_FOLLOWERS; ++i)
+        fire[i] = petune_controller_petm_a(&ctrl[i], t, &msg[i]);
       for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
         if (!fire[i]) continue;
         deliver(&msg[i]);
@@ -160,13 +177,16 @@ int main(void) {
     /* 2) sensor sampling and PETM-B, then PETM-C, follower by follower */
     for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
       if (!petune_grid_on_sensor(&grid, i)) continue;
-      outputs(i, petune_controller_input(&ctrl[i]), e, ym); /* held input: left limit */
+      outputs(i, applied(i), e, ym); /* the input held before the instant */
       if (petune_sensor_step(&sensor[i], t, ym,
                              PETUNE_PETM_B_OUTPUT ? NULL : petune_controller_vbar(&ctrl[i]), psi)) {
         petune_controller_receive_b(&ctrl[i], psi);
         printf("B %d %.17g\n", i + 1, t);
       }
-      if (petune_controller_sample(&ctrl[i], t, omega)) printf("C %d %.17g\n", i + 1, t);
+      if (petune_controller_sample(&ctrl[i], t, omega)) { /* PETM-C: to the actuator */
+        for (r = 0; r < plant[i].m; ++r) actuator[i][r] = omega[r];
+        printf("C %d %.17g\n", i + 1, t);
+      }
     }
     print_errors(t);
   }
