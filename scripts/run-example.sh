@@ -28,5 +28,12 @@ echo
 "$PETUNE" plot "$OUT/pareto"
 "$PETUNE" export "$OUT/pareto" --pick knee -o "$OUT/pareto/knee.json"
 "$PETUNE" export "$OUT/pareto" --pick knee --format c-header -o "$OUT/pareto/knee.h"
+# The knee as a deployable C controller (docs/deploy.md), built and run on its
+# C model of the plants and the network: the trigger counts of the simulation.
+"$PETUNE" export "$OUT/pareto" --pick knee --format c -o "$OUT/pareto/knee_c"
+cc -std=c99 -O2 "$OUT/pareto/knee_c/petune_controller.c" "$OUT/pareto/knee_c/petune_example.c" \
+   -lm -o "$OUT/pareto/knee_c/loop"
+"$OUT/pareto/knee_c/loop" | awk '$1 ~ /^[ABC]$/ { n[$1]++ }
+  END { printf "C controller (knee_c/loop): PETM-A %d, PETM-B %d, PETM-C %d triggers\n", n["A"], n["B"], n["C"] }'
 echo
 "$PETUNE" simulate "$OUT/pareto/knee.json"
