@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "export_c_text.hpp"
 #include "export_c_format.hpp"
+#include "export_c_text.hpp"
 #include "petune/tuning/export.hpp"
 
 namespace petune::tuning {
@@ -15,8 +15,8 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-using nlohmann::json;
 using internal::CommentSafe;
+using nlohmann::json;
 
 std::string Num(double v) { return internal::CNumber(v); }
 std::string Mat(const Eigen::MatrixXd& m) { return internal::CMatrix(m); }
@@ -134,8 +134,9 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
     << "#define PETUNE_IN_MAX " << mx.in << " /* most in-neighbours (at least 1) */\n"
     << "#define PETUNE_Z_MAX (PETUNE_N_MAX + PETUNE_M_MAX)\n"
     << "#define PETUNE_R_MAX (PETUNE_N_MAX + PETUNE_NE_MAX)\n"
-    << "#define PETUNE_STATE_MAX (2 * PETUNE_N_MAX + 3 * PETUNE_NV + PETUNE_Z_MAX * PETUNE_NV + "
-       "PETUNE_NV * PETUNE_NV + PETUNE_IN_MAX * PETUNE_NV)\n"
+    << "/* controller states: x_hat, v_hat, v_bar, Z, S_hat, the in-neighbours' v_bar_j, v */\n"
+    << "#define PETUNE_STATE_MAX \\\n  (PETUNE_N_MAX + 3 * PETUNE_NV + PETUNE_Z_MAX * PETUNE_NV + "
+       "PETUNE_NV * PETUNE_NV + \\\n   PETUNE_IN_MAX * PETUNE_NV)\n"
     << "#define PETUNE_MAX_SUBSTEPS " << max_substeps << " /* per interval of the merged grid */\n"
     << "#define PETUNE_PETM_C " << (d.petm_c ? 1 : 0) << "\n"
     << "#define PETUNE_TRIGGER_AND " << (o.trigger_rule == TriggerRule::kAnd ? 1 : 0) << "\n"
