@@ -301,6 +301,14 @@ TEST_F(ExportC, ExportSources) {
   EXPECT_NE(header.find("messages = 173"), std::string::npos);
   EXPECT_NE(header.find("petune_edges[4][2] = {{1, 2}, {1, 3}, {2, 4}, {3, 4}}"),
             std::string::npos);
+  // ... and compiles cleanly, for a heterogeneous system too.
+  for (const std::string& problem_file : {kPaper, kHetero}) {
+    const fs::path h = dir_ / "design.h";
+    std::ofstream(h) << DesignCHeader(io::LoadProblemFile(problem_file), s.provenance);
+    const Shell cc =
+        RunShell("cc -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c " + h.string());
+    EXPECT_EQ(cc.status, 0) << cc.out;
+  }
 }
 
 }  // namespace
