@@ -98,12 +98,12 @@ ExportSource LoadExportSource(const std::string& path, const std::optional<std::
     NoPick(pick, "a problem file");
     s.problem = io::ReadJsonFile(p.string());
     if (!s.problem.is_object() || !s.problem.contains("system"))
-      throw InputError("DIR", p.string() + ": not a problem file (no 'system' section)");
+      throw InputError("SOURCE", p.string() + ": not a problem file (no 'system' section)");
     s.problem = io::ProblemToJson(io::ParseProblem(s.problem));  // every value explicit
     s.provenance = {{"petune_version", version}, {"source", "problem file " + p.string()}};
     s.what = "the problem file's design";
   } else {
-    throw InputError("DIR", p.string() +
+    throw InputError("SOURCE", p.string() +
                                 ": not a petune pareto (front.json), tune (best.json, "
                                 "summary.json) or simulate (problem.json) output directory, "
                                 "nor a problem file");

@@ -124,7 +124,8 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
   ControllerSources out;
   std::ostringstream h;
   h << GeneratedBanner("petune_controller.h", p, provenance)
-    << "#ifndef PETUNE_CONTROLLER_H\n#define PETUNE_CONTROLLER_H\n\n"
+    << "#ifndef PETUNE_CONTROLLER_H\n#define PETUNE_CONTROLLER_H\n\n#include <stddef.h> /* NULL "
+       "*/\n\n"
     << "#define PETUNE_N_FOLLOWERS " << N << "\n"
     << "#define PETUNE_NV " << nv << "    /* dim v (leader) */\n"
     << "#define PETUNE_N_MAX " << mx.n << " /* largest dim x_i */\n"

@@ -18,7 +18,7 @@ namespace petune::tuning {
 // knee, best:METRIC or an id), a tune directory (best.json, summary.json;
 // pick = best), a simulate output directory (problem.json, summary.json), or
 // a problem file (e.g. the output of `petune design`). Throws InputError
-// naming "DIR" or "--pick" when the source is not one of these.
+// naming "SOURCE" or "--pick" when the source is not one of these.
 struct ExportSource {
   nlohmann::json problem;     // a complete problem file
   nlohmann::json provenance;  // petune_version, source, metrics, certificate margins, ...
