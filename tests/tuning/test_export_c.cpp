@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -269,6 +270,32 @@ TEST_F(ExportC, ComparisonDetectsADifferentController) {
       "[ sensitivity ] max_step/2: %d channels differ, max |de| = %.3g; iota_psi.2 +1%%: "
       "%d channels differ\n",
       a.channels_differing, a.worst, b.channels_differing);
+}
+
+// docs/deploy.md's one-agent skeleton compiles against an export, with
+// PETM-C off and on (the platform's functions declared as stubs).
+TEST_F(ExportC, DeployDocSkeletonCompiles) {
+  std::ifstream doc(std::string(PETUNE_SOURCE_DIR) + "/docs/deploy.md");
+  const std::string text((std::istreambuf_iterator<char>(doc)), {});
+  const std::size_t begin = text.find("static petune_controller_t ctrl;");
+  ASSERT_NE(begin, std::string::npos);
+  const std::string code = text.substr(begin, text.find("```", begin) - begin);
+  const std::string stubs =
+      "#include \"petune_controller.h\"\n#define ME 1\n"
+      "void measure_leader(double *); void radio_broadcast(const petune_broadcast_t *);\n"
+      "void radio_wait_initial_broadcasts(petune_controller_t *); void actuate(const double *);\n"
+      "void measure_output(double *); void radio_deliver_pending(petune_controller_t *);\n"
+      "void start(void); void on_grid_instant(void);\n";
+  for (const char* petm_c : {"false", "true"}) {
+    const fs::path d = dir_ / (std::string("skeleton_") + petm_c);
+    fs::create_directories(d);
+    std::ofstream(d / "petune_controller.h")
+        << ControllerC(Load(kPaper, {std::string("petm_c=") + petm_c}), json::object()).header;
+    std::ofstream(d / "agent.c") << stubs << code;
+    const Shell cc = RunShell("cc -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only " +
+                              (d / "agent.c").string());
+    EXPECT_EQ(cc.status, 0) << cc.out;
+  }
 }
 
 TEST_F(ExportC, ReadableJsonKeepsRowsOnOneLine) {
