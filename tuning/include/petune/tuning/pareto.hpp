@@ -19,7 +19,7 @@
 
 #include "petune/core/model.hpp"
 #include "petune/objectives/metrics.hpp"
-#include "petune/tuning/export.hpp"  // DesignCHeader (moved to export_c.cpp)
+#include "petune/tuning/export.hpp"  // DesignCHeader, formerly declared here
 #include "petune/tuning/optimizer.hpp"
 #include "petune/tuning/spec.hpp"
 
