@@ -298,6 +298,17 @@ TEST_F(ExportC, DeployDocSkeletonCompiles) {
   }
 }
 
+TEST_F(ExportC, InvalidProblemIsAnInputErrorNamingTheField) {
+  Problem p = Load(kPaper, {});
+  p.design.T = -1;
+  try {
+    ControllerC(p, json::object());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "design.T");
+  }
+}
+
 TEST_F(ExportC, ReadableJsonKeepsRowsOnOneLine) {
   const json doc = io::ReadJsonFile(kPaper);
   const std::string text = ReadableJson(doc);

@@ -7,6 +7,7 @@
 
 #include "export_c_format.hpp"
 #include "export_c_text.hpp"
+#include "petune/core/errors.hpp"
 #include "petune/tuning/export.hpp"
 
 namespace petune::tuning {
@@ -108,6 +109,9 @@ std::string GeneratedBanner(const char* file, const Problem& p, const json& prov
 }  // namespace
 
 ControllerSources ControllerC(const Problem& p, const json& provenance) {
+  // The tables are sized from the model: only a valid problem has consistent sizes.
+  const std::vector<ValidationIssue> issues = Validate(p);
+  if (!issues.empty()) throw InputError(issues.front().path, issues.front().message);
   const System& sys = p.system;
   const Design& d = p.design;
   const SimulationOptions& o = p.simulation;

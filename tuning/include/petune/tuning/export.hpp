@@ -46,6 +46,7 @@ struct ControllerSources {
   std::string source;   // petune_controller.c
   std::string example;  // petune_example.c
 };
+// Throws InputError naming the field when the problem is not valid.
 ControllerSources ControllerC(const Problem& problem, const nlohmann::json& provenance);
 
 }  // namespace petune::tuning
