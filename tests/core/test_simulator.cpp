@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -338,6 +339,83 @@ TEST(Validation, SimulatorRejectsInvalidProblems) {
   Problem p = PaperExampleProblem();
   p.design.T = -1.0;
   EXPECT_THROW(Simulator{p}, InputError);
+}
+
+
+// The scope (tuning's pruning): the exit instants are found independently
+// from a full recorded run (its event times and error trajectories), and a
+// run stopped there has exactly the full run's counts up to that instant.
+TEST(Scope, MessageLimitExitsWhereTheCumulativeCountPassesIt) {
+  const Problem p = PaperExampleProblem();
+  const SimulationResult full = Simulate(p);
+  ASSERT_EQ(full.messages, 173);
+  std::vector<int> out_degree(4, 0);
+  for (const auto& e : p.system.graph.edges) ++out_degree[e[0] - 1];
+  std::vector<std::pair<double, int>> sends;  // (time, messages)
+  for (int ch = 0; ch < 3; ++ch)
+    for (int i = 0; i < 4; ++i)
+      for (double t : full.events[ch].times[i]) sends.push_back({t, ch == 0 ? out_degree[i] : 1});
+  std::sort(sends.begin(), sends.end());
+  const int limit = 100;
+  int sum = 0;
+  double expected = -1;
+  for (std::size_t k = 0; k < sends.size() && expected < 0; ++k) {
+    sum += sends[k].second;
+    // All sends at one instant count together.
+    if (sum > limit && (k + 1 == sends.size() || sends[k + 1].first != sends[k].first))
+      expected = sends[k].first;
+  }
+  ASSERT_GT(expected, 0);
+  RunOptions scoped;
+  scoped.message_limit = limit;
+  const SimulationResult detected = Simulate(p, scoped);
+  EXPECT_EQ(detected.status, SimulationStatus::kCompleted);  // detected, not stopped
+  EXPECT_EQ(detected.scope_exit.reason, ScopeExitReason::kMessages);
+  EXPECT_EQ(detected.scope_exit.time, expected);
+  EXPECT_EQ(detected.messages, full.messages);
+  scoped.stop_out_of_scope = true;
+  const SimulationResult stopped = Simulate(p, scoped);
+  EXPECT_EQ(stopped.status, SimulationStatus::kStopped);
+  EXPECT_EQ(stopped.end_time, expected);
+  EXPECT_EQ(stopped.scope_exit.time, expected);
+  EXPECT_EQ(stopped.scope_exit.messages, stopped.messages);
+  EXPECT_GT(stopped.messages, limit);
+  for (int ch = 0; ch < 3; ++ch)
+    for (int i = 0; i < 4; ++i) {
+      const auto& times = full.events[ch].times[i];
+      const auto upto = std::count_if(times.begin(), times.end(),
+                                      [&](double t) { return t <= expected; });
+      EXPECT_EQ(stopped.events[ch].counts[i], upto) << ch << " " << i;
+    }
+}
+
+TEST(Scope, ConvergenceDeadlineExitsAtTheFirstLateStepAboveTol) {
+  const Problem p = PaperExampleProblem();
+  const SimulationResult full = Simulate(p);
+  ASSERT_NEAR(full.convergence_time, 4.582, 1e-3);
+  const double tol = p.simulation.convergence_tol;
+  const double deadline = 3.0;
+  double expected = -1;
+  const Trajectories& tr = full.trajectories;
+  for (std::size_t k = 0; k < tr.t.size() && expected < 0; ++k) {
+    double max_e = 0;
+    for (const auto& en : tr.e_norm) max_e = std::max(max_e, en[static_cast<Eigen::Index>(k)]);
+    if (tr.t[k] > deadline && max_e >= tol) expected = tr.t[k];
+  }
+  ASSERT_GT(expected, deadline);
+  RunOptions scoped;
+  scoped.convergence_deadline = deadline;
+  scoped.stop_out_of_scope = true;
+  const SimulationResult stopped = Simulate(p, scoped);
+  EXPECT_EQ(stopped.status, SimulationStatus::kStopped);
+  EXPECT_EQ(stopped.scope_exit.reason, ScopeExitReason::kConvergence);
+  EXPECT_EQ(stopped.scope_exit.time, expected);
+  // A deadline after the convergence time: in scope, identical to the full run.
+  scoped.convergence_deadline = 5.0;
+  const SimulationResult in_scope = Simulate(p, scoped);
+  EXPECT_FALSE(in_scope.scope_exit.out());
+  EXPECT_EQ(in_scope.convergence_time, full.convergence_time);
+  EXPECT_EQ(in_scope.messages, full.messages);
 }
 
 }  // namespace

@@ -318,8 +318,82 @@ TEST(ParetoExport, JsonRoundTripReproducesMetricsAndHeaderCompiles) {
   EXPECT_EQ(SpecHash(json::parse(R"({"b":1,"a":2})")), SpecHash(json::parse(R"({"a":2,"b":1})")));
 }
 
+// A reference point scopes the search; pruning (stopping out-of-scope
+// simulations early) must change neither the search nor the front.
+TEST(ParetoRun, PruningChangesNeitherTheSearchNorTheFront) {
+  TuningSpec spec = SmallSpec(96);
+  spec.pareto["reference"] = {250, 6};
+  ParetoOptions pruned, unpruned;
+  pruned.threads = 2;
+  unpruned.threads = 2;
+  unpruned.prune = false;
+  const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, pruned);
+  const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, unpruned);
+  ASSERT_EQ(a.status, "front");
+  EXPECT_EQ(Ids(a), Ids(b));
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t k = 0; k < a.history.size(); ++k) EXPECT_EQ(a.history[k].x, b.history[k].x);
+  EXPECT_EQ(a.hypervolume.back().hypervolume, b.hypervolume.back().hypervolume);
+  EXPECT_GT(a.out_of_scope, 0);
+  EXPECT_EQ(a.out_of_scope, b.out_of_scope);
+  EXPECT_GT(a.pruned, 0);
+  EXPECT_EQ(b.pruned, 0);
+  EXPECT_GT(a.pruned_simulated_time_saved, 0.0);
+  for (const ParetoPoint& p : a.front) {
+    EXPECT_LE(p.objectives[0], 250);
+    EXPECT_LE(p.objectives[1], 6);
+  }
+  // Every evaluation the unpruned run simulated fully is out of scope exactly
+  // when its full metrics are outside the box.
+  for (const EvaluationRecord& r : b.history) {
+    const auto& e = r.detail.evaluation;
+    if (e.status != objectives::EvaluationStatus::kOk &&
+        e.status != objectives::EvaluationStatus::kOutOfScope)
+      continue;
+    const bool outside = e.metrics.at("messages") > 250 || e.metrics.at("convergence_time") > 6;
+    EXPECT_EQ(outside, e.status == objectives::EvaluationStatus::kOutOfScope) << r.index;
+  }
+  // The default rule's hypervolume is reported beside the given reference's.
+  EXPECT_EQ(a.default_reference.size(), 2u);
+  EXPECT_EQ(a.reference, (Vector{250, 6}));
+}
+
+// --resume with a larger budget continues a finished run; the result is the
+// uninterrupted run with that budget.
+TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRun) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_extend_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const TuningSpec spec = SmallSpec(48);
+  ParetoOptions first;
+  first.threads = 2;
+  first.journal_path = (dir / "run.sqlite").string();
+  const ParetoSummary short_run = RunPareto(PaperExampleProblem(), spec, first);
+  ASSERT_EQ(short_run.evaluations, 48);
+  ParetoOptions more = first;
+  more.resume = true;
+  more.budget = 96;
+  const ParetoSummary extended = RunPareto(PaperExampleProblem(), spec, more);
+  EXPECT_EQ(extended.replayed, 48);
+  ParetoOptions whole;
+  whole.threads = 1;
+  whole.budget = 96;
+  const ParetoSummary uninterrupted = RunPareto(PaperExampleProblem(), spec, whole);
+  EXPECT_EQ(extended.evaluations, uninterrupted.evaluations);
+  EXPECT_EQ(Ids(extended), Ids(uninterrupted));
+  EXPECT_EQ(extended.hypervolume.back().hypervolume, uninterrupted.hypervolume.back().hypervolume);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ParetoSpec, RejectsBadSettings) {
   EXPECT_THROW(ParseParetoSettings(json{{"algorithm", "nope"}}, 2), InputError);
+  // No silent 32-bit wrap-around (4294967336 = 2^32 + 40).
+  EXPECT_THROW(ParseParetoSettings(json{{"population", 4294967336ull}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"tied_fraction", 1.0}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"scope_factor", 0.5}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"prune", 1}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"epsilon_method", "bogus"}}, 2), InputError);
+  EXPECT_EQ(ParseParetoSettings(json{{"tied_fraction", 0}}, 2).tied_fraction, 0.0);
   EXPECT_THROW(ParseParetoSettings(json{{"population", 10}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"reference", {1.0}}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"bogus", 1}}, 2), InputError);

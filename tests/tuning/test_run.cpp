@@ -141,7 +141,32 @@ TEST(Run, ResumeRejectsADifferentSpec) {
   o.journal_path = path;
   Tune(PaperExampleProblem(), Spec("random", 8, 0), o);
   o.resume = true;
-  EXPECT_THROW(Tune(PaperExampleProblem(), Spec("random", 9, 0), o), InputError);
+  EXPECT_THROW(Tune(PaperExampleProblem(), Spec("random", 8, 1), o), InputError);
+}
+
+// The budget is not part of a run's identity: --resume --budget N extends a
+// finished run and ends where an uninterrupted run with budget N ends.
+TEST(Run, ResumeWithALargerBudgetExtendsTheRun) {
+  const std::string path = TempPath("extend.sqlite");
+  TuneOptions o;
+  o.threads = 2;
+  o.journal_path = path;
+  const TuneSummary short_run = Tune(PaperExampleProblem(), Spec("random", 16, 0), o);
+  ASSERT_EQ(short_run.optimize.evaluations, 16);
+  o.resume = true;
+  o.budget = 40;
+  const TuneSummary extended = Tune(PaperExampleProblem(), Spec("random", 16, 0), o);
+  EXPECT_EQ(extended.optimize.replayed, 16);
+  TuneOptions fresh;
+  fresh.threads = 1;
+  const TuneSummary whole = Tune(PaperExampleProblem(), Spec("random", 40, 0), fresh);
+  ASSERT_EQ(extended.optimize.history.size(), whole.optimize.history.size());
+  for (std::size_t k = 0; k < whole.optimize.history.size(); ++k) {
+    EXPECT_EQ(extended.optimize.history[k].x, whole.optimize.history[k].x) << k;
+    EXPECT_EQ(extended.optimize.history[k].detail.fitness, whole.optimize.history[k].detail.fitness)
+        << k;
+  }
+  EXPECT_EQ(extended.best_fitness, whole.best_fitness);
 }
 
 TEST(Run, JournalForRunChecksEveryMetaKey) {

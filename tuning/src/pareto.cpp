@@ -174,6 +174,10 @@ bool ParetoSettings::IsValid(std::string* error) const {
     *error = "epsilon_steps: must be >= 2";
     return false;
   }
+  if (!(initial_spread >= 0 && initial_spread <= 1)) {
+    *error = "initial_spread: must be in [0, 1]";
+    return false;
+  }
   if (!(scope_factor >= 1 && scope_factor <= 1e6)) {
     *error = "scope_factor: must be in [1, 1e6]";
     return false;
@@ -245,6 +249,8 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       s.eta_c = number(v, path);
     } else if (k == "eta_m") {
       s.eta_m = number(v, path);
+    } else if (k == "initial_spread") {
+      s.initial_spread = number(v, path);
     } else if (k == "scope_factor") {
       s.scope_factor = number(v, path);
     } else if (k == "scope") {
@@ -261,7 +267,7 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else {
       throw InputError(path,
                        "unknown key (algorithm, population, generations, reference, scope, "
-                       "prune, scope_factor, tied_fraction, crossover, eta_c, eta_m, epsilon_steps, "
+                       "prune, scope_factor, tied_fraction, initial_spread, crossover, eta_c, eta_m, epsilon_steps, "
                        "epsilon_method)");
     }
   }

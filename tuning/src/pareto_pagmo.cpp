@@ -53,6 +53,17 @@ Vector Uniform(std::mt19937_64& rng, const Vector& lower, const Vector& upper) {
   return x;
 }
 
+// Uniform in a box of `spread` × each range around `centre`, clipped to the bounds.
+Vector Near(std::mt19937_64& rng, const Vector& centre, const Vector& lower, const Vector& upper,
+            double spread) {
+  Vector x(lower.size());
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    const double u = 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0;
+    x[j] = std::clamp(centre[j] + spread * u * (upper[j] - lower[j]), lower[j], upper[j]);
+  }
+  return x;
+}
+
 }  // namespace
 
 void RunPagmoSearch(ParetoSearchContext& c) {
@@ -109,8 +120,17 @@ void RunPagmoSearch(ParetoSearchContext& c) {
       }
     }
   }
+  // Half of the rest near the starting design (most random designs of a
+  // large space are out of scope: a population of them alone has nothing
+  // to select from), half uniform.
+  const Vector centre = staged ? tied_map.Project(xs.front()) : xs.front();
+  const std::size_t near_start =
+      members.size() + (settings.initial_spread > 0 ? (pop_size - members.size()) / 2 : 0);
   while (members.size() < pop_size) {
-    members.push_back(Uniform(rng, first_udp.lower, first_udp.upper));
+    members.push_back(members.size() < near_start
+                          ? Near(rng, centre, first_udp.lower, first_udp.upper,
+                                 settings.initial_spread)
+                          : Uniform(rng, first_udp.lower, first_udp.upper));
     member_of.push_back(xs.size());
     xs.push_back(first_udp.ToFull(members.back()));
   }

@@ -74,6 +74,10 @@ struct ParetoSettings {
   // pagmo algorithms: the share of the budget spent first in the tied space
   // (every per-follower parameter one shared value; docs/pareto.md); 0: off.
   double tied_fraction = 0.4;
+  // pagmo algorithms: half of the initial population's random points lie
+  // within ± this fraction of each range around the starting design, half
+  // anywhere in the bounds; 0: all anywhere.
+  double initial_spread = 0.2;
   // nsga2: crossover probability and the SBX / polynomial-mutation
   // distribution indices (mutation probability 1 / dimension).
   double crossover = 0.95, eta_c = 10.0, eta_m = 50.0;
