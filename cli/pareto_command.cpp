@@ -26,6 +26,7 @@ struct ParetoArgs : SearchArgs {
   std::vector<std::string> initial;  // --initial FILE...
   std::string reference;             // --reference 400,10
   bool no_prune = false;
+  bool json = false;
 };
 
 // "400,10" -> {400, 10}.
@@ -95,11 +96,32 @@ int RunPareto(const ParetoArgs& args) {
   WriteTextFile(dir / "front.json", front.dump(2) + "\n");
   tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
+  WriteTextFile(dir / "report.md", tuning::ParetoReportMarkdown(s, spec));
+  if (args.json) {
+    nlohmann::json j = tuning::ParetoSummaryJson(s);
+    j["petune_version"] = PETUNE_VERSION;
+    j["output_directory"] = dir.string();
+    std::cout << j.dump(2) << "\n";
+    for (const std::string& note : s.notes) std::cerr << "petune: note: " << note << "\n";
+    if (s.status == tuning::ParetoStatus::kStopped) return kExitFailed;
+    return s.front.empty() ? kExitFailed : kExitOk;
+  }
 
   std::cout << s.BriefReport() << "\n";
   for (const std::string& note : s.notes) std::cerr << "petune: note: " << note << "\n";
   std::printf("reference point (%s):", s.reference_rule.c_str());
   for (double r : s.reference) std::printf(" %g", r);
+  if (!s.default_reference.empty() && s.default_reference != s.reference) {
+    std::printf("; default rule (1.1 x the start):");
+    for (double r : s.default_reference) std::printf(" %g", r);
+    std::printf(", hypervolume %g",
+                s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule);
+  }
+  if (!s.scope.empty())
+    std::printf("\nscope: %lld evaluations out of scope, %lld pruned (%.0f s of simulated time, "
+                "about %.1f s of computing saved)",
+                static_cast<long long>(s.out_of_scope), static_cast<long long>(s.pruned),
+                s.pruned_simulated_time_saved, s.pruned_wall_time_saved);
   std::printf("\nstarting design:");
   for (std::size_t k = 0; k < s.objective_names.size(); ++k)
     std::printf(" %s %g", s.objective_names[k].c_str(), s.baseline_objectives[k]);
@@ -145,8 +167,8 @@ int RunPareto(const ParetoArgs& args) {
     }
   }
   std::cout << "wrote " << (dir / "front.csv").string()
-            << ", front.json, hypervolume.csv, run.sqlite\n";
-  if (s.status == "stopped") {
+            << ", front.json, hypervolume.csv, report.md, run.sqlite\n";
+  if (s.status == tuning::ParetoStatus::kStopped) {
     std::cerr << "petune: interrupted after " << s.evaluations
               << " evaluations; continue with --resume\n";
     return kExitFailed;
@@ -172,6 +194,7 @@ void RegisterParetoCommand(CLI::App& app, int* exit_code) {
                   "Hypervolume reference point, one number per objective (e.g. 400,10); "
                   "overrides pareto.reference. Designs outside its box are out of scope")
       ->type_name("R1,R2[,R3]");
+  cmd->add_flag("--json", args->json, "Print the run's summary as one JSON object");
   cmd->add_flag("--no-prune", args->no_prune,
                 "Simulate out-of-scope designs to the horizon (the front is the same; "
                 "for comparisons)");

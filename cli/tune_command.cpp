@@ -86,7 +86,7 @@ int RunTune(const TuneArgs& args) {
     std::cout << "wrote " << (dir / "best.json").string()
               << ", history.csv, summary.json, report.md, run.sqlite\n";
   }
-  if (s.status == "stopped") {
+  if (s.status == tuning::TuneStatus::kStopped) {
     std::cerr << "petune: interrupted after " << s.optimize.evaluations
               << " evaluations; continue with --resume\n";
     return kExitFailed;

@@ -10,9 +10,15 @@ add_library(petune_tuning
   src/ceres_tuning.cpp
   src/journal.cpp
   src/optimizer.cpp
+  src/methods.cpp
+  src/nlopt_methods.cpp
+  src/random_search.cpp
+  src/pagmo_single.cpp
   src/tuner.cpp
   src/design.cpp
   src/pareto.cpp
+  src/pareto_archive.cpp
+  src/pareto_output.cpp
   src/pareto_pagmo.cpp
   src/pareto_epsilon.cpp
   src/pagmo_adapter.cpp

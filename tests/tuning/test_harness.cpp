@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "petune/tuning/optimizer.hpp"
 
@@ -53,6 +56,27 @@ void PrintTo(const Case& c, std::ostream* os) {
 
 class Harness : public ::testing::TestWithParam<Case> {};
 
+const std::vector<Case> kCases = {Case{"cobyla", 500, 1e-3, false}, Case{"bobyqa", 500, 1e-3, false},
+                      Case{"neldermead", 1000, 1e-3, false}, Case{"sbplx", 1000, 1e-3, false},
+                      Case{"direct_l", 2000, 1e-2, false}, Case{"crs2", 3000, 1e-2, false},
+                      Case{"isres", 6000, 5e-2, false}, Case{"mlsl", 3000, 1e-2, false},
+                      Case{"random", 4000, 0.1, false}, Case{"ceres", 200, 1e-3, false},
+                      Case{"cobyla", 1000, 1e-3, true}, Case{"bobyqa", 3000, 1e-2, true},
+                      Case{"sbplx", 5000, 1e-2, true}, Case{"direct_l", 6000, 5e-2, true},
+                      Case{"crs2", 8000, 5e-2, true}, Case{"isres", 10000, 5e-2, true},
+                      Case{"mlsl", 8000, 5e-2, true}, Case{"cmaes", 2000, 1e-3, false},
+                      Case{"xnes", 3000, 1e-3, false}, Case{"sade", 3000, 1e-2, false},
+                      Case{"pso", 3000, 1e-2, false}, Case{"cmaes", 4000, 5e-2, true},
+                      Case{"sade", 6000, 5e-2, true}};
+
+// Every registered method has a case below (adding a method: its entry in
+// tuning/src/methods.cpp and a case here).
+TEST(Harness, EveryRegisteredMethodHasACase) {
+  std::set<std::string> covered;
+  for (const Case& c : kCases) covered.insert(c.method);
+  for (const std::string& name : MethodNames()) EXPECT_TRUE(covered.count(name)) << name;
+}
+
 TEST_P(Harness, FindsKnownOptimum) {
   const Case& c = GetParam();
   ShiftedSphere sphere;
@@ -80,20 +104,30 @@ TEST_P(Harness, FindsKnownOptimum) {
   if (c.constrained) {
     EXPECT_LE(s.best_fitness[1], 1e-4);
   }
-  EXPECT_NE(s.status, "not run");
+  EXPECT_NE(s.status, OptimizeStatus::kNotRun);
+}
+
+// AUGLAG ends when a subsidiary solve ends on its own limit (local_budget);
+// the run then goes on from the best point rather than stopping there.
+TEST(AugLag, DoesNotStopAtTheFirstSubsidiaryLimit) {
+  DiskLinear disk;
+  ThreadPool pool(1);
+  OptimizeOptions o;
+  o.budget = 400;
+  o.pool = &pool;
+  o.constraint_tolerance = 1e-4;
+  MethodSpec m;
+  m.name = "sbplx";
+  m.local_budget = 20;
+  m.initial_step = 0.25;
+  const OptimizeSummary s = Optimize(disk, m, {1.5, 1.2}, o);
+  EXPECT_GT(s.evaluations, 21) << s.BriefReport();
+  EXPECT_LT(std::hypot(s.best_x[0] + std::sqrt(0.5), s.best_x[1] + std::sqrt(0.5)), 0.1)
+      << s.BriefReport();
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    AllMethods, Harness,
-    ::testing::Values(Case{"cobyla", 500, 1e-3, false}, Case{"bobyqa", 500, 1e-3, false},
-                      Case{"neldermead", 1000, 1e-3, false}, Case{"sbplx", 1000, 1e-3, false},
-                      Case{"direct_l", 2000, 1e-2, false}, Case{"crs2", 3000, 1e-2, false},
-                      Case{"isres", 6000, 5e-2, false}, Case{"mlsl", 3000, 1e-2, false},
-                      Case{"random", 4000, 0.1, false}, Case{"ceres", 200, 1e-3, false},
-                      Case{"cobyla", 1000, 1e-3, true}, Case{"bobyqa", 3000, 1e-2, true},
-                      Case{"sbplx", 5000, 1e-2, true}, Case{"direct_l", 6000, 5e-2, true},
-                      Case{"crs2", 8000, 5e-2, true}, Case{"isres", 10000, 5e-2, true},
-                      Case{"mlsl", 8000, 5e-2, true}),
+    AllMethods, Harness, ::testing::ValuesIn(kCases),
     [](const ::testing::TestParamInfo<Case>& param_info) {
       return param_info.param.method + (param_info.param.constrained ? "_constrained" : "");
     });
@@ -111,7 +145,7 @@ TEST(Harness, BudgetIsHonouredAndStopIsClean) {
   o.budget = 1000;
   o.stop = [&] { return ++calls > 10; };
   const OptimizeSummary s = Optimize(sphere, m, {1, 1}, o);
-  EXPECT_EQ(s.status, "stopped");
+  EXPECT_EQ(s.status, OptimizeStatus::kStopped);
   EXPECT_EQ(s.evaluations, 10);
 }
 

@@ -112,7 +112,7 @@ TEST(ParetoRun, IdenticalFrontsWithOneAndTwoThreads) {
   o2.threads = 2;
   const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, o1);
   const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, o2);
-  EXPECT_EQ(a.status, "front");
+  EXPECT_EQ(a.status, ParetoStatus::kFront);
   EXPECT_FALSE(a.front.empty());
   EXPECT_EQ(Ids(a), Ids(b));
   ASSERT_EQ(a.hypervolume.size(), b.hypervolume.size());
@@ -131,13 +131,13 @@ TEST(ParetoRun, IdenticalFrontsWithOneAndTwoThreads) {
 }
 
 TEST(ParetoRun, OtherAlgorithmsRun) {
-  for (const char* algorithm : {"moead", "nspso", "epsilon"}) {
+  for (const char* algorithm : {"moead", "nspso", "epsilon", "random"}) {
     TuningSpec spec = SmallSpec(32);
     spec.pareto["algorithm"] = algorithm;
     ParetoOptions o;
     o.threads = 2;
     const ParetoSummary s = RunPareto(PaperExampleProblem(), spec, o);
-    EXPECT_EQ(s.status, "front") << algorithm;
+    EXPECT_EQ(s.status, ParetoStatus::kFront) << algorithm;
     EXPECT_LE(s.evaluations, 32) << algorithm;
   }
 }
@@ -158,7 +158,7 @@ TEST(ParetoRun, ResumeEqualsUninterruptedRun) {
   int batches = 0;
   first.stop = [&] { return ++batches > 3; };
   const ParetoSummary stopped = RunPareto(PaperExampleProblem(), spec, first);
-  EXPECT_EQ(stopped.status, "stopped");
+  EXPECT_EQ(stopped.status, ParetoStatus::kStopped);
   EXPECT_LT(stopped.evaluations, 40);
 
   ParetoOptions again;
@@ -177,7 +177,7 @@ TEST(ParetoRun, EpsilonSweepEvaluatesThroughTheLogAndResumes) {
   ParetoOptions full;
   full.threads = 2;
   const ParetoSummary reference = RunPareto(PaperExampleProblem(), spec, full);
-  EXPECT_EQ(reference.status, "front");
+  EXPECT_EQ(reference.status, ParetoStatus::kFront);
   EXPECT_EQ(reference.evaluations, static_cast<std::int64_t>(reference.history.size()));
   EXPECT_GT(reference.evaluations, 20);  // the sub-runs' budgets add up to the run's
   // Every sub-run starts from the starting design; it is simulated once.
@@ -195,7 +195,7 @@ TEST(ParetoRun, EpsilonSweepEvaluatesThroughTheLogAndResumes) {
   int polls = 0;
   first.stop = [&] { return ++polls > 12; };
   const ParetoSummary stopped = RunPareto(PaperExampleProblem(), spec, first);
-  EXPECT_EQ(stopped.status, "stopped");
+  EXPECT_EQ(stopped.status, ParetoStatus::kStopped);
   EXPECT_LT(stopped.evaluations, reference.evaluations);
   ParetoOptions again = full;
   again.journal_path = first.journal_path;
@@ -267,7 +267,7 @@ TEST(ParetoRun, ThreeObjectivesWithPetmC) {
   ParetoOptions o;
   o.threads = 2;
   const ParetoSummary s = RunPareto(base, spec, o);
-  ASSERT_EQ(s.status, "front");
+  ASSERT_EQ(s.status, ParetoStatus::kFront);
   ASSERT_EQ(s.reference.size(), 3u);
   for (const ParetoPoint& p : s.front) {
     ASSERT_EQ(p.objectives.size(), 3u);
@@ -329,7 +329,7 @@ TEST(ParetoRun, PruningChangesNeitherTheSearchNorTheFront) {
   unpruned.prune = false;
   const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, pruned);
   const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, unpruned);
-  ASSERT_EQ(a.status, "front");
+  ASSERT_EQ(a.status, ParetoStatus::kFront);
   EXPECT_EQ(Ids(a), Ids(b));
   ASSERT_EQ(a.history.size(), b.history.size());
   for (std::size_t k = 0; k < a.history.size(); ++k) EXPECT_EQ(a.history[k].x, b.history[k].x);

@@ -87,7 +87,7 @@ TEST(Run, StopAndResumeEqualsUninterrupted) {
     int polls = 0;
     first.stop = [&] { return ++polls > 2; };
     const TuneSummary part = Tune(PaperExampleProblem(), spec, first);
-    EXPECT_EQ(part.status, "stopped");
+    EXPECT_EQ(part.status, TuneStatus::kStopped);
     EXPECT_LT(part.optimize.evaluations, 40);
     TuneOptions again = plain;
     again.journal_path = first.journal_path;
@@ -231,12 +231,33 @@ TEST(Run, PaperTuneSpecBeatsThePaperDesign) {
   o.threads = 2;
   const TuneSummary s = Tune(paper, spec, o);
   EXPECT_EQ(s.baseline.metrics.at("messages"), 173);
-  EXPECT_EQ(s.status, "improved");
+  EXPECT_EQ(s.status, TuneStatus::kImproved);
   EXPECT_TRUE(s.best_feasible);
   EXPECT_LT(s.best.metrics.at("messages"), 173);
   EXPECT_LE(s.best.metrics.at("convergence_time"), s.baseline.metrics.at("convergence_time"));
   EXPECT_TRUE(theory::Certify(s.best_problem).certified);
   RecordProperty("messages", std::to_string(s.best.metrics.at("messages")));
+}
+
+// The first evaluation is the starting design itself, even when the space
+// cannot express it (complex closed-loop poles: K_poles takes real parts).
+TEST(Run, FirstEvaluationIsExactlyTheStartingDesign) {
+  Problem problem = PaperExampleProblem();
+  for (auto& f : problem.design.followers) f.K = Eigen::RowVector2d(-5.0, -1.0);  // complex poles
+  json j = json::parse(R"({
+    "parameters": [{"name": "K_poles", "lower": -8, "upper": -0.5, "per_follower": true}],
+    "objective": {"minimize": "messages", "constraints": ["convergence_time <= baseline"]},
+    "method": {"name": "random", "batch": 4}, "budget": 4, "seed": 3
+  })");
+  const TuningSpec spec = ParseTuningSpec(j, problem);
+  TuneOptions o;
+  o.threads = 1;
+  const TuneSummary s = Tune(problem, spec, o);
+  ASSERT_FALSE(s.optimize.history.empty());
+  const auto& first = s.optimize.history[0].detail.evaluation.metrics;
+  EXPECT_EQ(first.at("messages"), s.baseline.metrics.at("messages"));
+  EXPECT_EQ(first.at("convergence_time"), s.baseline.metrics.at("convergence_time"));
+  EXPECT_LE(s.optimize.history[0].detail.fitness[1], 0.0);  // its own baseline holds
 }
 
 }  // namespace

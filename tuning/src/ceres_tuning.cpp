@@ -6,6 +6,8 @@
 
 #include <algorithm>
 
+#include "methods.hpp"
+#include "petune/core/errors.hpp"
 #include "petune/tuning/optimizer.hpp"
 
 namespace petune::tuning {
@@ -70,6 +72,21 @@ class StopWhenExhausted final : public ceres::IterationCallback {
 };
 
 }  // namespace
+
+Vector RunCeres(EvaluationLog& log, const MethodSpec& method, const Vector& x0,
+                std::string* message);
+
+namespace internal {
+
+std::string RunCeresMethod(MethodRun& run) {
+  if (!run.log.problem().has_residuals())
+    throw InputError("method.name", "ceres needs a least-squares problem (residuals)");
+  std::string message;
+  RunCeres(run.log, run.method, run.x0, &message);
+  return message;
+}
+
+}  // namespace internal
 
 Vector RunCeres(EvaluationLog& log, const MethodSpec& method, const Vector& x0,
                 std::string* message) {

@@ -68,94 +68,15 @@ double MaxRelativeDifference(const json& a, const json& b) {
 
 }  // namespace
 
-bool Dominates(const Vector& a, const Vector& b) {
-  bool strictly = false;
-  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
-    if (a[k] > b[k]) return false;
-    if (a[k] < b[k]) strictly = true;
-  }
-  return strictly;
-}
-
-bool ParetoArchive::Add(std::int64_t id, const Vector& objectives, const Vector& x) {
-  if (objectives.size() != nobj_) throw Error("ParetoArchive: wrong objective count");
-  for (const ParetoPoint& p : points_)
-    if (Dominates(p.objectives, objectives) || p.objectives == objectives) return false;
-  points_.erase(
-      std::remove_if(points_.begin(), points_.end(),
-                     [&](const ParetoPoint& p) { return Dominates(objectives, p.objectives); }),
-      points_.end());
-  points_.push_back({id, objectives, x});
-  return true;
-}
-
-std::vector<ParetoPoint> ParetoArchive::Front() const {
-  std::vector<ParetoPoint> out = points_;
-  std::sort(out.begin(), out.end(), [](const ParetoPoint& a, const ParetoPoint& b) {
-    if (a.objectives != b.objectives) return a.objectives < b.objectives;
-    return a.id < b.id;
-  });
-  return out;
-}
-
-double ParetoArchive::Hypervolume(const Vector& reference) const {
-  std::vector<pagmo::vector_double> pts;
-  for (const ParetoPoint& p : points_) {
-    bool inside = true;
-    for (std::size_t k = 0; k < nobj_; ++k)
-      if (!(p.objectives[k] < reference[k])) inside = false;
-    if (inside) pts.push_back(p.objectives);
-  }
-  if (pts.empty()) return 0.0;
-  const pagmo::hypervolume hv(pts, true);
-  return hv.compute(reference);
-}
-
-std::int64_t ParetoArchive::Knee(const Vector& reference) const {
-  const std::vector<ParetoPoint> front = Front();
-  if (front.empty()) return -1;
-  // The candidates: the points inside the reference box when there are any.
-  std::vector<std::size_t> candidates;
-  for (std::size_t i = 0; i < front.size(); ++i) {
-    bool inside = reference.size() == nobj_;
-    for (std::size_t k = 0; inside && k < nobj_; ++k)
-      inside = front[i].objectives[k] < reference[k];
-    if (inside) candidates.push_back(i);
-  }
-  if (candidates.empty())
-    for (std::size_t i = 0; i < front.size(); ++i) candidates.push_back(i);
-  Vector lo(nobj_, std::numeric_limits<double>::infinity()), hi(nobj_, -lo[0]);
-  for (std::size_t i : candidates)
-    for (std::size_t k = 0; k < nobj_; ++k) {
-      lo[k] = std::min(lo[k], front[i].objectives[k]);
-      hi[k] = std::max(hi[k], front[i].objectives[k]);
-    }
-  std::int64_t best = static_cast<std::int64_t>(candidates.front());
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t i : candidates) {
-    double d = 0.0;
-    for (std::size_t k = 0; k < nobj_; ++k) {
-      const double span = hi[k] - lo[k];
-      const double z = span > 0 ? (front[i].objectives[k] - lo[k]) / span : 0.0;
-      d += z * z;
-    }
-    if (d < best_d) {
-      best_d = d;
-      best = static_cast<std::int64_t>(i);
-    }
-  }
-  return best;
-}
-
 const std::vector<std::string>& ParetoAlgorithmNames() {
-  static const std::vector<std::string> names{"nsga2", "moead", "nspso", "epsilon"};
+  static const std::vector<std::string> names{"nsga2", "moead", "nspso", "epsilon", "random"};
   return names;
 }
 
 bool ParetoSettings::IsValid(std::string* error) const {
   const auto& names = ParetoAlgorithmNames();
   if (std::find(names.begin(), names.end(), algorithm) == names.end()) {
-    *error = "algorithm: unknown '" + algorithm + "' (nsga2, moead, nspso, epsilon)";
+    *error = "algorithm: unknown '" + algorithm + "' (nsga2, moead, nspso, epsilon, random)";
     return false;
   }
   if (population < 4 || population > 100000) {
@@ -290,9 +211,23 @@ bool FrontFeasible(const EvaluationRecord& r, std::size_t nobj, double tolerance
   return true;
 }
 
+const char* ParetoStatusName(ParetoStatus status) {
+  switch (status) {
+    case ParetoStatus::kNotRun:
+      return "not run";
+    case ParetoStatus::kFront:
+      return "front";
+    case ParetoStatus::kInfeasible:
+      return "infeasible";
+    case ParetoStatus::kStopped:
+      return "stopped";
+  }
+  return "not run";
+}
+
 std::string ParetoSummary::BriefReport() const {
   std::ostringstream os;
-  os << "pareto " << status << ": " << algorithm << ", " << evaluations << " evaluations ("
+  os << "pareto " << ParetoStatusName(status) << ": " << algorithm << ", " << evaluations << " evaluations ("
      << replayed << " replayed), front of " << front.size() << " points, hypervolume "
      << Fmt(hypervolume.empty() ? 0.0 : hypervolume.back().hypervolume, "%.6g") << ", "
      << Fmt(wall_time, "%.2f") << " s";
@@ -470,6 +405,8 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   context.notes = &s.notes;
   if (settings.algorithm == "epsilon") {
     internal::RunEpsilonSweep(context);
+  } else if (settings.algorithm == "random") {
+    internal::RunRandomSearch(context);
   } else {
     internal::RunPagmoSearch(context);
   }
@@ -511,179 +448,10 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   }
   s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (log.StopRequested())
-    s.status = "stopped";
+    s.status = ParetoStatus::kStopped;
   else
-    s.status = s.front.empty() ? "infeasible" : "front";
+    s.status = s.front.empty() ? ParetoStatus::kInfeasible : ParetoStatus::kFront;
   return s;
-}
-
-std::string SpecHash(const json& spec) {
-  const std::string text = spec.dump();  // nlohmann objects are key-sorted: canonical
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  char b[32];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-
-namespace {
-
-json PointJson(const ParetoSummary& s, const ParameterSpace& space, const EvaluationRecord& r,
-               std::size_t nobj) {
-  json p;
-  p["id"] = r.index;
-  json obj = json::object();
-  for (std::size_t k = 0; k < nobj; ++k)
-    obj[s.objective_names[k]] = NumberOrNull(r.detail.fitness[k]);
-  p["objectives"] = obj;
-  json par = json::object();
-  const Vector ext = space.External(r.x);
-  for (std::size_t k = 0; k < ext.size(); ++k) par[s.variable_names[k]] = NumberOrNull(ext[k]);
-  p["parameters"] = par;
-  p["x"] = r.x;
-  p["status"] = objectives::EvaluationStatusName(r.detail.evaluation.status);
-  p["reason"] = r.detail.evaluation.reason;
-  p["metrics"] = MetricsJson(r.detail.evaluation.metrics);
-  p["margins"] = internal::CertificateMargins(p["metrics"]);
-  p["design"] = r.detail.parameters;
-  return p;
-}
-
-}  // namespace
-
-json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
-  const std::size_t nobj = s.objective_names.size();
-  const ParameterSpace space(s.start_problem, spec.parameters);
-  json j;
-  j["format"] = "petune-front-1";
-  j["status"] = s.status;
-  j["algorithm"] = s.algorithm;
-  j["seed"] = s.seed;
-  j["spec_hash"] = SpecHash(spec.source);
-  j["objectives"] = s.objective_names;
-  j["reference"] = s.reference;
-  j["reference_rule"] = s.reference_rule;
-  j["hypervolume"] = s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume;
-  j["evaluations"] = s.evaluations;
-  j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
-  j["knee_rule"] =
-      "among the front points inside the reference box (all when none is): objectives scaled "
-      "to [0,1] over them; the point closest to the ideal (0,...,0)";
-  j["baseline"] = {{"objectives", s.baseline_objectives},
-                   {"status", objectives::EvaluationStatusName(s.baseline.status)},
-                   {"metrics", MetricsJson(s.baseline.metrics)}};
-  j["problem"] = io::ProblemToJson(s.start_problem);
-  j["spec"] = spec.source;
-  json points = json::array();
-  for (const ParetoPoint& p : s.front)
-    points.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(p.id)], nobj));
-  j["points"] = points;
-  json initial = json::array();
-  for (const auto& [label, id] : s.initial_points) {
-    const EvaluationRecord& r = s.history[static_cast<std::size_t>(id)];
-    json o = json::object();
-    for (std::size_t k = 0; k < nobj && k < r.detail.fitness.size(); ++k)
-      o[s.objective_names[k]] = NumberOrNull(r.detail.fitness[k]);
-    const bool on_front = std::any_of(s.front.begin(), s.front.end(),
-                                      [&](const ParetoPoint& p) { return p.id == id; });
-    initial.push_back({{"label", label},
-                       {"id", id},
-                       {"status", objectives::EvaluationStatusName(r.detail.evaluation.status)},
-                       {"objectives", o},
-                       {"on_front", on_front}});
-  }
-  j["initial_designs"] = initial;
-  j["notes"] = s.notes;
-  json li = json::array();
-  for (std::int64_t i : s.least_infeasible)
-    li.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(i)], nobj));
-  j["least_infeasible"] = li;
-  return j;
-}
-
-void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const TuningSpec& spec) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path);
-  const std::size_t nobj = s.objective_names.size();
-  const ParameterSpace space(s.start_problem, spec.parameters);
-  const std::vector<std::string> margins{"margin_T", "margin_Ts"};
-  out << "id,knee";
-  for (const std::string& n : s.objective_names) out << "," << n;
-  for (const std::string& n : s.variable_names) out << "," << n;
-  for (const std::string& n : margins) out << "," << n;
-  out << "\n";
-  for (std::size_t i = 0; i < s.front.size(); ++i) {
-    const EvaluationRecord& r = s.history[static_cast<std::size_t>(s.front[i].id)];
-    out << r.index << "," << (static_cast<std::int64_t>(i) == s.knee ? 1 : 0);
-    for (std::size_t k = 0; k < nobj; ++k) out << "," << Fmt(r.detail.fitness[k]);
-    for (double v : space.External(r.x)) out << "," << Fmt(v);
-    for (const std::string& n : margins)
-      out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n));
-    out << "\n";
-  }
-}
-
-void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& s) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path);
-  out << "generation,evaluations,front_size,hypervolume\n";
-  for (const HypervolumeEntry& e : s.hypervolume)
-    out << e.generation << "," << e.evaluations << "," << e.front_size << "," << Fmt(e.hypervolume)
-        << "\n";
-}
-
-const json& PickFrontPoint(const json& front, const std::string& pick) {
-  if (!front.contains("points") || !front["points"].is_array() || front["points"].empty())
-    throw InputError("front.json", "the front is empty");
-  const json& points = front["points"];
-  auto by_id = [&](std::int64_t id) -> const json& {
-    for (const json& p : points)
-      if (p["id"].get<std::int64_t>() == id) return p;
-    throw InputError("--pick", "no front point with id " + std::to_string(id));
-  };
-  if (pick == "knee") {
-    if (front["knee"].is_null()) throw InputError("--pick", "the front has no knee");
-    return by_id(front["knee"].get<std::int64_t>());
-  }
-  if (pick.rfind("best:", 0) == 0) {
-    const std::string metric = pick.substr(5);
-    const json* best = nullptr;
-    for (const json& p : points) {
-      if (!p["metrics"].contains(metric))
-        throw InputError("--pick", "unknown metric '" + metric + "'");
-      const json& v = p["metrics"][metric];
-      if (!v.is_number()) continue;
-      if (best == nullptr || v.get<double>() < (*best)["metrics"][metric].get<double>()) best = &p;
-    }
-    if (best == nullptr) throw InputError("--pick", "no point has a value of '" + metric + "'");
-    return *best;
-  }
-  std::size_t used = 0;
-  long long id = 0;
-  try {
-    id = std::stoll(pick, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != pick.size())
-    throw InputError("--pick", "expected knee, best:METRIC or a point id, got '" + pick + "'");
-  return by_id(id);
-}
-
-json PointProblemJson(const json& front, const json& point) {
-  json problem = front["problem"];
-  problem["design"] = point["design"];
-  return problem;
-}
-
-json PointProvenance(const json& front, const json& point, const std::string& version) {
-  return {{"petune_version", version},   {"spec_hash", front.value("spec_hash", "")},
-          {"seed", front["seed"]},       {"algorithm", front["algorithm"]},
-          {"point_id", point["id"]},     {"objectives", point["objectives"]},
-          {"metrics", point["metrics"]}, {"certificate_margins", point["margins"]}};
 }
 
 }  // namespace petune::tuning

@@ -87,7 +87,7 @@ void RunEpsilonSweep(ParetoSearchContext& c) {
     so.constraint_tolerance = c.tolerance;
     const OptimizeSummary sub = Optimize(ep, method, c.starts.front(), so);
     c.after_generation();
-    if (sub.status == "stopped") break;
+    if (sub.status == OptimizeStatus::kStopped) break;
   }
 }
 

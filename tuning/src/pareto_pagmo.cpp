@@ -66,6 +66,26 @@ Vector Near(std::mt19937_64& rng, const Vector& centre, const Vector& lower, con
 
 }  // namespace
 
+void RunRandomSearch(ParetoSearchContext& c) {
+  // The baseline every method must beat: the starts, then uniform batches.
+  std::mt19937_64 rng(c.spec.seed);
+  const Vector& lower = c.problem.space().lower();
+  const Vector& upper = c.problem.space().upper();
+  std::vector<Vector> xs = c.starts;
+  bool first = true;
+  while (!c.log.Exhausted() && !c.log.StopRequested()) {
+    while (xs.size() < static_cast<std::size_t>(c.settings.population))
+      xs.push_back(Uniform(rng, lower, upper));
+    const std::vector<const EvaluationRecord*> r = c.log.Evaluate(xs);
+    if (first && c.on_starts)
+      c.on_starts({r.begin(), r.begin() + std::min(r.size(), c.starts.size())});
+    first = false;
+    c.after_generation();
+    if (r.size() < xs.size()) break;
+    xs.clear();
+  }
+}
+
 void RunPagmoSearch(ParetoSearchContext& c) {
   const ParetoSettings& settings = c.settings;
   const SimulationProblem& sp = c.problem;

@@ -43,6 +43,9 @@ struct ParetoSearchContext {
 // settings.tied_fraction > 0 and the space has per-follower parameters.
 void RunPagmoSearch(ParetoSearchContext& context);
 
+// Uniform random batches of `population` points (a baseline for comparisons).
+void RunRandomSearch(ParetoSearchContext& context);
+
 // The NLopt ε-constraint sweep.
 void RunEpsilonSweep(ParetoSearchContext& context);
 

@@ -86,6 +86,17 @@ SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec
     }
   }
   trajectories_ = spec_.NeedsTrajectories();
+  // The first point of every search is the starting design itself. When the
+  // space cannot express it exactly (complex closed-loop poles, gains that
+  // are not LQR gains), decoding the initial point would give another
+  // design: that point then evaluates the base problem's own design.
+  initial_ = space_.Initial();
+  try {
+    start_exact_ = io::ProblemToJson(space_.Decode(initial_))["design"] ==
+                   io::ProblemToJson(base)["design"];
+  } catch (const std::exception&) {
+    start_exact_ = false;
+  }
   if (spec_.method.name == "ceres") {
     const std::size_t scenarios =
         static_cast<std::size_t>(spec_.scenarios.count) + (spec_.scenarios.include_nominal ? 1 : 0);
@@ -185,11 +196,15 @@ void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon
   }
 }
 
+Problem SimulationProblem::DesignAt(const Vector& x) const {
+  return !start_exact_ && x == initial_ ? space_.base() : space_.Decode(x);
+}
+
 EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {
   EvaluationDetail d;
   Problem problem;
   try {
-    problem = space_.Decode(x);
+    problem = DesignAt(x);
   } catch (const std::exception& e) {
     d.evaluation = objectives::FailedEvaluation(space_.base(), EvaluationStatus::kInvalid, e.what(),
                                                 spec_.metrics);

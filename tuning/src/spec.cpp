@@ -5,6 +5,7 @@
 #include <set>
 
 #include "format.hpp"
+#include "methods.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/parameters.hpp"
 
@@ -52,9 +53,6 @@ std::string String(const json& j, const std::string& path) {
 const std::vector<std::string> kParameterisations = {"T_fraction", "Ts_fraction", "K_poles",
                                                      "L_poles",    "K_lqr",       "L_kalman"};
 
-const std::vector<std::string_view> kMethods = {"cobyla", "bobyqa", "direct_l",   "crs2",
-                                                "isres",  "mlsl",   "neldermead", "sbplx",
-                                                "random", "ceres"};
 const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
 
 FreeParameter ParseParameter(const json& j, const std::string& path, const Problem& problem,
@@ -287,8 +285,10 @@ MethodSpec ParseMethod(json j) {
              "batch", "start_at_initial", "residuals"});
   if (!j.contains("name")) throw InputError("method.name", "missing");
   m.name = String(j["name"], "method.name");
-  if (std::find(kMethods.begin(), kMethods.end(), m.name) == kMethods.end()) {
-    const auto close = io::ClosestNames(m.name, kMethods);
+  if (internal::FindMethod(m.name) == nullptr) {
+    std::vector<std::string_view> names;
+    for (const internal::MethodEntry& e : internal::Methods()) names.push_back(e.name);
+    const auto close = io::ClosestNames(m.name, names);
     throw InputError("method.name",
                      "unknown method '" + m.name + "'" +
                          (close.empty() ? "" : "; did you mean " + io::JoinNames(close) + "?"));

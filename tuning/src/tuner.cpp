@@ -30,9 +30,25 @@ bool TuneOptions::IsValid(std::string* error) const {
   return internal::ValidRunOptions(constraint_tolerance, resume, journal_path, error);
 }
 
+const char* TuneStatusName(TuneStatus status) {
+  switch (status) {
+    case TuneStatus::kNotRun:
+      return "not run";
+    case TuneStatus::kImproved:
+      return "improved";
+    case TuneStatus::kNoImprovement:
+      return "no improvement";
+    case TuneStatus::kInfeasible:
+      return "infeasible";
+    case TuneStatus::kStopped:
+      return "stopped";
+  }
+  return "not run";
+}
+
 std::string TuneSummary::BriefReport() const {
   std::ostringstream os;
-  os << "tune " << status << ": " << optimize.BriefReport();
+  os << "tune " << TuneStatusName(status) << ": " << optimize.BriefReport();
   return os.str();
 }
 
@@ -83,20 +99,20 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
     s.best_fitness = best.detail.fitness;
     s.best_feasible = s.optimize.best_feasible;
     s.best_external = sp.space().External(best.x);
-    s.best_problem = sp.space().Decode(best.x);
+    s.best_problem = sp.DesignAt(best.x);
   } else {
     s.best_problem = problem;
   }
   const bool baseline_feasible =
       ConstraintViolation(s.baseline_fitness, 1) <= options.constraint_tolerance * s.limits.size();
-  if (s.optimize.status == "stopped") {
-    s.status = "stopped";
+  if (s.optimize.status == OptimizeStatus::kStopped) {
+    s.status = TuneStatus::kStopped;
   } else if (!s.best_feasible) {
-    s.status = "infeasible";
+    s.status = TuneStatus::kInfeasible;
   } else if (!baseline_feasible || s.best_fitness[0] < s.baseline_fitness[0]) {
-    s.status = "improved";
+    s.status = TuneStatus::kImproved;
   } else {
-    s.status = "no improvement";
+    s.status = TuneStatus::kNoImprovement;
   }
   return s;
 }
@@ -147,7 +163,7 @@ std::string ObjectiveText(const TuningSpec& spec) {
 nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   nlohmann::json j;
   j["format"] = "petune-tune-1";
-  j["status"] = s.status;
+  j["status"] = TuneStatusName(s.status);
   j["method"] = spec.method.name;
   j["seed"] = s.seed;
   j["budget"] = spec.budget;
@@ -192,7 +208,7 @@ nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& 
 std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   std::ostringstream os;
   os << "# petune tune report\n\n";
-  os << "Status: **" << s.status << "** — " << s.optimize.BriefReport() << "\n\n";
+  os << "Status: **" << TuneStatusName(s.status) << "** — " << s.optimize.BriefReport() << "\n\n";
   os << "Method `" << spec.method.name << "`, budget " << spec.budget << ", seed " << s.seed
      << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
   os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";

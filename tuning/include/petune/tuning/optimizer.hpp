@@ -74,8 +74,12 @@ class EvaluationLog {
   std::chrono::steady_clock::time_point start_;
 };
 
+enum class OptimizeStatus { kNotRun, kBudgetExhausted, kConverged, kStopped };
+// "not run", "budget exhausted", "converged" (the method ended by itself), "stopped".
+const char* OptimizeStatusName(OptimizeStatus status);
+
 struct OptimizeSummary {
-  std::string status = "not run";  // "budget exhausted", "converged", "stopped", "failed"
+  OptimizeStatus status = OptimizeStatus::kNotRun;
   std::string method;
   std::string message;  // the method's own termination reason
   std::int64_t evaluations = 0;

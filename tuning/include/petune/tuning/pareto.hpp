@@ -64,7 +64,8 @@ class ParetoArchive {
 
 // The "pareto" section of a spec.
 struct ParetoSettings {
-  // "nsga2", "moead", "nspso" (pagmo2) or "epsilon" (NLopt ε-constraint sweep).
+  // "nsga2", "moead", "nspso" (pagmo2), "epsilon" (NLopt ε-constraint sweep) or
+  // "random" (uniform batches, a baseline).
   std::string algorithm = "nsga2";
   int population = 32;                   // pagmo algorithms; nsga2: a multiple of 4, >= 8
   int generations = 0;                   // 0: as many as the budget allows
@@ -140,8 +141,12 @@ struct HypervolumeEntry {
   double hypervolume_default_rule = 0.0;  // at ParetoSummary::default_reference
 };
 
+enum class ParetoStatus { kNotRun, kFront, kInfeasible, kStopped };
+// "not run", "front", "infeasible" (nothing feasible), "stopped".
+const char* ParetoStatusName(ParetoStatus status);
+
 struct ParetoSummary {
-  std::string status = "not run";  // "front", "infeasible" (nothing feasible), "stopped"
+  ParetoStatus status = ParetoStatus::kNotRun;
   std::string algorithm;
   std::uint64_t seed = 0;
   std::vector<std::string> objective_names;
@@ -185,6 +190,10 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec,
 nlohmann::json FrontJson(const ParetoSummary& summary, const TuningSpec& spec);
 void WriteFrontCsv(const std::string& path, const ParetoSummary& summary, const TuningSpec& spec);
 void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& summary);
+// The run's summary (pareto --json): status, hypervolumes, scope, front objectives.
+nlohmann::json ParetoSummaryJson(const ParetoSummary& summary);
+// DIR/report.md: the run and its front, readable.
+std::string ParetoReportMarkdown(const ParetoSummary& summary, const TuningSpec& spec);
 
 // FNV-1a 64 of the canonical (sorted-key) JSON dump, as 16 hex digits.
 std::string SpecHash(const nlohmann::json& spec);

@@ -82,6 +82,9 @@ class SimulationProblem final : public TuningProblem {
   std::size_t residual_count() const override { return residual_count_; }
   EvaluationDetail Evaluate(const Vector& x) const override;
 
+  // The design that Evaluate(x) simulates: Decode(x), except the initial
+  // point, which is the starting design itself.
+  Problem DesignAt(const Vector& x) const;
   // The metrics of one explicit problem (the same pipeline as Evaluate).
   objectives::Evaluation EvaluateProblem(const Problem& problem, Vector* residuals = nullptr) const;
   // fitness from metrics (objective(s), normalised constraints).
@@ -96,6 +99,8 @@ class SimulationProblem final : public TuningProblem {
  private:
   void MarkOutOfScope(objectives::Evaluation& e, double horizon) const;
   SearchScope scope_;
+  Vector initial_;           // space_.Initial()
+  bool start_exact_ = true;  // Decode(initial_) is the base design
   ParameterSpace space_;
   TuningSpec spec_;
   std::vector<double> limits_;

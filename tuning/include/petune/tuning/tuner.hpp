@@ -32,8 +32,12 @@ struct TuneOptions {
   bool IsValid(std::string* error) const;
 };
 
+enum class TuneStatus { kNotRun, kImproved, kNoImprovement, kInfeasible, kStopped };
+// "not run", "improved", "no improvement", "infeasible", "stopped".
+const char* TuneStatusName(TuneStatus status);
+
 struct TuneSummary {
-  std::string status = "not run";  // "improved", "no improvement", "infeasible", "stopped"
+  TuneStatus status = TuneStatus::kNotRun;
   OptimizeSummary optimize;
   std::uint64_t seed = 0;
   objectives::Evaluation baseline;  // the starting design
