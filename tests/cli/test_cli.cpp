@@ -2,6 +2,7 @@
 // library and against the paper.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -186,6 +187,48 @@ TEST(Cli, HelpExplainsEverySubcommand) {
     EXPECT_NE(o.out.find(sub), std::string::npos) << sub;
     EXPECT_EQ(Petune(std::string(sub) + " --help").status, 0) << sub;
   }
+}
+
+// pareto --reference scopes the run and --json prints its summary; the
+// front.json, hypervolume.csv and report.md say the same; a bad reference is
+// exit 2 naming the option.
+TEST(Cli, ParetoReferenceJsonAndReport) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_cli_pareto_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path spec = dir / "spec.json";
+  std::ofstream(spec) << R"({"parameters": [
+      {"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log", "per_follower": true},
+      {"name": "gamma_psi", "lower": 0.2, "upper": 3, "scale": "log"}],
+    "objective": {"minimize": ["messages", "convergence_time"]},
+    "pareto": {"population": 8}, "seed": 3, "budget": 32})";
+  const Output o = Petune("pareto " + kExample + " --spec " + spec.string() + " --out " +
+                          (dir / "run").string() + " --reference 250,6 --json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["reference"], nlohmann::json({250.0, 6.0}));
+  EXPECT_EQ(j["scope"], nlohmann::json({250.0, 6.0}));
+  // Whole generations only: at most the budget.
+  EXPECT_LE(j["evaluations"].get<int>(), 32);
+  EXPECT_GT(j["evaluations"].get<int>(), 16);
+  for (const auto& p : j["front"]) {
+    EXPECT_LE(p["objectives"][0].get<double>(), 250);
+    EXPECT_LE(p["objectives"][1].get<double>(), 6);
+  }
+  std::ifstream front_file(dir / "run" / "front.json");
+  const nlohmann::json front = nlohmann::json::parse(front_file);
+  EXPECT_EQ(front["hypervolume"], j["hypervolume"]);
+  EXPECT_EQ(front["reference_rule"], "--reference");
+  std::ifstream report(dir / "run" / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("hypervolume"), std::string::npos);
+  EXPECT_NE(text.find("out of scope"), std::string::npos);
+  const Output bad = Petune("pareto " + kExample + " --spec " + spec.string() + " --out " +
+                                (dir / "bad").string() + " --reference 250",
+                            true);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--reference"), std::string::npos) << bad.out;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -317,30 +317,16 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
                         Fmt(diff, "%.3g"));
     initial_x.push_back(x);
   }
-  // The budget is not part of the journal's identity: --resume with a larger
-  // budget extends a finished run (the method replays and goes on).
-  json journal_spec = spec.source;
-  journal_spec.erase("budget");
-  const json meta = {{"spec", journal_spec},
+  const json meta = {{"spec", internal::JournalSpec(spec)},
                      {"problem", base_json},
                      {"seed", spec.seed},
                      {"initial", initial_x},
                      {"reference", s.reference},
                      {"format", "petune-pareto-journal-2"}};
-  OptimizeOptions oo;
-  const std::unique_ptr<Journal> journal =
-      options.journal_path.empty()
-          ? nullptr
-          : Journal::ForRun(options.journal_path, options.resume, meta, &oo.replay);
-  ThreadPool pool(options.threads);
-  const BatchEvaluator evaluator(sp, pool);
-  oo.budget = spec.budget;
-  oo.seed = spec.seed;
-  oo.pool = &pool;
-  oo.journal = journal.get();
-  oo.stop = options.stop;
-  oo.constraint_tolerance = options.constraint_tolerance;
-  EvaluationLog log(evaluator, oo);
+  internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
+                             options.stop, options.constraint_tolerance);
+  const BatchEvaluator evaluator(sp, run.pool);
+  EvaluationLog log(evaluator, run.options);
 
   std::size_t harvested = 0;
   std::int64_t generation = 0;

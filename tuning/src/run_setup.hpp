@@ -3,9 +3,15 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
+#include "petune/tuning/evaluator.hpp"
+#include "petune/tuning/journal.hpp"
+#include "petune/tuning/optimizer.hpp"
 #include "petune/tuning/spec.hpp"
 
 namespace petune::tuning::internal {
@@ -38,6 +44,35 @@ inline TuningSpec WithSeed(TuningSpec spec, const std::optional<std::uint64_t>& 
 inline TuningSpec WithBudget(TuningSpec spec, const std::optional<std::int64_t>& budget) {
   if (budget) spec.budget = *budget;
   return spec;
+}
+
+// What every search run shares after its problem is built: the journal
+// (created, or opened to resume with its replay), the thread pool and the
+// evaluation log's options. The journal's identity (`meta`) holds the spec
+// without its budget (JournalSpec), so --resume --budget N extends a run.
+struct RunResources {
+  RunResources(const std::string& journal_path, bool resume, const nlohmann::json& meta,
+               int threads, const TuningSpec& spec, std::function<bool()> stop,
+               double constraint_tolerance)
+      : pool(threads) {
+    if (!journal_path.empty()) journal = Journal::ForRun(journal_path, resume, meta, &options.replay);
+    options.budget = spec.budget;
+    options.seed = spec.seed;
+    options.pool = &pool;
+    options.journal = journal.get();
+    options.stop = std::move(stop);
+    options.constraint_tolerance = constraint_tolerance;
+  }
+  ThreadPool pool;
+  std::unique_ptr<Journal> journal;
+  OptimizeOptions options;
+};
+
+// The spec as the journal's identity knows it: without its budget.
+inline nlohmann::json JournalSpec(const TuningSpec& spec) {
+  nlohmann::json j = spec.source;
+  if (j.is_object()) j.erase("budget");
+  return j;
 }
 
 }  // namespace petune::tuning::internal

@@ -69,26 +69,13 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   s.baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
   s.variable_names = sp.space().names();
 
-  // The budget is not part of the journal's identity: --resume --budget N
-  // extends a finished run.
-  json journal_spec = spec.source;
-  journal_spec.erase("budget");
-  const json meta = {{"spec", journal_spec},
+  const json meta = {{"spec", internal::JournalSpec(spec)},
                      {"problem", io::ProblemToJson(problem)},
                      {"seed", spec.seed},
                      {"format", "petune-journal-2"}};
-  OptimizeOptions oo;
-  const std::unique_ptr<Journal> journal =
-      options.journal_path.empty()
-          ? nullptr
-          : Journal::ForRun(options.journal_path, options.resume, meta, &oo.replay);
-  ThreadPool pool(options.threads);
-  oo.budget = spec.budget;
-  oo.seed = spec.seed;
-  oo.pool = &pool;
-  oo.journal = journal.get();
-  oo.stop = options.stop;
-  oo.constraint_tolerance = options.constraint_tolerance;
+  internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
+                             options.stop, options.constraint_tolerance);
+  OptimizeOptions& oo = run.options;
   if (options.on_progress)
     oo.on_evaluation = [&](const EvaluationRecord&, const Progress& p) { options.on_progress(p); };
   s.optimize = Optimize(sp, spec.method, sp.space().Initial(), oo);
