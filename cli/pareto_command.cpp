@@ -118,10 +118,11 @@ int RunPareto(const ParetoArgs& args) {
                 s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule);
   }
   if (!s.scope.empty())
-    std::printf("\nscope: %lld evaluations out of scope, %lld pruned (%.0f s of simulated time, "
-                "about %.1f s of computing saved)",
-                static_cast<long long>(s.out_of_scope), static_cast<long long>(s.pruned),
-                s.pruned_simulated_time_saved, s.pruned_wall_time_saved);
+    std::printf(
+        "\nscope: %lld evaluations out of scope, %lld pruned (%.0f s of simulated time, "
+        "about %.1f s of computing saved)",
+        static_cast<long long>(s.out_of_scope), static_cast<long long>(s.pruned),
+        s.pruned_simulated_time_saved, s.pruned_wall_time_saved);
   std::printf("\nstarting design:");
   for (std::size_t k = 0; k < s.objective_names.size(); ++k)
     std::printf(" %s %g", s.objective_names[k].c_str(), s.baseline_objectives[k]);

@@ -113,8 +113,8 @@ TEST(Cli, OutDirectoryHasTrajectoriesEventsAndSummary) {
   while (std::getline(traj, line)) ++rows;
   EXPECT_EQ(rows, 1501);  // t = 0, 0.01, ..., 15 at the default step
   // The problem written there reproduces the run exactly.
-  const nlohmann::json again = nlohmann::json::parse(
-      Petune("simulate " + (dir / "problem.json").string() + " --json").out);
+  const nlohmann::json again =
+      nlohmann::json::parse(Petune("simulate " + (dir / "problem.json").string() + " --json").out);
   std::ifstream summary_file(dir / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(summary_file);
   EXPECT_EQ(again["metrics"], summary["metrics"]);
@@ -220,7 +220,8 @@ TEST(Cli, ParetoReferenceJsonAndReport) {
   EXPECT_EQ(front["hypervolume"], j["hypervolume"]);
   EXPECT_EQ(front["reference_rule"], "--reference");
   std::ifstream report(dir / "run" / "report.md");
-  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  const std::string text((std::istreambuf_iterator<char>(report)),
+                         std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("hypervolume"), std::string::npos);
   EXPECT_NE(text.find("out of scope"), std::string::npos);
   const Output bad = Petune("pareto " + kExample + " --spec " + spec.string() + " --out " +

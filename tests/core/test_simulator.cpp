@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -100,8 +99,7 @@ TEST(Numerics, DefaultStepAgreesWithFourTimesFinerStep) {
   for (int i = 0; i < 4; ++i) {
     for (size_t k = 0; k < coarse.trajectories.t.size(); ++k) {
       ASSERT_DOUBLE_EQ(coarse.trajectories.t[k], fine.trajectories.t[4 * k]);
-      const Eigen::VectorXd d =
-          coarse.trajectories.e[i].col(k) - fine.trajectories.e[i].col(4 * k);
+      const Eigen::VectorXd d = coarse.trajectories.e[i].col(k) - fine.trajectories.e[i].col(4 * k);
       worst = std::max(worst, d.norm());
     }
   }
@@ -341,7 +339,6 @@ TEST(Validation, SimulatorRejectsInvalidProblems) {
   EXPECT_THROW(Simulator{p}, InputError);
 }
 
-
 // The scope (tuning's pruning): the exit instants are found independently
 // from a full recorded run (its event times and error trajectories), and a
 // run stopped there has exactly the full run's counts up to that instant.
@@ -383,8 +380,8 @@ TEST(Scope, MessageLimitExitsWhereTheCumulativeCountPassesIt) {
   for (int ch = 0; ch < 3; ++ch)
     for (int i = 0; i < 4; ++i) {
       const auto& times = full.events[ch].times[i];
-      const auto upto = std::count_if(times.begin(), times.end(),
-                                      [&](double t) { return t <= expected; });
+      const auto upto =
+          std::count_if(times.begin(), times.end(), [&](double t) { return t <= expected; });
       EXPECT_EQ(stopped.events[ch].counts[i], upto) << ch << " " << i;
     }
 }

@@ -56,18 +56,19 @@ void PrintTo(const Case& c, std::ostream* os) {
 
 class Harness : public ::testing::TestWithParam<Case> {};
 
-const std::vector<Case> kCases = {Case{"cobyla", 500, 1e-3, false}, Case{"bobyqa", 500, 1e-3, false},
-                      Case{"neldermead", 1000, 1e-3, false}, Case{"sbplx", 1000, 1e-3, false},
-                      Case{"direct_l", 2000, 1e-2, false}, Case{"crs2", 3000, 1e-2, false},
-                      Case{"isres", 6000, 5e-2, false}, Case{"mlsl", 3000, 1e-2, false},
-                      Case{"random", 4000, 0.1, false}, Case{"ceres", 200, 1e-3, false},
-                      Case{"cobyla", 1000, 1e-3, true}, Case{"bobyqa", 3000, 1e-2, true},
-                      Case{"sbplx", 5000, 1e-2, true}, Case{"direct_l", 6000, 5e-2, true},
-                      Case{"crs2", 8000, 5e-2, true}, Case{"isres", 10000, 5e-2, true},
-                      Case{"mlsl", 8000, 5e-2, true}, Case{"cmaes", 2000, 1e-3, false},
-                      Case{"xnes", 3000, 1e-3, false}, Case{"sade", 3000, 1e-2, false},
-                      Case{"pso", 3000, 1e-2, false}, Case{"cmaes", 4000, 5e-2, true},
-                      Case{"sade", 6000, 5e-2, true}};
+const std::vector<Case> kCases = {
+    Case{"cobyla", 500, 1e-3, false},      Case{"bobyqa", 500, 1e-3, false},
+    Case{"neldermead", 1000, 1e-3, false}, Case{"sbplx", 1000, 1e-3, false},
+    Case{"direct_l", 2000, 1e-2, false},   Case{"crs2", 3000, 1e-2, false},
+    Case{"isres", 6000, 5e-2, false},      Case{"mlsl", 3000, 1e-2, false},
+    Case{"random", 4000, 0.1, false},      Case{"ceres", 200, 1e-3, false},
+    Case{"cobyla", 1000, 1e-3, true},      Case{"bobyqa", 3000, 1e-2, true},
+    Case{"sbplx", 5000, 1e-2, true},       Case{"direct_l", 6000, 5e-2, true},
+    Case{"crs2", 8000, 5e-2, true},        Case{"isres", 10000, 5e-2, true},
+    Case{"mlsl", 8000, 5e-2, true},        Case{"cmaes", 2000, 1e-3, false},
+    Case{"xnes", 3000, 1e-3, false},       Case{"sade", 3000, 1e-2, false},
+    Case{"pso", 3000, 1e-2, false},        Case{"cmaes", 4000, 5e-2, true},
+    Case{"sade", 6000, 5e-2, true}};
 
 // Every registered method has a case below (adding a method: its entry in
 // tuning/src/methods.cpp and a case here).
@@ -126,11 +127,11 @@ TEST(AugLag, DoesNotStopAtTheFirstSubsidiaryLimit) {
       << s.BriefReport();
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllMethods, Harness, ::testing::ValuesIn(kCases),
-    [](const ::testing::TestParamInfo<Case>& param_info) {
-      return param_info.param.method + (param_info.param.constrained ? "_constrained" : "");
-    });
+INSTANTIATE_TEST_SUITE_P(AllMethods, Harness, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           return param_info.param.method +
+                                  (param_info.param.constrained ? "_constrained" : "");
+                         });
 
 TEST(Harness, BudgetIsHonouredAndStopIsClean) {
   ShiftedSphere sphere;

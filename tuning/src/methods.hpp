@@ -38,7 +38,7 @@ std::span<const MethodEntry> Methods();
 const MethodEntry* FindMethod(std::string_view name);
 
 // The families' runners.
-std::string RunNloptMethod(MethodRun& run);   // nlopt_methods.cpp
+std::string RunNloptMethod(MethodRun& run);    // nlopt_methods.cpp
 std::string RunUniformSearch(MethodRun& run);  // random_search.cpp
 std::string RunCeresMethod(MethodRun& run);    // ceres_tuning.cpp
 std::string RunPagmoMethod(MethodRun& run);    // pagmo_single.cpp

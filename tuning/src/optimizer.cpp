@@ -165,8 +165,8 @@ OptimizeSummary Optimize(const TuningProblem& problem, const MethodSpec& method,
   const auto start = std::chrono::steady_clock::now();
   BatchEvaluator evaluator(problem, *options.pool);
   EvaluationLog log(evaluator, options);
-  internal::MethodRun run{log, method, x0, options.seed, options.budget,
-                         options.constraint_tolerance};
+  internal::MethodRun run{log,          method,         x0,
+                          options.seed, options.budget, options.constraint_tolerance};
   s.message = entry->run(run);
   s.wall_time = Seconds(start);
   s.evaluations = log.size();

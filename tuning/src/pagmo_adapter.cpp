@@ -27,15 +27,15 @@ TiedMap::TiedMap(const ParameterSpace& full) : full_dim_(full.dimension()) {
   std::map<std::string, bool> tie;
   for (const FreeParameter& p : full.parameters()) {
     const auto& widths = width_by_follower[p.name];
-    bool ok = static_cast<int>(p.followers.size()) == N && N > 1 &&
-              static_cast<int>(widths.size()) == N;
+    bool ok =
+        static_cast<int>(p.followers.size()) == N && N > 1 && static_cast<int>(widths.size()) == N;
     for (const auto& [f, w] : widths) ok = ok && w == widths.begin()->second;
     tie[p.name] = ok;
   }
   std::map<std::string, std::size_t> slot;
   for (std::size_t k = 0; k < parsed.size(); ++k) {
-    const std::string key = tie[parsed[k].parameter] ? parsed[k].parameter + parsed[k].index
-                                                     : full.names()[k];
+    const std::string key =
+        tie[parsed[k].parameter] ? parsed[k].parameter + parsed[k].index : full.names()[k];
     auto [it, fresh] = slot.emplace(key, source_.size());
     if (fresh) {
       source_.emplace_back();

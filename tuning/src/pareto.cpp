@@ -20,12 +20,12 @@
 #include <sstream>
 
 #include "format.hpp"
+#include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/evaluator.hpp"
 #include "petune/tuning/journal.hpp"
 #include "petune/tuning/problem.hpp"
-#include "pareto_search.hpp"
 #include "run_setup.hpp"
 
 namespace petune::tuning {
@@ -130,9 +130,9 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
   auto integer = [](const json& v, const std::string& path) {
     if (!v.is_number_integer()) throw InputError(path, "expected an integer");
     // Range-checked before narrowing (no silent 32-bit wrap-around).
-    if (v.is_number_unsigned() ? v.get<std::uint64_t>() > 100000000u
-                               : (v.get<std::int64_t>() > 100000000 ||
-                                  v.get<std::int64_t>() < -100000000))
+    if (v.is_number_unsigned()
+            ? v.get<std::uint64_t>() > 100000000u
+            : (v.get<std::int64_t>() > 100000000 || v.get<std::int64_t>() < -100000000))
       throw InputError(path, "out of range");
     return static_cast<int>(v.get<std::int64_t>());
   };
@@ -160,8 +160,8 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       s.epsilon_method = v.get<std::string>();
       const std::vector<std::string> local{"cobyla", "bobyqa", "neldermead", "sbplx"};
       if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
-        throw InputError(path, "unknown '" + s.epsilon_method +
-                                   "' (cobyla, bobyqa, neldermead, sbplx)");
+        throw InputError(path,
+                         "unknown '" + s.epsilon_method + "' (cobyla, bobyqa, neldermead, sbplx)");
     } else if (k == "tied_fraction") {
       s.tied_fraction = number(v, path);
     } else if (k == "crossover") {
@@ -188,7 +188,8 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else {
       throw InputError(path,
                        "unknown key (algorithm, population, generations, reference, scope, "
-                       "prune, scope_factor, tied_fraction, initial_spread, crossover, eta_c, eta_m, epsilon_steps, "
+                       "prune, scope_factor, tied_fraction, initial_spread, crossover, eta_c, "
+                       "eta_m, epsilon_steps, "
                        "epsilon_method)");
     }
   }
@@ -227,8 +228,9 @@ const char* ParetoStatusName(ParetoStatus status) {
 
 std::string ParetoSummary::BriefReport() const {
   std::ostringstream os;
-  os << "pareto " << ParetoStatusName(status) << ": " << algorithm << ", " << evaluations << " evaluations ("
-     << replayed << " replayed), front of " << front.size() << " points, hypervolume "
+  os << "pareto " << ParetoStatusName(status) << ": " << algorithm << ", " << evaluations
+     << " evaluations (" << replayed << " replayed), front of " << front.size()
+     << " points, hypervolume "
      << Fmt(hypervolume.empty() ? 0.0 : hypervolume.back().hypervolume, "%.6g") << ", "
      << Fmt(wall_time, "%.2f") << " s";
   return os.str();
@@ -248,8 +250,8 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   ParetoSettings settings = ParseParetoSettings(spec.pareto, nobj);
   if (!options.reference.empty()) {
     if (options.reference.size() != nobj)
-      throw InputError("--reference", "expected " + std::to_string(nobj) +
-                                          " numbers (one per objective)");
+      throw InputError("--reference",
+                       "expected " + std::to_string(nobj) + " numbers (one per objective)");
     settings.reference = options.reference;
   }
   if (!options.prune) settings.prune = false;

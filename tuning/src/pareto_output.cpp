@@ -15,10 +15,10 @@
 
 namespace petune::tuning {
 
-using nlohmann::json;
 using internal::MetricOrNaN;
 using internal::MetricsJson;
 using internal::NumberOrNull;
+using nlohmann::json;
 
 namespace {
 
@@ -179,7 +179,8 @@ json ParetoSummaryJson(const ParetoSummary& s) {
   j["pruned_simulated_time_saved"] = s.pruned_simulated_time_saved;
   j["baseline_objectives"] = s.baseline_objectives;
   json front = json::array();
-  for (const ParetoPoint& p : s.front) front.push_back({{"id", p.id}, {"objectives", p.objectives}});
+  for (const ParetoPoint& p : s.front)
+    front.push_back({{"id", p.id}, {"objectives", p.objectives}});
   j["front"] = front;
   j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
   j["notes"] = s.notes;
@@ -196,11 +197,13 @@ std::string ParetoReportMarkdown(const ParetoSummary& s, const TuningSpec& spec)
     return text;
   };
   os << "# petune pareto\n\n"
-     << "- status: **" << ParetoStatusName(s.status) << "** (" << s.algorithm << ", seed " << s.seed << ")\n"
+     << "- status: **" << ParetoStatusName(s.status) << "** (" << s.algorithm << ", seed " << s.seed
+     << ")\n"
      << "- evaluations: " << s.evaluations << " (" << s.replayed << " replayed), "
      << Fmt(s.wall_time, "%.1f") << " s\n"
      << "- objectives: ";
-  for (std::size_t k = 0; k < nobj; ++k) os << (k ? ", " : "") << "`" << s.objective_names[k] << "`";
+  for (std::size_t k = 0; k < nobj; ++k)
+    os << (k ? ", " : "") << "`" << s.objective_names[k] << "`";
   os << " (minimised)\n";
   if (!spec.objective.constraints.empty()) {
     os << "- constraints:";
@@ -213,15 +216,16 @@ std::string ParetoReportMarkdown(const ParetoSummary& s, const TuningSpec& spec)
      << Fmt(s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume, "%.6g")
      << "** at the reference (" << objectives(s.reference) << "; " << s.reference_rule << ")";
   if (!s.default_reference.empty() && s.default_reference != s.reference)
-    os << "; " << Fmt(s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule,
-                      "%.6g")
+    os << "; "
+       << Fmt(s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule, "%.6g")
        << " at the default rule's (" << objectives(s.default_reference) << ")";
   os << "\n";
   if (!s.scope.empty())
-    os << "- scope: designs beyond (" << objectives(s.scope) << ") are out of scope: "
-       << s.out_of_scope << " evaluations, " << s.pruned << " of them pruned ("
-       << Fmt(s.pruned_simulated_time_saved, "%.0f") << " s of simulated time, about "
-       << Fmt(s.pruned_wall_time_saved, "%.1f") << " s of computing saved)\n";
+    os << "- scope: designs beyond (" << objectives(s.scope)
+       << ") are out of scope: " << s.out_of_scope << " evaluations, " << s.pruned
+       << " of them pruned (" << Fmt(s.pruned_simulated_time_saved, "%.0f")
+       << " s of simulated time, about " << Fmt(s.pruned_wall_time_saved, "%.1f")
+       << " s of computing saved)\n";
   std::size_t dominating = 0;
   for (const ParetoPoint& p : s.front)
     if (Dominates(p.objectives, s.baseline_objectives)) ++dominating;

@@ -126,7 +126,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
     xs.resize(pop_size);
   }
   const std::size_t nstarts = xs.size();
-  std::vector<Vector> members;  // the population's coordinates (searched space)
+  std::vector<Vector> members;         // the population's coordinates (searched space)
   std::vector<std::size_t> member_of;  // index into xs
   for (std::size_t k = 0; k < nstarts; ++k) {
     if (!staged) {
@@ -147,10 +147,9 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   const std::size_t near_start =
       members.size() + (settings.initial_spread > 0 ? (pop_size - members.size()) / 2 : 0);
   while (members.size() < pop_size) {
-    members.push_back(members.size() < near_start
-                          ? Near(rng, centre, first_udp.lower, first_udp.upper,
-                                 settings.initial_spread)
-                          : Uniform(rng, first_udp.lower, first_udp.upper));
+    members.push_back(members.size() < near_start ? Near(rng, centre, first_udp.lower,
+                                                         first_udp.upper, settings.initial_spread)
+                                                  : Uniform(rng, first_udp.lower, first_udp.upper));
     member_of.push_back(xs.size());
     xs.push_back(first_udp.ToFull(members.back()));
   }
@@ -190,8 +189,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
     const std::size_t take = std::min(front.size(), pop_size);
     std::vector<Vector> chosen;
     for (std::size_t k = 0; k < take; ++k) {
-      const std::size_t i =
-          take == 1 ? 0 : k * (front.size() - 1) / (take - 1);
+      const std::size_t i = take == 1 ? 0 : k * (front.size() - 1) / (take - 1);
       const EvaluationRecord& r = log.records()[static_cast<std::size_t>(front[i].id)];
       if (std::find(chosen.begin(), chosen.end(), r.x) != chosen.end()) continue;
       chosen.push_back(r.x);
@@ -208,7 +206,8 @@ void RunPagmoSearch(ParetoSearchContext& c) {
     }
     // Short of distinct points: uniform ones.
     std::vector<Vector> fill;
-    while (next.size() + fill.size() < pop_size) fill.push_back(Uniform(rng, full.lower, full.upper));
+    while (next.size() + fill.size() < pop_size)
+      fill.push_back(Uniform(rng, full.lower, full.upper));
     const std::vector<const EvaluationRecord*> filled = log.Evaluate(fill);
     if (filled.size() < fill.size()) return;
     for (std::size_t k = 0; k < fill.size(); ++k)

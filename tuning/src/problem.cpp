@@ -92,8 +92,8 @@ SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec
   // design: that point then evaluates the base problem's own design.
   initial_ = space_.Initial();
   try {
-    start_exact_ = io::ProblemToJson(space_.Decode(initial_))["design"] ==
-                   io::ProblemToJson(base)["design"];
+    start_exact_ =
+        io::ProblemToJson(space_.Decode(initial_))["design"] == io::ProblemToJson(base)["design"];
   } catch (const std::exception&) {
     start_exact_ = false;
   }

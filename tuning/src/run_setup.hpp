@@ -55,7 +55,8 @@ struct RunResources {
                int threads, const TuningSpec& spec, std::function<bool()> stop,
                double constraint_tolerance)
       : pool(threads) {
-    if (!journal_path.empty()) journal = Journal::ForRun(journal_path, resume, meta, &options.replay);
+    if (!journal_path.empty())
+      journal = Journal::ForRun(journal_path, resume, meta, &options.replay);
     options.budget = spec.budget;
     options.seed = spec.seed;
     options.pool = &pool;
