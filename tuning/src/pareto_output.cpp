@@ -26,6 +26,32 @@ std::string Fmt(double x, const char* format = "%.17g") {
   return internal::FormatNumber(x, format);
 }
 
+// What front.json and the summary (--json) share: the run, its
+// hypervolumes (at the reference and at the default rule's point, for
+// comparisons across runs), the scope and the knee.
+json RunJson(const ParetoSummary& s) {
+  json j;
+  j["status"] = ParetoStatusName(s.status);
+  j["algorithm"] = s.algorithm;
+  j["seed"] = s.seed;
+  j["objectives"] = s.objective_names;
+  j["evaluations"] = s.evaluations;
+  j["wall_time"] = s.wall_time;
+  j["reference"] = s.reference;
+  j["reference_rule"] = s.reference_rule;
+  j["hypervolume"] = s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume;
+  j["default_reference"] = s.default_reference;
+  j["hypervolume_default_rule"] =
+      s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule;
+  j["scope"] = s.scope;
+  j["out_of_scope"] = s.out_of_scope;
+  j["pruned"] = s.pruned;
+  j["pruned_simulated_time_saved"] = s.pruned_simulated_time_saved;
+  j["pruned_wall_time_saved_estimate"] = s.pruned_wall_time_saved;
+  j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
+  return j;
+}
+
 }  // namespace
 
 std::string SpecHash(const json& spec) {
@@ -68,28 +94,9 @@ json PointJson(const ParetoSummary& s, const ParameterSpace& space, const Evalua
 json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
   const std::size_t nobj = s.objective_names.size();
   const ParameterSpace space(s.start_problem, spec.parameters);
-  json j;
+  json j = RunJson(s);
   j["format"] = "petune-front-1";
-  j["status"] = ParetoStatusName(s.status);
-  j["algorithm"] = s.algorithm;
-  j["seed"] = s.seed;
   j["spec_hash"] = SpecHash(spec.source);
-  j["objectives"] = s.objective_names;
-  j["reference"] = s.reference;
-  j["reference_rule"] = s.reference_rule;
-  j["hypervolume"] = s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume;
-  // The default rule's reference and hypervolume, for comparison across runs.
-  j["default_reference"] = s.default_reference;
-  j["hypervolume_default_rule"] =
-      s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule;
-  j["scope"] = s.scope;
-  j["out_of_scope"] = s.out_of_scope;
-  j["pruned"] = s.pruned;
-  j["pruned_simulated_time_saved"] = s.pruned_simulated_time_saved;
-  j["pruned_wall_time_saved_estimate"] = s.pruned_wall_time_saved;
-  j["wall_time"] = s.wall_time;
-  j["evaluations"] = s.evaluations;
-  j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
   j["knee_rule"] =
       "among the front points inside the reference box (all when none is): objectives scaled "
       "to [0,1] over them; the point closest to the ideal (0,...,0)";
@@ -157,32 +164,15 @@ void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& s) {
 }
 
 json ParetoSummaryJson(const ParetoSummary& s) {
-  json j;
+  json j = RunJson(s);
   j["format"] = "petune-pareto-summary-1";
-  j["status"] = ParetoStatusName(s.status);
-  j["algorithm"] = s.algorithm;
-  j["seed"] = s.seed;
-  j["objectives"] = s.objective_names;
-  j["evaluations"] = s.evaluations;
   j["replayed"] = s.replayed;
-  j["wall_time"] = s.wall_time;
   j["front_size"] = s.front.size();
-  j["reference"] = s.reference;
-  j["reference_rule"] = s.reference_rule;
-  j["hypervolume"] = s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume;
-  j["default_reference"] = s.default_reference;
-  j["hypervolume_default_rule"] =
-      s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule;
-  j["scope"] = s.scope;
-  j["out_of_scope"] = s.out_of_scope;
-  j["pruned"] = s.pruned;
-  j["pruned_simulated_time_saved"] = s.pruned_simulated_time_saved;
   j["baseline_objectives"] = s.baseline_objectives;
   json front = json::array();
   for (const ParetoPoint& p : s.front)
     front.push_back({{"id", p.id}, {"objectives", p.objectives}});
   j["front"] = front;
-  j["knee"] = s.knee >= 0 ? json(s.front[static_cast<std::size_t>(s.knee)].id) : json();
   j["notes"] = s.notes;
   return j;
 }
