@@ -4,19 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <memory>
-#include <pagmo/algorithms/moead.hpp>
-#include <pagmo/algorithms/nsga2.hpp>
-#include <pagmo/algorithms/nspso.hpp>
-#include <pagmo/batch_evaluators/member_bfe.hpp>
-#include <pagmo/bfe.hpp>
-#include <pagmo/population.hpp>
-#include <pagmo/problem.hpp>
-#include <pagmo/threading.hpp>
-#include <pagmo/utils/hypervolume.hpp>
-#include <random>
 #include <sstream>
 
 #include "format.hpp"
@@ -288,7 +277,9 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
         if (s.objective_names[k] == "convergence_time")
           scope.convergence_deadline = scope.objective_limits[k];
       }
-      scope.prune = settings.prune;
+      // The ε-sweep's NLopt sub-runs read the raw metrics, which a pruned
+      // simulation knows only up to its stop: no pruning there.
+      scope.prune = settings.prune && settings.algorithm != "epsilon";
       s.scope = scope.objective_limits;
     }
   } else if (baseline_ok) {
