@@ -5,11 +5,14 @@
 # convergence time, evaluations, wall time, evaluations per second).
 #
 #   bash bench/search/run.sh [SEEDS] [METHODS] [PROBLEMS]
-#   e.g. bash bench/search/run.sh "1 2 3 4 5" "petune nsga2-before random" "paper heterogeneous"
+#   e.g. bash bench/search/run.sh "1 2 3 4 5" "petune nsga2-before random" \
+#          "paper heterogeneous bench/search/systems/chain8 bench/search/systems/tree6"
 #
 # Methods: petune (the problem's spec as it is), nsga2-before (the same spec
 # as petune's NSGA-II ran before the scope and the tied stage: no tied stage,
 # no scope, nothing pruned), random (uniform batches, the same scope).
+# BUDGET=N replaces every spec's budget (equal for all methods; the tied
+# stage stays its share of it).
 # Needs build/cli/petune (scripts/build.sh) and python3. Results in
 # ${OUT:-runs/search-bench}/; the table goes to stdout.
 set -euo pipefail
@@ -20,13 +23,21 @@ PROBLEMS=${3:-"paper heterogeneous"}
 OUT=${OUT:-runs/search-bench}
 PETUNE=build/cli/petune
 mkdir -p "$OUT"
+# A problem is a directory with problem.json and pareto.json: examples/NAME
+# for a bare name, else the path (bench/search/systems/chain8, tree6: the
+# generated 8- and 6-follower third-order systems).
+problem_dir() { if [ -d "$1" ]; then echo "$1"; else echo "examples/$1"; fi; }
 for problem in $PROBLEMS; do
+  pdir=$(problem_dir "$problem")
+  tag=$(basename "$pdir")
   for method in $METHODS; do
-    spec="$OUT/$problem-$method.json"
-    python3 - "examples/$problem/pareto.json" "$method" "$spec" <<'PY'
+    spec="$OUT/$tag-$method.json"
+    python3 - "$pdir/pareto.json" "$method" "$spec" "${BUDGET:-}" <<'PY'
 import json, sys
-src, method, dst = sys.argv[1:]
+src, method, dst, budget = sys.argv[1:]
 spec = json.load(open(src))
+if budget:
+    spec["budget"] = int(budget)
 p = spec.setdefault("pareto", {})
 if method == "nsga2-before":
     p["tied_fraction"] = 0
@@ -37,8 +48,8 @@ elif method == "random":
 json.dump(spec, open(dst, "w"), indent=1)
 PY
     for seed in $SEEDS; do
-      dir="$OUT/$problem-$method-$seed"
-      "$PETUNE" pareto "examples/$problem/problem.json" --spec "$spec" --seed "$seed" \
+      dir="$OUT/$tag-$method-$seed"
+      "$PETUNE" pareto "$pdir/problem.json" --spec "$spec" --seed "$seed" \
         --out "$dir" --json > "$dir.summary.json" 2>/dev/null || true
     done
   done

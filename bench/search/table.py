@@ -4,6 +4,7 @@ the fewest messages at convergence no slower than the starting design's,
 the front's fewest messages and fastest convergence inside the box, and the
 evaluations, wall time and evaluations per second."""
 import json
+import os
 import statistics
 import sys
 
@@ -33,8 +34,14 @@ def fmt(v, f="%.0f"):
 
 print("| problem | method | HV at ref (median, min–max) | fewest msgs at ≤ start's conv. | fewest msgs in box | fastest conv. in box [s] | evaluations | wall [s] | eval/s |")
 print("|---|---|---|---|---|---|---|---|---|")
+def problem_dir(p):
+    return p if os.path.isdir(p) else f"examples/{p}"
+
+
 for problem in problems:
-    ref = json.load(open(f"examples/{problem}/pareto.json"))["pareto"]["reference"]
+    pdir = problem_dir(problem)
+    ref = json.load(open(f"{pdir}/pareto.json"))["pareto"]["reference"]
+    problem = os.path.basename(pdir)
     for method in methods:
         rows = []
         for seed in seeds:
@@ -60,4 +67,6 @@ for problem in problems:
               f"{fmt(med([r['fastest'] for r in rows]), '%.2f')} | {evals:.0f} | {fmt(wall, '%.1f')} | "
               f"{fmt(evals / wall if wall else None)} |")
 print(f"\nseeds {' '.join(seeds)}; medians over the seeds; reference points: "
-      + ", ".join(f"{p} {json.load(open(f'examples/{p}/pareto.json'))['pareto']['reference']}" for p in problems))
+      + ", ".join(f"{os.path.basename(problem_dir(p))} "
+                  f"{json.load(open(problem_dir(p) + '/pareto.json'))['pareto']['reference']}"
+                  for p in problems))
