@@ -321,41 +321,48 @@ TEST(ParetoExport, JsonRoundTripReproducesMetricsAndHeaderCompiles) {
 // A reference point scopes the search; pruning (stopping out-of-scope
 // simulations early) must change neither the search nor the front.
 TEST(ParetoRun, PruningChangesNeitherTheSearchNorTheFront) {
-  TuningSpec spec = SmallSpec(96);
-  spec.pareto["reference"] = {250, 6};
-  ParetoOptions pruned, unpruned;
-  pruned.threads = 2;
-  unpruned.threads = 2;
-  unpruned.prune = false;
-  const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, pruned);
-  const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, unpruned);
-  ASSERT_EQ(a.status, ParetoStatus::kFront);
-  EXPECT_EQ(Ids(a), Ids(b));
-  ASSERT_EQ(a.history.size(), b.history.size());
-  for (std::size_t k = 0; k < a.history.size(); ++k) EXPECT_EQ(a.history[k].x, b.history[k].x);
-  EXPECT_EQ(a.hypervolume.back().hypervolume, b.hypervolume.back().hypervolume);
-  EXPECT_GT(a.out_of_scope, 0);
-  EXPECT_EQ(a.out_of_scope, b.out_of_scope);
-  EXPECT_GT(a.pruned, 0);
-  EXPECT_EQ(b.pruned, 0);
-  EXPECT_GT(a.pruned_simulated_time_saved, 0.0);
-  for (const ParetoPoint& p : a.front) {
-    EXPECT_LE(p.objectives[0], 250);
-    EXPECT_LE(p.objectives[1], 6);
+  // The ε-sweep stays near the start: a tighter box makes it leave it.
+  for (const auto& [algorithm, box] :
+       {std::pair<const char*, Vector>{"nsga2", {250, 6}}, {"epsilon", {175, 4.7}}}) {
+    SCOPED_TRACE(algorithm);
+    TuningSpec spec = SmallSpec(96);
+    spec.pareto["algorithm"] = algorithm;
+    spec.pareto["reference"] = box;
+    ParetoOptions pruned, unpruned;
+    pruned.threads = 2;
+    unpruned.threads = 2;
+    unpruned.prune = false;
+    const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, pruned);
+    const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, unpruned);
+    ASSERT_EQ(a.status, ParetoStatus::kFront);
+    EXPECT_EQ(Ids(a), Ids(b));
+    ASSERT_EQ(a.history.size(), b.history.size());
+    for (std::size_t k = 0; k < a.history.size(); ++k) EXPECT_EQ(a.history[k].x, b.history[k].x);
+    EXPECT_EQ(a.hypervolume.back().hypervolume, b.hypervolume.back().hypervolume);
+    EXPECT_GT(a.out_of_scope, 0);
+    EXPECT_EQ(a.out_of_scope, b.out_of_scope);
+    EXPECT_GT(a.pruned, 0);
+    EXPECT_EQ(b.pruned, 0);
+    EXPECT_GT(a.pruned_simulated_time_saved, 0.0);
+    for (const ParetoPoint& p : a.front) {
+      EXPECT_LE(p.objectives[0], box[0]);
+      EXPECT_LE(p.objectives[1], box[1]);
+    }
+    // Every evaluation the unpruned run simulated fully is out of scope exactly
+    // when its full metrics are outside the box.
+    for (const EvaluationRecord& r : b.history) {
+      const auto& e = r.detail.evaluation;
+      if (e.status != objectives::EvaluationStatus::kOk &&
+          e.status != objectives::EvaluationStatus::kOutOfScope)
+        continue;
+      const bool outside =
+          e.metrics.at("messages") > box[0] || e.metrics.at("convergence_time") > box[1];
+      EXPECT_EQ(outside, e.status == objectives::EvaluationStatus::kOutOfScope) << r.index;
+    }
+    // The default rule's hypervolume is reported beside the given reference's.
+    EXPECT_EQ(a.default_reference.size(), 2u);
+    EXPECT_EQ(a.reference, box);
   }
-  // Every evaluation the unpruned run simulated fully is out of scope exactly
-  // when its full metrics are outside the box.
-  for (const EvaluationRecord& r : b.history) {
-    const auto& e = r.detail.evaluation;
-    if (e.status != objectives::EvaluationStatus::kOk &&
-        e.status != objectives::EvaluationStatus::kOutOfScope)
-      continue;
-    const bool outside = e.metrics.at("messages") > 250 || e.metrics.at("convergence_time") > 6;
-    EXPECT_EQ(outside, e.status == objectives::EvaluationStatus::kOutOfScope) << r.index;
-  }
-  // The default rule's hypervolume is reported beside the given reference's.
-  EXPECT_EQ(a.default_reference.size(), 2u);
-  EXPECT_EQ(a.reference, (Vector{250, 6}));
 }
 
 // --resume with a larger budget continues a finished run; the result is the

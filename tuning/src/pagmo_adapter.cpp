@@ -65,32 +65,11 @@ Vector TiedMap::Project(const Vector& full) const {
 Vector FitnessRule::Objectives(const EvaluationRecord* r) const {
   Vector f(nobj, failure);
   if (r == nullptr) return f;
-  const objectives::Evaluation& e = r->detail.evaluation;
-  if (!reference.empty() && e.status == objectives::EvaluationStatus::kOutOfScope &&
-      e.metrics.count("scope_exit_messages") > 0) {
-    const double exit = std::max(e.metrics.at("scope_exit_time"), 1e-9);
-    const double early = std::clamp(1.0 - exit / horizon, 0.0, 1.0);
-    const auto so_far = e.metrics.find("scope_exit_convergence");
-    const double error = e.metrics.at("scope_exit_error");
-    for (std::size_t k = 0; k < nobj; ++k) {
-      const std::string& name = k < names.size() ? names[k] : std::string();
-      double v = reference[k] + std::max(std::abs(reference[k]), 1.0) * early;
-      if (name == "messages") {
-        v = e.metrics.at("scope_exit_messages") * std::max(1.0, horizon / exit);
-      } else if (name == "convergence_time") {
-        v = so_far != e.metrics.end() && error < tol
-                ? so_far->second
-                : exit * (1.0 + std::clamp(std::log10(std::max(error, tol) / tol), 0.0, 3.0));
-      }
-      f[k] = std::min(v, failure);
-    }
-    return f;
-  }
   const Vector& fit = r->detail.fitness;
   const double violation = ConstraintViolation(fit, nobj);
   for (std::size_t k = 0; k < nobj && k < fit.size(); ++k) {
     double v = std::isfinite(fit[k]) ? std::min(fit[k], failure) : failure;
-    if (penalise_constraints && violation > tolerance) v += failure * std::min(1.0, violation);
+    if (violation > tolerance) v += failure * std::min(1.0, violation);
     f[k] = v;
   }
   return f;

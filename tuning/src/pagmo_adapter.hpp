@@ -47,22 +47,10 @@ struct FitnessRule {
   std::size_t nobj = 1;
   double failure = 1e9;    // cap of every objective
   double tolerance = 0.0;  // spec constraints g <= tolerance hold
-  // Single-objective pagmo methods (tune): fitness[0] plus failure × the
-  // normalised constraint violation (pagmo's unconstrained algorithms).
-  // Multi-objective: the same penalty on every objective.
-  bool penalise_constraints = true;
-  // A design that left the search scope (SearchScope) during its simulation
-  // is placed where what is known at the exit puts it, outside the scope's
-  // box, so the search can approach the box from outside: messages so far
-  // extrapolated to the horizon; the convergence time it had reached, or the
-  // exit time (scaled up by how far the error was above tol); any other
-  // objective reference[k] + max(|reference[k]|, 1) · (1 − t_exit / horizon).
-  // Only what a pruned run knows is used, so pruning changes nothing.
-  // Empty reference: no scope.
-  Vector reference;
-  std::vector<std::string> names;  // the objectives' metric names
-  double horizon = 1.0;
-  double tol = 0.02;  // the convergence tolerance
+  // Each objective: the fitness (capped at `failure`) plus failure × the
+  // normalised constraint violation when a constraint fails (pagmo's
+  // algorithms here take none). Out-of-scope designs already carry their
+  // placement in the fitness (SimulationProblem::PlaceOutOfScope).
 
   Vector Objectives(const EvaluationRecord* r) const;
 };

@@ -277,9 +277,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
         if (s.objective_names[k] == "convergence_time")
           scope.convergence_deadline = scope.objective_limits[k];
       }
-      // The ε-sweep's NLopt sub-runs read the raw metrics, which a pruned
-      // simulation knows only up to its stop: no pruning there.
-      scope.prune = settings.prune && settings.algorithm != "epsilon";
+      scope.prune = settings.prune;
       s.scope = scope.objective_limits;
     }
   } else if (baseline_ok) {
@@ -369,7 +367,6 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   internal::ParetoSearchContext context{settings, spec, sp, log, s.archive};
   context.starts.push_back(sp.space().Initial());
   for (const Vector& x : initial_x) context.starts.push_back(x);
-  context.reference = s.scope;
   context.baseline_objectives = s.baseline_objectives;
   context.tolerance = options.constraint_tolerance;
   context.planned_budget = spec_in.budget;

@@ -100,10 +100,6 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   full.rule.nobj = nobj;
   full.rule.failure = c.spec.metrics.failure_value;
   full.rule.tolerance = c.tolerance;
-  full.rule.reference = c.reference;
-  full.rule.horizon = sp.space().base().simulation.horizon;
-  full.rule.tol = sp.space().base().simulation.convergence_tol;
-  full.rule.names = c.spec.objective.objectives;
   full.lower = sp.space().lower();
   full.upper = sp.space().upper();
 

@@ -25,7 +25,6 @@ struct ParetoSearchContext {
   EvaluationLog& log;
   const ParetoArchive& archive;
   std::vector<Vector> starts;  // the starting design, then the initial designs
-  Vector reference;            // the search scope's box (empty: no scope)
   Vector baseline_objectives;  // the starting design's (the ε levels)
   double tolerance = 0.0;      // spec constraints
   // Evaluations of the tied stage (RunPagmoSearch) and the budget the

@@ -66,12 +66,6 @@ double ConstraintViolation(const Vector& fitness, std::size_t nobj) {
   return v;
 }
 
-bool SearchScope::active() const {
-  if (std::isfinite(message_limit) || std::isfinite(convergence_deadline)) return true;
-  return std::any_of(objective_limits.begin(), objective_limits.end(),
-                     [](double v) { return std::isfinite(v); });
-}
-
 SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec,
                                      const objectives::MetricValues& baseline, SearchScope scope)
     : scope_(std::move(scope)), space_(base, spec.parameters), spec_(spec) {
@@ -196,6 +190,36 @@ void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon
   }
 }
 
+void SimulationProblem::PlaceOutOfScope(EvaluationDetail& d) const {
+  const objectives::MetricValues& m = d.evaluation.metrics;
+  if (d.evaluation.status != EvaluationStatus::kOutOfScope || m.count("scope_exit_messages") == 0)
+    return;
+  const Problem& base = space_.base();
+  const double horizon = base.simulation.horizon, tol = base.simulation.convergence_tol;
+  const double exit = std::max(m.at("scope_exit_time"), 1e-9);
+  const double early = std::clamp(1.0 - exit / horizon, 0.0, 1.0);
+  const double error = m.at("scope_exit_error");
+  const auto so_far = m.find("scope_exit_convergence");
+  const std::size_t nobj = get_nobj();
+  for (std::size_t k = 0; k < nobj && k < d.fitness.size(); ++k) {
+    const std::string name =
+        spec_.objective.objectives.empty() ? std::string() : spec_.objective.objectives[k];
+    const double limit = k < scope_.objective_limits.size() ? scope_.objective_limits[k] : 0.0;
+    double v = limit + std::max(std::abs(limit), 1.0) * early;
+    if (name == "messages") {
+      v = m.at("scope_exit_messages") * std::max(1.0, horizon / exit);
+    } else if (name == "convergence_time") {
+      v = so_far != m.end() && error < tol
+              ? so_far->second
+              : exit * (1.0 + std::clamp(std::log10(std::max(error, tol) / tol), 0.0, 3.0));
+    }
+    d.fitness[k] = std::min(v, spec_.metrics.failure_value);
+  }
+  // The constraints' metrics are known only up to the stop; the status alone
+  // makes the design infeasible.
+  for (std::size_t k = nobj; k < d.fitness.size(); ++k) d.fitness[k] = 0.0;
+}
+
 Problem SimulationProblem::DesignAt(const Vector& x) const {
   return !start_exact_ && x == initial_ ? space_.base() : space_.Decode(x);
 }
@@ -216,6 +240,7 @@ EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {
   }
   d.evaluation = EvaluateProblem(problem, residual_count_ > 0 ? &d.residuals : nullptr);
   d.fitness = FitnessFromMetrics(d.evaluation.metrics);
+  PlaceOutOfScope(d);
   if (residual_count_ > 0) {
     double s = 0.0;
     for (double r : d.residuals) s += r * r;

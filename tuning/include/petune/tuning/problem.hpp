@@ -53,15 +53,15 @@ double ConstraintViolation(const Vector& fitness, std::size_t nobj);
 // with more than `message_limit` messages or a convergence time above
 // `convergence_deadline` in any scenario, or any objective above its entry of
 // `objective_limits`, is out of scope (status kOutOfScope, never feasible).
-// With `prune`, its simulation stops as soon as that is certain; the fitness
-// of an out-of-scope design depends only on when it left the scope
-// (scope_exit_time), so pruning changes no search and no front.
+// With `prune`, its simulation stops as soon as that is certain. Evaluate
+// gives an out-of-scope design the fitness that what is known at the exit
+// implies (PlaceOutOfScope), the same pruned or not, so pruning changes no
+// search and no front, whatever method reads the fitness.
 struct SearchScope {
   double message_limit = std::numeric_limits<double>::infinity();
   double convergence_deadline = std::numeric_limits<double>::infinity();
   std::vector<double> objective_limits;  // per objective; empty or +inf: none
   bool prune = true;
-  bool active() const;
 };
 
 // The simulation-based problem of a tuning spec: x -> design (ParameterSpace)
@@ -98,6 +98,14 @@ class SimulationProblem final : public TuningProblem {
 
  private:
   void MarkOutOfScope(objectives::Evaluation& e, double horizon) const;
+  // An out-of-scope design that left during its simulation is placed outside
+  // the scope's box where what is known at the exit puts it (the search can
+  // approach the box from outside): messages so far extrapolated to the
+  // horizon; the convergence time it had reached, or the exit time scaled up
+  // by how far the error was above tol; any other objective
+  // limit + max(|limit|, 1) · (1 − t_exit / horizon). Constraints: 0 (they
+  // were known only up to the stop; the status makes it infeasible).
+  void PlaceOutOfScope(EvaluationDetail& d) const;
   SearchScope scope_;
   Vector initial_;           // space_.Initial()
   bool start_exact_ = true;  // Decode(initial_) is the base design
