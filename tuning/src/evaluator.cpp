@@ -1,6 +1,10 @@
 #include "petune/tuning/evaluator.hpp"
 
 #include <chrono>
+#include <string>
+#include <system_error>
+
+#include "petune/core/errors.hpp"
 
 namespace petune::tuning {
 
@@ -10,17 +14,34 @@ int DefaultThreadCount() {
 }
 
 ThreadPool::ThreadPool(int threads) : size_(threads <= 0 ? DefaultThreadCount() : threads) {
-  for (int k = 1; k < size_; ++k) workers_.emplace_back([this] { Work(); });
+  if (size_ > kMaxThreads)
+    throw InputError("threads", "at most " + std::to_string(kMaxThreads) + ", got " +
+                                    std::to_string(size_));
+  try {
+    for (int k = 1; k < size_; ++k) workers_.emplace_back([this] { Work(); });
+  } catch (const std::system_error& e) {
+    // The system refused a thread (memory, ulimit -u): stop and join the
+    // ones that started (a joinable std::thread left behind would terminate
+    // the process) and say how many could be made.
+    const std::size_t started = workers_.size();
+    Shutdown();
+    throw Error("cannot start thread " + std::to_string(started + 2) + " of " +
+                std::to_string(size_) + " (" + e.what() + "); use fewer threads (--threads " +
+                std::to_string(started + 1) + " started)");
+  }
 }
 
-ThreadPool::~ThreadPool() {
+void ThreadPool::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
   for (std::thread& t : workers_) t.join();
+  workers_.clear();
 }
+
+ThreadPool::~ThreadPool() { Shutdown(); }
 
 void ThreadPool::RunShare() {
   for (;;) {

@@ -41,14 +41,24 @@ EvaluationLog::EvaluationLog(const BatchEvaluator& evaluator, const OptimizeOpti
 
 bool EvaluationLog::Exhausted() const { return stopped_ || size() >= options_.budget; }
 
-bool EvaluationLog::Better(const Vector& a, const Vector& b) const {
-  const std::size_t nobj = problem().get_nobj();
-  const double va = ConstraintViolation(a, nobj), vb = ConstraintViolation(b, nobj);
-  const bool fa = va <= options_.constraint_tolerance * problem().get_nic();
-  const bool fb = vb <= options_.constraint_tolerance * problem().get_nic();
+bool EvaluationLog::Feasible(const EvaluationRecord& r) const {
+  return r.detail.evaluation.status == objectives::EvaluationStatus::kOk &&
+         ConstraintViolation(r.detail.fitness, problem().get_nobj()) <=
+             options_.constraint_tolerance * static_cast<double>(problem().get_nic());
+}
+
+bool EvaluationLog::Better(const EvaluationRecord& a, const EvaluationRecord& b) const {
+  const bool fa = Feasible(a), fb = Feasible(b);
   if (fa != fb) return fa;
-  if (fa) return a[0] < b[0];
-  return va < vb;
+  if (fa) return a.detail.fitness[0] < b.detail.fitness[0];
+  const bool oka = a.detail.evaluation.status == objectives::EvaluationStatus::kOk;
+  const bool okb = b.detail.evaluation.status == objectives::EvaluationStatus::kOk;
+  if (oka != okb) return oka;
+  const std::size_t nobj = problem().get_nobj();
+  const double va = ConstraintViolation(a.detail.fitness, nobj);
+  const double vb = ConstraintViolation(b.detail.fitness, nobj);
+  if (va != vb) return va < vb;
+  return a.detail.fitness[0] < b.detail.fitness[0];
 }
 
 Progress EvaluationLog::progress() const {
@@ -59,8 +69,7 @@ Progress EvaluationLog::progress() const {
   if (const EvaluationRecord* b = best()) {
     p.has_best = true;
     p.best_objective = b->detail.fitness[0];
-    p.best_feasible = ConstraintViolation(b->detail.fitness, problem().get_nobj()) <=
-                      options_.constraint_tolerance * problem().get_nic();
+    p.best_feasible = Feasible(*b);
   }
   p.elapsed = Seconds(start_);
   const double fresh = static_cast<double>(p.done - p.replayed);
@@ -111,7 +120,7 @@ std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<V
     }
     records_.push_back(std::move(r));
     const EvaluationRecord& rec = records_.back();
-    if (best_ < 0 || Better(rec.detail.fitness, records_[best_].detail.fitness)) best_ = index;
+    if (best_ < 0 || Better(rec, records_[best_])) best_ = index;
     if (options_.on_evaluation) options_.on_evaluation(rec, progress());
     out.push_back(&rec);
   }

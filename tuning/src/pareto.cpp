@@ -92,6 +92,18 @@ bool ParetoSettings::IsValid(std::string* error) const {
     *error = "scope_factor: must be in [1, 1e6]";
     return false;
   }
+  if (initial_samples < 1 || initial_samples > 1000) {
+    *error = "initial_samples: must be in [1, 1000]";
+    return false;
+  }
+  if (islands < 1 || islands > 64) {
+    *error = "islands: must be in [1, 64]";
+    return false;
+  }
+  if (migration_interval < 0) {
+    *error = "migration_interval: must be >= 0";
+    return false;
+  }
   if (!(tied_fraction >= 0 && tied_fraction < 1)) {
     *error = "tied_fraction: must be in [0, 1)";
     return false;
@@ -151,6 +163,12 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
         throw InputError(path,
                          "unknown '" + s.epsilon_method + "' (cobyla, bobyqa, neldermead, sbplx)");
+    } else if (k == "initial_samples") {
+      s.initial_samples = integer(v, path);
+    } else if (k == "islands") {
+      s.islands = integer(v, path);
+    } else if (k == "migration_interval") {
+      s.migration_interval = integer(v, path);
     } else if (k == "tied_fraction") {
       s.tied_fraction = number(v, path);
     } else if (k == "crossover") {
@@ -177,7 +195,7 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else {
       throw InputError(path,
                        "unknown key (algorithm, population, generations, reference, scope, "
-                       "prune, scope_factor, tied_fraction, initial_spread, crossover, eta_c, "
+                       "prune, scope_factor, tied_fraction, islands, migration_interval, initial_samples, initial_spread, crossover, eta_c, "
                        "eta_m, epsilon_steps, "
                        "epsilon_method)");
     }
@@ -252,6 +270,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;
   s.baseline = EvaluateBaseline(problem, spec);
+  internal::RequireBaselineForConstraints(s.baseline, spec);
   {
     const SimulationProblem plain(problem, spec, s.baseline.metrics);
     const Vector f = plain.FitnessFromMetrics(s.baseline.metrics);

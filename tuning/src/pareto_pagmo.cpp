@@ -140,9 +140,14 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   // large space are out of scope: a population of them alone has nothing
   // to select from), half uniform.
   const Vector centre = staged ? tied_map.Project(xs.front()) : xs.front();
+  // With initial_samples > 1, that many populations' worth of points are
+  // sampled and the best population of them (non-dominated sorting, crowding)
+  // starts the search: a wider look at the space before the search commits to
+  // a basin.
+  const std::size_t sampled = pop_size * static_cast<std::size_t>(settings.initial_samples);
   const std::size_t near_start =
-      members.size() + (settings.initial_spread > 0 ? (pop_size - members.size()) / 2 : 0);
-  while (members.size() < pop_size) {
+      members.size() + (settings.initial_spread > 0 ? (sampled - members.size()) / 2 : 0);
+  while (members.size() < sampled) {
     members.push_back(members.size() < near_start ? Near(rng, centre, first_udp.lower,
                                                          first_udp.upper, settings.initial_spread)
                                                   : Uniform(rng, first_udp.lower, first_udp.upper));
@@ -160,8 +165,15 @@ void RunPagmoSearch(ParetoSearchContext& c) {
 
   const pagmo::problem first_problem(first_udp);
   pagmo::population pop(first_problem, 0u, seed32);
-  for (std::size_t k = 0; k < members.size(); ++k)
-    pop.push_back(members[k], first_udp.rule.Objectives(first[member_of[k]]));
+  if (members.size() <= pop_size) {
+    for (std::size_t k = 0; k < members.size(); ++k)
+      pop.push_back(members[k], first_udp.rule.Objectives(first[member_of[k]]));
+  } else {
+    std::vector<pagmo::vector_double> fs;
+    for (std::size_t k = 0; k < members.size(); ++k)
+      fs.push_back(first_udp.rule.Objectives(first[member_of[k]]));
+    for (auto k : pagmo::select_best_N_mo(fs, pop_size)) pop.push_back(members[k], fs[k]);
+  }
 
   std::int64_t generation = 0;
   auto evolve = [&](pagmo::algorithm& algo, pagmo::population& p, std::int64_t until) {
@@ -174,9 +186,68 @@ void RunPagmoSearch(ParetoSearchContext& c) {
     }
   };
 
-  if (staged) {
+  if (staged && settings.islands > 1) {
+    // Islands (pagmo2's archipelago, lock-step on the one thread pool): more
+    // populations of the tied space, each started near the start and
+    // anywhere like the first, evolved side by side with ring migration, so
+    // that the tied stage explores several basins instead of one.
+    const std::size_t nislands = static_cast<std::size_t>(settings.islands);
+    std::vector<pagmo::population> island{pop};
+    for (std::size_t i = 1; i < nislands; ++i) {
+      std::vector<Vector> ys;
+      std::vector<Vector> ts;
+      while (ts.size() < pop_size) {
+        ts.push_back(ts.size() < pop_size / 2
+                         ? Near(rng, centre, first_udp.lower, first_udp.upper,
+                                settings.initial_spread > 0 ? settings.initial_spread : 1.0)
+                         : Uniform(rng, first_udp.lower, first_udp.upper));
+        ys.push_back(first_udp.ToFull(ts.back()));
+      }
+      const std::vector<const EvaluationRecord*> r = log.Evaluate(ys);
+      c.after_generation();
+      if (r.size() < ys.size()) return;
+      pagmo::population p(first_problem, 0u, seed32 + static_cast<unsigned>(i));
+      for (std::size_t k = 0; k < ts.size(); ++k) p.push_back(ts[k], first_udp.rule.Objectives(r[k]));
+      island.push_back(std::move(p));
+    }
+    std::vector<pagmo::algorithm> algos;
+    for (std::size_t i = 0; i < nislands; ++i)
+      algos.push_back(MakeAlgorithm(settings, tied_map.tied_dimension(), nobj,
+                                    seed32 + 7919u * static_cast<unsigned>(i)));
+    std::int64_t round = 0;
+    while (!log.StopRequested() && log.size() < c.tied_evaluations &&
+           c.spec.budget - log.size() >= static_cast<std::int64_t>(pop_size * nislands)) {
+      for (std::size_t i = 0; i < nislands; ++i) island[i] = algos[i].evolve(island[i]);
+      ++generation;
+      ++round;
+      c.after_generation();
+      if (settings.migration_interval > 0 && round % settings.migration_interval == 0) {
+        // Ring migration: each island's best replace the next island's worst.
+        const std::size_t m = std::max<std::size_t>(1, pop_size / 10);
+        std::vector<std::vector<std::size_t>> best(nislands);
+        for (std::size_t i = 0; i < nislands; ++i) {
+          const auto order = pagmo::select_best_N_mo(island[i].get_f(), pop_size);
+          best[i].assign(order.begin(), order.end());
+        }
+        std::vector<pagmo::population> before = island;
+        for (std::size_t i = 0; i < nislands; ++i) {
+          const pagmo::population& from = before[(i + nislands - 1) % nislands];
+          const std::vector<std::size_t>& from_best = best[(i + nislands - 1) % nislands];
+          for (std::size_t k = 0; k < m; ++k)
+            island[i].set_xf(best[i][pop_size - 1 - k], from.get_x()[from_best[k]],
+                             from.get_f()[from_best[k]]);
+        }
+      }
+    }
+    pagmo::population merged(first_problem, 0u, seed32);
+    for (const pagmo::population& p : island)
+      for (std::size_t k = 0; k < p.size(); ++k) merged.push_back(p.get_x()[k], p.get_f()[k]);
+    pop = std::move(merged);
+  } else if (staged) {
     pagmo::algorithm algo = MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32);
     evolve(algo, pop, c.tied_evaluations);
+  }
+  if (staged) {
     // The full-space population: the front so far (evenly spread along it
     // when larger than the population), then the tied population's best.
     const pagmo::problem full_problem(full);

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "petune/core/errors.hpp"
+#include "petune/objectives/metrics.hpp"
 #include "petune/tuning/evaluator.hpp"
 #include "petune/tuning/journal.hpp"
 #include "petune/tuning/optimizer.hpp"
@@ -68,6 +70,25 @@ struct RunResources {
   std::unique_ptr<Journal> journal;
   OptimizeOptions options;
 };
+
+// A constraint written `metric <= baseline` needs a starting design that
+// works: a failed evaluation's metrics are placeholders (the failure value),
+// which would make the limit vacuous and every design "feasible". Throws
+// InputError naming the constraint and why the baseline failed.
+inline void RequireBaselineForConstraints(const objectives::Evaluation& baseline,
+                                          const TuningSpec& spec) {
+  if (baseline.status == objectives::EvaluationStatus::kOk) return;
+  const auto& constraints = spec.objective.constraints;
+  for (std::size_t k = 0; k < constraints.size(); ++k)
+    if (constraints[k].baseline)
+      throw InputError("objective.constraints[" + std::to_string(k) + "]",
+                       "'" + constraints[k].text + "' needs the starting design's value, but " +
+                           "the starting design fails (" +
+                           objectives::EvaluationStatusName(baseline.status) +
+                           (baseline.reason.empty() ? "" : ": " + baseline.reason) +
+                           "); give a number instead of \"baseline\", or start from a " +
+                           "design that works");
+}
 
 // The spec as the journal's identity knows it: without its budget.
 inline nlohmann::json JournalSpec(const TuningSpec& spec) {

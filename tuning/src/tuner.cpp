@@ -64,6 +64,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   s.seed = spec.seed;
   s.start_problem = problem;
   s.baseline = EvaluateBaseline(problem, spec);
+  internal::RequireBaselineForConstraints(s.baseline, spec);
   const SimulationProblem sp(problem, spec, s.baseline.metrics);
   s.limits = sp.limits();
   s.baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
@@ -91,7 +92,9 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
     s.best_problem = problem;
   }
   const bool baseline_feasible =
-      ConstraintViolation(s.baseline_fitness, 1) <= options.constraint_tolerance * s.limits.size();
+      s.baseline.status == objectives::EvaluationStatus::kOk &&
+      ConstraintViolation(s.baseline_fitness, 1) <=
+          options.constraint_tolerance * static_cast<double>(s.limits.size());
   if (s.optimize.status == OptimizeStatus::kStopped) {
     s.status = TuneStatus::kStopped;
   } else if (!s.best_feasible) {

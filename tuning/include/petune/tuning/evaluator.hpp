@@ -18,7 +18,10 @@ namespace petune::tuning {
 // Fixed workers running parallel-for jobs; one job at a time.
 class ThreadPool {
  public:
-  // threads <= 0: all cores (std::thread::hardware_concurrency).
+  // threads <= 0: all cores (std::thread::hardware_concurrency); at most
+  // kMaxThreads (InputError "threads"). Throws Error when the system refuses
+  // a thread (no thread is left running).
+  static constexpr int kMaxThreads = 1024;
   explicit ThreadPool(int threads = 0);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
@@ -32,6 +35,7 @@ class ThreadPool {
  private:
   void Work();
   void RunShare();
+  void Shutdown();
   int size_ = 1;
   std::vector<std::thread> workers_;
   std::mutex mutex_;

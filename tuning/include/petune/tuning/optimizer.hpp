@@ -59,8 +59,14 @@ class EvaluationLog {
   std::int64_t size() const { return static_cast<std::int64_t>(records_.size()); }
   const std::deque<EvaluationRecord>& records() const { return records_; }
   const EvaluationRecord* best() const { return best_ < 0 ? nullptr : &records_[best_]; }
-  // a better than b: feasible first, then lower objective, then lower violation.
-  bool Better(const Vector& a, const Vector& b) const;
+  // Feasible: the evaluation's status is ok (certified, converged, no
+  // failure) and every constraint holds. A failed design is never feasible,
+  // whatever its constraint values (a failure's metrics are placeholders).
+  bool Feasible(const EvaluationRecord& r) const;
+  // a better than b: feasible first, then lower objective, then (both
+  // infeasible) a successful evaluation before a failed one, then lower
+  // violation.
+  bool Better(const EvaluationRecord& a, const EvaluationRecord& b) const;
   const TuningProblem& problem() const { return evaluator_.problem(); }
   Progress progress() const;
 

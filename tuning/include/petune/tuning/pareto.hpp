@@ -75,6 +75,14 @@ struct ParetoSettings {
   // pagmo algorithms: the share of the budget spent first in the tied space
   // (every per-follower parameter one shared value; docs/pareto.md); 0: off.
   double tied_fraction = 0.4;
+  // pagmo algorithms, tied stage: populations evolved side by side (pagmo's
+  // archipelago), the best `population`/10 of each replacing the next one's
+  // worst every `migration_interval` generations (0: never).
+  int islands = 1;
+  // pagmo algorithms: the first population is the best `population` of
+  // initial_samples × population sampled points (1: all of them).
+  int initial_samples = 1;
+  int migration_interval = 10;
   // pagmo algorithms: half of the initial population's random points lie
   // within ± this fraction of each range around the starting design, half
   // anywhere in the bounds; 0: all anywhere.

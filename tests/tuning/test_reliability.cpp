@@ -1,0 +1,130 @@
+// Reliability of tuning runs (issue 16): feasibility needs a working design,
+// a failing starting design cannot define a "baseline" limit, the thread pool
+// fails cleanly when the system refuses threads.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <string>
+
+#include "petune/core/errors.hpp"
+#include "petune/core/paper_example.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/tuning/evaluator.hpp"
+#include "petune/tuning/pareto.hpp"
+#include "petune/tuning/tuner.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using nlohmann::json;
+
+Problem PaperWith(const std::string& assignment) {
+  json doc = io::ProblemToJson(PaperExampleProblem());
+  io::ApplyOverride(doc, assignment);
+  return io::ParseProblem(doc);
+}
+
+json SpecJson(const std::string& constraint) {
+  return json::parse(R"({
+    "parameters": [{"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log"}],
+    "objective": {"minimize": "messages", "constraints": [")" +
+                     constraint + R"("]},
+    "method": {"name": "random", "batch": 8},
+    "budget": 16, "seed": 3
+  })");
+}
+
+// An unstable K makes every design of this space uncertified: the failure
+// metrics are placeholders (1e9), so "convergence_time <= baseline" would be
+// "<= 1e9" and hold for every one of them.
+TEST(Feasibility, FailingBaselineMakesABaselineConstraintAnError) {
+  const Problem unstable = PaperWith("K=[[5,5]]");
+  const TuningSpec spec = ParseTuningSpec(SpecJson("convergence_time <= baseline"), unstable);
+  TuneOptions o;
+  o.threads = 1;
+  try {
+    Tune(unstable, spec, o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("objective.constraints[0]"), std::string::npos) << what;
+    EXPECT_NE(what.find("starting design fails"), std::string::npos) << what;
+    EXPECT_NE(what.find("uncertified"), std::string::npos) << what;
+  }
+  ParetoOptions po;
+  po.threads = 1;
+  json pj = SpecJson("convergence_time <= baseline");
+  pj["objective"]["minimize"] = {"messages", "convergence_time"};
+  EXPECT_THROW(RunPareto(unstable, ParseTuningSpec(pj, unstable), po), InputError);
+}
+
+// With a numeric limit the run goes ahead, but no failed evaluation is
+// feasible, whatever its (placeholder) constraint values.
+TEST(Feasibility, FailedEvaluationsAreNeverFeasible) {
+  const Problem unstable = PaperWith("K=[[5,5]]");
+  const TuningSpec spec = ParseTuningSpec(SpecJson("convergence_time <= 1e12"), unstable);
+  TuneOptions o;
+  o.threads = 1;
+  const TuneSummary s = Tune(unstable, spec, o);
+  ASSERT_EQ(s.optimize.evaluations, 16);
+  for (const EvaluationRecord& r : s.optimize.history) {
+    ASSERT_NE(r.detail.evaluation.status, objectives::EvaluationStatus::kOk);
+    ASSERT_LE(r.detail.fitness[1], 0.0);  // the constraint value "holds"
+  }
+  EXPECT_FALSE(s.best_feasible);
+  EXPECT_EQ(s.status, TuneStatus::kInfeasible);
+}
+
+// The same space on the working paper design: feasible designs exist, and
+// the best is one of them (the rule is not simply "never feasible").
+TEST(Feasibility, WorkingDesignsAreFeasible) {
+  const Problem paper = PaperExampleProblem();
+  const TuningSpec spec = ParseTuningSpec(SpecJson("convergence_time <= baseline"), paper);
+  TuneOptions o;
+  o.threads = 1;
+  const TuneSummary s = Tune(paper, spec, o);
+  EXPECT_TRUE(s.best_feasible);
+  EXPECT_EQ(s.best.status, objectives::EvaluationStatus::kOk);
+}
+
+TEST(ThreadPoolLimits, TooManyThreadsIsAnInputError) {
+  EXPECT_THROW(ThreadPool(ThreadPool::kMaxThreads + 1), InputError);
+}
+
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// Under an address-space limit the system refuses new thread stacks: the pool
+// must throw (and leave no joinable thread behind, which would terminate the
+// process) instead of hanging or aborting. Run in a child process so the
+// limit does not leak into the other tests.
+TEST(ThreadPoolLimits, RefusedThreadIsAnErrorNotAHang) {
+  EXPECT_EXIT(
+      {
+        rlimit limit{};
+        getrlimit(RLIMIT_AS, &limit);
+        // About 64 MiB above what the process maps now: room for a few
+        // 8 MiB stacks, not for 200.
+        long pages = 0;
+        if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+          if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+          std::fclose(f);
+        }
+        limit.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(getpagesize()) +
+                         (64u << 20);
+        setrlimit(RLIMIT_AS, &limit);
+        try {
+          ThreadPool pool(200);
+        } catch (const Error& e) {
+          std::string what = e.what();
+          _exit(what.find("cannot start thread") != std::string::npos ? 0 : 3);
+        } catch (...) {
+          _exit(4);
+        }
+        _exit(5);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+#endif
+
+}  // namespace
+}  // namespace petune::tuning
