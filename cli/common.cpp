@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "petune/core/errors.hpp"
+#include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace petune::cli {
@@ -86,8 +87,18 @@ void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_
   command->add_option("--out", args->out, "Output directory")->required();
   command->add_option("--threads", args->threads, "Worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
-  command->add_option("--seed", args->seed, "Override the spec's seed")
-      ->check(CLI::NonNegativeNumber);
+  // Checked as text: CLI11 would saturate a value above 2^63 - 1 silently.
+  command->add_option("--seed", args->seed, "Override the spec's seed (0 to 2^63 - 1)")
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            const bool digits = !text.empty() && text.size() <= 19 &&
+                                std::all_of(text.begin(), text.end(),
+                                            [](char c) { return c >= '0' && c <= '9'; });
+            if (!digits || (text.size() == 19 && text > "9223372036854775807"))
+              return "must be an integer in [0, 9223372036854775807], got " + text;
+            return "";
+          },
+          "SEED"));
   command->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
   command->add_option("--budget", args->budget,
                       "Override the spec's budget (evaluations); with --resume a finished run "
@@ -102,12 +113,18 @@ std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::s
   return std::filesystem::path(dir);
 }
 
+void RemovePreviousOutputs(const std::filesystem::path& dir,
+                           const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    std::error_code ec;
+    std::filesystem::remove(dir / name, ec);
+    if (ec) throw Error("cannot remove the previous run's " + (dir / name).string() + ": " +
+                        ec.message());
+  }
+}
+
 void WriteTextFile(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream out(file);
-  if (!out) throw Error("cannot write " + file.string());
-  out << text;
-  out.close();
-  if (!out) throw Error("error while writing " + file.string());
+  io::WriteFileAtomically(file.string(), text);
 }
 
 Problem LoadProblem(const ProblemArgs& args) {

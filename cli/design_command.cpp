@@ -32,9 +32,7 @@ int RunDesign(const DesignArgs& args) {
   const tuning::DesignSummary s = tuning::DesignFromTheory(problem, options);
   const nlohmann::json designed = io::ProblemToJson(s.problem);
   if (!args.out.empty()) {
-    std::ofstream out(args.out);
-    if (!out) throw InputError("--out", "cannot write " + args.out);
-    out << designed.dump(2) << "\n";
+    WriteTextFile(args.out, designed.dump(2) + "\n");
   }
   if (args.json) {
     nlohmann::json j = {{"status", s.status},         {"success", s.success},

@@ -18,6 +18,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/problem.hpp"
+#include "petune/tuning/run_lock.hpp"
 
 namespace petune::cli {
 namespace {
@@ -68,6 +69,7 @@ int RunPareto(const ParetoArgs& args) {
   const Problem problem = LoadProblem(args.problem);
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
   const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
+  const tuning::RunDirectoryLock lock(dir.string(), "--out");  // one writer per directory
 
   tuning::ParetoOptions options;
   options.threads = args.threads;
@@ -78,6 +80,10 @@ int RunPareto(const ParetoArgs& args) {
   if (!args.reference.empty()) options.reference = ParseReference(args.reference);
   options.prune = !args.no_prune;
   options.stop = [] { return SigintScope::Interrupted(); };
+  if (!args.resume)
+    options.on_start = [dir] {
+      RemovePreviousOutputs(dir, {"front.json", "front.csv", "hypervolume.csv", "report.md"});
+    };
   for (const std::string& file : args.initial) {
     ProblemArgs initial;
     initial.file = file;

@@ -16,6 +16,7 @@
 #include "common.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/tuning/run_lock.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::cli {
@@ -44,6 +45,7 @@ int RunTune(const TuneArgs& args) {
   const Problem problem = LoadProblem(args.problem);
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
   const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
+  const tuning::RunDirectoryLock lock(dir.string(), "--out");  // one writer per directory
 
   tuning::TuneOptions options;
   options.threads = args.threads;
@@ -52,6 +54,10 @@ int RunTune(const TuneArgs& args) {
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.budget > 0) options.budget = args.budget;
   options.stop = [] { return SigintScope::Interrupted(); };
+  if (!args.resume)
+    options.on_start = [dir] {
+      RemovePreviousOutputs(dir, {"best.json", "history.csv", "summary.json", "report.md"});
+    };
   tuning::TuneSummary s;
   {
     ProgressLine line("tune");  // ends its line however the run ends

@@ -9,6 +9,7 @@ add_library(petune_tuning
   src/ceres_fit.cpp
   src/ceres_tuning.cpp
   src/journal.cpp
+  src/run_lock.cpp
   src/optimizer.cpp
   src/methods.cpp
   src/nlopt_methods.cpp

@@ -4,6 +4,7 @@ add_library(petune_io
   src/problem_io.cpp
   src/parameters.cpp
   src/result_files.cpp
+  src/files.cpp
 )
 add_library(petune::io ALIAS petune_io)
 target_include_directories(petune_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -9,3 +9,9 @@ petune_add_test(test_plot test_plot.cpp)
 target_link_libraries(test_plot PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plot PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_plot petune)
+
+# The run directory under concurrent writers, late errors, damaged journals.
+petune_add_test(test_cli_reliability test_cli_reliability.cpp)
+target_link_libraries(test_cli_reliability PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_reliability PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_reliability petune)

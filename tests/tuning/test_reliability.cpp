@@ -88,6 +88,39 @@ TEST(Feasibility, WorkingDesignsAreFeasible) {
   EXPECT_EQ(s.best.status, objectives::EvaluationStatus::kOk);
 }
 
+// AUGLAG's subsidiary budget follows the spec's own budget: a run extended
+// with --resume --budget N replays its journal and then equals an
+// uninterrupted run of the same spec with --budget N (it did not: the
+// subsidiary budget followed --budget, and the replay failed at evaluation
+// 21).
+TEST(Extend, AuglagRunExtendedWithBudgetEqualsUninterrupted) {
+  json j = SpecJson("convergence_time <= baseline");
+  j["parameters"].push_back({{"name", "gamma_psi"}, {"lower", 0.2}, {"upper", 3}, {"scale", "log"}});
+  j["method"] = {{"name", "sbplx"}, {"initial_step", 0.2}};
+  j["budget"] = 60;
+  const Problem paper = PaperExampleProblem();
+  const TuningSpec spec = ParseTuningSpec(j, paper);
+  const std::string path = ::testing::TempDir() + "petune_extend_auglag.sqlite";
+  TuneOptions o;
+  o.threads = 1;
+  o.journal_path = path;
+  const TuneSummary first = Tune(paper, spec, o);
+  ASSERT_EQ(first.optimize.evaluations, 60);  // the whole budget (it was one short)
+  o.resume = true;
+  o.budget = 200;
+  const TuneSummary extended = Tune(paper, spec, o);
+  EXPECT_EQ(extended.optimize.replayed, 60);
+  EXPECT_EQ(extended.optimize.evaluations, 200);
+  TuneOptions whole_options;
+  whole_options.threads = 1;
+  whole_options.budget = 200;
+  const TuneSummary whole = Tune(paper, spec, whole_options);
+  ASSERT_EQ(extended.optimize.history.size(), whole.optimize.history.size());
+  for (std::size_t k = 0; k < whole.optimize.history.size(); ++k)
+    ASSERT_EQ(extended.optimize.history[k].x, whole.optimize.history[k].x) << k;
+  EXPECT_EQ(extended.best_fitness, whole.best_fitness);
+}
+
 TEST(ThreadPoolLimits, TooManyThreadsIsAnInputError) {
   EXPECT_THROW(ThreadPool(ThreadPool::kMaxThreads + 1), InputError);
 }

@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -29,7 +31,7 @@ objectives::EvaluationStatus StatusFromName(const std::string& s) {
   using S = objectives::EvaluationStatus;
   for (S st : {S::kOk, S::kNotConverged, S::kOutOfScope, S::kDiverged, S::kUncertified, S::kInvalid})
     if (s == objectives::EvaluationStatusName(st)) return st;
-  return S::kInvalid;
+  throw Error("unknown status '" + s + "'");
 }
 
 class Statement {
@@ -73,6 +75,25 @@ sqlite3* OpenDb(const std::string& path, int flags) {
   return db;
 }
 
+// What went wrong, in words: the JSON library's messages become "a stored
+// value is malformed", SQLite's keep their text without our own prefix.
+std::string PlainReason(const std::string& what) {
+  if (what.rfind("[json.exception.", 0) == 0) return "a stored value is malformed";
+  const std::size_t colon = what.find(": ");
+  if (what.rfind("journal", 0) == 0 && colon != std::string::npos) return what.substr(colon + 2);
+  return what;
+}
+
+// A stored list of numbers (null for NaN); anything else is damage.
+Vector StoredNumbers(const std::string& text, const char* column) {
+  const json a = json::parse(text);
+  if (!a.is_array()) throw Error(std::string("column ") + column + " is not a list of numbers");
+  for (const json& x : a)
+    if (!x.is_null() && !x.is_number())
+      throw Error(std::string("column ") + column + " is not a list of numbers");
+  return FromNumbers(a);
+}
+
 }  // namespace
 
 void Journal::Exec(const std::string& sql) const {
@@ -85,28 +106,44 @@ void Journal::Exec(const std::string& sql) const {
 }
 
 std::unique_ptr<Journal> Journal::Create(const std::string& path, const json& meta) {
+  // Built under a temporary name and renamed over `path` when complete:
+  // whenever the run is killed, `path` is either the previous file or a
+  // journal with its schema and meta (never an empty database that --resume
+  // cannot open). Rollback-journal mode while building, so that the one file
+  // holds everything at the rename; WAL once it is in place.
+  const std::string temporary = path + ".new-" + std::to_string(::getpid());
   std::error_code ec;
-  std::filesystem::remove(path, ec);
-  std::filesystem::remove(path + "-journal", ec);
-  std::filesystem::remove(path + "-wal", ec);
-  std::filesystem::remove(path + "-shm", ec);
-  std::unique_ptr<Journal> j(
-      new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)));
-  // Schema and meta in one transaction: a journal without its meta never exists.
+  for (const char* suffix : {"", "-journal", "-wal", "-shm"})
+    std::filesystem::remove(temporary + suffix, ec);
+  {
+    Journal building(temporary, OpenDb(temporary, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE));
+    building.Exec(
+        "BEGIN;"
+        "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+        "CREATE TABLE evaluations(id INTEGER PRIMARY KEY, x TEXT NOT NULL, parameters TEXT,"
+        " metrics TEXT NOT NULL, fitness TEXT NOT NULL, residuals TEXT, status TEXT NOT NULL,"
+        " reason TEXT, seed INTEGER NOT NULL, wall_time REAL NOT NULL);");
+    for (const auto& [k, v] : meta.items()) building.SetMeta(k, v);
+    building.Exec("COMMIT");
+  }
+  // The previous run's WAL files belong to the file being replaced.
+  for (const char* suffix : {"-journal", "-wal", "-shm"})
+    std::filesystem::remove(path + suffix, ec);
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) {
+    std::filesystem::remove(temporary, ec);
+    throw Error("journal " + path + ": cannot create it (" + ec.message() + ")");
+  }
+  std::unique_ptr<Journal> j(new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE)));
   j->Exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
-  j->Exec(
-      "BEGIN;"
-      "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
-      "CREATE TABLE evaluations(id INTEGER PRIMARY KEY, x TEXT NOT NULL, parameters TEXT,"
-      " metrics TEXT NOT NULL, fitness TEXT NOT NULL, residuals TEXT, status TEXT NOT NULL,"
-      " reason TEXT, seed INTEGER NOT NULL, wall_time REAL NOT NULL);");
-  for (const auto& [k, v] : meta.items()) j->SetMeta(k, v);
-  j->Exec("COMMIT");
   return j;
 }
 
 std::unique_ptr<Journal> Journal::Open(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError("--resume", "no journal " + path);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError("--resume", "no journal " + path);
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("--resume", path + " is not a regular file");
   std::unique_ptr<Journal> j(new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE)));
   j->Exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   return j;
@@ -115,14 +152,34 @@ std::unique_ptr<Journal> Journal::Open(const std::string& path) {
 std::unique_ptr<Journal> Journal::ForRun(const std::string& path, bool resume, const json& meta,
                                          std::vector<EvaluationRecord>* replay) {
   if (!resume) return Create(path, meta);
-  std::unique_ptr<Journal> journal = Open(path);
-  const json stored = journal->meta();
+  std::unique_ptr<Journal> journal;
+  json stored;
+  try {
+    journal = Open(path);
+    stored = journal->meta();
+    if (!stored.contains("format"))
+      throw Error("it has no format entry");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // A damaged file or not a journal: bad input to --resume, said plainly
+    // (not SQLite's or the JSON library's own text alone).
+    throw InputError("--resume", "cannot read the journal " + path +
+                                     ": it is damaged or not a petune journal (" +
+                                     PlainReason(e.what()) + ")");
+  }
   for (const auto& [key, value] : meta.items())
     if (!stored.contains(key) || stored[key] != value)
       throw InputError("--resume", "the journal's " + key +
                                        " differs from this run's; resume needs the same "
                                        "problem, spec and seed");
-  *replay = journal->Load();
+  try {
+    *replay = journal->Load();
+  } catch (const std::exception& e) {
+    throw InputError("--resume", "cannot read the evaluations of the journal " + path +
+                                     ": it is damaged (" + PlainReason(e.what()) +
+                                     ")");
+  }
   return journal;
 }
 
@@ -152,16 +209,19 @@ std::vector<EvaluationRecord> Journal::Load() const {
     r.index = s.ColumnInt(0);
     if (r.index != static_cast<std::int64_t>(out.size()))
       throw Error("journal " + path_ + ": evaluation " + std::to_string(out.size()) + " missing");
-    r.x = FromNumbers(json::parse(s.ColumnText(1)));
+    r.x = StoredNumbers(s.ColumnText(1), "x");
     const std::string params = s.ColumnText(2);
     r.detail.parameters = params.empty() ? json() : json::parse(params);
     const json metrics = json::parse(s.ColumnText(3));
-    for (const auto& [k, v] : metrics.items())
+    if (!metrics.is_object()) throw Error("column metrics is not an object");
+    for (const auto& [k, v] : metrics.items()) {
+      if (!v.is_null() && !v.is_number()) throw Error("metric " + k + " is not a number");
       r.detail.evaluation.metrics[k] =
           v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
-    r.detail.fitness = FromNumbers(json::parse(s.ColumnText(4)));
+    }
+    r.detail.fitness = StoredNumbers(s.ColumnText(4), "fitness");
     const std::string res = s.ColumnText(5);
-    if (!res.empty()) r.detail.residuals = FromNumbers(json::parse(res));
+    if (!res.empty()) r.detail.residuals = StoredNumbers(res, "residuals");
     r.detail.evaluation.status = StatusFromName(s.ColumnText(6));
     r.detail.evaluation.reason = s.ColumnText(7);
     r.seed = static_cast<std::uint64_t>(s.ColumnInt(8));

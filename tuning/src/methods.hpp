@@ -22,6 +22,7 @@ struct MethodRun {
   const Vector& x0;
   std::uint64_t seed;
   std::int64_t budget;
+  std::int64_t planned_budget;  // OptimizeOptions::planned_budget (never 0 here)
   double constraint_tolerance;  // g <= this holds
 };
 

@@ -117,7 +117,7 @@ void Configure(nlopt_opt opt, const TuningProblem& problem, const MethodSpec& m,
 }
 
 std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, std::uint64_t seed,
-                     std::int64_t budget) {
+                     std::int64_t planned_budget) {
   const TuningProblem& problem = log.problem();
   const AlgorithmInfo* info = FindAlgorithm(m.name);
   const unsigned n = static_cast<unsigned>(x0.size());
@@ -126,13 +126,21 @@ std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, 
   // Each subsidiary solve of AUGLAG (and each local solve of MLSL) gets a
   // tenth of the budget by default; AUGLAG ends when one of them ends on that
   // limit, so it is restarted below from the best point until the budget is
-  // used.
+  // used. From the planned budget, so that --budget extends a run.
   const std::int64_t local_budget =
-      m.local_budget > 0 ? m.local_budget : std::max<std::int64_t>(budget / 10, 20);
+      m.local_budget > 0 ? m.local_budget : std::max<std::int64_t>(planned_budget / 10, 20);
 
+  // The run's budget is enforced by the EvaluationLog (the callbacks stop
+  // the solver when it is exhausted), not by NLopt's maxeval: NLopt counts
+  // the repeated points the log serves from its cache, so its count runs
+  // ahead of the log's (a run ended one evaluation short), and a solver that
+  // knows the budget behaves differently near its end, so that a run
+  // extended with --resume --budget would not replay. Only the subsidiary
+  // solves have a limit of their own.
+  constexpr std::int64_t kNoLimit = std::int64_t{1} << 30;
   // Build inside out: the algorithm (with MLSL's local solver), then AUGLAG around it.
   Opt algorithm(info->algorithm, n);
-  Configure(algorithm.get(), problem, m, auglag ? local_budget : budget);
+  Configure(algorithm.get(), problem, m, auglag ? local_budget : kNoLimit);
   std::unique_ptr<Opt> local;
   if (info->algorithm == NLOPT_G_MLSL_LDS) {
     const AlgorithmInfo* li = FindAlgorithm(m.local);
@@ -144,7 +152,7 @@ std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, 
   std::unique_ptr<Opt> outer;
   if (auglag) {
     outer = std::make_unique<Opt>(NLOPT_AUGLAG, n);
-    Configure(outer->get(), problem, m, budget);
+    Configure(outer->get(), problem, m, kNoLimit);
     nlopt_set_local_optimizer(outer->get(), algorithm.get());
   }
   nlopt_opt top = outer ? outer->get() : algorithm.get();
@@ -172,7 +180,6 @@ std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, 
     const std::int64_t before = log.size();
     const EvaluationRecord* best_before = log.best();
     x = log.best()->x;
-    nlopt_set_maxeval(top, static_cast<int>(std::min<std::int64_t>(budget - before, 1 << 30)));
     data.last_x.clear();
     rc = nlopt_optimize(top, x.data(), &f);
     if (data.error) std::rethrow_exception(data.error);
@@ -212,7 +219,7 @@ std::string RunNloptMethod(MethodRun& run) {
     throw InputError("method.name", "unknown NLopt method '" + run.method.name + "'");
   if (run.method.name == "mlsl" && FindAlgorithm(run.method.local) == nullptr)
     throw InputError("method.local", "unknown local solver '" + run.method.local + "'");
-  return RunNlopt(run.log, run.method, run.x0, run.seed, run.budget);
+  return RunNlopt(run.log, run.method, run.x0, run.seed, run.planned_budget);
 }
 
 }  // namespace petune::tuning::internal

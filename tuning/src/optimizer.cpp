@@ -93,7 +93,16 @@ std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<V
   for (std::size_t k = 0; k < n; ++k) {
     const std::int64_t index = first + static_cast<std::int64_t>(k);
     if (index < static_cast<std::int64_t>(options_.replay.size())) {
-      if (options_.replay[index].x != xs[k])
+      const EvaluationRecord& stored = options_.replay[index];
+      if (stored.detail.fitness.size() != problem().get_nobj() + problem().get_nic())
+        throw InputError("--resume", "evaluation " + std::to_string(index) +
+                                         " of the journal is damaged (" +
+                                         std::to_string(stored.detail.fitness.size()) +
+                                         " fitness values, expected " +
+                                         std::to_string(problem().get_nobj() +
+                                                        problem().get_nic()) +
+                                         ")");
+      if (stored.x != xs[k])
         throw Error("resume: evaluation " + std::to_string(index) +
                     " differs from the journal (the spec, the problem or petune changed)");
     } else {
@@ -174,8 +183,13 @@ OptimizeSummary Optimize(const TuningProblem& problem, const MethodSpec& method,
   const auto start = std::chrono::steady_clock::now();
   BatchEvaluator evaluator(problem, *options.pool);
   EvaluationLog log(evaluator, options);
-  internal::MethodRun run{log,          method,         x0,
-                          options.seed, options.budget, options.constraint_tolerance};
+  internal::MethodRun run{log,
+                          method,
+                          x0,
+                          options.seed,
+                          options.budget,
+                          options.planned_budget > 0 ? options.planned_budget : options.budget,
+                          options.constraint_tolerance};
   s.message = entry->run(run);
   s.wall_time = Seconds(start);
   s.evaluations = log.size();

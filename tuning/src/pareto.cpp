@@ -334,7 +334,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
                      {"reference", s.reference},
                      {"format", "petune-pareto-journal-2"}};
   internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
-                             options.stop, options.constraint_tolerance);
+                             options.stop, options.constraint_tolerance, options.on_start);
   const BatchEvaluator evaluator(sp, run.pool);
   EvaluationLog log(evaluator, run.options);
 

@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "format.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/space.hpp"
@@ -133,8 +133,7 @@ json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
 }
 
 void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const TuningSpec& spec) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path);
+  std::ostringstream out;
   const std::size_t nobj = s.objective_names.size();
   const ParameterSpace space(s.start_problem, spec.parameters);
   const std::vector<std::string> margins{"margin_T", "margin_Ts"};
@@ -152,15 +151,16 @@ void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const Tuning
       out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n));
     out << "\n";
   }
+  io::WriteFileAtomically(path, out.view());
 }
 
 void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& s) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path);
+  std::ostringstream out;
   out << "generation,evaluations,front_size,hypervolume,hypervolume_default_rule\n";
   for (const HypervolumeEntry& e : s.hypervolume)
     out << e.generation << "," << e.evaluations << "," << e.front_size << "," << Fmt(e.hypervolume)
         << "," << Fmt(e.hypervolume_default_rule) << "\n";
+  io::WriteFileAtomically(path, out.view());
 }
 
 json ParetoSummaryJson(const ParetoSummary& s) {

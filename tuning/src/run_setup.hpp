@@ -55,8 +55,11 @@ inline TuningSpec WithBudget(TuningSpec spec, const std::optional<std::int64_t>&
 struct RunResources {
   RunResources(const std::string& journal_path, bool resume, const nlohmann::json& meta,
                int threads, const TuningSpec& spec, std::function<bool()> stop,
-               double constraint_tolerance)
+               double constraint_tolerance, const std::function<void()>& on_start = {})
       : pool(threads) {
+    // Everything that can fail on bad input has been checked (the pool too):
+    // only now may a previous run's outputs go.
+    if (on_start) on_start();
     if (!journal_path.empty())
       journal = Journal::ForRun(journal_path, resume, meta, &options.replay);
     options.budget = spec.budget;

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <regex>
 #include <set>
 
 #include "format.hpp"
 #include "methods.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/parameters.hpp"
+#include "petune/tuning/pareto.hpp"
 
 namespace petune::tuning {
 namespace {
@@ -211,11 +213,16 @@ Constraint ParseConstraintText(const std::string& text, const std::string& path)
   if (rhs == "baseline") {
     c.baseline = true;
   } else {
+    // A decimal number as JSON writes it (std::stod alone would also take
+    // 0x5, inf, nan).
+    static const std::regex kDecimal(R"(^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$)");
     std::size_t used = 0;
-    try {
-      c.limit = std::stod(rhs, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    if (std::regex_match(rhs, kDecimal)) {
+      try {
+        c.limit = std::stod(rhs, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
     }
     if (used == 0 || used != rhs.size() || !std::isfinite(c.limit))
       throw InputError(path,
@@ -382,6 +389,8 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
   CheckKeys(document, "",
             {"parameters", "objective", "method", "budget", "seed", "scenarios", "metrics",
              "require_certified", "description", "pareto"});
+  if (document.contains("description") && !document["description"].is_string())
+    throw InputError("description", "expected a string");
   TuningSpec spec;
   spec.source = document;
   if (document.contains("pareto")) spec.pareto = document["pareto"];
@@ -421,6 +430,19 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
   }
   if (spec.method.name == "ceres" && !spec.objective.constraints.empty())
     throw InputError("objective.constraints", "the ceres method takes no constraints");
+  // The pareto section is checked whoever reads the spec (petune tune too:
+  // a spec shared by both commands must not carry junk tune would ignore).
+  // Its reference has one number per objective of the multi-objective form;
+  // for a single-objective spec, the length it was written with.
+  if (!spec.pareto.is_null()) {
+    std::size_t nobj = spec.objective.objectives.size();
+    if (nobj == 0)
+      nobj = spec.pareto.is_object() && spec.pareto.contains("reference") &&
+                     spec.pareto["reference"].is_array() && !spec.pareto["reference"].empty()
+                 ? spec.pareto["reference"].size()
+                 : 2;
+    ParseParetoSettings(spec.pareto, nobj);
+  }
   return spec;
 }
 

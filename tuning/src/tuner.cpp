@@ -8,6 +8,7 @@
 
 #include "format.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/journal.hpp"
@@ -75,8 +76,9 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
                      {"seed", spec.seed},
                      {"format", "petune-journal-2"}};
   internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
-                             options.stop, options.constraint_tolerance);
+                             options.stop, options.constraint_tolerance, options.on_start);
   OptimizeOptions& oo = run.options;
+  oo.planned_budget = spec_in.budget;  // --budget extends; it does not re-plan
   if (options.on_progress)
     oo.on_evaluation = [&](const EvaluationRecord&, const Progress& p) { options.on_progress(p); };
   s.optimize = Optimize(sp, spec.method, sp.space().Initial(), oo);
@@ -109,9 +111,16 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
 
 json BestProblemJson(const TuneSummary& summary) { return io::ProblemToJson(summary.best_problem); }
 
+namespace {
+void WriteHistory(std::ostream& out, const TuneSummary& summary, const TuningSpec& spec);
+}  // namespace
+
 void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const TuningSpec& spec) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot write " + path);
+  io::WriteFileAtomically(path, [&](std::ostream& out) { WriteHistory(out, summary, spec); });
+}
+
+namespace {
+void WriteHistory(std::ostream& out, const TuneSummary& summary, const TuningSpec& spec) {
   std::set<std::string> metric_names;
   for (const EvaluationRecord& r : summary.optimize.history)
     for (const auto& [k, v] : r.detail.evaluation.metrics) metric_names.insert(k);
@@ -134,6 +143,7 @@ void WriteHistoryCsv(const std::string& path, const TuneSummary& summary, const 
     out << "," << Fmt(r.wall_time, "%.6f") << "," << reason << "\n";
   }
 }
+}  // namespace
 
 namespace {
 

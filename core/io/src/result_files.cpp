@@ -4,27 +4,28 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <tuple>
 #include <vector>
 
 #include "petune/core/errors.hpp"
+#include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace petune::io {
 
 namespace {
 
-std::ofstream OpenForWriting(const std::string& file) {
-  std::ofstream out(file);
-  if (!out) throw Error("cannot write '" + file + "': " + std::strerror(errno));
+// Every output is built in memory and written atomically (files.hpp): a
+// killed run never leaves a truncated CSV for `petune plot` to read.
+std::ostringstream OpenForWriting() {
+  std::ostringstream out;
   out.precision(17);
   return out;
 }
 
-void Close(std::ofstream& out, const std::string& file) {
-  out.close();
-  if (!out) throw Error("error while writing '" + file + "'");
+void Close(const std::ostringstream& out, const std::string& file) {
+  WriteFileAtomically(file, out.view());
 }
 
 }  // namespace
@@ -33,7 +34,7 @@ void WriteTrajectoriesCsv(const std::string& file, const Problem& problem,
                           const SimulationResult& result) {
   if (!result.has_trajectories) throw Error("no trajectories were recorded");
   const Trajectories& tr = result.trajectories;
-  std::ofstream out = OpenForWriting(file);
+  std::ostringstream out = OpenForWriting();
   out << "t";
   for (Eigen::Index k = 0; k < tr.v.rows(); ++k) out << ",v_" << k + 1;
   const int N = problem.system.N();
@@ -70,7 +71,7 @@ void WriteEventsCsv(const std::string& file, const SimulationResult& result) {
     }
   }
   std::sort(rows.begin(), rows.end());
-  std::ofstream out = OpenForWriting(file);
+  std::ostringstream out = OpenForWriting();
   out << "channel,follower,t\n";
   for (const auto& [t, ch, follower] : rows) {
     out << ChannelName(static_cast<Channel>(ch)) << "," << follower << "," << t << "\n";
@@ -90,7 +91,7 @@ void WriteSimulationDirectory(const std::string& dir, const Problem& problem,
        {std::pair{"summary.json", ResultToJson(problem, result)},
         std::pair{"problem.json", ProblemToJson(problem)}}) {
     const std::string file = (base / name).string();
-    std::ofstream out = OpenForWriting(file);
+    std::ostringstream out = OpenForWriting();
     out << document.dump(2) << "\n";
     Close(out, file);
   }

@@ -42,6 +42,11 @@ struct OptimizeOptions {
   std::function<bool()> stop;            // optional: true -> stop cleanly
   std::function<void(const EvaluationRecord&, const Progress&)> on_evaluation;  // optional
   double constraint_tolerance = 0.0;  // feasible when every g <= this
+  // The budget the run was planned with (the spec's own, before --budget):
+  // what a method derives from a budget (AUGLAG's and MLSL's subsidiary
+  // budgets) follows this, so that a run extended with --resume --budget
+  // replays its first evaluations exactly. 0: `budget`.
+  std::int64_t planned_budget = 0;
 
   bool IsValid(std::string* error) const;
 };

@@ -133,6 +133,9 @@ struct ParetoOptions {
   std::optional<std::uint64_t> seed;                         // overrides the spec's seed
   std::function<bool()> stop;                                // polled before each batch
   std::function<void(const ParetoProgress&)> on_generation;  // after each generation
+  // Called once the run is fully validated, just before its journal is
+  // created or opened (petune pareto clears a previous run's outputs here).
+  std::function<void()> on_start;
   double constraint_tolerance = 1e-12;         // spec constraints g <= this are satisfied
   std::vector<InitialDesign> initial_designs;  // evaluated right after the starting design
   Vector reference;                    // overrides pareto.reference (--reference); empty: none

@@ -24,6 +24,10 @@ struct TuneOptions {
   std::optional<std::int64_t> budget;                // overrides the spec's budget (extends on resume)
   std::function<bool()> stop;                        // polled before each evaluation batch
   std::function<void(const Progress&)> on_progress;  // after each evaluation
+  // Called once the run is fully validated, just before its journal is
+  // created or opened: nothing of a previous run may be removed before that
+  // (petune tune clears a previous run's outputs here).
+  std::function<void()> on_start;
   // A candidate is feasible when every normalised constraint g <= this: it
   // absorbs round-off such as the starting point's 1e-14 s convergence-time
   // difference from the baseline (T = θ T_max is the start's T to an ulp).
