@@ -13,6 +13,7 @@
 
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/objectives/units.hpp"
 
 namespace petune::cli {
 
@@ -129,6 +130,48 @@ int RunGuarded(const std::function<int()>& body) {
     std::cerr << "petune: internal error: " << e.what() << "\n";
     return kExitFailed;
   }
+}
+
+void WriteUnitsFile(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  nlohmann::json files = nlohmann::json::object();
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".csv") continue;
+    std::ifstream in(entry.path());
+    std::string header;
+    std::getline(in, header);
+    nlohmann::json columns = nlohmann::json::object();
+    std::size_t start = 0;
+    while (start <= header.size()) {
+      const std::size_t comma = std::min(header.find(',', start), header.size());
+      const std::string name = header.substr(start, comma - start);
+      if (!name.empty()) columns[name] = objectives::UnitOf(name);
+      start = comma + 1;
+    }
+    files[entry.path().filename().string()] = std::move(columns);
+  }
+  // The metric objects of the JSON summaries (keys only).
+  nlohmann::json metrics = nlohmann::json::object();
+  const auto add_keys = [&](const nlohmann::json& object) {
+    if (!object.is_object()) return;
+    for (const auto& [key, value] : object.items()) metrics[key] = objectives::UnitOf(key);
+  };
+  for (const char* file : {"summary.json", "front.json"}) {
+    if (!fs::exists(dir / file)) continue;
+    const nlohmann::json j = io::ReadJsonFile((dir / file).string());
+    for (const char* key : {"metrics", "baseline_metrics", "best_metrics"})
+      if (j.contains(key)) add_keys(j[key]);
+    if (j.contains("points") && j["points"].is_array())
+      for (const nlohmann::json& point : j["points"])
+        if (point.contains("metrics")) add_keys(point["metrics"]);
+  }
+  const nlohmann::json units = {{"format", "petune-units-1"},
+                                {"legend",
+                                 "output: unit of e_i, y_mi, r_i; input: of u_i; state: of the "
+                                 "leader's v; 1: dimensionless (docs/library.md)"},
+                                {"files", files},
+                                {"metrics", metrics}};
+  WriteTextFile(dir / "units.json", units.dump(2) + "\n");
 }
 
 }  // namespace petune::cli

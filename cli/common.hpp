@@ -52,6 +52,11 @@ std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::s
 // Writes a whole text file; petune::Error when it cannot.
 void WriteTextFile(const std::filesystem::path& file, const std::string& text);
 
+// DIR/units.json (format "petune-units-1"): the unit of every column of
+// DIR's CSV files and of every metric in its summary.json / front.json
+// (objectives::UnitOf), so that the CSV files keep their headers.
+void WriteUnitsFile(const std::filesystem::path& dir);
+
 // Seconds as MM:SS for progress lines; "--:--" when unknown.
 std::string FormatClock(double seconds);
 

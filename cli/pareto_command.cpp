@@ -97,6 +97,7 @@ int RunPareto(const ParetoArgs& args) {
   tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
   WriteTextFile(dir / "report.md", tuning::ParetoReportMarkdown(s, spec));
+  WriteUnitsFile(dir);
   if (args.json) {
     nlohmann::json j = tuning::ParetoSummaryJson(s);
     j["petune_version"] = PETUNE_VERSION;

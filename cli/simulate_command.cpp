@@ -107,7 +107,10 @@ int RunSimulate(const SimulateArgs& args) {
   for (const RoundOffWarning& w : result.warnings) {
     std::cerr << "petune: warning: " << w.Message() << "\n";
   }
-  if (!args.out_dir.empty()) io::WriteSimulationDirectory(args.out_dir, problem, result);
+  if (!args.out_dir.empty()) {
+    io::WriteSimulationDirectory(args.out_dir, problem, result);
+    WriteUnitsFile(args.out_dir);
+  }
   if (args.json) {
     nlohmann::json out = io::ResultToJson(problem, result);
     out["certified"] = certificate.certified;

@@ -66,6 +66,7 @@ int RunTune(const TuneArgs& args) {
   nlohmann::json summary = tuning::TuneSummaryJson(s, spec);
   summary["petune_version"] = PETUNE_VERSION;
   WriteTextFile(dir / "summary.json", summary.dump(2) + "\n");
+  WriteUnitsFile(dir);
 
   auto metric = [](const objectives::MetricValues& m, const char* k) {
     const auto it = m.find(k);

@@ -2,7 +2,10 @@
 # simulation results.
 add_library(petune_objectives
   src/metrics.cpp
+  src/units.cpp
 )
 add_library(petune::objectives ALIAS petune_objectives)
-target_include_directories(petune_objectives PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(petune_objectives PUBLIC petune::core petune::theory PRIVATE petune_warnings)
+target_include_directories(petune_objectives PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(petune_objectives PROPERTIES EXPORT_NAME objectives)
+target_link_libraries(petune_objectives PUBLIC petune::core petune::theory PRIVATE $<BUILD_INTERFACE:petune_warnings>)

@@ -9,6 +9,8 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev coinor-libipopt-dev libpagmo-dev
   libsqlite3-dev libgtest-dev libbenchmark-dev gnuplot-nox
+  # The Python module (python/) and its tests (tests/python).
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy
   # scripts/sanitize.sh: clang with libFuzzer and the sanitizer runtimes
   # (libclang-rt-14-dev is only recommended by clang-14), llvm-symbolizer.
   clang-14 libclang-rt-14-dev llvm-14

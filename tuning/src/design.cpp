@@ -1,9 +1,11 @@
 #include "petune/tuning/design.hpp"
 
 #include <Eigen/Eigenvalues>
+#if PETUNE_WITH_IPOPT
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#endif
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +18,7 @@
 namespace petune::tuning {
 namespace {
 
+#if PETUNE_WITH_IPOPT  // PETUNE_WITH_IPOPT=OFF: DesignFromTheory says so
 using Ipopt::Index;
 using Ipopt::Number;
 
@@ -186,6 +189,7 @@ class DesignNlp final : public Ipopt::TNLP {
   std::vector<double> best_;
   double objective_ = 0.0;
 };
+#endif
 
 double Number_(const nlohmann::json& j, const std::string& key) {
   if (!j.is_number() || !std::isfinite(j.get<double>()))
@@ -193,6 +197,7 @@ double Number_(const nlohmann::json& j, const std::string& key) {
   return j.get<double>();
 }
 
+#if PETUNE_WITH_IPOPT
 std::vector<double> SensorBounds(const Problem& p) {
   std::vector<double> out;
   for (int i = 0; i < p.system.N(); ++i) {
@@ -204,6 +209,7 @@ std::vector<double> SensorBounds(const Problem& p) {
   }
   return out;
 }
+#endif
 
 }  // namespace
 
@@ -261,6 +267,10 @@ std::string DesignSummary::BriefReport() const {
 DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("design", error);
+#if !PETUNE_WITH_IPOPT
+  (void)problem;
+  throw InputError("design", "petune design needs Ipopt: petune was built with PETUNE_WITH_IPOPT=OFF");
+#else
   const theory::AssumptionReport assumptions = theory::CheckAssumptions(problem);
   for (const theory::Check& c : assumptions.checks)
     if (c.required && !c.passed && c.name != "A_BK_hurwitz" && c.name != "A_LCm_hurwitz")
@@ -319,6 +329,7 @@ DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& opti
   s.Ts_max = SensorBounds(s.problem);
   s.success = s.success && theory::Certify(s.problem).certified;
   return s;
+#endif
 }
 
 }  // namespace petune::tuning

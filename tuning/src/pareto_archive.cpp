@@ -3,12 +3,40 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#if PETUNE_WITH_PAGMO
 #include <pagmo/utils/hypervolume.hpp>
+#endif
 
 #include "petune/core/errors.hpp"
 #include "petune/tuning/pareto.hpp"
 
 namespace petune::tuning {
+
+#if !PETUNE_WITH_PAGMO
+namespace {
+// Exact hypervolume of points inside the reference box by slicing along the
+// last of the first `d` objectives (without pagmo2's algorithms).
+double SlicedHypervolume(std::vector<Vector> points, const Vector& reference, std::size_t d) {
+  if (points.empty()) return 0.0;
+  if (d == 1) {
+    double lowest = reference[0];
+    for (const Vector& p : points) lowest = std::min(lowest, p[0]);
+    return reference[0] - lowest;
+  }
+  std::sort(points.begin(), points.end(),
+            [d](const Vector& a, const Vector& b) { return a[d - 1] < b[d - 1]; });
+  double volume = 0.0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const double next = k + 1 < points.size() ? points[k + 1][d - 1] : reference[d - 1];
+    if (next > points[k][d - 1])
+      volume += (next - points[k][d - 1]) *
+                SlicedHypervolume({points.begin(), points.begin() + static_cast<long>(k) + 1},
+                                  reference, d - 1);
+  }
+  return volume;
+}
+}  // namespace
+#endif
 
 bool Dominates(const Vector& a, const Vector& b) {
   bool strictly = false;
@@ -41,7 +69,7 @@ std::vector<ParetoPoint> ParetoArchive::Front() const {
 }
 
 double ParetoArchive::Hypervolume(const Vector& reference) const {
-  std::vector<pagmo::vector_double> pts;
+  std::vector<Vector> pts;
   for (const ParetoPoint& p : points_) {
     bool inside = true;
     for (std::size_t k = 0; k < nobj_; ++k)
@@ -49,8 +77,12 @@ double ParetoArchive::Hypervolume(const Vector& reference) const {
     if (inside) pts.push_back(p.objectives);
   }
   if (pts.empty()) return 0.0;
+#if PETUNE_WITH_PAGMO
   const pagmo::hypervolume hv(pts, true);
   return hv.compute(reference);
+#else
+  return SlicedHypervolume(std::move(pts), reference, nobj_);
+#endif
 }
 
 std::int64_t ParetoArchive::Knee(const Vector& reference) const {

@@ -7,6 +7,11 @@
 // space from a population seeded with the front found so far.
 #include <algorithm>
 #include <memory>
+#include <random>
+
+#include "pareto_search.hpp"
+#include "petune/core/errors.hpp"
+#if PETUNE_WITH_PAGMO  // OFF: RunPagmoSearch says so; random search stays
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
 #include <pagmo/algorithms/nsga2.hpp>
@@ -16,14 +21,14 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 #include <pagmo/utils/multi_objective.hpp>
-#include <random>
 
 #include "pagmo_adapter.hpp"
-#include "pareto_search.hpp"
+#endif
 
 namespace petune::tuning::internal {
 namespace {
 
+#if PETUNE_WITH_PAGMO
 pagmo::algorithm MakeAlgorithm(const ParetoSettings& settings, std::size_t dim, std::size_t nobj,
                                unsigned seed) {
   const auto pop_size = static_cast<std::int64_t>(settings.population);
@@ -43,6 +48,7 @@ pagmo::algorithm MakeAlgorithm(const ParetoSettings& settings, std::size_t dim, 
   return pagmo::algorithm(pagmo::moead(1u, nobj == 2 ? "grid" : "low discrepancy", "tchebycheff",
                                        neighbours, 1.0, 0.5, 20., 0.9, 2u, true, seed));
 }
+#endif
 
 Vector Uniform(std::mt19937_64& rng, const Vector& lower, const Vector& upper) {
   Vector x(lower.size());
@@ -54,6 +60,7 @@ Vector Uniform(std::mt19937_64& rng, const Vector& lower, const Vector& upper) {
 }
 
 // Uniform in a box of `spread` × each range around `centre`, clipped to the bounds.
+#if PETUNE_WITH_PAGMO
 Vector Near(std::mt19937_64& rng, const Vector& centre, const Vector& lower, const Vector& upper,
             double spread) {
   Vector x(lower.size());
@@ -63,6 +70,7 @@ Vector Near(std::mt19937_64& rng, const Vector& centre, const Vector& lower, con
   }
   return x;
 }
+#endif
 
 }  // namespace
 
@@ -86,6 +94,13 @@ void RunRandomSearch(ParetoSearchContext& c) {
   }
 }
 
+#if !PETUNE_WITH_PAGMO
+void RunPagmoSearch(ParetoSearchContext& c) {
+  throw InputError("pareto.algorithm", "\"" + c.settings.algorithm +
+                                           "\" needs pagmo2: petune was built with "
+                                           "PETUNE_WITH_PAGMO=OFF (epsilon and random work)");
+}
+#else
 void RunPagmoSearch(ParetoSearchContext& c) {
   const ParetoSettings& settings = c.settings;
   const SimulationProblem& sp = c.problem;
@@ -213,5 +228,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   pagmo::algorithm algo = MakeAlgorithm(settings, full.lower.size(), nobj, seed32);
   evolve(algo, pop, c.spec.budget);
 }
+
+#endif
 
 }  // namespace petune::tuning::internal

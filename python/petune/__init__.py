@@ -1,0 +1,280 @@
+"""petune: periodic event-triggered control of leader-follower multi-agent systems.
+
+The Python face of petune's C++ library (docs/library.md). A problem is the
+problem file of the CLI (README, "The problem file"); results are the
+CLI's, with numpy arrays for event times and trajectories. Errors are
+petune.InputError (a ValueError; ``.path`` names the field, e.g.
+``system.followers[2].A``), petune.NumericalError and petune.Error.
+"""
+
+import json as _json
+import os as _os
+import types as _types
+
+from ._petune import Error, InputError, NumericalError, Problem, __version__
+from . import _petune
+
+__all__ = [
+    "Error", "InputError", "NumericalError", "Problem", "SimulationResult", "TuneResult",
+    "ParetoResult", "CHANNELS", "unit", "examples", "problem", "load", "from_state_space",
+    "check", "simulate", "tune", "pareto", "export",
+]
+
+CHANNELS = ("PETM-A", "PETM-B", "PETM-C")
+
+def unit(name):
+    """The unit of a metric, output column or tuning parameter (docs/library.md,
+    "Units"), e.g. "s" for convergence_time, "output" for e1_norm; None when
+    petune does not know the name."""
+    return _petune.unit_of(str(name)) or None
+
+
+def _plain(value):
+    """json.dumps default: numpy arrays and scalars as lists and numbers."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not a number, list or matrix")
+
+
+def _dumps(document):
+    return _json.dumps(document, default=_plain, allow_nan=False)
+
+
+def _problem_dict(p):
+    return _json.loads(p.to_json())
+
+
+def _problem_set(p, *assignments, **values):
+    """A copy with parameters changed by name, as ``--set``:
+    ``p.set("sigma.3=0.5", horizon=20)``."""
+    items = list(assignments) + [f"{k}={_dumps(v)}" for k, v in values.items()]
+    return _petune.apply_overrides(p, items)
+
+
+Problem.to_dict = _problem_dict
+Problem.set = _problem_set
+Problem.__repr__ = lambda p: f"<petune.Problem, {p.followers} followers>"
+
+
+def problem(source=None, **sections):
+    """A validated problem from a file name, a dict (the problem file's
+    document; numpy arrays anywhere), a Problem, or keyword sections
+    (``system=..., design=..., simulation=..., theory=...``)."""
+    if source is None:
+        return _petune.parse_problem(_dumps(sections))
+    if sections:
+        raise TypeError("give a source or sections, not both")
+    if isinstance(source, Problem):
+        return source
+    if isinstance(source, (str, _os.PathLike)):
+        return _petune.load_problem(_os.fspath(source))
+    if isinstance(source, dict):
+        return _petune.parse_problem(_dumps(source))
+    raise TypeError(f"cannot make a problem from {type(source).__name__}")
+
+
+load = problem
+
+
+def _matrix(x):
+    if hasattr(x, "tolist"):
+        x = x.tolist()
+    return [list(map(float, row)) for row in x]
+
+
+def _vector(x):
+    if hasattr(x, "tolist"):
+        x = x.tolist()
+    return [float(v) for v in x]
+
+
+def from_state_space(plants, S, v0, F, x0, *, graph, Cm=None, Fm=None, E=None, design=None,
+                     simulation=None, theory=None):
+    """A problem whose follower i is the state-space object plants[i]
+    (anything with A, B, C, D: scipy.signal.StateSpace, control.StateSpace):
+    x' = A x + B u + E v, regulated output e = C x + D u + F v, measured
+    y_m = Cm x + Dm u + Fm v with Cm = C, Dm = D unless given (Fm, E: 0).
+    S, v0: the leader; F, x0, E, Cm, Fm: one value for all or a list per
+    follower; graph: {"leader_to": [...], "edges": [[j, i], ...]}."""
+    plants = list(plants)
+
+    def depth(value):
+        if hasattr(value, "tolist"):
+            value = value.tolist()
+        return 1 + depth(value[0]) if isinstance(value, (list, tuple)) and value else 0
+
+    # One value for all followers, or a list of one per follower (a matrix
+    # has depth 2, a vector 1).
+    def each(value, i, rank=2):
+        return value[i] if depth(value) > rank else value
+
+    followers = []
+    for i, plant in enumerate(plants):
+        f = {
+            "A": _matrix(plant.A), "B": _matrix(plant.B), "C": _matrix(plant.C),
+            "D": _matrix(plant.D), "F": _matrix(each(F, i)),
+            "Cm": _matrix(plant.C if Cm is None else each(Cm, i)), "Dm": _matrix(plant.D),
+            "x0": _vector(each(x0, i, rank=1)),
+        }
+        if E is not None:
+            f["E"] = _matrix(each(E, i))
+        if Fm is not None:
+            f["Fm"] = _matrix(each(Fm, i))
+        followers.append(f)
+    document = {"system": {"leader": {"S": _matrix(S), "v0": _vector(v0)},
+                           "followers": followers, "graph": graph}}
+    for key, value in (("design", design), ("simulation", simulation), ("theory", theory)):
+        if value is not None:
+            document[key] = value
+    return problem(document)
+
+
+class _Examples:
+    """The bundled examples."""
+
+    @staticmethod
+    def paper():
+        """The paper's Section 4 example (examples/paper/problem.json)."""
+        return _petune.paper_example()
+
+
+examples = _Examples()
+
+
+def check(p):
+    """The paper's assumptions and bounds: {"certified", "brief", "T",
+    "T_max", "phi8_max", "followers": [...], "checks": [...]}."""
+    return _petune.certify(problem(p))
+
+
+class SimulationResult:
+    """One simulation: metrics as attributes, events and trajectories as
+    numpy arrays (time in s)."""
+
+    def __init__(self, simulation):
+        self._s = simulation
+
+    status = property(lambda self: self._s.status)
+    messages = property(lambda self: self._s.messages, doc="PETM-A broadcasts x receivers + PETM-B + PETM-C")
+    convergence_time = property(lambda self: self._s.convergence_time, doc="s; nan: not converged")
+    final_error = property(lambda self: self._s.final_error)
+    max_error = property(lambda self: self._s.max_error)
+    iae = property(lambda self: self._s.iae)
+    ise = property(lambda self: self._s.ise)
+    control_effort = property(lambda self: self._s.control_effort)
+    problem = property(lambda self: self._s.problem)
+
+    @property
+    def counts(self):
+        """{"PETM-A": [per follower], "PETM-B": [...], "PETM-C": [...]}: triggers at t > 0."""
+        return {name: self._s.counts(k) for k, name in enumerate(CHANNELS)}
+
+    @property
+    def event_times(self):
+        """{"PETM-A": [array per follower], ...}: trigger instants t > 0 (s)."""
+        return {name: self._s.event_times(k) for k, name in enumerate(CHANNELS)}
+
+    @property
+    def trajectories(self):
+        """{"t": (samples,), "v": (nv, samples), "r"/"y"/"e"/"u": [per follower
+        (rows, samples)], "e_norm": [per follower (samples,)]}, or None when
+        simulated without trajectories."""
+        return self._s.trajectories() if self._s.has_trajectories else None
+
+    def to_dict(self):
+        """The JSON of ``petune simulate --json``."""
+        return self._s.to_dict()
+
+    def __repr__(self):
+        return (f"<petune.SimulationResult {self.status}, {self.messages} messages, "
+                f"convergence {self.convergence_time:.4g} s>")
+
+
+def simulate(p, *, trajectories=True):
+    """Simulates a problem (anything problem() takes)."""
+    return SimulationResult(_petune.simulate(problem(p), trajectories))
+
+
+def _spec_text(spec):
+    if isinstance(spec, (str, _os.PathLike)) and not str(spec).lstrip().startswith("{"):
+        with open(spec, encoding="utf-8") as f:
+            return f.read()
+    if isinstance(spec, str):
+        return spec
+    return _dumps(spec)
+
+
+class TuneResult:
+    """A tuning run: ``summary`` (summary.json of ``petune tune``), ``best``
+    (the tuned Problem), ``report`` (report.md)."""
+
+    def __init__(self, result):
+        self.summary = result.summary
+        self.best = _petune.parse_problem(result.best_problem_json)
+        self.report = result.report
+
+    status = property(lambda self: self.summary["status"])
+    evaluations = property(lambda self: self.summary["evaluations"])
+
+    def __repr__(self):
+        return f"<petune.TuneResult {self.status}, {self.evaluations} evaluations>"
+
+
+def tune(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=None,
+         progress=None):
+    """Runs a tuning spec (dict, JSON text or file; docs/tuning.md) from the
+    problem's design. ``journal``: the SQLite run journal (``resume`` goes
+    on with it); ``progress(dict)`` is called after each evaluation (done,
+    budget, best_objective, ...); an exception raised in it stops the run
+    and is raised here."""
+    return TuneResult(_petune.tune(problem(p), _spec_text(spec), int(threads),
+                                   "" if journal is None else _os.fspath(journal), bool(resume),
+                                   seed, budget, progress))
+
+
+class ParetoResult:
+    """A Pareto run: ``front`` (front.json of ``petune pareto``: points,
+    knee, reference), ``summary``, ``report``."""
+
+    def __init__(self, result):
+        self.front = result.front
+        self._front_json = result.front_json
+        self.summary = result.summary
+        self.report = result.report
+
+    @property
+    def points(self):
+        return self.front["points"]
+
+    def pick(self, which="knee"):
+        """The Problem of a front point: "knee", "best:METRIC" or an id."""
+        text, _ = _petune.pick_front_point(self._front_json, str(which))
+        return _petune.parse_problem(text)
+
+
+def pareto(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=None,
+           reference=None, prune=True, progress=None):
+    """Runs a multi-objective spec (docs/pareto.md). ``progress(dict)`` is
+    called after each generation (done, budget, front_size, hypervolume, ...)."""
+    return ParetoResult(_petune.pareto(problem(p), _spec_text(spec), int(threads),
+                                       "" if journal is None else _os.fspath(journal),
+                                       bool(resume), seed, budget,
+                                       [] if reference is None else [float(r) for r in reference],
+                                       bool(prune), progress))
+
+
+def export(source, *, pick=None, format="json"):
+    """A design as a problem file ("json", text), a C header ("c-header",
+    text) or the deployable C controller ("c": {file name: text}).
+    ``source``: a Problem, a TuneResult, a ParetoResult (``pick``: knee,
+    best:METRIC or an id), or a path as ``petune export`` takes."""
+    provenance = {"petune_version": __version__}
+    if isinstance(source, ParetoResult):
+        text, prov = _petune.pick_front_point(source._front_json, pick or "knee")
+        return _petune.export_text(text, prov, format)
+    if isinstance(source, TuneResult):
+        source = source.best
+    if isinstance(source, Problem):
+        return _petune.export_text(source.to_json(), _dumps(provenance), format)
+    text, prov, _ = _petune.load_export_source(_os.fspath(source), pick)
+    return _petune.export_text(text, prov, format)

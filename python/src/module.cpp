@@ -1,0 +1,373 @@
+// The extension module petune._petune (pybind11); python/petune/__init__.py
+// is the public face (docs/library.md). Problems cross the boundary as JSON
+// text (the problem file format), results as objects with numpy arrays or as
+// the dictionaries of the CLI's JSON outputs. The GIL is released while C++
+// simulates or searches; callbacks take it back.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <exception>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "petune/core/errors.hpp"
+#include "petune/core/paper_example.hpp"
+#include "petune/core/simulator.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/objectives/units.hpp"
+#include "petune/theory/theory.hpp"
+#include "petune/tuning/export.hpp"
+#include "petune/tuning/pareto.hpp"
+#include "petune/tuning/spec.hpp"
+#include "petune/tuning/tuner.hpp"
+
+namespace py = pybind11;
+using nlohmann::json;
+
+namespace petune::python {
+namespace {
+
+constexpr const char* kVersion = PETUNE_VERSION;
+
+py::object ToPython(const json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+json ToJson(const py::handle& object) {
+  const std::string text = py::str(py::module_::import("json").attr("dumps")(object));
+  return json::parse(text);
+}
+
+// JSON has no inf / NaN: non-finite numbers become null.
+json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+py::array_t<double> Array(const std::vector<double>& v) {
+  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+py::array_t<double> Array(const Eigen::MatrixXd& m) {
+  py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  auto a = out.mutable_unchecked<2>();
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index k = 0; k < m.cols(); ++k) a(i, k) = m(i, k);
+  return out;
+}
+py::array_t<double> Array(const Eigen::VectorXd& v) {
+  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+// A simulation and its problem (for ResultToJson).
+struct Simulation {
+  Problem problem;
+  SimulationResult result;
+};
+
+Simulation Simulate(const Problem& problem, bool trajectories) {
+  RunOptions options;
+  options.record_trajectories = trajectories;
+  py::gil_scoped_release release;
+  return {problem, petune::Simulate(problem, options)};
+}
+
+json CheckJson(const theory::Check& c) {
+  return {{"name", c.name},         {"follower", c.follower},   {"passed", c.passed},
+          {"required", c.required}, {"value", Number(c.value)}, {"limit", Number(c.limit)},
+          {"margin", Number(c.margin)}, {"label", c.label},     {"message", c.message}};
+}
+
+json CertifyJson(const Problem& problem) {
+  theory::CertificationReport report;
+  {
+    py::gil_scoped_release release;
+    report = theory::Certify(problem);
+  }
+  json checks = json::array();
+  for (const theory::Check& c : report.checks) checks.push_back(CheckJson(c));
+  json followers = json::array();
+  for (const theory::FollowerBounds& f : report.bounds.followers)
+    followers.push_back({{"Ts", Number(f.Ts)},
+                         {"Ts_max", Number(f.Ts_max)},
+                         {"Ts_max_petm_c", Number(f.Ts_max_petm_c)},
+                         {"phi_8", Number(f.phi.phi_8)}});
+  return {{"certified", report.certified},
+          {"brief", report.BriefReport()},
+          {"T", Number(report.bounds.T)},
+          {"T_max", Number(report.bounds.T_max)},
+          {"phi8_max", Number(report.bounds.phi8_max)},
+          {"followers", followers},
+          {"checks", checks}};
+}
+
+// A Python progress callback called from C++ threads: the GIL is taken for
+// the call; a Python exception stops the run and is raised afterwards.
+class Callback {
+ public:
+  explicit Callback(py::object function) : function_(std::move(function)) {}
+  void Call(const json& progress) {
+    if (function_.is_none()) return;
+    py::gil_scoped_acquire acquire;
+    if (error_) return;
+    try {
+      function_(ToPython(progress));
+    } catch (py::error_already_set& e) {
+      error_ = std::make_unique<py::error_already_set>(std::move(e));
+    }
+  }
+  bool failed() const { return error_ != nullptr; }
+  void RaiseIfFailed() {
+    if (error_) throw std::move(*error_);
+  }
+  ~Callback() {
+    if (error_) {
+      py::gil_scoped_acquire acquire;
+      error_.reset();
+    }
+  }
+
+ private:
+  py::object function_;
+  std::unique_ptr<py::error_already_set> error_;
+};
+
+struct TuneResult {
+  json summary;  // summary.json of `petune tune`
+  json best;     // best.json: the tuned problem file
+  std::string report;
+};
+
+TuneResult Tune(const Problem& problem, const std::string& spec_text, int threads,
+                const std::string& journal, bool resume, std::optional<std::uint64_t> seed,
+                std::optional<std::int64_t> budget, py::object progress) {
+  const tuning::TuningSpec spec = tuning::ParseTuningSpec(json::parse(spec_text), problem);
+  tuning::TuneOptions options;
+  options.threads = threads;
+  options.journal_path = journal;
+  options.resume = resume;
+  options.seed = seed;
+  options.budget = budget;
+  Callback callback(std::move(progress));
+  options.stop = [&] { return callback.failed(); };
+  options.on_progress = [&](const tuning::Progress& p) {
+    callback.Call({{"done", p.done},
+                   {"budget", p.budget},
+                   {"replayed", p.replayed},
+                   {"best_objective", p.has_best ? Number(p.best_objective) : json(nullptr)},
+                   {"best_feasible", p.best_feasible},
+                   {"elapsed", p.elapsed},
+                   {"eta", p.eta}});
+  };
+  TuneResult out;
+  {
+    py::gil_scoped_release release;
+    const tuning::TuneSummary s = tuning::Tune(problem, spec, options);
+    out.summary = tuning::TuneSummaryJson(s, spec);
+    out.summary["petune_version"] = kVersion;
+    out.best = tuning::BestProblemJson(s);
+    out.report = tuning::ReportMarkdown(s, spec);
+  }
+  callback.RaiseIfFailed();
+  return out;
+}
+
+struct ParetoResult {
+  json front;    // front.json of `petune pareto`
+  json summary;  // summary.json
+  std::string report;
+};
+
+ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int threads,
+                    const std::string& journal, bool resume, std::optional<std::uint64_t> seed,
+                    std::optional<std::int64_t> budget, std::vector<double> reference, bool prune,
+                    py::object progress) {
+  const tuning::TuningSpec spec = tuning::ParseTuningSpec(json::parse(spec_text), problem);
+  tuning::ParetoOptions options;
+  options.threads = threads;
+  options.journal_path = journal;
+  options.resume = resume;
+  options.seed = seed;
+  options.budget = budget;
+  options.reference = std::move(reference);
+  options.prune = prune;
+  Callback callback(std::move(progress));
+  options.stop = [&] { return callback.failed(); };
+  options.on_generation = [&](const tuning::ParetoProgress& p) {
+    callback.Call({{"generation", p.generation},
+                   {"done", p.done},
+                   {"budget", p.budget},
+                   {"replayed", p.replayed},
+                   {"front_size", p.front_size},
+                   {"hypervolume", Number(p.hypervolume)},
+                   {"elapsed", p.elapsed},
+                   {"eta", p.eta}});
+  };
+  ParetoResult out;
+  {
+    py::gil_scoped_release release;
+    const tuning::ParetoSummary s = tuning::RunPareto(problem, spec, options);
+    out.front = tuning::FrontJson(s, spec);
+    out.summary = tuning::ParetoSummaryJson(s);
+    out.summary["petune_version"] = kVersion;
+    out.report = tuning::ParetoReportMarkdown(s, spec);
+  }
+  callback.RaiseIfFailed();
+  return out;
+}
+
+// Translates petune's typed errors; InputError carries the field path.
+void TranslateErrors(std::exception_ptr error) {
+  try {
+    if (error) std::rethrow_exception(error);
+  } catch (const InputError& e) {
+    const py::object type = py::module_::import("petune._petune").attr("InputError");
+    py::object instance = type(e.what());
+    instance.attr("path") = e.path();
+    PyErr_SetObject(type.ptr(), instance.ptr());
+  } catch (const NumericalError& e) {
+    PyErr_SetString(py::module_::import("petune._petune").attr("NumericalError").ptr(), e.what());
+  } catch (const Error& e) {
+    PyErr_SetString(py::module_::import("petune._petune").attr("Error").ptr(), e.what());
+  } catch (const json::exception& e) {
+    // JSON text from Python that nlohmann rejects (e.g. NaN as a number).
+    PyErr_SetString(PyExc_ValueError, e.what());
+  }
+}
+
+}  // namespace
+}  // namespace petune::python
+
+PYBIND11_MODULE(_petune, m) {
+  using namespace petune;
+  using namespace petune::python;
+  m.doc() = "petune's C++ core; use the package petune (docs/library.md).";
+  m.attr("__version__") = kVersion;
+
+  // petune.Error (a RuntimeError); InputError is both a petune.Error and a
+  // ValueError, with the attribute `path` (the field, "" when none).
+  const py::object error = py::reinterpret_steal<py::object>(
+      PyErr_NewException("petune.Error", PyExc_RuntimeError, nullptr));
+  const py::tuple input_bases = py::make_tuple(error, py::handle(PyExc_ValueError));
+  const py::object input_error = py::reinterpret_steal<py::object>(
+      PyErr_NewException("petune.InputError", input_bases.ptr(), nullptr));
+  input_error.attr("path") = "";
+  m.attr("Error") = error;
+  m.attr("InputError") = input_error;
+  m.attr("NumericalError") = py::reinterpret_steal<py::object>(
+      PyErr_NewException("petune.NumericalError", error.ptr(), nullptr));
+  py::register_exception_translator(&TranslateErrors);
+
+  py::class_<Problem>(m, "Problem")
+      .def_property_readonly("followers",
+                             [](const Problem& p) { return p.system.followers.size(); })
+      .def("to_json", [](const Problem& p) { return io::ProblemToJson(p).dump(); });
+
+  m.def("parse_problem", [](const std::string& text) { return io::ParseProblem(json::parse(text)); });
+  m.def("load_problem", &io::LoadProblemFile, py::arg("path"));
+  m.def("paper_example", &PaperExampleProblem);
+  m.def("apply_overrides", [](const Problem& p, const std::vector<std::string>& assignments) {
+    json document = io::ProblemToJson(p);
+    for (const std::string& a : assignments) io::ApplyOverride(document, a);
+    return io::ParseProblem(document);
+  });
+  m.def("unit_of", [](const std::string& name) { return objectives::UnitOf(name); });
+  m.def("certify", [](const Problem& p) { return ToPython(CertifyJson(p)); });
+
+  py::class_<Simulation>(m, "Simulation")
+      .def_property_readonly("status",
+                             [](const Simulation& s) {
+                               return std::string(SimulationStatusName(s.result.status));
+                             })
+      .def_property_readonly("messages", [](const Simulation& s) { return s.result.messages; })
+      .def_property_readonly("convergence_time",
+                             [](const Simulation& s) { return s.result.convergence_time; })
+      .def_property_readonly("final_error", [](const Simulation& s) { return s.result.final_error; })
+      .def_property_readonly("max_error", [](const Simulation& s) { return s.result.max_error; })
+      .def_property_readonly("iae", [](const Simulation& s) { return s.result.iae; })
+      .def_property_readonly("ise", [](const Simulation& s) { return s.result.ise; })
+      .def_property_readonly("control_effort",
+                             [](const Simulation& s) { return s.result.control_effort; })
+      .def("counts",
+           [](const Simulation& s, int channel) {
+             return s.result.events.at(static_cast<std::size_t>(channel)).counts;
+           })
+      .def("event_times",
+           [](const Simulation& s, int channel) {
+             py::list out;
+             for (const std::vector<double>& t :
+                  s.result.events.at(static_cast<std::size_t>(channel)).times)
+               out.append(Array(t));
+             return out;
+           })
+      .def_property_readonly("has_trajectories",
+                             [](const Simulation& s) { return s.result.has_trajectories; })
+      .def("trajectories",
+           [](const Simulation& s) {
+             const Trajectories& tr = s.result.trajectories;
+             py::dict out;
+             out["t"] = Array(tr.t);
+             out["v"] = Array(tr.v);
+             const auto per_follower = [](const auto& list) {
+               py::list l;
+               for (const auto& x : list) l.append(Array(x));
+               return l;
+             };
+             out["r"] = per_follower(tr.r);
+             out["y"] = per_follower(tr.y);
+             out["e"] = per_follower(tr.e);
+             out["u"] = per_follower(tr.u);
+             out["e_norm"] = per_follower(tr.e_norm);
+             return out;
+           })
+      .def("to_dict",
+           [](const Simulation& s) { return ToPython(io::ResultToJson(s.problem, s.result)); })
+      .def_property_readonly("problem", [](const Simulation& s) { return s.problem; });
+  m.def("simulate", &Simulate, py::arg("problem"), py::arg("trajectories") = true);
+
+  py::class_<TuneResult>(m, "TuneResult")
+      .def_property_readonly("summary", [](const TuneResult& r) { return ToPython(r.summary); })
+      .def_property_readonly("best_problem_json", [](const TuneResult& r) { return r.best.dump(); })
+      .def_property_readonly("report", [](const TuneResult& r) { return r.report; });
+  m.def("tune", &Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"),
+        py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
+        py::arg("progress"));
+
+  py::class_<ParetoResult>(m, "ParetoResult")
+      .def_property_readonly("front", [](const ParetoResult& r) { return ToPython(r.front); })
+      .def_property_readonly("front_json", [](const ParetoResult& r) { return r.front.dump(); })
+      .def_property_readonly("summary", [](const ParetoResult& r) { return ToPython(r.summary); })
+      .def_property_readonly("report", [](const ParetoResult& r) { return r.report; });
+  m.def("pareto", &Pareto, py::arg("problem"), py::arg("spec"), py::arg("threads"),
+        py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
+        py::arg("reference"), py::arg("prune"), py::arg("progress"));
+
+  m.def("pick_front_point", [](const std::string& front_text, const std::string& pick) {
+    const json front = json::parse(front_text);
+    const json& point = tuning::PickFrontPoint(front, pick);
+    return py::make_tuple(tuning::PointProblemJson(front, point).dump(),
+                          tuning::PointProvenance(front, point, kVersion).dump());
+  });
+  m.def("load_export_source", [](const std::string& path, std::optional<std::string> pick) {
+    const tuning::ExportSource s = tuning::LoadExportSource(path, pick, kVersion);
+    return py::make_tuple(s.problem.dump(), s.provenance.dump(), s.what);
+  });
+  m.def("export_text",
+        [](const std::string& problem_text, const std::string& provenance_text,
+           const std::string& format) -> py::object {
+          const json problem = json::parse(problem_text);
+          const json provenance = json::parse(provenance_text);
+          if (format == "json") return py::str(tuning::ReadableJson(problem));
+          if (format == "c-header")
+            return py::str(tuning::DesignCHeader(io::ParseProblem(problem), provenance));
+          if (format == "c") {
+            const tuning::ControllerSources c =
+                tuning::ControllerC(io::ParseProblem(problem), provenance);
+            py::dict files;
+            files["petune_controller.h"] = c.header;
+            files["petune_controller.c"] = c.source;
+            files["petune_example.c"] = c.example;
+            return files;
+          }
+          throw InputError("format", "must be \"json\", \"c-header\" or \"c\", not \"" + format +
+                                         "\"");
+        });
+}

@@ -1,0 +1,15 @@
+# cmake -DBUILD_DIR=... -DPREFIX=... -DLIBDIR=lib -P install.cmake: a fresh install of the
+# build into PREFIX (what `cmake --install BUILD --prefix PREFIX` does).
+file(REMOVE_RECURSE ${PREFIX})
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX}
+                RESULT_VARIABLE rc OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cmake --install ${BUILD_DIR} --prefix ${PREFIX} failed (${rc})")
+endif()
+foreach(f ${LIBDIR}/cmake/petune/petuneConfig.cmake ${LIBDIR}/cmake/petune/petuneConfigVersion.cmake
+          ${LIBDIR}/pkgconfig/petune.pc bin/petune include/petune/core/simulator.hpp
+          share/petune/examples/paper/problem.json)
+  if(NOT EXISTS ${PREFIX}/${f})
+    message(FATAL_ERROR "not installed: ${f}")
+  endif()
+endforeach()

@@ -1,0 +1,247 @@
+"""The Python module petune against independent truth: the paper example's
+counts (README: PETM-A 17 23 23 43, PETM-B 27 26 19 21, 173 messages,
+4.582 s; with sigma = rho = 0, PETM-B 971 971 972 971), error paths, and
+short tune / pareto runs checked by their invariants."""
+
+import json
+import math
+import os
+import pathlib
+import re
+import threading
+
+import numpy as np
+import pytest
+import scipy.signal
+
+import petune
+
+SOURCE = pathlib.Path(os.environ.get("PETUNE_SOURCE_DIR", pathlib.Path(__file__).parents[2]))
+EXAMPLES = SOURCE / "examples"
+PAPER = EXAMPLES / "paper" / "problem.json"
+
+
+def paper_counts_ok(result):
+    assert result.messages == 173
+    assert result.counts["PETM-A"] == [17, 23, 23, 43]
+    assert result.counts["PETM-B"] == [27, 26, 19, 21]
+    assert result.counts["PETM-C"] == [0, 0, 0, 0]
+    assert result.convergence_time == pytest.approx(4.582, abs=5e-4)
+
+
+def test_paper_example_counts_events_and_trajectories():
+    r = petune.simulate(petune.examples.paper())
+    paper_counts_ok(r)
+    assert r.status == "completed"
+    for channel, times in r.event_times.items():
+        assert [len(t) for t in times] == r.counts[channel]
+        for t in times:
+            assert isinstance(t, np.ndarray)
+            assert np.all(np.diff(t) > 0) and np.all((t > 0) & (t <= 15 + 1e-9))
+    tr = r.trajectories
+    n = tr["t"].shape[0]
+    assert tr["t"][0] == 0 and tr["t"][-1] == pytest.approx(15)
+    assert tr["v"].shape == (2, n)
+    assert len(tr["e"]) == 4 and tr["e"][0].shape == (1, n)
+    # e_norm is |e_i|; after the convergence time every follower is within tol.
+    for e, e_norm in zip(tr["e"], tr["e_norm"]):
+        assert np.allclose(np.abs(e[0]), e_norm)
+        assert np.all(e_norm[tr["t"] > r.convergence_time + 1e-9] < 0.02)
+    # The leader is a harmonic oscillator: |v| is constant.
+    assert np.allclose(np.linalg.norm(tr["v"], axis=0), math.hypot(0.9, -0.5), rtol=1e-6)
+    assert r.to_dict()["metrics"]["messages"] == 173
+
+
+def test_problem_from_file_dict_numpy_and_round_trip():
+    paper_counts_ok(petune.simulate(PAPER))
+    document = json.loads(PAPER.read_text())
+    paper_counts_ok(petune.simulate(document))
+    for f in document["system"]["followers"]:
+        f["A"] = np.array(f["A"])
+        f["x0"] = np.array(f["x0"])
+    document["system"]["leader"]["S"] = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    paper_counts_ok(petune.simulate(petune.problem(document)))
+    p = petune.problem(petune.examples.paper().to_dict())
+    paper_counts_ok(petune.simulate(p))
+
+
+def test_overrides_reproduce_table_3():
+    r = petune.simulate(petune.examples.paper().set("sigma=0", rho=0), trajectories=False)
+    assert r.counts["PETM-B"] == [971, 971, 972, 971]
+    assert r.trajectories is None
+
+
+def test_input_errors_carry_the_field_path():
+    document = json.loads(PAPER.read_text())
+    document["system"]["followers"][1]["A"] = [[0, 1, 0], [0, -0.4, 0]]
+    with pytest.raises(petune.InputError) as info:
+        petune.problem(document)
+    assert info.value.path == "system.followers[2].A"
+    assert "expected 2x2, got 2x3" in str(info.value)
+    assert isinstance(info.value, ValueError) and isinstance(info.value, petune.Error)
+
+    document = json.loads(PAPER.read_text())
+    document["design"]["iota_s"] = 1
+    with pytest.raises(petune.InputError, match="did you mean iota_S") as info:
+        petune.problem(document)
+    assert info.value.path == "design.iota_s"
+
+    with pytest.raises(petune.InputError) as info:
+        petune.examples.paper().set("iota_s=1")
+    assert "unknown parameter" in str(info.value)
+    with pytest.raises(petune.InputError):
+        petune.problem(str(EXAMPLES / "missing.json"))
+
+
+def test_check_certifies_the_paper_design():
+    c = petune.check(petune.examples.paper())
+    assert c["certified"] is True
+    assert c["T_max"] == pytest.approx(0.0535, abs=5e-4)
+    assert c["phi8_max"] == pytest.approx(0.4307, abs=5e-4)
+    assert all(ch["passed"] for ch in c["checks"] if ch["required"])
+    slow = petune.check(petune.examples.paper().set(T=0.06))
+    assert slow["certified"] is False
+
+
+def test_state_space_objects():
+    doc = json.loads(PAPER.read_text())["system"]
+    plants = [scipy.signal.StateSpace(np.array(f["A"]), np.array(f["B"]), np.array(f["C"]),
+                                      np.zeros((1, 1))) for f in doc["followers"]]
+    p = petune.from_state_space(plants, S=doc["leader"]["S"], v0=doc["leader"]["v0"],
+                                F=[[-1.0, 0.0]], x0=[np.array(f["x0"]) for f in doc["followers"]],
+                                graph=doc["graph"])
+    paper_counts_ok(petune.simulate(p))
+
+
+def test_simulations_on_threads_agree():
+    p = petune.examples.paper()
+    results = [None] * 4
+
+    def run(k):
+        results[k] = petune.simulate(p, trajectories=False).messages
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results == [173] * 4
+
+
+def tune_spec(budget):
+    spec = json.loads((EXAMPLES / "paper" / "tune.json").read_text())
+    spec["budget"] = budget
+    return spec
+
+
+def test_short_tune_with_progress_and_journal(tmp_path):
+    calls = []
+    journal = tmp_path / "run.sqlite"
+    t = petune.tune(petune.examples.paper(), tune_spec(40), threads=1, journal=journal,
+                    progress=calls.append)
+    assert t.evaluations == 40 and [c["done"] for c in calls] == list(range(1, 41))
+    s = t.summary
+    assert s["baseline_metrics"]["messages"] == 173
+    assert s["best_feasible"] and s["best_metrics"]["messages"] <= 173
+    assert s["best_metrics"]["convergence_time"] <= s["baseline_metrics"]["convergence_time"] + 1e-9
+    # The tuned problem reproduces its metrics and is certified.
+    assert petune.simulate(t.best).messages == s["best_metrics"]["messages"]
+    assert petune.check(t.best)["certified"]
+    # The journal: resuming to 50 replays the 40 and adds 10.
+    r = petune.tune(petune.examples.paper(), tune_spec(40), threads=1, journal=journal,
+                    resume=True, budget=50)
+    assert r.evaluations == 50 and r.summary["replayed"] == 40
+    assert r.summary["best_metrics"]["messages"] <= s["best_metrics"]["messages"]
+
+
+def test_progress_exception_stops_the_run():
+    calls = []
+
+    def progress(p):
+        calls.append(p)
+        if p["done"] == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        petune.tune(petune.examples.paper(), tune_spec(200), threads=1, progress=progress)
+    assert 5 <= len(calls) < 200
+
+
+def test_short_pareto_front_is_non_dominated():
+    spec = json.loads((EXAMPLES / "paper" / "pareto.json").read_text())
+    spec["budget"] = 240
+    generations = []
+    r = petune.pareto(petune.examples.paper(), spec, threads=2, progress=generations.append)
+    points = r.points
+    assert points and generations and generations[-1]["done"] <= 240
+    objectives = [p["objectives"] for p in points]
+    for a in objectives:
+        for b in objectives:
+            assert not (all(x <= y for x, y in zip(a, b)) and a != b)
+    # The knee, exported and simulated, gives its front objectives.
+    knee = r.pick("knee")
+    sim = petune.simulate(knee, trajectories=False)
+    point = points[r.front["knee"]] if isinstance(r.front["knee"], int) else None
+    assert sim.messages in [o[0] for o in objectives]
+    if point is not None:
+        assert sim.messages == point["objectives"][0]
+
+
+def test_export_formats():
+    p = petune.examples.paper()
+    text = petune.export(p)
+    paper_counts_ok(petune.simulate(json.loads(text)))
+    header = petune.export(p, format="c-header")
+    assert "#define" in header or "static const" in header
+    files = petune.export(p, format="c")
+    assert set(files) == {"petune_controller.h", "petune_controller.c", "petune_example.c"}
+    with pytest.raises(petune.InputError) as info:
+        petune.export(p, format="xml")
+    assert info.value.path == "format"
+
+
+def test_units_name_every_metric():
+    metrics = petune.simulate(petune.examples.paper()).to_dict()["metrics"]
+    unknown = [k for k in metrics if petune.unit(k) is None]
+    assert not unknown
+
+
+def test_docs_python_quick_start():
+    # docs/library.md's ```python blocks, run as written.
+    text = (SOURCE / "docs" / "library.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert blocks
+    for block in blocks:
+        exec(compile(block, "docs/library.md", "exec"), {})
+
+
+@pytest.mark.skipif("PETUNE_EXE" not in os.environ, reason="needs the petune executable")
+def test_cli_output_directories_name_every_unit(tmp_path):
+    import subprocess
+
+    exe = os.environ["PETUNE_EXE"]
+    runs = {
+        "sim": ["simulate", str(PAPER)],
+        "tune": ["tune", str(PAPER), "--spec", str(EXAMPLES / "paper" / "tune.json"),
+                 "--budget", "20", "--threads", "1"],
+        "pareto": ["pareto", str(PAPER), "--spec", str(EXAMPLES / "paper" / "pareto.json"),
+                   "--budget", "80", "--threads", "1"],
+    }
+    for name, args in runs.items():
+        out = tmp_path / name
+        subprocess.run([exe, *args, "--out", str(out)], check=True, capture_output=True)
+        units = json.loads((out / "units.json").read_text())
+        assert units["format"] == "petune-units-1"
+        csvs = sorted(p.name for p in out.glob("*.csv"))
+        assert csvs and sorted(units["files"]) == csvs
+        for csv in csvs:
+            header = (out / csv).read_text().splitlines()[0].split(",")
+            assert list(units["files"][csv]) == header
+            assert all(units["files"][csv].values()), (csv, units["files"][csv])
+        assert units["metrics"] and all(units["metrics"].values())
+    sim = json.loads((tmp_path / "sim" / "units.json").read_text())
+    assert sim["files"]["trajectories.csv"]["t"] == "s"
+    assert sim["files"]["trajectories.csv"]["u1_1"] == "input"
+    assert sim["metrics"]["convergence_time"] == "s"
+    tune = json.loads((tmp_path / "tune" / "units.json").read_text())
+    assert tune["files"]["history.csv"]["K_poles.1[0]"] == "1/s"
