@@ -5,11 +5,13 @@
 #
 # Debian's interpreter first: numpy, scipy and pytest come from its packages
 # (python3-numpy, ...), which another python3 on PATH (pyenv, conda) lacks.
-if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
+if(EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
 endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)
+# For tests/python (the interpreter the module is built for).
+set(PETUNE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "")
 
 set(PETUNE_PYTHON_INSTALL_DIR
     lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages

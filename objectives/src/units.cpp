@@ -79,12 +79,12 @@ constexpr std::array<Entry, 63> kUnits{{
 }};
 // hypervolume.csv's columns: the hypervolume's unit is the product of the
 // objectives' units, which the file does not know.
-constexpr std::array<Entry, 5> kHypervolume{{{"generation", "index"},
-                                             {"evaluations", "count"},
-                                             {"front_size", "count"},
-                                             {"hypervolume", "product of the objectives' units"},
-                                             {"hypervolume_default_rule",
-                                              "product of the objectives' units"}}};
+constexpr std::array<Entry, 5> kHypervolume{
+    {{"generation", "index"},
+     {"evaluations", "count"},
+     {"front_size", "count"},
+     {"hypervolume", "product of the objectives' units"},
+     {"hypervolume_default_rule", "product of the objectives' units"}}};
 
 bool AllDigits(std::string_view s) {
   if (s.empty()) return false;

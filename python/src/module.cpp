@@ -71,9 +71,15 @@ Simulation Simulate(const Problem& problem, bool trajectories) {
 }
 
 json CheckJson(const theory::Check& c) {
-  return {{"name", c.name},         {"follower", c.follower},   {"passed", c.passed},
-          {"required", c.required}, {"value", Number(c.value)}, {"limit", Number(c.limit)},
-          {"margin", Number(c.margin)}, {"label", c.label},     {"message", c.message}};
+  return {{"name", c.name},
+          {"follower", c.follower},
+          {"passed", c.passed},
+          {"required", c.required},
+          {"value", Number(c.value)},
+          {"limit", Number(c.limit)},
+          {"margin", Number(c.margin)},
+          {"label", c.label},
+          {"message", c.message}};
 }
 
 json CertifyJson(const Problem& problem) {
@@ -261,7 +267,8 @@ PYBIND11_MODULE(_petune, m) {
                              [](const Problem& p) { return p.system.followers.size(); })
       .def("to_json", [](const Problem& p) { return io::ProblemToJson(p).dump(); });
 
-  m.def("parse_problem", [](const std::string& text) { return io::ParseProblem(json::parse(text)); });
+  m.def("parse_problem",
+        [](const std::string& text) { return io::ParseProblem(json::parse(text)); });
   m.def("load_problem", &io::LoadProblemFile, py::arg("path"));
   m.def("paper_example", &PaperExampleProblem);
   m.def("apply_overrides", [](const Problem& p, const std::vector<std::string>& assignments) {
@@ -273,14 +280,14 @@ PYBIND11_MODULE(_petune, m) {
   m.def("certify", [](const Problem& p) { return ToPython(CertifyJson(p)); });
 
   py::class_<Simulation>(m, "Simulation")
-      .def_property_readonly("status",
-                             [](const Simulation& s) {
-                               return std::string(SimulationStatusName(s.result.status));
-                             })
+      .def_property_readonly(
+          "status",
+          [](const Simulation& s) { return std::string(SimulationStatusName(s.result.status)); })
       .def_property_readonly("messages", [](const Simulation& s) { return s.result.messages; })
       .def_property_readonly("convergence_time",
                              [](const Simulation& s) { return s.result.convergence_time; })
-      .def_property_readonly("final_error", [](const Simulation& s) { return s.result.final_error; })
+      .def_property_readonly("final_error",
+                             [](const Simulation& s) { return s.result.final_error; })
       .def_property_readonly("max_error", [](const Simulation& s) { return s.result.max_error; })
       .def_property_readonly("iae", [](const Simulation& s) { return s.result.iae; })
       .def_property_readonly("ise", [](const Simulation& s) { return s.result.ise; })
@@ -327,9 +334,8 @@ PYBIND11_MODULE(_petune, m) {
       .def_property_readonly("summary", [](const TuneResult& r) { return ToPython(r.summary); })
       .def_property_readonly("best_problem_json", [](const TuneResult& r) { return r.best.dump(); })
       .def_property_readonly("report", [](const TuneResult& r) { return r.report; });
-  m.def("tune", &Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"),
-        py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
-        py::arg("progress"));
+  m.def("tune", &Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"), py::arg("journal"),
+        py::arg("resume"), py::arg("seed"), py::arg("budget"), py::arg("progress"));
 
   py::class_<ParetoResult>(m, "ParetoResult")
       .def_property_readonly("front", [](const ParetoResult& r) { return ToPython(r.front); })
@@ -367,7 +373,7 @@ PYBIND11_MODULE(_petune, m) {
             files["petune_example.c"] = c.example;
             return files;
           }
-          throw InputError("format", "must be \"json\", \"c-header\" or \"c\", not \"" + format +
-                                         "\"");
+          throw InputError("format",
+                           "must be \"json\", \"c-header\" or \"c\", not \"" + format + "\"");
         });
 }

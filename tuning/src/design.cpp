@@ -269,7 +269,8 @@ DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& opti
   if (!options.IsValid(&error)) throw InputError("design", error);
 #if !PETUNE_WITH_IPOPT
   (void)problem;
-  throw InputError("design", "petune design needs Ipopt: petune was built with PETUNE_WITH_IPOPT=OFF");
+  throw InputError("design",
+                   "petune design needs Ipopt: petune was built with PETUNE_WITH_IPOPT=OFF");
 #else
   const theory::AssumptionReport assumptions = theory::CheckAssumptions(problem);
   for (const theory::Check& c : assumptions.checks)

@@ -12,10 +12,9 @@
 namespace petune::tuning {
 namespace {
 
-[[noreturn]] void Unavailable(const std::string& path, const std::string& what,
-                              const char* backend, const char* option) {
-  throw InputError(path, what + " needs " + backend + ": petune was built with " + option +
-                             "=OFF");
+[[noreturn]] void Unavailable(const std::string& path, const std::string& what, const char* backend,
+                              const char* option) {
+  throw InputError(path, what + " needs " + backend + ": petune was built with " + option + "=OFF");
 }
 
 }  // namespace
