@@ -328,13 +328,13 @@ PYBIND11_MODULE(_petune, m) {
       .def("to_dict",
            [](const Simulation& s) { return ToPython(io::ResultToJson(s.problem, s.result)); })
       .def_property_readonly("problem", [](const Simulation& s) { return s.problem; });
-  m.def("simulate", &Simulate, py::arg("problem"), py::arg("trajectories") = true);
+  m.def("simulate", &petune::python::Simulate, py::arg("problem"), py::arg("trajectories") = true);
 
   py::class_<TuneResult>(m, "TuneResult")
       .def_property_readonly("summary", [](const TuneResult& r) { return ToPython(r.summary); })
       .def_property_readonly("best_problem_json", [](const TuneResult& r) { return r.best.dump(); })
       .def_property_readonly("report", [](const TuneResult& r) { return r.report; });
-  m.def("tune", &Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"), py::arg("journal"),
+  m.def("tune", &petune::python::Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"), py::arg("journal"),
         py::arg("resume"), py::arg("seed"), py::arg("budget"), py::arg("progress"));
 
   py::class_<ParetoResult>(m, "ParetoResult")
@@ -342,7 +342,7 @@ PYBIND11_MODULE(_petune, m) {
       .def_property_readonly("front_json", [](const ParetoResult& r) { return r.front.dump(); })
       .def_property_readonly("summary", [](const ParetoResult& r) { return ToPython(r.summary); })
       .def_property_readonly("report", [](const ParetoResult& r) { return r.report; });
-  m.def("pareto", &Pareto, py::arg("problem"), py::arg("spec"), py::arg("threads"),
+  m.def("pareto", &petune::python::Pareto, py::arg("problem"), py::arg("spec"), py::arg("threads"),
         py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
         py::arg("reference"), py::arg("prune"), py::arg("progress"));
 

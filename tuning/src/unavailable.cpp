@@ -10,6 +10,7 @@
 #include "petune/tuning/problem.hpp"
 
 namespace petune::tuning {
+#if !PETUNE_WITH_CERES || !PETUNE_WITH_PAGMO
 namespace {
 
 [[noreturn]] void Unavailable(const std::string& path, const std::string& what, const char* backend,
@@ -18,6 +19,7 @@ namespace {
 }
 
 }  // namespace
+#endif
 
 #if !PETUNE_WITH_CERES
 bool DecayFitOptions::IsValid(std::string*) const { return true; }
