@@ -134,13 +134,13 @@ int RunGuarded(const std::function<int()>& body) {
 
 void WriteUnitsFile(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
-  nlohmann::json files = nlohmann::json::object();
+  nlohmann::ordered_json files = nlohmann::ordered_json::object();
   for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
     if (!entry.is_regular_file() || entry.path().extension() != ".csv") continue;
     std::ifstream in(entry.path());
     std::string header;
     std::getline(in, header);
-    nlohmann::json columns = nlohmann::json::object();
+    nlohmann::ordered_json columns = nlohmann::ordered_json::object();
     std::size_t start = 0;
     while (start <= header.size()) {
       const std::size_t comma = std::min(header.find(',', start), header.size());
@@ -151,7 +151,7 @@ void WriteUnitsFile(const std::filesystem::path& dir) {
     files[entry.path().filename().string()] = std::move(columns);
   }
   // The metric objects of the JSON summaries (keys only).
-  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   const auto add_keys = [&](const nlohmann::json& object) {
     if (!object.is_object()) return;
     for (const auto& [key, value] : object.items()) metrics[key] = objectives::UnitOf(key);
@@ -165,7 +165,7 @@ void WriteUnitsFile(const std::filesystem::path& dir) {
       for (const nlohmann::json& point : j["points"])
         if (point.contains("metrics")) add_keys(point["metrics"]);
   }
-  const nlohmann::json units = {{"format", "petune-units-1"},
+  const nlohmann::ordered_json units = {{"format", "petune-units-1"},
                                 {"legend",
                                  "output: unit of e_i, y_mi, r_i; input: of u_i; state: of the "
                                  "leader's v; 1: dimensionless (docs/library.md)"},

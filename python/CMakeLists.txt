@@ -18,7 +18,8 @@ set(PETUNE_PYTHON_INSTALL_DIR
     CACHE STRING "Where `cmake --install` puts the package petune (relative to the prefix)")
 set(PETUNE_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python/petune)
 
-pybind11_add_module(petune_python MODULE src/module.cpp)
+# NO_EXTRAS: no LTO (the module is a thin layer over the static libraries).
+pybind11_add_module(petune_python MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(petune_python PROPERTIES OUTPUT_NAME _petune
                       LIBRARY_OUTPUT_DIRECTORY ${PETUNE_PYTHON_BUILD_DIR})
 target_link_libraries(petune_python PRIVATE petune::tuning petune::io petune::theory petune::core

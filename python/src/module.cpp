@@ -35,10 +35,6 @@ namespace {
 constexpr const char* kVersion = PETUNE_VERSION;
 
 py::object ToPython(const json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
-json ToJson(const py::handle& object) {
-  const std::string text = py::str(py::module_::import("json").attr("dumps")(object));
-  return json::parse(text);
-}
 
 // JSON has no inf / NaN: non-finite numbers become null.
 json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
@@ -334,8 +330,9 @@ PYBIND11_MODULE(_petune, m) {
       .def_property_readonly("summary", [](const TuneResult& r) { return ToPython(r.summary); })
       .def_property_readonly("best_problem_json", [](const TuneResult& r) { return r.best.dump(); })
       .def_property_readonly("report", [](const TuneResult& r) { return r.report; });
-  m.def("tune", &petune::python::Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"), py::arg("journal"),
-        py::arg("resume"), py::arg("seed"), py::arg("budget"), py::arg("progress"));
+  m.def("tune", &petune::python::Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"),
+        py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
+        py::arg("progress"));
 
   py::class_<ParetoResult>(m, "ParetoResult")
       .def_property_readonly("front", [](const ParetoResult& r) { return ToPython(r.front); })
