@@ -55,6 +55,7 @@ else()
   set(PETUNE_PC_LIBS_PRIVATE "")
 endif()
 file(RELATIVE_PATH PETUNE_PC_PREFIX /_/${CMAKE_INSTALL_LIBDIR}/pkgconfig /_)
+string(REGEX REPLACE "/$" "" PETUNE_PC_PREFIX "${PETUNE_PC_PREFIX}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/petune.pc.in ${PROJECT_BINARY_DIR}/petune.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/petune.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
