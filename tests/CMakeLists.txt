@@ -16,7 +16,11 @@ if(PETUNE_BUILD_TUNING)
   add_subdirectory(objectives)
   add_subdirectory(tuning)
   add_subdirectory(cli)
-  add_subdirectory(package)
+  # Not in the sanitizer build (scripts/sanitize.sh builds three test
+  # targets only and runs every test that is not *_NOT_BUILT).
+  if(NOT PETUNE_SANITIZE AND NOT PETUNE_FUZZ)
+    add_subdirectory(package)
+  endif()
 endif()
 if(PETUNE_PYTHON)
   add_subdirectory(python)
