@@ -13,3 +13,16 @@ foreach(f ${LIBDIR}/cmake/petune/petuneConfig.cmake ${LIBDIR}/cmake/petune/petun
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
+# petune.pc: valid, and every package it requires is there.
+find_program(PKG_CONFIG pkg-config REQUIRED)
+foreach(query --validate "--libs;--static")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${PREFIX}/${LIBDIR}/pkgconfig
+                          ${PKG_CONFIG} --print-errors ${query} petune
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE errors)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "pkg-config ${query} petune: ${errors}")
+  endif()
+endforeach()
+if(NOT out MATCHES "-L${PREFIX}/${LIBDIR}/pkgconfig/\\.\\./\\.\\./${LIBDIR} -lpetune_tuning")
+  message(FATAL_ERROR "pkg-config --libs petune: ${out}")
+endif()
