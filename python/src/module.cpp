@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -114,9 +115,10 @@ class Callback {
       function_(ToPython(progress));
     } catch (py::error_already_set& e) {
       error_ = std::make_unique<py::error_already_set>(std::move(e));
+      failed_ = true;
     }
   }
-  bool failed() const { return error_ != nullptr; }
+  bool failed() const { return failed_.load(); }  // polled without the GIL
   void RaiseIfFailed() {
     if (error_) throw std::move(*error_);
   }
@@ -129,7 +131,8 @@ class Callback {
 
  private:
   py::object function_;
-  std::unique_ptr<py::error_already_set> error_;
+  std::unique_ptr<py::error_already_set> error_;  // under the GIL
+  std::atomic<bool> failed_{false};
 };
 
 struct TuneResult {
