@@ -142,6 +142,32 @@ TEST(ParetoRun, OtherAlgorithmsRun) {
   }
 }
 
+// The island and initial-sample variants of the tied stage: deterministic
+// for any thread count, within the budget, and the archive's front is
+// non-dominated by every feasible evaluation.
+TEST(ParetoRun, IslandsAndInitialSamplesAreDeterministic) {
+  TuningSpec spec = SmallSpec(96);
+  spec.pareto["islands"] = 3;
+  spec.pareto["migration_interval"] = 1;
+  spec.pareto["initial_samples"] = 2;
+  spec.pareto["tied_fraction"] = 0.6;
+  ParetoOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, o1);
+  const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, o2);
+  EXPECT_EQ(a.status, ParetoStatus::kFront);
+  EXPECT_EQ(Ids(a), Ids(b));
+  EXPECT_LE(a.evaluations, 96);
+  EXPECT_GT(a.evaluations, 8 * 3 * 2);  // past the islands' first populations
+  for (const ParetoPoint& p : a.front)
+    for (const EvaluationRecord& r : a.history)
+      if (FrontFeasible(r, 2, 1e-12)) {
+        EXPECT_FALSE(Dominates(Vector(r.detail.fitness.begin(), r.detail.fitness.begin() + 2),
+                               p.objectives));
+      }
+}
+
 TEST(ParetoRun, ResumeEqualsUninterruptedRun) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("petune_pareto_" + std::to_string(::getpid()));
@@ -404,6 +430,9 @@ TEST(ParetoSpec, RejectsBadSettings) {
   EXPECT_THROW(ParseParetoSettings(json{{"population", 10}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"reference", {1.0}}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"bogus", 1}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"islands", 0}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"migration_interval", -1}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"initial_samples", 0}}, 2), InputError);
   EXPECT_EQ(ParseParetoSettings(json(), 2).algorithm, "nsga2");
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <new>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
@@ -125,7 +126,18 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
                                                           Vector* residuals) const {
   objectives::MetricsOptions options = spec_.metrics;
   options.theory_margins = false;  // once per design, below
-  const objectives::MetricValues margins = objectives::TheoryMargins(problem);
+  // A theory computation that fails on this design (a Lyapunov or
+  // pole-placement solve) fails this evaluation, not the run.
+  objectives::MetricValues margins;
+  try {
+    margins = objectives::TheoryMargins(problem);
+  } catch (const std::exception& e) {
+    if (residuals != nullptr)
+      residuals->assign(residual_count_, std::sqrt(options.failure_value /
+                                                   std::max<std::size_t>(1, residual_count_)));
+    return objectives::FailedEvaluation(problem, EvaluationStatus::kInvalid,
+                                        std::string("theory: ") + e.what(), options);
+  }
   if (spec_.require_certified && margins.at("certified") != 1.0) {
     std::string why = "not certified";
     try {
@@ -165,7 +177,9 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
       }
       evaluations.push_back(std::move(e));
     }
-  } catch (const Error& e) {
+  } catch (const std::bad_alloc&) {
+    throw;  // the machine's limit, not this design's: the run must say so
+  } catch (const std::exception& e) {
     if (residuals != nullptr)
       residuals->assign(residual_count_, std::sqrt(options.failure_value /
                                                    std::max<std::size_t>(1, residual_count_)));
