@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -17,16 +18,27 @@
 namespace petune::cli {
 
 namespace {
-volatile std::sig_atomic_t g_interrupted = 0;  // the CLI's only global: set by SIGINT
-extern "C" void OnSigint(int) { g_interrupted = 1; }
+// The CLI's only global: set by SIGINT, SIGTERM or SIGHUP. A lock-free
+// atomic may be stored from a signal handler, and the simulator reads it
+// directly as RunOptions::cancel.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+extern "C" void OnInterrupt(int) { g_interrupted.store(true, std::memory_order_relaxed); }
 }  // namespace
 
 SigintScope::SigintScope() {
-  g_interrupted = 0;
-  previous_ = std::signal(SIGINT, OnSigint);
+  g_interrupted.store(false);
+  for (std::size_t k = 0; k < kSignals.size(); ++k) {
+    previous_[k] = std::signal(kSignals[k], OnInterrupt);
+    // An ignored signal stays ignored (nohup: hanging up must not stop the run).
+    if (previous_[k] == SIG_IGN) std::signal(kSignals[k], SIG_IGN);
+  }
 }
-SigintScope::~SigintScope() { std::signal(SIGINT, previous_); }
-bool SigintScope::Interrupted() { return g_interrupted != 0; }
+SigintScope::~SigintScope() {
+  for (std::size_t k = 0; k < kSignals.size(); ++k) std::signal(kSignals[k], previous_[k]);
+}
+bool SigintScope::Interrupted() { return g_interrupted.load(std::memory_order_relaxed); }
+const std::atomic<bool>* SigintScope::Flag() { return &g_interrupted; }
 
 ProgressLine::ProgressLine(std::string command)
     : command_(std::move(command)), tty_(isatty(STDERR_FILENO) == 1) {}
@@ -116,17 +128,20 @@ Problem LoadProblem(const ProblemArgs& args) {
   return io::ParseProblem(document);
 }
 
+// Every message is printed as one line with its control characters escaped:
+// InputError does that itself, other errors may carry user text too (a file
+// name, a journal's contents).
 int RunGuarded(const std::function<int()>& body) {
   try {
     return body();
   } catch (const InputError& e) {
-    std::cerr << "petune: " << e.what() << "\n";
+    std::cerr << "petune: " << InputError::OneLine(e.what()) << "\n";
     return kExitBadInput;
   } catch (const Error& e) {
-    std::cerr << "petune: " << e.what() << "\n";
+    std::cerr << "petune: " << InputError::OneLine(e.what()) << "\n";
     return kExitFailed;
   } catch (const std::exception& e) {
-    std::cerr << "petune: internal error: " << e.what() << "\n";
+    std::cerr << "petune: internal error: " << InputError::OneLine(e.what()) << "\n";
     return kExitFailed;
   }
 }

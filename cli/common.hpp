@@ -2,7 +2,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <array>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -78,8 +81,12 @@ class ProgressLine {
   std::chrono::steady_clock::time_point last_{};
 };
 
-// While alive, SIGINT (Ctrl-C) sets a flag instead of killing the process,
-// so a long run can stop cleanly through the library's stop predicate.
+// While alive, SIGINT (Ctrl-C), SIGTERM and SIGHUP set a flag instead of
+// killing the process, so a long run can stop cleanly: through the library's
+// stop predicate (Interrupted) between evaluations, and inside a simulation
+// through RunOptions::cancel = Flag(). A signal ignored when the scope
+// starts stays ignored (nohup); the previous handlers come back when the
+// scope ends.
 class SigintScope {
  public:
   SigintScope();
@@ -87,9 +94,12 @@ class SigintScope {
   SigintScope(const SigintScope&) = delete;
   SigintScope& operator=(const SigintScope&) = delete;
   static bool Interrupted();
+  // The flag itself, for RunOptions::cancel (valid for the whole program).
+  static const std::atomic<bool>* Flag();
 
  private:
-  void (*previous_)(int);
+  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
+  std::array<void (*)(int), 3> previous_{};
 };
 
 // Registration of each subcommand; `exit_code` receives the command's status.

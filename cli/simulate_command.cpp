@@ -94,16 +94,27 @@ int RunSimulate(const SimulateArgs& args) {
     if (!(args.tol > 0.0)) throw InputError("--tol", "must be > 0");
     problem.simulation.convergence_tol = args.tol;
   }
+  // First: it refuses a run over the work limit (WorkLimitError, exit 2).
+  const Simulator simulator(problem);
   // The paper's guarantees are a warning here, not a failure (`check` fails).
   const theory::CertificationReport certificate = theory::Certify(problem);
   if (!certificate.certified) {
     std::cerr << "petune: warning: design is not certified: " << certificate.BriefReport() << "\n";
   }
-  const Simulator simulator(problem);
   RunOptions options;
   options.record_trajectories = !args.out_dir.empty();
   options.record_event_times = !args.out_dir.empty();
-  const SimulationResult result = simulator.Simulate(options);
+  options.cancel = SigintScope::Flag();
+  SimulationResult result;
+  {
+    const SigintScope interrupt;  // Ctrl-C, SIGTERM, SIGHUP end the run, not the process
+    result = simulator.Simulate(options);
+  }
+  if (result.status == SimulationStatus::kCancelled) {
+    std::cerr << "petune: interrupted at t = " << result.end_time << " s of the "
+              << problem.simulation.horizon << " s horizon; nothing written\n";
+    return kExitFailed;
+  }
   for (const RoundOffWarning& w : result.warnings) {
     std::cerr << "petune: warning: " << w.Message() << "\n";
   }

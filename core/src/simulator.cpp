@@ -3,8 +3,11 @@
 // those instants (DESIGN.md §1; semantics documented in simulator.hpp).
 #include "petune/core/simulator.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -237,10 +240,152 @@ class SamplingGrid {
 };
 
 Index StepsFor(double dt, double max_step) {
-  return std::max<Index>(1, static_cast<Index>(std::ceil(dt / max_step - 1e-9)));
+  static_assert(sizeof(Index) == sizeof(std::int64_t));
+  return static_cast<Index>(StepsPerInterval(dt, max_step));
+}
+
+// A count for a message: exact below a million, else 3 digits ("1.5e+301");
+// an overflowed ratio is "more than 1.8e+308".
+std::string Count(double count) {
+  std::ostringstream os;
+  os << std::setprecision(3);
+  if (count < 1e6) {
+    os << static_cast<long long>(count);
+  } else if (std::isfinite(count)) {
+    os << count;
+  } else {
+    os << "more than " << std::numeric_limits<double>::max();
+  }
+  return os.str();
+}
+
+// x rounded down to two significant digits (a suggested setting that is on
+// the safe side of the bound it comes from).
+double FloorTwoDigits(double x) {
+  const double scale = std::pow(10.0, std::floor(std::log10(x)) - 1.0);
+  const double floored = std::floor(x / scale) * scale;
+  return floored > 0 ? floored : x;
+}
+
+// The divergence hint: "" unless the step h is outside RK4's stability
+// region for the fastest mode (then, likely, the step and not the design
+// diverged).
+std::string StepHint(const Problem& problem, double h) {
+  const FastestMode mode = FindFastestMode(problem);
+  if (!std::isfinite(mode.rate) || !(h * mode.rate > kRK4StableRadius)) return "";
+  const double suggestion = FloorTwoDigits(kRK4SafeRadius / mode.rate);
+  std::ostringstream os;
+  os << std::setprecision(3) << "; the RK4 step " << h
+     << " s is too large for the fastest mode (|lambda| = " << mode.rate << " 1/s, "
+     << mode.source << "; RK4 needs h |lambda| < " << kRK4StableRadius << ", here "
+     << h * mode.rate << "): set max_step <= " << std::setprecision(2) << suggestion
+     << " s (--set max_step=" << suggestion << ")";
+  return os.str();
 }
 
 }  // namespace
+
+std::int64_t StepsPerInterval(double dt, double max_step) {
+  const double steps = std::ceil(dt / max_step - 1e-9);
+  if (!(steps >= 1.0)) return 1;
+  // 2^63, the first double that does not convert (a NaN does not either).
+  constexpr double kTooMany = 9223372036854775808.0;
+  if (!(steps < kTooMany)) return std::numeric_limits<std::int64_t>::max();
+  return static_cast<std::int64_t>(steps);
+}
+
+SimulationWork EstimateWork(const Problem& problem) {
+  double finest = problem.design.T;
+  for (const FollowerDesign& follower : problem.design.followers) {
+    finest = std::min(finest, follower.Ts);
+  }
+  const double horizon = problem.simulation.horizon;
+  SimulationWork work;
+  work.sampling_instants = std::floor(horizon / finest + 1e-9);
+  work.rk4_steps =
+      std::max(work.sampling_instants, std::ceil(horizon / problem.simulation.max_step - 1e-9));
+  return work;
+}
+
+void CheckWorkLimit(const Problem& problem) {
+  const SimulationWork work = EstimateWork(problem);
+  const double limit = problem.simulation.step_limit;
+  if (!(work.rk4_steps > limit)) return;
+  // The settings that fix the step count: the periods and max_step.
+  struct Setting {
+    double value;
+    std::string path, name;
+  };
+  std::vector<Setting> settings{{problem.design.T, "design.T", "T"}};
+  for (std::size_t i = 0; i < problem.design.followers.size(); ++i) {
+    settings.push_back({problem.design.followers[i].Ts,
+                        "design.followers[" + std::to_string(i) + "].Ts",
+                        "Ts." + std::to_string(i + 1)});
+  }
+  settings.push_back({problem.simulation.max_step, "simulation.max_step", "max_step"});
+  const auto by_value = [](const Setting& a, const Setting& b) { return a.value < b.value; };
+  const Setting& finest = *std::min_element(settings.begin(), settings.end(), by_value);
+  const Setting& coarsest = *std::max_element(settings.begin(), settings.end(), by_value);
+  const double horizon = problem.simulation.horizon;
+  const bool steps_only = finest.name == "max_step";
+  std::ostringstream os;
+  os << std::setprecision(3) << "the run needs " << Count(work.rk4_steps)
+     << (steps_only ? " RK4 steps" : " sampling instants and as many RK4 steps") << " (horizon "
+     << horizon << " s / " << finest.name << " " << finest.value
+     << " s), more than simulation.step_limit = " << Count(limit) << "; ";
+  std::string path;
+  // Too many steps even on the coarsest grid: the horizon is what is too long.
+  if (horizon / coarsest.value > limit) {
+    path = "simulation.horizon";
+    os << "shorten the horizon";
+  } else {
+    path = finest.path;
+    os << "use a larger " << finest.name << " or a shorter horizon";
+  }
+  os << ", or raise the limit (--set step_limit=N)";
+  throw WorkLimitError(path, os.str());
+}
+
+FastestMode FindFastestMode(const Problem& problem) {
+  FastestMode fastest;
+  const auto consider = [&](const MatrixXd& matrix, std::string source) {
+    if (matrix.size() == 0 || !matrix.allFinite()) return;
+    const double rate =
+        Eigen::EigenSolver<MatrixXd>(matrix, false).eigenvalues().cwiseAbs().maxCoeff();
+    if (rate > fastest.rate) fastest = {rate, std::move(source)};
+  };
+  const System& system = problem.system;
+  const MatrixXd& S = system.leader.S;
+  consider(S, "the leader's S");
+  const Index nv = S.rows();
+  const bool x_hat_sees_omega =
+      !problem.design.petm_c || problem.simulation.observer_input == ObserverInput::kOmega;
+  for (std::size_t i = 0; i < system.followers.size() && i < problem.design.followers.size();
+       ++i) {
+    const FollowerModel& f = system.followers[i];
+    const std::string follower = " of follower " + std::to_string(i + 1);
+    consider(f.A, "A" + follower);
+    if (x_hat_sees_omega) consider(f.A + f.B * problem.design.followers[i].K, "A + B K" + follower);
+    // Ξ = Sᵀ ⊗ J − I ⊗ M (eq:5 as χ̂' = −κ Ξᵀ (Ξ χ̂ − vec W)), M = [A B; C D].
+    const Index rows = f.n() + f.ne(), cols = f.n() + f.m();
+    MatrixXd M(rows, cols);
+    M << f.A, f.B, f.C, f.D;
+    MatrixXd J = MatrixXd::Zero(rows, cols);
+    J.topLeftCorner(f.n(), f.n()).setIdentity();
+    MatrixXd Xi = MatrixXd::Zero(rows * nv, cols * nv);
+    for (Index a = 0; a < nv; ++a) {
+      for (Index b = 0; b < nv; ++b) Xi.block(a * rows, b * cols, rows, cols) = S(b, a) * J;
+      Xi.block(a * rows, a * cols, rows, cols) -= M;
+    }
+    if (!Xi.allFinite()) continue;
+    const double sigma = Eigen::JacobiSVD<MatrixXd>(Xi).singularValues()(0);
+    const double rate = problem.design.kappa * sigma * sigma;
+    if (rate > fastest.rate) {
+      fastest = {rate, "the regulator-solution estimator (kappa sigma_max(Xi)^2)" + follower};
+    }
+  }
+  return fastest;
+}
 
 const char* ChannelName(Channel channel) {
   switch (channel) {
@@ -257,6 +402,7 @@ const char* SimulationStatusName(SimulationStatus status) {
     case SimulationStatus::kCompleted: return "completed";
     case SimulationStatus::kDiverged: return "diverged";
     case SimulationStatus::kStopped: return "stopped (out of scope)";
+    case SimulationStatus::kCancelled: return "cancelled";
   }
   return "?";
 }
@@ -297,6 +443,7 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
     : impl_(std::make_unique<Impl>()) {
   const std::vector<ValidationIssue> issues = Validate(problem);
   if (!issues.empty()) throw InputError(issues.front().path, issues.front().message);
+  CheckWorkLimit(problem);
   Impl& s = *impl_;
   s.problem = std::move(problem);
   const System& sys = s.problem.system;
@@ -558,6 +705,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   SamplingGrid grid = grid0;
   double t = 0.0;
   r.status = SimulationStatus::kCompleted;
+  // Steps until the next look at options.cancel (0: look before the first).
+  std::int64_t until_cancel_check = 0;
   while (grid.Next()) {
     const double t_next = grid.now();
     const Index steps = StepsFor(t_next - t, max_step);
@@ -569,6 +718,15 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     double* const point_a = c.stage_a.data();
     double* const point_b = c.stage_b.data();
     for (Index k = 0; k < steps; ++k) {
+      if (options.cancel != nullptr && --until_cancel_check < 0) {
+        until_cancel_check = kCancelCheckSteps - 1;
+        if (options.cancel->load(std::memory_order_relaxed)) {
+          r.status = SimulationStatus::kCancelled;
+          r.end_time = t + static_cast<double>(k) * h_step;
+          r.message = "cancelled at t = " + std::to_string(r.end_time) + " s";
+          break;
+        }
+      }
       // Classical RK4, y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4); held quantities
       // are constant on the whole interval.
       s.Stage<StageKind::kFirst>(c, y.data(), point_a, stage1);  // k1 at y
@@ -581,8 +739,10 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       if (!(size <= options.divergence_limit) || std::isnan(y.sum())) {
         r.status = SimulationStatus::kDiverged;
         r.end_time = t_step;
+        // Off the hot path: the run is over.
         r.message = "state exceeded " + std::to_string(options.divergence_limit) +
-                    " (or became non-finite) at t = " + std::to_string(t_step) + " s";
+                    " (or became non-finite) at t = " + std::to_string(t_step) + " s" +
+                    StepHint(p, h_step);
         break;
       }
       evaluate_outputs();
@@ -591,7 +751,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         if (stop_at_exit && r.scope_exit.out()) break;
       }
     }
-    if (r.status == SimulationStatus::kDiverged) break;
+    if (r.status == SimulationStatus::kDiverged || r.status == SimulationStatus::kCancelled) break;
     if (stop_at_exit && r.scope_exit.out()) {
       r.status = SimulationStatus::kStopped;
       r.end_time = r.scope_exit.time;

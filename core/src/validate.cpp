@@ -238,6 +238,10 @@ void CheckSimulation(const Problem& problem, Checker& check) {
   check.Positive("simulation.max_step", simulation.max_step);
   check.Positive("simulation.convergence_tol", simulation.convergence_tol);
   check.NonNegative("simulation.final_window", simulation.final_window);
+  if (!(simulation.step_limit >= 1.0)) {
+    check.Add("simulation.step_limit",
+              "must be >= 1 (RK4 steps per run), got " + FormatNumber(simulation.step_limit));
+  }
 
   if (simulation.initial.empty()) return;
   const auto& followers = problem.system.followers;

@@ -5,6 +5,7 @@
 #include <exception>
 #include <random>
 
+#include "petune/core/errors.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::objectives {
@@ -141,6 +142,8 @@ Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std
 
 Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result,
                           const MetricsOptions& options) {
+  // A partial run is no evaluation (RunOptions::cancel).
+  if (result.status == SimulationStatus::kCancelled) throw Cancelled(result.message);
   if (result.status == SimulationStatus::kDiverged || result.status == SimulationStatus::kNotRun) {
     return FailedEvaluation(problem, EvaluationStatus::kDiverged,
                             result.message.empty() ? "diverged" : result.message, options);

@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +14,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
@@ -80,6 +83,90 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheField) {
   EXPECT_EQ(o.status, 2);
   o = Petune("simulate", true);
   EXPECT_EQ(o.status, 2);
+}
+
+// Issue 16: runs that would never end are refused before they start, with
+// exit 2 and one line naming the parameter and the limit's setting.
+TEST(Cli, SimulateRefusesEndlessRuns) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"--set T=1e-300", "design.T: "},
+      {"--set horizon=1e300", "simulation.horizon: "},
+      {"--set max_step=1e-12 --set horizon=1", "simulation.max_step: "},
+      {"--set T=0.04 --set Ts=0.04 --set max_step=1e-300", "simulation.max_step: "}};
+  for (const auto& [sets, path] : cases) {
+    const Output o = Petune("simulate " + kExample + " " + sets, true);
+    EXPECT_EQ(o.status, 2) << sets << ": " << o.out;
+    EXPECT_NE(o.out.find(path), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("--set step_limit="), std::string::npos) << o.out;
+    EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  }
+  // The limit is a setting: raised, the same run goes ahead.
+  EXPECT_EQ(Petune("simulate " + kExample + " --set max_step=1e-6 --set horizon=0.2").status, 0);
+  EXPECT_EQ(Petune("simulate " + kExample + " --set max_step=1e-6 --set step_limit=100000").status,
+            2);
+}
+
+// The divergence message reaches the user with the step to set.
+TEST(Cli, DivergenceAtTooLargeAStepSaysWhatToSet) {
+  const Output o = Petune("simulate " + kExample + " --set kappa=1e5 --json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["status"], "diverged");
+  EXPECT_NE(j["message"].get<std::string>().find("--set max_step="), std::string::npos)
+      << j["message"];
+}
+
+// True once `pid` catches `signal` (a handler installed: /proc's SigCgt).
+bool Catches(pid_t pid, int signal) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("SigCgt:", 0) == 0) {
+      const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+      return (mask >> (signal - 1)) & 1ULL;
+    }
+  }
+  return false;
+}
+
+// SIGINT (Ctrl-C), SIGTERM and SIGHUP stop a long simulation from inside the
+// integration loop: exit 1 with a message, not a kill.
+// 1e8 steps would take minutes; the signal is sent once the handler is in
+// place.
+TEST(Cli, SignalsStopALongSimulation) {
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+    // Ignored here (nohup): petune inherits that and keeps ignoring it.
+    struct sigaction current {};
+    ASSERT_EQ(sigaction(signal, nullptr, &current), 0);
+    if (current.sa_handler == SIG_IGN) continue;
+    const std::string err = (std::filesystem::temp_directory_path() /
+                             ("petune_cli_signal_" + std::to_string(getpid()) + "_" +
+                              std::to_string(signal) + ".err"))
+                                .string();
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      std::freopen(err.c_str(), "w", stderr);
+      std::freopen("/dev/null", "w", stdout);
+      execl(PETUNE_EXE, PETUNE_EXE, "simulate", kExample.c_str(), "--set", "horizon=1e6",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    while (!Catches(pid, signal)) {
+      int status = 0;
+      ASSERT_EQ(waitpid(pid, &status, WNOHANG), 0) << "petune ended before the signal";
+      usleep(1000);
+    }
+    ASSERT_EQ(kill(pid, signal), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << signal;
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    std::ifstream in(err);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(text.find("interrupted at t = "), std::string::npos) << text;
+    std::filesystem::remove(err);
+  }
 }
 
 TEST(Cli, CheckExitCodes) {

@@ -48,6 +48,7 @@ TEST(Parameters, HasEveryNameOfTheDesign) {
                          "max_step",
                          "convergence_tol",
                          "final_window",
+                         "step_limit",
                          "derive_zeta2"};
   for (const char* name : names) EXPECT_NE(FindParameter(name), nullptr) << name;
   EXPECT_EQ(Parameters().size(), std::size(names));

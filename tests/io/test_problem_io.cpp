@@ -1,6 +1,8 @@
 // The problem file: the bundled examples, exact round trips, and one test per
 // kind of input error with the exact JSON path it must name.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -29,10 +31,12 @@ json Heterogeneous() { return LoadExampleJson("heterogeneous"); }
 // A file in the test's temporary directory, removed at the end of the test.
 class TempFile {
  public:
-  explicit TempFile(const std::string& contents)
+  // `tag` tells apart several files of one test.
+  explicit TempFile(const std::string& contents, const std::string& tag = "")
       : path_((std::filesystem::temp_directory_path() /
                ("petune_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".json"))
+                "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + tag +
+                ".json"))
                   .string()) {
     std::ofstream(path_) << contents;
   }
@@ -552,6 +556,75 @@ TEST(ReadJsonFile, NumberOverflowGivesLineAndColumn) {
 TEST(ReadJsonFile, EmptyFile) {
   const TempFile file("");
   ExpectInputError([&] { (void)ReadJsonFile(file.path()); }, "", "line 1, column 1");
+}
+
+TEST(ReadJsonFile, DuplicateKeyNamesItsPath) {
+  // nlohmann keeps the last of two values silently; the file means one.
+  TempFile file(R"({"system": {"leader": {"S": [[0]], "v0": [1], "S": [[1]]}}})");
+  ExpectInputError([&] { (void)ReadJsonFile(file.path()); }, "system.leader.S", "duplicate key");
+  // In an array: the index of the element (the second follower entry).
+  const TempFile in_array(R"({"design": {"followers": [{"sigma": 1}, {"rho": 0, "sigma": 1,
+      "sigma": 2}]}})",
+                          "_array");
+  ExpectInputError([&] { (void)ReadJsonFile(in_array.path()); }, "design.followers[1].sigma",
+                   "duplicate key");
+  // After nested arrays and objects, the index still counts elements.
+  const TempFile nested(R"({"a": [[1, 2], {"x": [3]}, 4, {"y": 1, "y": 1}]})", "_nested");
+  ExpectInputError([&] { (void)ReadJsonFile(nested.path()); }, "a[3].y", "duplicate key");
+  const TempFile top(R"({"design": {}, "theory": {}, "design": {}})", "_top");
+  ExpectInputError([&] { (void)ReadJsonFile(top.path()); }, "design", "duplicate key");
+}
+
+TEST(ReadJsonFile, SameKeyInDifferentObjectsIsFine) {
+  const TempFile file(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 3}, {"x": 4}], "x": 5})");
+  const json document = ReadJsonFile(file.path());
+  EXPECT_EQ(document["c"][1]["x"], 4);
+  EXPECT_EQ(document["x"], 5);
+  // The bundled examples have no duplicates.
+  EXPECT_NO_THROW((void)ReadJsonFile(ExamplePath("paper")));
+  EXPECT_NO_THROW((void)ReadJsonFile(ExamplePath("heterogeneous")));
+}
+
+TEST(ReadJsonFile, DuplicateKeyWithControlCharactersIsOneLine) {
+  const TempFile file("{\"a\\nb\\u001b[31m\": 1, \"a\\nb\\u001b[31m\": 2}");
+  const std::string what = ExpectInputError([&] { (void)ReadJsonFile(file.path()); },
+                                            "a\\nb\\x1b[31m", "duplicate key");
+  EXPECT_EQ(what.find('\x1b'), std::string::npos) << what;
+}
+
+// Non-regular files are refused before any read: a FIFO would block for
+// ever (no writer), /dev/zero would be read until memory runs out.
+TEST(ReadJsonFile, RefusesAFifo) {
+  const std::string fifo = (std::filesystem::temp_directory_path() /
+                            ("petune_io_fifo_" + std::to_string(::getpid())))
+                               .string();
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ExpectInputError([&] { (void)ReadJsonFile(fifo); }, "", "a FIFO");
+  std::remove(fifo.c_str());
+}
+
+TEST(ReadJsonFile, RefusesCharacterDevices) {
+  ExpectInputError([] { (void)ReadJsonFile("/dev/zero"); }, "",
+                   "cannot read '/dev/zero': a character device");
+  ExpectInputError([] { (void)ReadJsonFile("/dev/null"); }, "", "a character device");
+}
+
+TEST(ReadJsonFile, RefusesADirectory) {
+  ExpectInputError([] { (void)ReadJsonFile(std::filesystem::temp_directory_path().string()); },
+                   "", "Is a directory");
+}
+
+// A sparse file one byte over the cap is refused without being read; one
+// exactly at the cap is read (and then fails as JSON, at its end).
+TEST(ReadJsonFile, RefusesFilesOverTheSizeCap) {
+  TempFile over("");
+  std::filesystem::resize_file(over.path(), kMaxJsonFileBytes + 1);
+  ExpectInputError([&] { (void)ReadJsonFile(over.path()); }, "", "larger than 64 MiB");
+  TempFile at("", "_at");
+  std::filesystem::resize_file(at.path(), kMaxJsonFileBytes);
+  const std::string what = ExpectInputError([&] { (void)ReadJsonFile(at.path()); }, "");
+  EXPECT_EQ(what.find("larger than"), std::string::npos) << what;
 }
 
 // --- robustness: no input crashes the parser or leaks a nlohmann exception ---

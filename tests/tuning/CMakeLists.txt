@@ -6,6 +6,7 @@ petune_add_test(test_tuning
   test_run.cpp
   test_design_ceres.cpp
   test_pareto.cpp
+  test_thread_pool.cpp
 )
 target_link_libraries(test_tuning PRIVATE petune::tuning)
 

@@ -4,6 +4,7 @@
 #include "petune/core/paper_example.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
+#include "petune/tuning/design.hpp"
 #include "petune/tuning/problem.hpp"
 #include "petune/tuning/space.hpp"
 #include "petune/tuning/spec.hpp"
@@ -83,6 +84,31 @@ TEST(Spec, ErrorsNameTheField) {
   j = Minimal();
   j["scenarios"] = {{"count", 2}, {"aggregate", "median"}};
   EXPECT_EQ(ErrorOf(j).rfind("scenarios.aggregate:", 0), 0u);
+}
+
+// Issue 16, item 7: a description is text (it is copied into reports).
+TEST(Spec, DescriptionMustBeAString) {
+  json j = Minimal();
+  j["description"] = "fine";
+  EXPECT_EQ(ErrorOf(j), "no error");
+  for (const json& bad : {json(5), json::array({"a"}), json::object({{"a", 1}}), json(nullptr)}) {
+    j["description"] = bad;
+    EXPECT_EQ(ErrorOf(j).rfind("description: expected a string", 0), 0u) << ErrorOf(j);
+  }
+  EXPECT_THROW(ParseDesignSpec(json{{"description", 1}}), InputError);
+  EXPECT_NO_THROW(ParseDesignSpec(json{{"description", "x"}}));
+}
+
+// "expected 1 or 1 values" for a one-value parameter; the count given too.
+TEST(Space, InitialValueCountMessage) {
+  std::vector<FreeParameter> parameters = ParseTuningSpec(Minimal(), PaperExampleProblem()).parameters;
+  parameters[0].initial = {1.0, 2.0};
+  try {
+    const ParameterSpace space(PaperExampleProblem(), parameters);
+    ADD_FAILURE() << "two initial values for one accepted";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "parameters[0].initial: expected 1 value, got 2");
+  }
 }
 
 TEST(Space, CertifiedParameterisationsDecode) {

@@ -60,7 +60,9 @@ ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> p
       const std::size_t width = Width(p, f);
       if (!p.initial.empty() && p.initial.size() != 1 && p.initial.size() != width)
         throw InputError("parameters[" + std::to_string(k) + "].initial",
-                         "expected 1 or " + std::to_string(width) + " values");
+                         (width == 1 ? std::string("expected 1 value")
+                                     : "expected 1 or " + std::to_string(width) + " values") +
+                             ", got " + std::to_string(p.initial.size()));
       blocks_.push_back({k, i, lower_.size(), width});
       const bool poles = p.role == ParameterRole::kKPoles || p.role == ParameterRole::kLPoles;
       const bool log = p.scale == Scale::kLog;

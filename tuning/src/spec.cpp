@@ -382,6 +382,9 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
   CheckKeys(document, "",
             {"parameters", "objective", "method", "budget", "seed", "scenarios", "metrics",
              "require_certified", "description", "pareto"});
+  if (document.contains("description") && !document["description"].is_string())
+    throw InputError("description", std::string("expected a string, got ") +
+                                        document["description"].type_name());
   TuningSpec spec;
   spec.source = document;
   if (document.contains("pareto")) spec.pareto = document["pareto"];

@@ -16,7 +16,7 @@ using Scope = ParameterScope;
 using Kind = ParameterKind;
 
 // The single table. Order: DESIGN.md §5's list, then the extras.
-const std::array<Parameter, 32> kParameters = {{
+const std::array<Parameter, 33> kParameters = {{
     {.name = "mu1",
      .scope = Scope::kDesignShared,
      .kind = Kind::kNumber,
@@ -172,6 +172,11 @@ const std::array<Parameter, 32> kParameters = {{
      .kind = Kind::kNumber,
      .description = "window in s before the horizon for the final error, >= 0",
      .simulation_number = &SimulationOptions::final_window},
+    {.name = "step_limit",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "most RK4 steps a run may take (refused before it starts), >= 1",
+     .simulation_number = &SimulationOptions::step_limit},
     {.name = "derive_zeta2",
      .scope = Scope::kTheory,
      .kind = Kind::kBoolean,

@@ -12,15 +12,19 @@
 // like the paper's (n = 2, m = 1, ny = 1); any other follower must give them.
 #include "petune/io/problem_io.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <regex>
+#include <set>
 #include <span>
 #include <string_view>
 #include <system_error>
@@ -675,6 +679,126 @@ std::string PathInFile(const json& document, const std::string& path) {
   return path;
 }
 
+// ---------------------------------------------------------------------------
+// Reading files
+
+// The whole of a regular file of at most kMaxJsonFileBytes. Opened without
+// blocking and checked with fstat on the open descriptor: a FIFO would block
+// the read for ever and /dev/zero would never end.
+std::string ReadTextFile(const std::string& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const std::error_code open_error(errno, std::generic_category());
+    throw InputError("", "cannot open " + Quoted(file) + ": " + open_error.message());
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat status {};
+  if (::fstat(fd, &status) != 0) {
+    const std::error_code stat_error(errno, std::generic_category());
+    throw InputError("", "cannot read " + Quoted(file) + ": " + stat_error.message());
+  }
+  if (S_ISDIR(status.st_mode)) {
+    throw InputError("", "cannot open " + Quoted(file) + ": Is a directory");
+  }
+  if (!S_ISREG(status.st_mode)) {
+    const char* kind = S_ISFIFO(status.st_mode)   ? "a FIFO"
+                       : S_ISCHR(status.st_mode)  ? "a character device"
+                       : S_ISBLK(status.st_mode)  ? "a block device"
+                       : S_ISSOCK(status.st_mode) ? "a socket"
+                                                  : "not a regular file";
+    throw InputError("", "cannot read " + Quoted(file) + ": " + kind +
+                             " (a JSON file must be a regular file)");
+  }
+  const auto too_large = [&] {
+    return InputError("", "cannot read " + Quoted(file) + ": larger than " +
+                              std::to_string(kMaxJsonFileBytes >> 20) + " MiB");
+  };
+  if (static_cast<std::uintmax_t>(status.st_size) > kMaxJsonFileBytes) throw too_large();
+  std::string text(static_cast<std::size_t>(status.st_size), '\0');
+  std::size_t size = 0;
+  // Until end of file, however the size changes meanwhile (one byte past
+  // the cap proves it too large).
+  for (;;) {
+    if (size == text.size()) {
+      if (text.size() > kMaxJsonFileBytes) throw too_large();
+      text.resize(std::min<std::size_t>(kMaxJsonFileBytes + 1, 2 * text.size() + 4096));
+    }
+    const ssize_t got = ::read(fd, text.data() + size, text.size() - size);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      const std::error_code read_error(errno, std::generic_category());
+      throw InputError("", "cannot read " + Quoted(file) + ": " + read_error.message());
+    }
+    if (got == 0) break;
+    size += static_cast<std::size_t>(got);
+  }
+  if (size > kMaxJsonFileBytes) throw too_large();
+  text.resize(size);
+  return text;
+}
+
+// Thrown by DuplicateKeyCheck (inside nlohmann's parser), turned into an
+// InputError by ReadJsonFile.
+struct DuplicateKey {
+  std::string path;
+};
+
+// A parser callback that fails on the second occurrence of a key in one
+// object, naming its path ("system.leader.S", "parameters[2].name"); nlohmann
+// itself keeps the last value silently.
+class DuplicateKeyCheck {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        stack_->push_back({false, 0, {}, {}});
+        break;
+      case json::parse_event_t::array_start:
+        stack_->push_back({true, 0, {}, {}});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        stack_->pop_back();
+        Advance();
+        break;
+      case json::parse_event_t::key: {
+        Frame& object = stack_->back();
+        object.key = parsed.get<std::string>();
+        if (!object.keys.insert(object.key).second) throw DuplicateKey{Path()};
+        break;
+      }
+      case json::parse_event_t::value:
+        Advance();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::size_t index;         // arrays: of the element being read
+    std::set<std::string> keys;  // objects: the keys so far
+    std::string key;           // objects: of the member being read
+  };
+  // A value of an array is complete: the next one has the next index.
+  void Advance() {
+    if (!stack_->empty() && stack_->back().array) ++stack_->back().index;
+  }
+  std::string Path() const {
+    std::string path;
+    for (const Frame& frame : *stack_) {
+      path = frame.array ? Indexed(path, frame.index) : Join(path, frame.key);
+    }
+    return path;
+  }
+  // Shared: nlohmann copies the callback.
+  std::shared_ptr<std::vector<Frame>> stack_ = std::make_shared<std::vector<Frame>>();
+};
+
 }  // namespace
 
 Problem ParseProblem(const nlohmann::json& document) {
@@ -694,19 +818,9 @@ Problem ParseProblem(const nlohmann::json& document) {
 }
 
 nlohmann::json ReadJsonFile(const std::string& file) {
-  std::error_code status_error;
-  if (std::filesystem::is_directory(file, status_error)) {
-    throw InputError("", "cannot open " + Quoted(file) + ": Is a directory");
-  }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    const std::error_code open_error(errno, std::generic_category());
-    throw InputError("", "cannot open " + Quoted(file) + ": " + open_error.message());
-  }
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError("", "cannot read " + Quoted(file));
+  const std::string text = ReadTextFile(file);
   try {
-    return json::parse(text);
+    return json::parse(text, DuplicateKeyCheck());
   } catch (const json::parse_error& error) {
     // error.byte is the 1-based position of the last character read.
     FailInText(file, text, error.byte > 0 ? error.byte - 1 : 0, ExceptionDetail(error.what()));
@@ -720,6 +834,9 @@ nlohmann::json ReadJsonFile(const std::string& file) {
       if (offset != std::string::npos) FailInText(file, text, offset, detail);
     }
     throw InputError("", file + ": invalid JSON: " + detail);
+  } catch (const DuplicateKey& error) {
+    throw InputError(error.path, "duplicate key in " + file +
+                                     " (JSON would keep only the last value silently)");
   } catch (const json::exception& error) {
     throw InputError("", file + ": invalid JSON: " + ExceptionDetail(error.what()));
   }

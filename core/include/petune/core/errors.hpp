@@ -55,6 +55,24 @@ class InputError : public Error {
   std::string path_;
 };
 
+// A run would need more work than the problem allows
+// (simulation.step_limit): refused before it starts. An InputError, because
+// raising the limit or changing the named parameter is the user's decision.
+class WorkLimitError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+// A cancelled simulation (RunOptions::cancel) reached code that would turn
+// its partial result into an evaluation (objectives::EvaluateResult). Not a
+// petune::Error on purpose: the `catch (const Error&)` that penalises a bad
+// design must not record a cancelled run as one; the run's driver catches
+// this and stops.
+class Cancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // A numerical routine failed (singular Lyapunov equation, SLICOT error, ...).
 class NumericalError : public Error {
  public:

@@ -106,6 +106,11 @@ struct SimulationOptions {
   // Metrics: convergence time tolerance on max_i ‖e_i‖ and the final window.
   double convergence_tol = 0.02;
   double final_window = 2.0;
+  // Work limit: a run that needs more RK4 steps than this (EstimateWork in
+  // simulator.hpp) is refused before it starts (WorkLimitError) instead of
+  // running for hours. 1e8 steps are minutes for the paper's example; the
+  // bundled examples and tests need at most ~2e4.
+  double step_limit = 1e8;
   std::vector<InitialEstimates> initial;  // empty, or one per follower
 };
 

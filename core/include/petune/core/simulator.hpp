@@ -17,6 +17,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <atomic>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -35,6 +37,7 @@ enum class SimulationStatus {
   kCompleted,  // reached the horizon
   kDiverged,   // a state became non-finite or exceeded the divergence limit
   kStopped,    // ended early: out of the caller's scope (RunOptions::stop_out_of_scope)
+  kCancelled,  // ended early: RunOptions::cancel was set; the metrics cover [0, end_time] only
 };
 const char* SimulationStatusName(SimulationStatus status);
 
@@ -87,7 +90,9 @@ struct ScopeExit {
 
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kNotRun;
-  std::string message;  // why it diverged
+  // Why it diverged (with a hint when the step is too large for the fastest
+  // mode, see FastestMode) or where it was cancelled.
+  std::string message;
   double end_time = 0.0;
 
   std::array<ChannelEvents, 3> events;  // indexed by Channel
@@ -131,7 +136,61 @@ struct RunOptions {
   double message_limit = std::numeric_limits<double>::infinity();
   double convergence_deadline = std::numeric_limits<double>::infinity();
   bool stop_out_of_scope = false;
+  // Cancellation from another thread or a signal handler: when *cancel
+  // becomes true the run ends within kCancelCheckSteps RK4 steps (well
+  // under a second for any problem within simulation.step_limit) with status
+  // kCancelled. A cancelled result is partial, not a shorter run: its metrics
+  // must not be reported or journaled as an evaluation. The flag is only
+  // read (relaxed), never reset; one flag may serve many simultaneous runs.
+  // nullptr: not cancellable.
+  const std::atomic<bool>* cancel = nullptr;
 };
+
+// How often a run looks at RunOptions::cancel: every this many RK4 steps
+// (and before the first). A relaxed load, so the cost is nil either way;
+// the interval only bounds the reaction time.
+inline constexpr std::int64_t kCancelCheckSteps = 1024;
+
+// The work a run of `problem` needs, known before it starts. Lower bounds:
+// the merged grid of incommensurate periods has more instants, and an
+// interval between instants that is not a multiple of max_step takes one
+// more step.
+struct SimulationWork {
+  double sampling_instants = 0;  // horizon / min(T, Ts_i): the finest grid alone
+  double rk4_steps = 0;          // max(sampling_instants, horizon / max_step)
+};
+SimulationWork EstimateWork(const Problem& problem);
+
+// Throws WorkLimitError when EstimateWork(problem).rk4_steps exceeds
+// problem.simulation.step_limit. The message names the parameter to blame
+// (the horizon when even the coarsest of T, Ts_i and max_step gives too many
+// steps, else the finest of them), the count, and the settings that lower
+// the count or raise the limit. Simulator's constructor calls it.
+void CheckWorkLimit(const Problem& problem);
+
+// The number of equal RK4 steps, none longer than max_step, that cover an
+// interval of length dt > 0: ceil(dt / max_step) (less a 1e-9 round-off
+// allowance), at least 1, and the largest std::int64_t when the ratio does
+// not fit (never an overflowing conversion).
+std::int64_t StepsPerInterval(double dt, double max_step);
+
+// The fastest linear mode of the dynamics between sampling instants, for the
+// divergence hint: the largest |λ| over the leader's S (v, v̂_i, v̄_i move with
+// Ŝ_i → S), each plant's A (x_i under a held input), A_i + B_i K_i (x̂_i when
+// driven by ω_i) and the regulator-solution estimator of eq:5, whose modes are
+// −κ σ²(Ξ_i) with Ξ_i = Sᵀ ⊗ J − I ⊗ [A_i B_i; C_i D_i].
+struct FastestMode {
+  double rate = 0;     // |λ| in 1/s
+  std::string source;  // e.g. "A of follower 2"
+};
+FastestMode FindFastestMode(const Problem& problem);
+
+// RK4's stability region contains the half-disc |hλ| <= 2.6 of the left
+// half-plane (its boundary is nearest there at about 120°): a step
+// h <= 2.5 / |λ| is stable for every stable mode, and a divergence with
+// h |λ|max above 2.6 may be the step's.
+inline constexpr double kRK4StableRadius = 2.6;
+inline constexpr double kRK4SafeRadius = 2.5;
 
 // Per-run state and buffers of one Simulator (opaque). Create it with
 // Simulator::CreateContext(); one context per thread.
@@ -150,8 +209,9 @@ class SimulationContext {
 
 class Simulator {
  public:
-  // Validates the problem (throws InputError naming the first issue) and
-  // precomputes everything that does not change during a run.
+  // Validates the problem (throws InputError naming the first issue),
+  // checks its work limit (CheckWorkLimit, WorkLimitError) and precomputes
+  // everything that does not change during a run.
   explicit Simulator(Problem problem) : Simulator(std::move(problem), false) {}
   // Testing hook: `force_dynamic_kernels` uses the Eigen::Dynamic arithmetic
   // for every follower instead of the fixed-size fast paths.

@@ -58,6 +58,8 @@ struct Evaluation {
   std::string reason;  // why it is not "ok" ("" when ok)
   MetricValues metrics;
 };
+// A cancelled run (SimulationStatus::kCancelled) throws petune::Cancelled:
+// its partial metrics are no evaluation.
 Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result,
                           const MetricsOptions& options = {});
 // Every metric set to the failure value, with the given status and reason.

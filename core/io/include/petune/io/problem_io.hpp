@@ -5,6 +5,7 @@
 // Unknown keys are errors; nothing the user wrote is replaced by a default.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,8 +18,16 @@ namespace petune::io {
 // Parses and fully validates (including petune::Validate) a problem document.
 Problem ParseProblem(const nlohmann::json& document);
 
-// Reads a file: missing file / JSON syntax errors become InputError too
-// (path "" and a message with the file name, line and column).
+// The largest JSON file ReadJsonFile reads (64 MiB; the bundled files are a
+// few KiB, a journal's meta is stored elsewhere).
+inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{64} << 20;
+
+// Reads a JSON file (problem files and tuning specs): missing file / JSON
+// syntax errors become InputError too (path "" and a message with the file
+// name, line and column). Also refused, with an InputError: anything but a
+// regular file (a FIFO, /dev/zero, a directory), a file above
+// kMaxJsonFileBytes, and a key repeated within one object (path: the key's,
+// e.g. "design.followers[1].sigma").
 nlohmann::json ReadJsonFile(const std::string& file);
 Problem LoadProblemFile(const std::string& file);
 
