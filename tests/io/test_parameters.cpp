@@ -113,7 +113,8 @@ TEST(Parameters, OverrideReachesTheFieldTheTableNames) {
   for (const Parameter& p : Parameters()) {
     if (p.kind != ParameterKind::kNumber) continue;
     json document = LoadExampleJson("paper");
-    const double value = p.name == "rho" ? 0.0 : 0.375;  // valid for every number parameter
+    // Valid for every number parameter (a step limit is at least one step).
+    const double value = p.name == "rho" ? 0.0 : p.name == "step_limit" ? 375.0 : 0.375;
     const std::string target =
         p.scope == ParameterScope::kPerFollower ? std::string(p.name) + ".2" : std::string(p.name);
     ApplyOverride(document, target + "=" + std::to_string(value));

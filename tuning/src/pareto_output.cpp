@@ -110,7 +110,8 @@ json FrontJson(const ParetoSummary& s, const TuningSpec& spec) {
     points.push_back(PointJson(s, space, s.history[static_cast<std::size_t>(p.id)], nobj));
   j["points"] = points;
   json initial = json::array();
-  for (const auto& [label, id] : s.initial_points) {
+  for (const auto& [label, point_id] : s.initial_points) {
+    const auto id = point_id;  // clang 14 cannot capture a structured binding
     const EvaluationRecord& r = s.history[static_cast<std::size_t>(id)];
     json o = json::object();
     for (std::size_t k = 0; k < nobj && k < r.detail.fitness.size(); ++k)
