@@ -116,57 +116,84 @@ TEST(Cli, DivergenceAtTooLargeAStepSaysWhatToSet) {
       << j["message"];
 }
 
-// True once `pid` catches `signal` (a handler installed: /proc's SigCgt).
-bool Catches(pid_t pid, int signal) {
+// Bit `signal` of the mask `field` ("SigCgt": caught, "SigIgn": ignored) in
+// /proc/PID/status.
+bool SignalMask(pid_t pid, const std::string& field, int signal) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
   std::string line;
   while (std::getline(status, line)) {
-    if (line.rfind("SigCgt:", 0) == 0) {
-      const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+    if (line.rfind(field + ":", 0) == 0) {
+      const unsigned long long mask = std::stoull(line.substr(field.size() + 1), nullptr, 16);
       return (mask >> (signal - 1)) & 1ULL;
     }
   }
   return false;
 }
 
+// Starts `petune simulate` on a run of 1e8 steps (minutes) with `signal`'s
+// disposition set to `disposition` (a shell starts background jobs with
+// SIGINT ignored; nohup ignores SIGHUP), stderr into `err`; returns once the
+// simulation's handlers are in place (SIGINT caught).
+pid_t StartLongSimulation(int signal, void (*disposition)(int), const std::string& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(signal, disposition);
+    if (std::freopen(err.c_str(), "w", stderr) == nullptr) _exit(126);
+    if (std::freopen("/dev/null", "w", stdout) == nullptr) _exit(126);
+    execl(PETUNE_EXE, PETUNE_EXE, "simulate", kExample.c_str(), "--set", "horizon=1e6",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  while (pid > 0 && !SignalMask(pid, "SigCgt", SIGINT)) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) != 0) return -1;  // ended before the simulation
+    usleep(1000);
+  }
+  return pid;
+}
+
+std::string Slurp(const std::string& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
 // SIGINT (Ctrl-C), SIGTERM and SIGHUP stop a long simulation from inside the
 // integration loop: exit 1 with a message, not a kill.
-// 1e8 steps would take minutes; the signal is sent once the handler is in
-// place.
 TEST(Cli, SignalsStopALongSimulation) {
+  const std::string err = (std::filesystem::temp_directory_path() /
+                           ("petune_cli_signal_" + std::to_string(getpid()) + ".err"))
+                              .string();
   for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
-    // Ignored here (nohup): petune inherits that and keeps ignoring it.
-    struct sigaction current {};
-    ASSERT_EQ(sigaction(signal, nullptr, &current), 0);
-    if (current.sa_handler == SIG_IGN) continue;
-    const std::string err = (std::filesystem::temp_directory_path() /
-                             ("petune_cli_signal_" + std::to_string(getpid()) + "_" +
-                              std::to_string(signal) + ".err"))
-                                .string();
-    const pid_t pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      std::freopen(err.c_str(), "w", stderr);
-      std::freopen("/dev/null", "w", stdout);
-      execl(PETUNE_EXE, PETUNE_EXE, "simulate", kExample.c_str(), "--set", "horizon=1e6",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    while (!Catches(pid, signal)) {
-      int status = 0;
-      ASSERT_EQ(waitpid(pid, &status, WNOHANG), 0) << "petune ended before the signal";
-      usleep(1000);
-    }
+    const pid_t pid = StartLongSimulation(signal, SIG_DFL, err);
+    ASSERT_GT(pid, 0) << Slurp(err);
+    EXPECT_TRUE(SignalMask(pid, "SigCgt", signal)) << signal;
     ASSERT_EQ(kill(pid, signal), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << signal;
     EXPECT_EQ(WEXITSTATUS(status), 1);
-    std::ifstream in(err);
-    const std::string text((std::istreambuf_iterator<char>(in)), {});
-    EXPECT_NE(text.find("interrupted at t = "), std::string::npos) << text;
-    std::filesystem::remove(err);
+    EXPECT_NE(Slurp(err).find("interrupted at t = "), std::string::npos) << Slurp(err);
   }
+  std::filesystem::remove(err);
+}
+
+// Under nohup, hanging up must not stop the run: an ignored SIGHUP stays
+// ignored while the others are caught.
+TEST(Cli, AnIgnoredSignalStaysIgnored) {
+  const std::string err = (std::filesystem::temp_directory_path() /
+                           ("petune_cli_nohup_" + std::to_string(getpid()) + ".err"))
+                              .string();
+  const pid_t pid = StartLongSimulation(SIGHUP, SIG_IGN, err);
+  ASSERT_GT(pid, 0) << Slurp(err);
+  EXPECT_TRUE(SignalMask(pid, "SigIgn", SIGHUP));
+  EXPECT_FALSE(SignalMask(pid, "SigCgt", SIGHUP));
+  EXPECT_TRUE(SignalMask(pid, "SigCgt", SIGTERM));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+  std::filesystem::remove(err);
 }
 
 TEST(Cli, CheckExitCodes) {
