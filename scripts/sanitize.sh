@@ -47,24 +47,15 @@ T0=$SECONDS
 # -O1 keeps the tests fast enough, -g1 gives file:line in reports; NDEBUG
 # stays undefined so that Eigen's own index and size assertions are on too.
 # Warnings are GCC's job (the main build has -Werror); clang's extra ones
-# must not fail this job. A unity build compiles Eigen's decompositions once
-# per target instead of once per file (about a third less build time); it
-# needs distinct names for file-local helpers within a target, so when it
-# fails the build is done again file by file.
-configure() {
-  CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-    -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
-    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD="$1" >/dev/null
-}
-build() { cmake --build "$BUILD_DIR" --parallel "$(nproc)"; }
-configure ON
-if ! build; then
-  echo "sanitizer build: the unity build failed (two files of a target defining the same" \
-    "file-local name?); building file by file" >&2
-  configure OFF
-  build
-fi
+# must not fail this job. scripts/sanitize-unity.cmake makes the Eigen-heavy
+# libraries unity builds (the rest file by file), the same on every run so
+# that a second run rebuilds only what changed.
+CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+  -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
+  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
+  "-DCMAKE_PROJECT_INCLUDE=$PWD/scripts/sanitize-unity.cmake" >/dev/null
+cmake --build "$BUILD_DIR" --parallel "$(nproc)"
 echo "sanitizer build: $((SECONDS - T0)) s"
 
 echo "== ASan+UBSan: every test suite (label asan_slow excluded)"
@@ -88,7 +79,8 @@ else
     "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
     "-DCMAKE_C_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DPETUNE_FIXED_KERNELS=OFF \
-    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
+    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
+    "-DCMAKE_PROJECT_INCLUDE=$PWD/scripts/sanitize-unity.cmake" >/dev/null
   cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning
   echo "ThreadSanitizer build: $((SECONDS - T0)) s"
   T0=$SECONDS
