@@ -227,10 +227,13 @@ TEST(FastestMode, MatchesTheJacobianOfEachPart) {
 
 // A stiff plant diverges at the default step; the message says the step is
 // too large for the fastest mode and what max_step to set, and that setting
-// does run (a short horizon keeps the small step cheap).
+// does run. A slow estimator (small κ) leaves the plant the fastest mode
+// (|λ| ≈ 400 1/s), so the suggested step is not tiny; a short horizon keeps
+// the run cheap (also under the sanitizers).
 TEST(DivergenceHint, StiffPlantGetsAnActionableMaxStep) {
   Problem p = PaperExampleProblem();
   p.system.followers[1].A(1, 1) = -400.0;
+  p.design.kappa = 1e-3;
   p.simulation.horizon = 0.2;
   const SimulationResult coarse = Simulate(p);
   ASSERT_EQ(coarse.status, SimulationStatus::kDiverged);
@@ -247,6 +250,7 @@ TEST(DivergenceHint, StiffPlantGetsAnActionableMaxStep) {
   options.record_trajectories = false;
   const SimulationResult fine = Simulate(p, options);
   EXPECT_EQ(fine.status, SimulationStatus::kCompleted) << fine.message;
+  EXPECT_NE(coarse.message.find("A + B K of follower 2"), std::string::npos) << coarse.message;
 }
 
 // A design that is unstable diverges at any step: no hint about the step.
