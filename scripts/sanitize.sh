@@ -12,10 +12,10 @@
 # Jobs:
 #   1. every test suite under ASan + UBSan + LeakSanitizer (core, io,
 #      theory, objectives, tuning, export, CLI and plot tests), except the
-#      tests labelled `asan_slow` (tests/CMakeLists.txt says which and why);
+#      tests labelled `asan_slow` (tests/asan_slow.cmake says which and why:
+#      whole searches and many full simulations, hours in this build);
 #   2. ThreadSanitizer over the thread pool and the batch evaluator
-#      (ThreadPool.*, BatchEvaluator.*) and the runs compared across thread
-#      counts (Run.*DeterministicAcrossThreadCounts);
+#      (ThreadPool.*, BatchEvaluator.*: tests/tuning/test_thread_pool.cpp);
 #   3. libFuzzer, ${PETUNE_FUZZ_SECONDS:-60} s per target: petune_fuzz_problem
 #      (ReadJsonFile, --set, ParseProblem and the ProblemToJson round trip),
 #      petune_fuzz_spec (the tuning spec, its parameter space and pareto
@@ -84,11 +84,13 @@ else
   cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning
   echo "ThreadSanitizer build: $((SECONDS - T0)) s"
   T0=$SECONDS
-  # The tests whose threads are petune's own (NLopt's and pagmo's code runs
-  # on the caller's thread in these).
+  # The pool itself, the batch evaluator (in order, exceptions) and one
+  # Simulator shared by the pool's threads. (The whole runs compared across
+  # thread counts, Run.*DeterministicAcrossThreadCounts, take minutes in a
+  # sanitizer build; they run in the Release ctest.)
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:${TSAN_OPTIONS:-}" \
     ctest --test-dir "$TSAN_DIR" --output-on-failure --timeout 600 \
-    -R '^(ThreadPool|BatchEvaluator)\.|^Run\.(Nlopt)?DeterministicAcrossThreadCounts$'
+    -R '^(ThreadPool|BatchEvaluator)\.'
   echo "ThreadSanitizer tests: ok ($((SECONDS - T0)) s)"
 fi
 

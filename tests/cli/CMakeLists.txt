@@ -9,3 +9,6 @@ petune_add_test(test_plot test_plot.cpp)
 target_link_libraries(test_plot PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plot PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_plot petune)
+
+# After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)

@@ -100,10 +100,10 @@ TEST(Cli, SimulateRefusesEndlessRuns) {
     EXPECT_NE(o.out.find("--set step_limit="), std::string::npos) << o.out;
     EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
   }
-  // The limit is a setting: raised, the same run goes ahead.
-  EXPECT_EQ(Petune("simulate " + kExample + " --set max_step=1e-6 --set horizon=0.2").status, 0);
-  EXPECT_EQ(Petune("simulate " + kExample + " --set max_step=1e-6 --set step_limit=100000").status,
-            2);
+  // The limit is a setting, and the count is exact: 0.05 s / 1e-4 s = 500 steps.
+  const std::string short_run = "simulate " + kExample + " --set max_step=1e-4 --set horizon=0.05";
+  EXPECT_EQ(Petune(short_run + " --set step_limit=500").status, 0);
+  EXPECT_EQ(Petune(short_run + " --set step_limit=499").status, 2);
 }
 
 // The divergence message reaches the user with the step to set.

@@ -13,3 +13,6 @@ target_link_libraries(test_tuning PRIVATE petune::tuning)
 # The deployable C controller, built with cc and compared with the simulator.
 petune_add_test(test_export_c test_export_c.cpp)
 target_link_libraries(test_export_c PRIVATE petune::tuning)
+
+# After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
