@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +14,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
@@ -80,6 +83,117 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheField) {
   EXPECT_EQ(o.status, 2);
   o = Petune("simulate", true);
   EXPECT_EQ(o.status, 2);
+}
+
+// Issue 16: runs that would never end are refused before they start, with
+// exit 2 and one line naming the parameter and the limit's setting.
+TEST(Cli, SimulateRefusesEndlessRuns) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"--set T=1e-300", "design.T: "},
+      {"--set horizon=1e300", "simulation.horizon: "},
+      {"--set max_step=1e-12 --set horizon=1", "simulation.max_step: "},
+      {"--set T=0.04 --set Ts=0.04 --set max_step=1e-300", "simulation.max_step: "}};
+  for (const auto& [sets, path] : cases) {
+    const Output o = Petune("simulate " + kExample + " " + sets, true);
+    EXPECT_EQ(o.status, 2) << sets << ": " << o.out;
+    EXPECT_NE(o.out.find(path), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("--set step_limit="), std::string::npos) << o.out;
+    EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  }
+  // The limit is a setting, and the count is exact: 0.05 s / 1e-4 s = 500 steps.
+  const std::string short_run = "simulate " + kExample + " --set max_step=1e-4 --set horizon=0.05";
+  EXPECT_EQ(Petune(short_run + " --set step_limit=500").status, 0);
+  EXPECT_EQ(Petune(short_run + " --set step_limit=499").status, 2);
+}
+
+// The divergence message reaches the user with the step to set.
+TEST(Cli, DivergenceAtTooLargeAStepSaysWhatToSet) {
+  const Output o = Petune("simulate " + kExample + " --set kappa=1e5 --json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["status"], "diverged");
+  EXPECT_NE(j["message"].get<std::string>().find("--set max_step="), std::string::npos)
+      << j["message"];
+}
+
+// Bit `signal` of the mask `field` ("SigCgt": caught, "SigIgn": ignored) in
+// /proc/PID/status.
+bool SignalMask(pid_t pid, const std::string& field, int signal) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind(field + ":", 0) == 0) {
+      const unsigned long long mask = std::stoull(line.substr(field.size() + 1), nullptr, 16);
+      return (mask >> (signal - 1)) & 1ULL;
+    }
+  }
+  return false;
+}
+
+// Starts `petune simulate` on a run of 1e8 steps (minutes) with `signal`'s
+// disposition set to `disposition` (a shell starts background jobs with
+// SIGINT ignored; nohup ignores SIGHUP), stderr into `err`; returns once the
+// simulation's handlers are in place (SIGINT caught).
+pid_t StartLongSimulation(int signal, void (*disposition)(int), const std::string& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(signal, disposition);
+    if (std::freopen(err.c_str(), "w", stderr) == nullptr) _exit(126);
+    if (std::freopen("/dev/null", "w", stdout) == nullptr) _exit(126);
+    execl(PETUNE_EXE, PETUNE_EXE, "simulate", kExample.c_str(), "--set", "horizon=1e6",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  while (pid > 0 && !SignalMask(pid, "SigCgt", SIGINT)) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) != 0) return -1;  // ended before the simulation
+    usleep(1000);
+  }
+  return pid;
+}
+
+std::string Slurp(const std::string& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// SIGINT (Ctrl-C), SIGTERM and SIGHUP stop a long simulation from inside the
+// integration loop: exit 1 with a message, not a kill.
+TEST(Cli, SignalsStopALongSimulation) {
+  const std::string err = (std::filesystem::temp_directory_path() /
+                           ("petune_cli_signal_" + std::to_string(getpid()) + ".err"))
+                              .string();
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+    const pid_t pid = StartLongSimulation(signal, SIG_DFL, err);
+    ASSERT_GT(pid, 0) << Slurp(err);
+    EXPECT_TRUE(SignalMask(pid, "SigCgt", signal)) << signal;
+    ASSERT_EQ(kill(pid, signal), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << signal;
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    EXPECT_NE(Slurp(err).find("interrupted at t = "), std::string::npos) << Slurp(err);
+  }
+  std::filesystem::remove(err);
+}
+
+// Under nohup, hanging up must not stop the run: an ignored SIGHUP stays
+// ignored while the others are caught.
+TEST(Cli, AnIgnoredSignalStaysIgnored) {
+  const std::string err = (std::filesystem::temp_directory_path() /
+                           ("petune_cli_nohup_" + std::to_string(getpid()) + ".err"))
+                              .string();
+  const pid_t pid = StartLongSimulation(SIGHUP, SIG_IGN, err);
+  ASSERT_GT(pid, 0) << Slurp(err);
+  EXPECT_TRUE(SignalMask(pid, "SigIgn", SIGHUP));
+  EXPECT_FALSE(SignalMask(pid, "SigCgt", SIGHUP));
+  EXPECT_TRUE(SignalMask(pid, "SigCgt", SIGTERM));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+  std::filesystem::remove(err);
 }
 
 TEST(Cli, CheckExitCodes) {
