@@ -80,6 +80,7 @@ int RunPareto(const ParetoArgs& args) {
   if (!args.reference.empty()) options.reference = ParseReference(args.reference);
   options.prune = !args.no_prune;
   options.stop = [] { return SigintScope::Interrupted(); };
+  options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation
   if (!args.resume)
     options.on_start = [dir] {
       RemovePreviousOutputs(dir, {"front.json", "front.csv", "hypervolume.csv", "report.md"});

@@ -54,6 +54,7 @@ int RunTune(const TuneArgs& args) {
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.budget > 0) options.budget = args.budget;
   options.stop = [] { return SigintScope::Interrupted(); };
+  options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation
   if (!args.resume)
     options.on_start = [dir] {
       RemovePreviousOutputs(dir, {"best.json", "history.csv", "summary.json", "report.md"});

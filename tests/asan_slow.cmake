@@ -53,6 +53,14 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[Plot.ParetoDirectoryFrontAndPickedDesigns]=]
   [=[Plot.WithoutGnuplotWritesScriptsAndSucceeds]=]
   [=[Plot.BadDirectoriesExitTwoWithOneLine]=]
+  [=[Feasibility.WorkingDesignsAreFeasible]=]
+  [=[Extend.AuglagRunExtendedWithBudgetEqualsUninterrupted]=]
+  [=[ParetoRun.IslandsAndInitialSamplesAreDeterministic]=]
+  [=[RunDirectory.SecondWriterIsRefused]=]
+  [=[RunDirectory.LateSpecErrorKeepsThePreviousRun]=]
+  [=[RunDirectory.NewRunClearsThePreviousOutputsBeforeItsJournal]=]
+  [=[RunDirectory.DamagedJournalIsBadInput]=]
+  [=[RunDirectory.StrictNumbers]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

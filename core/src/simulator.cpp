@@ -403,6 +403,7 @@ const char* SimulationStatusName(SimulationStatus status) {
     case SimulationStatus::kDiverged: return "diverged";
     case SimulationStatus::kStopped: return "stopped (out of scope)";
     case SimulationStatus::kCancelled: return "cancelled";
+    case SimulationStatus::kTimeLimit: return "time limit";
   }
   return "?";
 }
@@ -707,6 +708,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   r.status = SimulationStatus::kCompleted;
   // Steps until the next look at options.cancel (0: look before the first).
   std::int64_t until_cancel_check = 0;
+  const bool watched = options.cancel != nullptr ||
+                       options.deadline != std::chrono::steady_clock::time_point::max();
   while (grid.Next()) {
     const double t_next = grid.now();
     const Index steps = StepsFor(t_next - t, max_step);
@@ -718,12 +721,18 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     double* const point_a = c.stage_a.data();
     double* const point_b = c.stage_b.data();
     for (Index k = 0; k < steps; ++k) {
-      if (options.cancel != nullptr && --until_cancel_check < 0) {
+      if (watched && --until_cancel_check < 0) {
         until_cancel_check = kCancelCheckSteps - 1;
-        if (options.cancel->load(std::memory_order_relaxed)) {
+        if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
           r.status = SimulationStatus::kCancelled;
           r.end_time = t + static_cast<double>(k) * h_step;
           r.message = "cancelled at t = " + std::to_string(r.end_time) + " s";
+          break;
+        }
+        if (std::chrono::steady_clock::now() > options.deadline) {
+          r.status = SimulationStatus::kTimeLimit;
+          r.end_time = t + static_cast<double>(k) * h_step;
+          r.message = "time limit reached at t = " + std::to_string(r.end_time) + " s";
           break;
         }
       }
@@ -751,7 +760,9 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         if (stop_at_exit && r.scope_exit.out()) break;
       }
     }
-    if (r.status == SimulationStatus::kDiverged || r.status == SimulationStatus::kCancelled) break;
+    if (r.status == SimulationStatus::kDiverged || r.status == SimulationStatus::kCancelled ||
+        r.status == SimulationStatus::kTimeLimit)
+      break;
     if (stop_at_exit && r.scope_exit.out()) {
       r.status = SimulationStatus::kStopped;
       r.end_time = r.scope_exit.time;

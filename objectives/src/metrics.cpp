@@ -144,6 +144,11 @@ Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result
                           const MetricsOptions& options) {
   // A partial run is no evaluation (RunOptions::cancel).
   if (result.status == SimulationStatus::kCancelled) throw Cancelled(result.message);
+  // A run stopped by the wall-clock deadline (a tuning run's
+  // evaluation_time_limit) is a failed evaluation.
+  if (result.status == SimulationStatus::kTimeLimit)
+    return FailedEvaluation(problem, EvaluationStatus::kInvalid,
+                            "evaluation time limit: " + result.message, options);
   if (result.status == SimulationStatus::kDiverged || result.status == SimulationStatus::kNotRun) {
     return FailedEvaluation(problem, EvaluationStatus::kDiverged,
                             result.message.empty() ? "diverged" : result.message, options);

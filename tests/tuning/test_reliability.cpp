@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <string>
 
 #include "petune/core/errors.hpp"
@@ -119,6 +120,49 @@ TEST(Extend, AuglagRunExtendedWithBudgetEqualsUninterrupted) {
   for (std::size_t k = 0; k < whole.optimize.history.size(); ++k)
     ASSERT_EQ(extended.optimize.history[k].x, whole.optimize.history[k].x) << k;
   EXPECT_EQ(extended.best_fitness, whole.best_fitness);
+}
+
+// The cancel flag reaches inside the simulations (the stop predicate is not
+// set here): a run whose flag is already up simulates the baseline, then
+// every evaluation's simulation stops at its first look at the flag, the
+// batch is dropped (nothing journalled) and the run ends as stopped.
+TEST(Cancel, FlagStopsTheSimulationsInFlight) {
+  const Problem paper = PaperExampleProblem();
+  const TuningSpec spec = ParseTuningSpec(SpecJson("convergence_time <= baseline"), paper);
+  std::atomic<bool> cancel{true};
+  TuneOptions o;
+  o.threads = 2;
+  o.cancel = &cancel;
+  const TuneSummary s = Tune(paper, spec, o);
+  EXPECT_EQ(s.status, TuneStatus::kStopped);
+  EXPECT_EQ(s.optimize.evaluations, 0);
+  EXPECT_EQ(s.baseline.status, objectives::EvaluationStatus::kOk);
+  // Down again: the same options run the whole budget.
+  cancel = false;
+  EXPECT_EQ(Tune(paper, spec, o).optimize.evaluations, 16);
+}
+
+// evaluation_time_limit: a simulation past the wall-clock limit stops and
+// its evaluation fails, naming the limit; the run goes on.
+TEST(Cancel, EvaluationTimeLimitFailsTheEvaluation) {
+  const Problem paper = PaperExampleProblem();
+  // (A numeric limit: the baseline is an evaluation too, so with this limit
+  // a "baseline" constraint would be refused, saying why.)
+  json j = SpecJson("convergence_time <= 100");
+  j["evaluation_time_limit"] = 1e-9;
+  const TuningSpec spec = ParseTuningSpec(j, paper);
+  TuneOptions o;
+  o.threads = 1;
+  const TuneSummary s = Tune(paper, spec, o);
+  ASSERT_EQ(s.optimize.evaluations, 16);
+  for (const EvaluationRecord& r : s.optimize.history) {
+    EXPECT_EQ(r.detail.evaluation.status, objectives::EvaluationStatus::kInvalid);
+    EXPECT_NE(r.detail.evaluation.reason.find("evaluation time limit"), std::string::npos)
+        << r.detail.evaluation.reason;
+  }
+  EXPECT_FALSE(s.best_feasible);
+  j["evaluation_time_limit"] = -1;
+  EXPECT_THROW(ParseTuningSpec(j, paper), InputError);
 }
 
 TEST(ThreadPoolLimits, TooManyThreadsIsAnInputError) {

@@ -110,7 +110,15 @@ std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<V
       fresh_at.push_back(k);
     }
   }
-  std::vector<EvaluationDetail> computed = evaluator_.Evaluate(fresh);
+  std::vector<EvaluationDetail> computed;
+  try {
+    computed = evaluator_.Evaluate(fresh);
+  } catch (const Cancelled&) {
+    // Ctrl-C reached inside a simulation: the batch is no evaluation (none
+    // of it is journalled; a resume simulates it again).
+    stopped_ = true;
+    return out;
+  }
   std::size_t next = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const std::int64_t index = first + static_cast<std::int64_t>(k);

@@ -304,7 +304,8 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     s.reference_rule = "1.1 x the starting design's objectives";
     have_reference = true;
   }
-  const SimulationProblem sp(problem, spec, s.baseline.metrics, scope);
+  SimulationProblem sp(problem, spec, s.baseline.metrics, scope);
+  sp.set_cancel(options.cancel);
   s.variable_names = sp.space().names();
   s.archive = ParetoArchive(nobj);
 

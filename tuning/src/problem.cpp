@@ -1,6 +1,7 @@
 #include "petune/tuning/problem.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <new>
@@ -154,6 +155,12 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   }
   std::vector<Evaluation> evaluations;
   if (residuals != nullptr) residuals->clear();
+  const auto deadline =
+      spec_.evaluation_time_limit > 0
+          ? std::chrono::steady_clock::now() +
+                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double>(spec_.evaluation_time_limit))
+          : std::chrono::steady_clock::time_point::max();
   try {
     for (const Problem& scenario : objectives::MakeScenarios(problem, spec_.scenarios)) {
       const Simulator simulator(scenario);
@@ -163,6 +170,8 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
       run.message_limit = scope_.message_limit;
       run.convergence_deadline = scope_.convergence_deadline;
       run.stop_out_of_scope = scope_.prune;
+      run.cancel = cancel_;
+      run.deadline = deadline;
       const SimulationResult result = simulator.Simulate(run);
       Evaluation e = objectives::EvaluateResult(scenario, result, options);
       MarkOutOfScope(e, scenario.simulation.horizon);
@@ -179,6 +188,8 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
     }
   } catch (const std::bad_alloc&) {
     throw;  // the machine's limit, not this design's: the run must say so
+  } catch (const Cancelled&) {
+    throw;  // no evaluation: the EvaluationLog drops the batch and stops
   } catch (const std::exception& e) {
     if (residuals != nullptr)
       residuals->assign(residual_count_, std::sqrt(options.failure_value /

@@ -388,7 +388,7 @@ bool TuningSpec::NeedsTrajectories() const {
 TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
   CheckKeys(document, "",
             {"parameters", "objective", "method", "budget", "seed", "scenarios", "metrics",
-             "require_certified", "description", "pareto"});
+             "require_certified", "description", "pareto", "evaluation_time_limit"});
   if (document.contains("description") && !document["description"].is_string())
     throw InputError("description", std::string("expected a string, got ") +
                                         document["description"].type_name());
@@ -423,6 +423,12 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
       spec.metrics.failure_value = Number(m["failure_value"], "metrics.failure_value");
     std::string error;
     if (!spec.metrics.IsValid(&error)) throw InputError("metrics", error);
+  }
+  if (document.contains("evaluation_time_limit")) {
+    spec.evaluation_time_limit =
+        Number(document["evaluation_time_limit"], "evaluation_time_limit");
+    if (!(spec.evaluation_time_limit >= 0) || !std::isfinite(spec.evaluation_time_limit))
+      throw InputError("evaluation_time_limit", "must be a number of seconds >= 0 (0: none)");
   }
   if (document.contains("require_certified")) {
     if (!document["require_certified"].is_boolean())

@@ -66,7 +66,8 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   s.start_problem = problem;
   s.baseline = EvaluateBaseline(problem, spec);
   internal::RequireBaselineForConstraints(s.baseline, spec);
-  const SimulationProblem sp(problem, spec, s.baseline.metrics);
+  SimulationProblem sp(problem, spec, s.baseline.metrics);
+  sp.set_cancel(options.cancel);
   s.limits = sp.limits();
   s.baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
   s.variable_names = sp.space().names();

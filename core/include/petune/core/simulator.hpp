@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -38,6 +39,7 @@ enum class SimulationStatus {
   kDiverged,   // a state became non-finite or exceeded the divergence limit
   kStopped,    // ended early: out of the caller's scope (RunOptions::stop_out_of_scope)
   kCancelled,  // ended early: RunOptions::cancel was set; the metrics cover [0, end_time] only
+  kTimeLimit,  // ended early: RunOptions::deadline passed (wall clock); partial like kCancelled
 };
 const char* SimulationStatusName(SimulationStatus status);
 
@@ -144,6 +146,10 @@ struct RunOptions {
   // read (relaxed), never reset; one flag may serve many simultaneous runs.
   // nullptr: not cancellable.
   const std::atomic<bool>* cancel = nullptr;
+  // A wall-clock limit (a tuning run's per-evaluation time limit): looked at
+  // with `cancel`, every kCancelCheckSteps steps; past it the run ends with
+  // status kTimeLimit. Depends on the machine's speed, unlike step_limit.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 // How often a run looks at RunOptions::cancel: every this many RK4 steps

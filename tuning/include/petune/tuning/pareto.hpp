@@ -136,6 +136,7 @@ struct ParetoOptions {
   // Called once the run is fully validated, just before its journal is
   // created or opened (petune pareto clears a previous run's outputs here).
   std::function<void()> on_start;
+  const std::atomic<bool>* cancel = nullptr;  // as TuneOptions::cancel
   double constraint_tolerance = 1e-12;         // spec constraints g <= this are satisfied
   std::vector<InitialDesign> initial_designs;  // evaluated right after the starting design
   Vector reference;                    // overrides pareto.reference (--reference); empty: none

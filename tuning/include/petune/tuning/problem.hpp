@@ -4,6 +4,7 @@
 // (fitness is const and called from many threads at once).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -95,6 +96,10 @@ class SimulationProblem final : public TuningProblem {
   // The resolved constraint limits (baseline substituted).
   const std::vector<double>& limits() const { return limits_; }
   const SearchScope& scope() const { return scope_; }
+  // Cancellation inside every simulation (RunOptions::cancel): once *flag is
+  // true a running evaluation throws petune::Cancelled (it is no
+  // evaluation; the EvaluationLog drops its batch and stops).
+  void set_cancel(const std::atomic<bool>* flag) { cancel_ = flag; }
 
  private:
   void MarkOutOfScope(objectives::Evaluation& e, double horizon) const;
@@ -113,6 +118,7 @@ class SimulationProblem final : public TuningProblem {
   TuningSpec spec_;
   std::vector<double> limits_;
   bool trajectories_ = false;
+  const std::atomic<bool>* cancel_ = nullptr;
   std::size_t residual_count_ = 0;
 };
 

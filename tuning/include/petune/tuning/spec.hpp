@@ -88,6 +88,11 @@ struct TuningSpec {
   objectives::ScenarioOptions scenarios;
   objectives::MetricsOptions metrics;
   bool require_certified = true;  // an uncertified design is a failed evaluation
+  // Wall-clock seconds per evaluation (all its scenarios); a simulation past
+  // it stops and the evaluation fails ("evaluation time limit"). 0: none.
+  // Depends on the machine's speed and load (a resumed run replays the
+  // journalled outcome); simulation.step_limit is the deterministic bound.
+  double evaluation_time_limit = 0.0;
   nlohmann::json source;          // the spec as read
   nlohmann::json pareto;          // the "pareto" section as read (petune pareto; null if absent)
 

@@ -28,6 +28,10 @@ struct TuneOptions {
   // created or opened: nothing of a previous run may be removed before that
   // (petune tune clears a previous run's outputs here).
   std::function<void()> on_start;
+  // Optional: when *cancel becomes true, the simulations in flight stop
+  // within a fraction of a second and the run stops like `stop` (the batch
+  // in flight is not journalled). The CLI passes its SIGINT/SIGTERM flag.
+  const std::atomic<bool>* cancel = nullptr;
   // A candidate is feasible when every normalised constraint g <= this: it
   // absorbs round-off such as the starting point's 1e-14 s convergence-time
   // difference from the baseline (T = θ T_max is the start's T to an ulp).
