@@ -15,7 +15,8 @@
 #      tests labelled `asan_slow` (tests/asan_slow.cmake says which and why:
 #      whole searches and many full simulations, hours in this build);
 #   2. ThreadSanitizer over the thread pool and the batch evaluator
-#      (ThreadPool.*, BatchEvaluator.*: tests/tuning/test_thread_pool.cpp);
+#      (ThreadPool.*, BatchEvaluator.*: tests/tuning/test_thread_pool.cpp)
+#      and whole tune / pareto runs compared across thread counts;
 #   3. libFuzzer, ${PETUNE_FUZZ_SECONDS:-60} s per target: petune_fuzz_problem
 #      (ReadJsonFile, --set, ParseProblem and the ProblemToJson round trip),
 #      petune_fuzz_spec (the tuning spec, its parameter space and pareto
@@ -84,13 +85,12 @@ else
   cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning
   echo "ThreadSanitizer build: $((SECONDS - T0)) s"
   T0=$SECONDS
-  # The pool itself, the batch evaluator (in order, exceptions) and one
-  # Simulator shared by the pool's threads. (The whole runs compared across
-  # thread counts, Run.*DeterministicAcrossThreadCounts, take minutes in a
-  # sanitizer build; they run in the Release ctest.)
+  # The pool itself, the batch evaluator (in order, exceptions), one
+  # Simulator shared by the pool's threads, and whole tune and pareto runs
+  # on 1 and 2 threads (about 50 s: this build has no coverage counters).
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:${TSAN_OPTIONS:-}" \
-    ctest --test-dir "$TSAN_DIR" --output-on-failure --timeout 600 \
-    -R '^(ThreadPool|BatchEvaluator)\.'
+    ctest --test-dir "$TSAN_DIR" --output-on-failure --parallel "$(nproc)" --timeout 600 \
+    -R '^(ThreadPool|BatchEvaluator)\.|^Run\.(Nlopt)?DeterministicAcrossThreadCounts$|^ParetoRun\.IdenticalFrontsWithOneAndTwoThreads$'
   echo "ThreadSanitizer tests: ok ($((SECONDS - T0)) s)"
 fi
 
@@ -100,7 +100,8 @@ if [ "${PETUNE_SKIP_FUZZ:-0}" = 1 ]; then
 fi
 export ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
-FUZZ_DIR=$BUILD_DIR/fuzz
+FUZZ_BIN=$BUILD_DIR/fuzz
+FUZZ_DIR=$BUILD_DIR/fuzz-runs
 
 # fuzz TARGET EXTRA_ARGS...: one libFuzzer run of FUZZ_SECONDS over
 # $FUZZ_DIR/TARGET/{corpus,seeds} (the corpus grows in the build directory
@@ -115,7 +116,7 @@ fuzz() {
   mkdir -p "$dir/corpus" "$dir/seeds" "$dir/artifacts"
   rm -f "$dir"/artifacts/*
   local status=0
-  "$FUZZ_DIR/$target" -max_total_time="$FUZZ_SECONDS" -timeout=10 \
+  "$FUZZ_BIN/$target" -max_total_time="$FUZZ_SECONDS" -timeout=10 \
     -artifact_prefix="$dir/artifacts/" -print_final_stats=1 "$@" \
     "$dir/corpus" "$dir/seeds" >"$dir/fuzz.log" 2>&1 || status=$?
   grep -E '^(Done|stat::(number_of_executed_units|average_exec_per_sec|new_units_added))' \
@@ -127,7 +128,7 @@ fuzz() {
       "$dir/fuzz.log" | tail -n 80 >&2
     echo "fuzz: $target FAILED (exit $status); log $dir/fuzz.log; reproduce with" >&2
     for artifact in "$dir"/artifacts/*; do
-      [ -e "$artifact" ] && echo "  $FUZZ_DIR/$target $artifact" >&2
+      [ -e "$artifact" ] && echo "  $FUZZ_BIN/$target $artifact" >&2
     done
     exit 1
   fi
@@ -157,12 +158,14 @@ done
 fuzz petune_fuzz_spec -dict=fuzz/spec.dict
 
 # Journals: a real one, written by a short tune run of the sanitizer build
-# (a run.sqlite of a few pages; -max_len lets mutations keep it whole).
+# (1 s horizon: quick in this build; a run.sqlite of a few pages, which
+# -max_len lets mutations keep whole).
 seed_journal=$FUZZ_DIR/petune_fuzz_journal/seeds/run.sqlite
 if [ ! -s "$seed_journal" ]; then
   mkdir -p "$FUZZ_DIR/petune_fuzz_journal/seeds" "$FUZZ_DIR/journal-run"
-  "$BUILD_DIR/cli/petune" tune examples/paper/problem.json --spec examples/paper/tune.json \
-    --budget 3 --threads 1 --out "$FUZZ_DIR/journal-run" >/dev/null 2>&1 || true
+  "$BUILD_DIR/cli/petune" tune examples/paper/problem.json --set horizon=1 \
+    --spec examples/paper/tune.json --budget 3 --threads 1 --out "$FUZZ_DIR/journal-run" \
+    >/dev/null 2>&1 || true
   cp "$FUZZ_DIR/journal-run/run.sqlite" "$seed_journal"
 fi
 fuzz petune_fuzz_journal -max_len=65536
