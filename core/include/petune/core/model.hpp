@@ -108,8 +108,9 @@ struct SimulationOptions {
   double final_window = 2.0;
   // Work limit: a run that needs more RK4 steps than this (EstimateWork in
   // simulator.hpp) is refused before it starts (WorkLimitError) instead of
-  // running for hours. 1e8 steps are minutes for the paper's example; the
-  // bundled examples and tests need at most ~2e4.
+  // running for hours. 1e8 steps take about 3 minutes for the paper's
+  // example (1.9 µs per step, Release); the bundled examples need 1500 and
+  // the tests at most ~2e4.
   double step_limit = 1e8;
   std::vector<InitialEstimates> initial;  // empty, or one per follower
 };
