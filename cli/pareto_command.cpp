@@ -139,10 +139,10 @@ int RunPareto(const ParetoArgs& args) {
     std::printf("initial design %s (#%lld):", label.c_str(), static_cast<long long>(id));
     for (std::size_t j = 0; j < s.objective_names.size() && j < r.detail.fitness.size(); ++j)
       std::printf(" %s %g", s.objective_names[j].c_str(), r.detail.fitness[j]);
-    const bool on_front = std::any_of(s.front.begin(), s.front.end(),
-                                      [wanted = id](const tuning::ParetoPoint& p) {
-                                        return p.id == wanted;  // clang 14: no binding capture
-                                      });
+    const bool on_front =
+        std::any_of(s.front.begin(), s.front.end(), [wanted = id](const tuning::ParetoPoint& p) {
+          return p.id == wanted;  // clang 14: no binding capture
+        });
     std::printf("%s\n", on_front ? " (on the front)" : "");
   }
   std::size_t dominating = 0;

@@ -71,8 +71,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const nlohmann::json meta = journal->meta();
     const std::vector<petune::tuning::EvaluationRecord> records = journal->Load();
     if (g_verbose) {
-      std::fprintf(stderr, "opened: %zu meta keys, %zu evaluations\n", meta.size(),
-                   records.size());
+      std::fprintf(stderr, "opened: %zu meta keys, %zu evaluations\n", meta.size(), records.size());
     }
   } catch (const petune::Error& error) {
     if (g_verbose) std::fprintf(stderr, "petune::Error: %s\n", error.what());

@@ -276,9 +276,9 @@ std::string StepHint(const Problem& problem, double h) {
   const double suggestion = FloorTwoDigits(kRK4SafeRadius / mode.rate);
   std::ostringstream os;
   os << std::setprecision(3) << "; the RK4 step " << h
-     << " s is too large for the fastest mode (|lambda| = " << mode.rate << " 1/s, "
-     << mode.source << "; RK4 needs h |lambda| < " << kRK4StableRadius << ", here "
-     << h * mode.rate << "): set max_step <= " << std::setprecision(2) << suggestion
+     << " s is too large for the fastest mode (|lambda| = " << mode.rate << " 1/s, " << mode.source
+     << "; RK4 needs h |lambda| < " << kRK4StableRadius << ", here " << h * mode.rate
+     << "): set max_step <= " << std::setprecision(2) << suggestion
      << " s (--set max_step=" << suggestion << ")";
   return os.str();
 }
@@ -360,8 +360,7 @@ FastestMode FindFastestMode(const Problem& problem) {
   const Index nv = S.rows();
   const bool x_hat_sees_omega =
       !problem.design.petm_c || problem.simulation.observer_input == ObserverInput::kOmega;
-  for (std::size_t i = 0; i < system.followers.size() && i < problem.design.followers.size();
-       ++i) {
+  for (std::size_t i = 0; i < system.followers.size() && i < problem.design.followers.size(); ++i) {
     const FollowerModel& f = system.followers[i];
     const std::string follower = " of follower " + std::to_string(i + 1);
     consider(f.A, "A" + follower);
@@ -402,7 +401,8 @@ const char* SimulationStatusName(SimulationStatus status) {
     case SimulationStatus::kCompleted: return "completed";
     case SimulationStatus::kDiverged: return "diverged";
     case SimulationStatus::kStopped: return "stopped (out of scope)";
-    case SimulationStatus::kCancelled: return "cancelled";
+    case SimulationStatus::kCancelled:
+      return "cancelled";
   }
   return "?";
 }

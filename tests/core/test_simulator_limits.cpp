@@ -217,10 +217,11 @@ TEST(FastestMode, MatchesTheJacobianOfEachPart) {
   p.design.kappa = 1e-9;
   const FastestMode plant = FindFastestMode(p);
   const FollowerModel& f = p.system.followers[1];
-  const double closed_loop = Eigen::EigenSolver<Eigen::MatrixXd>(f.A + f.B * p.design.followers[1].K)
-                                 .eigenvalues()
-                                 .cwiseAbs()
-                                 .maxCoeff();
+  const double closed_loop =
+      Eigen::EigenSolver<Eigen::MatrixXd>(f.A + f.B * p.design.followers[1].K)
+          .eigenvalues()
+          .cwiseAbs()
+          .maxCoeff();
   EXPECT_NEAR(plant.rate, closed_loop, 1e-9 * closed_loop);
   EXPECT_EQ(plant.source, "A + B K of follower 2");
 }

@@ -587,17 +587,17 @@ TEST(ReadJsonFile, SameKeyInDifferentObjectsIsFine) {
 
 TEST(ReadJsonFile, DuplicateKeyWithControlCharactersIsOneLine) {
   const TempFile file("{\"a\\nb\\u001b[31m\": 1, \"a\\nb\\u001b[31m\": 2}");
-  const std::string what = ExpectInputError([&] { (void)ReadJsonFile(file.path()); },
-                                            "a\\nb\\x1b[31m", "duplicate key");
+  const std::string what =
+      ExpectInputError([&] { (void)ReadJsonFile(file.path()); }, "a\\nb\\x1b[31m", "duplicate key");
   EXPECT_EQ(what.find('\x1b'), std::string::npos) << what;
 }
 
 // Non-regular files are refused before any read: a FIFO would block for
 // ever (no writer), /dev/zero would be read until memory runs out.
 TEST(ReadJsonFile, RefusesAFifo) {
-  const std::string fifo = (std::filesystem::temp_directory_path() /
-                            ("petune_io_fifo_" + std::to_string(::getpid())))
-                               .string();
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("petune_io_fifo_" + std::to_string(::getpid())))
+          .string();
   std::remove(fifo.c_str());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   ExpectInputError([&] { (void)ReadJsonFile(fifo); }, "", "a FIFO");
@@ -611,8 +611,8 @@ TEST(ReadJsonFile, RefusesCharacterDevices) {
 }
 
 TEST(ReadJsonFile, RefusesADirectory) {
-  ExpectInputError([] { (void)ReadJsonFile(std::filesystem::temp_directory_path().string()); },
-                   "", "Is a directory");
+  ExpectInputError([] { (void)ReadJsonFile(std::filesystem::temp_directory_path().string()); }, "",
+                   "Is a directory");
 }
 
 // A sparse file one byte over the cap is refused without being read; one

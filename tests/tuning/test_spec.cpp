@@ -101,7 +101,8 @@ TEST(Spec, DescriptionMustBeAString) {
 
 // "expected 1 or 1 values" for a one-value parameter; the count given too.
 TEST(Space, InitialValueCountMessage) {
-  std::vector<FreeParameter> parameters = ParseTuningSpec(Minimal(), PaperExampleProblem()).parameters;
+  std::vector<FreeParameter> parameters =
+      ParseTuningSpec(Minimal(), PaperExampleProblem()).parameters;
   parameters[0].initial = {1.0, 2.0};
   try {
     const ParameterSpace space(PaperExampleProblem(), parameters);

@@ -93,7 +93,8 @@ TEST(BatchEvaluator, OneSimulatorManyThreads) {
   const SimulationResult reference = simulator.Simulate(options);
   ThreadPool pool(4);
   std::vector<SimulationResult> results(8);
-  pool.ParallelFor(results.size(), [&](std::size_t i) { results[i] = simulator.Simulate(options); });
+  pool.ParallelFor(results.size(),
+                   [&](std::size_t i) { results[i] = simulator.Simulate(options); });
   for (const SimulationResult& r : results) {
     EXPECT_EQ(r.messages, reference.messages);
     EXPECT_EQ(r.iae, reference.iae);

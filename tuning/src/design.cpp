@@ -241,7 +241,8 @@ DesignOptions ParseDesignSpec(const nlohmann::json& j) {
     } else if (k == "tolerance") {
       o.tolerance = Number_(v, k);
     } else if (k == "description") {
-      if (!v.is_string()) throw InputError(k, std::string("expected a string, got ") + v.type_name());
+      if (!v.is_string())
+        throw InputError(k, std::string("expected a string, got ") + v.type_name());
     } else {
       throw InputError(k,
                        "unknown key (decay_rate, pole_limit, mu_max, period_fraction, "

@@ -383,8 +383,8 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
             {"parameters", "objective", "method", "budget", "seed", "scenarios", "metrics",
              "require_certified", "description", "pareto"});
   if (document.contains("description") && !document["description"].is_string())
-    throw InputError("description", std::string("expected a string, got ") +
-                                        document["description"].type_name());
+    throw InputError("description",
+                     std::string("expected a string, got ") + document["description"].type_name());
   TuningSpec spec;
   spec.source = document;
   if (document.contains("pareto")) spec.pareto = document["pareto"];

@@ -709,8 +709,8 @@ std::string ReadTextFile(const std::string& file) {
                        : S_ISBLK(status.st_mode)  ? "a block device"
                        : S_ISSOCK(status.st_mode) ? "a socket"
                                                   : "not a regular file";
-    throw InputError("", "cannot read " + Quoted(file) + ": " + kind +
-                             " (a JSON file must be a regular file)");
+    throw InputError(
+        "", "cannot read " + Quoted(file) + ": " + kind + " (a JSON file must be a regular file)");
   }
   const auto too_large = [&] {
     return InputError("", "cannot read " + Quoted(file) + ": larger than " +
@@ -780,9 +780,9 @@ class DuplicateKeyCheck {
  private:
   struct Frame {
     bool array;
-    std::size_t index;         // arrays: of the element being read
+    std::size_t index;           // arrays: of the element being read
     std::set<std::string> keys;  // objects: the keys so far
-    std::string key;           // objects: of the member being read
+    std::string key;             // objects: of the member being read
   };
   // A value of an array is complete: the next one has the next index.
   void Advance() {
@@ -835,8 +835,8 @@ nlohmann::json ReadJsonFile(const std::string& file) {
     }
     throw InputError("", file + ": invalid JSON: " + detail);
   } catch (const DuplicateKey& error) {
-    throw InputError(error.path, "duplicate key in " + file +
-                                     " (JSON would keep only the last value silently)");
+    throw InputError(
+        error.path, "duplicate key in " + file + " (JSON would keep only the last value silently)");
   } catch (const json::exception& error) {
     throw InputError("", file + ": invalid JSON: " + ExceptionDetail(error.what()));
   }
