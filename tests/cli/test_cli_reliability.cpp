@@ -4,6 +4,7 @@
 // in words), strict numbers on the command line and in the spec.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -153,11 +154,18 @@ TEST_F(RunDirectory, NewRunClearsThePreviousOutputsBeforeItsJournal) {
           out.c_str(), "--threads", "1", static_cast<char*>(nullptr));
     _exit(127);
   }
-  // The new journal replaces the old one (another spec: another identity).
+  // The new journal replaces the old one: renamed into place, so another
+  // inode (the budget is not part of a journal's identity, so its text
+  // would not tell).
+  auto inode = [&] {
+    struct stat st {};
+    return ::stat((out / "run.sqlite").c_str(), &st) == 0 ? st.st_ino : ino_t{0};
+  };
+  const ino_t before = inode();
   bool replaced = false;
-  for (int k = 0; k < 200 && !replaced; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    replaced = Read(out / "run.sqlite").find("100000") != std::string::npos;
+  for (int k = 0; k < 400 && !replaced; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    replaced = inode() != before && inode() != 0;
   }
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);

@@ -188,7 +188,14 @@ Journal::~Journal() { sqlite3_close(db_); }
 json Journal::meta() const {
   json out = json::object();
   Statement s(db_, "SELECT key, value FROM meta");
-  while (s.Step()) out[s.ColumnText(0)] = json::parse(s.ColumnText(1));
+  while (s.Step()) {
+    const std::string key = s.ColumnText(0);
+    try {
+      out[key] = json::parse(s.ColumnText(1));
+    } catch (const json::exception&) {
+      throw Error("journal " + path_ + ": meta entry '" + key + "' is malformed");
+    }
+  }
   return out;
 }
 
@@ -204,7 +211,7 @@ std::vector<EvaluationRecord> Journal::Load() const {
   Statement s(db_,
               "SELECT id, x, parameters, metrics, fitness, residuals, status, reason, seed, "
               "wall_time FROM evaluations ORDER BY id");
-  while (s.Step()) {
+  while (s.Step()) try {
     EvaluationRecord r;
     r.index = s.ColumnInt(0);
     if (r.index != static_cast<std::int64_t>(out.size()))
@@ -227,6 +234,10 @@ std::vector<EvaluationRecord> Journal::Load() const {
     r.seed = static_cast<std::uint64_t>(s.ColumnInt(8));
     r.wall_time = s.ColumnReal(9);
     out.push_back(std::move(r));
+  } catch (const json::exception&) {
+    // The JSON library's own text says nothing to a user: where, in words.
+    throw Error("journal " + path_ + ": evaluation " + std::to_string(out.size()) +
+                ": a stored value is malformed");
   }
   return out;
 }
