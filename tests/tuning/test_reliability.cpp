@@ -165,6 +165,23 @@ TEST(Cancel, EvaluationTimeLimitFailsTheEvaluation) {
   EXPECT_THROW(ParseTuningSpec(j, paper), InputError);
 }
 
+// 100 000 scenarios of 1500 RK4 steps each exceed the default step_limit
+// (1e8) per evaluation: refused before the baseline, naming scenarios.count.
+TEST(WorkLimit, TooManyScenariosPerEvaluationIsRefused) {
+  const Problem paper = PaperExampleProblem();
+  json j = SpecJson("convergence_time <= baseline");
+  j["scenarios"] = {{"count", 100000}};
+  const TuningSpec spec = ParseTuningSpec(j, paper);
+  TuneOptions o;
+  o.threads = 1;
+  try {
+    Tune(paper, spec, o);
+    FAIL() << "expected a WorkLimitError";
+  } catch (const WorkLimitError& e) {
+    EXPECT_NE(std::string(e.what()).find("scenarios.count"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ThreadPoolLimits, TooManyThreadsIsAnInputError) {
   EXPECT_THROW(ThreadPool(ThreadPool::kMaxThreads + 1), InputError);
 }

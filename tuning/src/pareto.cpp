@@ -269,6 +269,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.seed = spec.seed;
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;
+  internal::CheckEvaluationWork(problem, spec);
   s.baseline = EvaluateBaseline(problem, spec);
   internal::RequireBaselineForConstraints(s.baseline, spec);
   {

@@ -2,6 +2,7 @@
 // search (their options' shared checks, the --seed override).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/tuning/evaluator.hpp"
 #include "petune/tuning/journal.hpp"
@@ -91,6 +93,27 @@ inline void RequireBaselineForConstraints(const objectives::Evaluation& baseline
                            (baseline.reason.empty() ? "" : ": " + baseline.reason) +
                            "); give a number instead of \"baseline\", or start from a " +
                            "design that works");
+}
+
+// An evaluation simulates every scenario (scenarios.count, plus the nominal
+// one): its work, the starting design's RK4 steps times the simulations,
+// must stay within simulation.step_limit like one simulation's, so that a
+// spec with 100 000 scenarios is refused before it starts instead of running
+// for ever. WorkLimitError (exit 2) naming scenarios.count.
+inline void CheckEvaluationWork(const Problem& problem, const TuningSpec& spec) {
+  const double simulations = static_cast<double>(spec.scenarios.count) +
+                             (spec.scenarios.include_nominal ? 1.0 : 0.0);
+  const double steps = EstimateWork(problem).rk4_steps * std::max(1.0, simulations);
+  if (steps > problem.simulation.step_limit)
+    throw WorkLimitError(
+        "scenarios.count",
+        "an evaluation would need about " + std::to_string(static_cast<long long>(steps)) +
+            " RK4 steps (" + std::to_string(static_cast<long long>(simulations)) +
+            " simulations of " +
+            std::to_string(static_cast<long long>(EstimateWork(problem).rk4_steps)) +
+            "), above simulation.step_limit = " +
+            std::to_string(static_cast<long long>(problem.simulation.step_limit)) +
+            "; use fewer scenarios or raise the limit (--set step_limit=N)");
 }
 
 // The spec as the journal's identity knows it: without its budget.

@@ -64,6 +64,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   TuneSummary s;
   s.seed = spec.seed;
   s.start_problem = problem;
+  internal::CheckEvaluationWork(problem, spec);
   s.baseline = EvaluateBaseline(problem, spec);
   internal::RequireBaselineForConstraints(s.baseline, spec);
   SimulationProblem sp(problem, spec, s.baseline.metrics);
