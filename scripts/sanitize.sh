@@ -163,8 +163,12 @@ fuzz petune_fuzz_spec -dict=fuzz/spec.dict
 seed_journal=$FUZZ_DIR/petune_fuzz_journal/seeds/run.sqlite
 if [ ! -s "$seed_journal" ]; then
   mkdir -p "$FUZZ_DIR/petune_fuzz_journal/seeds" "$FUZZ_DIR/journal-run"
+  # A numeric limit: with a 1 s horizon the start does not converge, so a
+  # "baseline" constraint would be refused (issue 16).
+  sed 's/convergence_time <= baseline/convergence_time <= 100/' examples/paper/tune.json \
+    >"$FUZZ_DIR/journal-spec.json"
   "$BUILD_DIR/cli/petune" tune examples/paper/problem.json --set horizon=1 \
-    --spec examples/paper/tune.json --budget 3 --threads 1 --out "$FUZZ_DIR/journal-run" \
+    --spec "$FUZZ_DIR/journal-spec.json" --budget 3 --threads 1 --out "$FUZZ_DIR/journal-run" \
     >/dev/null 2>&1 || true
   cp "$FUZZ_DIR/journal-run/run.sqlite" "$seed_journal"
 fi
