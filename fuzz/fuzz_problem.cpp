@@ -13,18 +13,17 @@
 //  * a problem that parses round-trips through ProblemToJson / ParseProblem
 //    identically (doubles compared by their bits), also through JSON text, and
 //    ProblemToJson of the result is the same document again.
-#include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "fuzz_support.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/model.hpp"
 #include "petune/io/problem_io.hpp"
@@ -37,34 +36,13 @@ using petune::Problem;
 using petune::io::ParseProblem;
 using petune::io::ProblemToJson;
 
-std::string g_file;      // ReadJsonFile reads from a file: one per fuzzing process
-bool g_verbose = false;  // PETUNE_FUZZ_VERBOSE=1: say what became of each input
+using petune_fuzz::Fail;
+using petune_fuzz::g_verbose;
+std::string g_file;  // ReadJsonFile reads from a file: one per fuzzing process
 
-[[noreturn]] void Fail(const std::string& what) {
-  std::fprintf(stderr, "petune_fuzz_problem: %s\n", what.c_str());
-  std::fflush(stderr);
-  std::abort();
-}
-
-// Runs `action`; true when it completed, false on InputError, aborts on
-// anything else.
 template <typename Action>
 bool OnlyInputError(const char* stage, Action&& action) {
-  try {
-    action();
-    return true;
-  } catch (const petune::InputError& error) {
-    const std::string_view what = error.what();
-    if (what.find_first_of("\n\r") != std::string_view::npos) {
-      Fail(std::string(stage) + ": InputError message is not one line: " + error.what());
-    }
-    if (g_verbose) std::fprintf(stderr, "%s: InputError: %s\n", stage, error.what());
-    return false;
-  } catch (const std::exception& error) {
-    Fail(std::string(stage) + ": exception other than InputError: " + error.what());
-  } catch (...) {
-    Fail(std::string(stage) + ": exception of unknown type");
-  }
+  return petune_fuzz::Only<petune::InputError>(stage, std::forward<Action>(action));
 }
 
 // Aborts when the round trip changed any field (problem_compare.hpp, the
@@ -94,17 +72,8 @@ void CheckRoundTrip(const Problem& problem) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  // tmpfs by default: rewriting a file on ext4 at every input waits for the
-  // disk (a truncated file is flushed on close).
-  const char* dir = std::getenv("PETUNE_FUZZ_TMPDIR");
-  if (dir == nullptr || *dir == '\0') dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-  std::string pattern = std::string(dir) + "/petune_fuzz_problem.XXXXXX";
-  const int fd = mkstemp(pattern.data());
-  if (fd < 0) Fail("cannot create a temporary file from " + pattern);
-  close(fd);
-  g_file = pattern;
-  const char* verbose = std::getenv("PETUNE_FUZZ_VERBOSE");
-  g_verbose = verbose != nullptr && *verbose != '\0' && *verbose != '0';
+  g_file = petune_fuzz::TemporaryPath("petune_fuzz_problem", false);
+  petune_fuzz::g_verbose = petune_fuzz::EnvironmentFlag("PETUNE_FUZZ_VERBOSE");
   std::atexit([] { std::remove(g_file.c_str()); });
   return 0;
 }
@@ -116,11 +85,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view overrides =
       nul == std::string_view::npos ? std::string_view() : input.substr(nul + 1);
 
-  {
-    std::ofstream out(g_file, std::ios::binary | std::ios::trunc);
-    out.write(file_text.data(), static_cast<std::streamsize>(file_text.size()));
-    if (!out) Fail("cannot write " + g_file);
-  }
+  petune_fuzz::WriteInput(g_file, file_text);
   json document;
   if (!OnlyInputError("ReadJsonFile", [&] { document = petune::io::ReadJsonFile(g_file); })) {
     return 0;

@@ -239,10 +239,7 @@ class SamplingGrid {
   bool on_a_ = false;
 };
 
-Index StepsFor(double dt, double max_step) {
-  static_assert(sizeof(Index) == sizeof(std::int64_t));
-  return static_cast<Index>(StepsPerInterval(dt, max_step));
-}
+static_assert(sizeof(Index) == sizeof(std::int64_t));  // StepsPerInterval counts steps
 
 // A count for a message: exact below a million, else 3 digits ("1.5e+301");
 // an overflowed ratio is "more than 1.8e+308".
@@ -302,6 +299,8 @@ SimulationWork EstimateWork(const Problem& problem) {
   const double horizon = problem.simulation.horizon;
   SimulationWork work;
   work.sampling_instants = std::floor(horizon / finest + 1e-9);
+  // As a double (StepsPerInterval would saturate at 2^63): the message
+  // reports the true count.
   work.rk4_steps =
       std::max(work.sampling_instants, std::ceil(horizon / problem.simulation.max_step - 1e-9));
   return work;
@@ -580,7 +579,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     SamplingGrid g = grid0;
     double t_prev = 0;
     while (g.Next()) {
-      samples += StepsFor(g.now() - t_prev, max_step);
+      samples += StepsPerInterval(g.now() - t_prev, max_step);
       t_prev = g.now();
     }
     r.has_trajectories = true;
@@ -713,7 +712,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
                        options.deadline != std::chrono::steady_clock::time_point::max();
   while (grid.Next()) {
     const double t_next = grid.now();
-    const Index steps = StepsFor(t_next - t, max_step);
+    const Index steps = StepsPerInterval(t_next - t, max_step);
     const double h_step = (t_next - t) / static_cast<double>(steps);
     const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0};
     const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0};
@@ -724,16 +723,13 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     for (Index k = 0; k < steps; ++k) {
       if (watched && --until_cancel_check < 0) {
         until_cancel_check = kCancelCheckSteps - 1;
-        if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
-          r.status = SimulationStatus::kCancelled;
+        const bool cancelled =
+            options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed);
+        if (cancelled || std::chrono::steady_clock::now() > options.deadline) {
+          r.status = cancelled ? SimulationStatus::kCancelled : SimulationStatus::kTimeLimit;
           r.end_time = t + static_cast<double>(k) * h_step;
-          r.message = "cancelled at t = " + std::to_string(r.end_time) + " s";
-          break;
-        }
-        if (std::chrono::steady_clock::now() > options.deadline) {
-          r.status = SimulationStatus::kTimeLimit;
-          r.end_time = t + static_cast<double>(k) * h_step;
-          r.message = "time limit reached at t = " + std::to_string(r.end_time) + " s";
+          r.message = std::string(cancelled ? "cancelled" : "time limit reached") + " at t = " +
+                      std::to_string(r.end_time) + " s";
           break;
         }
       }
@@ -761,9 +757,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         if (stop_at_exit && r.scope_exit.out()) break;
       }
     }
-    if (r.status == SimulationStatus::kDiverged || r.status == SimulationStatus::kCancelled ||
-        r.status == SimulationStatus::kTimeLimit)
-      break;
+    if (r.status != SimulationStatus::kCompleted) break;  // diverged, cancelled, time limit
     if (stop_at_exit && r.scope_exit.out()) {
       r.status = SimulationStatus::kStopped;
       r.end_time = r.scope_exit.time;

@@ -16,6 +16,7 @@
 #include <string>
 #include <utility>
 
+#include "capture.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
 
@@ -23,22 +24,9 @@ namespace {
 
 const std::string kExample = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/problem.json";
 
-struct Output {
-  int status;
-  std::string out;
-};
-
 // Runs `petune ARGS` (stderr to /dev/null unless asked) and captures stdout.
 Output Petune(const std::string& args, bool with_stderr = false) {
-  const std::string cmd =
-      std::string(PETUNE_EXE) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return Capture(std::string(PETUNE_EXE) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 TEST(Cli, SimulateJsonMatchesTheLibrary) {

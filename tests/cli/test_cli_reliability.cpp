@@ -8,7 +8,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +17,8 @@
 #include <string>
 #include <thread>
 
+#include "capture.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -26,25 +27,25 @@ using nlohmann::json;
 const std::string kProblem = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/problem.json";
 const std::string kTuneSpec = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/tune.json";
 
-struct Output {
-  int status;
-  std::string out;  // stdout and stderr
-};
-
 Output Petune(const std::string& args) {
-  const std::string cmd = std::string(PETUNE_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return Capture(std::string(PETUNE_EXE) + " " + args + " 2>&1");
 }
 
 std::string Read(const fs::path& p) {
   std::ifstream in(p);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// `petune tune PROBLEM --spec SPEC --out OUT --threads 1` in a child
+// process (its pid; the caller signals and reaps it).
+pid_t StartTune(const std::string& spec, const fs::path& out) {
+  const pid_t child = fork();
+  if (child == 0) {
+    execl(PETUNE_EXE, PETUNE_EXE, "tune", kProblem.c_str(), "--spec", spec.c_str(), "--out",
+          out.c_str(), "--threads", "1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return child;
 }
 
 class RunDirectory : public ::testing::Test {
@@ -74,21 +75,16 @@ class RunDirectory : public ::testing::Test {
 TEST_F(RunDirectory, SecondWriterIsRefused) {
   const fs::path out = dir_ / "run";
   const std::string spec = Spec([](json& j) { j["budget"] = 100000; });
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    execl(PETUNE_EXE, PETUNE_EXE, "tune", kProblem.c_str(), "--spec", spec.c_str(), "--out",
-          out.c_str(), "--threads", "1", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t child = StartTune(spec, out);
+  ASSERT_GT(child, 0);
   // Wait until the first run holds the lock (its journal exists).
   for (int k = 0; k < 200 && !fs::exists(out / "run.sqlite"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(out / "run.sqlite"));
   const Output second = Petune("tune " + kProblem + " --spec " + kTuneSpec + " --out " +
                                out.string() + " --budget 5");
-  const Output resume = Petune("tune " + kProblem + " --spec " + spec + " --out " + out.string() +
-                               " --resume");
+  const Output resume =
+      Petune("tune " + kProblem + " --spec " + spec + " --out " + out.string() + " --resume");
   kill(child, SIGINT);
   int status = 0;
   waitpid(child, &status, 0);
@@ -108,9 +104,9 @@ TEST_F(RunDirectory, SecondWriterIsRefused) {
 // A spec error is found before anything of the previous run is touched.
 TEST_F(RunDirectory, LateSpecErrorKeepsThePreviousRun) {
   const fs::path out = dir_ / "run";
-  const Output first = Petune("tune " + kProblem + " --spec " + Spec([](json& j) {
-                                j["budget"] = 12;
-                              }) + " --out " + out.string() + " --threads 1");
+  const Output first =
+      Petune("tune " + kProblem + " --spec " + Spec([](json& j) { j["budget"] = 12; }) + " --out " +
+             out.string() + " --threads 1");
   ASSERT_EQ(first.status, 0) << first.out;
   const std::string journal = Read(out / "run.sqlite");
   const std::string best = Read(out / "best.json");
@@ -119,20 +115,20 @@ TEST_F(RunDirectory, LateSpecErrorKeepsThePreviousRun) {
   // starting design (found after the baseline simulation).
   const Output bad_pareto = Petune("tune " + kProblem + " --spec " + Spec([](json& j) {
                                      j["pareto"] = {{"epsilon_method", "bogus"}};
-                                   }) + " --out " + out.string());
-  const Output bad_limit = Petune("tune " + kProblem + " --spec " + Spec([](json& j) {
-                                    j["objective"]["constraints"] = {"convergence_time <= 0x5"};
-                                  }) + " --out " + out.string());
-  const Output bad_baseline =
-      Petune("tune " + kProblem + " --set 'K=[[5,5]]' --spec " + kTuneSpec + " --out " +
-             out.string());
+                                   }) +
+                                   " --out " + out.string());
+  const Output bad_limit =
+      Petune("tune " + kProblem + " --spec " +
+             Spec([](json& j) { j["objective"]["constraints"] = {"convergence_time <= 0x5"}; }) +
+             " --out " + out.string());
+  const Output bad_baseline = Petune("tune " + kProblem + " --set 'K=[[5,5]]' --spec " + kTuneSpec +
+                                     " --out " + out.string());
   EXPECT_EQ(bad_pareto.status, 2) << bad_pareto.out;
   EXPECT_NE(bad_pareto.out.find("pareto.epsilon_method"), std::string::npos) << bad_pareto.out;
   EXPECT_EQ(bad_limit.status, 2) << bad_limit.out;
   EXPECT_NE(bad_limit.out.find("0x5"), std::string::npos) << bad_limit.out;
   EXPECT_EQ(bad_baseline.status, 2) << bad_baseline.out;
-  EXPECT_NE(bad_baseline.out.find("starting design fails"), std::string::npos)
-      << bad_baseline.out;
+  EXPECT_NE(bad_baseline.out.find("starting design fails"), std::string::npos) << bad_baseline.out;
   EXPECT_EQ(Read(out / "run.sqlite"), journal);
   EXPECT_EQ(Read(out / "best.json"), best);
 }
@@ -147,13 +143,8 @@ TEST_F(RunDirectory, NewRunClearsThePreviousOutputsBeforeItsJournal) {
             0);
   ASSERT_TRUE(fs::exists(out / "best.json"));
   const std::string spec = Spec([](json& j) { j["budget"] = 100000; });
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    execl(PETUNE_EXE, PETUNE_EXE, "tune", kProblem.c_str(), "--spec", spec.c_str(), "--out",
-          out.c_str(), "--threads", "1", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t child = StartTune(spec, out);
+  ASSERT_GT(child, 0);
   // The new journal replaces the old one: renamed into place, so another
   // inode (the budget is not part of a journal's identity, so its text
   // would not tell).
@@ -174,8 +165,8 @@ TEST_F(RunDirectory, NewRunClearsThePreviousOutputsBeforeItsJournal) {
   EXPECT_FALSE(fs::exists(out / "history.csv"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   // And the killed run resumes.
-  const Output resumed = Petune("tune " + kProblem + " --spec " + spec + " --out " +
-                                out.string() + " --resume --budget 20 --threads 1");
+  const Output resumed = Petune("tune " + kProblem + " --spec " + spec + " --out " + out.string() +
+                                " --resume --budget 20 --threads 1");
   EXPECT_EQ(resumed.status, 0) << resumed.out;
 }
 
@@ -192,14 +183,13 @@ TEST_F(RunDirectory, DamagedJournalIsBadInput) {
   std::ofstream(out / "run.sqlite", std::ios::trunc) << "this is not a database";
   fs::remove(out / "run.sqlite-wal");
   fs::remove(out / "run.sqlite-shm");
-  Output r = Petune("tune " + kProblem + " --spec " + kTuneSpec + " --out " + out.string() +
-                    " --resume");
+  Output r =
+      Petune("tune " + kProblem + " --spec " + kTuneSpec + " --out " + out.string() + " --resume");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("damaged or not a petune journal"), std::string::npos) << r.out;
   // An empty file (what a kill during the creation left before the fix).
   std::ofstream(out / "run.sqlite", std::ios::trunc).flush();
-  r = Petune("tune " + kProblem + " --spec " + kTuneSpec + " --out " + out.string() +
-             " --resume");
+  r = Petune("tune " + kProblem + " --spec " + kTuneSpec + " --out " + out.string() + " --resume");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   EXPECT_EQ(r.out.find("json.exception"), std::string::npos) << r.out;
@@ -224,14 +214,14 @@ TEST_F(RunDirectory, StrictNumbers) {
                             " --budget 2 --threads 1 --json --seed 9223372036854775807");
   ASSERT_EQ(max.status, 0) << max.out;
   EXPECT_NE(max.out.find("\"seed\": 9223372036854775807"), std::string::npos);
-  const Output description = Petune("tune " + kProblem + " --spec " + Spec([](json& j) {
-                                      j["description"] = 5;
-                                    }) + " --out " + out);
+  const Output description = Petune("tune " + kProblem + " --spec " +
+                                    Spec([](json& j) { j["description"] = 5; }) + " --out " + out);
   EXPECT_EQ(description.status, 2);
   EXPECT_NE(description.out.find("description"), std::string::npos) << description.out;
   const Output population = Petune("tune " + kProblem + " --spec " + Spec([](json& j) {
                                      j["pareto"] = {{"population", 4294967336LL}};
-                                   }) + " --out " + out);
+                                   }) +
+                                   " --out " + out);
   EXPECT_EQ(population.status, 2);
   EXPECT_NE(population.out.find("pareto.population"), std::string::npos) << population.out;
 }

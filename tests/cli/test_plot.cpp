@@ -12,6 +12,8 @@
 #include <string>
 #include <utility>
 
+#include "capture.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -20,20 +22,7 @@ const std::string kExample = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/p
 const std::array<const char*, 5> kFigures = {"outputs", "errors", "events", "inter_event",
                                              "inputs"};
 
-struct Output {
-  int status;
-  std::string out;  // stdout and stderr
-};
-
-Output RunShell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Output RunShell(const std::string& command) { return Capture(command + " 2>&1"); }
 
 Output Petune(const std::string& args) { return RunShell(std::string(PETUNE_EXE) + " " + args); }
 

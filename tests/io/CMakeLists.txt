@@ -5,5 +5,6 @@ petune_add_test(test_io
   test_parameters.cpp
   test_validate.cpp
   test_result_json.cpp
+  test_files.cpp
 )
 target_link_libraries(test_io PRIVATE petune::io)

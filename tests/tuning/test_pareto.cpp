@@ -105,6 +105,16 @@ std::vector<std::pair<std::int64_t, Vector>> Ids(const ParetoSummary& s) {
   return out;
 }
 
+// Every front point is non-dominated by any feasible evaluation of the run.
+void ExpectNonDominatedFront(const ParetoSummary& s) {
+  for (const ParetoPoint& p : s.front)
+    for (const EvaluationRecord& r : s.history)
+      if (Feasible(r.detail, 2, 1e-12)) {
+        EXPECT_FALSE(Dominates(Vector(r.detail.fitness.begin(), r.detail.fitness.begin() + 2),
+                               p.objectives));
+      }
+}
+
 TEST(ParetoRun, IdenticalFrontsWithOneAndTwoThreads) {
   const TuningSpec spec = SmallSpec(40);
   ParetoOptions o1, o2;
@@ -121,13 +131,7 @@ TEST(ParetoRun, IdenticalFrontsWithOneAndTwoThreads) {
   // Hypervolume never decreases (archive over all evaluations).
   for (std::size_t k = 1; k < a.hypervolume.size(); ++k)
     EXPECT_GE(a.hypervolume[k].hypervolume, a.hypervolume[k - 1].hypervolume);
-  // Every front point is feasible and non-dominated by any feasible evaluation.
-  for (const ParetoPoint& p : a.front)
-    for (const EvaluationRecord& r : a.history)
-      if (FrontFeasible(r, 2, 1e-12)) {
-        EXPECT_FALSE(Dominates(Vector(r.detail.fitness.begin(), r.detail.fitness.begin() + 2),
-                               p.objectives));
-      }
+  ExpectNonDominatedFront(a);
 }
 
 TEST(ParetoRun, OtherAlgorithmsRun) {
@@ -160,12 +164,7 @@ TEST(ParetoRun, IslandsAndInitialSamplesAreDeterministic) {
   EXPECT_EQ(Ids(a), Ids(b));
   EXPECT_LE(a.evaluations, 96);
   EXPECT_GT(a.evaluations, 8 * 3 * 2);  // past the islands' first populations
-  for (const ParetoPoint& p : a.front)
-    for (const EvaluationRecord& r : a.history)
-      if (FrontFeasible(r, 2, 1e-12)) {
-        EXPECT_FALSE(Dominates(Vector(r.detail.fitness.begin(), r.detail.fitness.begin() + 2),
-                               p.objectives));
-      }
+  ExpectNonDominatedFront(a);
 }
 
 TEST(ParetoRun, ResumeEqualsUninterruptedRun) {

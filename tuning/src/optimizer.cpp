@@ -42,9 +42,7 @@ EvaluationLog::EvaluationLog(const BatchEvaluator& evaluator, const OptimizeOpti
 bool EvaluationLog::Exhausted() const { return stopped_ || size() >= options_.budget; }
 
 bool EvaluationLog::Feasible(const EvaluationRecord& r) const {
-  return r.detail.evaluation.status == objectives::EvaluationStatus::kOk &&
-         ConstraintViolation(r.detail.fitness, problem().get_nobj()) <=
-             options_.constraint_tolerance * static_cast<double>(problem().get_nic());
+  return tuning::Feasible(r.detail, problem().get_nobj(), options_.constraint_tolerance);
 }
 
 bool EvaluationLog::Better(const EvaluationRecord& a, const EvaluationRecord& b) const {
@@ -95,13 +93,11 @@ std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<V
     if (index < static_cast<std::int64_t>(options_.replay.size())) {
       const EvaluationRecord& stored = options_.replay[index];
       if (stored.detail.fitness.size() != problem().get_nobj() + problem().get_nic())
-        throw InputError("--resume", "evaluation " + std::to_string(index) +
-                                         " of the journal is damaged (" +
-                                         std::to_string(stored.detail.fitness.size()) +
-                                         " fitness values, expected " +
-                                         std::to_string(problem().get_nobj() +
-                                                        problem().get_nic()) +
-                                         ")");
+        throw InputError("--resume",
+                         "evaluation " + std::to_string(index) + " of the journal is damaged (" +
+                             std::to_string(stored.detail.fitness.size()) +
+                             " fitness values, expected " +
+                             std::to_string(problem().get_nobj() + problem().get_nic()) + ")");
       if (stored.x != xs[k])
         throw Error("resume: evaluation " + std::to_string(index) +
                     " differs from the journal (the spec, the problem or petune changed)");

@@ -20,6 +20,7 @@
 #include "methods.hpp"
 #include "pagmo_adapter.hpp"
 #include "petune/core/errors.hpp"
+#include "sampling.hpp"
 
 namespace petune::tuning::internal {
 namespace {
@@ -64,15 +65,8 @@ std::string RunPagmoMethod(MethodRun& run) {
 
   std::mt19937_64 rng(run.seed);
   std::vector<Vector> xs{run.x0};
-  while (xs.size() < pop_size) {
-    Vector x(dim);
-    for (std::size_t j = 0; j < dim; ++j) {
-      const double u = 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0;
-      x[j] = std::clamp(run.x0[j] + run.method.initial_step * u * (upper[j] - lower[j]), lower[j],
-                        upper[j]);
-    }
-    xs.push_back(std::move(x));
-  }
+  while (xs.size() < pop_size)
+    xs.push_back(Near(rng, run.x0, lower, upper, run.method.initial_step));
   const std::vector<const EvaluationRecord*> first = log.Evaluate(xs);
   if (first.size() < xs.size()) return "budget or stop";
   pagmo::population pop(prob, 0u, seed32);

@@ -195,7 +195,8 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else {
       throw InputError(path,
                        "unknown key (algorithm, population, generations, reference, scope, "
-                       "prune, scope_factor, tied_fraction, islands, migration_interval, initial_samples, initial_spread, crossover, eta_c, "
+                       "prune, scope_factor, tied_fraction, islands, migration_interval, "
+                       "initial_samples, initial_spread, crossover, eta_c, "
                        "eta_m, epsilon_steps, "
                        "epsilon_method)");
     }
@@ -207,16 +208,6 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
 
 bool ParetoOptions::IsValid(std::string* error) const {
   return internal::ValidRunOptions(constraint_tolerance, resume, journal_path, error);
-}
-
-bool FrontFeasible(const EvaluationRecord& r, std::size_t nobj, double tolerance) {
-  if (r.detail.evaluation.status != objectives::EvaluationStatus::kOk) return false;
-  if (r.detail.fitness.size() < nobj) return false;
-  for (std::size_t k = 0; k < nobj; ++k)
-    if (!std::isfinite(r.detail.fitness[k])) return false;
-  for (std::size_t k = nobj; k < r.detail.fitness.size(); ++k)
-    if (!(r.detail.fitness[k] <= tolerance)) return false;
-  return true;
 }
 
 const char* ParetoStatusName(ParetoStatus status) {
@@ -269,9 +260,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.seed = spec.seed;
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;
-  internal::CheckEvaluationWork(problem, spec);
-  s.baseline = EvaluateBaseline(problem, spec);
-  internal::RequireBaselineForConstraints(s.baseline, spec);
+  s.baseline = internal::EvaluateStart(problem, spec);
   {
     const SimulationProblem plain(problem, spec, s.baseline.metrics);
     const Vector f = plain.FitnessFromMetrics(s.baseline.metrics);
@@ -346,7 +335,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
     const auto& records = log.records();
     for (; harvested < records.size(); ++harvested) {
       const EvaluationRecord& r = records[harvested];
-      if (FrontFeasible(r, nobj, options.constraint_tolerance))
+      if (Feasible(r.detail, nobj, options.constraint_tolerance))
         s.archive.Add(r.index,
                       Vector(r.detail.fitness.begin(),
                              r.detail.fitness.begin() + static_cast<std::ptrdiff_t>(nobj)),

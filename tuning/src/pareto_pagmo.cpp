@@ -11,6 +11,7 @@
 
 #include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
+#include "sampling.hpp"
 #if PETUNE_WITH_PAGMO  // OFF: RunPagmoSearch says so; random search stays
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
@@ -48,27 +49,23 @@ pagmo::algorithm MakeAlgorithm(const ParetoSettings& settings, std::size_t dim, 
   return pagmo::algorithm(pagmo::moead(1u, nobj == 2 ? "grid" : "low discrepancy", "tchebycheff",
                                        neighbours, 1.0, 0.5, 20., 0.9, 2u, true, seed));
 }
-#endif
 
-Vector Uniform(std::mt19937_64& rng, const Vector& lower, const Vector& upper) {
-  Vector x(lower.size());
-  for (std::size_t j = 0; j < x.size(); ++j) {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-    x[j] = lower[j] + u * (upper[j] - lower[j]);
+// Ring migration between islands: the best tenth of each island (by
+// non-dominated sorting and crowding) replaces the next island's worst.
+void MigrateRing(std::vector<pagmo::population>& islands, std::size_t pop_size) {
+  const std::size_t n = islands.size();
+  const std::size_t m = std::max<std::size_t>(1, pop_size / 10);
+  std::vector<std::vector<pagmo::vector_double::size_type>> order(n);
+  for (std::size_t i = 0; i < n; ++i)
+    order[i] = pagmo::select_best_N_mo(islands[i].get_f(), pop_size);
+  // In place: only the worst m (m <= a tenth) of an island are replaced, so
+  // the best m that the next island takes are still there.
+  for (std::size_t i = 0; i < n; ++i) {
+    const pagmo::population& from = islands[(i + n - 1) % n];
+    const auto& best = order[(i + n - 1) % n];
+    for (std::size_t k = 0; k < m; ++k)
+      islands[i].set_xf(order[i][pop_size - 1 - k], from.get_x()[best[k]], from.get_f()[best[k]]);
   }
-  return x;
-}
-
-// Uniform in a box of `spread` × each range around `centre`, clipped to the bounds.
-#if PETUNE_WITH_PAGMO
-Vector Near(std::mt19937_64& rng, const Vector& centre, const Vector& lower, const Vector& upper,
-            double spread) {
-  Vector x(lower.size());
-  for (std::size_t j = 0; j < x.size(); ++j) {
-    const double u = 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0;
-    x[j] = std::clamp(centre[j] + spread * u * (upper[j] - lower[j]), lower[j], upper[j]);
-  }
-  return x;
 }
 #endif
 
@@ -190,77 +187,57 @@ void RunPagmoSearch(ParetoSearchContext& c) {
     for (auto k : pagmo::select_best_N_mo(fs, pop_size)) pop.push_back(members[k], fs[k]);
   }
 
+  // Evolves populations side by side (one, or the tied stage's islands:
+  // pagmo2's archipelago in lock-step on the one thread pool) until
+  // `until` evaluations, migrating between islands.
   std::int64_t generation = 0;
-  auto evolve = [&](pagmo::algorithm& algo, pagmo::population& p, std::int64_t until) {
-    while (!log.StopRequested() && log.size() < until &&
-           c.spec.budget - log.size() >= static_cast<std::int64_t>(pop_size) &&
-           (settings.generations == 0 || generation < settings.generations)) {
-      p = algo.evolve(p);
+  auto evolve = [&](std::vector<pagmo::algorithm>& algos, std::vector<pagmo::population>& islands,
+                    std::int64_t until) {
+    const auto batch = static_cast<std::int64_t>(pop_size * islands.size());
+    for (std::int64_t round = 1;
+         !log.StopRequested() && log.size() < until && c.spec.budget - log.size() >= batch &&
+         (settings.generations == 0 || generation < settings.generations);
+         ++round) {
+      for (std::size_t i = 0; i < islands.size(); ++i) islands[i] = algos[i].evolve(islands[i]);
       ++generation;
       c.after_generation();
+      if (islands.size() > 1 && settings.migration_interval > 0 &&
+          round % settings.migration_interval == 0)
+        MigrateRing(islands, pop_size);
     }
   };
 
-  if (staged && settings.islands > 1) {
-    // Islands (pagmo2's archipelago, lock-step on the one thread pool): more
-    // populations of the tied space, each started near the start and
-    // anywhere like the first, evolved side by side with ring migration, so
-    // that the tied stage explores several basins instead of one.
-    const std::size_t nislands = static_cast<std::size_t>(settings.islands);
-    std::vector<pagmo::population> island{pop};
-    for (std::size_t i = 1; i < nislands; ++i) {
-      std::vector<Vector> ys;
-      std::vector<Vector> ts;
+  if (staged) {
+    // The first island is the population above; the others (islands > 1)
+    // are sampled like it, half near the start and half anywhere, so that
+    // the tied stage explores several basins instead of one.
+    std::vector<pagmo::population> islands{pop};
+    std::vector<pagmo::algorithm> algos{
+        MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32)};
+    for (unsigned i = 1; i < static_cast<unsigned>(settings.islands); ++i) {
+      std::vector<Vector> ts, ys;
+      const std::size_t near = settings.initial_spread > 0 ? pop_size / 2 : 0;
       while (ts.size() < pop_size) {
-        ts.push_back(ts.size() < pop_size / 2
-                         ? Near(rng, centre, first_udp.lower, first_udp.upper,
-                                settings.initial_spread > 0 ? settings.initial_spread : 1.0)
-                         : Uniform(rng, first_udp.lower, first_udp.upper));
+        ts.push_back(ts.size() < near ? Near(rng, centre, first_udp.lower, first_udp.upper,
+                                             settings.initial_spread)
+                                      : Uniform(rng, first_udp.lower, first_udp.upper));
         ys.push_back(first_udp.ToFull(ts.back()));
       }
       const std::vector<const EvaluationRecord*> r = log.Evaluate(ys);
       c.after_generation();
       if (r.size() < ys.size()) return;
-      pagmo::population p(first_problem, 0u, seed32 + static_cast<unsigned>(i));
-      for (std::size_t k = 0; k < ts.size(); ++k) p.push_back(ts[k], first_udp.rule.Objectives(r[k]));
-      island.push_back(std::move(p));
+      pagmo::population p(first_problem, 0u, seed32 + i);
+      for (std::size_t k = 0; k < ts.size(); ++k)
+        p.push_back(ts[k], first_udp.rule.Objectives(r[k]));
+      islands.push_back(std::move(p));
+      algos.push_back(MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32 + 7919u * i));
     }
-    std::vector<pagmo::algorithm> algos;
-    for (std::size_t i = 0; i < nislands; ++i)
-      algos.push_back(MakeAlgorithm(settings, tied_map.tied_dimension(), nobj,
-                                    seed32 + 7919u * static_cast<unsigned>(i)));
-    std::int64_t round = 0;
-    while (!log.StopRequested() && log.size() < c.tied_evaluations &&
-           c.spec.budget - log.size() >= static_cast<std::int64_t>(pop_size * nislands)) {
-      for (std::size_t i = 0; i < nislands; ++i) island[i] = algos[i].evolve(island[i]);
-      ++generation;
-      ++round;
-      c.after_generation();
-      if (settings.migration_interval > 0 && round % settings.migration_interval == 0) {
-        // Ring migration: each island's best replace the next island's worst.
-        const std::size_t m = std::max<std::size_t>(1, pop_size / 10);
-        std::vector<std::vector<std::size_t>> best(nislands);
-        for (std::size_t i = 0; i < nislands; ++i) {
-          const auto order = pagmo::select_best_N_mo(island[i].get_f(), pop_size);
-          best[i].assign(order.begin(), order.end());
-        }
-        std::vector<pagmo::population> before = island;
-        for (std::size_t i = 0; i < nislands; ++i) {
-          const pagmo::population& from = before[(i + nislands - 1) % nislands];
-          const std::vector<std::size_t>& from_best = best[(i + nislands - 1) % nislands];
-          for (std::size_t k = 0; k < m; ++k)
-            island[i].set_xf(best[i][pop_size - 1 - k], from.get_x()[from_best[k]],
-                             from.get_f()[from_best[k]]);
-        }
-      }
-    }
-    pagmo::population merged(first_problem, 0u, seed32);
-    for (const pagmo::population& p : island)
-      for (std::size_t k = 0; k < p.size(); ++k) merged.push_back(p.get_x()[k], p.get_f()[k]);
-    pop = std::move(merged);
-  } else if (staged) {
-    pagmo::algorithm algo = MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32);
-    evolve(algo, pop, c.tied_evaluations);
+    evolve(algos, islands, c.tied_evaluations);
+    // The islands' members together: the tied stage's population.
+    pop = std::move(islands.front());
+    for (std::size_t i = 1; i < islands.size(); ++i)
+      for (std::size_t k = 0; k < islands[i].size(); ++k)
+        pop.push_back(islands[i].get_x()[k], islands[i].get_f()[k]);
   }
   if (staged) {
     // The full-space population: the front so far (evenly spread along it
@@ -296,8 +273,9 @@ void RunPagmoSearch(ParetoSearchContext& c) {
       next.push_back(fill[k], full.rule.Objectives(filled[k]));
     pop = std::move(next);
   }
-  pagmo::algorithm algo = MakeAlgorithm(settings, full.lower.size(), nobj, seed32);
-  evolve(algo, pop, c.spec.budget);
+  std::vector<pagmo::algorithm> algos{MakeAlgorithm(settings, full.lower.size(), nobj, seed32)};
+  std::vector<pagmo::population> islands{std::move(pop)};
+  evolve(algos, islands, c.spec.budget);
 }
 
 #endif

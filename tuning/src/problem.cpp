@@ -62,6 +62,15 @@ EvaluationDetail TuningProblem::Evaluate(const Vector& x) const {
   return d;
 }
 
+bool Feasible(EvaluationStatus status, const Vector& fitness, std::size_t nobj, double tolerance) {
+  if (status != EvaluationStatus::kOk || fitness.size() < nobj) return false;
+  for (std::size_t k = 0; k < nobj; ++k)
+    if (!std::isfinite(fitness[k])) return false;
+  for (std::size_t k = nobj; k < fitness.size(); ++k)
+    if (!(fitness[k] <= tolerance)) return false;
+  return true;
+}
+
 double ConstraintViolation(const Vector& fitness, std::size_t nobj) {
   double v = 0.0;
   for (std::size_t k = nobj; k < fitness.size(); ++k) v += std::max(0.0, fitness[k]);
@@ -127,17 +136,20 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
                                                           Vector* residuals) const {
   objectives::MetricsOptions options = spec_.metrics;
   options.theory_margins = false;  // once per design, below
+  // A failed evaluation: the failure value in every metric and residual.
+  const auto fail = [&](EvaluationStatus status, std::string why) {
+    if (residuals != nullptr)
+      residuals->assign(residual_count_, std::sqrt(options.failure_value /
+                                                   std::max<std::size_t>(1, residual_count_)));
+    return objectives::FailedEvaluation(problem, status, std::move(why), options);
+  };
   // A theory computation that fails on this design (a Lyapunov or
   // pole-placement solve) fails this evaluation, not the run.
   objectives::MetricValues margins;
   try {
     margins = objectives::TheoryMargins(problem);
   } catch (const std::exception& e) {
-    if (residuals != nullptr)
-      residuals->assign(residual_count_, std::sqrt(options.failure_value /
-                                                   std::max<std::size_t>(1, residual_count_)));
-    return objectives::FailedEvaluation(problem, EvaluationStatus::kInvalid,
-                                        std::string("theory: ") + e.what(), options);
+    return fail(EvaluationStatus::kInvalid, std::string("theory: ") + e.what());
   }
   if (spec_.require_certified && margins.at("certified") != 1.0) {
     std::string why = "not certified";
@@ -146,21 +158,15 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
     } catch (const std::exception& e) {
       why = std::string("not certified: ") + e.what();
     }
-    Evaluation e =
-        objectives::FailedEvaluation(problem, EvaluationStatus::kUncertified, why, options);
-    if (residuals != nullptr)
-      residuals->assign(residual_count_, std::sqrt(options.failure_value /
-                                                   std::max<std::size_t>(1, residual_count_)));
-    return e;
+    return fail(EvaluationStatus::kUncertified, why);
   }
   std::vector<Evaluation> evaluations;
   if (residuals != nullptr) residuals->clear();
-  const auto deadline =
-      spec_.evaluation_time_limit > 0
-          ? std::chrono::steady_clock::now() +
-                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                    std::chrono::duration<double>(spec_.evaluation_time_limit))
-          : std::chrono::steady_clock::time_point::max();
+  const auto deadline = spec_.evaluation_time_limit > 0
+                            ? std::chrono::steady_clock::now() +
+                                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(spec_.evaluation_time_limit))
+                            : std::chrono::steady_clock::time_point::max();
   try {
     for (const Problem& scenario : objectives::MakeScenarios(problem, spec_.scenarios)) {
       const Simulator simulator(scenario);
@@ -191,10 +197,7 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   } catch (const Cancelled&) {
     throw;  // no evaluation: the EvaluationLog drops the batch and stops
   } catch (const std::exception& e) {
-    if (residuals != nullptr)
-      residuals->assign(residual_count_, std::sqrt(options.failure_value /
-                                                   std::max<std::size_t>(1, residual_count_)));
-    return objectives::FailedEvaluation(problem, EvaluationStatus::kInvalid, e.what(), options);
+    return fail(EvaluationStatus::kInvalid, e.what());
   }
   Evaluation out = objectives::AggregateEvaluations(evaluations, spec_.scenarios.aggregate);
   for (const auto& [k, v] : margins) out.metrics[k] = v;

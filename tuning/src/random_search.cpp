@@ -2,14 +2,10 @@
 #include <random>
 
 #include "methods.hpp"
+#include "sampling.hpp"
 
 namespace petune::tuning::internal {
 namespace {
-
-// ---------------------------------------------------------------------------
-// Uniform random search in batches (the batches run on the thread pool).
-
-double Unit(std::mt19937_64& engine) { return static_cast<double>(engine() >> 11) * 0x1.0p-53; }
 
 std::string RunRandom(EvaluationLog& log, const MethodSpec& m, const Vector& x0,
                       std::uint64_t seed) {
@@ -25,9 +21,7 @@ std::string RunRandom(EvaluationLog& log, const MethodSpec& m, const Vector& x0,
         first = false;
         continue;
       }
-      Vector x(lb.size());
-      for (std::size_t k = 0; k < x.size(); ++k) x[k] = lb[k] + (ub[k] - lb[k]) * Unit(engine);
-      xs.push_back(std::move(x));
+      xs.push_back(Uniform(engine, lb, ub));
     }
     if (log.Evaluate(xs).size() < xs.size()) break;
   }

@@ -16,6 +16,7 @@
 #include "petune/tuning/evaluator.hpp"
 #include "petune/tuning/journal.hpp"
 #include "petune/tuning/optimizer.hpp"
+#include "petune/tuning/problem.hpp"
 #include "petune/tuning/spec.hpp"
 
 namespace petune::tuning::internal {
@@ -76,44 +77,41 @@ struct RunResources {
   OptimizeOptions options;
 };
 
-// A constraint written `metric <= baseline` needs a starting design that
-// works: a failed evaluation's metrics are placeholders (the failure value),
-// which would make the limit vacuous and every design "feasible". Throws
-// InputError naming the constraint and why the baseline failed.
-inline void RequireBaselineForConstraints(const objectives::Evaluation& baseline,
-                                          const TuningSpec& spec) {
-  if (baseline.status == objectives::EvaluationStatus::kOk) return;
+// The starting design's evaluation, the first step of every search run,
+// with the two checks that need it:
+// - an evaluation simulates every scenario (scenarios.count, plus the
+//   nominal one), so its work, the start's RK4 steps times the simulations,
+//   must stay within simulation.step_limit like one simulation's: a spec
+//   with 100 000 scenarios is refused before anything runs (WorkLimitError,
+//   naming scenarios.count);
+// - a constraint written `metric <= baseline` needs a start that works: a
+//   failed evaluation's metrics are placeholders (the failure value), which
+//   would make the limit vacuous and every design "feasible" (InputError
+//   naming the constraint and why the start failed).
+inline objectives::Evaluation EvaluateStart(const Problem& problem, const TuningSpec& spec) {
+  const double simulations = std::max(1.0, static_cast<double>(spec.scenarios.count) +
+                                               (spec.scenarios.include_nominal ? 1.0 : 0.0));
+  const double per_simulation = EstimateWork(problem).rk4_steps;
+  const auto count = [](double x) { return std::to_string(static_cast<long long>(x)); };
+  if (per_simulation * simulations > problem.simulation.step_limit)
+    throw WorkLimitError(
+        "scenarios.count",
+        "an evaluation would need about " + count(per_simulation * simulations) + " RK4 steps (" +
+            count(simulations) + " simulations of " + count(per_simulation) +
+            "), above simulation.step_limit = " + count(problem.simulation.step_limit) +
+            "; use fewer scenarios or raise the limit (--set step_limit=N)");
+  objectives::Evaluation start = EvaluateBaseline(problem, spec);
+  if (start.status == objectives::EvaluationStatus::kOk) return start;
   const auto& constraints = spec.objective.constraints;
   for (std::size_t k = 0; k < constraints.size(); ++k)
     if (constraints[k].baseline)
-      throw InputError("objective.constraints[" + std::to_string(k) + "]",
-                       "'" + constraints[k].text + "' needs the starting design's value, but " +
-                           "the starting design fails (" +
-                           objectives::EvaluationStatusName(baseline.status) +
-                           (baseline.reason.empty() ? "" : ": " + baseline.reason) +
-                           "); give a number instead of \"baseline\", or start from a " +
-                           "design that works");
-}
-
-// An evaluation simulates every scenario (scenarios.count, plus the nominal
-// one): its work, the starting design's RK4 steps times the simulations,
-// must stay within simulation.step_limit like one simulation's, so that a
-// spec with 100 000 scenarios is refused before it starts instead of running
-// for ever. WorkLimitError (exit 2) naming scenarios.count.
-inline void CheckEvaluationWork(const Problem& problem, const TuningSpec& spec) {
-  const double simulations = static_cast<double>(spec.scenarios.count) +
-                             (spec.scenarios.include_nominal ? 1.0 : 0.0);
-  const double steps = EstimateWork(problem).rk4_steps * std::max(1.0, simulations);
-  if (steps > problem.simulation.step_limit)
-    throw WorkLimitError(
-        "scenarios.count",
-        "an evaluation would need about " + std::to_string(static_cast<long long>(steps)) +
-            " RK4 steps (" + std::to_string(static_cast<long long>(simulations)) +
-            " simulations of " +
-            std::to_string(static_cast<long long>(EstimateWork(problem).rk4_steps)) +
-            "), above simulation.step_limit = " +
-            std::to_string(static_cast<long long>(problem.simulation.step_limit)) +
-            "; use fewer scenarios or raise the limit (--set step_limit=N)");
+      throw InputError(
+          "objective.constraints[" + std::to_string(k) + "]",
+          "'" + constraints[k].text + "' needs the starting design's value, but " +
+              "the starting design fails (" + objectives::EvaluationStatusName(start.status) +
+              (start.reason.empty() ? "" : ": " + start.reason) +
+              "); give a number instead of \"baseline\", or start from a " + "design that works");
+  return start;
 }
 
 // The spec as the journal's identity knows it: without its budget.

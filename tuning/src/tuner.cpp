@@ -64,9 +64,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   TuneSummary s;
   s.seed = spec.seed;
   s.start_problem = problem;
-  internal::CheckEvaluationWork(problem, spec);
-  s.baseline = EvaluateBaseline(problem, spec);
-  internal::RequireBaselineForConstraints(s.baseline, spec);
+  s.baseline = internal::EvaluateStart(problem, spec);
   SimulationProblem sp(problem, spec, s.baseline.metrics);
   sp.set_cancel(options.cancel);
   s.limits = sp.limits();
@@ -96,9 +94,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
     s.best_problem = problem;
   }
   const bool baseline_feasible =
-      s.baseline.status == objectives::EvaluationStatus::kOk &&
-      ConstraintViolation(s.baseline_fitness, 1) <=
-          options.constraint_tolerance * static_cast<double>(s.limits.size());
+      Feasible(s.baseline.status, s.baseline_fitness, 1, options.constraint_tolerance);
   if (s.optimize.status == OptimizeStatus::kStopped) {
     s.status = TuneStatus::kStopped;
   } else if (!s.best_feasible) {

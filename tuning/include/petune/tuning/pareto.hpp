@@ -136,7 +136,7 @@ struct ParetoOptions {
   // Called once the run is fully validated, just before its journal is
   // created or opened (petune pareto clears a previous run's outputs here).
   std::function<void()> on_start;
-  const std::atomic<bool>* cancel = nullptr;  // as TuneOptions::cancel
+  const std::atomic<bool>* cancel = nullptr;   // as TuneOptions::cancel
   double constraint_tolerance = 1e-12;         // spec constraints g <= this are satisfied
   std::vector<InitialDesign> initial_designs;  // evaluated right after the starting design
   Vector reference;                    // overrides pareto.reference (--reference); empty: none
@@ -187,9 +187,7 @@ struct ParetoSummary {
   std::string BriefReport() const;
 };
 
-// Whether an evaluation may enter the front: certified and converged (status
-// ok), finite objectives, every spec constraint within the tolerance.
-bool FrontFeasible(const EvaluationRecord& record, std::size_t nobj, double tolerance);
+// An evaluation enters the front when it is Feasible (problem.hpp).
 
 // Throws InputError for a spec that is not multi-objective, bad settings or a
 // mismatched journal; Error when the journal cannot be written.

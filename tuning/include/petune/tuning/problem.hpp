@@ -47,8 +47,19 @@ class TuningProblem {
   virtual EvaluationDetail Evaluate(const Vector& x) const;
 };
 
-// A constraint vector is satisfied when every entry is ≤ tolerance.
+// The total violation Σ max(0, g_k) of the constraints after the nobj
+// objectives of a fitness vector (0 when every one holds).
 double ConstraintViolation(const Vector& fitness, std::size_t nobj);
+
+// The one feasibility rule of every search (tune's best, pareto's front):
+// the evaluation succeeded (status ok: certified, converged, no failure; a
+// failure's metrics are placeholders), its objectives are finite and every
+// constraint g_k <= tolerance.
+bool Feasible(objectives::EvaluationStatus status, const Vector& fitness, std::size_t nobj,
+              double tolerance);
+inline bool Feasible(const EvaluationDetail& d, std::size_t nobj, double tolerance) {
+  return Feasible(d.evaluation.status, d.fitness, nobj, tolerance);
+}
 
 // The region a search cares about (petune pareto's reference box): a design
 // with more than `message_limit` messages or a convergence time above
