@@ -3,6 +3,10 @@ add_library(petune_core
   src/model.cpp
   src/validate.cpp
   src/simulator.cpp
+  src/channels.cpp
+  src/metric_table.cpp
+  src/channel_checks.cpp
+  src/work_limits.cpp
   src/follower_kernel.cpp
   src/paper_example.cpp
 )

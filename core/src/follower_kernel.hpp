@@ -14,6 +14,7 @@
 #include <memory>
 #include <vector>
 
+#include "petune/core/channels.hpp"
 #include "petune/core/model.hpp"
 
 namespace petune::internal {
@@ -33,8 +34,8 @@ struct FollowerHeld {
   // Temporaries of the Eigen::Dynamic kernel (FollowerKernel::ScratchSize()
   // entries) so that it never allocates; fixed-size kernels use the stack.
   Eigen::VectorXd scratch;
-  double last_event[3] = {0, 0, 0};
-  bool warned[3] = {false, false, false};
+  double last_event[kChannelCount] = {};  // per channel (petune/core/channels.hpp)
+  bool warned[kChannelCount] = {};
 };
 
 // Layout of follower i's states in the stacked state vector.

@@ -12,68 +12,22 @@
 #include <sstream>
 #include <utility>
 
+#include "channel_checks.hpp"
 #include "follower_kernel.hpp"
 #include "petune/core/errors.hpp"
+#include "simulator_impl.hpp"
 
 namespace petune {
 
-namespace {
-
+using internal::FollowerData;
+using internal::FollowerHeld;
+using internal::kNaN;
+using internal::StageKind;
+using internal::StageStep;
 using Eigen::Index;
 using Eigen::Map;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-using internal::FollowerHeld;
-using internal::StageKind;
-using internal::StageStep;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-// Round-off level of ‖a − b‖ for a, b of size ‖a‖, ‖b‖: a few ulps of each,
-// accumulated over the many RK4 additions that produce them.
-constexpr double kRoundOffUlps = 8.0;
-
-// Everything about follower i that does not change during a run.
-struct FollowerData {
-  Index n = 0, m = 0, ne = 0, ny = 0;
-  internal::FollowerLayout layout;
-  std::vector<int> in_neighbors;  // 0-based j with a_ij = 1
-  double a_i0 = 0.0;
-  double degree = 0.0;  // Σ_j a_ij + a_i0
-  int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
-  FollowerDesign design;
-  // Indices into Simulator::Impl::decay_rates of γ_S, γ_v, γ_ψ, γ_ω.
-  int decay_S = 0, decay_v = 0, decay_psi = 0, decay_omega = 0;
-  InitialEstimates initial;
-  std::unique_ptr<internal::FollowerKernel> kernel;
-};
-
-}  // namespace
-
-struct Simulator::Impl {
-  Problem problem;
-  Index nv = 0;
-  Index state_size = 0;
-  std::vector<FollowerData> followers;
-  // The distinct decay rates γ of all thresholds: followers and channels
-  // usually share them, and e^{−γt} is then evaluated once per instant.
-  std::vector<double> decay_rates;
-
-  // One RK4 stage of the whole stacked state (see internal::StageStep).
-  template <StageKind kKind>
-  void Stage(SimulationContext::Buffers& c, const double* in, double* out,
-             const StageStep& step) const;
-};
-
-struct SimulationContext::Buffers {
-  VectorXd y;
-  VectorXd acc;               // k1 + 2 k2 + 2 k3 of the current RK4 step
-  VectorXd stage_a, stage_b;  // the stage points y + (h/2) k1, y + (h/2) k2, y + h k3
-  std::vector<FollowerHeld> held;
-  std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
-  std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
-  std::vector<double> decay_time;
-};
 
 SimulationContext::SimulationContext(std::unique_ptr<Buffers> buffers)
     : buffers_(std::move(buffers)) {}
@@ -83,26 +37,6 @@ SimulationContext& SimulationContext::operator=(SimulationContext&&) noexcept = 
 
 namespace {
 
-// ‖x‖ of an Eigen expression, safe for empty vectors.
-template <typename T>
-double Norm(const T& x) {
-  return x.size() == 0 ? 0.0 : x.norm();
-}
-
-// e^{−γ t} for decay rate k of the thresholds (eq:26, eq:26-1-1,
-// eq:26-1-1-1-1), computed at most once per instant t.
-[[gnu::always_inline]] inline double Decay(const Simulator::Impl& s, SimulationContext::Buffers& c,
-                                           int k, double t) {
-  if (c.decay_time[k] != t) {
-    c.decay[k] = std::exp(-s.decay_rates[k] * t);
-    c.decay_time[k] = t;
-  }
-  return c.decay[k];
-}
-
-// The threshold ι e^{−γt} + ῑ, given e^{−γt}.
-double Threshold(double iota, double decay, double floor) { return iota * decay + floor; }
-
 int DecayIndex(std::vector<double>& rates, double gamma) {
   const auto it = std::find(rates.begin(), rates.end(), gamma);
   if (it != rates.end()) return static_cast<int>(it - rates.begin());
@@ -110,9 +44,46 @@ int DecayIndex(std::vector<double>& rates, double gamma) {
   return static_cast<int>(rates.size()) - 1;
 }
 
-}  // namespace
+// The merged grid of all sampling instants: PETM-A at kT, follower i's sensor
+// (PETM-B/C) at p·𝒯^i. Instants are computed as k·period (no accumulation).
+class SamplingGrid {
+ public:
+  SamplingGrid(const Problem& p) : T_(p.design.T), horizon_(p.simulation.horizon) {
+    double smallest = T_;
+    for (const auto& fd : p.design.followers) {
+      Ts_.push_back(fd.Ts);
+      smallest = std::min(smallest, fd.Ts);
+    }
+    p_.assign(Ts_.size(), 0);
+    merge_tol_ = 1e-9 * smallest;
+  }
+  // Advances to the next instant after the current one; false past the horizon.
+  bool Next() {
+    double next = static_cast<double>(k_ + 1) * T_;
+    for (size_t i = 0; i < Ts_.size(); ++i) next = std::min(next, (p_[i] + 1) * Ts_[i]);
+    if (next > horizon_ + merge_tol_) return false;
+    on_a_ = std::abs((k_ + 1) * T_ - next) <= merge_tol_;
+    if (on_a_) ++k_;
+    for (size_t i = 0; i < Ts_.size(); ++i) {
+      if (std::abs((p_[i] + 1) * Ts_[i] - next) <= merge_tol_) ++p_[i];
+    }
+    now_ = next;
+    return true;
+  }
+  double now() const { return now_; }
+  bool on_a() const { return on_a_; }
+  // True when the current instant is on follower i's sensor grid.
+  bool on_sensor(size_t i) const { return std::abs(p_[i] * Ts_[i] - now_) <= merge_tol_; }
 
-namespace {
+ private:
+  double T_, horizon_, merge_tol_ = 0;
+  std::vector<double> Ts_;
+  long k_ = 0;
+  std::vector<long> p_;
+  double now_ = 0;
+  bool on_a_ = false;
+};
+
 
 // The leader's part of an RK4 stage: eq:1, v' = S v, and the stage update
 // written out as in FollowerKernel::Stage. Plain loops, with a compile-time
@@ -165,235 +136,6 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
   }
 }
 
-namespace {
-
-// Ŝ_i' = μ1 Σ_j a_ij (Ŝ_j(t̄_j) − Ŝ_i(t̄_i)) with Ŝ_0 = S (eq:5-1-1).
-void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c) {
-  const MatrixXd& S = s.problem.system.leader.S;
-  for (size_t i = 0; i < s.followers.size(); ++i) {
-    const FollowerData& f = s.followers[i];
-    FollowerHeld& h = c.held[i];
-    h.dS = (-f.degree) * h.S_b;
-    if (f.a_i0 != 0.0) h.dS += S;
-    for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
-    h.dS *= s.problem.design.mu1;
-  }
-}
-
-void RecordEvent(SimulationResult& r, Channel ch, int i, double t, const RunOptions& options,
-                 FollowerHeld& h) {
-  ChannelEvents& ev = r.events[static_cast<int>(ch)];
-  ++ev.counts[i];
-  if (options.record_event_times) ev.times[i].push_back(t);  // capacity reserved
-  const double gap = t - h.last_event[static_cast<int>(ch)];
-  if (!(ev.min_inter_event <= gap)) ev.min_inter_event = gap;
-  h.last_event[static_cast<int>(ch)] = t;
-}
-
-// Reports the first trigger whose threshold is below the round-off level.
-void CheckRoundOff(SimulationResult& r, Channel ch, int i, double t, double threshold,
-                   double noise, FollowerHeld& h) {
-  const int k = static_cast<int>(ch);
-  if (h.warned[k] || threshold >= noise) return;
-  h.warned[k] = true;
-  r.warnings.push_back(RoundOffWarning{ch, i + 1, t, threshold, noise});
-}
-
-// The merged grid of all sampling instants: PETM-A at kT, follower i's sensor
-// (PETM-B/C) at p·𝒯^i. Instants are computed as k·period (no accumulation).
-class SamplingGrid {
- public:
-  SamplingGrid(const Problem& p) : T_(p.design.T), horizon_(p.simulation.horizon) {
-    double smallest = T_;
-    for (const auto& fd : p.design.followers) {
-      Ts_.push_back(fd.Ts);
-      smallest = std::min(smallest, fd.Ts);
-    }
-    p_.assign(Ts_.size(), 0);
-    merge_tol_ = 1e-9 * smallest;
-  }
-  // Advances to the next instant after the current one; false past the horizon.
-  bool Next() {
-    double next = static_cast<double>(k_ + 1) * T_;
-    for (size_t i = 0; i < Ts_.size(); ++i) next = std::min(next, (p_[i] + 1) * Ts_[i]);
-    if (next > horizon_ + merge_tol_) return false;
-    on_a_ = std::abs((k_ + 1) * T_ - next) <= merge_tol_;
-    if (on_a_) ++k_;
-    for (size_t i = 0; i < Ts_.size(); ++i) {
-      if (std::abs((p_[i] + 1) * Ts_[i] - next) <= merge_tol_) ++p_[i];
-    }
-    now_ = next;
-    return true;
-  }
-  double now() const { return now_; }
-  bool on_a() const { return on_a_; }
-  // True when the current instant is on follower i's sensor grid.
-  bool on_sensor(size_t i) const { return std::abs(p_[i] * Ts_[i] - now_) <= merge_tol_; }
-
- private:
-  double T_, horizon_, merge_tol_ = 0;
-  std::vector<double> Ts_;
-  long k_ = 0;
-  std::vector<long> p_;
-  double now_ = 0;
-  bool on_a_ = false;
-};
-
-static_assert(sizeof(Index) == sizeof(std::int64_t));  // StepsPerInterval counts steps
-
-// A count for a message: exact below a million, else 3 digits ("1.5e+301");
-// an overflowed ratio is "more than 1.8e+308".
-std::string Count(double count) {
-  std::ostringstream os;
-  os << std::setprecision(3);
-  if (count < 1e6) {
-    os << static_cast<long long>(count);
-  } else if (std::isfinite(count)) {
-    os << count;
-  } else {
-    os << "more than " << std::numeric_limits<double>::max();
-  }
-  return os.str();
-}
-
-// x rounded down to two significant digits (a suggested setting that is on
-// the safe side of the bound it comes from).
-double FloorTwoDigits(double x) {
-  const double scale = std::pow(10.0, std::floor(std::log10(x)) - 1.0);
-  const double floored = std::floor(x / scale) * scale;
-  return floored > 0 ? floored : x;
-}
-
-// The divergence hint: "" unless the step h is outside RK4's stability
-// region for the fastest mode (then, likely, the step and not the design
-// diverged).
-std::string StepHint(const Problem& problem, double h) {
-  const FastestMode mode = FindFastestMode(problem);
-  if (!std::isfinite(mode.rate) || !(h * mode.rate > kRK4StableRadius)) return "";
-  const double suggestion = FloorTwoDigits(kRK4SafeRadius / mode.rate);
-  std::ostringstream os;
-  os << std::setprecision(3) << "; the RK4 step " << h
-     << " s is too large for the fastest mode (|lambda| = " << mode.rate << " 1/s, " << mode.source
-     << "; RK4 needs h |lambda| < " << kRK4StableRadius << ", here " << h * mode.rate
-     << "): set max_step <= " << std::setprecision(2) << suggestion
-     << " s (--set max_step=" << suggestion << ")";
-  return os.str();
-}
-
-}  // namespace
-
-std::int64_t StepsPerInterval(double dt, double max_step) {
-  const double steps = std::ceil(dt / max_step - 1e-9);
-  if (!(steps >= 1.0)) return 1;
-  // 2^63, the first double that does not convert (a NaN does not either).
-  constexpr double kTooMany = 9223372036854775808.0;
-  if (!(steps < kTooMany)) return std::numeric_limits<std::int64_t>::max();
-  return static_cast<std::int64_t>(steps);
-}
-
-SimulationWork EstimateWork(const Problem& problem) {
-  double finest = problem.design.T;
-  for (const FollowerDesign& follower : problem.design.followers) {
-    finest = std::min(finest, follower.Ts);
-  }
-  const double horizon = problem.simulation.horizon;
-  SimulationWork work;
-  work.sampling_instants = std::floor(horizon / finest + 1e-9);
-  // As a double (StepsPerInterval would saturate at 2^63): the message
-  // reports the true count.
-  work.rk4_steps =
-      std::max(work.sampling_instants, std::ceil(horizon / problem.simulation.max_step - 1e-9));
-  return work;
-}
-
-void CheckWorkLimit(const Problem& problem) {
-  const SimulationWork work = EstimateWork(problem);
-  const double limit = problem.simulation.step_limit;
-  if (!(work.rk4_steps > limit)) return;
-  // The settings that fix the step count: the periods and max_step.
-  struct Setting {
-    double value;
-    std::string path, name;
-  };
-  std::vector<Setting> settings{{problem.design.T, "design.T", "T"}};
-  for (std::size_t i = 0; i < problem.design.followers.size(); ++i) {
-    settings.push_back({problem.design.followers[i].Ts,
-                        "design.followers[" + std::to_string(i) + "].Ts",
-                        "Ts." + std::to_string(i + 1)});
-  }
-  settings.push_back({problem.simulation.max_step, "simulation.max_step", "max_step"});
-  const auto by_value = [](const Setting& a, const Setting& b) { return a.value < b.value; };
-  const Setting& finest = *std::min_element(settings.begin(), settings.end(), by_value);
-  const Setting& coarsest = *std::max_element(settings.begin(), settings.end(), by_value);
-  const double horizon = problem.simulation.horizon;
-  const bool steps_only = finest.name == "max_step";
-  std::ostringstream os;
-  os << std::setprecision(3) << "the run needs " << Count(work.rk4_steps)
-     << (steps_only ? " RK4 steps" : " sampling instants and as many RK4 steps") << " (horizon "
-     << horizon << " s / " << finest.name << " " << finest.value
-     << " s), more than simulation.step_limit = " << Count(limit) << "; ";
-  std::string path;
-  // Too many steps even on the coarsest grid: the horizon is what is too long.
-  if (horizon / coarsest.value > limit) {
-    path = "simulation.horizon";
-    os << "shorten the horizon";
-  } else {
-    path = finest.path;
-    os << "use a larger " << finest.name << " or a shorter horizon";
-  }
-  os << ", or raise the limit (--set step_limit=N)";
-  throw WorkLimitError(path, os.str());
-}
-
-FastestMode FindFastestMode(const Problem& problem) {
-  FastestMode fastest;
-  const auto consider = [&](const MatrixXd& matrix, std::string source) {
-    if (matrix.size() == 0 || !matrix.allFinite()) return;
-    const double rate =
-        Eigen::EigenSolver<MatrixXd>(matrix, false).eigenvalues().cwiseAbs().maxCoeff();
-    if (rate > fastest.rate) fastest = {rate, std::move(source)};
-  };
-  const System& system = problem.system;
-  const MatrixXd& S = system.leader.S;
-  consider(S, "the leader's S");
-  const Index nv = S.rows();
-  const bool x_hat_sees_omega =
-      !problem.design.petm_c || problem.simulation.observer_input == ObserverInput::kOmega;
-  for (std::size_t i = 0; i < system.followers.size() && i < problem.design.followers.size(); ++i) {
-    const FollowerModel& f = system.followers[i];
-    const std::string follower = " of follower " + std::to_string(i + 1);
-    consider(f.A, "A" + follower);
-    if (x_hat_sees_omega) consider(f.A + f.B * problem.design.followers[i].K, "A + B K" + follower);
-    // Ξ = Sᵀ ⊗ J − I ⊗ M (eq:5 as χ̂' = −κ Ξᵀ (Ξ χ̂ − vec W)), M = [A B; C D].
-    const Index rows = f.n() + f.ne(), cols = f.n() + f.m();
-    MatrixXd M(rows, cols);
-    M << f.A, f.B, f.C, f.D;
-    MatrixXd J = MatrixXd::Zero(rows, cols);
-    J.topLeftCorner(f.n(), f.n()).setIdentity();
-    MatrixXd Xi = MatrixXd::Zero(rows * nv, cols * nv);
-    for (Index a = 0; a < nv; ++a) {
-      for (Index b = 0; b < nv; ++b) Xi.block(a * rows, b * cols, rows, cols) = S(b, a) * J;
-      Xi.block(a * rows, a * cols, rows, cols) -= M;
-    }
-    if (!Xi.allFinite()) continue;
-    const double sigma = Eigen::JacobiSVD<MatrixXd>(Xi).singularValues()(0);
-    const double rate = problem.design.kappa * sigma * sigma;
-    if (rate > fastest.rate) {
-      fastest = {rate, "the regulator-solution estimator (kappa sigma_max(Xi)^2)" + follower};
-    }
-  }
-  return fastest;
-}
-
-const char* ChannelName(Channel channel) {
-  switch (channel) {
-    case Channel::kA: return "PETM-A";
-    case Channel::kB: return "PETM-B";
-    case Channel::kC: return "PETM-C";
-  }
-  return "?";
-}
-
 const char* SimulationStatusName(SimulationStatus status) {
   switch (status) {
     case SimulationStatus::kNotRun: return "not run";
@@ -413,9 +155,7 @@ std::string RoundOffWarning::Message() const {
   os << ChannelName(channel) << " follower " << follower << ": from t = " << time
      << " s the threshold (" << threshold << ") is below the round-off level (" << noise
      << "); its triggers from then on are numerical noise (add a floor, e.g. "
-     << (channel == Channel::kA   ? "larger iota or smaller gamma"
-         : channel == Channel::kB ? "iota_psi_bar"
-                                  : "iota_omega_bar")
+     << Info(channel).floor_hint
      << ")";
   return os.str();
 }
@@ -428,9 +168,12 @@ int ChannelEvents::total() const {
 
 std::string SimulationResult::BriefReport() const {
   std::ostringstream os;
-  os << "status " << SimulationStatusName(status) << ", events A/B/C "
-     << channel(Channel::kA).total() << "/" << channel(Channel::kB).total() << "/"
-     << channel(Channel::kC).total() << ", messages " << messages << ", convergence ";
+  os << "status " << SimulationStatusName(status) << ", events";
+  for (const ChannelInfo& info : Channels())
+    os << (info.channel == Channel::kA ? " " : "/") << info.name.substr(info.name.size() - 1);
+  for (const ChannelInfo& info : Channels())
+    os << (info.channel == Channel::kA ? " " : "/") << channel(info.channel).total();
+  os << ", messages " << messages << ", convergence ";
   if (converged()) {
     os << convergence_time << " s";
   } else {
@@ -548,9 +291,6 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   const Index nv = s.nv;
   const int N = static_cast<int>(s.followers.size());
   const bool petm_c = p.design.petm_c;
-  const bool observer_omega = p.simulation.observer_input == ObserverInput::kOmega;
-  const bool and_rule = p.simulation.trigger_rule == TriggerRule::kAnd;
-  const bool output_b = p.simulation.petm_b_signal == PetmBSignal::kOutput;
   const double horizon = p.simulation.horizon;
   const double max_step = p.simulation.max_step;
   const double tol = p.simulation.convergence_tol;
@@ -560,18 +300,18 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   // --- Result buffers, sized up front so the loop never allocates.
   SimulationResult r;
   const SamplingGrid grid0(p);
-  for (int ch = 0; ch < 3; ++ch) {
-    ChannelEvents& ev = r.events[ch];
+  for (const ChannelInfo& info : Channels()) {
+    ChannelEvents& ev = r.events[static_cast<int>(info.channel)];
     ev.counts.assign(N, 0);
     ev.times.resize(N);
     if (options.record_event_times) {
       for (int i = 0; i < N; ++i) {
-        const double period = ch == 0 ? p.design.T : p.design.followers[i].Ts;
+        const double period = ChannelPeriod(info.channel, p.design, i);
         ev.times[i].reserve(static_cast<size_t>(horizon / period) + 2);
       }
     }
   }
-  r.warnings.reserve(3 * N);
+  r.warnings.reserve(static_cast<size_t>(kChannelCount) * N);
   Trajectories& tr = r.trajectories;
   if (options.record_trajectories) {
     // One sample at t = 0 and one per RK4 step: walk the grid once to count.
@@ -611,8 +351,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     Map<MatrixXd> Sh(y.data() + f.layout.off_Sh, nv, nv);
     if (init.S_hat.size() > 0) Sh = init.S_hat;
     FollowerHeld& h = c.held[i];
-    h.last_event[0] = h.last_event[1] = h.last_event[2] = 0.0;
-    h.warned[0] = h.warned[1] = h.warned[2] = false;
+    std::fill(std::begin(h.last_event), std::end(h.last_event), 0.0);
+    std::fill(std::begin(h.warned), std::end(h.warned), false);
   }
   std::fill(c.decay_time.begin(), c.decay_time.end(), kNaN);
 
@@ -623,7 +363,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     h.S_b = Map<const MatrixXd>(y.data() + f.layout.off_Sh, nv, nv);
     y.segment(f.layout.off_vb, nv) = y.segment(f.layout.off_vh, nv);  // v̄_i(0) = v̂_i(0)
   }
-  UpdateObserverSlopes(s, c);
+  internal::UpdateObserverSlopes(s, c);
   for (int i = 0; i < N; ++i) {
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
@@ -748,7 +488,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         // Off the hot path: the run is over.
         r.message = "state exceeded " + std::to_string(options.divergence_limit) +
                     " (or became non-finite) at t = " + std::to_string(t_step) + " s" +
-                    StepHint(p, h_step);
+                    internal::StepHint(p, h_step);
         break;
       }
       evaluate_outputs();
@@ -765,86 +505,15 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     }
     t = t_next;
 
-    // 1) PETM-A (eq:26, eq:9, eq:10-3): decisions of all agents on the
-    //    pre-event states, then the broadcasts.
-    if (grid.on_a()) {
-      bool any = false;
-      for (int i = 0; i < N; ++i) {
-        const FollowerData& f = s.followers[i];
-        FollowerHeld& h = c.held[i];
-        Map<const MatrixXd> Sh(y.data() + f.layout.off_Sh, nv, nv);
-        const auto vh = y.segment(f.layout.off_vh, nv);
-        const auto vb = y.segment(f.layout.off_vb, nv);
-        const double thr_S = Threshold(f.design.iota_S, Decay(s, c, f.decay_S, t), 0.0);
-        const double thr_v = Threshold(f.design.iota_v, Decay(s, c, f.decay_v, t), 0.0);
-        double dS = 0, dv = 0;
-        f.kernel->PetmADistances(y.data(), h, dS, dv);
-        const bool fire_S = dS > thr_S;
-        const bool fire_v = dv > thr_v;
-        const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
-        c.fire_a[i] = fire;
-        if (fire) {
-          any = true;
-          const double noise_S = kRoundOffUlps * kEps * (Sh.norm() + h.S_b.norm());
-          const double noise_v = kRoundOffUlps * kEps * (Norm(vh) + Norm(vb));
-          // The test that fired with a threshold under round-off.
-          if (fire_S && thr_S < noise_S) {
-            CheckRoundOff(r, Channel::kA, i, t, thr_S, noise_S, h);
-          } else if (fire_v && thr_v < noise_v) {
-            CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
-          }
-        }
-      }
-      if (any) {
-        for (int i = 0; i < N; ++i) {
-          if (!c.fire_a[i]) continue;
-          const FollowerData& f = s.followers[i];
-          FollowerHeld& h = c.held[i];
-          h.S_b = Map<const MatrixXd>(y.data() + f.layout.off_Sh, nv, nv);
-          y.segment(f.layout.off_vb, nv) = y.segment(f.layout.off_vh, nv);
-          RecordEvent(r, Channel::kA, i, t, options, h);
-          r.messages += f.out_degree;
-        }
-        UpdateObserverSlopes(s, c);
-      }
-    }
-
-    // 2) Sensor sampling, PETM-B (eq:26-1-1, eq:17-2 / eq:17-2-1 / eq:17-2-2),
-    //    then PETM-C (eq:26-1-1-1).
+    // The channels at t, in the order of the channel table: PETM-A of all
+    // agents, then per follower on its sensor grid PETM-B, the observer
+    // correction and PETM-C (channel_checks.hpp).
+    if (grid.on_a()) internal::CheckPetmA(s, c, t, options, r);
     for (int i = 0; i < N; ++i) {
       if (!grid.on_sensor(i)) continue;
-      const FollowerData& f = s.followers[i];
-      FollowerHeld& h = c.held[i];
-      // ω_i, e_i, y_mi from evaluate_outputs(): PETM-A changed only v̄_i.
-      const VectorXd& u = petm_c ? h.u_held : h.omega;  // left limit
-      f.kernel->Psi(y.data(), h);
-      const double thr_b =
-          Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
-      const double dist_b = output_b ? Norm(h.ym - h.ym_held) : Norm(h.psi - h.psi_held);
-      if (dist_b > thr_b) {
-        const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_held))
-                                      : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_held));
-        CheckRoundOff(r, Channel::kB, i, t, thr_b, noise, h);
-        h.psi_held = h.psi;
-        h.ym_held = h.ym;
-        RecordEvent(r, Channel::kB, i, t, options, h);
-        ++r.messages;
-      }
-      const VectorXd& u_obs = (petm_c && observer_omega) ? h.omega : u;
-      f.kernel->Correction(y.data(), u_obs, h);
-      if (petm_c) {
-        const double thr_c =
-            Threshold(f.design.iota_omega, Decay(s, c, f.decay_omega, t), f.design.iota_omega_bar);
-        if (Norm(h.omega - h.u_held) > thr_c) {
-          CheckRoundOff(r, Channel::kC, i, t, thr_c,
-                        kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_held)), h);
-          h.u_held = h.omega;
-          RecordEvent(r, Channel::kC, i, t, options, h);
-          ++r.messages;
-          // The metrics see the new input (‖u_i‖², and e_i, y_mi through D_i, Dm_i).
-          f.kernel->Outputs(y.data(), h.u_held, h);
-        }
-      }
+      internal::CheckPetmB(s, c, i, t, options, r);
+      internal::CorrectObserver(s, c, i);
+      if (petm_c) internal::CheckPetmC(s, c, i, t, options, r);
     }
     if (r.messages > options.message_limit && !r.scope_exit.out())
       r.scope_exit = {ScopeExitReason::kMessages, t, r.messages, prev_max_e, conv_candidate};

@@ -6,16 +6,17 @@
 #include <random>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::objectives {
 namespace {
 
-const char* const kChannelSuffix[3] = {"a", "b", "c"};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double NotConvergedTime(const Problem& problem, const MetricsOptions& options) {
-  return std::isnan(options.not_converged_time) ? 2.0 * problem.simulation.horizon
-                                                : options.not_converged_time;
+double NotConvergedPenalty(const Problem& problem, const MetricsOptions& options) {
+  return std::isnan(options.not_converged_penalty) ? 2.0 * problem.simulation.horizon
+                                                   : options.not_converged_penalty;
 }
 
 // U(−1, 1) from a 64-bit engine without std::uniform_real_distribution, whose
@@ -47,9 +48,9 @@ const char* EvaluationStatusName(EvaluationStatus status) {
 int Severity(EvaluationStatus status) { return static_cast<int>(status); }
 
 bool MetricsOptions::IsValid(std::string* error) const {
-  if (!(std::isnan(not_converged_time) ||
-        (std::isfinite(not_converged_time) && not_converged_time > 0.0))) {
-    *error = "not_converged_time must be NaN (2 x horizon) or a positive number";
+  if (!(std::isnan(not_converged_penalty) ||
+        (std::isfinite(not_converged_penalty) && not_converged_penalty > 0.0))) {
+    *error = "not_converged_penalty must be NaN (2 x horizon) or a positive number";
     return false;
   }
   if (!(std::isfinite(failure_value) && failure_value > 0.0)) {
@@ -60,44 +61,40 @@ bool MetricsOptions::IsValid(std::string* error) const {
 }
 
 const std::vector<std::string>& MetricNames() {
-  static const std::vector<std::string> names = {"events_a",
-                                                 "events_b",
-                                                 "events_c",
-                                                 "events_total",
-                                                 "messages",
-                                                 "convergence_time",
-                                                 "iae",
-                                                 "ise",
-                                                 "final_error",
-                                                 "max_error",
-                                                 "control_effort",
-                                                 "min_inter_event_a",
-                                                 "min_inter_event_b",
-                                                 "min_inter_event_c",
-                                                 "margin_T",
-                                                 "margin_Ts",
-                                                 "certified",
-                                                 "phi8_max",
-                                                 "decay_rate",
-                                                 "ultimate_bound"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const MetricName& n : ExpandMetricNames(0, false))
+      if (n.definition->source != MetricSource::kScope) out.push_back(n.name);
+    return out;
+  }();
   return names;
 }
 
 bool IsMetricName(const std::string& name, int followers) {
-  const auto& names = MetricNames();
-  if (std::find(names.begin(), names.end(), name) != names.end()) return true;
-  for (const char* c : kChannelSuffix) {
-    const std::string prefix = std::string("events_") + c + ".";
-    if (name.rfind(prefix, 0) == 0) {
-      const std::string rest = name.substr(prefix.size());
-      if (rest.empty() || rest.size() > 4 ||
-          !std::all_of(rest.begin(), rest.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
-        return false;
-      const int i = std::stoi(rest);
-      return i >= 1 && i <= followers;
-    }
+  const MetricName n = ParseMetricName(name, followers);
+  return n.definition != nullptr && n.definition->source != MetricSource::kScope;
+}
+
+double ObjectiveValue(const Evaluation& evaluation, const std::string& name,
+                      const Problem& problem, const MetricsOptions& options) {
+  const auto it = evaluation.metrics.find(name);
+  const double value = it == evaluation.metrics.end() ? kNaN : it->second;
+  if (!std::isnan(value)) return value;
+  const MetricDefinition* d = ParseMetricName(name).definition;
+  const bool higher_is_better = d != nullptr && d->better == MetricBetter::kHigher;
+  const double worst = higher_is_better ? -options.failure_value : options.failure_value;
+  if (Severity(evaluation.status) >= Severity(EvaluationStatus::kDiverged) || d == nullptr)
+    return worst;
+  switch (d->undefined) {
+    case MetricUndefined::kNotConverged:
+      return NotConvergedPenalty(problem, options);
+    case MetricUndefined::kNoTrigger:
+      return problem.simulation.horizon;  // no two events within the horizon
+    case MetricUndefined::kNever:
+    case MetricUndefined::kNoBound:
+      break;
   }
-  return false;
+  return worst;
 }
 
 MetricValues TheoryMargins(const Problem& problem) {
@@ -125,18 +122,16 @@ MetricValues TheoryMargins(const Problem& problem) {
 }
 
 Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std::string reason,
-                            const MetricsOptions& options) {
+                            const MetricsOptions&) {
+  // A failed run measured nothing: every metric is undefined (the search's
+  // penalty is ObjectiveValue's), the certificate entries say "no".
   Evaluation e;
   e.status = status;
   e.reason = std::move(reason);
-  for (const std::string& name : MetricNames()) e.metrics[name] = options.failure_value;
+  for (const MetricName& n : ExpandMetricNames(problem.system.N(), true))
+    if (n.definition->source != MetricSource::kScope) e.metrics[n.name] = kNaN;
   e.metrics["certified"] = 0.0;
-  e.metrics["margin_T"] = e.metrics["margin_Ts"] = -1.0;
-  e.metrics["decay_rate"] = 0.0;
-  for (int c = 0; c < 3; ++c)
-    for (int i = 1; i <= problem.system.N(); ++i)
-      e.metrics[std::string("events_") + kChannelSuffix[c] + "." + std::to_string(i)] =
-          options.failure_value;
+  e.metrics["margin_T"] = e.metrics["margin_Ts"] = e.metrics["phi8_max"] = -1.0;
   return e;
 }
 
@@ -155,34 +150,17 @@ Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result
   }
   Evaluation e;
   MetricValues& m = e.metrics;
-  int total = 0;
-  for (int c = 0; c < 3; ++c) {
-    const ChannelEvents& ev = result.events[c];
-    const int count = ev.total();
-    total += count;
-    m[std::string("events_") + kChannelSuffix[c]] = count;
-    for (int i = 0; i < problem.system.N(); ++i) {
-      const int ci = i < static_cast<int>(ev.counts.size()) ? ev.counts[i] : 0;
-      m[std::string("events_") + kChannelSuffix[c] + "." + std::to_string(i + 1)] = ci;
-    }
-    // No trigger at all: the guaranteed interval is the whole horizon.
-    m[std::string("min_inter_event_") + kChannelSuffix[c]] =
-        std::isnan(ev.min_inter_event) ? problem.simulation.horizon : ev.min_inter_event;
+  bool finite = true;  // a metric that is always defined is finite, or the run diverged
+  for (const MetricName& n : ExpandMetricNames(problem.system.N(), true)) {
+    const MetricDefinition& d = *n.definition;
+    if (d.source != MetricSource::kSimulation) continue;
+    const double v = d.compute(problem, result, n.channel, n.follower);
+    m[n.name] = std::isfinite(v) ? v : kNaN;
+    finite = finite && (std::isfinite(v) || d.undefined != MetricUndefined::kNever);
   }
-  m["events_total"] = total;
-  m["messages"] = result.messages;
-  m["convergence_time"] =
-      result.converged() ? result.convergence_time : NotConvergedTime(problem, options);
-  m["iae"] = result.iae;
-  m["ise"] = result.ise;
-  m["final_error"] = result.final_error;
-  m["max_error"] = result.max_error;
-  m["control_effort"] = result.control_effort;
   if (options.theory_margins) {
     for (const auto& [k, v] : TheoryMargins(problem)) m[k] = v;
   }
-  bool finite = true;
-  for (const auto& [k, v] : m) finite = finite && std::isfinite(v);
   if (!finite) {
     return FailedEvaluation(problem, EvaluationStatus::kDiverged, "non-finite metric", options);
   }
@@ -260,26 +238,40 @@ Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggr
     }
   }
   for (const auto& [name, first] : evaluations.front().metrics) {
-    if (name == "margin_T" || name == "margin_Ts" || name == "certified" || name == "phi8_max") {
+    const MetricDefinition* d = ParseMetricName(name).definition;
+    // The certificate does not depend on the scenario.
+    if (d == nullptr || d->source == MetricSource::kTheory) {
       out.metrics[name] = first;
       continue;
     }
-    // "max" is the worst case: the largest value, except for minimum
-    // inter-event times and decay rates, where smaller is worse.
-    const bool smaller_is_worse = name.rfind("min_inter_event", 0) == 0 || name == "decay_rate";
+    // "max" is the worst case: the largest value, or the smallest where
+    // higher is better. An undefined value is the worst case when it means
+    // "not converged" and no information when it means "no trigger".
+    const bool higher_is_better = d->better == MetricBetter::kHigher;
+    const bool undefined_is_worst = d->undefined != MetricUndefined::kNoTrigger;
     double acc = aggregate == Aggregate::kMax
-                     ? (smaller_is_worse ? 1.0 : -1.0) * std::numeric_limits<double>::infinity()
+                     ? (higher_is_better ? 1.0 : -1.0) * std::numeric_limits<double>::infinity()
                      : 0.0;
+    bool any_defined = false, any_undefined = false;
     for (const Evaluation& e : evaluations) {
       const auto it = e.metrics.find(name);
       const double v = it == e.metrics.end() ? first : it->second;
+      if (std::isnan(v)) {
+        any_undefined = true;
+        continue;
+      }
+      any_defined = true;
       if (aggregate == Aggregate::kMean) {
         acc += v;
       } else {
-        acc = smaller_is_worse ? std::min(acc, v) : std::max(acc, v);
+        acc = higher_is_better ? std::min(acc, v) : std::max(acc, v);
       }
     }
-    out.metrics[name] = aggregate == Aggregate::kMax ? acc : acc / evaluations.size();
+    double value = aggregate == Aggregate::kMax ? acc : acc / evaluations.size();
+    // The mean of a set with an undefined member is undefined.
+    if (!any_defined || (any_undefined && (undefined_is_worst || aggregate == Aggregate::kMean)))
+      value = kNaN;
+    out.metrics[name] = value;
   }
   return out;
 }

@@ -4,38 +4,17 @@
 #include <cctype>
 #include <utility>
 
+#include "petune/core/metric_table.hpp"
+
 namespace petune::objectives {
 namespace {
 
 using Entry = std::pair<std::string_view, std::string_view>;
 
-// Exact names: metrics, design numbers, parameterisations, file columns.
-constexpr std::array<Entry, 63> kUnits{{
-    {"messages", "count"},
-    {"events_a", "count"},
-    {"events_b", "count"},
-    {"events_c", "count"},
-    {"events_total", "count"},
-    {"convergence_time", "s"},
-    {"final_error", "output"},
-    {"max_error", "output"},
-    {"iae", "output*s"},
-    {"ise", "output^2*s"},
-    {"control_effort", "input^2*s"},
-    {"min_inter_event", "s"},
-    {"min_inter_event_a", "s"},
-    {"min_inter_event_b", "s"},
-    {"min_inter_event_c", "s"},
-    {"decay_rate", "1/s"},
-    {"ultimate_bound", "output"},
-    {"phi8_max", "output"},
-    {"certified", "1"},
-    {"margin_T", "1"},
-    {"margin_Ts", "1"},
-    {"scope_exit_time", "s"},
-    {"scope_exit_messages", "count"},
-    {"scope_exit_error", "output"},
-    {"scope_exit_convergence", "s"},
+// Exact names: design numbers, parameterisations, file columns (metrics are
+// the metric table's).
+constexpr std::array<Entry, 39> kUnits{{
+    {"min_inter_event", "s"},  // the family of min_inter_event_<channel>
     // Design numbers (eq:5, eq:9, eq:17-2, eq:26-1-1-1) and periods.
     {"mu1", "1"},
     {"mu2", "1"},
@@ -96,6 +75,9 @@ bool AllDigits(std::string_view s) {
 }  // namespace
 
 std::string UnitOf(std::string_view name) {
+  // Metrics, from the metric table (per-channel and per-follower names too).
+  if (const MetricDefinition* d = ParseMetricName(name).definition; d != nullptr)
+    return std::string(d->unit);
   for (const auto& [key, unit] : kUnits)
     if (key == name) return std::string(unit);
   for (const auto& [key, unit] : kHypervolume)

@@ -29,29 +29,55 @@ TEST(Metrics, PaperExampleCountsAndMargins) {
     EXPECT_TRUE(std::isfinite(e.metrics.at(name))) << name;
 }
 
-TEST(Metrics, NotConvergedIsPenalisedNotACrash) {
+TEST(Metrics, NotConvergedIsUndefinedAndPenalisedAsSuch) {
   Problem p = PaperExampleProblem();
   p.simulation.horizon = 1.0;  // far too short to converge
   const Evaluation e = EvaluateResult(p, Simulate(p, RunOptions{false, false}));
   EXPECT_EQ(e.status, EvaluationStatus::kNotConverged);
   EXPECT_FALSE(e.reason.empty());
-  EXPECT_EQ(e.metrics.at("convergence_time"), 2.0);  // 2 x horizon
+  // The metric says what was measured: nothing; the search's penalty is
+  // 2 x horizon by default, or the spec's not_converged_penalty.
+  EXPECT_TRUE(std::isnan(e.metrics.at("convergence_time")));
   MetricsOptions o;
-  o.not_converged_time = 99;
-  EXPECT_EQ(
-      EvaluateResult(p, Simulate(p, RunOptions{false, false}), o).metrics.at("convergence_time"),
-      99);
+  EXPECT_EQ(ObjectiveValue(e, "convergence_time", p, o), 2.0);
+  o.not_converged_penalty = 99;
+  EXPECT_EQ(ObjectiveValue(e, "convergence_time", p, o), 99);
+  // A defined metric is its own objective value.
+  EXPECT_EQ(ObjectiveValue(e, "messages", p, o), e.metrics.at("messages"));
 }
 
-TEST(Metrics, DivergedIsPenalised) {
+TEST(Metrics, NoTriggerIsUndefinedAndAtLeastTheHorizonForTheSearch) {
   Problem p = PaperExampleProblem();
-  for (FollowerDesign& d : p.design.followers)
-    d.K = Eigen::MatrixXd::Constant(1, 2, 5.0);  // unstable
-  const SimulationResult r = Simulate(p, RunOptions{false, false, 1e3});
-  const Evaluation e = EvaluateResult(p, r);
-  EXPECT_EQ(e.status, EvaluationStatus::kDiverged);
-  EXPECT_EQ(e.metrics.at("messages"), MetricsOptions{}.failure_value);
-  EXPECT_EQ(e.metrics.at("certified"), 0.0);
+  for (FollowerDesign& d : p.design.followers) {  // a PETM-B threshold that never falls
+    d.iota_psi = 1e6;
+    d.gamma_psi = 1e-3;
+  }
+  const Evaluation e = EvaluateResult(p, Simulate(p, RunOptions{false, false}));
+  EXPECT_EQ(e.metrics.at("events_b"), 0);
+  EXPECT_TRUE(std::isnan(e.metrics.at("min_inter_event_b")));
+  EXPECT_TRUE(std::isnan(e.metrics.at("min_inter_event_c")));  // PETM-C is off
+  EXPECT_EQ(e.metrics.at("events_c"), 0);                      // ... and has no trigger
+  EXPECT_EQ(ObjectiveValue(e, "min_inter_event_b", p, {}), p.simulation.horizon);
+}
+
+TEST(Metrics, WorstCaseOverScenariosFollowsTheTable) {
+  Evaluation converged, not_converged, no_trigger;
+  converged.status = not_converged.status = no_trigger.status = EvaluationStatus::kOk;
+  converged.metrics = {{"convergence_time", 3.0}, {"min_inter_event_b", 0.2}, {"margin_T", 0.5}};
+  not_converged.metrics = {{"convergence_time", std::nan("")}, {"min_inter_event_b", 0.1},
+                           {"margin_T", 0.9}};
+  no_trigger.metrics = {{"convergence_time", 5.0}, {"min_inter_event_b", std::nan("")},
+                        {"margin_T", 0.9}};
+  const Evaluation a = AggregateEvaluations({converged, no_trigger}, Aggregate::kMax);
+  EXPECT_EQ(a.metrics.at("convergence_time"), 5.0);   // lower is better: the largest
+  EXPECT_EQ(a.metrics.at("min_inter_event_b"), 0.2);  // higher is better; no trigger is no worse
+  EXPECT_EQ(a.metrics.at("margin_T"), 0.5);           // the certificate: the first scenario's
+  const Evaluation b = AggregateEvaluations({converged, not_converged}, Aggregate::kMax);
+  EXPECT_TRUE(std::isnan(b.metrics.at("convergence_time")));  // one not converged: not converged
+  EXPECT_EQ(b.metrics.at("min_inter_event_b"), 0.1);
+  const Evaluation m = AggregateEvaluations({converged, no_trigger}, Aggregate::kMean);
+  EXPECT_EQ(m.metrics.at("convergence_time"), 4.0);
+  EXPECT_TRUE(std::isnan(m.metrics.at("min_inter_event_b")));
 }
 
 TEST(Metrics, NamesAreKnown) {

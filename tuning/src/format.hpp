@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "petune/core/metric_table.hpp"
 #include "petune/objectives/metrics.hpp"
 
 namespace petune::tuning::internal {
@@ -41,8 +42,10 @@ inline nlohmann::json MetricsJson(const objectives::MetricValues& metrics) {
 // The certificate entries of a metrics object: margin_T, margin_Ts, ..., certified.
 inline nlohmann::json CertificateMargins(const nlohmann::json& metrics) {
   nlohmann::json margins = nlohmann::json::object();
-  for (const auto& [k, v] : metrics.items())
-    if (k.rfind("margin", 0) == 0 || k == "certified") margins[k] = v;
+  for (const auto& [k, v] : metrics.items()) {
+    const MetricDefinition* d = ParseMetricName(k).definition;
+    if (d != nullptr && d->certificate) margins[k] = v;
+  }
   return margins;
 }
 

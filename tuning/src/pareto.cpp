@@ -263,7 +263,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.baseline = internal::EvaluateStart(problem, spec);
   {
     const SimulationProblem plain(problem, spec, s.baseline.metrics);
-    const Vector f = plain.FitnessFromMetrics(s.baseline.metrics);
+    const Vector f = plain.Fitness(s.baseline);
     s.baseline_objectives.assign(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(nobj));
   }
   // Reference points (docs/pareto.md): the given one (spec or --reference),

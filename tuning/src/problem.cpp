@@ -21,10 +21,6 @@ using objectives::EvaluationStatus;
 // sampling periods (T_fraction) does not change the residual count.
 constexpr std::size_t kResidualSamples = 400;
 
-double Metric(const objectives::MetricValues& m, const std::string& name) {
-  const auto it = m.find(name);
-  return it == m.end() ? 0.0 : it->second;
-}
 
 // r_k = √(h Σ_i ‖e_i(t_k)‖²) on a uniform grid: Σ r_k² ≈ ISE.
 Vector IseResiduals(const SimulationResult& r, double horizon) {
@@ -82,10 +78,14 @@ SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec
     : scope_(std::move(scope)), space_(base, spec.parameters), spec_(spec) {
   for (const Constraint& c : spec_.objective.constraints) {
     if (c.baseline) {
-      const auto it = baseline.find(c.metric);
-      if (it == baseline.end())
+      if (baseline.find(c.metric) == baseline.end())
         throw InputError("objective.constraints", "no baseline value of '" + c.metric + "'");
-      limits_.push_back(it->second);
+      // The baseline's value as the search sees it (an undefined
+      // min_inter_event of a start without triggers is the horizon).
+      Evaluation start;
+      start.status = EvaluationStatus::kOk;
+      start.metrics = baseline;
+      limits_.push_back(objectives::ObjectiveValue(start, c.metric, base, spec.metrics));
     } else {
       limits_.push_back(c.limit);
     }
@@ -113,7 +113,11 @@ std::pair<Vector, Vector> SimulationProblem::get_bounds() const {
   return {space_.lower(), space_.upper()};
 }
 
-Vector SimulationProblem::FitnessFromMetrics(const objectives::MetricValues& m) const {
+double SimulationProblem::Metric(const Evaluation& e, const std::string& name) const {
+  return objectives::ObjectiveValue(e, name, space_.base(), spec_.metrics);
+}
+
+Vector SimulationProblem::Fitness(const Evaluation& m) const {
   Vector f;
   if (spec_.objective.objectives.empty()) {
     double objective = 0.0;
@@ -209,7 +213,7 @@ void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon
   if (e.status != EvaluationStatus::kOk || scope_.objective_limits.empty()) return;
   for (std::size_t k = 0; k < scope_.objective_limits.size(); ++k) {
     const std::string& name = spec_.objective.objectives.at(k);
-    if (Metric(e.metrics, name) > scope_.objective_limits[k]) {
+    if (Metric(e, name) > scope_.objective_limits[k]) {
       e.status = EvaluationStatus::kOutOfScope;
       e.reason = "out of scope: " + name + " above " + std::to_string(scope_.objective_limits[k]);
       e.metrics["scope_exit_time"] = horizon;
@@ -260,14 +264,14 @@ EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {
   } catch (const std::exception& e) {
     d.evaluation = objectives::FailedEvaluation(space_.base(), EvaluationStatus::kInvalid, e.what(),
                                                 spec_.metrics);
-    d.fitness = FitnessFromMetrics(d.evaluation.metrics);
+    d.fitness = Fitness(d.evaluation);
     if (residual_count_ > 0)
       d.residuals.assign(residual_count_, std::sqrt(spec_.metrics.failure_value / residual_count_));
     if (residual_count_ > 0) d.fitness[0] = 0.5 * spec_.metrics.failure_value;
     return d;
   }
   d.evaluation = EvaluateProblem(problem, residual_count_ > 0 ? &d.residuals : nullptr);
-  d.fitness = FitnessFromMetrics(d.evaluation.metrics);
+  d.fitness = Fitness(d.evaluation);
   PlaceOutOfScope(d);
   if (residual_count_ > 0) {
     double s = 0.0;

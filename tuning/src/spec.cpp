@@ -8,6 +8,7 @@
 #include "format.hpp"
 #include "methods.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "petune/io/parameters.hpp"
 #include "petune/tuning/pareto.hpp"
 
@@ -380,8 +381,10 @@ std::vector<std::string> ObjectiveSpec::Metrics() const {
 
 bool TuningSpec::NeedsTrajectories() const {
   if (method.name == "ceres") return true;
-  for (const std::string& m : objective.Metrics())
-    if (m == "decay_rate" || m == "ultimate_bound") return true;
+  for (const std::string& m : objective.Metrics()) {
+    const MetricDefinition* d = ParseMetricName(m).definition;
+    if (d != nullptr && d->source == MetricSource::kFit) return true;
+  }
   return false;
 }
 
@@ -415,10 +418,11 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
     spec.scenarios = ParseScenarios(document["scenarios"], spec.seed);
   if (document.contains("metrics")) {
     const json& m = document["metrics"];
-    CheckKeys(m, "metrics", {"not_converged_time", "failure_value"});
-    if (m.contains("not_converged_time"))
-      spec.metrics.not_converged_time =
-          Number(m["not_converged_time"], "metrics.not_converged_time");
+    // not_converged_time: the name of not_converged_penalty before petune 0.5.
+    CheckKeys(m, "metrics", {"not_converged_penalty", "not_converged_time", "failure_value"});
+    for (const char* key : {"not_converged_penalty", "not_converged_time"})
+      if (m.contains(key))
+        spec.metrics.not_converged_penalty = Number(m[key], std::string("metrics.") + key);
     if (m.contains("failure_value"))
       spec.metrics.failure_value = Number(m["failure_value"], "metrics.failure_value");
     std::string error;

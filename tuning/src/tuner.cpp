@@ -8,6 +8,7 @@
 
 #include "format.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
@@ -68,7 +69,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   SimulationProblem sp(problem, spec, s.baseline.metrics);
   sp.set_cancel(options.cancel);
   s.limits = sp.limits();
-  s.baseline_fitness = sp.FitnessFromMetrics(s.baseline.metrics);
+  s.baseline_fitness = sp.Fitness(s.baseline);
   s.variable_names = sp.space().names();
 
   const json meta = {{"spec", internal::JournalSpec(spec)},
@@ -221,11 +222,20 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
        << (k < s.best_external.size() ? Fmt(s.best_external[k]) : "-") << " |\n";
   os << "\n## Best design against the starting design\n\n| metric | start | best "
         "|\n|---|---|---|\n";
-  for (const char* m :
-       {"messages", "events_a", "events_b", "events_c", "convergence_time", "final_error", "iae",
-        "ise", "control_effort", "margin_T", "margin_Ts", "certified"})
-    os << "| `" << m << "` | " << Fmt(MetricOrNaN(s.baseline.metrics, m)) << " | "
-       << Fmt(MetricOrNaN(s.best.metrics, m)) << " |\n";
+  // Every metric of the table both runs have (not the per-follower counts);
+  // an undefined one (not converged, no trigger) says so.
+  const auto cell = [](const objectives::MetricValues& m, const std::string& name) {
+    const double v = MetricOrNaN(m, name);
+    return std::isnan(v) ? std::string("undefined") : Fmt(v);
+  };
+  for (const MetricName& m : ExpandMetricNames(0, false)) {
+    const MetricSource source = m.definition->source;
+    if ((source != MetricSource::kSimulation && source != MetricSource::kTheory) ||
+        s.baseline.metrics.count(m.name) == 0 || s.best.metrics.count(m.name) == 0)
+      continue;
+    os << "| `" << m.name << "` | " << cell(s.baseline.metrics, m.name) << " | "
+       << cell(s.best.metrics, m.name) << " |\n";
+  }
   os << "\nBaseline status: " << objectives::EvaluationStatusName(s.baseline.status)
      << "; best status: " << objectives::EvaluationStatusName(s.best.status) << "\n\n";
   os << "## Certificate of the best design\n\n";

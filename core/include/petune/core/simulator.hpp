@@ -26,12 +26,10 @@
 #include <utility>
 #include <vector>
 
+#include "petune/core/channels.hpp"
 #include "petune/core/model.hpp"
 
 namespace petune {
-
-enum class Channel { kA = 0, kB = 1, kC = 2 };  // PETM-A, PETM-B, PETM-C
-const char* ChannelName(Channel channel);       // "PETM-A", ...
 
 enum class SimulationStatus {
   kNotRun,     // Summary not filled yet
@@ -97,7 +95,7 @@ struct SimulationResult {
   std::string message;
   double end_time = 0.0;
 
-  std::array<ChannelEvents, 3> events;  // indexed by Channel
+  std::array<ChannelEvents, kChannelCount> events;  // indexed by Channel
   int messages = 0;  // PETM-A broadcasts x out-degree + PETM-B + PETM-C (Table 1)
 
   // Metrics on the RK4 step grid. NaN convergence_time = not converged.

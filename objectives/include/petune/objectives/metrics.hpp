@@ -1,8 +1,10 @@
-// Named metrics of one simulation (DESIGN.md §3) and their robust
-// aggregation over a scenario set. Every metric has a stable name that specs,
-// journals and exports use; a failed run (not converged, diverged, a design
-// the theory rejects) yields defined, penalised values and a status with the
-// reason, never an exception.
+// Named metrics of one simulation (docs/design.md §3; the names, units and
+// rules are the rows of petune/core/metric_table.hpp) and their robust
+// aggregation over a scenario set. A metric is what it measures, or NaN when
+// it is undefined (not converged, no trigger, a failed run); a failed run
+// (diverged, a design the theory rejects) yields a status with the reason,
+// never an exception. What a search uses for an undefined metric is a
+// penalty, ObjectiveValue below.
 #pragma once
 
 #include <cstdint>
@@ -33,11 +35,13 @@ const char* EvaluationStatusName(EvaluationStatus status);  // "ok", "not_conver
 int Severity(EvaluationStatus status);
 
 struct MetricsOptions {
-  // Value of convergence_time when the run did not converge: 2 x horizon
-  // when NaN (default), so that it is worse than any converged run.
-  double not_converged_time = std::numeric_limits<double>::quiet_NaN();
-  // Value of every metric of a diverged / uncertified / invalid run
-  // (communication, errors, times): far worse than any completed run.
+  // The penalty a search uses for convergence_time when the run did not
+  // converge (the metric itself is undefined): 2 x horizon when NaN
+  // (default), so that it is worse than any converged run.
+  double not_converged_penalty = std::numeric_limits<double>::quiet_NaN();
+  // The penalty a search uses for every undefined metric of a diverged /
+  // uncertified / invalid run: far worse than any completed run (its
+  // negative where higher is better).
   double failure_value = 1e9;
   // Compute the theory margins (margin_T, margin_Ts, certified, phi8_max).
   bool theory_margins = true;
@@ -45,7 +49,8 @@ struct MetricsOptions {
   bool IsValid(std::string* error) const;
 };
 
-// The stable metric names (per-follower counts "events_a.1" ... come on top).
+// The stable metric names a spec may use (per-follower counts "events_a.1"
+// ... come on top), from the metric table.
 const std::vector<std::string>& MetricNames();
 bool IsMetricName(const std::string& name, int followers);
 
@@ -62,9 +67,18 @@ struct Evaluation {
 // its partial metrics are no evaluation.
 Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result,
                           const MetricsOptions& options = {});
-// Every metric set to the failure value, with the given status and reason.
+// A failed evaluation: every metric undefined (NaN), certified 0 and the
+// margins −1, with the given status and reason.
 Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std::string reason,
                             const MetricsOptions& options = {});
+
+// The value a search uses for metric `name` of `evaluation`: the metric when
+// it is defined; else, for a failed run (diverged, uncertified, invalid) the
+// penalty options.failure_value (−failure_value where higher is better); for
+// a run that did not converge the not_converged_penalty (convergence_time);
+// without any trigger the horizon (min_inter_event_*: no two events in it).
+double ObjectiveValue(const Evaluation& evaluation, const std::string& name,
+                      const Problem& problem, const MetricsOptions& options);
 
 // Theory margins of a design: margin_T = 1 − T/T_max, margin_Ts = min_i
 // (1 − 𝒯^i/𝒯^i_max), certified (1 or 0), phi8_max (PETM-C on). A margin is
@@ -74,8 +88,9 @@ MetricValues TheoryMargins(const Problem& problem);
 // ---------------------------------------------------------------------------
 // Robust variants: perturbed initial conditions and leader states.
 
-// kMax: the worst case (largest value; smallest for min_inter_event_* and
-// decay_rate). kMean: the mean.
+// kMax: the worst case (largest value; smallest where higher is better, by
+// the metric table; "not converged" in any scenario is not converged).
+// kMean: the mean (undefined when a scenario's value is).
 enum class Aggregate { kMax, kMean };
 
 struct ScenarioOptions {

@@ -99,8 +99,11 @@ class SimulationProblem final : public TuningProblem {
   Problem DesignAt(const Vector& x) const;
   // The metrics of one explicit problem (the same pipeline as Evaluate).
   objectives::Evaluation EvaluateProblem(const Problem& problem, Vector* residuals = nullptr) const;
-  // fitness from metrics (objective(s), normalised constraints).
-  Vector FitnessFromMetrics(const objectives::MetricValues& metrics) const;
+  // The fitness of an evaluation (objective(s), normalised constraints),
+  // undefined metrics replaced by their penalties (objectives::ObjectiveValue).
+  Vector Fitness(const objectives::Evaluation& evaluation) const;
+  // One metric as the search sees it (objectives::ObjectiveValue).
+  double Metric(const objectives::Evaluation& evaluation, const std::string& name) const;
 
   const ParameterSpace& space() const { return space_; }
   const TuningSpec& spec() const { return spec_; }

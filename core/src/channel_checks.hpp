@@ -1,0 +1,34 @@
+// Private to petune::core: the decisions of each trigger channel at one
+// sampling instant (the rows of petune/core/channels.hpp), called by the
+// integration loop of simulator.cpp in the table's order (docs/design.md §1):
+// PETM-A of all agents on the pre-event states, then, per follower on its
+// sensor grid, PETM-B, the observer correction and PETM-C.
+#pragma once
+
+#include "simulator_impl.hpp"
+
+namespace petune::internal {
+
+// PETM-A (eq:26, eq:9, eq:10-3) at t: every agent decides on the pre-event
+// states, then the agents that fired broadcast Ŝ_i, v̂_i (out-degree messages
+// each) and the observers' slopes are updated.
+void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
+                const RunOptions& options, SimulationResult& r);
+
+// PETM-B of follower i (eq:26-1-1, eq:17-2 / eq:17-2-1 / eq:17-2-2) at one of
+// its sensor instants t, on ψ_i (or y_mi) of the outputs just evaluated.
+void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
+                const RunOptions& options, SimulationResult& r);
+
+// The observer correction of eq:11 held on the next sensor interval, from the
+// signal PETM-B holds and the input the observer sees (the applied u_i, or ω_i
+// with observer_input = omega).
+void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, int i);
+
+// PETM-C of follower i (eq:26-1-1-1, eq:26-1-1-1-1) at t: ω_i against the
+// held actuator value; on a trigger the actuator takes ω_i and the outputs
+// are re-evaluated with the new input.
+void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
+                const RunOptions& options, SimulationResult& r);
+
+}  // namespace petune::internal
