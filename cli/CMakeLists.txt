@@ -12,7 +12,27 @@ add_executable(petune
   design_command.cpp
   plot_command.cpp
   plots.cpp
+  usage.cpp
+  shell_docs.cpp
 )
 target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::theory petune::core CLI11::CLI11
                       petune_warnings)
 target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}")
+
+# The bash completion script and the man page, generated from the command
+# definitions of the executable just built (`petune --generate KIND`);
+# installed by cmake/install.cmake, read by tests/cli/test_cli_usage.cpp.
+set(PETUNE_BASH_COMPLETION ${CMAKE_CURRENT_BINARY_DIR}/petune.bash)
+set(PETUNE_MAN_PAGE ${CMAKE_CURRENT_BINARY_DIR}/petune.1)
+set(PETUNE_BASH_COMPLETION ${PETUNE_BASH_COMPLETION} PARENT_SCOPE)
+set(PETUNE_MAN_PAGE ${PETUNE_MAN_PAGE} PARENT_SCOPE)
+add_custom_command(
+  OUTPUT ${PETUNE_BASH_COMPLETION} ${PETUNE_MAN_PAGE}
+  COMMAND ${CMAKE_COMMAND} -DPETUNE_EXE=$<TARGET_FILE:petune> -DKIND=bash-completion
+          -DOUTPUT=${PETUNE_BASH_COMPLETION} -P ${CMAKE_CURRENT_SOURCE_DIR}/generate.cmake
+  COMMAND ${CMAKE_COMMAND} -DPETUNE_EXE=$<TARGET_FILE:petune> -DKIND=man
+          -DOUTPUT=${PETUNE_MAN_PAGE} -P ${CMAKE_CURRENT_SOURCE_DIR}/generate.cmake
+  DEPENDS petune ${CMAKE_CURRENT_SOURCE_DIR}/generate.cmake
+  COMMENT "Generating petune's bash completion and man page"
+  VERBATIM)
+add_custom_target(petune_shell_docs ALL DEPENDS ${PETUNE_BASH_COMPLETION} ${PETUNE_MAN_PAGE})

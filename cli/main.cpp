@@ -1,15 +1,21 @@
 // petune: design optimiser for periodic event-triggered (PET) output
 // regulation of leader–follower linear multi-agent systems.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <iostream>
 
 #include "common.hpp"
+#include "shell_docs.hpp"
+#include "usage.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"petune " PETUNE_VERSION
                " — check, simulate and tune periodic event-triggered (PET) controllers for "
-               "leader-follower linear multi-agent systems (Zheng, Shi, Agarwal, Lim)."};
+               "leader-follower linear multi-agent systems (Zheng, Shi, Agarwal, Lim).",
+               "petune"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "petune " PETUNE_VERSION);
+  app.footer("petune help COMMAND (or petune COMMAND --help) shows a command's arguments.");
   int exit_code = petune::cli::kExitOk;
   petune::cli::RegisterCheckCommand(app, &exit_code);
   petune::cli::RegisterSimulateCommand(app, &exit_code);
@@ -19,9 +25,39 @@ int main(int argc, char** argv) {
   petune::cli::RegisterParetoCommand(app, &exit_code);
   petune::cli::RegisterExportCommand(app, &exit_code);
   petune::cli::RegisterPlotCommand(app, &exit_code);
+
+  std::vector<std::string> args(argv + 1, argv + argc);
+  // Hidden, for the build (cli/CMakeLists.txt): the completion script and
+  // the man page from the definitions above.
+  if (args.size() == 2 && args[0] == "--generate") {
+    if (args[1] == "bash-completion") {
+      std::cout << petune::cli::BashCompletion(app);
+    } else if (args[1] == "man") {
+      std::cout << petune::cli::ManPage(app, PETUNE_VERSION);
+    } else {
+      std::cerr << "petune: --generate: expected bash-completion or man\n";
+      return petune::cli::kExitBadInput;
+    }
+    return std::cout.flush() ? petune::cli::kExitOk : petune::cli::kExitFailed;
+  }
+  std::optional<std::vector<std::string>> checked = petune::cli::CheckCommandLine(app, args);
+  if (!checked) return petune::cli::kExitBadInput;
+  std::reverse(checked->begin(), checked->end());  // CLI11 takes them last first
   try {
-    app.parse(argc, argv);
+    app.parse(*checked);
   } catch (const CLI::ParseError& e) {
+    // Arguments the command does not know explain a missing one too
+    // (`petune simulate --jsno` is "PROBLEM is required" to CLI11).
+    const std::vector<CLI::App*> parsed = app.get_subcommands();
+    const bool usage = dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr ||
+                       dynamic_cast<const CLI::RequiredError*>(&e) != nullptr;
+    if (usage && !parsed.empty() && !parsed.back()->remaining().empty()) {
+      std::cerr << "petune: "
+                << petune::cli::UnexpectedArgumentsMessage(*parsed.back(),
+                                                           parsed.back()->remaining())
+                << "\n";
+      return petune::cli::kExitBadInput;
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : petune::cli::kExitBadInput;
   }

@@ -9,6 +9,8 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev coinor-libipopt-dev libpagmo-dev
   libsqlite3-dev libgtest-dev libbenchmark-dev gnuplot-nox
+  # tests/cli/test_cli_usage.cpp: the generated man page through groff and man.
+  groff-base man-db
   # The Python module (python/) and its tests (tests/python).
   pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy
   # scripts/sanitize.sh: clang with libFuzzer and the sanitizer runtimes

@@ -10,6 +10,13 @@ target_link_libraries(test_plot PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plot PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_plot petune)
 
+# Mistyped command lines; the generated bash completion and man page.
+petune_add_test(test_cli_usage test_cli_usage.cpp)
+target_compile_definitions(test_cli_usage PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>"
+                           PETUNE_BASH_COMPLETION="${PETUNE_BASH_COMPLETION}"
+                           PETUNE_MAN_PAGE="${PETUNE_MAN_PAGE}")
+add_dependencies(test_cli_usage petune petune_shell_docs)
+
 # The run directory under concurrent writers, late errors, damaged journals.
 petune_add_test(test_cli_reliability test_cli_reliability.cpp)
 target_link_libraries(test_cli_reliability PRIVATE nlohmann_json::nlohmann_json)
