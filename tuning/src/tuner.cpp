@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <string>
 
 #include "format.hpp"
 #include "petune/core/errors.hpp"
@@ -233,10 +234,14 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
     const theory::CertificationReport c = theory::Certify(s.best_problem);
     os << c.BriefReport()
        << "\n\n| check | follower | value | limit | margin |\n|---|---|---|---|---|\n";
+    // Follower 0 is a network-wide check (T < T_max bounds PETM-A's common
+    // period), not a follower's.
     for (const theory::Check& ch : c.checks)
       if (!std::isnan(ch.margin))
-        os << "| " << ch.name << " | " << ch.follower << " | " << Fmt(ch.value) << " | "
-           << Fmt(ch.limit) << " | " << Fmt(100 * ch.margin, "%.1f") << " % |\n";
+        os << "| " << ch.name << " | "
+           << (ch.follower > 0 ? std::to_string(ch.follower) : std::string("all (network)"))
+           << " | " << Fmt(ch.value) << " | " << Fmt(ch.limit) << " | "
+           << Fmt(100 * ch.margin, "%.1f") << " % |\n";
   } catch (const std::exception& e) {
     os << "certification failed: " << e.what() << "\n";
   }
