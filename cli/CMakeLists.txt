@@ -12,6 +12,14 @@ add_executable(petune
   design_command.cpp
   plot_command.cpp
   plots.cpp
+  plot_files.cpp
+  plot_gnuplot.cpp
+  plot_labels.cpp
+  plot_simulation_data.cpp
+  plot_signals.cpp
+  plot_events.cpp
+  plot_pareto.cpp
+  plot_tune.cpp
   usage.cpp
   shell_docs.cpp
 )

@@ -193,7 +193,9 @@ std::string Render(const fs::path& gnuplot, const plots::FigureSet& set, const f
     const std::string stem = script.stem().string();
     const fs::path figure = fig_dir / (stem + "." + extension);
     fs::remove(figure, ec);
-    const RunOutput run = Run(ShellQuote(gnuplot.string()) + " " + ShellQuote(script.string()));
+    // The scripts name their files relative to the figure directory.
+    const RunOutput run = Run("cd " + ShellQuote(fig_dir.string()) + " && " +
+                              ShellQuote(gnuplot.string()) + " " + ShellQuote(file.name));
     Relay(file.name, run.text);
     if (run.status != 0 || !fs::is_regular_file(figure, ec)) {
       std::cerr << "petune: gnuplot failed on " << script.string()
@@ -249,8 +251,9 @@ int RunPlot(const PlotArgs& args) {
     for (const Job& job : jobs) std::cout << job.what << "\n";
     std::cerr << "petune: gnuplot not found: wrote the scripts and data to " << figdir
               << (designs.empty() ? "" : " (and its subdirectories)")
-              << "; install gnuplot-nox and run gnuplot " << (plain ? figdir : ShellQuote(figdir))
-              << "/*.gp\n";
+              << "; install gnuplot-nox and, in that directory, run gnuplot on each *.gp (cd "
+              << (plain ? figdir : ShellQuote(figdir))
+              << " && for f in *.gp; do gnuplot \"$f\"; done)\n";
     return kExitOk;
   }
 

@@ -4,7 +4,12 @@
 //
 // Adding figures for a new kind of output directory: write a builder
 // `FigureSet XxxFigures(const std::filesystem::path& dir, const
-// FigureContext&)`, a DirectoryKind and its files in DetectDirectory.
+// FigureContext&)` in its own plot_xxx.cpp, a DirectoryKind and its files in
+// DetectDirectory (plots.cpp).
+//
+// The scripts name every file relative to fig_dir and are run from there
+// (`cd FIGDIR && gnuplot NAME.gp`), so a directory moved together with its
+// figures can still be redrawn.
 #pragma once
 
 #include <filesystem>
@@ -18,7 +23,7 @@ enum class Format { kPng, kSvg };
 
 // Where and how the figures are written.
 struct FigureContext {
-  std::filesystem::path fig_dir;  // absolute; scripts, data and figures go here
+  std::filesystem::path fig_dir;  // absolute, normalised; scripts, data and figures go here
   Format format = Format::kPng;
 };
 

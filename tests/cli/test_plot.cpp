@@ -5,12 +5,16 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "capture.hpp"
 
@@ -89,6 +93,19 @@ TEST_F(Plot, SvgIntoOut) {
   }
 }
 
+// The cells of a markdown table row ("| a | b |" -> {"a", "b"}).
+std::vector<std::string> Cells(const std::string& line) {
+  std::vector<std::string> cells;
+  if (line.empty() || line[0] != '|') return cells;
+  std::istringstream in(line.substr(1));
+  std::string cell;
+  while (std::getline(in, cell, '|')) {
+    const size_t begin = cell.find_first_not_of(' '), end = cell.find_last_not_of(' ');
+    cells.push_back(begin == std::string::npos ? "" : cell.substr(begin, end - begin + 1));
+  }
+  return cells;
+}
+
 nlohmann::json ReadJson(const fs::path& file) {
   std::ifstream in(file);
   return nlohmann::json::parse(in);
@@ -142,6 +159,26 @@ TEST_F(Plot, TuneDirectoryProgressAndTheTunedDesign) {
   }
   o = Petune("plot " + tune.string() + " --pick knee");
   EXPECT_EQ(o.status, 2) << o.out;
+
+  // report.md's certificate table: T_max (PETM-A's common period) is the
+  // network's check, every other row a follower's 1..N.
+  std::ifstream report(tune / "report.md");
+  std::string line;
+  int rows = 0, network_rows = 0;
+  while (std::getline(report, line)) {
+    const std::vector<std::string> cells = Cells(line);
+    if (cells.size() < 3 || (cells[0] != "T_max" && cells[0] != "Ts_max")) continue;
+    ++rows;
+    if (cells[0] == "T_max") {
+      ++network_rows;
+      EXPECT_EQ(cells[1].find_first_of("0123456789"), std::string::npos) << line;
+    } else {
+      EXPECT_GE(std::stoi(cells[1]), 1) << line;
+      EXPECT_LE(std::stoi(cells[1]), 4) << line;
+    }
+  }
+  EXPECT_EQ(network_rows, 1);
+  EXPECT_EQ(rows, 5);  // T_max and the paper's 4 followers' Ts_max
 
   // export of a tune directory: best.json itself (with provenance), or a C
   // header that compiles.
@@ -238,6 +275,192 @@ TEST_F(Plot, BadDirectoriesExitTwoWithOneLine) {
   EXPECT_EQ(o.status, 2) << o.out;
   o = Petune("plot " + (*dir_ / "sim").string() + " --format jpg");
   EXPECT_EQ(o.status, 2) << o.out;
+}
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The scripts (*.gp) of a figure directory.
+std::vector<fs::path> Scripts(const fs::path& dir) {
+  std::vector<fs::path> scripts;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".gp") scripts.push_back(entry.path());
+  std::sort(scripts.begin(), scripts.end());
+  return scripts;
+}
+
+// Runs `script` with gnuplot in its directory: gnuplot's output (warnings,
+// errors) and, on its last line, the ranges of the axes it drew.
+struct Drawn {
+  int status;
+  std::string messages;
+  double x_min, x_max, y_min, y_max;
+};
+Drawn Draw(const fs::path& script) {
+  const Output o = RunShell("cd '" + script.parent_path().string() + "' && gnuplot -e \"load '" +
+                            script.filename().string() +
+                            "'; print sprintf('ranges %.17g %.17g %.17g %.17g', GPVAL_X_MIN, "
+                            "GPVAL_X_MAX, GPVAL_Y_MIN, GPVAL_Y_MAX)\"");
+  Drawn d{o.status, o.out, NAN, NAN, NAN, NAN};
+  const size_t at = o.out.rfind("ranges ");
+  if (at != std::string::npos) {
+    d.messages = o.out.substr(0, at);
+    std::istringstream(o.out.substr(at + 7)) >> d.x_min >> d.x_max >> d.y_min >> d.y_max;
+  }
+  return d;
+}
+
+// No script names a file by an absolute path (nor the directory it was
+// written in): each works from its own directory, wherever that is.
+void ExpectRelativePaths(const fs::path& fig_dir, const fs::path& source) {
+  for (const fs::path& script : Scripts(fig_dir)) {
+    const std::string text = ReadText(script);
+    EXPECT_EQ(text.find(source.string()), std::string::npos) << script;
+    EXPECT_EQ(text.find("'/"), std::string::npos) << script;  // an absolute path string
+  }
+}
+
+TEST_F(Plot, AMovedDirectoryIsRedrawnFromItsScripts) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
+  const fs::path run = *dir_ / "to_move";
+  Output o = Petune("simulate " + kExample + " --set horizon=3 --out " + run.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  o = Petune("plot " + run.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  ExpectRelativePaths(run / "figures", run);
+  const fs::path moved = *dir_ / "moved here" / "run";
+  fs::create_directories(moved.parent_path());
+  fs::rename(run, moved);
+  const std::vector<fs::path> scripts = Scripts(moved / "figures");
+  ASSERT_EQ(scripts.size(), kFigures.size());
+  for (const fs::path& script : scripts) {
+    fs::path png = script;
+    png.replace_extension(".png");
+    fs::remove(png);
+    const Drawn d = Draw(script);
+    EXPECT_EQ(d.status, 0) << script << "\n" << d.messages;
+    EXPECT_EQ(d.messages, "") << script;
+    EXPECT_TRUE(IsPng(png)) << png;
+  }
+}
+
+// The titles in a script's key, and the room the right margin leaves them.
+// Measured on pngcairo's Sans 11: the text starts about 45 px right of the
+// key's place and a character takes about 7.5 px ("follower 1 (component 2)"
+// was cut after 18 characters in a 1000 px figure).
+void ExpectKeyFits(const fs::path& script) {
+  const std::string text = ReadText(script);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("pngcairo size ([0-9]+),"))) << script;
+  const double width = std::stod(m[1]);
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("set key at screen ([0-9.]+),"))) << script;
+  const double room = (1.0 - std::stod(m[1])) * width - 45.0;
+  const std::regex title("title '((?:[^']|'')*)'");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), title);
+       it != std::sregex_iterator(); ++it) {
+    const size_t at = it->position(0);
+    if (at >= 4 && text.compare(at - 4, 4, "set ") == 0) continue;  // a panel's title
+    const std::string t = (*it)[1];
+    const size_t characters =
+        std::count_if(t.begin(), t.end(), [](char c) { return (c & 0xC0) != 0x80; });
+    EXPECT_LE(7.5 * characters, room) << script.filename() << ": key title '" << t << "'";
+  }
+}
+
+TEST_F(Plot, TwoOutputsKeepTheKeyAndTheToleranceLines) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
+  const std::string problem = std::string(PETUNE_SOURCE_DIR) + "/examples/heterogeneous/problem.json";
+  size_t outputs = 0;  // the most outputs of a follower
+  const nlohmann::json spec = ReadJson(problem);
+  for (const nlohmann::json& f : spec["system"]["followers"])
+    outputs = std::max(outputs, f["C"].size());
+  ASSERT_EQ(outputs, 2u);
+  const fs::path run = *dir_ / "two_outputs";
+  Output o = Petune("simulate " + problem + " --set horizon=8 --out " + run.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  o = Petune("plot " + run.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_EQ(o.out.find("gnuplot ("), std::string::npos) << "gnuplot warned: " << o.out;
+  for (const char* figure : {"outputs", "errors", "inter_event", "inputs"})
+    ExpectKeyFits(run / "figures" / (std::string(figure) + ".gp"));
+  // Every linear panel of e_i (one per output component) has the band
+  // ±tolerance: a line at tol and one at -tol.
+  const std::string errors = ReadText(run / "figures" / "errors.gp");
+  const auto count = [&](const std::string& part) {
+    size_t n = 0;
+    for (size_t at = errors.find(part); at != std::string::npos; at = errors.find(part, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("title '±tolerance "), outputs) << errors;
+  EXPECT_EQ(count("\n     -tol with lines"), outputs) << errors;
+  const double tolerance = ReadJson(run / "summary.json")["tolerance"].get<double>();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(errors, m, std::regex("\ntol = ([^\n]+)\n")));
+  EXPECT_DOUBLE_EQ(std::stod(m[1]), tolerance);
+}
+
+TEST_F(Plot, ProgressAxisOfACountStaysAboveZero) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
+  // A tune directory whose best design needs a sixth of the start's
+  // messages (the paper's example tuned hard gets there).
+  const fs::path tune = *dir_ / "tune_far";
+  fs::create_directories(tune);
+  std::ofstream(tune / "history.csv") << "index,status,objective,g1\n"
+                                      << "0,ok,3000,-1\n1,ok,2500,2\n2,ok,1200,-1\n"
+                                      << "3,failed,nan,nan\n4,ok,500,-1\n5,ok,900,-1\n";
+  std::ofstream(tune / "summary.json")
+      << R"({"objective": {"text": "messages"}, "baseline_objective": 3000})";
+  std::ofstream(tune / "best.json") << "{}\n";
+  const Output o = Petune("plot " + tune.string() + " --pick none");
+  ASSERT_EQ(o.status, 0) << o.out;
+  ExpectRelativePaths(tune / "figures", tune);
+  const Drawn d = Draw(tune / "figures" / "progress.gp");
+  ASSERT_EQ(d.status, 0) << d.messages;
+  EXPECT_EQ(d.messages, "");
+  EXPECT_GE(d.y_min, 0.0);  // messages are never negative
+  EXPECT_LT(d.y_min, 500.0);   // the best so far is drawn
+  EXPECT_GT(d.y_max, 3000.0);  // and the start
+}
+
+TEST_F(Plot, FrontFramesTheHypervolumeReference) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
+  // A front over more than a decade of messages (a log axis) and a
+  // reference point (--reference) well beyond every point.
+  const fs::path pareto = *dir_ / "pareto_far_reference";
+  fs::create_directories(pareto);
+  nlohmann::json front = {{"algorithm", "nsga2"},
+                          {"evaluations", 40},
+                          {"objectives", {"messages", "convergence_time"}},
+                          {"knee", 2},
+                          {"reference", {9000.0, 30.0}},
+                          {"reference_rule", "--reference"},
+                          {"hypervolume", 1.0e5},
+                          {"baseline", {{"objectives", {{"messages", 173}, {"convergence_time", 4.6}}}}}};
+  const std::vector<std::pair<double, double>> points = {{60, 9.0}, {120, 6.0}, {173, 4.5}, {900, 3.0}};
+  for (size_t i = 0; i < points.size(); ++i)
+    front["points"].push_back(
+        {{"id", i + 1},
+         {"objectives", {{"messages", points[i].first}, {"convergence_time", points[i].second}}}});
+  std::ofstream(pareto / "front.json") << front.dump(1);
+  std::ofstream(pareto / "front.csv") << "id,messages,convergence_time\n";
+  std::ofstream(pareto / "hypervolume.csv")
+      << "generation,evaluations,front_size,hypervolume\n0,20,3,5e4\n1,40,4,1e5\n";
+  const Output o = Petune("plot " + pareto.string() + " --pick none");
+  ASSERT_EQ(o.status, 0) << o.out;
+  ExpectRelativePaths(pareto / "figures", pareto);
+  for (const char* figure : {"front", "hypervolume"}) {
+    const Drawn d = Draw(pareto / "figures" / (std::string(figure) + ".gp"));
+    ASSERT_EQ(d.status, 0) << figure << "\n" << d.messages;
+    EXPECT_EQ(d.messages, "") << figure;
+    if (std::string(figure) != "front") continue;
+    // The reference lines are drawn inside the frame, and so is every point.
+    EXPECT_LT(d.x_min, 60.0);
+    EXPECT_GT(d.x_max, 9000.0);
+    EXPECT_LT(d.y_min, 3.0);
+    EXPECT_GT(d.y_max, 30.0);
+  }
 }
 
 }  // namespace
