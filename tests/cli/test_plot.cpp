@@ -371,7 +371,8 @@ void ExpectKeyFits(const fs::path& script) {
 
 TEST_F(Plot, TwoOutputsKeepTheKeyAndTheToleranceLines) {
   if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
-  const std::string problem = std::string(PETUNE_SOURCE_DIR) + "/examples/heterogeneous/problem.json";
+  const std::string problem =
+      std::string(PETUNE_SOURCE_DIR) + "/examples/heterogeneous/problem.json";
   size_t outputs = 0;  // the most outputs of a follower
   const nlohmann::json spec = ReadJson(problem);
   for (const nlohmann::json& f : spec["system"]["followers"])
@@ -390,7 +391,8 @@ TEST_F(Plot, TwoOutputsKeepTheKeyAndTheToleranceLines) {
   const std::string errors = ReadText(run / "figures" / "errors.gp");
   const auto count = [&](const std::string& part) {
     size_t n = 0;
-    for (size_t at = errors.find(part); at != std::string::npos; at = errors.find(part, at + 1)) ++n;
+    for (size_t at = errors.find(part); at != std::string::npos; at = errors.find(part, at + 1))
+      ++n;
     return n;
   };
   EXPECT_EQ(count("title '±tolerance "), outputs) << errors;
@@ -419,7 +421,7 @@ TEST_F(Plot, ProgressAxisOfACountStaysAboveZero) {
   const Drawn d = Draw(tune / "figures" / "progress.gp");
   ASSERT_EQ(d.status, 0) << d.messages;
   EXPECT_EQ(d.messages, "");
-  EXPECT_GE(d.y_min, 0.0);  // messages are never negative
+  EXPECT_GE(d.y_min, 0.0);     // messages are never negative
   EXPECT_LT(d.y_min, 500.0);   // the best so far is drawn
   EXPECT_GT(d.y_max, 3000.0);  // and the start
 }
@@ -430,15 +432,17 @@ TEST_F(Plot, FrontFramesTheHypervolumeReference) {
   // reference point (--reference) well beyond every point.
   const fs::path pareto = *dir_ / "pareto_far_reference";
   fs::create_directories(pareto);
-  nlohmann::json front = {{"algorithm", "nsga2"},
-                          {"evaluations", 40},
-                          {"objectives", {"messages", "convergence_time"}},
-                          {"knee", 2},
-                          {"reference", {9000.0, 30.0}},
-                          {"reference_rule", "--reference"},
-                          {"hypervolume", 1.0e5},
-                          {"baseline", {{"objectives", {{"messages", 173}, {"convergence_time", 4.6}}}}}};
-  const std::vector<std::pair<double, double>> points = {{60, 9.0}, {120, 6.0}, {173, 4.5}, {900, 3.0}};
+  nlohmann::json front = {
+      {"algorithm", "nsga2"},
+      {"evaluations", 40},
+      {"objectives", {"messages", "convergence_time"}},
+      {"knee", 2},
+      {"reference", {9000.0, 30.0}},
+      {"reference_rule", "--reference"},
+      {"hypervolume", 1.0e5},
+      {"baseline", {{"objectives", {{"messages", 173}, {"convergence_time", 4.6}}}}}};
+  const std::vector<std::pair<double, double>> points = {
+      {60, 9.0}, {120, 6.0}, {173, 4.5}, {900, 3.0}};
   for (size_t i = 0; i < points.size(); ++i)
     front["points"].push_back(
         {{"id", i + 1},
@@ -461,6 +465,38 @@ TEST_F(Plot, FrontFramesTheHypervolumeReference) {
     EXPECT_LT(d.y_min, 3.0);
     EXPECT_GT(d.y_max, 30.0);
   }
+}
+
+TEST_F(Plot, ReadsQuotedFieldsAndCrlfLines) {
+  // The simulate directory's events.csv rewritten as another CSV writer
+  // might: quoted fields and CRLF line ends. The derived per-channel data
+  // must not change.
+  const fs::path sim = *dir_ / "sim";
+  const fs::path copy = *dir_ / "sim_quoted";
+  fs::copy(sim, copy, fs::copy_options::recursive);
+  fs::remove_all(copy / "figures");
+  std::ifstream in(sim / "events.csv");
+  std::ofstream out(copy / "events.csv", std::ios::binary);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t comma = line.find(',');
+    out << '"' << line.substr(0, comma) << '"' << line.substr(comma) << "\r\n";
+  }
+  out.close();
+  const fs::path original = *dir_ / "sim_figures";
+  Output o = RunShell("env PATH=/nonexistent " + std::string(PETUNE_EXE) + " plot " + sim.string() +
+                      " --out " + original.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  o = RunShell("env PATH=/nonexistent " + std::string(PETUNE_EXE) + " plot " + copy.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  for (const char* data : {"events_petm_a.csv", "events_petm_b.csv", "events_petm_c.csv"})
+    EXPECT_EQ(ReadText(copy / "figures" / data), ReadText(original / data)) << data;
+  // An unterminated quote: exit 2, one line naming the file and line.
+  std::ofstream(copy / "events.csv") << "channel,follower,t\n\"PETM-A,1,0.5\n";
+  o = Petune("plot " + copy.string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  EXPECT_NE(o.out.find("events.csv:2"), std::string::npos) << o.out;
 }
 
 }  // namespace
