@@ -15,7 +15,6 @@ int main(int argc, char** argv) {
                "petune"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "petune " PETUNE_VERSION);
-  app.footer("petune help COMMAND (or petune COMMAND --help) shows a command's arguments.");
   int exit_code = petune::cli::kExitOk;
   petune::cli::RegisterCheckCommand(app, &exit_code);
   petune::cli::RegisterSimulateCommand(app, &exit_code);
@@ -25,6 +24,8 @@ int main(int argc, char** argv) {
   petune::cli::RegisterParetoCommand(app, &exit_code);
   petune::cli::RegisterExportCommand(app, &exit_code);
   petune::cli::RegisterPlotCommand(app, &exit_code);
+  // After the commands, which would inherit it.
+  app.footer("petune help COMMAND (or petune COMMAND --help) shows a command's arguments.");
 
   std::vector<std::string> args(argv + 1, argv + argc);
   // Hidden, for the build (cli/CMakeLists.txt): the completion script and

@@ -121,14 +121,14 @@ FigureSet ParetoFigures(const fs::path& dir, const FigureContext& context) {
   set.data.push_back({"front_initial.csv", initial.str().empty() ? nan_row : initial.str()});
   auto data = [&](const char* name) { return PathIn(context, context.fig_dir / name); };
   std::ostringstream f;
-  // The key bottom left: on a front of minimised objectives that corner is
-  // empty (nothing dominates the front), the reference is top right.
-  f << SimpleHead(context, "front", d, 900, 620) << "set title 'Pareto front ("
+  // The key outside the frame: inside, any corner can hold points (a far
+  // reference squeezes them into the bottom left).
+  f << SimpleHead(context, "front", d, 1000, 620) << "set title 'Pareto front ("
     << front.value("algorithm", "") << ", " << front.value("evaluations", 0)
     << " evaluations): " << names[0] << " against " << names[1]
     << (third ? ", colour: " + names[2] : std::string()) << "'\n"
     << "set xlabel " << GnuplotString(AxisLabel(names[0])) << "\nset ylabel "
-    << GnuplotString(AxisLabel(names[1])) << "\nset key bottom left box opaque\n";
+    << GnuplotString(AxisLabel(names[1])) << "\nset key outside right top vertical box\n";
   if (log_x) f << "set logscale x\nset mxtics 10\n";
   f << Range("x", x, log_x) << Range("y", y, false);
   if (ref_x && ref_y && (!log_x || *ref_x > 0)) {

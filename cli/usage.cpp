@@ -97,7 +97,7 @@ std::optional<std::vector<std::string>> CheckCommandLine(const CLI::App& app,
   }
   const std::string& first = args.front();
   if (first == "help") {
-    if (args.size() == 1) return std::vector<std::string>{"--help"};
+    if (args.size() == 1 || args[1] == "help") return std::vector<std::string>{"--help"};
     if (!IsCommand(app, args[1])) {
       UnknownCommand(app, args[1]);
       return std::nullopt;
@@ -107,7 +107,7 @@ std::optional<std::vector<std::string>> CheckCommandLine(const CLI::App& app,
   if (!first.empty() && first[0] == '-') {
     // The only options before a command are petune's own.
     const std::string name = first.substr(0, first.find('='));
-    if (name == "-h" || name == "--help" || name == "--help-all" || name == "--version") {
+    if (name == "-h" || name == "--help" || name == "--version") {
       return args;
     }
     std::cerr << "petune: unknown option '" << name << "'";
