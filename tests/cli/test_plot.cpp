@@ -346,6 +346,21 @@ TEST_F(Plot, AMovedDirectoryIsRedrawnFromItsScripts) {
   }
 }
 
+// A fresh directory for a test that writes its own output directory (no
+// simulation: these run under the sanitizers too), removed at the end.
+struct ScratchDirectory {
+  explicit ScratchDirectory(const std::string& name)
+      : path(fs::temp_directory_path() /
+             ("petune_test_plot_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~ScratchDirectory() { fs::remove_all(path); }
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  fs::path path;
+};
+
 // The titles in a script's key, and the room the right margin leaves them.
 // Measured on pngcairo's Sans 11: the text starts about 45 px right of the
 // key's place and a character takes about 7.5 px ("follower 1 (component 2)"
@@ -403,12 +418,12 @@ TEST_F(Plot, TwoOutputsKeepTheKeyAndTheToleranceLines) {
   EXPECT_DOUBLE_EQ(std::stod(m[1]), tolerance);
 }
 
-TEST_F(Plot, ProgressAxisOfACountStaysAboveZero) {
+TEST(PlotFigures, ProgressAxisOfACountStaysAboveZero) {
   if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
   // A tune directory whose best design needs a sixth of the start's
   // messages (the paper's example tuned hard gets there).
-  const fs::path tune = *dir_ / "tune_far";
-  fs::create_directories(tune);
+  const ScratchDirectory scratch("tune_far");
+  const fs::path& tune = scratch.path;
   std::ofstream(tune / "history.csv") << "index,status,objective,g1\n"
                                       << "0,ok,3000,-1\n1,ok,2500,2\n2,ok,1200,-1\n"
                                       << "3,failed,nan,nan\n4,ok,500,-1\n5,ok,900,-1\n";
@@ -426,12 +441,12 @@ TEST_F(Plot, ProgressAxisOfACountStaysAboveZero) {
   EXPECT_GT(d.y_max, 3000.0);  // and the start
 }
 
-TEST_F(Plot, FrontFramesTheHypervolumeReference) {
+TEST(PlotFigures, FrontFramesTheHypervolumeReference) {
   if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
   // A front over more than a decade of messages (a log axis) and a
   // reference point (--reference) well beyond every point.
-  const fs::path pareto = *dir_ / "pareto_far_reference";
-  fs::create_directories(pareto);
+  const ScratchDirectory scratch("pareto_far_reference");
+  const fs::path& pareto = scratch.path;
   nlohmann::json front = {
       {"algorithm", "nsga2"},
       {"evaluations", 40},
