@@ -16,7 +16,7 @@
 
 namespace petune::cli {
 
-// Exit codes (DESIGN.md §5).
+// Exit codes (docs/design.md §5).
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;    // valid input, but fails what was asked
 inline constexpr int kExitBadInput = 2;  // bad input

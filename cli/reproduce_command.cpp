@@ -305,7 +305,7 @@ void RegisterReproduceCommand(CLI::App& app, int* exit_code) {
   auto json_output = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "reproduce",
-      "Reproduce the paper's Tables 1, 2, 3 and 5 on its example (DESIGN.md §1), side by side "
+      "Reproduce the paper's Tables 1, 2, 3 and 5 on its example (docs/design.md §1), side by side "
       "with the paper's numbers, and check every trend the paper states. Exit 1 if a trend fails.");
   cmd->add_flag("--json", *json_output, "Print one JSON object instead of the tables");
   cmd->callback([json_output, exit_code] {

@@ -1,4 +1,4 @@
-// libFuzzer target for the problem file (DESIGN.md §5): ReadJsonFile,
+// libFuzzer target for the problem file (docs/design.md §5): ReadJsonFile,
 // ApplyOverride (`--set NAME=VALUE`) and ParseProblem, the code every command
 // runs on user input.
 //

@@ -1,6 +1,6 @@
 // The PET multi-agent simulator: classical RK4 on the stacked state between
 // the instants of the merged sampling grid; the event logic of PETM-A/B/C at
-// those instants (DESIGN.md §1; semantics documented in simulator.hpp).
+// those instants (docs/design.md §1; semantics documented in simulator.hpp).
 #include "petune/core/simulator.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -595,7 +595,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     }
   }
 
-  // --- Initial state (estimators default to zero, DESIGN.md §1).
+  // --- Initial state (estimators default to zero, docs/design.md §1).
   VectorXd& y = c.y;
   y.setZero();
   y.segment(0, nv) = p.system.leader.v0;

@@ -1,6 +1,6 @@
 // petune::Validate: consistency of a Problem as input, before any simulation.
 //
-// Paths are in the problem file's terms (DESIGN.md §5). Array indices in paths
+// Paths are in the problem file's terms (docs/design.md §5). Array indices in paths
 // are 0-based, as in the JSON arrays ("system.followers[2]" is the third
 // follower, follower 3 in the paper's numbering); follower numbers inside
 // messages (graph edges, leader_to) are the 1-based numbers the file uses.

@@ -1,5 +1,5 @@
 // Simulator tests against independent truth: closed-form regulator solutions,
-// the numbers of an independent implementation of DESIGN.md and of the
+// the numbers of an independent implementation of docs/design.md and of the
 // paper, invariants of the trigger logic, and a 4x finer step.
 #include <gtest/gtest.h>
 
@@ -41,7 +41,7 @@ namespace {
 std::vector<int> Counts(const SimulationResult& r, Channel c) { return r.channel(c).counts; }
 
 TEST(PaperExample, DefaultDesignMatchesIndependentImplementation) {
-  // DESIGN.md / issue: an independent implementation gives PETM-A 17 23 23 43,
+  // docs/design.md / issue: an independent implementation gives PETM-A 17 23 23 43,
   // PETM-B 27 26 19 21 and a convergence time (tol 0.02) of 4.58 s.
   const SimulationResult r = Simulate(PaperExampleProblem());
   ASSERT_EQ(r.status, SimulationStatus::kCompleted);

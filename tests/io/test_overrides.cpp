@@ -1,4 +1,4 @@
-// `--set NAME=VALUE` overrides (DESIGN.md §5 parameter names).
+// `--set NAME=VALUE` overrides (docs/design.md §5 parameter names).
 #include <gtest/gtest.h>
 
 #include <string>

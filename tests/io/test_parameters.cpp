@@ -1,4 +1,4 @@
-// The parameter table: the names DESIGN.md §5 promises, and that each entry
+// The parameter table: the names docs/design.md §5 promises, and that each entry
 // really addresses the field it claims (through --set and the parser).
 #include <gtest/gtest.h>
 

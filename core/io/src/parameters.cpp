@@ -15,7 +15,7 @@ constexpr std::array<std::string_view, 2> kPetmBSignalChoices = {"psi", "output"
 using Scope = ParameterScope;
 using Kind = ParameterKind;
 
-// The single table. Order: DESIGN.md §5's list, then the extras.
+// The single table. Order: docs/design.md §5's list, then the extras.
 const std::array<Parameter, 33> kParameters = {{
     {.name = "mu1",
      .scope = Scope::kDesignShared,

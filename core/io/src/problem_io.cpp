@@ -1,4 +1,4 @@
-// The problem file (DESIGN.md §5) <-> petune::Problem, and `--set` overrides.
+// The problem file (docs/design.md §5) <-> petune::Problem, and `--set` overrides.
 //
 // Strict by design: unknown keys, wrong JSON types, ragged matrices and
 // non-finite numbers are errors naming the JSON path, because a typo that

@@ -1,6 +1,6 @@
 // The leader–follower multi-agent system and the PET controller design of
 // "Periodic event-triggered output regulation for linear multi-agent systems"
-// (labels such as eq:26 refer to the paper's LaTeX source, see DESIGN.md).
+// (labels such as eq:26 refer to the paper's LaTeX source, see docs/design.md).
 //
 // Plain structs only: no JSON, no I/O. core/io reads and writes them.
 #pragma once
@@ -48,7 +48,7 @@ struct System {
 };
 
 // Per-follower part of the design. Every threshold and decay rate of
-// PETM-A/B/C may differ between followers (DESIGN.md §5).
+// PETM-A/B/C may differ between followers (docs/design.md §5).
 struct FollowerDesign {
   Eigen::MatrixXd K;  // m x n, A + B K Hurwitz (eq:12-2)
   Eigen::MatrixXd L;  // n x ny, A + L Cm Hurwitz (eq:11)
@@ -131,7 +131,7 @@ struct Problem {
   TheoryOptions theory;
 };
 
-// Graph matrices (DESIGN.md §1): W = [a_ij], a0 = (a_i0), H = L + diag(a0).
+// Graph matrices (docs/design.md §1): W = [a_ij], a0 = (a_i0), H = L + diag(a0).
 Eigen::MatrixXd AdjacencyMatrix(const System& system);
 Eigen::VectorXd LeaderAdjacency(const System& system);
 Eigen::MatrixXd HMatrix(const System& system);

@@ -1,4 +1,4 @@
-// The example of the paper's Section 4, as DESIGN.md §1 fixes it. The same
+// The example of the paper's Section 4, as docs/design.md §1 fixes it. The same
 // system ships as examples/paper/problem.json.
 #pragma once
 

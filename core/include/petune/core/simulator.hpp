@@ -1,11 +1,11 @@
-// The PET multi-agent simulator (DESIGN.md §1).
+// The PET multi-agent simulator (docs/design.md §1).
 //
 // Drake-style split: a Simulator is built once from a validated Problem and
 // is immutable; every run uses its own SimulationContext (all buffers), so
 // one Simulator drives many simultaneous runs on many threads. Nothing is
 // allocated on the heap inside the integration loop.
 //
-// Semantics the paper leaves open (DESIGN.md §1):
+// Semantics the paper leaves open (docs/design.md §1):
 //  * t = 0 is an event of every channel; counts are triggers at 0 < t <= horizon.
 //  * At an instant on several grids: PETM-A decisions of all agents first (on
 //    the pre-event states), then sensor sampling, PETM-B, PETM-C.

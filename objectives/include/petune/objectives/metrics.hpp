@@ -1,4 +1,4 @@
-// Named metrics of one simulation (DESIGN.md §3) and their robust
+// Named metrics of one simulation (docs/design.md §3) and their robust
 // aggregation over a scenario set. Every metric has a stable name that specs,
 // journals and exports use; a failed run (not converged, diverged, a design
 // the theory rejects) yields defined, penalised values and a status with the

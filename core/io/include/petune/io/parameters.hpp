@@ -1,4 +1,4 @@
-// The parameter names of DESIGN.md §5, shared by `--set`, tuning specs and
+// The parameter names of docs/design.md §5, shared by `--set`, tuning specs and
 // exports: one table says where each name lives in the problem file and in
 // petune::Problem, so the parser, the overrides and the tuner cannot drift.
 #pragma once
@@ -44,7 +44,7 @@ struct Parameter {
   std::span<const std::string_view> choices = {};  // kChoice: accepted strings
 };
 
-// Every parameter, in the order DESIGN.md §5 lists them (then the extras).
+// Every parameter, in the order docs/design.md §5 lists them (then the extras).
 std::span<const Parameter> Parameters();
 
 // The parameter called exactly `name` (case-sensitive), or nullptr.

@@ -1,4 +1,4 @@
-// The problem file (DESIGN.md §5): JSON <-> petune::Problem.
+// The problem file (docs/design.md §5): JSON <-> petune::Problem.
 //
 // Every error is an InputError whose what() is one line naming the JSON path
 // and the problem, e.g. "system.followers[2].A: expected 2x2, got 2x3".
@@ -35,7 +35,7 @@ Problem LoadProblemFile(const std::string& file);
 // that ParseProblem maps back to an identical Problem, bit for bit.
 nlohmann::json ProblemToJson(const Problem& problem);
 
-// Applies one `NAME=VALUE` override (DESIGN.md §5 parameter names; VALUE is
+// Applies one `NAME=VALUE` override (docs/design.md §5 parameter names; VALUE is
 // JSON, a bare word is a string) to a problem document before parsing.
 // `sigma.3=0.5` addresses follower 3. Unknown names: InputError listing the
 // closest names.

@@ -1,4 +1,4 @@
-// Certified-by-construction parameterisations for the tuners (DESIGN.md §2):
+// Certified-by-construction parameterisations for the tuners (docs/design.md §2):
 // gains that are Hurwitz by construction (closed-loop poles through SLICOT
 // SB01BD, LQR / Kalman weights through SB02OD) and sampling periods as a
 // fraction θ ∈ (0, 1) of their bound, so every point a tuner proposes is

@@ -1,5 +1,5 @@
 // The theory of "Periodic event-triggered output regulation for linear
-// multi-agent systems" (DESIGN.md §2): assumption checks, the sampling-period
+// multi-agent systems" (docs/design.md §2): assumption checks, the sampling-period
 // bounds, the ultimate-bound estimate φ_i8 and the verdict "certified".
 // Equation labels (eq:10-1, …) are the paper's LaTeX \label's.
 //
