@@ -33,7 +33,7 @@ std::string PeriodText(const SimulationData& d, int channel) {
 }
 
 std::string ChannelTitle(const SimulationData& d, int channel) {
-  std::string title = std::string(kChannels[channel]) + ": " + kChannelRoles[channel] + ", " +
+  std::string title = ChannelLabel(channel) + ": " + std::string(Channels()[channel].role) + ", " +
                       std::to_string(Count(d, channel)) + " triggers";
   const std::string period = PeriodText(d, channel);
   if (!period.empty()) title += ", checked every " + period;
@@ -44,7 +44,7 @@ std::string ChannelTitle(const SimulationData& d, int channel) {
 
 std::vector<int> ChannelsWithEvents(const SimulationData& d) {
   std::vector<int> channels;
-  for (int ch = 0; ch < 3; ++ch) {
+  for (int ch = 0; ch < kChannelCount; ++ch) {
     for (const auto& times : d.events[ch]) {
       if (!times.empty()) {
         channels.push_back(ch);
@@ -86,7 +86,7 @@ std::string EventsFigure(const SimulationData& d, const FigureContext& context) 
     const int ch = channels[j];
     s.Panel(static_cast<int>(j), title, ChannelTitle(d, ch));
     s.out() << (j + 1 == channels.size() ? "set xlabel 't [s]'\n" : "unset xlabel\n");
-    s.out() << "file = " << PathIn(context, context.fig_dir / kChannelFiles[ch]) << "\n";
+    s.out() << "file = " << PathIn(context, context.fig_dir / ChannelFile(ch)) << "\n";
     s.out() << "set datafile columnheaders\n";
     std::vector<std::string> clauses;
     for (int i = 0; i < N(d); ++i) {
@@ -144,7 +144,7 @@ std::string InterEventFigure(const SimulationData& d, const FigureContext& conte
     if (low <= high && low > 0.0) {
       s.out() << "set yrange [" << Num(low / 1.6) << ":" << Num(high * 1.6) << "]\n";
     }
-    s.out() << "file = " << PathIn(context, context.fig_dir / kChannelFiles[ch]) << "\n";
+    s.out() << "file = " << PathIn(context, context.fig_dir / ChannelFile(ch)) << "\n";
     s.out() << "set datafile columnheaders\n";
     std::vector<std::string> clauses;
     for (int i = 0; i < N(d); ++i) {

@@ -1,20 +1,20 @@
+// Axis labels and units of the figures, from the metric table
+// (petune/core/metric_table.hpp); names that are not metrics stay as they are.
 #include "plot_labels.hpp"
+
+#include "petune/core/metric_table.hpp"
 
 namespace petune::cli::plots {
 
 std::string Unit(const std::string& metric) {
-  if (metric == "messages") return "messages";
-  if (metric.rfind("events_", 0) == 0) return "triggers";
-  if (metric == "convergence_time") return "s";
-  if (metric == "final_error") return "output units";
-  return metric;
+  const MetricName name = ParseMetricName(metric);
+  return name.definition == nullptr ? metric : std::string(name.definition->unit);
 }
 
 std::string AxisLabel(const std::string& metric) {
-  if (metric == "convergence_time") return "convergence time [s]";
-  if (metric == "messages") return "messages [count]";
-  if (metric == "final_error") return "final error max_i |e_i| [output units]";
-  return metric;
+  const MetricName name = ParseMetricName(metric);
+  if (name.definition == nullptr) return metric;
+  return MetricLabel(name) + " [" + std::string(name.definition->unit) + "]";
 }
 
 }  // namespace petune::cli::plots

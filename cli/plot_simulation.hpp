@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "plot_files.hpp"
+#include "petune/core/channels.hpp"
 #include "plots.hpp"
 
 namespace petune::cli::plots {
@@ -23,15 +24,14 @@ struct FollowerColumns {
 };
 
 // Channel names as written in events.csv (petune::ChannelName), the derived
-// per-channel files and what each channel carries.
-constexpr std::array<const char*, 3> kChannels = {"PETM-A", "PETM-B", "PETM-C"};
-constexpr std::array<const char*, 3> kChannelFiles = {"events_petm_a.csv", "events_petm_b.csv",
-                                                      "events_petm_c.csv"};
-constexpr std::array<const char*, 3> kChannelRoles = {
-    "agent-to-agent broadcasts", "sensor-to-controller (y_{m,i})", "controller-to-actuator (u_i)"};
+// per-channel files and what each channel carries: the channel table's.
+inline std::string ChannelLabel(int channel) { return std::string(Channels()[channel].name); }
+inline std::string ChannelFile(int channel) {
+  return "events_" + std::string(Channels()[channel].file_key) + ".csv";
+}
 
 // times[channel][follower - 1], sorted.
-using EventTimes = std::array<std::vector<std::vector<double>>, 3>;
+using EventTimes = std::array<std::vector<std::vector<double>>, kChannelCount>;
 
 // Sampling periods: design.T and design.followers[i].Ts.
 struct Sampling {

@@ -88,15 +88,16 @@ EventTimes ReadEvents(const fs::path& file, int n_followers) {
   for (auto& channel : times) channel.resize(n_followers);
   for (size_t row = 0; row < csv.rows.size(); ++row) {
     const std::string& name = csv.rows[row][0];
-    const auto it = std::find(kChannels.begin(), kChannels.end(), name);
+    const auto it = std::find_if(Channels().begin(), Channels().end(),
+                                 [&](const ChannelInfo& info) { return info.name == name; });
     const std::string where = csv.file + ":" + std::to_string(csv.lines[row]);
-    if (it == kChannels.end()) throw InputError(where, "unknown channel '" + name + "'");
+    if (it == Channels().end()) throw InputError(where, "unknown channel '" + name + "'");
     const double follower = Number(csv, row, 1);
     if (follower != std::floor(follower) || follower < 1 || follower > n_followers) {
       throw InputError(
           where, "follower " + csv.rows[row][1] + " is not in 1.." + std::to_string(n_followers));
     }
-    times[it - kChannels.begin()][static_cast<size_t>(follower) - 1].push_back(Number(csv, row, 2));
+    times[it - Channels().begin()][static_cast<size_t>(follower) - 1].push_back(Number(csv, row, 2));
   }
   for (auto& channel : times) {
     for (auto& follower : channel) std::sort(follower.begin(), follower.end());

@@ -18,7 +18,7 @@ FigureSet SimulationFigures(const fs::path& dir, const FigureContext& context) {
   set.kind = "simulate";
   set.source = d.dir;
   for (int ch : ChannelsWithEvents(d)) {
-    set.data.push_back({kChannelFiles[ch], ChannelEventsCsv(d, ch)});
+    set.data.push_back({ChannelFile(ch), ChannelEventsCsv(d, ch)});
   }
   set.scripts.push_back(
       {"outputs.gp", SignalFigure(d, context, "outputs", &FollowerColumns::y,

@@ -13,11 +13,11 @@ constexpr std::array<ChannelInfo, kChannelCount> kChannels{{
      "one broadcast = out-degree(i) messages", "larger iota or smaller gamma", true, &Always},
     {Channel::kB, "PETM-B", "b", "petm_b",
      "follower i's measurement signal (psi_i, or y_mi) at p Ts_i, sent to its controller",
-     "sensor to controller", "iota_psi, gamma_psi, iota_psi_bar (eq:17-2, eq:17-2-1)",
+     "sensor-to-controller", "iota_psi, gamma_psi, iota_psi_bar (eq:17-2, eq:17-2-1)",
      "one message per trigger", "iota_psi_bar", false, &Always},
     {Channel::kC, "PETM-C", "c", "petm_c",
      "controller i's input omega_i at p Ts_i, sent to the actuator (only with petm_c)",
-     "controller to actuator", "iota_omega, gamma_omega, iota_omega_bar (eq:26-1-1-1-1)",
+     "controller-to-actuator", "iota_omega, gamma_omega, iota_omega_bar (eq:26-1-1-1-1)",
      "one message per trigger", "iota_omega_bar", false, &WithPetmC},
 }};
 

@@ -374,14 +374,15 @@ TEST(ParetoRun, PruningChangesNeitherTheSearchNorTheFront) {
       EXPECT_LE(p.objectives[1], box[1]);
     }
     // Every evaluation the unpruned run simulated fully is out of scope exactly
-    // when its full metrics are outside the box.
+    // when its full metrics are outside the box (an undefined convergence
+    // time, not converged, is outside).
     for (const EvaluationRecord& r : b.history) {
       const auto& e = r.detail.evaluation;
       if (e.status != objectives::EvaluationStatus::kOk &&
           e.status != objectives::EvaluationStatus::kOutOfScope)
         continue;
       const bool outside =
-          e.metrics.at("messages") > box[0] || e.metrics.at("convergence_time") > box[1];
+          e.metrics.at("messages") > box[0] || !(e.metrics.at("convergence_time") <= box[1]);
       EXPECT_EQ(outside, e.status == objectives::EvaluationStatus::kOutOfScope) << r.index;
     }
     // The default rule's hypervolume is reported beside the given reference's.
