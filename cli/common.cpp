@@ -16,6 +16,8 @@
 #include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/units.hpp"
+#include "petune/tuning/space.hpp"
+#include "petune/tuning/spec.hpp"
 
 namespace petune::cli {
 
@@ -96,6 +98,7 @@ void AddProblemArgs(CLI::App* command, ProblemArgs* args) {
 
 void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_help) {
   AddProblemArgs(command, &args->problem);
+  args->problem.gains_spec = &args->spec;  // the spec may free K / L
   command->add_option("--spec", args->spec, spec_help)->required();
   command->add_option("--out", args->out, "Output directory")->required();
   command->add_option("--threads", args->threads, "Worker threads (default: all cores)")
@@ -143,7 +146,18 @@ void WriteTextFile(const std::filesystem::path& file, const std::string& text) {
 Problem LoadProblem(const ProblemArgs& args) {
   nlohmann::json document = io::ReadJsonFile(args.file);
   for (const std::string& assignment : args.sets) io::ApplyOverride(document, assignment);
-  return io::ParseProblem(document);
+  io::ParseOptions options;
+  options.allow_missing_gains = args.gains_computed || args.gains_spec != nullptr;
+  Problem problem = io::ParseProblem(document, options);
+  if (args.gains_spec == nullptr || io::MissingGains(problem).empty()) return problem;
+  // A gain the file leaves out starts where the spec's free parameter says,
+  // and the user is told so (a start nobody chose must not pass unseen).
+  const tuning::TuningSpec spec =
+      tuning::ParseTuningSpec(io::ReadJsonFile(*args.gains_spec), problem);
+  std::vector<std::string> notes;
+  problem = tuning::WithStartingGains(std::move(problem), spec.parameters, &notes);
+  for (const std::string& note : notes) std::cerr << "petune: note: " << note << "\n";
+  return problem;
 }
 
 // Every message is printed as one line with its control characters escaped:

@@ -25,11 +25,20 @@ inline constexpr int kExitBadInput = 2;  // bad input
 struct ProblemArgs {
   std::string file;
   std::vector<std::string> sets;
+  // The file may leave out K_i / L_i that are not the paper's default
+  // (io::ParseOptions::allow_missing_gains) because the command computes
+  // them: petune design sets it.
+  bool gains_computed = false;
+  // The search commands (tune, pareto; set by AddSearchArgs): the --spec
+  // whose free gain parameters give a start for the gains the file leaves
+  // out (tuning::WithStartingGains, announced on stderr).
+  const std::string* gains_spec = nullptr;
 };
 void AddProblemArgs(CLI::App* command, ProblemArgs* args);
 
 // Reads the file, applies the overrides in order, parses and validates.
-// Throws petune::InputError.
+// Missing gains as `args` allows (see ProblemArgs); any other is an
+// InputError naming it. Throws petune::InputError.
 Problem LoadProblem(const ProblemArgs& args);
 
 // Runs a command body, turning petune's typed errors into a one-line message

@@ -1,7 +1,12 @@
 # petune::io — the problem file: JSON <-> the model's plain structs, and
 # parameter overrides by name (--set).
 add_library(petune_io
-  src/problem_io.cpp
+  src/problem_parse.cpp
+  src/problem_write.cpp
+  src/json_file.cpp
+  src/json_values.cpp
+  src/overrides.cpp
+  src/result_json.cpp
   src/parameters.cpp
   src/result_files.cpp
   src/files.cpp

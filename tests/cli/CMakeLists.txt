@@ -4,6 +4,13 @@ target_link_libraries(test_cli PRIVATE petune::io petune::core)
 target_compile_definitions(test_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_cli petune)
 
+# Issue 14's input edges end to end: missing gains (tune, simulate, design),
+# design failures.
+petune_add_test(test_cli_edges test_cli_edges.cpp)
+target_link_libraries(test_cli_edges PRIVATE petune::io petune::core)
+target_compile_definitions(test_cli_edges PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_edges petune)
+
 # `petune plot` end to end (simulate, tune and pareto directories).
 petune_add_test(test_plot test_plot.cpp)
 target_link_libraries(test_plot PRIVATE nlohmann_json::nlohmann_json)

@@ -6,5 +6,6 @@ petune_add_test(test_io
   test_validate.cpp
   test_result_json.cpp
   test_files.cpp
+  test_problem_edges.cpp
 )
 target_link_libraries(test_io PRIVATE petune::io)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 
 #include "petune/core/errors.hpp"
@@ -22,8 +23,32 @@ inline nlohmann::json LoadExampleJson(const std::string& name) {
   return ReadJsonFile(ExamplePath(name));
 }
 
+// Whether what() starts as an error at `path` must: "path: ", and for a
+// path with a follower's JSON index i (system.followers[i],
+// design.followers[i], simulation.initial_estimates[i]) "path (follower
+// i+1): ", the paper's number; a shared path may name the follower it does
+// not fit ("design.followers.K (follower 2): ").
+inline ::testing::AssertionResult StartsAsErrorAt(const std::string& what,
+                                                  const std::string& path) {
+  static const std::regex kIndexed(
+      R"(^(system\.followers|design\.followers|simulation\.initial_estimates)\[(\d+)\])");
+  std::smatch match;
+  if (std::regex_search(path, match, kIndexed)) {
+    const std::string prefix =
+        path + " (follower " + std::to_string(std::stoi(match[2].str()) + 1) + "): ";
+    if (what.rfind(prefix, 0) == 0) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "expected '" << prefix << "...', got: " << what;
+  }
+  static const std::regex kLabel(R"(^ \(follower [1-9][0-9]*\): )");
+  if (what.rfind(path + ": ", 0) == 0 ||
+      (what.rfind(path, 0) == 0 && std::regex_search(what.substr(path.size()), kLabel)))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "expected '" << path << ": ...', got: " << what;
+}
+
 // Runs `action`, expects an InputError with exactly `path` whose what() is
-// "path: ..." and contains `fragment`. Returns what() for further checks.
+// "path: ..." (naming the follower, see StartsAsErrorAt) and contains
+// `fragment`. Returns what() for further checks.
 template <typename Action>
 std::string ExpectInputError(Action&& action, const std::string& path,
                              const std::string& fragment = "") {
@@ -33,7 +58,7 @@ std::string ExpectInputError(Action&& action, const std::string& path,
     EXPECT_EQ(error.path(), path) << error.what();
     const std::string what = error.what();
     if (!path.empty()) {
-      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_TRUE(StartsAsErrorAt(what, path));
     }
     EXPECT_NE(what.find(fragment), std::string::npos) << "'" << fragment << "' not in: " << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << "not one line: " << what;

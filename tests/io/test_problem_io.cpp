@@ -456,7 +456,7 @@ TEST(ParseErrors, RhoMustBeZeroWhenErrorAndMeasurementDiffer) {
 TEST(ParseErrors, GainsRequiredForFollowersNotShapedLikeThePapers) {
   json document = Heterogeneous();
   document["design"]["followers"][1].erase("K");
-  ExpectParseError(document, "design.followers[1].K", "required (the paper's default fits only");
+  ExpectParseError(document, "design.followers[1].K", "required for this plant");
   document = Heterogeneous();
   document["design"]["followers"][1].erase("L");
   ExpectParseError(document, "design.followers[1].L", "required");

@@ -8,6 +8,7 @@ petune_add_test(test_tuning
   test_pareto.cpp
   test_reliability.cpp
   test_thread_pool.cpp
+  test_starting_gains.cpp
 )
 target_link_libraries(test_tuning PRIVATE petune::tuning)
 

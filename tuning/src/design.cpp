@@ -7,11 +7,15 @@
 #include <IpTNLP.hpp>
 #endif
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 
@@ -25,14 +29,18 @@ using Ipopt::Number;
 // Decision vector: [log μ, (K poles_i, L poles_i) for i = 1..N].
 class DesignNlp final : public Ipopt::TNLP {
  public:
-  DesignNlp(const Problem& p, const DesignOptions& o, double lambda_H)
-      : problem_(p), options_(o), lambda_H_(lambda_H) {
+  // `missing`: per follower, whether K_i and L_i were left out of the file
+  // (their start is then the middle of the pole box).
+  DesignNlp(const Problem& p, const DesignOptions& o, double lambda_H,
+            std::vector<std::array<bool, 2>> missing)
+      : problem_(p), options_(o), lambda_H_(lambda_H), missing_(std::move(missing)) {
     n_ = 1;
     for (const FollowerModel& f : p.system.followers) n_ += 2 * static_cast<Index>(f.n());
     best_.assign(n_, 0.0);
   }
 
-  // Starting poles: the current design's (real parts), clamped into the box.
+  // Starting poles: the current design's (real parts), clamped into the box;
+  // for a gain the file left out, spread over the middle of the box.
   std::vector<double> Start() const {
     std::vector<double> x;
     x.push_back(std::log(std::clamp(std::max(problem_.design.mu1, problem_.design.mu2),
@@ -40,12 +48,19 @@ class DesignNlp final : public Ipopt::TNLP {
     for (int i = 0; i < problem_.system.N(); ++i) {
       const FollowerModel& f = problem_.system.followers[i];
       const FollowerDesign& d = problem_.design.followers[i];
-      for (const Eigen::MatrixXd& M :
-           {Eigen::MatrixXd(f.A + f.B * d.K), Eigen::MatrixXd(f.A + d.L * f.Cm)}) {
-        Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+      const Eigen::MatrixXd loops[2] = {f.A + f.B * d.K, f.A + d.L * f.Cm};
+      for (int gain = 0; gain < 2; ++gain) {
         std::vector<double> poles;
-        for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k)
-          poles.push_back(es.eigenvalues()[k].real());
+        if (missing_[i][gain]) {
+          const double n = static_cast<double>(f.n());
+          for (Eigen::Index k = 0; k < f.n(); ++k)
+            poles.push_back(-options_.decay_rate - static_cast<double>(k + 1) / (n + 1) *
+                                                       (options_.pole_limit - options_.decay_rate));
+        } else {
+          Eigen::EigenSolver<Eigen::MatrixXd> es(loops[gain], false);
+          for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k)
+            poles.push_back(es.eigenvalues()[k].real());
+        }
         std::sort(poles.begin(), poles.end());
         // Distinct poles: pole placement of a repeated pole is ill-conditioned.
         for (std::size_t k = 0; k < poles.size(); ++k)
@@ -98,15 +113,28 @@ class DesignNlp final : public Ipopt::TNLP {
           options_.weight_T * std::log(theory::TMax(HMatrix(problem_.system), std::exp(x[0])));
       Index k = 1;
       for (int i = 0; i < problem_.system.N(); ++i) {
-        v += FollowerTerm(i, x + k);
+        try {
+          v += FollowerTerm(i, x + k);
+        } catch (const std::exception& e) {
+          Remember("follower " + std::to_string(i + 1) + ": " + e.what());
+          return false;
+        }
         k += 2 * static_cast<Index>(problem_.system.followers[i].n());
       }
       *f = -v;
+      if (!std::isfinite(v)) Remember("the objective is not finite");
       return std::isfinite(v);
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {
+      Remember(e.what());
       return false;
     }
   }
+
+  // The first reason an evaluation failed, for DesignSummary::reason.
+  void Remember(const std::string& what) const {
+    if (first_error_.empty()) first_error_ = what;
+  }
+  const std::string& first_error() const { return first_error_; }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
@@ -147,7 +175,8 @@ class DesignNlp final : public Ipopt::TNLP {
           fp = -FollowerTerm(i, xp.data() + k);
           xp[j] = x[j] - h;
           fm = -FollowerTerm(i, xp.data() + k);
-        } catch (const std::exception&) {
+        } catch (const std::exception& e) {
+          Remember("follower " + std::to_string(i + 1) + ": " + e.what());
           return false;
         }
         xp[j] = x[j];
@@ -185,6 +214,8 @@ class DesignNlp final : public Ipopt::TNLP {
   const Problem& problem_;
   const DesignOptions& options_;
   double lambda_H_;
+  std::vector<std::array<bool, 2>> missing_;
+  mutable std::string first_error_;  // Ipopt calls the evaluations on one thread
   Index n_ = 0;
   std::vector<double> best_;
   double objective_ = 0.0;
@@ -198,6 +229,42 @@ double Number_(const nlohmann::json& j, const std::string& key) {
 }
 
 #if PETUNE_WITH_IPOPT
+// Why the design cannot handle `problem` ("" when it can). It places all n_i
+// poles of A_i + B_i K_i and of A_i + L_i C_mi, which needs (A_i, B_i)
+// controllable and (C_mi, A_i) observable: the paper's assumptions ask only
+// for stabilisable and detectable, so a plant with a stable mode that no
+// input reaches (or no output sees) is a valid problem this method cannot
+// design for. Shifting A by c > ‖A‖ makes every mode unstable, so the
+// stabilisability test checks all of them (the same eigenvectors).
+std::string UnsupportedPlant(const Problem& problem) {
+  for (int i = 0; i < problem.system.N(); ++i) {
+    const FollowerModel& f = problem.system.followers[i];
+    const double c = 2.0 * (f.A.norm() + 1.0);
+    const Eigen::MatrixXd shifted = f.A + c * Eigen::MatrixXd::Identity(f.n(), f.n());
+    const theory::PbhTest controllable = theory::StabilisabilityTest(shifted, f.B);
+    const theory::PbhTest observable = theory::DetectabilityTest(f.Cm, shifted);
+    for (const bool observer : {false, true}) {
+      const theory::PbhTest& test = observer ? observable : controllable;
+      if (test.passed) continue;
+      const std::complex<double> mode = test.failing_modes.front() - c;
+      char value[64];
+      if (mode.imag() == 0.0) {
+        std::snprintf(value, sizeof value, "%.6g", mode.real());
+      } else {
+        std::snprintf(value, sizeof value, "%.6g%+.6gi", mode.real(), mode.imag());
+      }
+      return "follower " + std::to_string(i + 1) + ": petune design places every pole of " +
+             (observer ? "A_i + L_i C_mi" : "A_i + B_i K_i") + ", which needs " +
+             (observer ? "(C_mi, A_i) observable" : "(A_i, B_i) controllable") + "; the mode " +
+             value + " is " + (observer ? "not observed by C_mi" : "not reached by B_i") +
+             " (stable, so the problem is valid: give " + (observer ? "L" : "K") +
+             " in the problem file and tune it with " + (observer ? "L_kalman" : "K_lqr") +
+             " instead)";
+    }
+  }
+  return "";
+}
+
 std::vector<double> SensorBounds(const Problem& p) {
   std::vector<double> out;
   for (int i = 0; i < p.system.N(); ++i) {
@@ -267,14 +334,31 @@ std::string DesignSummary::BriefReport() const {
   return b;
 }
 
-DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& options) {
+DesignSummary DesignFromTheory(const Problem& problem_in, const DesignOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("design", error);
 #if !PETUNE_WITH_IPOPT
-  (void)problem;
+  (void)problem_in;
   throw InputError("design",
                    "petune design needs Ipopt: petune was built with PETUNE_WITH_IPOPT=OFF");
 #else
+  // Gains the file left out (io::ParseOptions::allow_missing_gains): the
+  // design sets every K_i and L_i anyway. A zero gain of the right size
+  // stands in for the assumption checks (whose Hurwitz tests are ignored
+  // here), and the start takes the middle of the pole box.
+  const std::vector<io::MissingGain> missing_gains = io::MissingGains(problem_in);
+  Problem problem = problem_in;
+  std::vector<std::array<bool, 2>> missing(problem.design.followers.size(), {false, false});
+  for (const io::MissingGain& g : missing_gains) {
+    const FollowerModel& f = problem.system.followers[g.follower];
+    FollowerDesign& d = problem.design.followers[g.follower];
+    if (g.observer) {
+      d.L = Eigen::MatrixXd::Zero(f.n(), f.ny());
+    } else {
+      d.K = Eigen::MatrixXd::Zero(f.m(), f.n());
+    }
+    missing[g.follower][g.observer ? 1 : 0] = true;
+  }
   const theory::AssumptionReport assumptions = theory::CheckAssumptions(problem);
   for (const theory::Check& c : assumptions.checks)
     if (c.required && !c.passed && c.name != "A_BK_hurwitz" && c.name != "A_LCm_hurwitz")
@@ -285,13 +369,18 @@ DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& opti
   for (Eigen::Index k = 0; k < ev.size(); ++k) lambda = std::min(lambda, ev[k].real());
 
   DesignSummary s;
+  s.reason = UnsupportedPlant(problem);
+  if (!s.reason.empty()) {  // refused before Ipopt: nothing designed
+    s.problem = problem_in;
+    return s;
+  }
   try {
     s.T_max_start = theory::TMax(H, std::max(problem.design.mu1, problem.design.mu2));
-    s.Ts_max_start = SensorBounds(problem);
+    if (missing_gains.empty()) s.Ts_max_start = SensorBounds(problem);
   } catch (const std::exception&) {
     // the starting design may be uncertifiable: nothing to compare with
   }
-  Ipopt::SmartPtr<DesignNlp> nlp = new DesignNlp(problem, options, lambda);
+  Ipopt::SmartPtr<DesignNlp> nlp = new DesignNlp(problem, options, lambda, missing);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");  // no banner: library code never prints
@@ -314,6 +403,15 @@ DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& opti
     case Ipopt::Search_Direction_Becomes_Too_Small:
       s.status = "Search_Direction_Becomes_Too_Small";
       break;
+    case Ipopt::Invalid_Number_Detected:  // -13: an evaluation failed
+      s.status = "Invalid_Number_Detected";
+      break;
+    case Ipopt::Restoration_Failed:
+      s.status = "Restoration_Failed";
+      break;
+    case Ipopt::Infeasible_Problem_Detected:
+      s.status = "Infeasible_Problem_Detected";
+      break;
     default:
       s.status = "Ipopt status " + std::to_string(static_cast<int>(rc));
       break;
@@ -321,17 +419,47 @@ DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& opti
   s.success = rc == Ipopt::Solve_Succeeded || rc == Ipopt::Solved_To_Acceptable_Level ||
               rc == Ipopt::Search_Direction_Becomes_Too_Small;
   if (IsValid(app->Statistics())) s.iterations = app->Statistics()->IterationCount();
+  const std::string where =
+      " (Ipopt: " + s.status + ", " + std::to_string(s.iterations) + " iterations)";
+  if (!s.success) {
+    const std::string& e = nlp->first_error();
+    if (rc == Ipopt::Maximum_Iterations_Exceeded) {
+      s.reason = "no solution within max_iterations = " + std::to_string(options.max_iterations) +
+                 " (raise it in the design spec)";
+    } else if (rc == Ipopt::Invalid_Number_Detected && !e.empty()) {
+      s.reason = std::string(
+                     "the objective (log T_max + sum of log Ts_max,i) cannot be "
+                     "evaluated ") +
+                 (s.iterations == 0 ? "at the starting poles" : "during the search") + ": " + e;
+    } else {
+      s.reason = "Ipopt stopped without a solution" + (e.empty() ? "" : ": " + e);
+    }
+    s.reason += where;
+  }
   std::vector<double> x = nlp->best();
   if (x.empty() || !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); })) {
     x = nlp->Start();
     s.success = false;
   }
-  s.problem = nlp->Apply(x.data());
+  try {
+    s.problem = nlp->Apply(x.data());
+  } catch (const std::exception& e) {  // no design at all: report, do not throw
+    s.success = false;
+    if (s.reason.empty()) s.reason = std::string("the design cannot be built: ") + e.what() + where;
+    s.problem = problem_in;
+    return s;
+  }
   s.objective = nlp->objective();
   s.mu = s.problem.design.mu1;
   s.T_max = theory::TMax(H, s.mu);
   s.Ts_max = SensorBounds(s.problem);
-  s.success = s.success && theory::Certify(s.problem).certified;
+  if (s.success) {
+    const theory::CertificationReport certificate = theory::Certify(s.problem);
+    if (!certificate.certified) {
+      s.success = false;
+      s.reason = "the design is not certified: " + certificate.BriefReport() + where;
+    }
+  }
   return s;
 #endif
 }

@@ -4,9 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
+#include <limits>
+#include <string>
 
 #include "petune/core/errors.hpp"
 #include "petune/io/parameters.hpp"
+#include "petune/io/problem_io.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 
@@ -44,6 +48,98 @@ std::vector<double> RealPoles(const Eigen::MatrixXd& M) {
 
 double Clamp(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
 
+bool IsGain(ParameterRole r) {
+  return r == ParameterRole::kKPoles || r == ParameterRole::kLPoles || r == ParameterRole::kKLqr ||
+         r == ParameterRole::kLKalman || r == ParameterRole::kKEntries ||
+         r == ParameterRole::kLEntries;
+}
+
+// K_i or L_i of `fd` from a gain parameter's values (external units).
+void SetGain(ParameterRole r, const FollowerModel& f, const std::vector<double>& vals,
+             FollowerDesign& fd) {
+  switch (r) {
+    case ParameterRole::kKPoles:
+    case ParameterRole::kLPoles: {
+      const std::vector<std::complex<double>> poles(vals.begin(), vals.end());
+      if (r == ParameterRole::kKPoles) {
+        fd.K = theory::GainFromPoles(f.A, f.B, poles);
+      } else {
+        fd.L = theory::ObserverGainFromPoles(f.A, f.Cm, poles);
+      }
+      break;
+    }
+    case ParameterRole::kKLqr: {
+      const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(vals.data(), f.n());
+      fd.K = theory::LqrGain(f.A, f.B, q.asDiagonal(), Eigen::MatrixXd::Identity(f.m(), f.m()));
+      break;
+    }
+    case ParameterRole::kLKalman: {
+      const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(vals.data(), f.n());
+      fd.L =
+          theory::KalmanGain(f.A, f.Cm, w.asDiagonal(), Eigen::MatrixXd::Identity(f.ny(), f.ny()));
+      break;
+    }
+    case ParameterRole::kKEntries:
+      fd.K.resize(f.m(), f.n());
+      for (Eigen::Index rr = 0; rr < f.m(); ++rr)
+        for (Eigen::Index c = 0; c < f.n(); ++c) fd.K(rr, c) = vals[rr * f.n() + c];
+      break;
+    case ParameterRole::kLEntries:
+      fd.L.resize(f.n(), f.ny());
+      for (Eigen::Index rr = 0; rr < f.n(); ++rr)
+        for (Eigen::Index c = 0; c < f.ny(); ++c) fd.L(rr, c) = vals[rr * f.ny() + c];
+      break;
+    default:
+      break;
+  }
+}
+
+// A gain parameter's starting values for a follower without that gain: its
+// `initial` values, else the middle of its bounds. Poles are spread over the
+// box, k/(n+1) of the way for k = 1..n (in log10 of -pole when log-scaled):
+// distinct, because placing a repeated pole is ill-conditioned.
+std::vector<double> StartingGainValues(const FreeParameter& p, std::size_t width) {
+  std::vector<double> v(width);
+  if (!p.initial.empty()) {
+    for (std::size_t w = 0; w < width; ++w)
+      v[w] = p.initial.size() == 1 ? p.initial[0] : p.initial[w];
+    return v;
+  }
+  const bool log = p.scale == Scale::kLog;
+  const bool poles = p.role == ParameterRole::kKPoles || p.role == ParameterRole::kLPoles;
+  for (std::size_t w = 0; w < width; ++w) {
+    const double t = poles ? static_cast<double>(w + 1) / static_cast<double>(width + 1) : 0.5;
+    if (poles && log) {  // magnitudes -upper .. -lower
+      const double lo = std::log10(-p.upper), hi = std::log10(-p.lower);
+      v[w] = -std::pow(10.0, lo + t * (hi - lo));
+    } else if (log) {
+      v[w] = std::sqrt(p.lower * p.upper);
+    } else {
+      v[w] = p.lower + t * (p.upper - p.lower);
+    }
+  }
+  return v;
+}
+
+std::string Fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+std::string Values(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t k = 0; k < v.size(); ++k) s += (k == 0 ? "" : ", ") + Fmt(v[k]);
+  return s + "]";
+}
+
+double Abscissa(const Eigen::MatrixXd& M) {
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+  double a = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < ev.size(); ++k) a = std::max(a, ev[k].real());
+  return a;
+}
+
 }  // namespace
 
 ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> parameters)
@@ -51,6 +147,7 @@ ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> p
   const int N = base_.system.N();
   if (static_cast<int>(base_.design.followers.size()) != N)
     throw InputError("design.followers", "expected one design per follower");
+  io::RequireGains(base_);  // a problem with missing gains: WithStartingGains first
   for (std::size_t k = 0; k < parameters_.size(); ++k) {
     const FreeParameter& p = parameters_[k];
     std::vector<int> owners = p.followers;
@@ -197,9 +294,7 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
       const FreeParameter& fp = parameters_[b.parameter];
       const double* v = e.data() + b.offset;
       const ParameterRole r = fp.role;
-      const bool is_gain = r == ParameterRole::kKPoles || r == ParameterRole::kLPoles ||
-                           r == ParameterRole::kKLqr || r == ParameterRole::kLKalman ||
-                           r == ParameterRole::kKEntries || r == ParameterRole::kLEntries;
+      const bool is_gain = IsGain(r);
       const bool is_period = r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction;
       if ((pass == 1 && r != ParameterRole::kNumber) || (pass == 2 && !is_gain) ||
           (pass == 3 && !is_period))
@@ -220,50 +315,67 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
       for (int i : targets(b)) {
         const FollowerModel& f = p.system.followers[i];
         FollowerDesign& fd = d.followers[i];
-        const std::vector<double> vals(v, v + b.width);
-        switch (r) {
-          case ParameterRole::kTsFraction:
-            fd.Ts = theory::CertifiedTs(v[0], f, fd.K, fd.L, d.petm_c);
-            break;
-          case ParameterRole::kKPoles:
-          case ParameterRole::kLPoles: {
-            const std::vector<std::complex<double>> poles(vals.begin(), vals.end());
-            if (r == ParameterRole::kKPoles) {
-              fd.K = theory::GainFromPoles(f.A, f.B, poles);
-            } else {
-              fd.L = theory::ObserverGainFromPoles(f.A, f.Cm, poles);
-            }
-            break;
-          }
-          case ParameterRole::kKLqr: {
-            const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(vals.data(), b.width);
-            fd.K =
-                theory::LqrGain(f.A, f.B, q.asDiagonal(), Eigen::MatrixXd::Identity(f.m(), f.m()));
-            break;
-          }
-          case ParameterRole::kLKalman: {
-            const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(vals.data(), b.width);
-            fd.L = theory::KalmanGain(f.A, f.Cm, w.asDiagonal(),
-                                      Eigen::MatrixXd::Identity(f.ny(), f.ny()));
-            break;
-          }
-          case ParameterRole::kKEntries:
-            fd.K.resize(f.m(), f.n());
-            for (Eigen::Index rr = 0; rr < f.m(); ++rr)
-              for (Eigen::Index c = 0; c < f.n(); ++c) fd.K(rr, c) = vals[rr * f.n() + c];
-            break;
-          case ParameterRole::kLEntries:
-            fd.L.resize(f.n(), f.ny());
-            for (Eigen::Index rr = 0; rr < f.n(); ++rr)
-              for (Eigen::Index c = 0; c < f.ny(); ++c) fd.L(rr, c) = vals[rr * f.ny() + c];
-            break;
-          default:
-            break;
+        if (r == ParameterRole::kTsFraction) {
+          fd.Ts = theory::CertifiedTs(v[0], f, fd.K, fd.L, d.petm_c);
+        } else {
+          SetGain(r, f, std::vector<double>(v, v + b.width), fd);
         }
       }
     }
   }
   return p;
+}
+
+Problem WithStartingGains(Problem problem, const std::vector<FreeParameter>& parameters,
+                          std::vector<std::string>* notes) {
+  for (const io::MissingGain& gain : io::MissingGains(problem)) {
+    const int who = static_cast<int>(gain.follower) + 1;
+    const std::string quantity = gain.observer ? "L" : "K";
+    for (std::size_t k = 0; k < parameters.size(); ++k) {
+      const FreeParameter& p = parameters[k];
+      if (!IsGain(p.role) || DesignQuantity(p) != quantity) continue;
+      if (!p.followers.empty() &&
+          std::find(p.followers.begin(), p.followers.end(), who) == p.followers.end())
+        continue;
+      const FollowerModel& f = problem.system.followers[gain.follower];
+      FollowerDesign& fd = problem.design.followers[gain.follower];
+      const std::string parameter = "parameters[" + std::to_string(k) + "] ('" + p.name + "')";
+      const std::size_t width = Width(p, f);
+      if (p.initial.size() > 1 && p.initial.size() != width)
+        throw InputError("parameters[" + std::to_string(k) + "].initial",
+                         "expected 1 or " + std::to_string(width) + " values, got " +
+                             std::to_string(p.initial.size()));
+      const std::vector<double> values = StartingGainValues(p, width);
+      const std::string from =
+          p.initial.empty() ? "the middle of its bounds" : "its initial values";
+      try {
+        SetGain(p.role, f, values, fd);
+      } catch (const Error& e) {
+        io::ThrowProblemError(gain.Path(), "missing, and " + parameter + " at " + from + " " +
+                                               Values(values) + " gives no gain: " + e.what());
+      }
+      // Entries are not Hurwitz by construction (eq:12-2 / eq:11 need it).
+      const double abscissa = Abscissa(gain.observer ? Eigen::MatrixXd(f.A + fd.L * f.Cm)
+                                                     : Eigen::MatrixXd(f.A + f.B * fd.K));
+      if (!(abscissa < 0)) {
+        io::ThrowProblemError(
+            gain.Path(),
+            "missing, and " + parameter + " at " + from + " " + Values(values) + " gives " +
+                (gain.observer ? "A + L Cm" : "A + B K") + " an eigenvalue with real part " +
+                Fmt(abscissa) + " >= 0 (not Hurwitz); give " + quantity +
+                " in the problem file, set " + parameter.substr(0, parameter.find(' ')) +
+                ".initial, or free " +
+                (gain.observer ? "L_poles or L_kalman" : "K_poles or K_lqr") + " instead");
+      }
+      if (notes != nullptr)
+        notes->push_back(gain.Path() + " (follower " + std::to_string(who) +
+                         ") is not in the problem file: the search starts from " + parameter +
+                         " at " + from + ", " + p.name + " = " + Values(values));
+      break;
+    }
+  }
+  io::RequireGains(problem);  // a gain no free parameter sets
+  return problem;
 }
 
 }  // namespace petune::tuning

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <regex>
-#include <set>
 
 #include "format.hpp"
 #include "methods.hpp"
@@ -57,8 +57,9 @@ const std::vector<std::string> kParameterisations = {"T_fraction", "Ts_fraction"
 
 const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
 
+// `owners`: each design quantity set so far -> "parameters[k] ('NAME')".
 FreeParameter ParseParameter(const json& j, const std::string& path, const Problem& problem,
-                             std::set<std::string>* seen) {
+                             std::map<std::string, std::string>* owners) {
   CheckKeys(j, path, {"name", "lower", "upper", "scale", "per_follower", "followers", "initial"});
   if (!j.contains("name")) throw InputError(path + ".name", "missing");
   FreeParameter p;
@@ -102,18 +103,12 @@ FreeParameter ParseParameter(const json& j, const std::string& path, const Probl
     p.role = ParameterRole::kNumber;
     shared_only = param->scope == io::ParameterScope::kDesignShared;
   }
-  // One owner per design quantity.
-  std::string owner = p.name;
-  if (p.role == ParameterRole::kTFraction) owner = "T";
-  if (p.role == ParameterRole::kTsFraction) owner = "Ts";
-  if (p.role == ParameterRole::kKPoles || p.role == ParameterRole::kKLqr ||
-      p.role == ParameterRole::kKEntries)
-    owner = "K";
-  if (p.role == ParameterRole::kLPoles || p.role == ParameterRole::kLKalman ||
-      p.role == ParameterRole::kLEntries)
-    owner = "L";
-  if (!seen->insert(owner).second)
-    throw InputError(path + ".name", "'" + owner + "' is already set by another free parameter");
+  // One owner per design quantity; the message names the other one.
+  const std::string quantity = DesignQuantity(p);
+  const auto [owner, inserted] = owners->emplace(quantity, path + " ('" + p.name + "')");
+  if (!inserted)
+    throw InputError(path + ".name", "'" + quantity + "' is already set by " + owner->second +
+                                         "; one free parameter per design quantity");
 
   if (!j.contains("lower")) throw InputError(path + ".lower", "missing");
   if (!j.contains("upper")) throw InputError(path + ".upper", "missing");
@@ -370,6 +365,26 @@ objectives::ScenarioOptions ParseScenarios(const json& j, std::uint64_t seed) {
 
 const std::vector<std::string>& ParameterisationNames() { return kParameterisations; }
 
+std::string DesignQuantity(const FreeParameter& parameter) {
+  switch (parameter.role) {
+    case ParameterRole::kNumber:
+      return parameter.name;
+    case ParameterRole::kTFraction:
+      return "T";
+    case ParameterRole::kTsFraction:
+      return "Ts";
+    case ParameterRole::kKPoles:
+    case ParameterRole::kKLqr:
+    case ParameterRole::kKEntries:
+      return "K";
+    case ParameterRole::kLPoles:
+    case ParameterRole::kLKalman:
+    case ParameterRole::kLEntries:
+      return "L";
+  }
+  return parameter.name;
+}
+
 std::vector<std::string> ObjectiveSpec::Metrics() const {
   std::vector<std::string> out;
   for (const auto& [name, w] : weights) out.push_back(name);
@@ -401,10 +416,10 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
   const json& ps = document["parameters"];
   if (!ps.is_array() || ps.empty())
     throw InputError("parameters", "expected a non-empty array of free parameters");
-  std::set<std::string> seen;
+  std::map<std::string, std::string> owners;
   for (std::size_t k = 0; k < ps.size(); ++k)
     spec.parameters.push_back(
-        ParseParameter(ps[k], "parameters[" + std::to_string(k) + "]", problem, &seen));
+        ParseParameter(ps[k], "parameters[" + std::to_string(k) + "]", problem, &owners));
   if (!document.contains("objective")) throw InputError("objective", "missing");
   spec.objective = ParseObjective(document["objective"], problem);
   if (document.contains("method")) spec.method = ParseMethod(document["method"]);

@@ -40,6 +40,9 @@ DesignOptions ParseDesignSpec(const nlohmann::json& document);
 struct DesignSummary {
   std::string status = "not run";  // Ipopt's return status, e.g. "Solve_Succeeded"
   bool success = false;
+  // Why the design failed (empty on success), in the user's terms: what
+  // could not be evaluated or certified, or where Ipopt stopped.
+  std::string reason;
   int iterations = 0;
   double objective = 0.0;  // w_T log T_max + Σ log 𝒯_max,i at the solution
   double mu = 0.0;
@@ -50,6 +53,8 @@ struct DesignSummary {
 };
 
 // Throws InputError for bad options or a problem whose assumptions fail.
+// The problem may lack K_i / L_i (io::ParseOptions::allow_missing_gains):
+// the design sets them all, starting from the middle of the pole box.
 DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& options);
 
 }  // namespace petune::tuning

@@ -64,4 +64,18 @@ class ParameterSpace {
   std::vector<bool> log_, negate_;  // per variable
 };
 
+// The problem a search starts from when its file leaves gains out (parsed
+// with io::ParseOptions::allow_missing_gains): each missing K_i / L_i that a
+// free parameter sets (K_poles, K_lqr, K / L_poles, L_kalman, L, for all
+// followers or for i) becomes that parameterisation at the parameter's
+// `initial` values, else at the middle of its bounds: distinct poles spread
+// evenly over the middle of the box (k/(n+1) of the range, k = 1..n, in the
+// parameter's scale), LQR / Kalman weights at the centre, both Hurwitz by
+// construction; gain entries at the centre only when that closed loop is
+// Hurwitz (otherwise an InputError naming the gain). A gain that no free
+// parameter sets: io::RequireGains's InputError. `notes` (when given) gets
+// one line per gain set, for the caller to announce.
+Problem WithStartingGains(Problem problem, const std::vector<FreeParameter>& parameters,
+                          std::vector<std::string>* notes = nullptr);
+
 }  // namespace petune::tuning

@@ -43,6 +43,11 @@ struct FreeParameter {
   std::vector<double> initial;  // empty: from the problem's design; 1 or width values
 };
 
+// The design quantity `parameter` sets; at most one free parameter of a spec
+// sets each: the §5 name of a number ("mu1", "sigma"), "T" / "Ts" for the
+// period fractions, "K" for K_poles / K_lqr / K, "L" for L_poles / L_kalman / L.
+std::string DesignQuantity(const FreeParameter& parameter);
+
 enum class ConstraintOp { kLessEqual, kGreaterEqual };
 
 struct Constraint {

@@ -16,7 +16,43 @@
 namespace petune::io {
 
 // Parses and fully validates (including petune::Validate) a problem document.
+// An error about one follower names it as the paper does (1-based) after the
+// JSON path: "design.followers[0].K (follower 1): expected 1x2, got 1x3";
+// path() stays the JSON path.
+//
+// K and L default to the paper's only on the paper's own plants (A, B, C_m
+// of one of its followers); on any other plant a missing gain is an
+// InputError saying what to give (see RequireGains).
 Problem ParseProblem(const nlohmann::json& document);
+
+struct ParseOptions {
+  // A missing K_i / L_i (one the paper's default does not cover) is left
+  // empty (0x0) instead of refused, for a caller that computes it: `petune
+  // design`, or a tuning spec that frees the gain (tuning::WithStartingGains).
+  // Every other check is made. Such a problem must not be simulated before
+  // its gains are set.
+  bool allow_missing_gains = false;
+};
+Problem ParseProblem(const nlohmann::json& document, const ParseOptions& options);
+
+// A gain missing from a problem parsed with allow_missing_gains.
+struct MissingGain {
+  std::size_t follower;      // 0-based index into system.followers (follower + 1 in the paper)
+  bool observer;             // false: K_i (m x n, eq:12-2); true: L_i (n x ny, eq:11)
+  std::string Path() const;  // "design.followers[0].K"
+};
+// The empty (0x0) gains of `problem`, in follower order, K before L.
+std::vector<MissingGain> MissingGains(const Problem& problem);
+// Throws, for the first missing gain, the InputError a strict parse gives:
+// "design.followers[0].K (follower 1): required for this plant: ... give K
+// (1x2, ...), compute it with `petune design`, or free it in the tuning spec
+// (K_poles, K_lqr or K)". Returns when none is missing.
+void RequireGains(const Problem& problem);
+
+// Throws the InputError for `path` of a problem file as ParseProblem does:
+// naming the follower when the path is about one ("design.followers[0].K
+// (follower 1): ..."). For checks made beyond the parser (the tuning layer).
+[[noreturn]] void ThrowProblemError(const std::string& path, const std::string& message);
 
 // The largest JSON file ReadJsonFile reads (64 MiB; the bundled files are a
 // few KiB, a journal's meta is stored elsewhere).
