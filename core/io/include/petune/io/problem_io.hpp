@@ -1,7 +1,9 @@
 // The problem file (DESIGN.md §5): JSON <-> petune::Problem.
 //
 // Every error is an InputError whose what() is one line naming the JSON path
-// and the problem, e.g. "system.followers[2].A: expected 2x2, got 2x3".
+// (and the follower, numbered from 1 as in the paper, when it is about one)
+// and the problem, e.g. "system.followers[2].A (follower 3): expected 2x2,
+// got 2x3".
 // Unknown keys are errors; nothing the user wrote is replaced by a default.
 #pragma once
 
