@@ -63,9 +63,9 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
   for (int i = 1; i <= N; ++i) os << std::setw(7) << ("#" + std::to_string(i));
   os << std::setw(9) << "total"
      << "\n";
-  PrintCountsRow(os, "PETM-A broadcasts", r.channel(Channel::kA).counts, true);
-  PrintCountsRow(os, "PETM-B (sensor)", r.channel(Channel::kB).counts, true);
-  PrintCountsRow(os, "PETM-C (actuator)", r.channel(Channel::kC).counts, p.design.petm_c);
+  for (const ChannelInfo& info : Channels())
+    PrintCountsRow(os, std::string(info.row_label).c_str(), r.channel(info.channel).counts,
+                   info.active(p.design));
   const int a_messages =
       r.messages - r.channel(Channel::kB).total() - r.channel(Channel::kC).total();
   os << "\nmessages          " << r.messages << "  (PETM-A " << a_messages

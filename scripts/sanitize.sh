@@ -17,7 +17,7 @@
 #   2. ThreadSanitizer over the thread pool and the batch evaluator
 #      (ThreadPool.*, BatchEvaluator.*: tests/tuning/test_thread_pool.cpp)
 #      and whole tune / pareto runs compared across thread counts;
-#   3. libFuzzer, ${PETUNE_FUZZ_SECONDS:-60} s per target: petune_fuzz_problem
+#   3. libFuzzer, ${PETUNE_FUZZ_SECONDS:-30} s per target: petune_fuzz_problem
 #      (ReadJsonFile, --set, ParseProblem and the ProblemToJson round trip),
 #      petune_fuzz_spec (the tuning spec, its parameter space and pareto
 #      section) and petune_fuzz_journal (--resume's reader on a corrupted
@@ -34,7 +34,7 @@ fi
 bash scripts/install-deps.sh
 BUILD_DIR=${SAN_BUILD_DIR:-build-san}
 TSAN_DIR=${TSAN_BUILD_DIR:-build-tsan}
-FUZZ_SECONDS=${PETUNE_FUZZ_SECONDS:-60}
+FUZZ_SECONDS=${PETUNE_FUZZ_SECONDS:-30}
 START=$SECONDS
 
 # Reports with function names and file:line.

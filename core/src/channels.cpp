@@ -9,16 +9,19 @@ bool WithPetmC(const Design& design) { return design.petm_c; }
 constexpr std::array<ChannelInfo, kChannelCount> kChannels{{
     {Channel::kA, "PETM-A", "a", "petm_a",
      "agent i's estimates (S_hat_i, v_hat_i) at kT, broadcast to its out-neighbours",
-     "agent-to-agent broadcasts", "iota_S, gamma_S, iota_v, gamma_v (eq:9, eq:10-3)",
-     "one broadcast = out-degree(i) messages", "larger iota or smaller gamma", true, &Always},
+     "agent-to-agent broadcasts", "PETM-A broadcasts",
+     "iota_S, gamma_S, iota_v, gamma_v (eq:9, eq:10-3)", "one broadcast = out-degree(i) messages",
+     "larger iota or smaller gamma", true, &Always},
     {Channel::kB, "PETM-B", "b", "petm_b",
      "follower i's measurement signal (psi_i, or y_mi) at p Ts_i, sent to its controller",
-     "sensor-to-controller", "iota_psi, gamma_psi, iota_psi_bar (eq:17-2, eq:17-2-1)",
-     "one message per trigger", "iota_psi_bar", false, &Always},
+     "sensor-to-controller", "PETM-B (sensor)",
+     "iota_psi, gamma_psi, iota_psi_bar (eq:17-2, eq:17-2-1)", "one message per trigger",
+     "iota_psi_bar", false, &Always},
     {Channel::kC, "PETM-C", "c", "petm_c",
      "controller i's input omega_i at p Ts_i, sent to the actuator (only with petm_c)",
-     "controller-to-actuator", "iota_omega, gamma_omega, iota_omega_bar (eq:26-1-1-1-1)",
-     "one message per trigger", "iota_omega_bar", false, &WithPetmC},
+     "controller-to-actuator", "PETM-C (actuator)",
+     "iota_omega, gamma_omega, iota_omega_bar (eq:26-1-1-1-1)", "one message per trigger",
+     "iota_omega_bar", false, &WithPetmC},
 }};
 
 }  // namespace

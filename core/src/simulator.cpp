@@ -1,6 +1,10 @@
 // The PET multi-agent simulator: classical RK4 on the stacked state between
 // the instants of the merged sampling grid; the event logic of PETM-A/B/C at
 // those instants (docs/design.md §1; semantics documented in simulator.hpp).
+// Above 500 lines because the constructor (the precomputed model) and
+// Simulate() (the loop over instants, which reads top to bottom as the
+// algorithm) belong together; each channel's decision is in
+// channel_checks.cpp, the work limits and step hints in work_limits.cpp.
 #include "petune/core/simulator.hpp"
 
 #include <Eigen/Eigenvalues>

@@ -1,4 +1,5 @@
-// End-to-end: `petune plot` on simulate, tune and pareto output directories.
+// End-to-end: `petune plot` on simulate, tune and pareto output directories
+// (one file: the cases share the runs they draw, made once per suite).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>

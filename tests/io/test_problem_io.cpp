@@ -1,5 +1,6 @@
 // The problem file: the bundled examples, exact round trips, and one test per
-// kind of input error with the exact JSON path it must name.
+// kind of input error with the exact JSON path it must name (one file: a
+// catalogue of error cases, one short test each).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>

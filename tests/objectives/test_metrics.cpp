@@ -4,7 +4,10 @@
 
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
+#include "petune/core/metric_table.hpp"
+#include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
+#include "petune/objectives/units.hpp"
 
 namespace petune::objectives {
 namespace {
@@ -87,6 +90,48 @@ TEST(Metrics, NamesAreKnown) {
   EXPECT_FALSE(IsMetricName("message", 4));
   std::string error;
   EXPECT_TRUE(MetricsOptions{}.IsValid(&error));
+}
+
+// One definition per metric: simulate's JSON and the tuner's evaluation of
+// the same run agree on every simulation metric of the table (an undefined
+// one is null in the JSON and NaN in the evaluation), with PETM-C on and off.
+TEST(MetricTable, SimulateJsonAndEvaluationAgree) {
+  for (const bool petm_c : {false, true}) {
+    Problem p = PaperExampleProblem();
+    p.design.petm_c = petm_c;
+    p.simulation.horizon = 3.0;  // not converged: convergence_time undefined
+    const SimulationResult r = Simulate(p, RunOptions{false, false});
+    const nlohmann::json json = io::ResultToJson(p, r);
+    const Evaluation e = EvaluateResult(p, r);
+    int simulation_metrics = 0;
+    for (const MetricName& n : ExpandMetricNames(p.system.N(), true)) {
+      if (n.definition->source != MetricSource::kSimulation) continue;
+      const double v = e.metrics.at(n.name);
+      if (n.follower > 0) {
+        EXPECT_EQ(json["events"][std::string(Info(n.channel).file_key)][n.follower - 1], v);
+        continue;
+      }
+      ++simulation_metrics;
+      ASSERT_TRUE(json["metrics"].contains(n.name)) << n.name;
+      if (std::isnan(v)) {
+        EXPECT_TRUE(json["metrics"][n.name].is_null()) << n.name;
+      } else {
+        EXPECT_EQ(json["metrics"][n.name].get<double>(), v) << n.name;
+      }
+    }
+    EXPECT_EQ(json["metrics"].size(), static_cast<std::size_t>(simulation_metrics));
+    EXPECT_TRUE(std::isnan(e.metrics.at("convergence_time")));
+    EXPECT_EQ(std::isnan(e.metrics.at("min_inter_event_c")), !petm_c);
+  }
+}
+
+// The names a spec may use and the units of every output come from the table.
+TEST(MetricTable, NamesAndUnitsFollowTheTable) {
+  for (const MetricName& n : ExpandMetricNames(4, true)) {
+    EXPECT_EQ(UnitOf(n.name), n.definition->unit) << n.name;
+    EXPECT_EQ(IsMetricName(n.name, 4), n.definition->source != MetricSource::kScope) << n.name;
+  }
+  EXPECT_EQ(UnitOf("events_petm_b"), "");  // not a metric
 }
 
 TEST(Scenarios, ReproducibleFromSeedAndIndependentOfCount) {

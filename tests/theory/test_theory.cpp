@@ -1,5 +1,7 @@
 // petune::theory: assumption checks, bounds (eq:10-1, eq:16-1, eq:16-1-2-1),
-// the φ_i8 readings (eq:phi1 … eq:phi8) and the parameterisations.
+// the φ_i8 readings (eq:phi1 … eq:phi8) and the parameterisations (one
+// file: each test is short and against a closed form; splitting it would
+// only scatter the shared fixtures).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

@@ -94,6 +94,52 @@ TEST(Feasibility, WorkingDesignsAreFeasible) {
 // uninterrupted run of the same spec with --budget N (it did not: the
 // subsidiary budget followed --budget, and the replay failed at evaluation
 // 21).
+// Follower 1 with an extra stable state no input reaches: the plant is
+// stabilisable (the paper's assumption) but no pole placement exists, so
+// every K_poles design of follower 1 fails to build. Those evaluations are
+// penalised as invalid; the run goes on and keeps the working start.
+TEST(Feasibility, PolePlacementFailureFailsTheEvaluationNotTheRun) {
+  Problem p = PaperExampleProblem();
+  FollowerModel& f = p.system.followers[0];
+  const auto grow = [](Eigen::MatrixXd& M, Eigen::Index rows, Eigen::Index cols) {
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(rows, cols);
+    out.topLeftCorner(M.rows(), M.cols()) = M;
+    M = out;
+  };
+  grow(f.A, 3, 3);
+  f.A(2, 2) = -1.0;  // x3' = -x3, untouched by u_1
+  grow(f.B, 3, f.B.cols());
+  grow(f.C, f.C.rows(), 3);
+  grow(f.E, 3, f.E.cols());
+  grow(f.Cm, f.Cm.rows(), 3);
+  f.x0.conservativeResize(3);
+  f.x0(2) = 0.5;
+  FollowerDesign& d = p.design.followers[0];
+  grow(d.K, d.K.rows(), 3);
+  grow(d.L, 3, d.L.cols());
+  const TuningSpec spec = ParseTuningSpec(json::parse(R"({
+    "parameters": [{"name": "K_poles", "lower": -8, "upper": -0.5, "per_follower": true}],
+    "objective": {"minimize": "messages", "constraints": ["convergence_time <= 15"]},
+    "method": {"name": "random", "batch": 4}, "budget": 8, "seed": 5
+  })"),
+                                              p);
+  TuneOptions o;
+  o.threads = 1;
+  const TuneSummary s = Tune(p, spec, o);
+  ASSERT_EQ(s.optimize.history.size(), 8u);
+  EXPECT_EQ(s.baseline.status, objectives::EvaluationStatus::kOk);
+  int invalid = 0;
+  for (std::size_t k = 1; k < s.optimize.history.size(); ++k) {
+    const objectives::Evaluation& e = s.optimize.history[k].detail.evaluation;
+    EXPECT_EQ(e.status, objectives::EvaluationStatus::kInvalid) << k;
+    EXPECT_NE(e.reason.find("uncontrollable"), std::string::npos) << e.reason;
+    invalid += e.status == objectives::EvaluationStatus::kInvalid;
+  }
+  EXPECT_EQ(invalid, 7);
+  EXPECT_EQ(s.optimize.best_index, 0);  // the start, the only working design
+  EXPECT_EQ(s.best.status, objectives::EvaluationStatus::kOk);
+}
+
 TEST(Extend, AuglagRunExtendedWithBudgetEqualsUninterrupted) {
   json j = SpecJson("convergence_time <= baseline");
   j["parameters"].push_back({{"name", "gamma_psi"}, {"lower", 0.2}, {"upper", 3}, {"scale", "log"}});

@@ -49,7 +49,7 @@ void WriteTrajectoriesCsv(const std::string& file, const Problem& problem,
 
 void WriteEventsCsv(const std::string& file, const SimulationResult& result) {
   std::vector<std::tuple<double, int, int>> rows;  // t, channel, follower
-  for (int ch = 0; ch < 3; ++ch) {
+  for (int ch = 0; ch < kChannelCount; ++ch) {
     const ChannelEvents& ev = result.events[ch];
     for (size_t i = 0; i < ev.times.size(); ++i) {
       for (double t : ev.times[i]) rows.emplace_back(t, ch, static_cast<int>(i) + 1);

@@ -22,6 +22,7 @@ struct ChannelInfo {
   std::string_view file_key;    // "petm_a": summary.json's events object, events_petm_a.csv
   std::string_view link;        // what it samples and who receives it
   std::string_view role;        // short form of link for figure titles
+  std::string_view row_label;   // its row in simulate's readable count table
   std::string_view thresholds;  // the design parameters of its threshold (eq. labels)
   std::string_view counting;    // how a trigger counts toward "messages" (Table 1)
   std::string_view floor_hint;  // what to set when its threshold falls below round-off
