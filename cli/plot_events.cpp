@@ -12,6 +12,16 @@ namespace petune::cli::plots {
 
 namespace {
 
+// Whether the channel samples at the network's T (else at each follower's
+// Ts_i): the channel table's.
+bool AtT(int channel) { return Channels()[channel].sampled_at_T; }
+
+// One panel's data file, read with its header.
+void PanelFile(Script& s, const FigureContext& context, int channel) {
+  s.out() << "file = " << PathIn(context, context.fig_dir / ChannelFile(channel)) << "\n";
+  s.out() << "set datafile columnheaders\n";
+}
+
 size_t Count(const SimulationData& d, int channel) {
   size_t total = 0;
   for (const auto& times : d.events[channel]) total += times.size();
@@ -20,7 +30,7 @@ size_t Count(const SimulationData& d, int channel) {
 
 // "T = 0.01 s" / "T_s = 0.01 s" (or a range) for a channel's period.
 std::string PeriodText(const SimulationData& d, int channel) {
-  if (channel == 0) return d.sampling.T ? "T = " + Short(*d.sampling.T) + " s" : "";
+  if (AtT(channel)) return d.sampling.T ? "T = " + Short(*d.sampling.T) + " s" : "";
   double low = std::numeric_limits<double>::infinity(), high = -low;
   for (const auto& ts : d.sampling.Ts) {
     if (!ts) continue;
@@ -86,8 +96,7 @@ std::string EventsFigure(const SimulationData& d, const FigureContext& context) 
     const int ch = channels[j];
     s.Panel(static_cast<int>(j), title, ChannelTitle(d, ch));
     s.out() << (j + 1 == channels.size() ? "set xlabel 't [s]'\n" : "unset xlabel\n");
-    s.out() << "file = " << PathIn(context, context.fig_dir / ChannelFile(ch)) << "\n";
-    s.out() << "set datafile columnheaders\n";
+    PanelFile(s, context, ch);
     std::vector<std::string> clauses;
     for (int i = 0; i < N(d); ++i) {
       if (d.events[ch][i].empty()) continue;
@@ -133,7 +142,7 @@ std::string InterEventFigure(const SimulationData& d, const FigureContext& conte
         }
         previous = t;
       }
-      const std::optional<double>& period = ch == 0 ? d.sampling.T : d.sampling.Ts[i];
+      const std::optional<double>& period = AtT(ch) ? d.sampling.T : d.sampling.Ts[i];
       if (period && *period > 0.0) {
         low = std::min(low, *period);
         high = std::max(high, *period);
@@ -144,8 +153,7 @@ std::string InterEventFigure(const SimulationData& d, const FigureContext& conte
     if (low <= high && low > 0.0) {
       s.out() << "set yrange [" << Num(low / 1.6) << ":" << Num(high * 1.6) << "]\n";
     }
-    s.out() << "file = " << PathIn(context, context.fig_dir / ChannelFile(ch)) << "\n";
-    s.out() << "set datafile columnheaders\n";
+    PanelFile(s, context, ch);
     std::vector<std::string> clauses;
     for (int i = 0; i < N(d); ++i) {
       if (d.events[ch][i].empty()) continue;
@@ -155,7 +163,7 @@ std::string InterEventFigure(const SimulationData& d, const FigureContext& conte
     }
     // Reference: the channel's sampling period (the smallest possible interval).
     int tag = 10;  // labels 10.. name the periods when they differ per follower
-    if (ch == 0) {
+    if (AtT(ch)) {
       if (d.sampling.T) {
         clauses.push_back(Num(*d.sampling.T) + " with lines lt " + std::to_string(kReferenceStyle) +
                           " " + Title("T = " + Short(*d.sampling.T) + " s"));

@@ -28,22 +28,14 @@ Output PetuneStderr(const std::string& args) {
   return Capture(std::string(PETUNE_EXE) + " " + args + " 2>&1 >/dev/null");
 }
 
-class CliEdges : public ::testing::Test {
+class CliEdges : public ScratchDirectory {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("petune_cli_edges_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  CliEdges() : ScratchDirectory("petune_cli_edges") {}
   std::string Write(const std::string& name, const json& j) {
     const fs::path file = dir_ / name;
     std::ofstream(file) << j.dump(2);
     return file.string();
   }
-  fs::path dir_;
 };
 
 // The paper's example with every follower's damping changed (its size, none

@@ -48,16 +48,9 @@ pid_t StartTune(const std::string& spec, const fs::path& out) {
   return child;
 }
 
-class RunDirectory : public ::testing::Test {
+class RunDirectory : public ScratchDirectory {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("petune_cli_rel_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  RunDirectory() : ScratchDirectory("petune_cli_rel") {}
   std::string Spec(const std::function<void(json&)>& edit) {
     std::ifstream in(kTuneSpec);
     json j = json::parse(in);
@@ -66,7 +59,6 @@ class RunDirectory : public ::testing::Test {
     std::ofstream(p) << j.dump();
     return p.string();
   }
-  fs::path dir_;
   int specs_ = 0;
 };
 

@@ -75,10 +75,9 @@ sqlite3* OpenDb(const std::string& path, int flags) {
   return db;
 }
 
-// What went wrong, in words: the JSON library's messages become "a stored
-// value is malformed", SQLite's keep their text without our own prefix.
+// What went wrong, in words: our "journal PATH: " prefix dropped (meta() and
+// Load() already turn the JSON library's errors into such messages).
 std::string PlainReason(const std::string& what) {
-  if (what.rfind("[json.exception.", 0) == 0) return "a stored value is malformed";
   const std::size_t colon = what.find(": ");
   if (what.rfind("journal", 0) == 0 && colon != std::string::npos) return what.substr(colon + 2);
   return what;
