@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/io/problem_io.hpp"
@@ -87,6 +89,19 @@ TEST(Spec, ErrorsNameTheField) {
 }
 
 // Issue 16, item 7: a description is text (it is copied into reports).
+// The not-converged penalty, under its name and under the name earlier
+// versions gave it (specs stored in old journals use that one).
+TEST(Spec, NotConvergedPenaltyAndItsEarlierName) {
+  json j = Minimal();
+  EXPECT_TRUE(std::isnan(ParseTuningSpec(j, PaperExampleProblem()).metrics.not_converged_penalty));
+  j["metrics"] = {{"not_converged_penalty", 40}};
+  EXPECT_EQ(ParseTuningSpec(j, PaperExampleProblem()).metrics.not_converged_penalty, 40);
+  j["metrics"] = {{"not_converged_time", 30}};
+  EXPECT_EQ(ParseTuningSpec(j, PaperExampleProblem()).metrics.not_converged_penalty, 30);
+  j["metrics"] = {{"not_converged_penalty", -1}};
+  EXPECT_THROW(ParseTuningSpec(j, PaperExampleProblem()), InputError);
+}
+
 TEST(Spec, DescriptionMustBeAString) {
   json j = Minimal();
   j["description"] = "fine";
