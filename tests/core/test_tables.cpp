@@ -24,8 +24,11 @@ TEST(ChannelTable, OneRowPerChannelInCheckOrder) {
     EXPECT_TRUE(files.insert(info.file_key).second);
     EXPECT_FALSE(info.thresholds.empty());
     EXPECT_FALSE(info.floor_hint.empty());
-    EXPECT_STREQ(ChannelName(info.channel), std::string(info.name).c_str());
   }
+  // The paper's names, in the order of the enum (independent of the table).
+  EXPECT_STREQ(ChannelName(Channel::kA), "PETM-A");
+  EXPECT_STREQ(ChannelName(Channel::kB), "PETM-B");
+  EXPECT_STREQ(ChannelName(Channel::kC), "PETM-C");
   EXPECT_EQ(Info(Channel::kA).name, "PETM-A");
   EXPECT_EQ(Info(Channel::kC).key, "c");
 }
