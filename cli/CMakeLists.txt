@@ -9,6 +9,7 @@ add_executable(petune
   tune_command.cpp
   pareto_command.cpp
   export_command.cpp
+  robustness_command.cpp
   design_command.cpp
   plot_command.cpp
   plots.cpp

@@ -44,8 +44,8 @@ SigintScope::~SigintScope() {
 bool SigintScope::Interrupted() { return g_interrupted.load(std::memory_order_relaxed); }
 const std::atomic<bool>* SigintScope::Flag() { return &g_interrupted; }
 
-ProgressLine::ProgressLine(std::string command)
-    : command_(std::move(command)), tty_(isatty(STDERR_FILENO) == 1) {}
+ProgressLine::ProgressLine(std::string command, std::string unit)
+    : command_(std::move(command)), unit_(std::move(unit)), tty_(isatty(STDERR_FILENO) == 1) {}
 
 ProgressLine::~ProgressLine() {
   if (tty_ && printed_) std::fprintf(stderr, "\n");
@@ -71,8 +71,9 @@ void ProgressLine::Show(std::int64_t done, std::int64_t budget, const std::strin
     std::fprintf(stderr, "\r[%s] %lld/%lld %s   ", bar.c_str(), static_cast<long long>(done),
                  static_cast<long long>(budget), terminal_text.c_str());
   } else {
-    std::fprintf(stderr, "petune %s: %lld/%lld evaluations, %s\n", command_.c_str(),
-                 static_cast<long long>(done), static_cast<long long>(budget), plain_text.c_str());
+    std::fprintf(stderr, "petune %s: %lld/%lld %s%s%s\n", command_.c_str(),
+                 static_cast<long long>(done), static_cast<long long>(budget), unit_.c_str(),
+                 plain_text.empty() ? "" : ", ", plain_text.c_str());
   }
   printed_ = true;
 }

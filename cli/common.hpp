@@ -85,7 +85,8 @@ std::string FormatClock(double seconds);
 // destructor ends a redrawn line, however the run ends.
 class ProgressLine {
  public:
-  explicit ProgressLine(std::string command);
+  // `unit`: what is counted ("evaluations", "scenarios").
+  explicit ProgressLine(std::string command, std::string unit = "evaluations");
   ~ProgressLine();
   ProgressLine(const ProgressLine&) = delete;
   ProgressLine& operator=(const ProgressLine&) = delete;
@@ -97,6 +98,7 @@ class ProgressLine {
 
  private:
   std::string command_;
+  std::string unit_;
   bool tty_;
   bool printed_ = false;
   std::chrono::steady_clock::time_point last_{};
@@ -132,5 +134,6 @@ void RegisterDesignCommand(CLI::App& app, int* exit_code);
 void RegisterPlotCommand(CLI::App& app, int* exit_code);
 void RegisterParetoCommand(CLI::App& app, int* exit_code);
 void RegisterExportCommand(CLI::App& app, int* exit_code);
+void RegisterRobustnessCommand(CLI::App& app, int* exit_code);
 
 }  // namespace petune::cli

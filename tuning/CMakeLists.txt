@@ -16,6 +16,7 @@ add_library(petune_tuning
   src/random_search.cpp
   src/tuner.cpp
   src/design.cpp
+  src/robustness.cpp
   src/pareto.cpp
   src/pareto_archive.cpp
   src/pareto_output.cpp

@@ -87,6 +87,8 @@ class Kernel final : public FollowerKernel {
         rho_(in.design->rho) {
     const FollowerModel& f = *in.model;
     A_ = f.A, B_ = f.B, C_ = f.C, D_ = f.D, E_ = f.E, F_ = f.F;
+    A_plant_ = f.A_plant.size() > 0 ? f.A_plant : f.A;
+    B_plant_ = f.B_plant.size() > 0 ? f.B_plant : f.B;
     Cm_ = f.Cm, Dm_ = f.Dm, Fm_ = f.Fm;
     K_ = in.design->K;
     L_ = in.design->L;
@@ -270,10 +272,10 @@ class Kernel final : public FollowerKernel {
     CMap<kM, 1> u(s_.petm_c ? h.u_held.data() : omega.data(), m_);
     CMap<kM, 1> u_obs(s_.petm_c && s_.observer_omega ? omega.data() : u.data(), m_);
 
-    // eq:2-1: x' = A x + B u + E v.
+    // eq:2-1: x' = A x + B u + E v (the simulated plant's A, B).
     auto dx = Derivative<kN, 1>(k, n_, 1);
-    dx.noalias() = A_.lazyProduct(x);
-    dx.noalias() += B_.lazyProduct(u);
+    dx.noalias() = A_plant_.lazyProduct(x);
+    dx.noalias() += B_plant_.lazyProduct(u);
     if (has_E_) dx.noalias() += E_.lazyProduct(v);
     // eq:11: x̂' = A x̂ + B ω + E v̂ + (correction held since τ_p).
     auto dxh = Derivative<kN, 1>(k + o.xh, n_, 1);
@@ -377,6 +379,8 @@ class Kernel final : public FollowerKernel {
   double sigma_, rho_;
   Mat<kN, kN> A_;
   Mat<kN, kM> B_;
+  Mat<kN, kN> A_plant_;  // FollowerModel::A_plant (A when the plant is the model)
+  Mat<kN, kM> B_plant_;
   Mat<kNE, kN> C_;
   Mat<kNE, kM> D_;
   Mat<kN, kNV> E_;

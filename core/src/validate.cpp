@@ -135,6 +135,8 @@ void CheckFollower(const FollowerModel& f, Eigen::Index nv, const std::string& p
   check.Shape(path + ".Dm", f.Dm, ny, m);
   check.Shape(path + ".Fm", f.Fm, ny, nv);
   check.Size(path + ".x0", f.x0, n);
+  if (f.A_plant.size() > 0) check.Shape(path + ".A_plant", f.A_plant, n, n);
+  if (f.B_plant.size() > 0) check.Shape(path + ".B_plant", f.B_plant, n, m);
 }
 
 void CheckGraph(const Graph& graph, int follower_count, Checker& check) {

@@ -121,6 +121,29 @@ MetricValues TheoryMargins(const Problem& problem) {
   return m;
 }
 
+Problem PlantAsModel(Problem scenario) {
+  for (FollowerModel& f : scenario.system.followers) {
+    if (f.A_plant.size() > 0) f.A = std::move(f.A_plant);
+    if (f.B_plant.size() > 0) f.B = std::move(f.B_plant);
+    f.A_plant.resize(0, 0);
+    f.B_plant.resize(0, 0);
+  }
+  return scenario;
+}
+
+MetricValues WorseMargins(const MetricValues& a, const MetricValues& b) {
+  MetricValues out = a;
+  for (const auto& [name, v] : b) {
+    auto it = out.find(name);
+    if (it == out.end()) {
+      out[name] = v;
+    } else {
+      it->second = name == "phi8_max" ? std::max(it->second, v) : std::min(it->second, v);
+    }
+  }
+  return out;
+}
+
 Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std::string reason,
                             const MetricsOptions&) {
   // A failed run measured nothing: every metric is undefined (the search's
@@ -197,6 +220,19 @@ bool ScenarioOptions::IsValid(std::string* error) const {
     *error = "spreads must be finite and >= 0";
     return false;
   }
+  const auto bad_spread = [](const Eigen::MatrixXd& m) {
+    return !(m.array().isFinite().all() && (m.array() >= 0).all());
+  };
+  if (bad_spread(A_relative_spread) || bad_spread(A_absolute_spread) ||
+      bad_spread(B_relative_spread) || bad_spread(B_absolute_spread) ||
+      !(std::isfinite(S_frequency_spread) && S_frequency_spread >= 0)) {
+    *error = "plant spreads must be finite and >= 0";
+    return false;
+  }
+  if (!(quantile >= 0 && quantile <= 1)) {
+    *error = "quantile must lie in [0, 1]";
+    return false;
+  }
   if (count == 0 && !include_nominal) {
     *error = "no scenario: count is 0 and the nominal scenario is excluded";
     return false;
@@ -204,7 +240,63 @@ bool ScenarioOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool ScenarioOptions::PerturbsPlants() const {
+  return A_relative_spread.size() + A_absolute_spread.size() + B_relative_spread.size() +
+             B_absolute_spread.size() >
+         0;
+}
+
+namespace {
+
+// One entry's spread: a 1×1 spread applies to the model's nonzero entries.
+double SpreadAt(const Eigen::MatrixXd& spread, const Eigen::MatrixXd& model, Eigen::Index r,
+                Eigen::Index c) {
+  if (spread.size() == 0) return 0.0;
+  if (spread.rows() == 1 && spread.cols() == 1 && (model.rows() != 1 || model.cols() != 1))
+    return model(r, c) != 0.0 ? spread(0, 0) : 0.0;
+  return spread(r, c);
+}
+
+void CheckSpreadShape(const Eigen::MatrixXd& spread, const Eigen::MatrixXd& model,
+                      const std::string& name, std::size_t follower) {
+  if (spread.size() == 0 || (spread.rows() == 1 && spread.cols() == 1)) return;
+  if (spread.rows() != model.rows() || spread.cols() != model.cols())
+    throw InputError("scenarios." + name, "expected a number or a " + std::to_string(model.rows()) +
+                                              "x" + std::to_string(model.cols()) +
+                                              " matrix (follower " + std::to_string(follower + 1) +
+                                              "), got " + std::to_string(spread.rows()) + "x" +
+                                              std::to_string(spread.cols()));
+}
+
+// The model's matrix with every entry perturbed; two draws per entry, always
+// (so that one matrix's draws do not depend on another's spreads).
+Eigen::MatrixXd Perturbed(const Eigen::MatrixXd& model, const Eigen::MatrixXd& relative,
+                          const Eigen::MatrixXd& absolute, std::mt19937_64& engine) {
+  Eigen::MatrixXd out = model;
+  for (Eigen::Index c = 0; c < model.cols(); ++c) {
+    for (Eigen::Index r = 0; r < model.rows(); ++r) {
+      const double u = Symmetric(engine), w = Symmetric(engine);
+      out(r, c) = model(r, c) * (1.0 + SpreadAt(relative, model, r, c) * u) +
+                  SpreadAt(absolute, model, r, c) * w;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void CheckSpreadShapes(const Problem& problem, const ScenarioOptions& options) {
+  for (std::size_t i = 0; i < problem.system.followers.size(); ++i) {
+    const FollowerModel& f = problem.system.followers[i];
+    CheckSpreadShape(options.A_relative_spread, f.A, "A_relative_spread", i);
+    CheckSpreadShape(options.A_absolute_spread, f.A, "A_absolute_spread", i);
+    CheckSpreadShape(options.B_relative_spread, f.B, "B_relative_spread", i);
+    CheckSpreadShape(options.B_absolute_spread, f.B, "B_absolute_spread", i);
+  }
+}
+
 std::vector<Problem> MakeScenarios(const Problem& problem, const ScenarioOptions& options) {
+  CheckSpreadShapes(problem, options);
   std::vector<Problem> out;
   if (options.include_nominal) out.push_back(problem);
   for (int k = 0; k < options.count; ++k) {
@@ -220,21 +312,61 @@ std::vector<Problem> MakeScenarios(const Problem& problem, const ScenarioOptions
     for (FollowerModel& f : p.system.followers)
       for (Eigen::Index j = 0; j < f.x0.size(); ++j)
         f.x0[j] += options.x0_spread * Symmetric(engine);
+    // Drawn after x0 and v0, so that those stay what they were without.
+    if (options.PerturbsPlants()) {
+      for (FollowerModel& f : p.system.followers) {
+        f.A_plant = Perturbed(f.A, options.A_relative_spread, options.A_absolute_spread, engine);
+        f.B_plant = Perturbed(f.B, options.B_relative_spread, options.B_absolute_spread, engine);
+      }
+    }
+    if (options.S_frequency_spread > 0)
+      p.system.leader.S *= 1.0 + options.S_frequency_spread * Symmetric(engine);
     out.push_back(std::move(p));
   }
   return out;
 }
 
-Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggregate aggregate) {
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return kNaN;
+  std::sort(values.begin(), values.end());
+  const double position = q * static_cast<double>(values.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  const double fraction = position - static_cast<double>(below);
+  const double lo = values[below], hi = values[above];
+  if (std::isinf(lo) || (fraction > 0 && std::isinf(hi))) return kNaN;
+  return fraction > 0 ? lo + fraction * (hi - lo) : lo;
+}
+
+Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggregate aggregate,
+                                double quantile) {
   if (evaluations.empty()) return {};
   if (evaluations.size() == 1) return evaluations.front();
   Evaluation out;
   out.status = EvaluationStatus::kOk;
-  for (std::size_t k = 0; k < evaluations.size(); ++k) {
-    const Evaluation& e = evaluations[k];
-    if (Severity(e.status) > Severity(out.status)) {
-      out.status = e.status;
-      out.reason = "scenario " + std::to_string(k) + ": " + e.reason;
+  if (aggregate == Aggregate::kQuantile) {
+    // The status at the quantile's upper order statistic, ranked by
+    // severity: a share 1 − q of failing scenarios is tolerated, as it is
+    // in the metrics.
+    std::vector<std::size_t> order(evaluations.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return Severity(evaluations[a].status) < Severity(evaluations[b].status);
+    });
+    const std::size_t at =
+        static_cast<std::size_t>(std::ceil(quantile * static_cast<double>(evaluations.size() - 1)));
+    const std::size_t k = order[std::min(at, order.size() - 1)];
+    if (evaluations[k].status != EvaluationStatus::kOk) {
+      out.status = evaluations[k].status;
+      out.reason = "scenario " + std::to_string(k) + ": " + evaluations[k].reason;
+    }
+  } else {
+    for (std::size_t k = 0; k < evaluations.size(); ++k) {
+      const Evaluation& e = evaluations[k];
+      if (Severity(e.status) > Severity(out.status)) {
+        out.status = e.status;
+        out.reason = "scenario " + std::to_string(k) + ": " + e.reason;
+      }
     }
   }
   for (const auto& [name, first] : evaluations.front().metrics) {
@@ -253,14 +385,18 @@ Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggr
                      ? (higher_is_better ? 1.0 : -1.0) * std::numeric_limits<double>::infinity()
                      : 0.0;
     bool any_defined = false, any_undefined = false;
+    // kQuantile: the values oriented so that larger is worse.
+    std::vector<double> worse_up;
     for (const Evaluation& e : evaluations) {
       const auto it = e.metrics.find(name);
       const double v = it == e.metrics.end() ? first : it->second;
       if (std::isnan(v)) {
         any_undefined = true;
+        if (undefined_is_worst) worse_up.push_back(std::numeric_limits<double>::infinity());
         continue;
       }
       any_defined = true;
+      worse_up.push_back(higher_is_better ? -v : v);
       if (aggregate == Aggregate::kMean) {
         acc += v;
       } else {
@@ -271,6 +407,10 @@ Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggr
     // The mean of a set with an undefined member is undefined.
     if (!any_defined || (any_undefined && (undefined_is_worst || aggregate == Aggregate::kMean)))
       value = kNaN;
+    if (aggregate == Aggregate::kQuantile) {
+      value = any_defined ? Quantile(worse_up, quantile) : kNaN;
+      if (higher_is_better) value = -value;
+    }
     out.metrics[name] = value;
   }
   return out;

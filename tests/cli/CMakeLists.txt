@@ -32,3 +32,9 @@ add_dependencies(test_cli_reliability petune)
 
 # After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
+
+# petune robustness end to end.
+petune_add_test(test_robustness_cli test_robustness_cli.cpp)
+target_link_libraries(test_robustness_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_robustness_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_robustness_cli petune)

@@ -9,6 +9,7 @@ petune_add_test(test_tuning
   test_reliability.cpp
   test_thread_pool.cpp
   test_starting_gains.cpp
+  test_robustness.cpp
 )
 target_link_libraries(test_tuning PRIVATE petune::tuning)
 

@@ -182,3 +182,63 @@ TEST(Space, CertifiedParameterisationsDecode) {
 
 }  // namespace
 }  // namespace petune::tuning
+
+namespace petune::tuning {
+namespace {
+
+// Robust scenarios (issue 15): the quantile aggregate and plant spreads.
+TEST(Spec, QuantileAndPlantSpreads) {
+  json j = Minimal();
+  j["scenarios"] = {{"count", 4},
+                    {"aggregate", "quantile"},
+                    {"quantile", 0.8},
+                    {"A_relative_spread", {{0, 0}, {0, 0.1}}},
+                    {"B_absolute_spread", 0.05},
+                    {"S_frequency_spread", 0.02}};
+  const TuningSpec s = ParseTuningSpec(j, PaperExampleProblem());
+  EXPECT_EQ(s.scenarios.aggregate, objectives::Aggregate::kQuantile);
+  EXPECT_EQ(s.scenarios.quantile, 0.8);
+  ASSERT_EQ(s.scenarios.A_relative_spread.rows(), 2);
+  EXPECT_EQ(s.scenarios.A_relative_spread(1, 1), 0.1);
+  EXPECT_EQ(s.scenarios.B_absolute_spread(0, 0), 0.05);
+  EXPECT_EQ(s.scenarios.S_frequency_spread, 0.02);
+
+  j["scenarios"] = {{"count", 2}, {"quantile", 0.9}};
+  EXPECT_EQ(ErrorOf(j).rfind("scenarios.quantile: needs", 0), 0u) << ErrorOf(j);
+  j["scenarios"] = {{"count", 2}, {"aggregate", "quantile"}, {"quantile", 1.5}};
+  EXPECT_EQ(ErrorOf(j).rfind("scenarios.quantile:", 0), 0u);
+  j["scenarios"] = {{"count", 2}, {"A_relative_spread", {{0, 0, 0}}}};
+  EXPECT_NE(ErrorOf(j).find("expected a number or a 2x2 matrix (follower 1)"), std::string::npos)
+      << ErrorOf(j);
+  j["scenarios"] = {{"count", 2}, {"B_relative_spread", {{0.1}, {0.1, 0.2}}}};
+  EXPECT_EQ(ErrorOf(j).rfind("scenarios.B_relative_spread[1]:", 0), 0u) << ErrorOf(j);
+  j["scenarios"] = {{"count", 2}, {"A_absolute_spread", -0.1}};
+  EXPECT_EQ(ErrorOf(j).rfind("scenarios:", 0), 0u) << ErrorOf(j);
+  j["scenarios"] = {{"count", 2}, {"A_absolute_spread", "wide"}};
+  EXPECT_EQ(ErrorOf(j).rfind("scenarios.A_absolute_spread:", 0), 0u) << ErrorOf(j);
+}
+
+// A design is certified for a scenario set only when every perturbed plant
+// is: a spread that makes some plant's A + B K unstable fails the
+// evaluation as uncertified, naming the scenario; no spread certifies.
+TEST(Spec, EveryPerturbedPlantMustBeCertified) {
+  const Problem p = PaperExampleProblem();
+  json j = Minimal();
+  j["scenarios"] = {{"count", 3}, {"B_relative_spread", 0.0}};
+  const TuningSpec calm = ParseTuningSpec(j, p);
+  const objectives::Evaluation ok =
+      SimulationProblem(p, calm, EvaluateBaseline(p, calm).metrics).EvaluateProblem(p);
+  EXPECT_EQ(ok.status, objectives::EvaluationStatus::kOk) << ok.reason;
+  EXPECT_EQ(ok.metrics.at("certified"), 1.0);
+  // B_i scaled by 1 + 3 U, U in (−1, 1): some scenario reverses the input's
+  // sign (B < 0), so A + B K is unstable for the design's K.
+  j["scenarios"] = {{"count", 3}, {"B_relative_spread", 3.0}};
+  const TuningSpec wild = ParseTuningSpec(j, p);
+  const objectives::Evaluation bad =
+      SimulationProblem(p, wild, EvaluateBaseline(p, calm).metrics).EvaluateProblem(p);
+  EXPECT_EQ(bad.status, objectives::EvaluationStatus::kUncertified) << bad.reason;
+  EXPECT_NE(bad.reason.find("(perturbed plant)"), std::string::npos) << bad.reason;
+}
+
+}  // namespace
+}  // namespace petune::tuning

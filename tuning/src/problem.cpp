@@ -150,19 +150,44 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   // A theory computation that fails on this design (a Lyapunov or
   // pole-placement solve) fails this evaluation, not the run.
   objectives::MetricValues margins;
+  std::vector<Problem> scenarios;
   try {
     margins = objectives::TheoryMargins(problem);
   } catch (const std::exception& e) {
     return fail(EvaluationStatus::kInvalid, std::string("theory: ") + e.what());
   }
-  if (spec_.require_certified && margins.at("certified") != 1.0) {
+  try {
+    scenarios = objectives::MakeScenarios(problem, spec_.scenarios);
+  } catch (const std::exception& e) {
+    return fail(EvaluationStatus::kInvalid, e.what());
+  }
+  // Certified means certified for the model and for every perturbed plant
+  // of the scenario set (each certified as if the controller knew it).
+  const auto not_certified = [&](const Problem& p, const std::string& which) {
     std::string why = "not certified";
     try {
-      why = theory::Certify(problem).BriefReport();
+      why = theory::Certify(p).BriefReport();
     } catch (const std::exception& e) {
       why = std::string("not certified: ") + e.what();
     }
-    return fail(EvaluationStatus::kUncertified, why);
+    return fail(EvaluationStatus::kUncertified, which + why);
+  };
+  if (spec_.require_certified && margins.at("certified") != 1.0) return not_certified(problem, "");
+  const bool perturbed_models =
+      spec_.scenarios.PerturbsPlants() || spec_.scenarios.S_frequency_spread > 0;
+  const std::size_t first_perturbed = spec_.scenarios.include_nominal ? 1 : 0;
+  for (std::size_t k = first_perturbed; perturbed_models && k < scenarios.size(); ++k) {
+    const Problem plant = objectives::PlantAsModel(scenarios[k]);
+    objectives::MetricValues m;
+    try {
+      m = objectives::TheoryMargins(plant);
+    } catch (const std::exception& e) {
+      return fail(EvaluationStatus::kInvalid,
+                  "theory, scenario " + std::to_string(k) + ": " + e.what());
+    }
+    if (spec_.require_certified && m.at("certified") != 1.0)
+      return not_certified(plant, "scenario " + std::to_string(k) + " (perturbed plant): ");
+    margins = objectives::WorseMargins(margins, m);
   }
   std::vector<Evaluation> evaluations;
   if (residuals != nullptr) residuals->clear();
@@ -172,7 +197,7 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
                                       std::chrono::duration<double>(spec_.evaluation_time_limit))
                             : std::chrono::steady_clock::time_point::max();
   try {
-    for (const Problem& scenario : objectives::MakeScenarios(problem, spec_.scenarios)) {
+    for (const Problem& scenario : scenarios) {
       const Simulator simulator(scenario);
       RunOptions run;
       run.record_trajectories = trajectories_;
@@ -203,7 +228,8 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   } catch (const std::exception& e) {
     return fail(EvaluationStatus::kInvalid, e.what());
   }
-  Evaluation out = objectives::AggregateEvaluations(evaluations, spec_.scenarios.aggregate);
+  Evaluation out = objectives::AggregateEvaluations(evaluations, spec_.scenarios.aggregate,
+                                                    spec_.scenarios.quantile);
   for (const auto& [k, v] : margins) out.metrics[k] = v;
   return out;
 }

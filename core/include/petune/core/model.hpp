@@ -25,6 +25,11 @@ struct LeaderModel {
 struct FollowerModel {
   Eigen::MatrixXd A, B, C, D, E, F, Cm, Dm, Fm;
   Eigen::VectorXd x0;
+  // The simulated plant when it differs from the model the controller is
+  // built on (uncertain plants, objectives::ScenarioOptions): eq:2-1 then
+  // reads x' = A_plant x + B_plant u + E v, while the observer (eq:11) and
+  // the regulator equations' estimate (eq:12) keep A and B. Empty: A, B.
+  Eigen::MatrixXd A_plant, B_plant;
 
   Eigen::Index n() const { return A.rows(); }    // states
   Eigen::Index m() const { return B.cols(); }    // inputs

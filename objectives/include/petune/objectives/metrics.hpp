@@ -85,13 +85,26 @@ double ObjectiveValue(const Evaluation& evaluation, const std::string& name,
 // −1 when its bound does not exist.
 MetricValues TheoryMargins(const Problem& problem);
 
+// A scenario's simulated plant as the model (A_plant, B_plant as A, B): what
+// the theory certifies for that scenario. The paper's theory assumes the
+// controller knows the plant, so this certifies the design as if it did.
+Problem PlantAsModel(Problem scenario);
+// The worse of two TheoryMargins: the smaller margins and certificate, the
+// larger phi8_max.
+MetricValues WorseMargins(const MetricValues& a, const MetricValues& b);
+
 // ---------------------------------------------------------------------------
 // Robust variants: perturbed initial conditions and leader states.
 
 // kMax: the worst case (largest value; smallest where higher is better, by
 // the metric table; "not converged" in any scenario is not converged).
 // kMean: the mean (undefined when a scenario's value is).
-enum class Aggregate { kMax, kMean };
+// kQuantile: the q-quantile on the worst side (the q-quantile where lower is
+// better, the (1 − q)-quantile where higher is better), linearly
+// interpolated between order statistics (numpy's default); an undefined
+// "not converged" value ranks as the worst, so the quantile is undefined
+// when it falls among them. q = 1 is kMax.
+enum class Aggregate { kMax, kMean, kQuantile };
 
 struct ScenarioOptions {
   int count = 0;  // perturbed scenarios (0: nominal only)
@@ -99,17 +112,43 @@ struct ScenarioOptions {
   std::uint64_t seed = 1;  // scenario k is generated from (seed, k) alone
   double x0_spread = 0.0;  // x_i(0) += x0_spread · U(−1, 1) per component
   double v0_spread = 0.0;  // v(0) += v0_spread · U(−1, 1) per component
+  // Uncertain plants: in each perturbed scenario follower i's simulated
+  // plant (FollowerModel::A_plant, B_plant; the controller keeps the model's
+  // A_i, B_i) has entries a·(1 + relative·U) + absolute·U', U and U' drawn
+  // from U(−1, 1) per entry and scenario. A 1×1 spread applies to every
+  // entry that is not zero in the model (its structure is known); a matrix
+  // of the plant's shape gives each entry's spread (zeros included). Empty:
+  // no perturbation.
+  Eigen::MatrixXd A_relative_spread, A_absolute_spread, B_relative_spread, B_absolute_spread;
+  // The leader's S scaled by 1 + S_frequency_spread·U: its frequencies scale
+  // with it (followers learn S through PETM-A, eq:5-1-1).
+  double S_frequency_spread = 0.0;
   Aggregate aggregate = Aggregate::kMax;
+  double quantile = 0.9;  // kQuantile's q, in [0, 1]
 
   bool IsValid(std::string* error) const;
+  // A perturbed scenario's plants differ from the model (A, B spreads).
+  bool PerturbsPlants() const;
 };
 
-// The problems of the scenario set (nominal first when included).
+// The q-quantile of `values`, type 7 of Hyndman and Fan (numpy's default):
+// position q (n − 1) between the order statistics, linearly interpolated.
+// +inf stands for an undefined worst value: a quantile that touches one is
+// NaN, as is the quantile of no values.
+double Quantile(std::vector<double> values, double q);
+
+// The problems of the scenario set (nominal first when included). Throws
+// InputError ("scenarios.A_relative_spread", ...) when a spread matrix does
+// not have a follower's plant shape.
 std::vector<Problem> MakeScenarios(const Problem& problem, const ScenarioOptions& options);
+// The spread matrices' shapes against every follower's A and B (the check
+// MakeScenarios makes first; InputError naming the spread and follower).
+void CheckSpreadShapes(const Problem& problem, const ScenarioOptions& options);
 
 // Per metric max or mean over the scenarios; the status and reason are the
 // worst scenario's (with its index in the reason). Theory margins do not
 // depend on the scenario and are taken from the first.
-Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggregate aggregate);
+Evaluation AggregateEvaluations(const std::vector<Evaluation>& evaluations, Aggregate aggregate,
+                                double quantile = 0.9);
 
 }  // namespace petune::objectives

@@ -108,6 +108,11 @@ struct TuningSpec {
 // Parses and validates a spec for `problem`. Throws InputError naming the field.
 TuningSpec ParseTuningSpec(const nlohmann::json& document, const Problem& problem);
 
+// A "scenarios" section alone (as in a tuning spec; petune robustness),
+// validated for `problem`; `seed` is the seed when the section gives none.
+objectives::ScenarioOptions ParseScenarioOptions(const nlohmann::json& section, std::uint64_t seed,
+                                                 const Problem& problem);
+
 // The names a spec may use for free parameters besides the §5 numbers.
 const std::vector<std::string>& ParameterisationNames();
 

@@ -1,0 +1,104 @@
+// `petune robustness` end to end: a tuning spec as the scenario file, the
+// files it writes against its own table, a tune directory as the source,
+// bad scenario settings as exit 2 with the field named.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "capture.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::string kPaper = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/problem.json";
+
+Output Petune(const std::string& args) {
+  return Capture(std::string(PETUNE_EXE) + " " + args + " 2>&1");
+}
+
+class RobustnessCli : public ScratchDirectory {
+ protected:
+  RobustnessCli() : ScratchDirectory("petune_robustness_cli") {}
+  std::string Write(const std::string& name, const json& j) {
+    const fs::path file = dir_ / name;
+    std::ofstream(file) << j.dump(2);
+    return file.string();
+  }
+};
+
+TEST_F(RobustnessCli, WritesTheStudyAndItsScenarios) {
+  // A tuning spec will do: only its scenarios section is read.
+  const std::string spec = Write(
+      "spec.json",
+      {{"parameters", json::array()},
+       {"objective", {{"minimize", "messages"}}},
+       {"scenarios", {{"count", 30}, {"seed", 4}, {"A_relative_spread", {{0, 0}, {0, 0.05}}}}}});
+  const fs::path out = dir_ / "study";
+  const Output r = Petune("robustness " + kPaper + " --scenarios " + spec + " --out " +
+                          out.string() + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("31 scenarios"), std::string::npos) << r.out;
+  for (const char* f : {"robustness.json", "scenarios.csv", "design.json", "units.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream in(out / "robustness.json");
+  const json j = json::parse(in);
+  EXPECT_EQ(j["format"], "petune-robustness-1");
+  EXPECT_EQ(j["scenarios"], 31);
+  // The CSV has one row per scenario, and its messages column gives the
+  // JSON's minimum and maximum.
+  std::ifstream csv(out / "scenarios.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  std::size_t column = 0;
+  {
+    std::stringstream h(header);
+    std::string cell;
+    for (std::size_t k = 0; std::getline(h, cell, ','); ++k)
+      if (cell == "messages") column = k;
+  }
+  ASSERT_GT(column, 0u);
+  double lo = 1e300, hi = -1e300;
+  int rows = 0, ok = 0;
+  while (std::getline(csv, line)) {
+    std::stringstream l(line);
+    std::string cell;
+    for (std::size_t k = 0; std::getline(l, cell, ','); ++k) {
+      if (k == 1 && cell == "ok") ++ok;
+      if (k == column) {
+        lo = std::min(lo, std::stod(cell));
+        hi = std::max(hi, std::stod(cell));
+      }
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 31);
+  EXPECT_EQ(j["metrics"]["messages"]["quantiles"]["0"], lo);
+  EXPECT_EQ(j["metrics"]["messages"]["quantiles"]["1"], hi);
+  EXPECT_DOUBLE_EQ(j["converged_share"].get<double>(), ok / 31.0);
+  // The nominal scenario is the paper's design: 173 messages (Table 1).
+  std::ifstream again(out / "scenarios.csv");
+  std::getline(again, line);
+  std::getline(again, line);
+  EXPECT_EQ(line.rfind("0,ok,", 0), 0u) << line;
+}
+
+TEST_F(RobustnessCli, BadScenarioSettingsNameTheField) {
+  const std::string bad = Write("bad.json", {{"count", 3}, {"quantile", 0.9}});
+  Output r = Petune("robustness " + kPaper + " --scenarios " + bad);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("scenarios.quantile"), std::string::npos) << r.out;
+  const std::string shape = Write("shape.json", {{"count", 3}, {"B_absolute_spread", {{1, 2}}}});
+  r = Petune("robustness " + kPaper + " --scenarios " + shape);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("scenarios.B_absolute_spread"), std::string::npos) << r.out;
+  r = Petune("robustness " + kPaper + " --scenarios " + shape + " --count 0");
+  EXPECT_EQ(r.status, 2) << r.out;
+}
+
+}  // namespace
