@@ -1,6 +1,9 @@
 #include "channel_checks.hpp"
 
 #include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
 
 namespace petune::internal {
 namespace {
@@ -29,7 +32,63 @@ void CheckRoundOff(SimulationResult& r, Channel ch, int i, double t, double thre
   r.warnings.push_back(RoundOffWarning{ch, i + 1, t, threshold, noise});
 }
 
+// splitmix64's finaliser (Steele, Lea, Flood 2014): a draw is a hash of
+// (seed, stream, count), so it depends on them alone, not on the order in
+// which followers or runs draw.
+std::uint64_t Mix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// Uniform on (0, 1), 53 bits.
+double Uniform01(double seed, std::uint64_t stream, std::uint64_t count) {
+  const std::uint64_t z = Mix(Mix(Mix(static_cast<std::uint64_t>(seed)) ^ stream) ^ count);
+  return (static_cast<double>(z >> 11) + 0.5) * 0x1.0p-53;
+}
+
+// The noise of follower i's current sensor instant into h.noise (per
+// component: N(0, σ²) by Box–Muller, or U(−σ, σ)).
+void DrawNoise(const Simulator::Impl& s, int i, FollowerHeld& h) {
+  const SimulationOptions& o = s.problem.simulation;
+  const double sigma = o.measurement_noise;
+  const std::uint64_t stream = static_cast<std::uint64_t>(i);
+  for (Index k = 0; k < h.noise.size(); ++k) {
+    const double u1 = Uniform01(o.noise_seed, stream, h.noise_draws++);
+    if (o.noise_distribution == NoiseDistribution::kUniform) {
+      h.noise[k] = sigma * (2.0 * u1 - 1.0);
+    } else {
+      const double u2 = Uniform01(o.noise_seed, stream, h.noise_draws++);
+      h.noise[k] = sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    }
+  }
+}
+
+// Whether follower i's message on channel ch is lost (one draw per message
+// when the channel's loss probability is positive).
+bool Lost(const Simulator::Impl& s, Channel ch, int i, FollowerHeld& h) {
+  const SimulationOptions& o = s.problem.simulation;
+  const double p = ch == Channel::kB ? o.loss_b : ch == Channel::kC ? o.loss_c : 0.0;
+  if (!(p > 0.0)) return false;
+  const int k = static_cast<int>(ch);
+  const std::uint64_t stream =
+      (static_cast<std::uint64_t>(k + 1) << 32) | static_cast<std::uint32_t>(i);
+  return Uniform01(o.loss_seed, stream, h.loss_draws[k]++) < p;
+}
+
 }  // namespace
+
+void MeasurementAtSensorInstant(const Simulator::Impl& s, int i, FollowerHeld& h) {
+  if (s.problem.simulation.measurement_noise > 0.0) {
+    DrawNoise(s, i, h);
+    h.psi_sent = h.psi - h.noise;
+    h.ym_sent = h.ym + h.noise;
+  } else {
+    h.psi_sent = h.psi;
+    h.ym_sent = h.ym;
+  }
+}
 
 // Ŝ_i' = μ1 Σ_j a_ij (Ŝ_j(t̄_j) − Ŝ_i(t̄_i)) with Ŝ_0 = S (eq:5-1-1).
 void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c) {
@@ -98,23 +157,45 @@ void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   f.kernel->Psi(c.y.data(), h);
   const double thr_b =
       Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
-  const double dist_b = output_b ? Norm(h.ym - h.ym_held) : Norm(h.psi - h.psi_held);
+  // The sensor compares what it measures (y_mi + n, so ψ_i − n) with what
+  // it last sent.
+  const bool noisy = s.problem.simulation.measurement_noise > 0.0;
+  if (noisy) DrawNoise(s, i, h);
+  double dist_b;
+  if (noisy) {
+    dist_b = output_b ? Norm(h.ym + h.noise - h.ym_sent) : Norm(h.psi - h.noise - h.psi_sent);
+  } else {
+    dist_b = output_b ? Norm(h.ym - h.ym_sent) : Norm(h.psi - h.psi_sent);
+  }
   if (!(dist_b > thr_b)) return;
-  const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_held))
-                                : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_held));
+  const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_sent))
+                                : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_sent));
   CheckRoundOff(r, Channel::kB, i, t, thr_b, noise, h);
-  h.psi_held = h.psi;
-  h.ym_held = h.ym;
+  if (noisy) {
+    h.psi_sent = h.psi - h.noise;
+    h.ym_sent = h.ym + h.noise;
+  } else {
+    h.psi_sent = h.psi;
+    h.ym_sent = h.ym;
+  }
   RecordEvent(r, Channel::kB, i, t, options, h);
   ++r.messages;
+  // A lost message: the observer keeps the value it holds.
+  if (Lost(s, Channel::kB, i, h)) {
+    ++r.events[static_cast<int>(Channel::kB)].lost[i];
+    return;
+  }
+  h.psi_held = h.psi_sent;
+  h.ym_held = h.ym_sent;
 }
 
 void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
   const bool petm_c = s.problem.design.petm_c;
   const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;
   FollowerHeld& h = c.held[i];
-  // The applied input is the left limit: PETM-C has not decided yet.
-  const VectorXd& u_obs = petm_c && !observer_omega ? h.u_held : h.omega;
+  // The input the controller last sent (the applied one unless a PETM-C
+  // message was lost); the left limit: PETM-C has not decided yet.
+  const VectorXd& u_obs = petm_c && !observer_omega ? h.u_sent : h.omega;
   s.followers[i].kernel->Correction(c.y.data(), u_obs, h);
 }
 
@@ -124,12 +205,18 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   FollowerHeld& h = c.held[i];
   const double thr_c =
       Threshold(f.design.iota_omega, Decay(s, c, f.decay_omega, t), f.design.iota_omega_bar);
-  if (!(Norm(h.omega - h.u_held) > thr_c)) return;
+  if (!(Norm(h.omega - h.u_sent) > thr_c)) return;
   CheckRoundOff(r, Channel::kC, i, t, thr_c,
-                kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_held)), h);
-  h.u_held = h.omega;
+                kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_sent)), h);
+  h.u_sent = h.omega;
   RecordEvent(r, Channel::kC, i, t, options, h);
   ++r.messages;
+  // A lost message: the actuator keeps applying what it holds.
+  if (Lost(s, Channel::kC, i, h)) {
+    ++r.events[static_cast<int>(Channel::kC)].lost[i];
+    return;
+  }
+  h.u_held = h.omega;
   // The metrics see the new input (‖u_i‖², and e_i, y_mi through D_i, Dm_i).
   f.kernel->Outputs(c.y.data(), h.u_held, h);
 }

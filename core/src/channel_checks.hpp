@@ -15,6 +15,11 @@ namespace petune::internal {
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
                 const RunOptions& options, SimulationResult& r);
 
+// Follower i's first measurement (t = 0, after Psi()): h.psi_sent = ψ_i − n,
+// h.ym_sent = y_mi + n with the instant's noise n (SimulationOptions::
+// measurement_noise; n = 0 and no draw when it is off).
+void MeasurementAtSensorInstant(const Simulator::Impl& s, int i, FollowerHeld& h);
+
 // PETM-B of follower i (eq:26-1-1, eq:17-2 / eq:17-2-1 / eq:17-2-2) at one of
 // its sensor instants t, on ψ_i (or y_mi) of the outputs just evaluated.
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,

@@ -28,6 +28,12 @@ struct FollowerHeld {
   Eigen::VectorXd u_held;    // ω_i(ς̄_m), PETM-C (eq:10-2)
   Eigen::VectorXd psi_held;  // ψ_i(τ̄_q), PETM-B
   Eigen::VectorXd ym_held;   // y_mi(τ̄_q), PETM-B on the output (eq:17-2-2)
+  // What the senders last sent (they compare against it): the held values
+  // above unless a message was lost (SimulationOptions::loss_b, loss_c).
+  Eigen::VectorXd u_sent, psi_sent, ym_sent;
+  Eigen::VectorXd noise;          // ny: the measurement noise of the current sensor instant
+  std::uint64_t noise_draws = 0;  // draws so far (the noise's counter)
+  std::uint64_t loss_draws[kChannelCount] = {};  // per channel
   // Outputs of the last Omega()/Outputs()/Psi() call.
   Eigen::VectorXd omega, e, ym, psi;
   double e_norm = 0, u_squared_norm = 0;  // ‖e_i‖, ‖u_i‖² of the last Outputs()

@@ -270,7 +270,10 @@ class Kernel final : public FollowerKernel {
     auto omega = scratch.Take<kM, 1>(m_, 1);
     ComputeOmega(xh, vh, Z, omega, scratch);
     CMap<kM, 1> u(s_.petm_c ? h.u_held.data() : omega.data(), m_);
-    CMap<kM, 1> u_obs(s_.petm_c && s_.observer_omega ? omega.data() : u.data(), m_);
+    // The observer's input: ω_i, or what the controller last sent (u_i
+    // unless a PETM-C message was lost).
+    CMap<kM, 1> u_obs(s_.petm_c ? (s_.observer_omega ? omega.data() : h.u_sent.data()) : u.data(),
+                      m_);
 
     // eq:2-1: x' = A x + B u + E v (the simulated plant's A, B).
     auto dx = Derivative<kN, 1>(k, n_, 1);

@@ -24,6 +24,14 @@ double Events(const Problem& p, const SimulationResult& r, Channel c, int follow
   return total;
 }
 
+// Messages of channel c lost on their link (SimulationOptions::loss_b, loss_c).
+double Lost(const Problem& p, const SimulationResult& r, Channel c, int) {
+  if (!Active(p, c)) return 0.0;
+  double total = 0.0;
+  for (int n : r.channel(c).lost) total += n;
+  return total;
+}
+
 double EventsTotal(const Problem& p, const SimulationResult& r, Channel, int) {
   double total = 0.0;
   for (const ChannelInfo& info : Channels()) total += Events(p, r, info.channel, 0);
@@ -43,7 +51,7 @@ constexpr MetricSource kSim = MetricSource::kSimulation;
     return static_cast<double>(r.field);                        \
   }
 
-const std::array<MetricDefinition, 20> kMetrics{{
+const std::array<MetricDefinition, 21> kMetrics{{
     {"events_{c}", "count", "{C} triggers", kLower, kSim, MetricUndefined::kNever, true, true,
      false, "triggers of the channel at 0 < t <= horizon (t = 0 is an event, not a trigger)",
      &Events},
@@ -52,6 +60,9 @@ const std::array<MetricDefinition, 20> kMetrics{{
     {"messages", "count", "messages", kLower, kSim, MetricUndefined::kNever, false, false, false,
      "PETM-A broadcasts x out-degree + PETM-B + PETM-C triggers (the paper's Table 1 count)",
      PETUNE_RESULT_FIELD(messages)},
+    {"lost_{c}", "count", "{C} messages lost", kLower, kSim, MetricUndefined::kNever, true, false,
+     false, "messages of the channel lost on their link (simulation.loss_b / loss_c; 0 when off)",
+     &Lost},
     {"convergence_time", "s", "convergence time", kLower, kSim, MetricUndefined::kNotConverged,
      false, false, false,
      "last downward crossing of simulation.convergence_tol by max_i |e_i|, interpolated "
@@ -63,8 +74,9 @@ const std::array<MetricDefinition, 20> kMetrics{{
      "sum_i integral of |e_i| dt (trapezoidal on the RK4 steps)", PETUNE_RESULT_FIELD(iae)},
     {"ise", "output^2*s", "ISE", kLower, kSim, MetricUndefined::kNever, false, false, false,
      "sum_i integral of |e_i|^2 dt", PETUNE_RESULT_FIELD(ise)},
-    {"final_error", "output", "final error max_i |e_i|", kLower, kSim, MetricUndefined::kNever, false, false,
-     false, "max_i |e_i| over [horizon - final_window, horizon]", PETUNE_RESULT_FIELD(final_error)},
+    {"final_error", "output", "final error max_i |e_i|", kLower, kSim, MetricUndefined::kNever,
+     false, false, false, "max_i |e_i| over [horizon - final_window, horizon]",
+     PETUNE_RESULT_FIELD(final_error)},
     {"max_error", "output", "largest error", kLower, kSim, MetricUndefined::kNever, false, false,
      false, "max_i |e_i| over the whole run", PETUNE_RESULT_FIELD(max_error)},
     {"control_effort", "input^2*s", "control effort", kLower, kSim, MetricUndefined::kNever, false,
@@ -87,9 +99,9 @@ const std::array<MetricDefinition, 20> kMetrics{{
     {"phi8_max", "output", "ultimate bound phi_8", kLower, MetricSource::kTheory,
      MetricUndefined::kNoBound, false, false, true,
      "max_i phi_i8, the certified ultimate bound with PETM-C; -1 without PETM-C", nullptr},
-    {"decay_rate", "1/s", "fitted decay rate", kHigher, MetricSource::kFit,
-     MetricUndefined::kNever, false, false, false,
-     "lambda of the fit a e^(-lambda t) + b to the error envelope (Ceres)", nullptr},
+    {"decay_rate", "1/s", "fitted decay rate", kHigher, MetricSource::kFit, MetricUndefined::kNever,
+     false, false, false, "lambda of the fit a e^(-lambda t) + b to the error envelope (Ceres)",
+     nullptr},
     {"ultimate_bound", "output", "fitted ultimate bound", kLower, MetricSource::kFit,
      MetricUndefined::kNever, false, false, false,
      "b of the fit a e^(-lambda t) + b to the error envelope (Ceres)", nullptr},

@@ -274,6 +274,10 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     h.u_held.resize(f.m);
     h.psi_held.resize(f.ny);
     h.ym_held.resize(f.ny);
+    h.u_sent.resize(f.m);
+    h.psi_sent.resize(f.ny);
+    h.ym_sent.resize(f.ny);
+    h.noise.setZero(f.ny);
     h.omega.resize(f.m);
     h.ym.resize(f.ny);
     h.psi.resize(f.ny);
@@ -307,6 +311,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   for (const ChannelInfo& info : Channels()) {
     ChannelEvents& ev = r.events[static_cast<int>(info.channel)];
     ev.counts.assign(N, 0);
+    ev.lost.assign(N, 0);
     ev.times.resize(N);
     if (options.record_event_times) {
       for (int i = 0; i < N; ++i) {
@@ -357,6 +362,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     FollowerHeld& h = c.held[i];
     std::fill(std::begin(h.last_event), std::end(h.last_event), 0.0);
     std::fill(std::begin(h.warned), std::end(h.warned), false);
+    h.noise_draws = 0;
+    std::fill(std::begin(h.loss_draws), std::end(h.loss_draws), std::uint64_t{0});
   }
   std::fill(c.decay_time.begin(), c.decay_time.end(), kNaN);
 
@@ -373,10 +380,13 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     FollowerHeld& h = c.held[i];
     f.kernel->Omega(y.data(), h);
     h.u_held = h.omega;  // PETM-C event at 0: u_i(0) = ω_i(0)
+    h.u_sent = h.u_held;
     f.kernel->Outputs(y.data(), h.omega, h);
     f.kernel->Psi(y.data(), h);
-    h.psi_held = h.psi;
-    h.ym_held = h.ym;
+    // The sensor's reading at 0 is noisy too (delivered: t = 0's events are).
+    internal::MeasurementAtSensorInstant(s, i, h);
+    h.psi_held = h.psi_sent;
+    h.ym_held = h.ym_sent;
     f.kernel->Correction(y.data(), h.omega, h);
   }
 

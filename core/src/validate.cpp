@@ -244,6 +244,17 @@ void CheckSimulation(const Problem& problem, Checker& check) {
     check.Add("simulation.step_limit",
               "must be >= 1 (RK4 steps per run), got " + FormatNumber(simulation.step_limit));
   }
+  check.NonNegative("simulation.measurement_noise", simulation.measurement_noise);
+  for (const auto& [name, p] : {std::pair{"simulation.loss_b", simulation.loss_b},
+                                std::pair{"simulation.loss_c", simulation.loss_c}}) {
+    if (!(p >= 0.0 && p < 1.0))
+      check.Add(name, "must be a probability in [0, 1), got " + FormatNumber(p));
+  }
+  for (const auto& [name, seed] : {std::pair{"simulation.noise_seed", simulation.noise_seed},
+                                   std::pair{"simulation.loss_seed", simulation.loss_seed}}) {
+    if (!(seed >= 0.0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
+      check.Add(name, "must be an integer in [0, 2^53], got " + FormatNumber(seed));
+  }
 
   if (simulation.initial.empty()) return;
   const auto& followers = problem.system.followers;

@@ -49,6 +49,12 @@ TEST(Parameters, HasEveryNameOfTheDesign) {
                          "convergence_tol",
                          "final_window",
                          "step_limit",
+                         "measurement_noise",
+                         "noise_distribution",
+                         "noise_seed",
+                         "loss_b",
+                         "loss_c",
+                         "loss_seed",
                          "derive_zeta2"};
   for (const char* name : names) EXPECT_NE(FindParameter(name), nullptr) << name;
   EXPECT_EQ(Parameters().size(), std::size(names));
@@ -113,8 +119,10 @@ TEST(Parameters, OverrideReachesTheFieldTheTableNames) {
   for (const Parameter& p : Parameters()) {
     if (p.kind != ParameterKind::kNumber) continue;
     json document = LoadExampleJson("paper");
-    // Valid for every number parameter (a step limit is at least one step).
-    const double value = p.name == "rho" ? 0.0 : p.name == "step_limit" ? 375.0 : 0.375;
+    // Valid for every number parameter (a step limit is at least one step,
+    // a seed an integer).
+    const bool integer = p.name == "step_limit" || p.name == "noise_seed" || p.name == "loss_seed";
+    const double value = p.name == "rho" ? 0.0 : integer ? 375.0 : 0.375;
     const std::string target =
         p.scope == ParameterScope::kPerFollower ? std::string(p.name) + ".2" : std::string(p.name);
     ApplyOverride(document, target + "=" + std::to_string(value));

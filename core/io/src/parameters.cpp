@@ -11,12 +11,13 @@ namespace {
 constexpr std::array<std::string_view, 2> kTriggerRuleChoices = {"or", "and"};
 constexpr std::array<std::string_view, 2> kObserverInputChoices = {"applied", "omega"};
 constexpr std::array<std::string_view, 2> kPetmBSignalChoices = {"psi", "output"};
+constexpr std::array<std::string_view, 2> kNoiseDistributionChoices = {"gaussian", "uniform"};
 
 using Scope = ParameterScope;
 using Kind = ParameterKind;
 
 // The single table. Order: docs/design.md §5's list, then the extras.
-const std::array<Parameter, 33> kParameters = {{
+const std::array<Parameter, 39> kParameters = {{
     {.name = "mu1",
      .scope = Scope::kDesignShared,
      .kind = Kind::kNumber,
@@ -177,6 +178,36 @@ const std::array<Parameter, 33> kParameters = {{
      .kind = Kind::kNumber,
      .description = "most RK4 steps a run may take (refused before it starts), >= 1",
      .simulation_number = &SimulationOptions::step_limit},
+    {.name = "measurement_noise",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "noise on y_mi at the sensor instants: std. dev. or half-width, >= 0",
+     .simulation_number = &SimulationOptions::measurement_noise},
+    {.name = "noise_distribution",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kChoice,
+     .description = "distribution of the measurement noise, per component",
+     .choices = kNoiseDistributionChoices},
+    {.name = "noise_seed",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "seed of the measurement noise, an integer in [0, 2^53]",
+     .simulation_number = &SimulationOptions::noise_seed},
+    {.name = "loss_b",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "probability that a PETM-B message (sensor to observer) is lost, [0, 1)",
+     .simulation_number = &SimulationOptions::loss_b},
+    {.name = "loss_c",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "probability that a PETM-C message (controller to actuator) is lost, [0, 1)",
+     .simulation_number = &SimulationOptions::loss_c},
+    {.name = "loss_seed",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "seed of the message losses, an integer in [0, 2^53]",
+     .simulation_number = &SimulationOptions::loss_seed},
     {.name = "derive_zeta2",
      .scope = Scope::kTheory,
      .kind = Kind::kBoolean,

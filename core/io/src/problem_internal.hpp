@@ -100,6 +100,8 @@ inline constexpr std::pair<std::string_view, ObserverInput> kObserverInputs[] = 
     {"applied", ObserverInput::kApplied}, {"omega", ObserverInput::kOmega}};
 inline constexpr std::pair<std::string_view, PetmBSignal> kPetmBSignals[] = {
     {"psi", PetmBSignal::kPsi}, {"output", PetmBSignal::kOutput}};
+inline constexpr std::pair<std::string_view, NoiseDistribution> kNoiseDistributions[] = {
+    {"gaussian", NoiseDistribution::kGaussian}, {"uniform", NoiseDistribution::kUniform}};
 
 template <typename Enum, std::size_t Count>
 std::string_view ChoiceName(const std::pair<std::string_view, Enum> (&choices)[Count], Enum value) {

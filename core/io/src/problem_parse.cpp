@@ -294,6 +294,10 @@ SimulationOptions ParseSimulation(const json* value, std::size_t follower_count)
   if (const json* item = Find(*value, "petm_b_signal")) {
     simulation.petm_b_signal = ReadChoice(*item, Join(path, "petm_b_signal"), kPetmBSignals);
   }
+  if (const json* item = Find(*value, "noise_distribution")) {
+    simulation.noise_distribution =
+        ReadChoice(*item, Join(path, "noise_distribution"), kNoiseDistributions);
+  }
   if (const json* item = Find(*value, "initial_estimates")) {
     for (const auto& [entry, entry_path] :
          PerFollowerEntries(*item, Join(path, "initial_estimates"), follower_count)) {

@@ -94,6 +94,8 @@ nlohmann::json ProblemToJson(const Problem& problem) {
       std::string(ChoiceName(kObserverInputs, problem.simulation.observer_input));
   simulation["petm_b_signal"] =
       std::string(ChoiceName(kPetmBSignals, problem.simulation.petm_b_signal));
+  simulation["noise_distribution"] =
+      std::string(ChoiceName(kNoiseDistributions, problem.simulation.noise_distribution));
   // Omitted when empty (= all zero); an empty matrix inside an entry is
   // omitted too, so the round trip keeps "empty" as "empty".
   if (!problem.simulation.initial.empty()) {

@@ -90,6 +90,8 @@ enum class ObserverInput { kApplied, kOmega };
 // What PETM-B monitors: ψ_i (eq:17-2) or, Appendix E, the raw output y_mi
 // (eq:17-2-2). In both cases the controller holds ψ_i at the last event.
 enum class PetmBSignal { kPsi, kOutput };
+// The distribution of the measurement noise (SimulationOptions).
+enum class NoiseDistribution { kGaussian, kUniform };
 
 // Initial estimator states of one follower; an empty matrix means zero.
 struct InitialEstimates {
@@ -117,6 +119,21 @@ struct SimulationOptions {
   // example (1.9 µs per step, Release); the bundled examples need 1500 and
   // the tests at most ~2e4.
   double step_limit = 1e8;
+  // Robustness (docs/robustness.md), all off by default: a run with them
+  // off is the paper's. The paper's theory covers none of them.
+  // Additive noise n on y_mi at follower i's sensor instants (t = 0
+  // included): PETM-B and the observer see y_mi + n (ψ_i − n), per component
+  // independent, of standard deviation (gaussian) or half-width (uniform)
+  // measurement_noise.
+  double measurement_noise = 0.0;
+  NoiseDistribution noise_distribution = NoiseDistribution::kGaussian;
+  // Probability that a PETM-B (sensor → observer) or PETM-C (controller →
+  // actuator) message is lost: its sender counts it and holds it as sent,
+  // its receiver keeps the value it held (t = 0's are always delivered).
+  double loss_b = 0.0, loss_c = 0.0;
+  // The draws depend on (seed, follower, the follower's draw count) alone.
+  // Integers in [0, 2^53] (numbers of the parameter table).
+  double noise_seed = 1.0, loss_seed = 1.0;
   std::vector<InitialEstimates> initial;  // empty, or one per follower
 };
 

@@ -56,6 +56,9 @@ struct ChannelEvents {
   // Trigger instants t > 0 per follower (t = 0 is an event but not a trigger).
   std::vector<std::vector<double>> times;
   std::vector<int> counts;  // per follower, counts[i] == times[i].size() when recorded
+  // Of those, the messages lost on their link (SimulationOptions::loss_b,
+  // loss_c), per follower; counts − lost were delivered.
+  std::vector<int> lost;
   int total() const;
   // Smallest interval between consecutive events including t = 0; NaN when
   // no follower triggered.
