@@ -10,6 +10,7 @@ add_executable(petune
   pareto_command.cpp
   export_command.cpp
   design_command.cpp
+  generate_command.cpp
   plot_command.cpp
   plots.cpp
   plot_files.cpp
@@ -23,7 +24,7 @@ add_executable(petune
   usage.cpp
   shell_docs.cpp
 )
-target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::theory petune::core CLI11::CLI11
+target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::generate petune::theory petune::core CLI11::CLI11
                       petune_warnings)
 target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}")
 

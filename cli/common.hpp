@@ -132,5 +132,6 @@ void RegisterDesignCommand(CLI::App& app, int* exit_code);
 void RegisterPlotCommand(CLI::App& app, int* exit_code);
 void RegisterParetoCommand(CLI::App& app, int* exit_code);
 void RegisterExportCommand(CLI::App& app, int* exit_code);
+void RegisterGenerateCommand(CLI::App& app, int* exit_code);
 
 }  // namespace petune::cli

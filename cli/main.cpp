@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   petune::cli::RegisterParetoCommand(app, &exit_code);
   petune::cli::RegisterExportCommand(app, &exit_code);
   petune::cli::RegisterPlotCommand(app, &exit_code);
+  petune::cli::RegisterGenerateCommand(app, &exit_code);
   // After the commands, which would inherit it.
   app.footer("petune help COMMAND (or petune COMMAND --help) shows a command's arguments.");
 

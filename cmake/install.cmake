@@ -6,8 +6,9 @@ include(CMakePackageConfigHelpers)
 
 set(PETUNE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/petune CACHE STRING
     "Where petuneConfig.cmake is installed (relative to the prefix)")
-set(_petune_libraries petune_core petune_io petune_theory petune_objectives)
-set(_petune_include_dirs core/include/ core/io/include/ core/theory/include/ objectives/include/)
+set(_petune_libraries petune_core petune_io petune_theory petune_generate petune_objectives)
+set(_petune_include_dirs core/include/ core/io/include/ core/theory/include/ core/generate/include/
+                          objectives/include/)
 if(PETUNE_BUILD_TUNING)
   list(APPEND _petune_libraries petune_tuning)
   list(APPEND _petune_include_dirs tuning/include/)
@@ -41,7 +42,7 @@ install(FILES ${PROJECT_BINARY_DIR}/petuneConfig.cmake
 # pkg-config: the prefix is found from the .pc file's own place, so that
 # `cmake --install --prefix P` to any P gives a correct file.
 if(PETUNE_BUILD_TUNING)
-  set(PETUNE_PC_LIBS "-lpetune_tuning -lpetune_objectives -lpetune_io -lpetune_theory -lpetune_core")
+  set(PETUNE_PC_LIBS "-lpetune_tuning -lpetune_objectives -lpetune_io -lpetune_generate -lpetune_theory -lpetune_core")
   set(PETUNE_PC_REQUIRES_PRIVATE "nlopt sqlite3")
   set(PETUNE_PC_LIBS_PRIVATE "")
   if(PETUNE_WITH_IPOPT)
@@ -55,7 +56,7 @@ if(PETUNE_BUILD_TUNING)
   endif()
   string(APPEND PETUNE_PC_LIBS_PRIVATE " -pthread")
 else()
-  set(PETUNE_PC_LIBS "-lpetune_objectives -lpetune_io -lpetune_theory -lpetune_core")
+  set(PETUNE_PC_LIBS "-lpetune_objectives -lpetune_io -lpetune_generate -lpetune_theory -lpetune_core")
   set(PETUNE_PC_REQUIRES_PRIVATE "")
   set(PETUNE_PC_LIBS_PRIVATE "")
 endif()

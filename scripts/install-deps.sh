@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config gfortran
   libeigen3-dev nlohmann-json3-dev libcli11-dev
-  libslicot-dev liblapack-dev libblas-dev
+  libslicot-dev liblapack-dev libblas-dev libspectra-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev coinor-libipopt-dev libpagmo-dev
   libsqlite3-dev libgtest-dev libbenchmark-dev gnuplot-nox
   # tests/cli/test_cli_usage.cpp: the generated man page through groff and man.

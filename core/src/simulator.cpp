@@ -198,8 +198,14 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
   s.nv = sys.nv();
   const Index nv = s.nv;
   const int N = sys.N();
-  const MatrixXd W = AdjacencyMatrix(sys);
+  // The graph as lists (W = [a_ij] is sparse; a dense W is N² for large N).
   const VectorXd a0 = LeaderAdjacency(sys);
+  std::vector<std::vector<int>> senders(static_cast<std::size_t>(N));
+  std::vector<int> out_degree(static_cast<std::size_t>(N), 0);
+  for (const auto& [j, i] : sys.graph.edges) {
+    senders[i - 1].push_back(j - 1);
+    ++out_degree[j - 1];
+  }
   Index offset = nv;
   s.followers.resize(N);
   for (int i = 0; i < N; ++i) {
@@ -210,12 +216,11 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
     f.ne = fm.ne();
     f.ny = fm.ny();
     f.design = s.problem.design.followers[i];
-    for (int j = 0; j < N; ++j) {
-      if (W(i, j) != 0.0) f.in_neighbors.push_back(j);
-    }
+    f.in_neighbors = senders[i];
+    std::sort(f.in_neighbors.begin(), f.in_neighbors.end());  // as a scan of W's row
     f.a_i0 = a0(i);
-    f.degree = W.row(i).sum() + a0(i);
-    f.out_degree = static_cast<int>(W.col(i).sum());
+    f.degree = static_cast<double>(f.in_neighbors.size()) + a0(i);
+    f.out_degree = out_degree[i];
     f.decay_S = DecayIndex(s.decay_rates, f.design.gamma_S);
     f.decay_v = DecayIndex(s.decay_rates, f.design.gamma_v);
     f.decay_psi = DecayIndex(s.decay_rates, f.design.gamma_psi);

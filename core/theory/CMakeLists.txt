@@ -1,9 +1,11 @@
 # petune::theory — assumption checks, certified bounds, parameterisations.
-# Eigen + SLICOT (Lyapunov SB03MD, Riccati SB02OD, pole placement SB01BD).
+# Eigen + SLICOT (Lyapunov SB03MD / SB03MY, Riccati SB02OD, pole placement SB01BD),
+# Spectra (header-only Lanczos, private) for the norms of large graphs.
 add_library(petune_theory
   src/theory.cpp
   src/assumptions.cpp
   src/bounds.cpp
+  src/graph_algebra.cpp
   src/lyapunov.cpp
   src/lambert_w.cpp
   src/parameterisation.cpp
@@ -13,4 +15,4 @@ target_include_directories(petune_theory PUBLIC $<BUILD_INTERFACE:${CMAKE_CURREN
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(petune_theory PROPERTIES EXPORT_NAME theory)
 target_link_libraries(petune_theory PUBLIC petune::core
-                      PRIVATE ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran $<BUILD_INTERFACE:petune_warnings>)
+                      PRIVATE $<BUILD_INTERFACE:Spectra::Spectra> ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran $<BUILD_INTERFACE:petune_warnings>)

@@ -10,6 +10,7 @@
 
 #include "internal.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
 
@@ -57,9 +58,17 @@ PbhTest DetectabilityTest(const Eigen::MatrixXd& Cm, const Eigen::MatrixXd& A) {
 }
 
 GraphTest GraphSpanningTreeTest(const System& system) {
+  return GraphSpanningTreeTest(system, GraphAlgebraOptions{});
+}
+
+GraphTest GraphSpanningTreeTest(const System& system, const GraphAlgebraOptions& algebra) {
   GraphTest test;
   const int N = system.N();
   // Breadth-first search from the leader along j → i (i receives from j).
+  std::vector<std::vector<int>> receivers(static_cast<std::size_t>(N) + 1);
+  for (const auto& [from, to] : system.graph.edges) {
+    if (from >= 1 && from <= N && to >= 1 && to <= N) receivers[from].push_back(to);
+  }
   std::vector<bool> reached(static_cast<std::size_t>(N) + 1, false);
   std::deque<int> queue;
   for (int i : system.graph.leader_to) {
@@ -71,8 +80,8 @@ GraphTest GraphSpanningTreeTest(const System& system) {
   while (!queue.empty()) {
     const int j = queue.front();
     queue.pop_front();
-    for (const auto& [from, to] : system.graph.edges) {
-      if (from == j && to >= 1 && to <= N && !reached[to]) {
+    for (int to : receivers[j]) {
+      if (!reached[to]) {
         reached[to] = true;
         queue.push_back(to);
       }
@@ -81,7 +90,7 @@ GraphTest GraphSpanningTreeTest(const System& system) {
   for (int i = 1; i <= N; ++i) {
     if (!reached[i]) test.unreachable.push_back(i);
   }
-  test.abscissa_minus_H = SpectralAbscissa(-HMatrix(system));
+  test.abscissa_minus_H = AbscissaMinusH(system, algebra);
   // Lemma 1: a spanning tree rooted at the leader ⇔ −H Hurwitz; both are
   // reported, the graph search names the followers.
   test.spanning_tree = test.unreachable.empty() && test.abscissa_minus_H < 0.0;
@@ -231,12 +240,16 @@ Check HurwitzCheck(const std::string& name, int follower, double abscissa,
 }  // namespace
 
 AssumptionReport CheckAssumptions(const Problem& problem) {
+  return CheckAssumptions(problem, GraphAlgebraOptions{});
+}
+
+AssumptionReport CheckAssumptions(const Problem& problem, const GraphAlgebraOptions& algebra) {
   internal::ValidateForTheory(problem);
   const System& sys = problem.system;
   AssumptionReport report;
 
   // Assumption 1 / Lemma 1.
-  report.graph = GraphSpanningTreeTest(sys);
+  report.graph = GraphSpanningTreeTest(sys, algebra);
   {
     Check c;
     c.name = "spanning_tree";

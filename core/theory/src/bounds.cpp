@@ -9,6 +9,7 @@
 
 #include "internal.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/lambert_w.hpp"
 #include "petune/theory/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
@@ -19,31 +20,6 @@ using internal::Fmt;
 using internal::Who;
 
 namespace {
-
-struct TMaxDetails {
-  double T_max = kNaN;
-  double norm_H = kNaN;
-  double norm_PH = kNaN;
-  Eigen::MatrixXd P;
-};
-
-TMaxDetails ComputeTMax(const Eigen::MatrixXd& H, double mu_max) {
-  if (!(std::isfinite(mu_max) && mu_max > 0.0)) {
-    throw InputError("design.mu1", "mu_max must be a positive number");
-  }
-  const double abscissa = SpectralAbscissa(-H);
-  if (!(abscissa < 0.0)) {
-    throw NumericalError("-H is not Hurwitz (max Re eig(-H) = " + Fmt(abscissa) +
-                         "): no positive definite P with P H + H^T P = 2I");
-  }
-  TMaxDetails d;
-  d.P = LyapunovMatrix(H, 2.0);  // P H + Hᵀ P = 2I
-  d.norm_H = SpectralNorm(H);
-  d.norm_PH = SpectralNorm(d.P * H);
-  // eq:10-1 (from eq:17, eq:18, eq:21-2 with δ1 = μ T ‖H‖: δ1/(1−δ1) < 1/‖PH‖).
-  d.T_max = 1.0 / (mu_max * (d.norm_PH + 1.0) * d.norm_H);
-  return d;
-}
 
 SamplingBound MakeSamplingBound(const Eigen::MatrixXd& A, const Eigen::MatrixXd& A_cl,
                                 const Eigen::MatrixXd& gain_factor, const std::string& what,
@@ -77,8 +53,6 @@ Check UpperBoundCheck(const char* name, int follower, double value, double limit
 }
 
 }  // namespace
-
-double TMax(const Eigen::MatrixXd& H, double mu_max) { return ComputeTMax(H, mu_max).T_max; }
 
 double SamplingDelta(double Ts, double norm_A, double norm_A_cl) {
   return Ts * norm_A_cl * std::exp(norm_A * Ts);
@@ -221,6 +195,11 @@ double DeriveZeta2(const LeaderModel& leader) {
 }
 
 BoundsReport ComputeBounds(const Problem& problem, PhiReading reading) {
+  return ComputeBounds(problem, reading, GraphAlgebraOptions{});
+}
+
+BoundsReport ComputeBounds(const Problem& problem, PhiReading reading,
+                           const GraphAlgebraOptions& algebra) {
   internal::ValidateForTheory(problem);
   const System& sys = problem.system;
   const Design& design = problem.design;
@@ -233,7 +212,7 @@ BoundsReport ComputeBounds(const Problem& problem, PhiReading reading) {
 
   // eq:10-1.
   try {
-    const TMaxDetails d = ComputeTMax(HMatrix(sys), report.mu_max);
+    const TMaxDetails d = ComputeTMax(sys, report.mu_max, algebra);
     report.T_max = d.T_max;
     report.norm_H = d.norm_H;
     report.norm_PH = d.norm_PH;

@@ -11,6 +11,7 @@
 
 #include "internal.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
 #include "slicot.hpp"
@@ -232,7 +233,7 @@ double PeriodFromFraction(double theta, double max) {
 }
 
 double CertifiedT(double theta_T, const System& system, double mu_max) {
-  return PeriodFromFraction(theta_T, TMax(HMatrix(system), mu_max));
+  return PeriodFromFraction(theta_T, ComputeTMax(system, mu_max).T_max);
 }
 
 double CertifiedTs(double theta, const FollowerModel& follower, const Eigen::MatrixXd& K,

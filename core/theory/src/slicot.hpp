@@ -16,6 +16,12 @@ void sb03md_(const char* dico, const char* job, const char* fact, const char* tr
              double* dwork, const int* ldwork, int* info, std::size_t dico_len, std::size_t job_len,
              std::size_t fact_len, std::size_t trana_len);
 
+// Solves op(A)ᵀ X + X op(A) = scale·C for A upper quasi-triangular (real
+// Schur form); X overwrites C (symmetric). INFO = 1: A and −A have (nearly)
+// common eigenvalues.
+void sb03my_(const char* trana, const int* n, const double* a, const int* lda, double* c,
+             const int* ldc, double* scale, int* info, std::size_t trana_len);
+
 // Pole placement: F such that A + B F has the eigenvalues WR + j·WI.
 void sb01bd_(const char* dico, const int* n, const int* m, const int* np, const double* alpha,
              double* a, const int* lda, const double* b, const int* ldb, double* wr, double* wi,

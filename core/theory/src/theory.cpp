@@ -193,9 +193,14 @@ std::string CertificationReport::BriefReport() const {
 }
 
 CertificationReport Certify(const Problem& problem, PhiReading reading) {
+  return Certify(problem, reading, GraphAlgebraOptions{});
+}
+
+CertificationReport Certify(const Problem& problem, PhiReading reading,
+                            const GraphAlgebraOptions& algebra) {
   CertificationReport report;
-  report.assumptions = CheckAssumptions(problem);
-  report.bounds = ComputeBounds(problem, reading);
+  report.assumptions = CheckAssumptions(problem, algebra);
+  report.bounds = ComputeBounds(problem, reading, algebra);
   report.checks = report.assumptions.checks;
   report.checks.insert(report.checks.end(), report.bounds.checks.begin(),
                        report.bounds.checks.end());

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "petune/core/model.hpp"
+#include "petune/theory/graph_algebra.hpp"
 
 namespace petune::theory {
 
@@ -96,6 +97,8 @@ struct GraphTest {
   double abscissa_minus_H = kNaN;  // max Re λ(−H): < 0 iff −H Hurwitz (Lemma 1)
 };
 GraphTest GraphSpanningTreeTest(const System& system);
+// The same with the path of max Re λ(−H) chosen by `algebra` (graph_algebra.hpp).
+GraphTest GraphSpanningTreeTest(const System& system, const GraphAlgebraOptions& algebra);
 
 struct LeaderTest {
   bool neutrally_stable = false;  // both of the following
@@ -142,11 +145,13 @@ struct AssumptionReport {
   bool passed() const;        // every required check passed
 };
 AssumptionReport CheckAssumptions(const Problem& problem);
+AssumptionReport CheckAssumptions(const Problem& problem, const GraphAlgebraOptions& algebra);
 
 // ---------------------------------------------------------------------------
 // Sampling-period bounds.
 
-// eq:10-1: T_max = 1 / (μ_max (‖P H‖ + 1) ‖H‖), P H + Hᵀ P = 2I.
+// eq:10-1: T_max = 1 / (μ_max (‖P H‖ + 1) ‖H‖), P H + Hᵀ P = 2I, on the
+// dense H (for large graphs: ComputeTMax(system, ...), graph_algebra.hpp).
 // Throws NumericalError when −H is not Hurwitz (no positive definite P).
 double TMax(const Eigen::MatrixXd& H, double mu_max);
 
@@ -272,6 +277,10 @@ struct BoundsReport {
   bool passed() const;  // every required check passed
 };
 BoundsReport ComputeBounds(const Problem& problem, PhiReading reading = PhiReading::kPaper);
+// `algebra` picks the dense or structured path of the graph's quantities
+// (T_max, ‖H‖, ‖PH‖, P); the default picks by N.
+BoundsReport ComputeBounds(const Problem& problem, PhiReading reading,
+                           const GraphAlgebraOptions& algebra);
 
 // ---------------------------------------------------------------------------
 // The verdict.
@@ -288,5 +297,7 @@ struct CertificationReport {
   std::string BriefReport() const;
 };
 CertificationReport Certify(const Problem& problem, PhiReading reading = PhiReading::kPaper);
+CertificationReport Certify(const Problem& problem, PhiReading reading,
+                            const GraphAlgebraOptions& algebra);
 
 }  // namespace petune::theory
