@@ -1,2 +1,3 @@
-add_executable(petune_bench bench_simulator.cpp)
-target_link_libraries(petune_bench PRIVATE petune::core benchmark::benchmark petune_warnings)
+add_executable(petune_bench bench_simulator.cpp bench_network.cpp)
+target_link_libraries(petune_bench PRIVATE petune::core petune::generate petune::theory
+                      benchmark::benchmark petune_warnings)

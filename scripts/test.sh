@@ -9,6 +9,7 @@ BUILD_DIR=${BUILD_DIR:-build} bash scripts/build.sh
 BUILD_DIR=${BUILD_DIR:-build}
 ctest --test-dir "$BUILD_DIR" --output-on-failure --parallel "$(nproc)" --timeout 600
 # The benchmark must run (its figures are reported from separate, longer runs).
-"$BUILD_DIR/bench/petune_bench" --benchmark_min_time=0.05 >/dev/null
+# The network benchmarks stop at N = 64 here (PETUNE_BENCH_MAX_N).
+PETUNE_BENCH_MAX_N=64 "$BUILD_DIR/bench/petune_bench" --benchmark_min_time=0.05 >/dev/null
 echo "benchmark smoke run: ok"
 bash scripts/sanitize.sh

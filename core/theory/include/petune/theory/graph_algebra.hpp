@@ -26,9 +26,12 @@ enum class AlgebraPath {
 
 struct GraphAlgebraOptions {
   AlgebraPath path = AlgebraPath::kAuto;
-  // kAuto uses the dense path up to this many followers. Measured (docs/design.md
-  // §2.1): below ~64 followers both paths take well under a millisecond.
-  int dense_max_followers = 64;
+  // kAuto uses the dense path up to this many followers. Measured
+  // (bench/bench_network.cpp, BM_TMaxDense / BM_TMaxStructured): the
+  // structured path is faster from N = 8 on (37 vs 12 µs at 8, 5.3 ms vs
+  // 0.28 ms at 64); below 16 both take < 0.2 ms, and the dense path keeps
+  // the paper's and the bundled examples' numbers bit for bit.
+  int dense_max_followers = 16;
   // P (eq:10-1) is a dense N × N matrix whose solve costs O(N³): above this
   // many followers T_max is not computed and its check says so (the other
   // bounds are per follower and still computed).
