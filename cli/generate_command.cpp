@@ -5,11 +5,13 @@
 // Exit status: 0 written; 2 bad input (RunGuarded).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "common.hpp"
+#include "petune/core/errors.hpp"
 #include "petune/generate/network.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/export.hpp"
@@ -24,10 +26,31 @@ struct GenerateArgs {
   generate::NetworkOptions options;
 };
 
+// The library's errors name NetworkOptions' fields; the user typed options.
+Problem GenerateNamingOptions(const generate::NetworkOptions& options) {
+  static const std::map<std::string, std::string> kOptionOf = {{"followers", "-N"},
+                                                               {"T", "--T"},
+                                                               {"Ts", "--Ts"},
+                                                               {"K_poles", "--K-poles"},
+                                                               {"L_poles", "--L-poles"},
+                                                               {"cross_edges", "--cross-edges"},
+                                                               {"grid_columns", "--columns"},
+                                                               {"small_world_k", "--k"},
+                                                               {"rewire_probability", "--rewire"},
+                                                               {"horizon", "--horizon"}};
+  try {
+    return generate::GenerateProblem(options);
+  } catch (const InputError& e) {
+    const auto it = kOptionOf.find(e.path());
+    if (it == kOptionOf.end()) throw;
+    throw InputError(it->second, std::string(e.what()).substr(e.path().size() + 2));
+  }
+}
+
 int RunGenerate(GenerateArgs& args) {
   args.options.family = generate::ParseFamily(args.family, "FAMILY");
   args.options.plant = generate::ParsePlant(args.plant, "--plant");
-  const Problem problem = generate::GenerateProblem(args.options);
+  const Problem problem = GenerateNamingOptions(args.options);
   // The file must read back as this problem (ParseProblem validates it).
   const nlohmann::json document = io::ProblemToJson(problem);
   io::ParseProblem(document);
@@ -62,7 +85,7 @@ void RegisterGenerateCommand(CLI::App& app, int* exit_code) {
       ->required()
       ->check(CLI::IsMember(generate::FamilyNames()));
   cmd->add_option("-N,--followers", o.followers, "Number of followers (default 16)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000000));
   cmd->add_option("--seed", o.seed, "Seed of every random choice: graph, plants, x0 (default 1)");
   cmd->add_option("--plant", args->plant,
                   "second-order (the paper's, damping in [-0.6, -0.1], default) or third-order "

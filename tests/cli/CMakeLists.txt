@@ -32,3 +32,8 @@ add_dependencies(test_cli_reliability petune)
 
 # After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
+
+# `petune generate` end to end (the file through check and simulate, errors).
+petune_add_test(test_cli_generate test_cli_generate.cpp)
+target_compile_definitions(test_cli_generate PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_generate petune)

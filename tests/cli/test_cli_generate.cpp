@@ -1,0 +1,76 @@
+// `petune generate` end to end: the file it writes is read by check and
+// simulate (certified where the theory allows), the same seed gives the same
+// file, and bad options are one-line errors naming the option (exit 2).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "capture.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+Output Petune(const std::string& args) {
+  return Capture(std::string(PETUNE_EXE) + " " + args + " 2>&1");
+}
+
+std::string Read(const fs::path& file) {
+  std::ostringstream s;
+  s << std::ifstream(file).rdbuf();
+  return s.str();
+}
+
+class CliGenerate : public ScratchDirectory {
+ protected:
+  CliGenerate() : ScratchDirectory("petune_cli_generate") {}
+};
+
+TEST_F(CliGenerate, WritesAProblemThatCheckCertifiesAndSimulateRuns) {
+  const std::string file = (dir_ / "tree.json").string();
+  const Output g = Petune("generate tree -N 12 --seed 4 -o " + file);
+  ASSERT_EQ(g.status, 0) << g.out;
+  EXPECT_NE(g.out.find("tree, 12 second-order followers"), std::string::npos) << g.out;
+  const Output c = Petune("check " + file);
+  EXPECT_EQ(c.status, 0) << c.out;
+  EXPECT_NE(c.out.find("Verdict: certified"), std::string::npos) << c.out;
+  const Output s = Petune("simulate " + file + " --set horizon=2");
+  EXPECT_EQ(s.status, 0) << s.out;
+  EXPECT_NE(s.out.find("status: completed"), std::string::npos) << s.out;
+  const std::string third = (dir_ / "grid3.json").string();
+  ASSERT_EQ(Petune("generate grid -N 9 --plant third-order -o " + third).status, 0);
+  EXPECT_EQ(Petune("check " + third).status, 0);
+}
+
+TEST_F(CliGenerate, SameSeedSameFileOnStdout) {
+  const Output a = Capture(std::string(PETUNE_EXE) + " generate small-world -N 20 --seed 8");
+  const Output b = Capture(std::string(PETUNE_EXE) + " generate small-world -N 20 --seed 8");
+  const Output c = Capture(std::string(PETUNE_EXE) + " generate small-world -N 20 --seed 9");
+  ASSERT_EQ(a.status, 0);
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+  const std::string file = (dir_ / "sw.json").string();
+  ASSERT_EQ(Petune("generate small-world -N 20 --seed 8 -o " + file).status, 0);
+  EXPECT_EQ(Read(file), a.out);
+}
+
+TEST_F(CliGenerate, BadOptionsAreOneLineErrorsNamingTheOption) {
+  const Output family = Petune("generate tre -N 3");
+  EXPECT_EQ(family.status, 2);
+  EXPECT_NE(family.out.find("FAMILY"), std::string::npos) << family.out;
+  const Output poles = Petune("generate tree -N 4 --K-poles=-1,-2,-3");
+  EXPECT_EQ(poles.status, 2);
+  EXPECT_EQ(poles.out,
+            "petune: --K-poles: needs 2 real poles for this plant (one per state), got 3\n");
+  const Output rewire = Petune("generate small-world -N 5 --rewire 2");
+  EXPECT_EQ(rewire.status, 2);
+  EXPECT_EQ(rewire.out, "petune: --rewire: must lie in [0, 1]\n");
+  EXPECT_EQ(Petune("generate chain -N 0").status, 2);
+  EXPECT_EQ(Petune("generate chain -N 3 --T 0").out,
+            "petune: --T: must be a positive number of seconds\n");
+}
+
+}  // namespace
