@@ -199,5 +199,28 @@ TEST(GraphAlgebra, TooLargeForTheLyapunovMatrixSaysWhyInOneLine) {
   EXPECT_TRUE(std::isfinite(b.followers[0].Ts_max));
 }
 
+TEST(GraphAlgebra, AHugeStronglyConnectedBlockFallsBackOnLemma1) {
+  generate::NetworkOptions o;
+  o.family = generate::Family::kRing;  // one block of 40
+  o.followers = 40;
+  const Problem p = generate::GenerateProblem(o);
+  GraphAlgebraOptions small;
+  small.dense_max_followers = 8;
+  small.max_lyapunov_followers = 32;
+  EXPECT_TRUE(std::isnan(AbscissaMinusH(p.system, small)));
+  const CertificationReport r = Certify(p, PhiReading::kPaper, small);
+  const Check& graph = r.assumptions.checks.front();
+  EXPECT_EQ(graph.name, "spanning_tree");
+  EXPECT_TRUE(graph.passed);
+  EXPECT_NE(graph.message.find("Lemma 1"), std::string::npos) << graph.message;
+  EXPECT_FALSE(r.certified);  // T_max is not computed above 32 followers
+  EXPECT_NE(r.BriefReport().find("not computed for N = 40"), std::string::npos);
+  // Unreachable followers still fail.
+  Problem cut = p;
+  cut.system.graph.edges.erase(cut.system.graph.edges.begin());  // 1 -> 2
+  cut.system.graph.edges.pop_back();                             // 40 -> 1
+  EXPECT_FALSE(GraphSpanningTreeTest(cut.system, small).spanning_tree);
+}
+
 }  // namespace
 }  // namespace petune::theory

@@ -93,7 +93,10 @@ GraphTest GraphSpanningTreeTest(const System& system, const GraphAlgebraOptions&
   test.abscissa_minus_H = AbscissaMinusH(system, algebra);
   // Lemma 1: a spanning tree rooted at the leader ⇔ −H Hurwitz; both are
   // reported, the graph search names the followers.
-  test.spanning_tree = test.unreachable.empty() && test.abscissa_minus_H < 0.0;
+  // A NaN abscissa was not computed (a strongly connected block too large,
+  // graph_algebra.hpp): Lemma 1 alone decides.
+  test.spanning_tree = test.unreachable.empty() &&
+                       (test.abscissa_minus_H < 0.0 || std::isnan(test.abscissa_minus_H));
   return test;
 }
 
@@ -257,7 +260,11 @@ AssumptionReport CheckAssumptions(const Problem& problem, const GraphAlgebraOpti
     c.value = report.graph.abscissa_minus_H;
     c.limit = 0.0;
     c.label = "spanning tree from the leader (-H Hurwitz)";
-    if (c.passed) {
+    if (c.passed && std::isnan(c.value)) {
+      c.message =
+          "graph: the leader reaches every follower (max Re eig(-H) not computed: a strongly "
+          "connected block is above the eigenvalue size limit; -H is Hurwitz by Lemma 1)";
+    } else if (c.passed) {
       c.message =
           "graph: the leader reaches every follower (max Re eig(-H) = " + Fmt(c.value) + ")";
     } else if (!report.graph.unreachable.empty()) {

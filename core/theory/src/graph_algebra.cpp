@@ -193,6 +193,8 @@ double AbscissaMinusH(const System& system, const GraphAlgebraOptions& options) 
   for (int b = 0; b < blocks.blocks(); ++b) {
     const int start = blocks.block_start[b];
     const int size = blocks.block_start[b + 1] - start;
+    // A dense eigenvalue solve of a huge block costs O(size³): not attempted.
+    if (size > options.max_lyapunov_followers) return std::numeric_limits<double>::quiet_NaN();
     Eigen::MatrixXd block(size, size);
     for (int r = 0; r < size; ++r) {
       for (int c = 0; c < size; ++c) {
@@ -301,17 +303,17 @@ TMaxDetails ComputeTMax(const System& system, double mu_max, const GraphAlgebraO
   CheckMuMax(mu_max);
   const int n = system.N();
   if (options.Dense(n)) return DenseTMax(HMatrix(system), mu_max);
-  const double abscissa = AbscissaMinusH(system, options);
-  if (!(abscissa < 0.0)) {
-    throw NumericalError("-H is not Hurwitz (max Re eig(-H) = " + Fmt(abscissa) +
-                         "): no positive definite P with P H + H^T P = 2I");
-  }
   if (n > options.max_lyapunov_followers) {
     const double mib = 8.0 * n * static_cast<double>(n) / (1024.0 * 1024.0);
     throw NumericalError("not computed for N = " + std::to_string(n) +
                          " followers: P (P H + H^T P = 2I) is a dense N x N matrix (" + Fmt(mib) +
                          " MiB) that costs O(N^3) to solve; the limit is N = " +
                          std::to_string(options.max_lyapunov_followers));
+  }
+  const double abscissa = AbscissaMinusH(system, options);
+  if (!(abscissa < 0.0)) {
+    throw NumericalError("-H is not Hurwitz (max Re eig(-H) = " + Fmt(abscissa) +
+                         "): no positive definite P with P H + H^T P = 2I");
   }
   const Eigen::SparseMatrix<double> H = HSparse(system);
   TMaxDetails d;

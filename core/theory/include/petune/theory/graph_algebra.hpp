@@ -62,6 +62,9 @@ GraphBlocks StronglyConnectedBlocks(const System& system);
 // max Re λ(−H): the eigenvalues of a block-triangular matrix are those of its
 // diagonal blocks, so only the strongly connected components' blocks are
 // decomposed (structured path); EigenSolver on the dense −H otherwise.
+// NaN when a block has more than options.max_lyapunov_followers followers
+// (its eigenvalues would cost O(size³)); GraphSpanningTreeTest then relies
+// on Lemma 1 (−H Hurwitz ⇔ the leader reaches every follower).
 double AbscissaMinusH(const System& system, const GraphAlgebraOptions& options = {});
 
 // λmax(G)^{1/2} for a symmetric positive semidefinite operator G = MᵀM of
