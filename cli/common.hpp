@@ -135,5 +135,6 @@ void RegisterPlotCommand(CLI::App& app, int* exit_code);
 void RegisterParetoCommand(CLI::App& app, int* exit_code);
 void RegisterExportCommand(CLI::App& app, int* exit_code);
 void RegisterRobustnessCommand(CLI::App& app, int* exit_code);
+void RegisterGenerateCommand(CLI::App& app, int* exit_code);
 
 }  // namespace petune::cli

@@ -38,3 +38,8 @@ petune_add_test(test_robustness_cli test_robustness_cli.cpp)
 target_link_libraries(test_robustness_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_robustness_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_robustness_cli petune)
+
+# `petune generate` end to end (the file through check and simulate, errors).
+petune_add_test(test_cli_generate test_cli_generate.cpp)
+target_compile_definitions(test_cli_generate PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_generate petune)
