@@ -1,4 +1,4 @@
-// petune robustness SOURCE --scenarios SPEC [--pick P] [--count N] [--seed S]
+// petune robustness SOURCE --scenarios SPEC [--pick P] [--set NAME=VALUE]... [--count N] [--seed S]
 //                          [--threads N] [--out DIR] [--json]
 //
 // A Monte-Carlo study of one design (docs/robustness.md): SOURCE is any
@@ -13,6 +13,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <vector>
 
 #include "common.hpp"
 #include "petune/core/errors.hpp"
@@ -28,6 +29,7 @@ namespace {
 struct RobustnessArgs {
   std::string source;
   std::optional<std::string> pick;
+  std::vector<std::string> sets;
   std::string scenarios;
   std::optional<long long> count;
   std::optional<long long> seed;
@@ -62,8 +64,9 @@ void PrintTable(std::ostream& os, const tuning::RobustnessSummary& s) {
 }
 
 int RunRobustness(const RobustnessArgs& args) {
-  const tuning::ExportSource source =
-      tuning::LoadExportSource(args.source, args.pick, PETUNE_VERSION);
+  tuning::ExportSource source = tuning::LoadExportSource(args.source, args.pick, PETUNE_VERSION);
+  // --set applies to the design studied (e.g. measurement_noise, loss_b).
+  for (const std::string& set : args.sets) io::ApplyOverride(source.problem, set);
   const Problem design = io::ParseProblem(source.problem);
   const nlohmann::json document = io::ReadJsonFile(args.scenarios);
   if (!document.is_object()) throw InputError("--scenarios", "expected a JSON object");
@@ -147,6 +150,9 @@ void RegisterRobustnessCommand(CLI::App& app, int* exit_code) {
       ->required();
   cmd->add_option("--pick", args->pick,
                   "pareto: knee (default), best:METRIC or a point id; tune: best (default)");
+  cmd->add_option("--set", args->sets,
+                  "Override a parameter of the design, NAME=VALUE (repeatable), e.g. --set "
+                  "measurement_noise=0.01 --set loss_b=0.1");
   cmd->add_option("--count", args->count, "Override the section's scenario count");
   cmd->add_option("--seed", args->seed, "Override the scenario seed");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")

@@ -321,6 +321,10 @@ std::vector<Problem> MakeScenarios(const Problem& problem, const ScenarioOptions
     }
     if (options.S_frequency_spread > 0)
       p.system.leader.S *= 1.0 + options.S_frequency_spread * Symmetric(engine);
+    // Each perturbed scenario draws its own noise and losses (nothing
+    // changes when they are off): 53-bit seeds, exact in the table's doubles.
+    p.simulation.noise_seed = static_cast<double>(engine() >> 11);
+    p.simulation.loss_seed = static_cast<double>(engine() >> 11);
     out.push_back(std::move(p));
   }
   return out;

@@ -159,6 +159,24 @@ TEST(UncertainPlants, ScenarioDependsOnSeedAndIndexAlone) {
   EXPECT_LE(std::abs(ratio - 1.0), 0.05);
 }
 
+TEST(UncertainPlants, EachScenarioHasItsOwnNoiseAndLosses) {
+  Problem p = PaperExampleProblem();
+  p.simulation.measurement_noise = 0.01;
+  p.simulation.loss_b = 0.2;
+  ScenarioOptions o;
+  o.count = 3;
+  o.seed = 9;
+  const std::vector<Problem> s = MakeScenarios(p, o);
+  EXPECT_EQ(s[0].simulation.noise_seed, p.simulation.noise_seed);  // nominal
+  EXPECT_NE(s[1].simulation.noise_seed, s[2].simulation.noise_seed);
+  EXPECT_NE(s[1].simulation.loss_seed, s[2].simulation.loss_seed);
+  EXPECT_NE(Simulate(s[1], RunOptions{false, false}).final_x,
+            Simulate(s[2], RunOptions{false, false}).final_x);
+  // Seeds of the same scenario do not depend on the scenario count.
+  o.count = 5;
+  EXPECT_EQ(MakeScenarios(p, o)[2].simulation.noise_seed, s[2].simulation.noise_seed);
+}
+
 TEST(UncertainPlants, SpreadMatrixOfTheWrongShapeIsAnInputError) {
   const Problem p = PaperExampleProblem();
   ScenarioOptions o;

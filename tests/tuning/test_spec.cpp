@@ -42,6 +42,12 @@ TEST(Spec, ParsesMinimalAndExamples) {
   const TuningSpec t =
       ParseTuningSpec(io::ReadJsonFile(PETUNE_SOURCE_DIR "/examples/paper/tune.json"), paper);
   EXPECT_GT(t.parameters.size(), 5u);
+  // The robust example (docs/robustness.md): damping spread, 90 % quantile.
+  const TuningSpec r =
+      ParseTuningSpec(io::ReadJsonFile(PETUNE_SOURCE_DIR "/examples/paper/robust.json"), paper);
+  EXPECT_EQ(r.scenarios.aggregate, objectives::Aggregate::kQuantile);
+  EXPECT_EQ(r.scenarios.A_relative_spread(1, 1), 0.1);
+  EXPECT_EQ(r.scenarios.A_relative_spread(0, 1), 0.0);
 }
 
 TEST(Spec, ErrorsNameTheField) {
