@@ -64,6 +64,10 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[RunDirectory.NewRunClearsThePreviousOutputsBeforeItsJournal]=]
   [=[RunDirectory.DamagedJournalIsBadInput]=]
   [=[RunDirectory.StrictNumbers]=]
+  [=[RobustnessStudy.OutcomesAreTheScenariosOwnSimulations]=]
+  [=[RobustnessStudy.SameStudyOnOneThreadAndTwo]=]
+  [=[RobustnessStudy.WorstMarginNamesItsScenario]=]
+  [=[RobustnessCli.WritesTheStudyAndItsScenarios]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)
