@@ -71,6 +71,17 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
   os << "\nmessages          " << r.messages << "  (PETM-A " << a_messages
      << " = broadcasts x receivers, PETM-B " << r.channel(Channel::kB).total() << ", PETM-C "
      << r.channel(Channel::kC).total() << ")\n";
+  int lost_b = 0, lost_c = 0;
+  for (int k : r.channel(Channel::kB).lost) lost_b += k;
+  for (int k : r.channel(Channel::kC).lost) lost_c += k;
+  if (p.simulation.loss_b > 0 || p.simulation.loss_c > 0)
+    os << "lost              " << lost_b + lost_c << "  (PETM-B " << lost_b << ", PETM-C " << lost_c
+       << "; delivered " << r.messages - lost_b - lost_c << ")\n";
+  if (p.simulation.measurement_noise > 0)
+    os << "measurement noise " << p.simulation.measurement_noise << " ("
+       << (p.simulation.noise_distribution == NoiseDistribution::kUniform ? "uniform half-width"
+                                                                          : "gaussian std. dev.")
+       << ", seed " << static_cast<long long>(p.simulation.noise_seed) << ")\n";
   os << "convergence time  ";
   if (r.converged()) {
     os << Seconds(r.convergence_time);

@@ -3,6 +3,7 @@
 // bad scenario settings as exit 2 with the field named.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -99,6 +100,32 @@ TEST_F(RobustnessCli, BadScenarioSettingsNameTheField) {
   EXPECT_NE(r.out.find("scenarios.B_absolute_spread"), std::string::npos) << r.out;
   r = Petune("robustness " + kPaper + " --scenarios " + shape + " --count 0");
   EXPECT_EQ(r.status, 2) << r.out;
+}
+
+// simulate reports lost messages and the noise when they are on, and not
+// otherwise (the paper's summary is unchanged).
+TEST_F(RobustnessCli, SimulateReportsSentAndDelivered) {
+  Output r = Petune("simulate " + kPaper);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("lost "), std::string::npos);
+  r = Petune("simulate " + kPaper + " --set loss_b=0.3 --set loss_seed=2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::size_t at = r.out.find("lost ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  int lost = 0, b = 0, c = 0, delivered = 0, messages = 0;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at, "lost %d (PETM-B %d, PETM-C %d; delivered %d)", &lost,
+                        &b, &c, &delivered),
+            4)
+      << r.out.substr(at, 80);
+  ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("messages "), "messages %d", &messages), 1);
+  EXPECT_GT(lost, 0);
+  EXPECT_EQ(lost, b + c);
+  EXPECT_EQ(delivered, messages - lost);
+  // The JSON has the same count as a metric.
+  r = Capture(std::string(PETUNE_EXE) + " simulate " + kPaper +
+              " --set loss_b=0.3 --set loss_seed=2 --json 2>/dev/null");
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["metrics"]["lost_b"], b) << j.dump().substr(0, 400);
 }
 
 }  // namespace
