@@ -80,14 +80,10 @@ bool Lost(const Simulator::Impl& s, Channel ch, int i, FollowerHeld& h) {
 }  // namespace
 
 void MeasurementAtSensorInstant(const Simulator::Impl& s, int i, FollowerHeld& h) {
-  if (s.problem.simulation.measurement_noise > 0.0) {
-    DrawNoise(s, i, h);
-    h.psi_sent = h.psi - h.noise;
-    h.ym_sent = h.ym + h.noise;
-  } else {
-    h.psi_sent = h.psi;
-    h.ym_sent = h.ym;
-  }
+  // h.noise stays zero (and nothing is drawn) when the noise is off.
+  if (s.problem.simulation.measurement_noise > 0.0) DrawNoise(s, i, h);
+  h.psi_sent = h.psi - h.noise;
+  h.ym_sent = h.ym + h.noise;
 }
 
 // Ŝ_i' = μ1 Σ_j a_ij (Ŝ_j(t̄_j) − Ŝ_i(t̄_i)) with Ŝ_0 = S (eq:5-1-1).
@@ -157,27 +153,17 @@ void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   f.kernel->Psi(c.y.data(), h);
   const double thr_b =
       Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
-  // The sensor compares what it measures (y_mi + n, so ψ_i − n) with what
-  // it last sent.
-  const bool noisy = s.problem.simulation.measurement_noise > 0.0;
-  if (noisy) DrawNoise(s, i, h);
-  double dist_b;
-  if (noisy) {
-    dist_b = output_b ? Norm(h.ym + h.noise - h.ym_sent) : Norm(h.psi - h.noise - h.psi_sent);
-  } else {
-    dist_b = output_b ? Norm(h.ym - h.ym_sent) : Norm(h.psi - h.psi_sent);
-  }
+  // The sensor compares what it measures (y_mi + n, so ψ_i − n; n = 0 when
+  // the noise is off) with what it last sent.
+  if (s.problem.simulation.measurement_noise > 0.0) DrawNoise(s, i, h);
+  const double dist_b =
+      output_b ? Norm(h.ym + h.noise - h.ym_sent) : Norm(h.psi - h.noise - h.psi_sent);
   if (!(dist_b > thr_b)) return;
   const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_sent))
                                 : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_sent));
   CheckRoundOff(r, Channel::kB, i, t, thr_b, noise, h);
-  if (noisy) {
-    h.psi_sent = h.psi - h.noise;
-    h.ym_sent = h.ym + h.noise;
-  } else {
-    h.psi_sent = h.psi;
-    h.ym_sent = h.ym;
-  }
+  h.psi_sent = h.psi - h.noise;
+  h.ym_sent = h.ym + h.noise;
   RecordEvent(r, Channel::kB, i, t, options, h);
   ++r.messages;
   // A lost message: the observer keeps the value it holds.

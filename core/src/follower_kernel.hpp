@@ -31,7 +31,7 @@ struct FollowerHeld {
   // What the senders last sent (they compare against it): the held values
   // above unless a message was lost (SimulationOptions::loss_b, loss_c).
   Eigen::VectorXd u_sent, psi_sent, ym_sent;
-  Eigen::VectorXd noise;          // ny: the measurement noise of the current sensor instant
+  Eigen::VectorXd noise;          // ny: the current sensor instant's noise (zero when off)
   std::uint64_t noise_draws = 0;  // draws so far (the noise's counter)
   std::uint64_t loss_draws[kChannelCount] = {};  // per channel
   // Outputs of the last Omega()/Outputs()/Psi() call.

@@ -87,6 +87,10 @@ TEST_F(RobustnessCli, WritesTheStudyAndItsScenarios) {
   std::getline(again, line);
   std::getline(again, line);
   EXPECT_EQ(line.rfind("0,ok,", 0), 0u) << line;
+  std::stringstream first(line);
+  std::string cell;
+  for (std::size_t k = 0; k <= column; ++k) std::getline(first, cell, ',');
+  EXPECT_EQ(std::stod(cell), 173.0) << line;
 }
 
 TEST_F(RobustnessCli, BadScenarioSettingsNameTheField) {

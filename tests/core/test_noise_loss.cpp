@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
@@ -71,11 +72,13 @@ TEST(NoiseAndLoss, ALostActuatorMessageLeavesTheInputUnchanged) {
   const double sd = std::sqrt(sent * 0.3 * 0.7);
   EXPECT_NEAR(lost, 0.3 * sent, 5 * sd) << sent << " sent";
   EXPECT_GT(lost, 0);
-  // Every message is counted, lost or not.
+  // Every message is counted, lost or not: Table 1's count, PETM-A
+  // broadcasts times out-degree (the paper's graph: 1 -> 2, 3; 2, 3 -> 4)
+  // plus every PETM-B and PETM-C trigger.
   int b = 0;
   for (int n : lossy.channel(Channel::kB).counts) b += n;
-  int a_messages = lossy.messages - b - sent;
-  EXPECT_GT(a_messages, 0);
+  const std::vector<int>& a = lossy.channel(Channel::kA).counts;
+  EXPECT_EQ(lossy.messages, 2 * a[0] + a[1] + a[2] + b + sent);
 }
 
 TEST(NoiseAndLoss, ALostSensorMessageIsCountedAndTheSameSeedGivesTheSameRun) {

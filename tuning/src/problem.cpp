@@ -173,10 +173,9 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
     return fail(EvaluationStatus::kUncertified, which + why);
   };
   if (spec_.require_certified && margins.at("certified") != 1.0) return not_certified(problem, "");
-  const bool perturbed_models =
-      spec_.scenarios.PerturbsPlants() || spec_.scenarios.S_frequency_spread > 0;
   const std::size_t first_perturbed = spec_.scenarios.include_nominal ? 1 : 0;
-  for (std::size_t k = first_perturbed; perturbed_models && k < scenarios.size(); ++k) {
+  for (std::size_t k = first_perturbed; spec_.scenarios.PerturbsSystem() && k < scenarios.size();
+       ++k) {
     const Problem plant = objectives::PlantAsModel(scenarios[k]);
     objectives::MetricValues m;
     try {

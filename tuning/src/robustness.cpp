@@ -7,6 +7,7 @@
 #include <limits>
 #include <new>
 
+#include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
 #include "petune/core/simulator.hpp"
@@ -19,8 +20,11 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // One scenario: simulated on its plant, certified on it (as if the
-// controller knew the plant, objectives::PlantAsModel).
-objectives::Evaluation EvaluateScenario(const Problem& scenario, const std::atomic<bool>* cancel) {
+// controller knew the plant, objectives::PlantAsModel) unless every
+// scenario has the model's system (`shared_margins`).
+objectives::Evaluation EvaluateScenario(const Problem& scenario,
+                                        const objectives::MetricValues* shared_margins,
+                                        const std::atomic<bool>* cancel) {
   objectives::MetricsOptions options;
   options.theory_margins = false;
   objectives::Evaluation e;
@@ -38,17 +42,16 @@ objectives::Evaluation EvaluateScenario(const Problem& scenario, const std::atom
                                      options);
   }
   const objectives::MetricValues margins =
-      objectives::TheoryMargins(objectives::PlantAsModel(scenario));
+      shared_margins != nullptr ? *shared_margins
+                                : objectives::TheoryMargins(objectives::PlantAsModel(scenario));
   for (const auto& [name, value] : margins) e.metrics[name] = value;
   return e;
 }
 
-std::string Fmt(double x) {
-  if (std::isnan(x)) return "-";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", x);
-  return buffer;
-}
+// Report text: four digits, "-" where undefined.
+std::string Fmt(double x) { return std::isnan(x) ? "-" : internal::FormatNumber(x, "%.4g"); }
+
+std::string LevelKey(double q) { return internal::FormatNumber(q, "%g"); }
 
 }  // namespace
 
@@ -88,6 +91,13 @@ RobustnessSummary StudyRobustness(const Problem& design,
   RobustnessSummary s;
   s.levels = options.levels;
   s.scenarios.resize(problems.size());
+  // Initial states alone do not change the certificate: compute it once.
+  objectives::MetricValues design_margins;
+  const objectives::MetricValues* shared = nullptr;
+  if (!scenarios.PerturbsSystem()) {
+    design_margins = objectives::TheoryMargins(design);
+    shared = &design_margins;
+  }
   ThreadPool pool(options.threads);
   // Batches so that progress and cancellation are seen while it runs.
   const std::size_t batch = std::max<std::size_t>(16, 4 * static_cast<std::size_t>(pool.size()));
@@ -97,7 +107,8 @@ RobustnessSummary StudyRobustness(const Problem& design,
     const std::size_t n = std::min(batch, problems.size() - start);
     pool.ParallelFor(n, [&](std::size_t k) {
       s.scenarios[start + k].index = static_cast<int>(start + k);
-      s.scenarios[start + k].evaluation = EvaluateScenario(problems[start + k], options.cancel);
+      s.scenarios[start + k].evaluation =
+          EvaluateScenario(problems[start + k], shared, options.cancel);
     });
     if (options.progress)
       options.progress(static_cast<std::int64_t>(start + n),
@@ -127,11 +138,11 @@ RobustnessSummary StudyRobustness(const Problem& design,
     d.name = name;
     std::vector<double> values;
     for (const ScenarioOutcome& o : s.scenarios) {
-      const auto it = o.evaluation.metrics.find(name);
-      if (it == o.evaluation.metrics.end() || std::isnan(it->second)) {
+      const double v = internal::MetricOrNaN(o.evaluation.metrics, name);
+      if (std::isnan(v)) {
         ++d.undefined;
       } else {
-        values.push_back(it->second);
+        values.push_back(v);
       }
     }
     d.defined = static_cast<int>(values.size());
@@ -166,26 +177,8 @@ std::string RobustnessSummary::BriefReport() const {
   return out;
 }
 
-namespace {
-
-nlohmann::json NumberOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nullptr; }
-
-std::string CsvNumber(double x) {
-  if (std::isnan(x)) return "nan";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", x);
-  return buffer;
-}
-
-std::string LevelKey(double q) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", q);
-  return buffer;
-}
-
-}  // namespace
-
 nlohmann::json RobustnessToJson(const RobustnessSummary& s) {
+  using internal::NumberOrNull;
   nlohmann::json j;
   j["format"] = "petune-robustness-1";
   j["scenarios"] = s.scenarios.size();
@@ -236,9 +229,8 @@ std::string ScenariosCsv(const RobustnessSummary& s) {
     out += ',';
     out += objectives::EvaluationStatusName(o.evaluation.status);
     for (const std::string& c : columns) {
-      const auto it = o.evaluation.metrics.find(c);
       out += ',';
-      out += CsvNumber(it == o.evaluation.metrics.end() ? kNaN : it->second);
+      out += internal::FormatNumber(internal::MetricOrNaN(o.evaluation.metrics, c), "%.17g");
     }
     out += "\n";
   }

@@ -132,6 +132,9 @@ struct ScenarioOptions {
   bool IsValid(std::string* error) const;
   // A perturbed scenario's plants differ from the model (A, B spreads).
   bool PerturbsPlants() const;
+  // A perturbed scenario's system differs from the model's (plants or S):
+  // the theory must certify each scenario, not only the model.
+  bool PerturbsSystem() const { return PerturbsPlants() || S_frequency_spread > 0; }
 };
 
 // The q-quantile of `values`, type 7 of Hyndman and Fan (numpy's default):
