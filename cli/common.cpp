@@ -32,14 +32,18 @@ extern "C" void OnInterrupt(int) { g_interrupted.store(true, std::memory_order_r
 
 SigintScope::SigintScope() {
   g_interrupted.store(false);
+  struct sigaction handler {};
+  handler.sa_handler = OnInterrupt;
+  sigemptyset(&handler.sa_mask);
   for (std::size_t k = 0; k < kSignals.size(); ++k) {
-    previous_[k] = std::signal(kSignals[k], OnInterrupt);
-    // An ignored signal stays ignored (nohup: hanging up must not stop the run).
-    if (previous_[k] == SIG_IGN) std::signal(kSignals[k], SIG_IGN);
+    // Look before installing: an ignored signal stays ignored (nohup: hanging
+    // up must not stop the run) and is never caught, not even for an instant.
+    sigaction(kSignals[k], nullptr, &previous_[k]);
+    if (previous_[k].sa_handler != SIG_IGN) sigaction(kSignals[k], &handler, nullptr);
   }
 }
 SigintScope::~SigintScope() {
-  for (std::size_t k = 0; k < kSignals.size(); ++k) std::signal(kSignals[k], previous_[k]);
+  for (std::size_t k = 0; k < kSignals.size(); ++k) sigaction(kSignals[k], &previous_[k], nullptr);
 }
 bool SigintScope::Interrupted() { return g_interrupted.load(std::memory_order_relaxed); }
 const std::atomic<bool>* SigintScope::Flag() { return &g_interrupted; }

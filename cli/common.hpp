@@ -1,6 +1,8 @@
 // Shared plumbing of the petune subcommands.
 #pragma once
 
+#include <signal.h>  // sigaction
+
 #include <CLI/CLI.hpp>
 #include <array>
 #include <atomic>
@@ -122,7 +124,7 @@ class SigintScope {
 
  private:
   static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
-  std::array<void (*)(int), 3> previous_{};
+  std::array<struct sigaction, 3> previous_{};
 };
 
 // Registration of each subcommand; `exit_code` receives the command's status.

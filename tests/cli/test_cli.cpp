@@ -121,7 +121,7 @@ bool SignalMask(pid_t pid, const std::string& field, int signal) {
 // Starts `petune simulate` on a run of 1e8 steps (minutes) with `signal`'s
 // disposition set to `disposition` (a shell starts background jobs with
 // SIGINT ignored; nohup ignores SIGHUP), stderr into `err`; returns once the
-// simulation's handlers are in place (SIGINT caught).
+// simulation's handlers are all in place.
 pid_t StartLongSimulation(int signal, void (*disposition)(int), const std::string& err) {
   const pid_t pid = fork();
   if (pid == 0) {
@@ -133,7 +133,13 @@ pid_t StartLongSimulation(int signal, void (*disposition)(int), const std::strin
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  while (pid > 0 && !SignalMask(pid, "SigCgt", SIGINT)) {
+  // The handlers go in one after the other (SIGINT, SIGTERM, SIGHUP): wait for
+  // the last one, caught or left ignored.
+  const auto handlers_in_place = [pid] {
+    return SignalMask(pid, "SigCgt", SIGINT) && SignalMask(pid, "SigCgt", SIGTERM) &&
+           (SignalMask(pid, "SigCgt", SIGHUP) || SignalMask(pid, "SigIgn", SIGHUP));
+  };
+  while (pid > 0 && !handlers_in_place()) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) != 0) return -1;  // ended before the simulation
     usleep(1000);
