@@ -1,4 +1,5 @@
 // petune simulate PROBLEM [--set NAME=VALUE]... [--tol X] [--json] [--out DIR]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -50,6 +51,29 @@ void PrintCountsRow(std::ostream& os, const std::string& label, const std::vecto
   }
 }
 
+// Beyond this many followers a column per follower no longer fits a
+// terminal: the rows give the spread over the followers instead (the JSON
+// and --out keep every count).
+constexpr int kMaxFollowerColumns = 12;
+
+void PrintSpreadRow(std::ostream& os, const std::string& label, const std::vector<int>& counts,
+                    bool enabled) {
+  os << std::left << std::setw(18) << label << std::right;
+  if (!enabled || counts.empty()) {
+    os << std::setw(7) << "-" << std::setw(7) << "-" << std::setw(7) << "-" << std::setw(12) << "-"
+       << std::setw(9) << "off\n";
+    return;
+  }
+  std::vector<int> sorted = counts;
+  std::sort(sorted.begin(), sorted.end());
+  const auto busiest = std::max_element(counts.begin(), counts.end());
+  int total = 0;
+  for (int c : counts) total += c;
+  os << std::setw(7) << sorted.front() << std::setw(7) << sorted[sorted.size() / 2] << std::setw(7)
+     << *busiest << std::setw(12) << ("#" + std::to_string(busiest - counts.begin() + 1))
+     << std::setw(9) << total << "\n";
+}
+
 void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r) {
   const int N = p.system.N();
   const char* rule = p.simulation.trigger_rule == TriggerRule::kOr ? "or" : "and";
@@ -60,12 +84,18 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
   if (!r.message.empty()) os << " (" << r.message << ")";
   os << "\n\n";
   os << std::left << std::setw(18) << "triggers (t > 0)" << std::right;
-  for (int i = 1; i <= N; ++i) os << std::setw(7) << ("#" + std::to_string(i));
+  const bool per_follower = N <= kMaxFollowerColumns;
+  if (per_follower) {
+    for (int i = 1; i <= N; ++i) os << std::setw(7) << ("#" + std::to_string(i));
+  } else {
+    os << std::setw(7) << "min" << std::setw(7) << "median" << std::setw(7) << "max"
+       << std::setw(12) << "busiest";
+  }
   os << std::setw(9) << "total"
      << "\n";
   for (const ChannelInfo& info : Channels())
-    PrintCountsRow(os, std::string(info.row_label).c_str(), r.channel(info.channel).counts,
-                   info.active(p.design));
+    (per_follower ? PrintCountsRow : PrintSpreadRow)(
+        os, std::string(info.row_label), r.channel(info.channel).counts, info.active(p.design));
   const int a_messages =
       r.messages - r.channel(Channel::kB).total() - r.channel(Channel::kC).total();
   os << "\nmessages          " << r.messages << "  (PETM-A " << a_messages

@@ -3,8 +3,10 @@
 // file, and bad options are one-line errors naming the option (exit 2).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -71,6 +73,42 @@ TEST_F(CliGenerate, BadOptionsAreOneLineErrorsNamingTheOption) {
   EXPECT_EQ(Petune("generate chain -N 0").status, 2);
   EXPECT_EQ(Petune("generate chain -N 3 --T 0").out,
             "petune: --T: must be a positive number of seconds\n");
+}
+
+// On a network too wide for a column per follower, the summary's rows are
+// the spread over the followers (min, median, max and who, total), computed
+// here from the JSON's per-follower counts; no line is wider than a terminal.
+TEST_F(CliGenerate, WideNetworksSummariseTheTriggerRows) {
+  const std::string file = (dir_ / "tree40.json").string();
+  ASSERT_EQ(Petune("generate tree -N 40 --seed 2 -o " + file).status, 0);
+  const Output human = Capture(std::string(PETUNE_EXE) + " simulate " + file + " --set horizon=3");
+  const Output json =
+      Capture(std::string(PETUNE_EXE) + " simulate " + file + " --set horizon=3 --json");
+  ASSERT_EQ(human.status, 0) << human.out;
+  ASSERT_EQ(json.status, 0) << json.out;
+  std::istringstream lines(human.out);
+  for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 100u) << line;
+  std::vector<int> a = nlohmann::json::parse(json.out)["events"]["petm_a"].get<std::vector<int>>();
+  ASSERT_EQ(a.size(), 40u);
+  const int total = [&] {
+    int t = 0;
+    for (int c : a) t += c;
+    return t;
+  }();
+  const auto busiest = std::max_element(a.begin(), a.end());
+  const int who = static_cast<int>(busiest - a.begin()) + 1;
+  const int max = *busiest;
+  std::sort(a.begin(), a.end());
+  std::ostringstream row;
+  row << a.front() << ' ' << a[20] << ' ' << max << " #" << who << ' ' << total;
+  const std::size_t at = human.out.find("\nPETM-A broadcasts") + 1;
+  ASSERT_NE(at, 0u) << human.out;
+  std::istringstream fields(human.out.substr(at, human.out.find('\n', at) - at));
+  std::string label, channel, word;
+  fields >> label >> channel;  // "PETM-A broadcasts"
+  std::string got;
+  while (fields >> word) got += (got.empty() ? "" : " ") + word;
+  EXPECT_EQ(got, row.str()) << human.out;
 }
 
 }  // namespace
