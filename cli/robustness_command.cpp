@@ -137,7 +137,8 @@ void RegisterRobustnessCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "robustness",
       "Monte-Carlo study of one design over a scenario set (perturbed initial states, leader, "
-      "plants A_i/B_i, S's frequency): quantiles of messages, convergence time, errors and "
+      "plants A_i/B_i, S's frequency; with --set, noise, lost and delayed messages): quantiles of "
+      "messages, convergence time, errors and "
       "inter-event times, the share that converges, each scenario certified on its own plant "
       "(docs/robustness.md)");
   cmd->add_option("SOURCE", args->source,
@@ -152,7 +153,9 @@ void RegisterRobustnessCommand(CLI::App& app, int* exit_code) {
                   "pareto: knee (default), best:METRIC or a point id; tune: best (default)");
   cmd->add_option("--set", args->sets,
                   "Override a parameter of the design, NAME=VALUE (repeatable), e.g. --set "
-                  "measurement_noise=0.01 --set loss_b=0.1");
+                  "measurement_noise=0.01 --set loss_b=0.1; also loss_a, loss_c, delay_a, "
+                  "delay_b, delay_c (s), delay_distribution=constant|uniform, the seeds "
+                  "noise_seed, loss_seed, delay_seed");
   cmd->add_option("--count", args->count, "Override the section's scenario count");
   cmd->add_option("--seed", args->seed, "Override the scenario seed");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")

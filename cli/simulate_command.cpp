@@ -71,12 +71,26 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
   os << "\nmessages          " << r.messages << "  (PETM-A " << a_messages
      << " = broadcasts x receivers, PETM-B " << r.channel(Channel::kB).total() << ", PETM-C "
      << r.channel(Channel::kC).total() << ")\n";
-  int lost_b = 0, lost_c = 0;
+  int lost_a = 0, lost_b = 0, lost_c = 0;
+  for (int k : r.channel(Channel::kA).lost) lost_a += k;
   for (int k : r.channel(Channel::kB).lost) lost_b += k;
   for (int k : r.channel(Channel::kC).lost) lost_c += k;
-  if (p.simulation.loss_b > 0 || p.simulation.loss_c > 0)
-    os << "lost              " << lost_b + lost_c << "  (PETM-B " << lost_b << ", PETM-C " << lost_c
-       << "; delivered " << r.messages - lost_b - lost_c << ")\n";
+  const SimulationOptions& so = p.simulation;
+  if (so.loss_a > 0 || so.loss_b > 0 || so.loss_c > 0)
+    os << "lost              " << lost_a + lost_b + lost_c << "  (PETM-A " << lost_a << ", PETM-B "
+       << lost_b << ", PETM-C " << lost_c << "; delivered " << r.messages - lost_a - lost_b - lost_c
+       << ")\n";
+  if (so.delay_a > 0 || so.delay_b > 0 || so.delay_c > 0) {
+    os << "delays            PETM-A " << Seconds(so.delay_a) << ", PETM-B " << Seconds(so.delay_b)
+       << ", PETM-C " << Seconds(so.delay_c);
+    if (so.delay_distribution == DelayDistribution::kUniform) {
+      os << " (bounds: uniform in [0, bound], seed " << static_cast<long long>(so.delay_seed)
+         << ")";
+    } else {
+      os << " (constant)";
+    }
+    os << "; a message takes effect at the receiver's first instant >= its arrival\n";
+  }
   if (p.simulation.measurement_noise > 0)
     os << "measurement noise " << p.simulation.measurement_noise << " ("
        << (p.simulation.noise_distribution == NoiseDistribution::kUniform ? "uniform half-width"

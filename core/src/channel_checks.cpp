@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <stdexcept>
 
 namespace petune::internal {
 namespace {
@@ -65,6 +66,12 @@ void DrawNoise(const Simulator::Impl& s, int i, FollowerHeld& h) {
   }
 }
 
+// The draws' stream of channel ch on link or follower `index`.
+std::uint64_t Stream(Channel ch, int index) {
+  return (static_cast<std::uint64_t>(static_cast<int>(ch) + 1) << 32) |
+         static_cast<std::uint32_t>(index);
+}
+
 // Whether follower i's message on channel ch is lost (one draw per message
 // when the channel's loss probability is positive).
 bool Lost(const Simulator::Impl& s, Channel ch, int i, FollowerHeld& h) {
@@ -72,9 +79,87 @@ bool Lost(const Simulator::Impl& s, Channel ch, int i, FollowerHeld& h) {
   const double p = ch == Channel::kB ? o.loss_b : ch == Channel::kC ? o.loss_c : 0.0;
   if (!(p > 0.0)) return false;
   const int k = static_cast<int>(ch);
-  const std::uint64_t stream =
-      (static_cast<std::uint64_t>(k + 1) << 32) | static_cast<std::uint32_t>(i);
-  return Uniform01(o.loss_seed, stream, h.loss_draws[k]++) < p;
+  return Uniform01(o.loss_seed, Stream(ch, i), h.loss_draws[k]++) < p;
+}
+
+void RecordLost(SimulationResult& r, Channel ch, int i, double t, const RunOptions& options) {
+  ChannelEvents& ev = r.events[static_cast<int>(ch)];
+  ++ev.lost[i];
+  if (options.record_event_times) ev.lost_times[i].push_back(t);  // capacity reserved
+}
+
+// The delay of the next message on a link of channel ch (SimulationOptions::
+// delay_*): the bound, or bound · U(0, 1) drawn from (delay_seed, link, count).
+double Delay(const Simulator::Impl& s, Channel ch, int index, InFlight& q) {
+  const SimulationOptions& o = s.problem.simulation;
+  const double bound = ch == Channel::kA ? o.delay_a : ch == Channel::kB ? o.delay_b : o.delay_c;
+  if (!(bound > 0.0) || o.delay_distribution == DelayDistribution::kConstant) return bound;
+  return bound * Uniform01(o.delay_seed, Stream(ch, index), q.delay_draws++);
+}
+
+// A free slot of q for a message sent at t arriving at t + d. The pool holds
+// ceil(bound / period) + 1 slots: at an instant, before its deliveries, the
+// messages in flight were sent at most ceil(bound / period) instants earlier.
+int Push(InFlight& q, double t, double d) {
+  for (int k = 0; k < q.capacity; ++k) {
+    if (q.active[k]) continue;
+    q.active[k] = 1;
+    q.sent[k] = t;
+    q.arrive[k] = t + d;
+    return k;
+  }
+  throw std::logic_error("simulator: more messages in flight than the link's capacity");
+}
+
+// The messages of q arrived by t (at t + d >= t − tol) leave the link; the
+// newest sent among them, if newer than what the receiver holds, is the
+// slot returned (its values are still in the slot), else −1.
+int Arrived(InFlight& q, double t, double tol) {
+  int newest = -1;
+  for (int k = 0; k < q.capacity; ++k) {
+    if (!q.active[k] || q.arrive[k] > t + tol) continue;
+    q.active[k] = 0;
+    if (q.sent[k] > q.held_sent && (newest < 0 || q.sent[k] > q.sent[newest])) newest = k;
+  }
+  if (newest >= 0) q.held_sent = q.sent[newest];
+  return newest;
+}
+
+// Follower i's PETM-A broadcast at t on each of its links: one loss draw per
+// delivery, then the message (Ŝ_i(t̄_i), v̂_i(t̄_i), the latter integrated
+// in flight as v̄_i) waits for its arrival.
+void SendOnLinks(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
+                 const RunOptions& options, SimulationResult& r) {
+  const SimulationOptions& o = s.problem.simulation;
+  const FollowerData& f = s.followers[i];
+  const Index nv = s.nv;
+  for (int e : f.out_links) {
+    InFlight& q = c.flight_a[e];
+    if (o.loss_a > 0.0 &&
+        Uniform01(o.loss_seed, Stream(Channel::kA, e), q.loss_draws++) < o.loss_a) {
+      RecordLost(r, Channel::kA, i, t, options);
+      continue;
+    }
+    const int k = Push(q, t, Delay(s, Channel::kA, e, q));
+    q.value[k] = Map<const VectorXd>(c.held[i].S_b.data(), nv * nv);
+    c.y.segment(s.links[e].off_slots + k * nv, nv) = c.y.segment(f.layout.off_vh, nv);
+  }
+}
+
+// The PETM-A messages that have arrived by t replace their receivers'
+// copies; true when a copy changed.
+bool DeliverOnLinks(const Simulator::Impl& s, SimulationContext::Buffers& c, double t) {
+  const Index nv = s.nv;
+  bool changed = false;
+  for (size_t e = 0; e < s.links.size(); ++e) {
+    InFlight& q = c.flight_a[e];
+    const int k = Arrived(q, t, s.instant_tol);
+    if (k < 0) continue;
+    q.held = q.value[k];
+    c.y.segment(s.links[e].off_copy, nv) = c.y.segment(s.links[e].off_slots + k * nv, nv);
+    changed = true;
+  }
+  return changed;
 }
 
 }  // namespace
@@ -94,7 +179,13 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
     FollowerHeld& h = c.held[i];
     h.dS = (-f.degree) * h.S_b;
     if (f.a_i0 != 0.0) h.dS += S;
-    for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
+    if (s.links_a) {
+      // Each receiver's own copy of Ŝ_j(t̄_j) (loss_a, delay_a).
+      for (size_t k = 0; k < f.in_neighbors.size(); ++k)
+        h.dS += Map<const MatrixXd>(c.flight_a[f.first_in_link + k].held.data(), s.nv, s.nv);
+    } else {
+      for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
+    }
     h.dS *= s.problem.design.mu1;
   }
 }
@@ -131,7 +222,7 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
       CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
     }
   }
-  if (!any) return;
+  if (!any && !s.links_a) return;
   for (int i = 0; i < N; ++i) {
     if (!c.fire_a[i]) continue;
     const FollowerData& f = s.followers[i];
@@ -139,9 +230,13 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
     h.S_b = Map<const MatrixXd>(y + f.layout.off_Sh, nv, nv);
     c.y.segment(f.layout.off_vb, nv) = c.y.segment(f.layout.off_vh, nv);
     RecordEvent(r, Channel::kA, i, t, options, h);
-    r.messages += f.out_degree;
+    r.messages += f.out_degree;  // lost or not (Table 1's count)
+    if (s.links_a) SendOnLinks(s, c, i, t, options, r);
   }
-  UpdateObserverSlopes(s, c);
+  // Then every message arrived by t takes effect (those just sent, too,
+  // when their delay is 0).
+  const bool delivered = s.links_a && DeliverOnLinks(s, c, t);
+  if (any || delivered) UpdateObserverSlopes(s, c);
 }
 
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
@@ -158,21 +253,34 @@ void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   if (s.problem.simulation.measurement_noise > 0.0) DrawNoise(s, i, h);
   const double dist_b =
       output_b ? Norm(h.ym + h.noise - h.ym_sent) : Norm(h.psi - h.noise - h.psi_sent);
-  if (!(dist_b > thr_b)) return;
-  const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_sent))
-                                : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_sent));
-  CheckRoundOff(r, Channel::kB, i, t, thr_b, noise, h);
-  h.psi_sent = h.psi - h.noise;
-  h.ym_sent = h.ym + h.noise;
-  RecordEvent(r, Channel::kB, i, t, options, h);
-  ++r.messages;
-  // A lost message: the observer keeps the value it holds.
-  if (Lost(s, Channel::kB, i, h)) {
-    ++r.events[static_cast<int>(Channel::kB)].lost[i];
-    return;
+  InFlight& q = c.flight_b[i];
+  if (dist_b > thr_b) {
+    const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_sent))
+                                  : kRoundOffUlps * kEps * (Norm(h.psi) + Norm(h.psi_sent));
+    CheckRoundOff(r, Channel::kB, i, t, thr_b, noise, h);
+    h.psi_sent = h.psi - h.noise;
+    h.ym_sent = h.ym + h.noise;
+    RecordEvent(r, Channel::kB, i, t, options, h);
+    ++r.messages;
+    // A lost message: the observer keeps the value it holds.
+    if (Lost(s, Channel::kB, i, h)) {
+      RecordLost(r, Channel::kB, i, t, options);
+    } else if (q.capacity == 0) {
+      h.psi_held = h.psi_sent;
+      h.ym_held = h.ym_sent;
+      return;
+    } else {
+      const int k = Push(q, t, Delay(s, Channel::kB, i, q));
+      q.value[k] = h.psi_sent;
+      q.value2[k] = h.ym_sent;
+    }
   }
-  h.psi_held = h.psi_sent;
-  h.ym_held = h.ym_sent;
+  // Delayed messages arrived by t reach the observer (before its correction).
+  if (q.capacity == 0) return;
+  if (const int k = Arrived(q, t, s.instant_tol); k >= 0) {
+    h.psi_held = q.value[k];
+    h.ym_held = q.value2[k];
+  }
 }
 
 void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
@@ -191,20 +299,31 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   FollowerHeld& h = c.held[i];
   const double thr_c =
       Threshold(f.design.iota_omega, Decay(s, c, f.decay_omega, t), f.design.iota_omega_bar);
-  if (!(Norm(h.omega - h.u_sent) > thr_c)) return;
-  CheckRoundOff(r, Channel::kC, i, t, thr_c,
-                kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_sent)), h);
-  h.u_sent = h.omega;
-  RecordEvent(r, Channel::kC, i, t, options, h);
-  ++r.messages;
-  // A lost message: the actuator keeps applying what it holds.
-  if (Lost(s, Channel::kC, i, h)) {
-    ++r.events[static_cast<int>(Channel::kC)].lost[i];
-    return;
+  InFlight& q = c.flight_c[i];
+  if (Norm(h.omega - h.u_sent) > thr_c) {
+    CheckRoundOff(r, Channel::kC, i, t, thr_c,
+                  kRoundOffUlps * kEps * (Norm(h.omega) + Norm(h.u_sent)), h);
+    h.u_sent = h.omega;
+    RecordEvent(r, Channel::kC, i, t, options, h);
+    ++r.messages;
+    // A lost message: the actuator keeps applying what it holds.
+    if (Lost(s, Channel::kC, i, h)) {
+      RecordLost(r, Channel::kC, i, t, options);
+    } else if (q.capacity == 0) {
+      h.u_held = h.omega;
+      // The metrics see the new input (‖u_i‖², and e_i, y_mi through D_i, Dm_i).
+      f.kernel->Outputs(c.y.data(), h.u_held, h);
+      return;
+    } else {
+      q.value[Push(q, t, Delay(s, Channel::kC, i, q))] = h.omega;
+    }
   }
-  h.u_held = h.omega;
-  // The metrics see the new input (‖u_i‖², and e_i, y_mi through D_i, Dm_i).
-  f.kernel->Outputs(c.y.data(), h.u_held, h);
+  // Delayed messages arrived by t reach the actuator.
+  if (q.capacity == 0) return;
+  if (const int k = Arrived(q, t, s.instant_tol); k >= 0) {
+    h.u_held = q.value[k];
+    f.kernel->Outputs(c.y.data(), h.u_held, h);
+  }
 }
 
 }  // namespace petune::internal

@@ -24,7 +24,7 @@ double Events(const Problem& p, const SimulationResult& r, Channel c, int follow
   return total;
 }
 
-// Messages of channel c lost on their link (SimulationOptions::loss_b, loss_c).
+// Messages of channel c lost on their link (SimulationOptions::loss_a, loss_b, loss_c).
 double Lost(const Problem& p, const SimulationResult& r, Channel c, int) {
   if (!Active(p, c)) return 0.0;
   double total = 0.0;
@@ -61,7 +61,9 @@ const std::array<MetricDefinition, 21> kMetrics{{
      "PETM-A broadcasts x out-degree + PETM-B + PETM-C triggers (the paper's Table 1 count)",
      PETUNE_RESULT_FIELD(messages)},
     {"lost_{c}", "count", "{C} messages lost", kLower, kSim, MetricUndefined::kNever, true, false,
-     false, "messages of the channel lost on their link (simulation.loss_b / loss_c; 0 when off)",
+     false,
+     "messages of the channel lost on their link (simulation.loss_a / loss_b / loss_c; a "
+     "PETM-A broadcast is one message per receiver; 0 when off)",
      &Lost},
     {"convergence_time", "s", "convergence time", kLower, kSim, MetricUndefined::kNotConverged,
      false, false, false,

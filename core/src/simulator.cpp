@@ -94,10 +94,9 @@ class SamplingGrid {
 // trip count for kNV > 0: nv is tiny and Eigen's dynamic-size product
 // dispatch would cost more than the arithmetic.
 template <StageKind kKind, int kNV>
-void LeaderStage(const MatrixXd& S, const double* in, double* out, double* y, double* acc,
-                 const StageStep& step) {
-  const Index nv = kNV > 0 ? kNV : S.rows();
-  const double* const s = S.data();  // column-major
+void LinearStage(const double* s, Index nv_dynamic, const double* in, double* out, double* y,
+                 double* acc, const StageStep& step) {
+  const Index nv = kNV > 0 ? kNV : nv_dynamic;  // s: nv x nv, column-major
   for (Index r = 0; r < nv; ++r) {
     double k = 0.0;
     for (Index j = 0; j < nv; ++j) k += s[j * nv + r] * in[j];
@@ -113,6 +112,30 @@ void LeaderStage(const MatrixXd& S, const double* in, double* out, double* y, do
   }
 }
 
+// x' = M x for the nv states at `off` of the stacked vectors: the leader
+// (M = S, off = 0) and, with PETM-A links, each link's predicted v̄_j
+// (M = Ŝ_j(t̄_j) of the message, eq:7-2-1).
+template <StageKind kKind>
+void LinearStageAt(const double* M, Index nv, Index off, const double* in, double* out, double* y,
+                   double* acc, const StageStep& step) {
+  in += off, y += off, acc += off;
+  if (out != nullptr) out += off;
+  switch (nv) {
+    case 1:
+      LinearStage<kKind, 1>(M, nv, in, out, y, acc, step);
+      break;
+    case 2:
+      LinearStage<kKind, 2>(M, nv, in, out, y, acc, step);
+      break;
+    case 3:
+      LinearStage<kKind, 3>(M, nv, in, out, y, acc, step);
+      break;
+    default:
+      LinearStage<kKind, 0>(M, nv, in, out, y, acc, step);
+      break;
+  }
+}
+
 }  // namespace
 
 template <StageKind kKind>
@@ -120,23 +143,21 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
                             const StageStep& step) const {
   double* y = c.y.data();
   double* acc = c.acc.data();
-  const MatrixXd& S = problem.system.leader.S;
-  switch (nv) {
-    case 1:
-      LeaderStage<kKind, 1>(S, in, out, y, acc, step);
-      break;
-    case 2:
-      LeaderStage<kKind, 2>(S, in, out, y, acc, step);
-      break;
-    case 3:
-      LeaderStage<kKind, 3>(S, in, out, y, acc, step);
-      break;
-    default:
-      LeaderStage<kKind, 0>(S, in, out, y, acc, step);
-      break;
-  }
+  LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
   for (size_t i = 0; i < followers.size(); ++i) {
     followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
+  }
+  if (!links_a) return;
+  // The receivers' copies and the messages in flight (their slots are
+  // active for the whole interval or not at all).
+  for (size_t e = 0; e < links.size(); ++e) {
+    const internal::InFlight& q = c.flight_a[e];
+    LinearStageAt<kKind>(q.held.data(), nv, links[e].off_copy, in, out, y, acc, step);
+    for (int k = 0; k < q.capacity; ++k) {
+      if (!q.active[k]) continue;
+      LinearStageAt<kKind>(q.value[k].data(), nv, links[e].off_slots + k * nv, in, out, y, acc,
+                           step);
+    }
   }
 }
 
@@ -238,6 +259,34 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
     lay.end = lay.off_Sh + nv * nv;
     offset = lay.end;
   }
+  // Message losses and delays (docs/robustness.md): the slots in flight per
+  // link, ceil(bound / period) + 1, and PETM-A's per-link copies.
+  const SimulationOptions& so = s.problem.simulation;
+  const auto capacity = [](double bound, double period) {
+    return bound > 0.0 ? static_cast<int>(std::ceil(bound / period)) + 1 : 0;
+  };
+  double smallest_period = s.problem.design.T;
+  for (int i = 0; i < N; ++i) {
+    const double Ts = s.problem.design.followers[i].Ts;
+    smallest_period = std::min(smallest_period, Ts);
+    s.capacity_b.push_back(capacity(so.delay_b, Ts));
+    s.capacity_c.push_back(capacity(so.delay_c, Ts));
+  }
+  s.instant_tol = 1e-9 * smallest_period;  // SamplingGrid's merge tolerance
+  s.links_a = so.loss_a > 0.0 || so.delay_a > 0.0;
+  if (s.links_a) {
+    // ceil(0) + 1 = 1 without a delay: a message is sent and delivered at once.
+    s.capacity_a = std::max(capacity(so.delay_a, s.problem.design.T), 1);
+    for (int i = 0; i < N; ++i) {
+      FollowerData& f = s.followers[i];
+      f.first_in_link = static_cast<int>(s.links.size());
+      for (int j : f.in_neighbors) {
+        s.followers[j].out_links.push_back(static_cast<int>(s.links.size()));
+        s.links.push_back({j, i, offset, offset + nv});
+        offset += nv * (1 + s.capacity_a);
+      }
+    }
+  }
   s.state_size = offset;
   // Kernels last: they need every follower's layout for the coupling terms.
   const internal::KernelSettings settings{
@@ -247,7 +296,11 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
     FollowerData& f = s.followers[i];
     internal::KernelInputs in{&sys.followers[i], &f.design, nv, f.layout, {}, f.a_i0, f.degree,
                               settings};
-    for (int j : f.in_neighbors) in.neighbour_vb_offsets.push_back(s.followers[j].layout.off_vb);
+    // The v̄_j this follower uses: the sender's own, or its copy of it.
+    for (size_t k = 0; k < f.in_neighbors.size(); ++k) {
+      in.neighbour_vb_offsets.push_back(s.links_a ? s.links[f.first_in_link + k].off_copy
+                                                  : s.followers[f.in_neighbors[k]].layout.off_vb);
+    }
     f.kernel = force_dynamic_kernels_ ? internal::MakeDynamicFollowerKernel(in)
                                       : internal::MakeFollowerKernel(in);
   }
@@ -289,6 +342,25 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     h.e.resize(f.ne);
     h.scratch.resize(f.kernel->ScratchSize());
   }
+  const auto pool = [](int capacity, Index size, Index size2) {
+    internal::InFlight q;
+    q.capacity = capacity;
+    q.active.assign(capacity, 0);
+    q.sent.assign(capacity, 0.0);
+    q.arrive.assign(capacity, 0.0);
+    q.value.assign(capacity, VectorXd::Zero(size));
+    q.value2.assign(capacity, VectorXd::Zero(size2));
+    return q;
+  };
+  for (size_t e = 0; e < s.links.size(); ++e) {
+    c->flight_a.push_back(pool(s.capacity_a, s.nv * s.nv, 0));
+    c->flight_a.back().held.setZero(s.nv * s.nv);
+  }
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    const FollowerData& f = s.followers[i];
+    c->flight_b.push_back(pool(s.capacity_b[i], f.ny, f.ny));
+    c->flight_c.push_back(pool(s.capacity_c[i], f.m, 0));
+  }
   return std::make_unique<SimulationContext>(std::move(c));
 }
 
@@ -318,10 +390,18 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     ev.counts.assign(N, 0);
     ev.lost.assign(N, 0);
     ev.times.resize(N);
+    ev.lost_times.resize(N);
     if (options.record_event_times) {
       for (int i = 0; i < N; ++i) {
         const double period = ChannelPeriod(info.channel, p.design, i);
-        ev.times[i].reserve(static_cast<size_t>(horizon / period) + 2);
+        const size_t most = static_cast<size_t>(horizon / period) + 2;
+        ev.times[i].reserve(most);
+        const bool lossy = info.channel == Channel::kA   ? p.simulation.loss_a > 0
+                           : info.channel == Channel::kB ? p.simulation.loss_b > 0
+                                                         : p.simulation.loss_c > 0;
+        const size_t receivers =
+            info.channel == Channel::kA ? std::max(s.followers[i].out_degree, 1) : 1;
+        if (lossy) ev.lost_times[i].reserve(most * receivers);
       }
     }
   }
@@ -378,6 +458,20 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     FollowerHeld& h = c.held[i];
     h.S_b = Map<const MatrixXd>(y.data() + f.layout.off_Sh, nv, nv);
     y.segment(f.layout.off_vb, nv) = y.segment(f.layout.off_vh, nv);  // v̄_i(0) = v̂_i(0)
+  }
+  // t = 0's broadcasts are delivered on every link; nothing is in flight.
+  for (size_t e = 0; e < s.links.size(); ++e) {
+    internal::InFlight& q = c.flight_a[e];
+    const FollowerData& from = s.followers[s.links[e].from];
+    q.held = Map<const VectorXd>(c.held[s.links[e].from].S_b.data(), nv * nv);
+    y.segment(s.links[e].off_copy, nv) = y.segment(from.layout.off_vb, nv);
+  }
+  for (auto* flights : {&c.flight_a, &c.flight_b, &c.flight_c}) {
+    for (internal::InFlight& q : *flights) {
+      std::fill(q.active.begin(), q.active.end(), 0);
+      q.held_sent = 0.0;
+      q.loss_draws = q.delay_draws = 0;
+    }
   }
   internal::UpdateObserverSlopes(s, c);
   for (int i = 0; i < N; ++i) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -33,11 +34,41 @@ struct FollowerData {
   double a_i0 = 0.0;
   double degree = 0.0;  // Σ_j a_ij + a_i0
   int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
+  // With PETM-A links (Simulator::Impl::links_a): the links j → i into this
+  // follower are Impl::links[first_in_link + k] for in_neighbors[k], and
+  // the links out of it are out_links.
+  int first_in_link = 0;
+  std::vector<int> out_links;
   FollowerDesign design;
   // Indices into Simulator::Impl::decay_rates of γ_S, γ_v, γ_ψ, γ_ω.
   int decay_S = 0, decay_v = 0, decay_psi = 0, decay_omega = 0;
   InitialEstimates initial;
   std::unique_ptr<internal::FollowerKernel> kernel;
+};
+
+// A directed PETM-A link j → i when each delivery is modelled
+// (SimulationOptions::loss_a, delay_a): the receiver's copy of the sender's
+// v̄_j is a state of the stacked vector at off_copy (nv entries), and the
+// messages in flight carry their own predicted v̄_j from off_slots
+// (capacity x nv entries), all integrated as v̄' = Ŝ_j(t̄) v̄ (eq:7-2-1).
+struct Link {
+  int from = 0, to = 0;  // 0-based followers
+  Index off_copy = 0, off_slots = 0;
+};
+
+// The messages in flight on one link (a PETM-A link, or follower i's
+// sensor → observer or controller → actuator link) and what its receiver
+// holds: a fixed pool of `capacity` slots sized before the run, so that no
+// message allocates. held_sent is the send time of the message the receiver
+// holds (an older one arriving later is dropped).
+struct InFlight {
+  int capacity = 0;
+  std::vector<char> active;
+  std::vector<double> sent, arrive;
+  std::vector<Eigen::VectorXd> value, value2;  // per slot: the message (PETM-B: ψ_i, y_mi)
+  Eigen::VectorXd held;                        // PETM-A: the receiver's copy of Ŝ_j(t̄_j)
+  double held_sent = 0.0;
+  std::uint64_t loss_draws = 0, delay_draws = 0;
 };
 
 }  // namespace internal
@@ -50,6 +81,17 @@ struct Simulator::Impl {
   // The distinct decay rates γ of all thresholds: followers and channels
   // usually share them, and e^{−γt} is then evaluated once per instant.
   std::vector<double> decay_rates;
+  // Per-link PETM-A deliveries (loss_a or delay_a on): every receiver holds
+  // its own copy of each in-neighbour's broadcast; off, every receiver reads
+  // the sender's own Ŝ_j(t̄_j) and v̄_j (the paper's model, bit for bit).
+  bool links_a = false;
+  std::vector<internal::Link> links;
+  // Slots in flight per link: ceil(bound / period) + 1 (0: no delay).
+  int capacity_a = 0;
+  std::vector<int> capacity_b, capacity_c;  // per follower
+  // Two instants closer than this are one (SamplingGrid); a message arrived
+  // at t + d takes effect at the first instant >= t + d − instant_tol.
+  double instant_tol = 0.0;
 
   // One RK4 stage of the whole stacked state (see internal::StageStep).
   template <internal::StageKind kKind>
@@ -65,6 +107,9 @@ struct SimulationContext::Buffers {
   std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
   std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
   std::vector<double> decay_time;
+  // Messages in flight: per PETM-A link (Impl::links), per follower for
+  // PETM-B and PETM-C (capacity 0 when the channel has no delay).
+  std::vector<internal::InFlight> flight_a, flight_b, flight_c;
 };
 
 namespace internal {

@@ -245,13 +245,18 @@ void CheckSimulation(const Problem& problem, Checker& check) {
               "must be >= 1 (RK4 steps per run), got " + FormatNumber(simulation.step_limit));
   }
   check.NonNegative("simulation.measurement_noise", simulation.measurement_noise);
-  for (const auto& [name, p] : {std::pair{"simulation.loss_b", simulation.loss_b},
+  for (const auto& [name, p] : {std::pair{"simulation.loss_a", simulation.loss_a},
+                                std::pair{"simulation.loss_b", simulation.loss_b},
                                 std::pair{"simulation.loss_c", simulation.loss_c}}) {
     if (!(p >= 0.0 && p < 1.0))
       check.Add(name, "must be a probability in [0, 1), got " + FormatNumber(p));
   }
+  check.NonNegative("simulation.delay_a", simulation.delay_a);
+  check.NonNegative("simulation.delay_b", simulation.delay_b);
+  check.NonNegative("simulation.delay_c", simulation.delay_c);
   for (const auto& [name, seed] : {std::pair{"simulation.noise_seed", simulation.noise_seed},
-                                   std::pair{"simulation.loss_seed", simulation.loss_seed}}) {
+                                   std::pair{"simulation.loss_seed", simulation.loss_seed},
+                                   std::pair{"simulation.delay_seed", simulation.delay_seed}}) {
     if (!(seed >= 0.0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
       check.Add(name, "must be an integer in [0, 2^53], got " + FormatNumber(seed));
   }

@@ -321,10 +321,11 @@ std::vector<Problem> MakeScenarios(const Problem& problem, const ScenarioOptions
     }
     if (options.S_frequency_spread > 0)
       p.system.leader.S *= 1.0 + options.S_frequency_spread * Symmetric(engine);
-    // Each perturbed scenario draws its own noise and losses (nothing
+    // Each perturbed scenario draws its own noise, losses and delays (nothing
     // changes when they are off): 53-bit seeds, exact in the table's doubles.
     p.simulation.noise_seed = static_cast<double>(engine() >> 11);
     p.simulation.loss_seed = static_cast<double>(engine() >> 11);
+    p.simulation.delay_seed = static_cast<double>(engine() >> 11);  // last: the others stay
     out.push_back(std::move(p));
   }
   return out;

@@ -116,20 +116,41 @@ TEST_F(RobustnessCli, SimulateReportsSentAndDelivered) {
   ASSERT_EQ(r.status, 0) << r.out;
   const std::size_t at = r.out.find("lost ");
   ASSERT_NE(at, std::string::npos) << r.out;
-  int lost = 0, b = 0, c = 0, delivered = 0, messages = 0;
-  ASSERT_EQ(std::sscanf(r.out.c_str() + at, "lost %d (PETM-B %d, PETM-C %d; delivered %d)", &lost,
-                        &b, &c, &delivered),
-            4)
+  int lost = 0, a = 0, b = 0, c = 0, delivered = 0, messages = 0;
+  ASSERT_EQ(
+      std::sscanf(r.out.c_str() + at, "lost %d (PETM-A %d, PETM-B %d, PETM-C %d; delivered %d)",
+                  &lost, &a, &b, &c, &delivered),
+      5)
       << r.out.substr(at, 80);
   ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("messages "), "messages %d", &messages), 1);
   EXPECT_GT(lost, 0);
-  EXPECT_EQ(lost, b + c);
+  EXPECT_EQ(a, 0);
+  EXPECT_EQ(lost, a + b + c);
+  EXPECT_EQ(r.out.find("delays "), std::string::npos);
   EXPECT_EQ(delivered, messages - lost);
   // The JSON has the same count as a metric.
   r = Capture(std::string(PETUNE_EXE) + " simulate " + kPaper +
               " --set loss_b=0.3 --set loss_seed=2 --json 2>/dev/null");
   const json j = json::parse(r.out);
   EXPECT_EQ(j["metrics"]["lost_b"], b) << j.dump().substr(0, 400);
+  // PETM-A's lost deliveries, and the delays when they are on.
+  r = Petune("simulate " + kPaper + " --set loss_a=0.2 --set delay_a=0.01 --set delay_b=0.02");
+  ASSERT_EQ(r.status, 0) << r.out;
+  ASSERT_NE(r.out.find("lost "), std::string::npos) << r.out;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("lost "),
+                        "lost %d (PETM-A %d, PETM-B %d, PETM-C %d; delivered %d)", &lost, &a, &b,
+                        &c, &delivered),
+            5);
+  EXPECT_GT(a, 0);
+  EXPECT_EQ(b + c, 0);
+  const std::size_t delays = r.out.find("delays ");
+  ASSERT_NE(delays, std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("PETM-A 0.01 s, PETM-B 0.02 s, PETM-C 0 s (constant)", delays),
+            std::string::npos)
+      << r.out.substr(delays, 160);
+  r = Capture(std::string(PETUNE_EXE) + " simulate " + kPaper +
+              " --set loss_a=0.2 --set delay_a=0.01 --set delay_b=0.02 --json 2>/dev/null");
+  EXPECT_EQ(json::parse(r.out)["metrics"]["lost_a"], a);
 }
 
 }  // namespace

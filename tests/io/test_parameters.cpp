@@ -55,6 +55,12 @@ TEST(Parameters, HasEveryNameOfTheDesign) {
                          "loss_b",
                          "loss_c",
                          "loss_seed",
+                         "loss_a",
+                         "delay_a",
+                         "delay_b",
+                         "delay_c",
+                         "delay_distribution",
+                         "delay_seed",
                          "derive_zeta2"};
   for (const char* name : names) EXPECT_NE(FindParameter(name), nullptr) << name;
   EXPECT_EQ(Parameters().size(), std::size(names));
@@ -121,7 +127,8 @@ TEST(Parameters, OverrideReachesTheFieldTheTableNames) {
     json document = LoadExampleJson("paper");
     // Valid for every number parameter (a step limit is at least one step,
     // a seed an integer).
-    const bool integer = p.name == "step_limit" || p.name == "noise_seed" || p.name == "loss_seed";
+    const bool integer = p.name == "step_limit" || p.name == "noise_seed" ||
+                         p.name == "loss_seed" || p.name == "delay_seed";
     const double value = p.name == "rho" ? 0.0 : integer ? 375.0 : 0.375;
     const std::string target =
         p.scope == ParameterScope::kPerFollower ? std::string(p.name) + ".2" : std::string(p.name);

@@ -170,11 +170,14 @@ TEST(UncertainPlants, EachScenarioHasItsOwnNoiseAndLosses) {
   EXPECT_EQ(s[0].simulation.noise_seed, p.simulation.noise_seed);  // nominal
   EXPECT_NE(s[1].simulation.noise_seed, s[2].simulation.noise_seed);
   EXPECT_NE(s[1].simulation.loss_seed, s[2].simulation.loss_seed);
+  EXPECT_NE(s[1].simulation.delay_seed, s[2].simulation.delay_seed);
+  EXPECT_NE(s[1].simulation.delay_seed, s[1].simulation.loss_seed);
   EXPECT_NE(Simulate(s[1], RunOptions{false, false}).final_x,
             Simulate(s[2], RunOptions{false, false}).final_x);
   // Seeds of the same scenario do not depend on the scenario count.
   o.count = 5;
   EXPECT_EQ(MakeScenarios(p, o)[2].simulation.noise_seed, s[2].simulation.noise_seed);
+  EXPECT_EQ(MakeScenarios(p, o)[2].simulation.delay_seed, s[2].simulation.delay_seed);
 }
 
 TEST(UncertainPlants, SpreadMatrixOfTheWrongShapeIsAnInputError) {

@@ -12,12 +12,13 @@ constexpr std::array<std::string_view, 2> kTriggerRuleChoices = {"or", "and"};
 constexpr std::array<std::string_view, 2> kObserverInputChoices = {"applied", "omega"};
 constexpr std::array<std::string_view, 2> kPetmBSignalChoices = {"psi", "output"};
 constexpr std::array<std::string_view, 2> kNoiseDistributionChoices = {"gaussian", "uniform"};
+constexpr std::array<std::string_view, 2> kDelayDistributionChoices = {"constant", "uniform"};
 
 using Scope = ParameterScope;
 using Kind = ParameterKind;
 
 // The single table. Order: docs/design.md §5's list, then the extras.
-const std::array<Parameter, 39> kParameters = {{
+const std::array<Parameter, 45> kParameters = {{
     {.name = "mu1",
      .scope = Scope::kDesignShared,
      .kind = Kind::kNumber,
@@ -208,6 +209,37 @@ const std::array<Parameter, 39> kParameters = {{
      .kind = Kind::kNumber,
      .description = "seed of the message losses, an integer in [0, 2^53]",
      .simulation_number = &SimulationOptions::loss_seed},
+    {.name = "loss_a",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "probability that one delivery of a PETM-A broadcast on a link j->i is lost, "
+                    "[0, 1)",
+     .simulation_number = &SimulationOptions::loss_a},
+    {.name = "delay_a",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "transmission delay (bound) in s of PETM-A messages, >= 0",
+     .simulation_number = &SimulationOptions::delay_a},
+    {.name = "delay_b",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "transmission delay (bound) in s of PETM-B messages, >= 0",
+     .simulation_number = &SimulationOptions::delay_b},
+    {.name = "delay_c",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "transmission delay (bound) in s of PETM-C messages, >= 0",
+     .simulation_number = &SimulationOptions::delay_c},
+    {.name = "delay_distribution",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kChoice,
+     .description = "delays: constant (the bound) or uniform in [0, bound]",
+     .choices = kDelayDistributionChoices},
+    {.name = "delay_seed",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "seed of the uniform delays, an integer in [0, 2^53]",
+     .simulation_number = &SimulationOptions::delay_seed},
     {.name = "derive_zeta2",
      .scope = Scope::kTheory,
      .kind = Kind::kBoolean,

@@ -102,6 +102,8 @@ inline constexpr std::pair<std::string_view, PetmBSignal> kPetmBSignals[] = {
     {"psi", PetmBSignal::kPsi}, {"output", PetmBSignal::kOutput}};
 inline constexpr std::pair<std::string_view, NoiseDistribution> kNoiseDistributions[] = {
     {"gaussian", NoiseDistribution::kGaussian}, {"uniform", NoiseDistribution::kUniform}};
+inline constexpr std::pair<std::string_view, DelayDistribution> kDelayDistributions[] = {
+    {"constant", DelayDistribution::kConstant}, {"uniform", DelayDistribution::kUniform}};
 
 template <typename Enum, std::size_t Count>
 std::string_view ChoiceName(const std::pair<std::string_view, Enum> (&choices)[Count], Enum value) {

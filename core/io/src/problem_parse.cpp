@@ -298,6 +298,10 @@ SimulationOptions ParseSimulation(const json* value, std::size_t follower_count)
     simulation.noise_distribution =
         ReadChoice(*item, Join(path, "noise_distribution"), kNoiseDistributions);
   }
+  if (const json* item = Find(*value, "delay_distribution")) {
+    simulation.delay_distribution =
+        ReadChoice(*item, Join(path, "delay_distribution"), kDelayDistributions);
+  }
   if (const json* item = Find(*value, "initial_estimates")) {
     for (const auto& [entry, entry_path] :
          PerFollowerEntries(*item, Join(path, "initial_estimates"), follower_count)) {

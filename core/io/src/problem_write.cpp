@@ -96,6 +96,8 @@ nlohmann::json ProblemToJson(const Problem& problem) {
       std::string(ChoiceName(kPetmBSignals, problem.simulation.petm_b_signal));
   simulation["noise_distribution"] =
       std::string(ChoiceName(kNoiseDistributions, problem.simulation.noise_distribution));
+  simulation["delay_distribution"] =
+      std::string(ChoiceName(kDelayDistributions, problem.simulation.delay_distribution));
   // Omitted when empty (= all zero); an empty matrix inside an entry is
   // omitted too, so the round trip keeps "empty" as "empty".
   if (!problem.simulation.initial.empty()) {

@@ -92,6 +92,9 @@ enum class ObserverInput { kApplied, kOmega };
 enum class PetmBSignal { kPsi, kOutput };
 // The distribution of the measurement noise (SimulationOptions).
 enum class NoiseDistribution { kGaussian, kUniform };
+// How transmission delays are drawn (SimulationOptions::delay_a, delay_b,
+// delay_c): every message takes the bound, or a uniform draw in [0, bound].
+enum class DelayDistribution { kConstant, kUniform };
 
 // Initial estimator states of one follower; an empty matrix means zero.
 struct InitialEstimates {
@@ -131,9 +134,21 @@ struct SimulationOptions {
   // actuator) message is lost: its sender counts it and holds it as sent,
   // its receiver keeps the value it held (t = 0's are always delivered).
   double loss_b = 0.0, loss_c = 0.0;
-  // The draws depend on (seed, follower, the follower's draw count) alone.
+  // Probability that one delivery of a PETM-A broadcast on a link j → i is
+  // lost: each receiver keeps its own last delivered copy of Ŝ_j(t̄_j),
+  // v̂_j(t̄_j) (and predicts v̄_j from it); the sender compares against what
+  // it sent. The leader's link is continuous and never lost.
+  double loss_a = 0.0;
+  // Transmission delays in s (>= 0) per channel: a message sent at t
+  // arrives at t + d and takes effect at the receiver's first instant of
+  // the channel's grid at or after t + d (t + d itself included). d is the
+  // bound (constant) or uniform in [0, bound]; of the messages arrived on
+  // one link the newest sent wins, an older one arriving later is dropped.
+  double delay_a = 0.0, delay_b = 0.0, delay_c = 0.0;
+  DelayDistribution delay_distribution = DelayDistribution::kConstant;
+  // The draws depend on (seed, follower or link, the draw count) alone.
   // Integers in [0, 2^53] (numbers of the parameter table).
-  double noise_seed = 1.0, loss_seed = 1.0;
+  double noise_seed = 1.0, loss_seed = 1.0, delay_seed = 1.0;
   std::vector<InitialEstimates> initial;  // empty, or one per follower
 };
 

@@ -13,6 +13,8 @@
 //    sampling instants is simulated; instants closer than 1e-9·period merge.
 //  * Signals sampled at an instant (y_mi, ψ_i, ω_i) are left limits: the held
 //    actuator value that PETM-C may replace at that instant is still applied.
+//  * A delayed message (SimulationOptions::delay_*) sent at t takes effect at
+//    the receiver's first instant of its channel's grid at or after t + d.
 #pragma once
 
 #include <Eigen/Core>
@@ -56,9 +58,14 @@ struct ChannelEvents {
   // Trigger instants t > 0 per follower (t = 0 is an event but not a trigger).
   std::vector<std::vector<double>> times;
   std::vector<int> counts;  // per follower, counts[i] == times[i].size() when recorded
-  // Of those, the messages lost on their link (SimulationOptions::loss_b,
-  // loss_c), per follower; counts − lost were delivered.
+  // The messages lost on their link (SimulationOptions::loss_a, loss_b,
+  // loss_c), per sending follower. PETM-B and PETM-C: of the counts, so
+  // counts − lost were delivered; PETM-A: of the deliveries (a broadcast is
+  // out-degree messages), so its messages − lost were delivered.
   std::vector<int> lost;
+  // The send times of the lost messages per sender, when event times are
+  // recorded (a PETM-A broadcast appears once per lost delivery).
+  std::vector<std::vector<double>> lost_times;
   int total() const;
   // Smallest interval between consecutive events including t = 0; NaN when
   // no follower triggered.

@@ -123,8 +123,8 @@ struct ScenarioOptions {
   // The leader's S scaled by 1 + S_frequency_spread·U: its frequencies scale
   // with it (followers learn S through PETM-A, eq:5-1-1).
   double S_frequency_spread = 0.0;
-  // Every perturbed scenario also gets its own simulation.noise_seed and
-  // loss_seed from (seed, k): measurement noise and message losses differ
+  // Every perturbed scenario also gets its own simulation.noise_seed,
+  // loss_seed and delay_seed from (seed, k): noise, losses and delays differ
   // between scenarios (the nominal scenario keeps the problem's).
   Aggregate aggregate = Aggregate::kMax;
   double quantile = 0.9;  // kQuantile's q, in [0, 1]
