@@ -22,6 +22,7 @@ add_executable(petune
   plot_events.cpp
   plot_pareto.cpp
   plot_tune.cpp
+  plot_robustness.cpp
   usage.cpp
   shell_docs.cpp
 )

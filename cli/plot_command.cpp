@@ -67,9 +67,12 @@ std::vector<PickedDesign> PickDesigns(const fs::path& dir, plots::DirectoryKind 
   std::vector<PickedDesign> out;
   const bool none = std::find(picks.begin(), picks.end(), "none") != picks.end();
   if (none && picks.size() > 1) throw InputError("--pick", "'none' cannot be combined");
-  if (kind == plots::DirectoryKind::kSimulate) {
+  if (kind == plots::DirectoryKind::kSimulate || kind == plots::DirectoryKind::kRobustness) {
     if (!picks.empty())
-      throw InputError("--pick", "applies to tune and pareto directories, not to a simulate one");
+      throw InputError("--pick",
+                       std::string("applies to tune and pareto directories, not to a ") +
+                           (kind == plots::DirectoryKind::kSimulate ? "simulate" : "robustness") +
+                           " one");
     return out;
   }
   if (none) return out;
@@ -282,10 +285,13 @@ void RegisterPlotCommand(CLI::App& app, int* exit_code) {
       "Draw figures of an output directory with gnuplot. simulate: outputs vs the leader's "
       "reference, errors, event rasters, inter-event times and inputs. tune: the progress of "
       "the objective, and the tuned design simulated and drawn. pareto: the front and the "
-      "hypervolume, and the picked designs (default the knee) simulated and drawn. The gnuplot "
-      "scripts and derived data are always written next to the figures.");
+      "hypervolume, and the picked designs (default the knee) simulated and drawn. robustness: "
+      "histograms of messages and convergence time over the scenarios, box plots per channel "
+      "of the triggers and smallest inter-event times. The gnuplot scripts and derived data are "
+      "always written next to the figures.");
   cmd->add_option("DIR", args->dir,
-                  "Output directory of `petune simulate`, `petune tune` or `petune pareto`")
+                  "Output directory of `petune simulate`, `petune tune`, `petune pareto` or "
+                  "`petune robustness`")
       ->required();
   cmd->add_option("--pick", args->picks,
                   "pareto: the designs to simulate and draw, each knee, best:METRIC or a point "

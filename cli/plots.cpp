@@ -1,5 +1,6 @@
 // Which figures a directory gets. The figures themselves: plot_signals.cpp,
-// plot_events.cpp (simulate), plot_tune.cpp, plot_pareto.cpp; the files they
+// plot_events.cpp (simulate), plot_tune.cpp, plot_pareto.cpp,
+// plot_robustness.cpp; the files they
 // read: plot_files.cpp, plot_simulation_data.cpp; the scripts' common parts:
 // plot_gnuplot.cpp; metric labels: plot_labels.cpp.
 #include "plots.hpp"
@@ -42,6 +43,8 @@ std::optional<DirectoryKind> DetectDirectory(const fs::path& dir) {
   if (IsFile(dir / "front.csv") && IsFile(dir / "front.json")) return DirectoryKind::kPareto;
   if (IsFile(dir / "history.csv") && IsFile(dir / "best.json")) return DirectoryKind::kTune;
   if (IsFile(dir / "trajectories.csv")) return DirectoryKind::kSimulate;
+  if (IsFile(dir / "robustness.json") && IsFile(dir / "scenarios.csv"))
+    return DirectoryKind::kRobustness;
   return std::nullopt;
 }
 
@@ -50,14 +53,17 @@ FigureSet PlanFigures(const fs::path& dir, const FigureContext& context) {
   if (!kind) {
     throw InputError(dir.string(),
                      "not a petune output directory: expected the --out DIR of `petune "
-                     "simulate` (trajectories.csv), `petune tune` (history.csv, best.json) or "
-                     "`petune pareto` (front.csv, front.json)");
+                     "simulate` (trajectories.csv), `petune tune` (history.csv, best.json), "
+                     "`petune pareto` (front.csv, front.json) or `petune robustness` "
+                     "(robustness.json, scenarios.csv)");
   }
   switch (*kind) {
     case DirectoryKind::kPareto:
       return ParetoFigures(dir, context);
     case DirectoryKind::kTune:
       return TuneFigures(dir, context);
+    case DirectoryKind::kRobustness:
+      return RobustnessFigures(dir, context);
     case DirectoryKind::kSimulate:
       break;
   }

@@ -57,7 +57,12 @@ FigureSet ParetoFigures(const std::filesystem::path& dir, const FigureContext& c
 // best feasible value so far.
 FigureSet TuneFigures(const std::filesystem::path& dir, const FigureContext& context);
 
-enum class DirectoryKind { kSimulate, kTune, kPareto };
+// Figures of a `petune robustness --out DIR` directory (scenarios.csv):
+// histograms of messages and convergence time over the scenarios, box plots
+// per channel of the triggers and the smallest inter-event times.
+FigureSet RobustnessFigures(const std::filesystem::path& dir, const FigureContext& context);
+
+enum class DirectoryKind { kSimulate, kTune, kPareto, kRobustness };
 
 // What kind of petune output `dir` is; nothing when it is none. Throws
 // petune::InputError when `dir` is not a directory.

@@ -516,3 +516,87 @@ TEST_F(Plot, ReadsQuotedFieldsAndCrlfLines) {
 }
 
 }  // namespace
+
+namespace {
+
+// The rows of a CSV file written by `petune plot` (header dropped), split.
+std::vector<std::vector<std::string>> CsvRows(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream l(line);
+    std::string cell;
+    while (std::getline(l, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+}  // namespace
+
+// A robustness study (PETM-A losses and uniform delays on): histograms of
+// messages and convergence time over its scenarios, box plots per channel;
+// the histograms hold every scenario of scenarios.csv.
+TEST_F(Plot, RobustnessDirectoryHistogramsAndBoxPlots) {
+  const fs::path spec = *dir_ / "study_spec.json";
+  std::ofstream(spec) << R"({"scenarios": {"count": 9, "seed": 3, "x0_spread": 0.2}})";
+  const fs::path study = *dir_ / "study";
+  Output o = Petune("robustness " + kExample + " --scenarios " + spec.string() +
+                    " --set horizon=6 --set loss_a=0.1 --set delay_a=0.01 --set delay_b=0.02 "
+                    "--set delay_distribution=uniform --out " +
+                    study.string() + " --threads 2");
+  ASSERT_EQ(o.status, 0) << o.out;
+  o = Petune("plot " + study.string() + " --pick best");
+  EXPECT_EQ(o.status, 2) << o.out;  // no designs to pick
+  o = RunShell("env PATH=/nonexistent " + std::string(PETUNE_EXE) + " plot " + study.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("gnuplot not found"), std::string::npos) << o.out;
+  const fs::path figures = study / "figures";
+  for (const char* file : {"histograms.gp", "channels.gp", "robustness_messages_hist.csv",
+                           "robustness_convergence_hist.csv", "robustness_channels.csv"})
+    EXPECT_TRUE(fs::is_regular_file(figures / file)) << file;
+  ExpectRelativePaths(figures, study);
+  // The messages of scenarios.csv, counted into the histogram's bins.
+  const std::vector<std::vector<std::string>> scenarios = CsvRows(study / "scenarios.csv");
+  std::ifstream header_in(study / "scenarios.csv");
+  std::string header;
+  std::getline(header_in, header);
+  std::stringstream h(header);
+  std::string cell;
+  size_t column = 0;
+  for (size_t k = 0; std::getline(h, cell, ','); ++k)
+    if (cell == "messages") column = k;
+  ASSERT_GT(column, 0u);
+  ASSERT_EQ(scenarios.size(), 10u);
+  const std::vector<std::vector<std::string>> bins =
+      CsvRows(figures / "robustness_messages_hist.csv");
+  int total = 0;
+  for (const std::vector<std::string>& bin : bins) {
+    const double lo = std::stod(bin[0]), hi = std::stod(bin[1]);
+    int expected = 0;
+    for (const std::vector<std::string>& row : scenarios) {
+      const double m = std::stod(row[column]);
+      if (m >= lo && m < hi) ++expected;
+    }
+    EXPECT_EQ(std::stoi(bin[2]), expected) << lo << " " << hi;
+    total += std::stoi(bin[2]);
+  }
+  EXPECT_EQ(total, 10);
+  // One row per scenario in the channels' data: PETM-A and PETM-B (PETM-C off).
+  const std::vector<std::vector<std::string>> channels =
+      CsvRows(figures / "robustness_channels.csv");
+  ASSERT_EQ(channels.size(), 10u);
+  EXPECT_EQ(channels[0].size(), 5u);  // scenario, events and min inter-event of A and B
+  if (GnuplotAvailable()) {
+    o = Petune("plot " + study.string());
+    ASSERT_EQ(o.status, 0) << o.out;
+    EXPECT_EQ(o.out.find("gnuplot ("), std::string::npos) << "gnuplot warned: " << o.out;
+    for (const char* figure : {"histograms.png", "channels.png"}) {
+      EXPECT_TRUE(IsPng(figures / figure)) << figure;
+      EXPECT_GT(fs::file_size(figures / figure), 10000u) << figure;
+    }
+  }
+}
