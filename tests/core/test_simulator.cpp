@@ -316,12 +316,21 @@ TEST(Architecture, OneSimulatorManyThreads) {
 TEST(Architecture, NoHeapAllocationInTheIntegrationLoop) {
   // Allocations happen while sizing the result; the loop itself must not
   // allocate, so doubling the horizon must not change the count.
-  for (bool petm_c : {false, true}) {
+  // The last case: every loss and delay on (per-link copies, messages in
+  // flight, lost times recorded).
+  for (int variant : {0, 1, 2}) {
+    const bool petm_c = variant > 0;
     long counts[2];
     for (int k = 0; k < 2; ++k) {
       Problem p = PaperExampleProblem();
       p.design.petm_c = petm_c;
       p.simulation.horizon = 15.0 * (k + 1);
+      if (variant == 2) {
+        p.simulation.loss_a = p.simulation.loss_b = p.simulation.loss_c = 0.2;
+        p.simulation.delay_a = 0.03;
+        p.simulation.delay_b = p.simulation.delay_c = 0.02;
+        p.simulation.delay_distribution = DelayDistribution::kUniform;
+      }
       const Simulator simulator(p);
       auto context = simulator.CreateContext();
       const long before = g_allocations.load();
@@ -329,7 +338,7 @@ TEST(Architecture, NoHeapAllocationInTheIntegrationLoop) {
       counts[k] = g_allocations.load() - before;
       EXPECT_GT(r.channel(Channel::kB).total(), 0);
     }
-    EXPECT_EQ(counts[0], counts[1]) << "petm_c " << petm_c;
+    EXPECT_EQ(counts[0], counts[1]) << "variant " << variant;
   }
 }
 

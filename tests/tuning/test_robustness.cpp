@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
@@ -69,6 +70,37 @@ TEST(RobustnessStudy, SameStudyOnOneThreadAndTwo) {
   const RobustnessSummary b = StudyRobustness(p, Spread(), two);
   EXPECT_EQ(ScenariosCsv(a), ScenariosCsv(b));
   EXPECT_EQ(RobustnessToJson(a), RobustnessToJson(b));
+}
+
+// PETM-A losses and uniform delays: each scenario draws its own delay and
+// loss seeds, and the study is still the same on any number of threads.
+TEST(RobustnessStudy, LossesAndDelaysOnOneThreadAndTwo) {
+  Problem p = PaperExampleProblem();
+  p.simulation.loss_a = 0.1;
+  p.simulation.delay_a = 0.02;
+  p.simulation.delay_b = 0.01;
+  p.simulation.delay_distribution = DelayDistribution::kUniform;
+  objectives::ScenarioOptions o = Spread();
+  o.count = 6;
+  RobustnessOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const RobustnessSummary a = StudyRobustness(p, o, one);
+  const RobustnessSummary b = StudyRobustness(p, o, two);
+  EXPECT_EQ(ScenariosCsv(a), ScenariosCsv(b));
+  EXPECT_EQ(RobustnessToJson(a), RobustnessToJson(b));
+  // The scenarios' losses differ (their own seeds), and are those of their
+  // own simulations.
+  const std::vector<Problem> scenarios = objectives::MakeScenarios(p, o);
+  std::set<double> lost;
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    const SimulationResult r = Simulate(scenarios[k], RunOptions{false, false});
+    int n = 0;
+    for (int x : r.channel(Channel::kA).lost) n += x;
+    EXPECT_EQ(a.scenarios[k].evaluation.metrics.at("lost_a"), n) << k;
+    lost.insert(n);
+  }
+  EXPECT_GT(lost.size(), 1u);
 }
 
 TEST(RobustnessStudy, WorstMarginNamesItsScenario) {
