@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <sstream>
 #include <string>
 
@@ -90,11 +91,7 @@ TEST_F(CliGenerate, WideNetworksSummariseTheTriggerRows) {
   for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 100u) << line;
   std::vector<int> a = nlohmann::json::parse(json.out)["events"]["petm_a"].get<std::vector<int>>();
   ASSERT_EQ(a.size(), 40u);
-  const int total = [&] {
-    int t = 0;
-    for (int c : a) t += c;
-    return t;
-  }();
+  const int total = std::accumulate(a.begin(), a.end(), 0);
   const auto busiest = std::max_element(a.begin(), a.end());
   const int who = static_cast<int>(busiest - a.begin()) + 1;
   const int max = *busiest;

@@ -9,19 +9,13 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
+#include "same_run.hpp"
 
 namespace petune {
 namespace {
 
 SimulationResult RunOnce(const Problem& p, bool trajectories = false) {
   return Simulate(p, RunOptions{trajectories, trajectories});
-}
-
-void ExpectSameRun(const SimulationResult& a, const SimulationResult& b) {
-  EXPECT_EQ(a.messages, b.messages);
-  for (int k = 0; k < kChannelCount; ++k) EXPECT_EQ(a.events[k].counts, b.events[k].counts);
-  EXPECT_EQ(a.convergence_time, b.convergence_time);
-  EXPECT_EQ(a.final_x, b.final_x);
 }
 
 TEST(NoiseAndLoss, OffIsThePapersRunExactly) {
