@@ -72,14 +72,12 @@ std::uint64_t Stream(Channel ch, int index) {
          static_cast<std::uint32_t>(index);
 }
 
-// Whether follower i's message on channel ch is lost (one draw per message
-// when the channel's loss probability is positive).
-bool Lost(const Simulator::Impl& s, Channel ch, int i, FollowerHeld& h) {
-  const SimulationOptions& o = s.problem.simulation;
-  const double p = ch == Channel::kB ? o.loss_b : ch == Channel::kC ? o.loss_c : 0.0;
-  if (!(p > 0.0)) return false;
-  const int k = static_cast<int>(ch);
-  return Uniform01(o.loss_seed, Stream(ch, i), h.loss_draws[k]++) < p;
+// Whether the message on channel ch's stream `index` (a follower for PETM-B
+// and PETM-C, a link for PETM-A) is lost: one draw per message, counted in
+// `draws`, when the channel's loss probability is positive.
+bool Lost(const SimulationOptions& o, Channel ch, int index, std::uint64_t& draws) {
+  const double p = LossProbability(ch, o);
+  return p > 0.0 && Uniform01(o.loss_seed, Stream(ch, index), draws++) < p;
 }
 
 void RecordLost(SimulationResult& r, Channel ch, int i, double t, const RunOptions& options) {
@@ -92,7 +90,7 @@ void RecordLost(SimulationResult& r, Channel ch, int i, double t, const RunOptio
 // delay_*): the bound, or bound · U(0, 1) drawn from (delay_seed, link, count).
 double Delay(const Simulator::Impl& s, Channel ch, int index, InFlight& q) {
   const SimulationOptions& o = s.problem.simulation;
-  const double bound = ch == Channel::kA ? o.delay_a : ch == Channel::kB ? o.delay_b : o.delay_c;
+  const double bound = DelayBound(ch, o);
   if (!(bound > 0.0) || o.delay_distribution == DelayDistribution::kConstant) return bound;
   return bound * Uniform01(o.delay_seed, Stream(ch, index), q.delay_draws++);
 }
@@ -130,13 +128,11 @@ int Arrived(InFlight& q, double t, double tol) {
 // in flight as v̄_i) waits for its arrival.
 void SendOnLinks(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
                  const RunOptions& options, SimulationResult& r) {
-  const SimulationOptions& o = s.problem.simulation;
   const FollowerData& f = s.followers[i];
   const Index nv = s.nv;
   for (int e : f.out_links) {
     InFlight& q = c.flight_a[e];
-    if (o.loss_a > 0.0 &&
-        Uniform01(o.loss_seed, Stream(Channel::kA, e), q.loss_draws++) < o.loss_a) {
+    if (Lost(s.problem.simulation, Channel::kA, e, q.loss_draws)) {
       RecordLost(r, Channel::kA, i, t, options);
       continue;
     }
@@ -263,7 +259,7 @@ void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
     RecordEvent(r, Channel::kB, i, t, options, h);
     ++r.messages;
     // A lost message: the observer keeps the value it holds.
-    if (Lost(s, Channel::kB, i, h)) {
+    if (Lost(s.problem.simulation, Channel::kB, i, h.loss_draws[static_cast<int>(Channel::kB)])) {
       RecordLost(r, Channel::kB, i, t, options);
     } else if (q.capacity == 0) {
       h.psi_held = h.psi_sent;
@@ -307,7 +303,7 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
     RecordEvent(r, Channel::kC, i, t, options, h);
     ++r.messages;
     // A lost message: the actuator keeps applying what it holds.
-    if (Lost(s, Channel::kC, i, h)) {
+    if (Lost(s.problem.simulation, Channel::kC, i, h.loss_draws[static_cast<int>(Channel::kC)])) {
       RecordLost(r, Channel::kC, i, t, options);
     } else if (q.capacity == 0) {
       h.u_held = h.omega;

@@ -36,4 +36,16 @@ double ChannelPeriod(Channel channel, const Design& design, int i) {
   return Info(channel).sampled_at_T ? design.T : design.followers[i].Ts;
 }
 
+double LossProbability(Channel channel, const SimulationOptions& options) {
+  constexpr double SimulationOptions::*kLoss[kChannelCount] = {
+      &SimulationOptions::loss_a, &SimulationOptions::loss_b, &SimulationOptions::loss_c};
+  return options.*kLoss[static_cast<int>(channel)];
+}
+
+double DelayBound(Channel channel, const SimulationOptions& options) {
+  constexpr double SimulationOptions::*kDelay[kChannelCount] = {
+      &SimulationOptions::delay_a, &SimulationOptions::delay_b, &SimulationOptions::delay_c};
+  return options.*kDelay[static_cast<int>(channel)];
+}
+
 }  // namespace petune

@@ -396,9 +396,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         const double period = ChannelPeriod(info.channel, p.design, i);
         const size_t most = static_cast<size_t>(horizon / period) + 2;
         ev.times[i].reserve(most);
-        const bool lossy = info.channel == Channel::kA   ? p.simulation.loss_a > 0
-                           : info.channel == Channel::kB ? p.simulation.loss_b > 0
-                                                         : p.simulation.loss_c > 0;
+        const bool lossy = LossProbability(info.channel, p.simulation) > 0;
         const size_t receivers =
             info.channel == Channel::kA ? std::max(s.followers[i].out_degree, 1) : 1;
         if (lossy) ev.lost_times[i].reserve(most * receivers);

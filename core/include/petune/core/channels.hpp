@@ -38,5 +38,9 @@ const ChannelInfo& Info(Channel channel);
 const char* ChannelName(Channel channel);  // "PETM-A", ...
 // The sampling period of `channel` for follower i (0-based).
 double ChannelPeriod(Channel channel, const Design& design, int i);
+// The channel's loss probability per delivery (loss_a, loss_b, loss_c) and
+// delay bound in s (delay_a, delay_b, delay_c) of SimulationOptions.
+double LossProbability(Channel channel, const SimulationOptions& options);
+double DelayBound(Channel channel, const SimulationOptions& options);
 
 }  // namespace petune
