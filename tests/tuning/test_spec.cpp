@@ -186,6 +186,48 @@ TEST(Space, CertifiedParameterisationsDecode) {
   EXPECT_DOUBLE_EQ(space.Coordinates(fast)[0], space.upper()[0]);
 }
 
+// Ts_common_fraction: one sensor period θ · min_i 𝒯_max,i for every follower
+// (eq:16-1), against the bounds computed here from each follower's own A_i,
+// L_i, C_mi; one owner of Ts, and one value only.
+TEST(Space, CommonSensorPeriodIsTheSmallestBoundsFraction) {
+  const Problem base = PaperExampleProblem();
+  json j = json::parse(R"({
+    "parameters": [
+      {"name": "L_poles", "lower": -8, "upper": -0.5, "per_follower": true},
+      {"name": "Ts_common_fraction", "lower": 0.1, "upper": 0.9}
+    ],
+    "objective": {"minimize": "messages"}})");
+  const ParameterSpace space(base, ParseTuningSpec(j, base).parameters);
+  ASSERT_EQ(space.dimension(), 4u * 2u + 1u);
+  Vector x(space.dimension());
+  for (std::size_t k = 0; k + 1 < x.size(); ++k)  // distinct observers: distinct bounds
+    x[k] = (k % 2 == 0 ? -1.5 : -3.0) - 0.7 * static_cast<double>(k / 2);
+  x.back() = 0.6;
+  const Problem p = space.Decode(x);
+  double smallest = 1e300, largest = 0.0;
+  for (int i = 0; i < base.system.N(); ++i) {
+    const FollowerModel& f = p.system.followers[i];
+    const double bound = theory::SensorPeriodMax(f.A, p.design.followers[i].L, f.Cm);
+    smallest = std::min(smallest, bound);
+    largest = std::max(largest, bound);
+  }
+  ASSERT_GT(largest, 1.05 * smallest);  // the test means something only if they differ
+  for (int i = 0; i < base.system.N(); ++i)
+    EXPECT_NEAR(p.design.followers[i].Ts, 0.6 * smallest, 1e-15) << "follower " << i + 1;
+  EXPECT_TRUE(theory::Certify(p).certified) << theory::Certify(p).BriefReport();
+  // Coordinates inverts it (the largest θ_i is θ when the periods are equal).
+  EXPECT_NEAR(space.Coordinates(p.design).back(), 0.6, 1e-12);
+
+  json both = j;
+  both["parameters"].push_back({{"name", "Ts_fraction"}, {"lower", 0.1}, {"upper", 0.9}});
+  EXPECT_NE(ErrorOf(both).find("'Ts' is already set by parameters[1] ('Ts_common_fraction')"),
+            std::string::npos)
+      << ErrorOf(both);
+  json per = j;
+  per["parameters"][1]["per_follower"] = true;
+  EXPECT_NE(ErrorOf(per).find("one value for all followers"), std::string::npos) << ErrorOf(per);
+}
+
 }  // namespace
 }  // namespace petune::tuning
 

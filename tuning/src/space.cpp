@@ -22,6 +22,7 @@ std::size_t Width(const FreeParameter& p, const FollowerModel& f) {
     case ParameterRole::kNumber:
     case ParameterRole::kTFraction:
     case ParameterRole::kTsFraction:
+    case ParameterRole::kTsCommonFraction:
       return 1;
     case ParameterRole::kKPoles:
     case ParameterRole::kLPoles:
@@ -34,6 +35,14 @@ std::size_t Width(const FreeParameter& p, const FollowerModel& f) {
       return static_cast<std::size_t>(f.n() * f.ny());
   }
   return 1;
+}
+
+// 𝒯_max,i (eq:16-1; with PETM-C the minimum with eq:16-1-2-1), which
+// theory::CertifiedTs takes a fraction of.
+double SensorBound(const FollowerModel& f, const FollowerDesign& fd, bool petm_c) {
+  double bound = theory::SensorPeriodMax(f.A, fd.L, f.Cm);
+  if (petm_c) bound = std::min(bound, theory::ActuatorPeriodMax(f.A, f.B, fd.K));
+  return bound;
 }
 
 // Sorted real parts of a closed loop's eigenvalues: the starting poles.
@@ -230,16 +239,29 @@ std::vector<double> ParameterSpace::Extract(const Design& d, bool use_spec_initi
         }
         case ParameterRole::kTFraction:
           try {
-            v[0] = d.T / theory::TMax(HMatrix(base_.system), std::max(d.mu1, d.mu2));
+            // Structured for large graphs (the dense H's SVDs took seconds at
+            // N = 256, twice per run); the dense path below the threshold.
+            v[0] = d.T / theory::ComputeTMax(base_.system, std::max(d.mu1, d.mu2)).T_max;
           } catch (const std::exception&) {
             v[0] = 0.5 * (p.lower + p.upper);
           }
           break;
         case ParameterRole::kTsFraction:
           try {
-            double bound = theory::SensorPeriodMax(f.A, fd.L, f.Cm);
-            if (d.petm_c) bound = std::min(bound, theory::ActuatorPeriodMax(f.A, f.B, fd.K));
-            v[0] = fd.Ts / bound;
+            v[0] = fd.Ts / SensorBound(f, fd, d.petm_c);
+          } catch (const std::exception&) {
+            v[0] = 0.5 * (p.lower + p.upper);
+          }
+          break;
+        case ParameterRole::kTsCommonFraction:
+          // The largest θ_i = 𝒯^i / 𝒯_max,i: exactly θ when the followers
+          // share one period, and certified for all of them when they do not.
+          try {
+            double theta = 0.0;
+            for (std::size_t i = 0; i < base_.system.followers.size(); ++i)
+              theta = std::max(theta, d.followers[i].Ts / SensorBound(base_.system.followers[i],
+                                                                      d.followers[i], d.petm_c));
+            v[0] = theta;
           } catch (const std::exception&) {
             v[0] = 0.5 * (p.lower + p.upper);
           }
@@ -295,7 +317,8 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
       const double* v = e.data() + b.offset;
       const ParameterRole r = fp.role;
       const bool is_gain = IsGain(r);
-      const bool is_period = r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction;
+      const bool is_period = r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction ||
+                             r == ParameterRole::kTsCommonFraction;
       if ((pass == 1 && r != ParameterRole::kNumber) || (pass == 2 && !is_gain) ||
           (pass == 3 && !is_period))
         continue;
@@ -310,6 +333,14 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
       }
       if (r == ParameterRole::kTFraction) {
         d.T = theory::CertifiedT(v[0], p.system, std::max(d.mu1, d.mu2));
+        continue;
+      }
+      if (r == ParameterRole::kTsCommonFraction) {
+        double bound = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < p.system.followers.size(); ++i)
+          bound = std::min(bound, SensorBound(p.system.followers[i], d.followers[i], d.petm_c));
+        const double Ts = theory::PeriodFromFraction(v[0], bound);
+        for (FollowerDesign& fd : d.followers) fd.Ts = Ts;
         continue;
       }
       for (int i : targets(b)) {

@@ -53,8 +53,8 @@ std::string String(const json& j, const std::string& path) {
   return j.get<std::string>();
 }
 
-const std::vector<std::string> kParameterisations = {"T_fraction", "Ts_fraction", "K_poles",
-                                                     "L_poles",    "K_lqr",       "L_kalman"};
+const std::vector<std::string> kParameterisations = {
+    "T_fraction", "Ts_fraction", "Ts_common_fraction", "K_poles", "L_poles", "K_lqr", "L_kalman"};
 
 const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
 
@@ -71,6 +71,8 @@ FreeParameter ParseParameter(const json& j, const std::string& path, const Probl
     p.role = ParameterRole::kTFraction, shared_only = true, period_fraction = true;
   } else if (p.name == "Ts_fraction") {
     p.role = ParameterRole::kTsFraction, period_fraction = true;
+  } else if (p.name == "Ts_common_fraction") {
+    p.role = ParameterRole::kTsCommonFraction, shared_only = true, period_fraction = true;
   } else if (p.name == "K_poles") {
     p.role = ParameterRole::kKPoles;
   } else if (p.name == "L_poles") {
@@ -164,7 +166,8 @@ FreeParameter ParseParameter(const json& j, const std::string& path, const Probl
     throw InputError(path + ".per_follower", "'" + p.name + "' is one value for all followers");
   // Shared gains need one size for all followers.
   if (p.followers.empty() && p.role != ParameterRole::kNumber &&
-      p.role != ParameterRole::kTFraction && p.role != ParameterRole::kTsFraction) {
+      p.role != ParameterRole::kTFraction && p.role != ParameterRole::kTsFraction &&
+      p.role != ParameterRole::kTsCommonFraction) {
     for (const FollowerModel& f : problem.system.followers) {
       const FollowerModel& f0 = problem.system.followers.front();
       if (f.n() != f0.n() || f.m() != f0.m() || f.ny() != f0.ny())
@@ -416,6 +419,7 @@ std::string DesignQuantity(const FreeParameter& parameter) {
     case ParameterRole::kTFraction:
       return "T";
     case ParameterRole::kTsFraction:
+    case ParameterRole::kTsCommonFraction:
       return "Ts";
     case ParameterRole::kKPoles:
     case ParameterRole::kKLqr:

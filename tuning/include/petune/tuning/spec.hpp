@@ -24,12 +24,17 @@ enum class ParameterRole {
   kNumber,      // a §5 number parameter (mu1, iota_psi, sigma, ...)
   kTFraction,   // T = θ · T_max(μ, graph)          (eq:10-1), θ ∈ (0, 1)
   kTsFraction,  // 𝒯^i = θ_i · 𝒯_max,i(K_i, L_i)     (eq:16-1 / eq:16-1-2-1)
-  kKPoles,      // K_i from real closed-loop poles of A_i + B_i K_i (n_i values)
-  kLPoles,      // L_i from real poles of A_i + L_i C_mi (n_i values)
-  kKLqr,        // K_i = LQR(diag(q), I): n_i state weights
-  kLKalman,     // L_i = Kalman(diag(w), I): n_i process weights
-  kKEntries,    // K_i entries, row-major (m_i n_i values; not Hurwitz by construction)
-  kLEntries,    // L_i entries, row-major (n_i ny_i values)
+  // One 𝒯 = θ · min_i 𝒯_max,i for every follower it covers: certified for each
+  // (𝒯 ≤ each bound) and one sampling grid for all of them, where per-follower
+  // fractions give N incommensurate grids whose merged instants make a large
+  // network's simulation N times longer.
+  kTsCommonFraction,
+  kKPoles,    // K_i from real closed-loop poles of A_i + B_i K_i (n_i values)
+  kLPoles,    // L_i from real poles of A_i + L_i C_mi (n_i values)
+  kKLqr,      // K_i = LQR(diag(q), I): n_i state weights
+  kLKalman,   // L_i = Kalman(diag(w), I): n_i process weights
+  kKEntries,  // K_i entries, row-major (m_i n_i values; not Hurwitz by construction)
+  kLEntries,  // L_i entries, row-major (n_i ny_i values)
 };
 
 struct FreeParameter {
