@@ -11,10 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/generate/network.hpp"
 #include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/lyapunov.hpp"
+#include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::theory {
@@ -76,6 +78,26 @@ TEST(GraphAlgebra, StructuredTMaxMatchesDense) {
     ExpectClose(dense.norm_H, fast.norm_H, "norm_H");
     ExpectClose(dense.norm_PH, fast.norm_PH, "norm_PH");
     EXPECT_LE((dense.P - fast.P).norm(), kRelative * dense.P.norm());
+  }
+}
+
+// T_max = 1 / (μ (‖PH‖ + 1) ‖H‖) (eq:10-1): the graph's quantities computed
+// once serve every μ (what a tuning run's decoding does), bit for bit the
+// same as a fresh ComputeTMax at that μ, and T_max · μ is constant.
+TEST(GraphAlgebra, TMaxAtAnyMuEqualsAFreshComputation) {
+  for (const Case& c : Cases()) {
+    SCOPED_TRACE(c.name);
+    const System& sys = c.problem.system;
+    for (AlgebraPath path : {AlgebraPath::kDense, AlgebraPath::kStructured}) {
+      const TMaxDetails once = ComputeTMax(sys, 1.0, Forced(path));
+      for (double mu : {0.5, 3.0, 7.25, 20.0}) {
+        EXPECT_EQ(once.TMaxAt(mu), ComputeTMax(sys, mu, Forced(path)).T_max) << mu;
+        EXPECT_NEAR(once.TMaxAt(mu) * mu, once.T_max, 1e-15 * once.T_max) << mu;
+      }
+    }
+    const TMaxDetails graph = ComputeTMax(sys, 2.0);
+    EXPECT_EQ(CertifiedT(0.3, graph, 4.5), CertifiedT(0.3, sys, 4.5));
+    EXPECT_THROW(graph.TMaxAt(0.0), InputError);
   }
 }
 

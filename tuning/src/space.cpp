@@ -188,6 +188,18 @@ ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> p
       }
     }
   }
+  const bool has_t_fraction =
+      std::any_of(parameters_.begin(), parameters_.end(),
+                  [](const FreeParameter& p) { return p.role == ParameterRole::kTFraction; });
+  if (has_t_fraction) {
+    try {
+      theory::TMaxDetails graph = theory::ComputeTMax(base_.system, 1.0);
+      graph.P.resize(0, 0);  // N × N, not needed for TMaxAt
+      graph_t_max_ = std::make_shared<const theory::TMaxDetails>(std::move(graph));
+    } catch (const NumericalError& e) {
+      graph_t_max_error_ = e.what();
+    }
+  }
 }
 
 std::vector<double> ParameterSpace::External(const std::vector<double>& x) const {
@@ -239,9 +251,10 @@ std::vector<double> ParameterSpace::Extract(const Design& d, bool use_spec_initi
         }
         case ParameterRole::kTFraction:
           try {
-            // Structured for large graphs (the dense H's SVDs took seconds at
-            // N = 256, twice per run); the dense path below the threshold.
-            v[0] = d.T / theory::ComputeTMax(base_.system, std::max(d.mu1, d.mu2)).T_max;
+            // The structured T_max (graph_t_max_): the dense H's SVDs took
+            // seconds at N = 256, twice per run.
+            if (graph_t_max_ == nullptr) throw NumericalError(graph_t_max_error_);
+            v[0] = d.T / graph_t_max_->TMaxAt(std::max(d.mu1, d.mu2));
           } catch (const std::exception&) {
             v[0] = 0.5 * (p.lower + p.upper);
           }
@@ -332,7 +345,8 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
         continue;
       }
       if (r == ParameterRole::kTFraction) {
-        d.T = theory::CertifiedT(v[0], p.system, std::max(d.mu1, d.mu2));
+        if (graph_t_max_ == nullptr) throw NumericalError(graph_t_max_error_);
+        d.T = theory::CertifiedT(v[0], *graph_t_max_, std::max(d.mu1, d.mu2));
         continue;
       }
       if (r == ParameterRole::kTsCommonFraction) {

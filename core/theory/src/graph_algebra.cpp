@@ -94,7 +94,7 @@ TMaxDetails DenseTMax(const Eigen::MatrixXd& H, double mu_max) {
   d.norm_H = SpectralNorm(H);
   d.norm_PH = SpectralNorm(d.P * H);
   // eq:10-1 (from eq:17, eq:18, eq:21-2 with δ1 = μ T ‖H‖: δ1/(1−δ1) < 1/‖PH‖).
-  d.T_max = 1.0 / (mu_max * (d.norm_PH + 1.0) * d.norm_H);
+  d.T_max = d.TMaxAt(mu_max);
   return d;
 }
 
@@ -299,6 +299,11 @@ Eigen::MatrixXd GraphLyapunovMatrix(const System& system) {
   return P;
 }
 
+double TMaxDetails::TMaxAt(double mu_max) const {
+  CheckMuMax(mu_max);
+  return 1.0 / (mu_max * (norm_PH + 1.0) * norm_H);
+}
+
 TMaxDetails ComputeTMax(const System& system, double mu_max, const GraphAlgebraOptions& options) {
   CheckMuMax(mu_max);
   const int n = system.N();
@@ -329,7 +334,7 @@ TMaxDetails ComputeTMax(const System& system, double mu_max, const GraphAlgebraO
   };
   d.norm_PH = SpectralNormOfGram(n, gram, options.lanczos_tolerance);
   // eq:10-1 (from eq:17, eq:18, eq:21-2 with δ1 = μ T ‖H‖: δ1/(1−δ1) < 1/‖PH‖).
-  d.T_max = 1.0 / (mu_max * (d.norm_PH + 1.0) * d.norm_H);
+  d.T_max = d.TMaxAt(mu_max);
   return d;
 }
 

@@ -236,6 +236,10 @@ double CertifiedT(double theta_T, const System& system, double mu_max) {
   return PeriodFromFraction(theta_T, ComputeTMax(system, mu_max).T_max);
 }
 
+double CertifiedT(double theta_T, const TMaxDetails& graph, double mu_max) {
+  return PeriodFromFraction(theta_T, graph.TMaxAt(mu_max));
+}
+
 double CertifiedTs(double theta, const FollowerModel& follower, const Eigen::MatrixXd& K,
                    const Eigen::MatrixXd& L, bool petm_c) {
   double bound = SensorPeriodMax(follower.A, L, follower.Cm);                         // eq:16-1

@@ -6,10 +6,12 @@
 // of a space built only from certified parameterisations is certified.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "petune/core/model.hpp"
+#include "petune/theory/graph_algebra.hpp"
 #include "petune/tuning/spec.hpp"
 
 namespace petune::tuning {
@@ -62,6 +64,12 @@ class ParameterSpace {
   std::vector<double> lower_, upper_;
   std::vector<std::string> names_;
   std::vector<bool> log_, negate_;  // per variable
+  // With a T_fraction parameter: the graph's ‖H‖ and ‖P H‖ (ComputeTMax,
+  // which do not depend on μ), computed once so that decoding does not solve
+  // the graph's Lyapunov equation per point; or why they cannot be computed
+  // (thrown as a NumericalError by Decode, as ComputeTMax would).
+  std::shared_ptr<const theory::TMaxDetails> graph_t_max_;
+  std::string graph_t_max_error_;
 };
 
 // The problem a search starts from when its file leaves gains out (parsed

@@ -83,6 +83,11 @@ struct TMaxDetails {
   double norm_H = std::numeric_limits<double>::quiet_NaN();
   double norm_PH = std::numeric_limits<double>::quiet_NaN();
   Eigen::MatrixXd P;  // P H + Hᵀ P = 2I
+
+  // eq:10-1 at any μ_max from the same ‖H‖ and ‖P H‖, which do not depend
+  // on μ: a tuning run solves the graph's Lyapunov equation once, not once
+  // per evaluation. Throws InputError for a bad μ_max.
+  double TMaxAt(double mu_max) const;
 };
 // T_max = 1 / (μ_max (‖P H‖ + 1) ‖H‖) (eq:10-1). Throws InputError for a bad
 // μ_max, NumericalError when −H is not Hurwitz, the Lyapunov solve fails, or

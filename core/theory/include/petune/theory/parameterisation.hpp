@@ -16,6 +16,8 @@
 
 namespace petune::theory {
 
+struct TMaxDetails;  // graph_algebra.hpp
+
 // K (m × n) with eig(A + B K) = poles (SB01BD). `poles` has n entries; the
 // non-real ones come in conjugate pairs (any order: they are paired here).
 // Throws InputError for a wrong count or an unpaired complex pole, and
@@ -46,6 +48,9 @@ double PeriodFromFraction(double theta, double max);
 
 // T = θ_T · T_max(μ_max, graph) (eq:10-1).
 double CertifiedT(double theta_T, const System& system, double mu_max);
+// The same from the graph's quantities computed once (ComputeTMax at any μ):
+// equal to the above, bit for bit.
+double CertifiedT(double theta_T, const TMaxDetails& graph, double mu_max);
 
 // 𝒯^i = θ_i · 𝒯_max,i(K_i, L_i): eq:16-1, and with PETM-C the minimum of
 // eq:16-1 and eq:16-1-2-1.
