@@ -31,6 +31,7 @@ if(PETUNE_SANITIZE OR PETUNE_FUZZ OR NOT PETUNE_BUILD_TUNING)
 endif()
 option(PETUNE_PYTHON "Build the Python module petune (pybind11)" ${_petune_python_default})
 include(CTest)  # provides BUILD_TESTING
+include(cmake/build_speed.cmake)
 include(GNUInstallDirs)
 # The static libraries are linked into the Python module (a shared object).
 if(PETUNE_PYTHON)

@@ -17,7 +17,10 @@ if(PETUNE_FIXED_KERNELS)
     src/follower_kernel_nv2.cpp
     src/follower_kernel_nv3.cpp
   )
+  set_source_files_properties(src/follower_kernel_nv1.cpp src/follower_kernel_nv2.cpp
+                              src/follower_kernel_nv3.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
+petune_unity(petune_core)
 target_compile_definitions(petune_core PRIVATE PETUNE_FIXED_KERNELS=$<BOOL:${PETUNE_FIXED_KERNELS}>)
 add_library(petune::core ALIAS petune_core)
 target_include_directories(petune_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

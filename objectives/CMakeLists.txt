@@ -4,6 +4,7 @@ add_library(petune_objectives
   src/metrics.cpp
   src/units.cpp
 )
+petune_unity(petune_objectives)
 add_library(petune::objectives ALIAS petune_objectives)
 target_include_directories(petune_objectives PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -48,14 +48,13 @@ T0=$SECONDS
 # -O1 keeps the tests fast enough, -g1 gives file:line in reports; NDEBUG
 # stays undefined so that Eigen's own index and size assertions are on too.
 # Warnings are GCC's job (the main build has -Werror); clang's extra ones
-# must not fail this job. scripts/sanitize-unity.cmake makes the Eigen-heavy
-# libraries unity builds (the rest file by file), the same on every run so
-# that a second run rebuilds only what changed.
+# must not fail this job. The Eigen-heavy libraries are unity builds and the
+# targets of several files have precompiled headers, as in the main build
+# (cmake/build_speed.cmake: PETUNE_UNITY, PETUNE_PCH).
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
-  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
-  "-DCMAKE_PROJECT_INCLUDE=$PWD/scripts/sanitize-unity.cmake" >/dev/null
+  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF >/dev/null
 cmake --build "$BUILD_DIR" --parallel "$(nproc)"
 echo "sanitizer build: $((SECONDS - T0)) s"
 
@@ -80,8 +79,7 @@ else
     "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
     "-DCMAKE_C_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DPETUNE_FIXED_KERNELS=OFF \
-    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
-    "-DCMAKE_PROJECT_INCLUDE=$PWD/scripts/sanitize-unity.cmake" >/dev/null
+    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF >/dev/null
   cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning
   echo "ThreadSanitizer build: $((SECONDS - T0)) s"
   T0=$SECONDS

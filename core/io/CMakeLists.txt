@@ -11,6 +11,7 @@ add_library(petune_io
   src/result_files.cpp
   src/files.cpp
 )
+petune_unity(petune_io)
 add_library(petune::io ALIAS petune_io)
 target_include_directories(petune_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

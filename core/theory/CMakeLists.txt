@@ -10,6 +10,7 @@ add_library(petune_theory
   src/lambert_w.cpp
   src/parameterisation.cpp
 )
+petune_unity(petune_theory)
 add_library(petune::theory ALIAS petune_theory)
 target_include_directories(petune_theory PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -1,0 +1,39 @@
+# Build time only (the code compiled is the same): unity builds and
+# precompiled headers. Included by the top-level CMakeLists.txt.
+#
+# PETUNE_UNITY: the Eigen-heavy libraries core, io, theory and objectives
+# are unity builds (one translation unit per batch of files: Eigen's
+# decompositions instantiated and optimised once per library instead of once
+# per file); their files have distinct file-local names. The fixed-size
+# follower kernels stay one file each (one long template instantiation
+# apiece: separate files build in parallel). tuning/src is file by file: it
+# has same-named file-local helpers (e.g. Fmt in tuner.cpp and pareto.cpp).
+option(PETUNE_UNITY "Unity builds for the Eigen-heavy libraries (build time only)" ON)
+# PETUNE_PCH: precompiled headers (nlohmann/json, Eigen/Core, CLI11,
+# GoogleTest) for the targets of several files; each target compiles its own
+# (no REUSE_FROM), so a target of one file has none. On by default with clang
+# only (the sanitizer builds): there a file of tuning/src takes about 30 %
+# less CPU time (e.g. journal.cpp 14.9 s -> 10.0 s). GCC 12 gains 1-2 s a file
+# at -O3 at most, and with the headers precompiled it reports its false
+# -Warray-bounds inside std::string (char_traits.h) in test files, which
+# -Werror makes fatal.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set(_petune_pch_default ON)
+else()
+  set(_petune_pch_default OFF)
+endif()
+option(PETUNE_PCH "Precompiled headers for the targets of several files (build time only)"
+       ${_petune_pch_default})
+
+function(petune_unity target)
+  if(PETUNE_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON)
+  endif()
+endfunction()
+
+# petune_pch(TARGET HEADER...): HEADER as "<nlohmann/json.hpp>".
+function(petune_pch target)
+  if(PETUNE_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
