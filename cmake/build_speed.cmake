@@ -10,11 +10,11 @@
 # has same-named file-local helpers (e.g. Fmt in tuner.cpp and pareto.cpp).
 option(PETUNE_UNITY "Unity builds for the Eigen-heavy libraries (build time only)" ON)
 # PETUNE_PCH: precompiled headers (nlohmann/json, Eigen/Core, CLI11,
-# GoogleTest) for the targets of several files; each target compiles its own
-# (no REUSE_FROM), so a target of one file has none. On by default with clang
-# only (the sanitizer builds): there a file of tuning/src takes about 30 %
-# less CPU time (e.g. journal.cpp 14.9 s -> 10.0 s). GCC 12 gains 1-2 s a file
-# at -O3 at most, and with the headers precompiled it reports its false
+# GoogleTest): tuning and the petune executable each their own, the test
+# targets one for all (tests/CMakeLists.txt). On by default with clang only
+# (the sanitizer builds): there a file of tuning/src takes about 30 % less
+# CPU time (e.g. journal.cpp 14.9 s -> 10.0 s). GCC 12 gains 1-2 s a file at
+# -O3 at most, and with the headers precompiled it reports its false
 # -Warray-bounds inside std::string (char_traits.h) in test files, which
 # -Werror makes fatal.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -9,4 +9,3 @@ petune_add_test(test_io
   test_problem_edges.cpp
 )
 target_link_libraries(test_io PRIVATE petune::io)
-petune_pch(test_io <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core>)

@@ -1,4 +1,3 @@
 # tests for objectives: metrics, penalties, scenarios, aggregation.
 petune_add_test(test_objectives test_metrics.cpp test_uncertain.cpp)
 target_link_libraries(test_objectives PRIVATE petune::tuning)
-petune_pch(test_objectives <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core>)

@@ -12,7 +12,6 @@ petune_add_test(test_tuning
   test_robustness.cpp
 )
 target_link_libraries(test_tuning PRIVATE petune::tuning)
-petune_pch(test_tuning <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core>)
 
 # The deployable C controller, built with cc and compared with the simulator.
 petune_add_test(test_export_c test_export_c.cpp)
