@@ -9,6 +9,8 @@ add_library(petune_core
   src/work_limits.cpp
   src/follower_kernel.cpp
   src/paper_example.cpp
+  src/eigen_solvers_real.cpp
+  src/eigen_solvers_complex.cpp
 )
 # The fixed-size kernels are most of core's build time (PETUNE_FIXED_KERNELS).
 if(PETUNE_FIXED_KERNELS)
@@ -20,6 +22,9 @@ if(PETUNE_FIXED_KERNELS)
   set_source_files_properties(src/follower_kernel_nv1.cpp src/follower_kernel_nv2.cpp
                               src/follower_kernel_nv3.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
+# Eigen's decompositions, declared extern in petune/core/eigen_solvers.hpp:
+# two long files of their own (builds in parallel with the unity batch).
+set_source_files_properties(src/eigen_solvers_real.cpp src/eigen_solvers_complex.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 petune_unity(petune_core)
 target_compile_definitions(petune_core PRIVATE PETUNE_FIXED_KERNELS=$<BOOL:${PETUNE_FIXED_KERNELS}>)
 add_library(petune::core ALIAS petune_core)

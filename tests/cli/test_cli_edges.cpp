@@ -12,6 +12,7 @@
 #include <string>
 
 #include "capture.hpp"
+#include "petune/core/eigen_solvers.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace {

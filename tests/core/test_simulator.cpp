@@ -11,6 +11,7 @@
 #include <new>
 #include <thread>
 
+#include "petune/core/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
