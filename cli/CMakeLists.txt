@@ -26,6 +26,7 @@ add_executable(petune
   usage.cpp
   shell_docs.cpp
 )
+petune_unity(petune)
 petune_pch(petune <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
 target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::generate petune::theory petune::core CLI11::CLI11
                       petune_warnings)

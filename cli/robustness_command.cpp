@@ -38,7 +38,7 @@ struct RobustnessArgs {
   bool json = false;
 };
 
-std::string Cell(double x) {
+std::string StatCell(double x) {
   if (std::isnan(x)) return "-";
   std::ostringstream os;
   os << std::setprecision(4) << x;
@@ -49,7 +49,7 @@ void PrintTable(std::ostream& os, const tuning::RobustnessSummary& s) {
   os << std::left << std::setw(22) << "metric" << std::right;
   for (double q : s.levels) {
     std::ostringstream head;
-    head << (q == 0 ? "min" : q == 1 ? "max" : "q" + Cell(q));
+    head << (q == 0 ? "min" : q == 1 ? "max" : "q" + StatCell(q));
     os << std::setw(10) << head.str();
   }
   os << std::setw(10) << "mean" << std::setw(10) << "undef."
@@ -58,8 +58,8 @@ void PrintTable(std::ostream& os, const tuning::RobustnessSummary& s) {
     const std::string unit = objectives::UnitOf(d.name);
     os << std::left << std::setw(22) << (unit.empty() ? d.name : d.name + " [" + unit + "]")
        << std::right;
-    for (double v : d.quantiles) os << std::setw(10) << Cell(v);
-    os << std::setw(10) << Cell(d.mean) << std::setw(10) << d.undefined << "\n";
+    for (double v : d.quantiles) os << std::setw(10) << StatCell(v);
+    os << std::setw(10) << StatCell(d.mean) << std::setw(10) << d.undefined << "\n";
   }
 }
 
@@ -117,9 +117,9 @@ int RunRobustness(const RobustnessArgs& args) {
   } else {
     std::cout << "petune robustness: " << source.what << "\n" << summary.BriefReport() << "\n";
     if (summary.worst_margin_T_scenario >= 0)
-      std::cout << "worst certificate margins: margin_T " << Cell(summary.worst_margin_T)
+      std::cout << "worst certificate margins: margin_T " << StatCell(summary.worst_margin_T)
                 << " (scenario " << summary.worst_margin_T_scenario << "), margin_Ts "
-                << Cell(summary.worst_margin_Ts) << " (scenario "
+                << StatCell(summary.worst_margin_Ts) << " (scenario "
                 << summary.worst_margin_Ts_scenario << ")\n";
     std::cout << "\n";
     PrintTable(std::cout, summary);
