@@ -1,14 +1,17 @@
 # Build time only (the code compiled is the same): unity builds and
 # precompiled headers. Included by the top-level CMakeLists.txt.
 #
-# PETUNE_UNITY: the Eigen-heavy libraries core, io, theory and objectives
-# are unity builds (one translation unit per batch of files: Eigen's
-# decompositions instantiated and optimised once per library instead of once
-# per file); their files have distinct file-local names. The fixed-size
-# follower kernels stay one file each (one long template instantiation
-# apiece: separate files build in parallel). tuning/src is file by file: it
-# has same-named file-local helpers (e.g. Fmt in tuner.cpp and pareto.cpp).
-option(PETUNE_UNITY "Unity builds for the Eigen-heavy libraries (build time only)" ON)
+# PETUNE_UNITY: unity builds (one translation unit per batch of up to 8
+# files: the headers parsed and the shared templates instantiated and
+# optimised once per batch instead of once per file) for the libraries core,
+# io, theory and objectives, the petune executable (cli/) and the test
+# targets of several files (test_simulator, test_io, test_objectives,
+# test_tuning). Their files have distinct file-local names (a unity batch
+# fails to compile otherwise). The fixed-size follower kernels and Eigen's
+# decompositions (core/src/eigen_solvers_*.cpp) stay one file each (long
+# files: separate ones build in parallel). tuning/src is file by file: it has
+# same-named file-local helpers (e.g. Fmt in tuner.cpp and pareto.cpp).
+option(PETUNE_UNITY "Unity builds (build time only)" ON)
 # PETUNE_PCH: precompiled headers (nlohmann/json, Eigen/Core, CLI11,
 # GoogleTest): tuning and the petune executable each their own, the test
 # targets one for all (tests/CMakeLists.txt). On by default with clang only

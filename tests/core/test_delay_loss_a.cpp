@@ -25,7 +25,9 @@ using Eigen::Map;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-SimulationResult RunOnce(const Problem& p, bool trajectories = false) {
+// Event times always recorded (test_noise_loss.cpp's RunOnce records them only
+// with the trajectories; the two files are one unity batch of test_simulator).
+SimulationResult RunWithEventTimes(const Problem& p, bool trajectories = false) {
   return Simulate(p, RunOptions{trajectories, true});
 }
 
@@ -167,22 +169,22 @@ TEST(DelayAndLossA, OffIsThePapersRunExactly) {
     Problem p = PaperExampleProblem();
     p.design.petm_c = petm_c;
     p.simulation.loss_b = 0.2;  // the paths of the existing losses, too
-    const SimulationResult nominal = RunOnce(p, true);
+    const SimulationResult nominal = RunWithEventTimes(p, true);
     Problem q = p;
     q.simulation.loss_a = 0.0;
     q.simulation.delay_a = q.simulation.delay_b = q.simulation.delay_c = 0.0;
     q.simulation.delay_distribution = DelayDistribution::kUniform;
     q.simulation.delay_seed = 77;
-    ExpectSameRun(RunOnce(q, true), nominal);
+    ExpectSameRun(RunWithEventTimes(q, true), nominal);
   }
-  EXPECT_EQ(RunOnce(PaperExampleProblem()).messages, 173);
+  EXPECT_EQ(RunWithEventTimes(PaperExampleProblem()).messages, 173);
 }
 
 // The reference itself reproduces the simulator's nominal observer.
 TEST(DelayAndLossA, TheReferenceReproducesTheNominalObserver) {
   const Problem p = PaperExampleProblem();
   const Reference ref = Observe(p, 0, NoneLost(4));
-  const SimulationResult r = RunOnce(p);
+  const SimulationResult r = RunWithEventTimes(p);
   EXPECT_EQ(r.channel(Channel::kA).times, ref.broadcasts);
   EXPECT_LT(Distance(r, ref), 1e-9);
 }
@@ -198,23 +200,23 @@ TEST(DelayAndLossA, ADelayOfOnePeriodTakesEffectAtTheNextInstant) {
   Problem p = Short(PaperExampleProblem());  // 1 -> 2, 3; 2, 3 -> 4
   p.simulation.delay_a = p.design.T;
   const Reference ref = Observe(p, 1, NoneLost(4));
-  const SimulationResult r = RunOnce(p);
+  const SimulationResult r = RunWithEventTimes(p);
   EXPECT_EQ(r.channel(Channel::kA).times, ref.broadcasts);
   EXPECT_LT(Distance(r, ref), 1e-9);
   // Off by one instant either way is far from it (the test can tell).
-  const SimulationResult none = RunOnce(Short(PaperExampleProblem()));
+  const SimulationResult none = RunWithEventTimes(Short(PaperExampleProblem()));
   EXPECT_GT(Distance(none, ref), 1e-4);
   EXPECT_NE(none.channel(Channel::kA).times, ref.broadcasts);
   p.simulation.delay_a = 2 * p.design.T;
-  EXPECT_GT(Distance(RunOnce(p), ref), 1e-4);
-  EXPECT_NE(RunOnce(p).channel(Channel::kA).times, ref.broadcasts);
-  EXPECT_LT(Distance(RunOnce(p), Observe(p, 2, NoneLost(4))), 1e-9);
+  EXPECT_GT(Distance(RunWithEventTimes(p), ref), 1e-4);
+  EXPECT_NE(RunWithEventTimes(p).channel(Channel::kA).times, ref.broadcasts);
+  EXPECT_LT(Distance(RunWithEventTimes(p), Observe(p, 2, NoneLost(4))), 1e-9);
   // A delay just below one period is the same as one period (the first
   // instant at or after the arrival); just above, two.
   p.simulation.delay_a = 0.999 * p.design.T;
-  EXPECT_LT(Distance(RunOnce(p), ref), 1e-9);
+  EXPECT_LT(Distance(RunWithEventTimes(p), ref), 1e-9);
   p.simulation.delay_a = 1.001 * p.design.T;
-  EXPECT_LT(Distance(RunOnce(p), Observe(p, 2, NoneLost(4))), 1e-9);
+  EXPECT_LT(Distance(RunWithEventTimes(p), Observe(p, 2, NoneLost(4))), 1e-9);
   // Counted as without delay: broadcasts x out-degree.
   const std::vector<int>& a = r.channel(Channel::kA).counts;
   int b = 0;
@@ -226,7 +228,7 @@ TEST(DelayAndLossA, ALostBroadcastLeavesTheReceiversCopyAsItWas) {
   Problem p = Short(Chain());
   p.simulation.loss_a = 0.3;
   p.simulation.loss_seed = 5;
-  const SimulationResult r = RunOnce(p);
+  const SimulationResult r = RunWithEventTimes(p);
   const ChannelEvents& a = r.channel(Channel::kA);
   std::vector<std::set<double>> lost(4);
   int total_lost = 0;
@@ -246,7 +248,7 @@ TEST(DelayAndLossA, ALostBroadcastLeavesTheReceiversCopyAsItWas) {
   EXPECT_NE(a.times, lossless.broadcasts);
   // Losses and a delay together.
   p.simulation.delay_a = p.design.T;
-  const SimulationResult both = RunOnce(p);
+  const SimulationResult both = RunWithEventTimes(p);
   std::vector<std::set<double>> lost_both(4);
   for (int i = 0; i < 4; ++i)
     lost_both[i].insert(both.channel(Channel::kA).lost_times[i].begin(),
@@ -260,7 +262,7 @@ TEST(DelayAndLossA, LossCountsAreBinomialAndDependOnTheSeedAlone) {
   Problem p = PaperExampleProblem();
   p.simulation.loss_a = 0.25;
   p.simulation.loss_seed = 11;
-  const SimulationResult r = RunOnce(p), again = RunOnce(p);
+  const SimulationResult r = RunWithEventTimes(p), again = RunWithEventTimes(p);
   ExpectSameRun(r, again);
   const std::vector<int>& a = r.channel(Channel::kA).counts;
   const int deliveries = 2 * a[0] + a[1] + a[2];  // broadcasts x out-degree
@@ -272,7 +274,8 @@ TEST(DelayAndLossA, LossCountsAreBinomialAndDependOnTheSeedAlone) {
   for (int n : r.channel(Channel::kB).counts) b += n;
   EXPECT_EQ(r.messages, deliveries + b);  // lost ones are counted
   p.simulation.loss_seed = 12;
-  EXPECT_NE(RunOnce(p).channel(Channel::kA).lost_times, r.channel(Channel::kA).lost_times);
+  EXPECT_NE(RunWithEventTimes(p).channel(Channel::kA).lost_times,
+            r.channel(Channel::kA).lost_times);
 }
 
 // PETM-B and PETM-C delays: the observer and the actuator see a message one
@@ -282,7 +285,7 @@ TEST(DelayAndLossA, APetmCMessageDelayedOnePeriodActsAtTheNextSensorInstant) {
   Problem p = PaperExampleProblem();
   p.design.petm_c = true;
   p.simulation.delay_c = p.design.followers[0].Ts;
-  const SimulationResult r = RunOnce(p, true);
+  const SimulationResult r = RunWithEventTimes(p, true);
   const Trajectories& tr = r.trajectories;
   for (int i = 0; i < 4; ++i) {
     std::set<long> sent;  // sensor instants (in periods) of the PETM-C events
@@ -305,11 +308,11 @@ TEST(DelayAndLossA, UniformDelaysDependOnTheirSeed) {
   p.simulation.delay_c = 0.02;
   p.simulation.delay_distribution = DelayDistribution::kUniform;
   p.simulation.delay_seed = 3;
-  const SimulationResult a = RunOnce(p), again = RunOnce(p);
+  const SimulationResult a = RunWithEventTimes(p), again = RunWithEventTimes(p);
   ExpectSameRun(a, again);
   EXPECT_EQ(a.status, SimulationStatus::kCompleted);
   p.simulation.delay_seed = 4;
-  EXPECT_NE(RunOnce(p).final_x, a.final_x);
+  EXPECT_NE(RunWithEventTimes(p).final_x, a.final_x);
   // Delays of a few periods do not break the paper's design.
   EXPECT_TRUE(a.converged());
 }

@@ -8,4 +8,5 @@ petune_add_test(test_io
   test_files.cpp
   test_problem_edges.cpp
 )
+petune_unity(test_io)
 target_link_libraries(test_io PRIVATE petune::io)

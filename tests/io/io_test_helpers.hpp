@@ -23,6 +23,10 @@ inline nlohmann::json LoadExampleJson(const std::string& name) {
   return ReadJsonFile(ExamplePath(name));
 }
 
+// The bundled paper and heterogeneous examples as JSON.
+inline nlohmann::json Paper() { return LoadExampleJson("paper"); }
+inline nlohmann::json Heterogeneous() { return LoadExampleJson("heterogeneous"); }
+
 // Whether what() starts as an error at `path` must: "path: ", and for a
 // path with a follower's JSON index i (system.followers[i],
 // design.followers[i], simulation.initial_estimates[i]) "path (follower

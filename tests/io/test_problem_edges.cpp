@@ -19,10 +19,8 @@ namespace {
 
 using nlohmann::json;
 using testing::ExpectInputError;
-using testing::LoadExampleJson;
-
-json Paper() { return LoadExampleJson("paper"); }
-json Heterogeneous() { return LoadExampleJson("heterogeneous"); }
+using testing::Heterogeneous;
+using testing::Paper;
 
 // The InputError of parsing `document`: path() and what().
 std::pair<std::string, std::string> ErrorOf(const json& document,

@@ -24,10 +24,8 @@ using testing::ExamplePath;
 using testing::ExpectIdentical;
 using testing::ExpectInputError;
 using testing::ExpectParseError;
-using testing::LoadExampleJson;
-
-json Paper() { return LoadExampleJson("paper"); }
-json Heterogeneous() { return LoadExampleJson("heterogeneous"); }
+using testing::Heterogeneous;
+using testing::Paper;
 
 // A file in the test's temporary directory, removed at the end of the test.
 class TempFile {

@@ -1,3 +1,4 @@
 # tests for objectives: metrics, penalties, scenarios, aggregation.
 petune_add_test(test_objectives test_metrics.cpp test_uncertain.cpp)
+petune_unity(test_objectives)
 target_link_libraries(test_objectives PRIVATE petune::tuning)

@@ -11,6 +11,7 @@ petune_add_test(test_tuning
   test_starting_gains.cpp
   test_robustness.cpp
 )
+petune_unity(test_tuning)
 target_link_libraries(test_tuning PRIVATE petune::tuning)
 
 # The deployable C controller, built with cc and compared with the simulator.
