@@ -48,10 +48,10 @@ T0=$SECONDS
 # -O1 keeps the tests fast enough, -g1 gives file:line in reports; NDEBUG
 # stays undefined so that Eigen's own index and size assertions are on too.
 # Warnings are GCC's job (the main build has -Werror); clang's extra ones
-# must not fail this job. The Eigen-heavy libraries are unity builds, as in
-# the main build, and tuning, the executable and the tests have precompiled
-# headers, as in every clang build (cmake/build_speed.cmake: PETUNE_UNITY,
-# PETUNE_PCH).
+# must not fail this job. core, io, theory, objectives, the executable and
+# the test targets of several files are unity builds, as in the main build,
+# and tuning, the executable and the tests have precompiled headers, as in
+# every clang build (cmake/build_speed.cmake: PETUNE_UNITY, PETUNE_PCH).
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
