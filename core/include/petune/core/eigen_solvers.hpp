@@ -14,30 +14,29 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
-#define PETUNE_EIGEN_SOLVERS_REAL(EXTERN)                                                       \
-  namespace Eigen {                                                                             \
-  EXTERN template class HessenbergDecomposition<MatrixXd>;                                      \
-  EXTERN template class RealSchur<MatrixXd>;                                                    \
-  EXTERN template RealSchur<MatrixXd>& RealSchur<MatrixXd>::compute(const EigenBase<MatrixXd>&, \
-                                                                    bool);                      \
-  EXTERN template RealSchur<MatrixXd>& RealSchur<MatrixXd>::computeFromHessenberg(              \
-      const internal::HessenbergDecompositionMatrixHReturnType<MatrixXd>&,                      \
-      const HessenbergDecomposition<MatrixXd>::HouseholderSequenceType&, bool);                 \
-  EXTERN template class EigenSolver<MatrixXd>;                                                  \
-  EXTERN template EigenSolver<MatrixXd>& EigenSolver<MatrixXd>::compute(                        \
-      const EigenBase<MatrixXd>&, bool);                                                        \
-  EXTERN template class SelfAdjointEigenSolver<MatrixXd>;                                       \
-  EXTERN template SelfAdjointEigenSolver<MatrixXd>& SelfAdjointEigenSolver<MatrixXd>::compute(  \
-      const EigenBase<MatrixXd>&, int);                                                         \
-  EXTERN template class ColPivHouseholderQR<MatrixXd>;                                          \
-  EXTERN template ColPivHouseholderQR<MatrixXd>& ColPivHouseholderQR<MatrixXd>::compute(        \
-      const EigenBase<MatrixXd>&);                                                              \
-  EXTERN template class CompleteOrthogonalDecomposition<MatrixXd>;                              \
-  EXTERN template CompleteOrthogonalDecomposition<MatrixXd>&                                    \
-  CompleteOrthogonalDecomposition<MatrixXd>::compute(const EigenBase<MatrixXd>&);               \
-  EXTERN template void CompleteOrthogonalDecomposition<MatrixXd>::_solve_impl(const VectorXd&,  \
-                                                                              VectorXd&) const; \
-  EXTERN template class JacobiSVD<MatrixXd>;                                                    \
+#define PETUNE_EIGEN_SOLVERS_REAL(EXTERN)                                                          \
+  namespace Eigen {                                                                                \
+  EXTERN template class HessenbergDecomposition<MatrixXd>;                                         \
+  EXTERN template class RealSchur<MatrixXd>;                                                       \
+  EXTERN template RealSchur<MatrixXd>& RealSchur<MatrixXd>::compute(const EigenBase<MatrixXd>&,    \
+                                                                    bool);                         \
+  EXTERN template RealSchur<MatrixXd>& RealSchur<MatrixXd>::computeFromHessenberg(                 \
+      const internal::HessenbergDecompositionMatrixHReturnType<MatrixXd>&, const MatrixXd&, bool); \
+  EXTERN template class EigenSolver<MatrixXd>;                                                     \
+  EXTERN template EigenSolver<MatrixXd>& EigenSolver<MatrixXd>::compute(                           \
+      const EigenBase<MatrixXd>&, bool);                                                           \
+  EXTERN template class SelfAdjointEigenSolver<MatrixXd>;                                          \
+  EXTERN template SelfAdjointEigenSolver<MatrixXd>& SelfAdjointEigenSolver<MatrixXd>::compute(     \
+      const EigenBase<MatrixXd>&, int);                                                            \
+  EXTERN template class ColPivHouseholderQR<MatrixXd>;                                             \
+  EXTERN template ColPivHouseholderQR<MatrixXd>& ColPivHouseholderQR<MatrixXd>::compute(           \
+      const EigenBase<MatrixXd>&);                                                                 \
+  EXTERN template class CompleteOrthogonalDecomposition<MatrixXd>;                                 \
+  EXTERN template CompleteOrthogonalDecomposition<MatrixXd>&                                       \
+  CompleteOrthogonalDecomposition<MatrixXd>::compute(const EigenBase<MatrixXd>&);                  \
+  EXTERN template void CompleteOrthogonalDecomposition<MatrixXd>::_solve_impl(const VectorXd&,     \
+                                                                              VectorXd&) const;    \
+  EXTERN template class JacobiSVD<MatrixXd>;                                                       \
   }
 
 #define PETUNE_EIGEN_SOLVERS_COMPLEX(EXTERN)                                               \
