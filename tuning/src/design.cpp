@@ -270,9 +270,7 @@ std::vector<double> SensorBounds(const Problem& p) {
   for (int i = 0; i < p.system.N(); ++i) {
     const FollowerModel& f = p.system.followers[i];
     const FollowerDesign& d = p.design.followers[i];
-    double b = theory::SensorPeriodMax(f.A, d.L, f.Cm);
-    if (p.design.petm_c) b = std::min(b, theory::ActuatorPeriodMax(f.A, f.B, d.K));
-    out.push_back(b);
+    out.push_back(theory::SensorPeriodBound(f, d.K, d.L, p.design.petm_c));
   }
   return out;
 }

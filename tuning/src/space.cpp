@@ -37,12 +37,14 @@ std::size_t Width(const FreeParameter& p, const FollowerModel& f) {
   return 1;
 }
 
-// 𝒯_max,i (eq:16-1; with PETM-C the minimum with eq:16-1-2-1), which
-// theory::CertifiedTs takes a fraction of.
+// 𝒯_max,i of follower f under design fd (theory::SensorPeriodBound).
 double SensorBound(const FollowerModel& f, const FollowerDesign& fd, bool petm_c) {
-  double bound = theory::SensorPeriodMax(f.A, fd.L, f.Cm);
-  if (petm_c) bound = std::min(bound, theory::ActuatorPeriodMax(f.A, f.B, fd.K));
-  return bound;
+  return theory::SensorPeriodBound(f, fd.K, fd.L, petm_c);
+}
+
+bool IsPeriodFraction(ParameterRole r) {
+  return r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction ||
+         r == ParameterRole::kTsCommonFraction;
 }
 
 // Sorted real parts of a closed loop's eigenvalues: the starting poles.
@@ -330,8 +332,7 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
       const double* v = e.data() + b.offset;
       const ParameterRole r = fp.role;
       const bool is_gain = IsGain(r);
-      const bool is_period = r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction ||
-                             r == ParameterRole::kTsCommonFraction;
+      const bool is_period = IsPeriodFraction(r);
       if ((pass == 1 && r != ParameterRole::kNumber) || (pass == 2 && !is_gain) ||
           (pass == 3 && !is_period))
         continue;

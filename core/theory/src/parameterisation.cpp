@@ -241,11 +241,16 @@ double CertifiedT(double theta_T, const TMaxDetails& graph, double mu_max) {
   return PeriodFromFraction(theta_T, graph.TMaxAt(mu_max));
 }
 
-double CertifiedTs(double theta, const FollowerModel& follower, const Eigen::MatrixXd& K,
-                   const Eigen::MatrixXd& L, bool petm_c) {
+double SensorPeriodBound(const FollowerModel& follower, const Eigen::MatrixXd& K,
+                         const Eigen::MatrixXd& L, bool petm_c) {
   double bound = SensorPeriodMax(follower.A, L, follower.Cm);                         // eq:16-1
   if (petm_c) bound = std::min(bound, ActuatorPeriodMax(follower.A, follower.B, K));  // eq:16-1-2-1
-  return PeriodFromFraction(theta, bound);
+  return bound;
+}
+
+double CertifiedTs(double theta, const FollowerModel& follower, const Eigen::MatrixXd& K,
+                   const Eigen::MatrixXd& L, bool petm_c) {
+  return PeriodFromFraction(theta, SensorPeriodBound(follower, K, L, petm_c));
 }
 
 void ApplyPeriodFractions(Problem& problem, double theta_T, const std::vector<double>& theta_Ts) {

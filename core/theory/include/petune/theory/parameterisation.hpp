@@ -59,6 +59,10 @@ double CertifiedT(double theta_T, const TMaxDetails& graph, double mu_max);
 // eq:16-1 and eq:16-1-2-1.
 double CertifiedTs(double theta, const FollowerModel& follower, const Eigen::MatrixXd& K,
                    const Eigen::MatrixXd& L, bool petm_c);
+// The bound CertifiedTs takes a fraction of: 𝒯_max,i (eq:16-1), with PETM-C
+// its minimum with eq:16-1-2-1.
+double SensorPeriodBound(const FollowerModel& follower, const Eigen::MatrixXd& K,
+                         const Eigen::MatrixXd& L, bool petm_c);
 
 // Sets design.T = θ_T · T_max and every design.followers[i].Ts = θ_i ·
 // 𝒯_max,i from the problem's current μ1, μ2, K_i, L_i and PETM-C setting.
