@@ -55,7 +55,8 @@ T0=$SECONDS
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD_DIR" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPETUNE_SANITIZE=ON -DPETUNE_FUZZ=ON -DPETUNE_FIXED_KERNELS=OFF \
-  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF >/dev/null
+  -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
+  -UCMAKE_PROJECT_INCLUDE >/dev/null  # a build dir of before cmake/build_speed.cmake cached it
 cmake --build "$BUILD_DIR" --parallel "$(nproc)"
 echo "sanitizer build: $((SECONDS - T0)) s"
 
