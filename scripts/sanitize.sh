@@ -81,7 +81,8 @@ else
     "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
     "-DCMAKE_C_FLAGS=-fsanitize=thread -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DPETUNE_FIXED_KERNELS=OFF \
-    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF >/dev/null
+    -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
+    -UCMAKE_PROJECT_INCLUDE >/dev/null  # as above
   cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning
   echo "ThreadSanitizer build: $((SECONDS - T0)) s"
   T0=$SECONDS
