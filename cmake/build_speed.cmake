@@ -4,13 +4,13 @@
 # PETUNE_UNITY: unity builds (one translation unit per batch of up to 8
 # files: the headers parsed and the shared templates instantiated and
 # optimised once per batch instead of once per file) for the libraries core,
-# io, theory and objectives, the petune executable (cli/) and the test
-# targets of several files (test_simulator, test_io, test_objectives,
+# io, theory, objectives and tuning, the petune executable (cli/) and the
+# test targets of several files (test_simulator, test_io, test_objectives,
 # test_tuning). Their files have distinct file-local names (a unity batch
-# fails to compile otherwise). The fixed-size follower kernels and Eigen's
+# fails to compile otherwise: shared helpers live in private headers such as
+# tuning/src/format.hpp). The fixed-size follower kernels and Eigen's
 # decompositions (core/src/eigen_solvers_*.cpp) stay one file each (long
-# files: separate ones build in parallel). tuning/src is file by file: it has
-# same-named file-local helpers (e.g. Fmt in tuner.cpp and pareto.cpp).
+# files: separate ones build in parallel).
 option(PETUNE_UNITY "Unity builds (build time only)" ON)
 # PETUNE_PCH: precompiled headers (nlohmann/json, Eigen/Core, CLI11,
 # GoogleTest): tuning and the petune executable each their own, the test

@@ -30,6 +30,7 @@ add_library(petune_tuning
   src/export_design_header.cpp
   src/unavailable.cpp
 )
+petune_unity(petune_tuning)
 petune_pch(petune_tuning <nlohmann/json.hpp> <Eigen/Core>)
 add_library(petune::tuning ALIAS petune_tuning)
 target_include_directories(petune_tuning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -19,9 +19,9 @@ using Eigen::VectorXd;
 using internal::CommentSafe;
 using nlohmann::json;
 
-std::string Num(double v) { return internal::CNumber(v); }
-std::string Mat(const Eigen::MatrixXd& m) { return internal::CMatrix(m); }
-std::string Vec(const Eigen::VectorXd& v) { return internal::CVector(v); }
+using internal::CMatrix;
+using internal::CNumber;
+using internal::CVector;
 
 std::string Ints(const std::vector<int>& v) {
   if (v.empty()) return "{0}";
@@ -73,10 +73,10 @@ Sizes MaxSizes(const Problem& p) {
 // The model matrices of follower i as designated initializers (the names of
 // petune_follower_config_t and of the example's plant_t).
 void ModelFields(std::ostringstream& os, const FollowerModel& f) {
-  os << "    .A = " << Mat(f.A) << ", .B = " << Mat(f.B) << ",\n"
-     << "    .C = " << Mat(f.C) << ", .D = " << Mat(f.D) << ",\n"
-     << "    .E = " << Mat(f.E) << ", .F = " << Mat(f.F) << ",\n"
-     << "    .Cm = " << Mat(f.Cm) << ", .Dm = " << Mat(f.Dm) << ", .Fm = " << Mat(f.Fm);
+  os << "    .A = " << CMatrix(f.A) << ", .B = " << CMatrix(f.B) << ",\n"
+     << "    .C = " << CMatrix(f.C) << ", .D = " << CMatrix(f.D) << ",\n"
+     << "    .E = " << CMatrix(f.E) << ", .F = " << CMatrix(f.F) << ",\n"
+     << "    .Cm = " << CMatrix(f.Cm) << ", .Dm = " << CMatrix(f.Dm) << ", .Fm = " << CMatrix(f.Fm);
 }
 
 std::string GeneratedBanner(const char* file, const Problem& p, const json& provenance) {
@@ -86,7 +86,7 @@ std::string GeneratedBanner(const char* file, const Problem& p, const json& prov
      << " *\n"
      << " * The PET output-regulation controller of Zheng, Shi, Agarwal and Lim for "
      << p.system.N() << " followers\n"
-     << " * (nv = " << p.system.nv() << "): PETM-A every T = " << Num(p.design.T)
+     << " * (nv = " << p.system.nv() << "): PETM-A every T = " << CNumber(p.design.T)
      << " s (trigger rule \"" << TriggerRuleName(o.trigger_rule) << "\"), PETM-B"
      << (p.design.petm_c ? " and PETM-C" : "") << " every Ts_i,\n"
      << " * PETM-C " << (p.design.petm_c ? "on" : "off") << ", observer input \""
@@ -95,7 +95,7 @@ std::string GeneratedBanner(const char* file, const Problem& p, const json& prov
      << " *\n"
      << " * Integration: between consecutive instants of the merged grid of all\n"
      << " * sampling instants (k T and p Ts_i), classical RK4 in equal sub-steps of\n"
-     << " * at most max_step = " << Num(o.max_step)
+     << " * at most max_step = " << CNumber(o.max_step)
      << " s, exactly as petune's simulator (core/src/simulator.cpp):\n"
      << " * y <- y + h/6 (k1 + 2 k2 + 2 k3 + k4), held values constant on the interval.\n"
      << " * At an instant: PETM-A of all followers first, then sensor sampling and\n"
@@ -155,9 +155,10 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
   c << GeneratedBanner("petune_controller.c", p, provenance)
     << "#include <math.h>\n#include <stddef.h>\n\n#include \"petune_controller.h\"\n\n"
     << "const petune_shared_config_t petune_shared = {\n"
-    << "    .mu1 = " << Num(d.mu1) << ", .mu2 = " << Num(d.mu2) << ", .kappa = " << Num(d.kappa)
-    << ", .T = " << Num(d.T) << ", .max_step = " << Num(o.max_step) << ",\n"
-    << "    .S = " << Mat(sys.leader.S) << "};\n\n"
+    << "    .mu1 = " << CNumber(d.mu1) << ", .mu2 = " << CNumber(d.mu2)
+    << ", .kappa = " << CNumber(d.kappa) << ", .T = " << CNumber(d.T)
+    << ", .max_step = " << CNumber(o.max_step) << ",\n"
+    << "    .S = " << CMatrix(sys.leader.S) << "};\n\n"
     << "const petune_follower_config_t petune_followers[PETUNE_N_FOLLOWERS] = {\n";
   for (int i = 0; i < N; ++i) {
     const FollowerModel& f = sys.followers[static_cast<std::size_t>(i)];
@@ -173,23 +174,25 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
       << "    .n = " << f.n() << ", .m = " << f.m() << ", .ne = " << f.ne() << ", .ny = " << f.ny()
       << ", .hears_leader = " << (a0(i) != 0.0 ? 1 : 0) << ",\n"
       << "    .n_in = " << in.size() << ", .in = " << Ints(in) << ", .n_out = " << to.size()
-      << ", .out = " << Ints(to) << ", .degree = " << Num(W.row(i).sum() + a0(i)) << ",\n";
+      << ", .out = " << Ints(to) << ", .degree = " << CNumber(W.row(i).sum() + a0(i)) << ",\n";
     ModelFields(c, f);
     c << ",\n"
-      << "    .K = " << Mat(fd.K) << ", .L = " << Mat(fd.L) << ",\n"
-      << "    .sigma = " << Num(fd.sigma) << ", .rho = " << Num(fd.rho) << ", .Ts = " << Num(fd.Ts)
-      << ",\n"
-      << "    .iota_S = " << Num(fd.iota_S) << ", .gamma_S = " << Num(fd.gamma_S)
-      << ", .iota_v = " << Num(fd.iota_v) << ", .gamma_v = " << Num(fd.gamma_v) << ",\n"
-      << "    .iota_psi = " << Num(fd.iota_psi) << ", .gamma_psi = " << Num(fd.gamma_psi)
-      << ", .iota_psi_bar = " << Num(fd.iota_psi_bar) << ",\n"
-      << "    .iota_omega = " << Num(fd.iota_omega) << ", .gamma_omega = " << Num(fd.gamma_omega)
-      << ", .iota_omega_bar = " << Num(fd.iota_omega_bar) << ",\n"
-      << "    .S_hat0 = " << Mat(OrZero(init.S_hat, nv, nv))
-      << ", .v_hat0 = " << Vec(OrZero(init.v_hat, nv)) << ",\n"
-      << "    .X_hat0 = " << Mat(OrZero(init.X_hat, f.n(), nv))
-      << ", .U_hat0 = " << Mat(OrZero(init.U_hat, f.m(), nv))
-      << ", .x_hat0 = " << Vec(OrZero(init.x_hat, f.n())) << "}" << (i + 1 < N ? "," : "") << "\n";
+      << "    .K = " << CMatrix(fd.K) << ", .L = " << CMatrix(fd.L) << ",\n"
+      << "    .sigma = " << CNumber(fd.sigma) << ", .rho = " << CNumber(fd.rho)
+      << ", .Ts = " << CNumber(fd.Ts) << ",\n"
+      << "    .iota_S = " << CNumber(fd.iota_S) << ", .gamma_S = " << CNumber(fd.gamma_S)
+      << ", .iota_v = " << CNumber(fd.iota_v) << ", .gamma_v = " << CNumber(fd.gamma_v) << ",\n"
+      << "    .iota_psi = " << CNumber(fd.iota_psi) << ", .gamma_psi = " << CNumber(fd.gamma_psi)
+      << ", .iota_psi_bar = " << CNumber(fd.iota_psi_bar) << ",\n"
+      << "    .iota_omega = " << CNumber(fd.iota_omega)
+      << ", .gamma_omega = " << CNumber(fd.gamma_omega)
+      << ", .iota_omega_bar = " << CNumber(fd.iota_omega_bar) << ",\n"
+      << "    .S_hat0 = " << CMatrix(OrZero(init.S_hat, nv, nv))
+      << ", .v_hat0 = " << CVector(OrZero(init.v_hat, nv)) << ",\n"
+      << "    .X_hat0 = " << CMatrix(OrZero(init.X_hat, f.n(), nv))
+      << ", .U_hat0 = " << CMatrix(OrZero(init.U_hat, f.m(), nv))
+      << ", .x_hat0 = " << CVector(OrZero(init.x_hat, f.n())) << "}" << (i + 1 < N ? "," : "")
+      << "\n";
   }
   c << "};\n" << internal::kControllerSourceBody;
   out.source = c.str();
@@ -200,7 +203,7 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
     << " * (what petune's simulator computes), over the horizon of the problem.\n"
     << " * Build: cc -std=c99 petune_controller.c petune_example.c -lm */\n"
     << "#include <stdio.h>\n\n#include \"petune_controller.h\"\n\n"
-    << "#define PETUNE_HORIZON " << Num(o.horizon) << "\n\n"
+    << "#define PETUNE_HORIZON " << CNumber(o.horizon) << "\n\n"
     << "typedef struct {\n  int n, m, ne, ny;\n"
     << "  double A[PETUNE_N_MAX][PETUNE_N_MAX], B[PETUNE_N_MAX][PETUNE_M_MAX];\n"
     << "  double C[PETUNE_NE_MAX][PETUNE_N_MAX], D[PETUNE_NE_MAX][PETUNE_M_MAX];\n"
@@ -213,11 +216,11 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
     e << "  {.n = " << f.n() << ", .m = " << f.m() << ", .ne = " << f.ne() << ", .ny = " << f.ny()
       << ",\n";
     ModelFields(e, f);
-    e << ",\n    .x0 = " << Vec(f.x0) << "}" << (i + 1 < N ? "," : "") << "\n";
+    e << ",\n    .x0 = " << CVector(f.x0) << "}" << (i + 1 < N ? "," : "") << "\n";
   }
   e << "};\n"
-    << "static const double leader_S[PETUNE_NV][PETUNE_NV] = " << Mat(sys.leader.S) << ";\n"
-    << "static const double leader_v0[PETUNE_NV] = " << Vec(sys.leader.v0) << ";\n"
+    << "static const double leader_S[PETUNE_NV][PETUNE_NV] = " << CMatrix(sys.leader.S) << ";\n"
+    << "static const double leader_v0[PETUNE_NV] = " << CVector(sys.leader.v0) << ";\n"
     << internal::kExampleBody;
   out.example = e.str();
   return out;

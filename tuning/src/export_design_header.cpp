@@ -13,9 +13,9 @@ namespace {
 using nlohmann::json;
 using internal::CommentSafe;
 
-std::string Num(double v) { return internal::CNumber(v); }
-std::string Mat(const Eigen::MatrixXd& m) { return internal::CMatrix(m); }
-std::string Vec(const Eigen::VectorXd& v) { return internal::CVector(v); }
+using internal::CMatrix;
+using internal::CNumber;
+using internal::CVector;
 
 // Provenance lines of the comment: the source run, its metrics and
 // certificate margins where known, then the whole record.
@@ -46,8 +46,8 @@ std::string DesignCHeader(const Problem& problem, const json& provenance) {
      << "/* Design-wide constants: mu1, mu2 (eq:5-1-1, eq:6-1), kappa (eq:5), PETM-A\n"
      << " * sampling period T [s] (eq:10-1), PETM-C on/off. */\n"
      << "typedef struct {\n  double mu1, mu2, kappa, T;\n  int petm_c;\n} petune_design_t;\n"
-     << "static const petune_design_t petune_design = {" << Num(d.mu1) << ", " << Num(d.mu2) << ", "
-     << Num(d.kappa) << ", " << Num(d.T) << ", " << (d.petm_c ? 1 : 0) << "};\n\n"
+     << "static const petune_design_t petune_design = {" << CNumber(d.mu1) << ", " << CNumber(d.mu2)
+     << ", " << CNumber(d.kappa) << ", " << CNumber(d.T) << ", " << (d.petm_c ? 1 : 0) << "};\n\n"
      << "/* Options (problem file `simulation`): PETM-A rule (eq:26; 1 = \"and\", 0 = \"or\"),\n"
      << " * observer input with PETM-C (1 = omega as eq:11 reads, 0 = the applied u),\n"
      << " * PETM-B signal (1 = y_m, Appendix E eq:17-2-2; 0 = psi, eq:17-2), RK4 step, horizon. "
@@ -56,8 +56,8 @@ std::string DesignCHeader(const Problem& problem, const json& provenance) {
      << "#define PETUNE_OBSERVER_INPUT_OMEGA "
      << (o.observer_input == ObserverInput::kOmega ? 1 : 0) << "\n"
      << "#define PETUNE_PETM_B_OUTPUT " << (o.petm_b_signal == PetmBSignal::kOutput ? 1 : 0) << "\n"
-     << "#define PETUNE_MAX_STEP " << Num(o.max_step) << "\n"
-     << "#define PETUNE_HORIZON " << Num(o.horizon) << "\n\n"
+     << "#define PETUNE_MAX_STEP " << CNumber(o.max_step) << "\n"
+     << "#define PETUNE_HORIZON " << CNumber(o.horizon) << "\n\n"
      << "/* Graph (followers numbered from 1): leader_to = {i : a_i0 = 1};\n"
      << " * edges {j, i}: follower i receives from follower j (a_ij = 1). */\n"
      << "#define PETUNE_LEADER_TO_COUNT " << sys.graph.leader_to.size() << "\n"
@@ -75,8 +75,8 @@ std::string DesignCHeader(const Problem& problem, const json& provenance) {
   os << "};\n\n/* Leader v' = S v (eq:1), v(0). */\n"
      << "#define PETUNE_NV " << sys.nv() << "\n"
      << "static const double petune_leader_S[" << sys.nv() << "][" << sys.nv()
-     << "] = " << Mat(sys.leader.S) << ";\n"
-     << "static const double petune_leader_v0[" << sys.nv() << "] = " << Vec(sys.leader.v0)
+     << "] = " << CMatrix(sys.leader.S) << ";\n"
+     << "static const double petune_leader_v0[" << sys.nv() << "] = " << CVector(sys.leader.v0)
      << ";\n";
   for (std::size_t i = 0; i < d.followers.size(); ++i) {
     const FollowerDesign& f = d.followers[i];
@@ -89,12 +89,12 @@ std::string DesignCHeader(const Problem& problem, const json& provenance) {
        << "  double sigma, rho, Ts;\n  double iota_S, gamma_S, iota_v, gamma_v;\n"
        << "  double iota_psi, gamma_psi, iota_psi_bar;\n"
        << "  double iota_omega, gamma_omega, iota_omega_bar;\n} " << t << ";\n"
-       << "static const " << t << " petune_follower" << i + 1 << " = {" << Mat(f.K) << ", "
-       << Mat(f.L) << ", " << Num(f.sigma) << ", " << Num(f.rho) << ", " << Num(f.Ts) << ", "
-       << Num(f.iota_S) << ", " << Num(f.gamma_S) << ", " << Num(f.iota_v) << ", " << Num(f.gamma_v)
-       << ", " << Num(f.iota_psi) << ", " << Num(f.gamma_psi) << ", " << Num(f.iota_psi_bar) << ", "
-       << Num(f.iota_omega) << ", " << Num(f.gamma_omega) << ", " << Num(f.iota_omega_bar)
-       << "};\n";
+       << "static const " << t << " petune_follower" << i + 1 << " = {" << CMatrix(f.K) << ", "
+       << CMatrix(f.L) << ", " << CNumber(f.sigma) << ", " << CNumber(f.rho) << ", "
+       << CNumber(f.Ts) << ", " << CNumber(f.iota_S) << ", " << CNumber(f.gamma_S) << ", "
+       << CNumber(f.iota_v) << ", " << CNumber(f.gamma_v) << ", " << CNumber(f.iota_psi) << ", "
+       << CNumber(f.gamma_psi) << ", " << CNumber(f.iota_psi_bar) << ", " << CNumber(f.iota_omega)
+       << ", " << CNumber(f.gamma_omega) << ", " << CNumber(f.iota_omega_bar) << "};\n";
     if (i < sys.followers.size()) {
       const FollowerModel& m = sys.followers[i];
       const std::string mt = "petune_follower" + std::to_string(i + 1) + "_model_t";
@@ -110,10 +110,10 @@ std::string DesignCHeader(const Problem& problem, const json& provenance) {
          << ", D" << dims(m.D) << ", E" << dims(m.E) << ", F" << dims(m.F) << ";\n  double Cm"
          << dims(m.Cm) << ", Dm" << dims(m.Dm) << ", Fm" << dims(m.Fm) << ";\n  double x0["
          << std::max<Eigen::Index>(1, m.x0.size()) << "];\n} " << mt << ";\n"
-         << "static const " << mt << " petune_follower" << i + 1 << "_model = {" << Mat(m.A) << ", "
-         << Mat(m.B) << ", " << Mat(m.C) << ", " << Mat(m.D) << ", " << Mat(m.E) << ", " << Mat(m.F)
-         << ", " << Mat(m.Cm) << ", " << Mat(m.Dm) << ", " << Mat(m.Fm) << ", " << Vec(m.x0)
-         << "};\n";
+         << "static const " << mt << " petune_follower" << i + 1 << "_model = {" << CMatrix(m.A)
+         << ", " << CMatrix(m.B) << ", " << CMatrix(m.C) << ", " << CMatrix(m.D) << ", "
+         << CMatrix(m.E) << ", " << CMatrix(m.F) << ", " << CMatrix(m.Cm) << ", " << CMatrix(m.Dm)
+         << ", " << CMatrix(m.Fm) << ", " << CVector(m.x0) << "};\n";
     }
   }
   os << "\n#endif /* PETUNE_DESIGN_H */\n";

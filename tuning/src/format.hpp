@@ -21,6 +21,9 @@ inline std::string FormatNumber(double x, const char* format) {
   return buffer;
 }
 
+// One number for messages and reports: six significant digits unless told.
+inline std::string Fmt(double x, const char* format = "%.6g") { return FormatNumber(x, format); }
+
 // A JSON number, or null when not finite.
 inline nlohmann::json NumberOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();

@@ -22,9 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fmt(double x, const char* format = "%.17g") {
-  return internal::FormatNumber(x, format);
-}
+using internal::Fmt;
 
 using internal::NumberOrNull;
 

@@ -22,9 +22,9 @@ using nlohmann::json;
 
 namespace {
 
-std::string Fmt(double x, const char* format = "%.17g") {
-  return internal::FormatNumber(x, format);
-}
+using internal::Fmt;
+// front.csv and hypervolume.csv: every digit, so that the files round-trip.
+std::string Exact(double x) { return internal::FormatNumber(x, "%.17g"); }
 
 // What front.json and the summary (--json) share: the run, its
 // hypervolumes (at the reference and at the default rule's point, for
@@ -146,10 +146,10 @@ void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const Tuning
   for (std::size_t i = 0; i < s.front.size(); ++i) {
     const EvaluationRecord& r = s.history[static_cast<std::size_t>(s.front[i].id)];
     out << r.index << "," << (static_cast<std::int64_t>(i) == s.knee ? 1 : 0);
-    for (std::size_t k = 0; k < nobj; ++k) out << "," << Fmt(r.detail.fitness[k]);
-    for (double v : space.External(r.x)) out << "," << Fmt(v);
+    for (std::size_t k = 0; k < nobj; ++k) out << "," << Exact(r.detail.fitness[k]);
+    for (double v : space.External(r.x)) out << "," << Exact(v);
     for (const std::string& n : margins)
-      out << "," << Fmt(MetricOrNaN(r.detail.evaluation.metrics, n));
+      out << "," << Exact(MetricOrNaN(r.detail.evaluation.metrics, n));
     out << "\n";
   }
   io::WriteFileAtomically(path, out.view());
@@ -159,8 +159,8 @@ void WriteHypervolumeCsv(const std::string& path, const ParetoSummary& s) {
   std::ostringstream out;
   out << "generation,evaluations,front_size,hypervolume,hypervolume_default_rule\n";
   for (const HypervolumeEntry& e : s.hypervolume)
-    out << e.generation << "," << e.evaluations << "," << e.front_size << "," << Fmt(e.hypervolume)
-        << "," << Fmt(e.hypervolume_default_rule) << "\n";
+    out << e.generation << "," << e.evaluations << "," << e.front_size << ","
+        << Exact(e.hypervolume) << "," << Exact(e.hypervolume_default_rule) << "\n";
   io::WriteFileAtomically(path, out.view());
 }
 

@@ -49,7 +49,8 @@ objectives::Evaluation EvaluateScenario(const Problem& scenario,
 }
 
 // Report text: four digits, "-" where undefined.
-std::string Fmt(double x) { return std::isnan(x) ? "-" : internal::FormatNumber(x, "%.4g"); }
+// The robustness summary line: four digits, "-" where no scenario converged.
+std::string FourDigits(double x) { return std::isnan(x) ? "-" : internal::FormatNumber(x, "%.4g"); }
 
 std::string LevelKey(double q) { return internal::FormatNumber(q, "%g"); }
 
@@ -168,12 +169,12 @@ std::string RobustnessSummary::BriefReport() const {
     return kNaN;
   };
   const std::size_t n = scenarios.size();
-  std::string out = std::to_string(n) + " scenarios: " + Fmt(100.0 * converged_share) +
+  std::string out = std::to_string(n) + " scenarios: " + FourDigits(100.0 * converged_share) +
                     " % converged, " + std::to_string(certified) + " certified on their own plant";
-  out += "; messages median " + Fmt(quantile("messages", 0.5)) + ", 95 % " +
-         Fmt(quantile("messages", 0.95)) + "; convergence_time median " +
-         Fmt(quantile("convergence_time", 0.5)) + " s, 95 % " +
-         Fmt(quantile("convergence_time", 0.95)) + " s (converged scenarios)";
+  out += "; messages median " + FourDigits(quantile("messages", 0.5)) + ", 95 % " +
+         FourDigits(quantile("messages", 0.95)) + "; convergence_time median " +
+         FourDigits(quantile("convergence_time", 0.5)) + " s, 95 % " +
+         FourDigits(quantile("convergence_time", 0.95)) + " s (converged scenarios)";
   return out;
 }
 

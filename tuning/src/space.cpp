@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/parameters.hpp"
 #include "petune/io/problem_io.hpp"
@@ -132,11 +133,7 @@ std::vector<double> StartingGainValues(const FreeParameter& p, std::size_t width
   return v;
 }
 
-std::string Fmt(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
-}
+using internal::Fmt;
 
 std::string Values(const std::vector<double>& v) {
   std::string s = "[";

@@ -17,7 +17,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fmt(double x) { return internal::FormatNumber(x, "%.6g"); }
+using internal::Fmt;
 
 void CheckKeys(const json& j, const std::string& path, const std::vector<std::string_view>& keys) {
   if (!j.is_object()) throw InputError(path.empty() ? "spec" : path, "expected an object");

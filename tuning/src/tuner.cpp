@@ -23,7 +23,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fmt(double x, const char* format = "%.6g") { return internal::FormatNumber(x, format); }
+using internal::Fmt;
 
 using internal::MetricOrNaN;
 
