@@ -10,7 +10,8 @@
 # fails to compile otherwise: shared helpers live in private headers such as
 # tuning/src/format.hpp). The fixed-size follower kernels and Eigen's
 # decompositions (core/src/eigen_solvers_*.cpp) stay one file each (long
-# files: separate ones build in parallel).
+# files: separate ones build in parallel). tuning/src, for example, takes
+# 100 s of CPU time as 4 batches against 259 s file by file (GCC 12, -O3).
 option(PETUNE_UNITY "Unity builds (build time only)" ON)
 # PETUNE_PCH: precompiled headers (nlohmann/json, Eigen/Core, CLI11,
 # GoogleTest): tuning and the petune executable each their own, the test
