@@ -12,10 +12,12 @@
 #include <complex>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 
@@ -34,6 +36,14 @@ class DesignNlp final : public Ipopt::TNLP {
   DesignNlp(const Problem& p, const DesignOptions& o, double lambda_H,
             std::vector<std::array<bool, 2>> missing)
       : problem_(p), options_(o), lambda_H_(lambda_H), missing_(std::move(missing)) {
+    // ‖H‖ and ‖P H‖ do not depend on μ: the graph's Lyapunov equation is
+    // solved once here, not at every objective evaluation (eq:10-1 at any μ
+    // by TMaxAt, bit for bit a fresh computation).
+    try {
+      graph_t_max_ = theory::ComputeTMax(p.system, 1.0);
+    } catch (const std::exception& e) {
+      graph_t_max_error_ = e.what();
+    }
     n_ = 1;
     for (const FollowerModel& f : p.system.followers) n_ += 2 * static_cast<Index>(f.n());
     best_.assign(n_, 0.0);
@@ -109,8 +119,11 @@ class DesignNlp final : public Ipopt::TNLP {
   // −objective (Ipopt minimises). log T_max = −log μ + const.
   bool Objective(const Number* x, double* f) const {
     try {
-      double v =
-          options_.weight_T * std::log(theory::TMax(HMatrix(problem_.system), std::exp(x[0])));
+      if (!graph_t_max_) {
+        Remember(graph_t_max_error_);
+        return false;
+      }
+      double v = options_.weight_T * std::log(graph_t_max_->TMaxAt(std::exp(x[0])));
       Index k = 1;
       for (int i = 0; i < problem_.system.N(); ++i) {
         try {
@@ -215,6 +228,8 @@ class DesignNlp final : public Ipopt::TNLP {
   const DesignOptions& options_;
   double lambda_H_;
   std::vector<std::array<bool, 2>> missing_;
+  std::optional<theory::TMaxDetails> graph_t_max_;  // eq:10-1's ‖H‖, ‖P H‖
+  std::string graph_t_max_error_;                   // why there is none
   mutable std::string first_error_;  // Ipopt calls the evaluations on one thread
   Index n_ = 0;
   std::vector<double> best_;
