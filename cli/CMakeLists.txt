@@ -25,12 +25,17 @@ add_executable(petune
   plot_robustness.cpp
   usage.cpp
   shell_docs.cpp
+  mpi_run.cpp
 )
 petune_unity(petune)
 petune_pch(petune <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
 target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::generate petune::theory petune::core CLI11::CLI11
                       petune_warnings)
-target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}"
+                           PETUNE_WITH_MPI=$<BOOL:${PETUNE_WITH_MPI}>)
+if(PETUNE_WITH_MPI)
+  target_link_libraries(petune PRIVATE petune::mpi)
+endif()
 
 # The bash completion script and the man page, generated from the command
 # definitions of the executable just built (`petune --generate KIND`);

@@ -12,8 +12,10 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "common.hpp"
+#include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/pareto.hpp"
@@ -66,22 +68,33 @@ void ShowProgress(ProgressLine& line, const tuning::ParetoProgress& p) {
 }
 
 int RunPareto(const ParetoArgs& args) {
+  // First: a worker rank that fails on its input must still tell rank 0.
+  std::vector<std::string> inputs = args.initial;
+  inputs.push_back(args.reference);
+  inputs.push_back(args.no_prune ? "no-prune" : "prune");
+  const MpiRun mpi("pareto", args, inputs);
   const Problem problem = LoadProblem(args.problem);
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
-  const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
-  const tuning::RunDirectoryLock lock(dir.string(), "--out");  // one writer per directory
+  const bool worker = mpi.worker();
+  // A worker builds the same run as rank 0's up to its problem, then only
+  // evaluates: no output directory, journal, progress or outputs.
+  const std::filesystem::path dir =
+      worker ? std::filesystem::path() : CreateOutputDirectory(args.out, "--out");
+  std::optional<tuning::RunDirectoryLock> lock;  // one writer per directory
+  if (!worker) lock.emplace(dir.string(), "--out");
 
   tuning::ParetoOptions options;
+  options.backend = mpi.backend();
   options.threads = args.threads;
-  options.journal_path = (dir / "run.sqlite").string();
-  options.resume = args.resume;
+  options.journal_path = worker ? "" : (dir / "run.sqlite").string();
+  options.resume = args.resume && !worker;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.budget > 0) options.budget = args.budget;
   if (!args.reference.empty()) options.reference = ParseReference(args.reference);
   options.prune = !args.no_prune;
   options.stop = [] { return SigintScope::Interrupted(); };
   options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation
-  if (!args.resume)
+  if (!args.resume && !worker)
     options.on_start = [dir] {
       RemovePreviousOutputs(dir, {"front.json", "front.csv", "hypervolume.csv", "report.md"});
     };
@@ -90,6 +103,11 @@ int RunPareto(const ParetoArgs& args) {
     initial.file = file;
     options.initial_designs.push_back({file, LoadProblem(initial)});
   }
+  if (worker) {
+    const SigintScope sigint;
+    tuning::RunPareto(problem, spec, options);
+    return kExitOk;
+  }
   tuning::ParetoSummary s;
   {
     ProgressLine line("pareto");  // ends its line however the run ends
@@ -97,6 +115,8 @@ int RunPareto(const ParetoArgs& args) {
     const SigintScope sigint;
     s = tuning::RunPareto(problem, spec, options);
   }
+  if (const std::string line = mpi.Summary(); !line.empty())
+    std::cerr << "petune: " << line << "\n";
 
   nlohmann::json front = tuning::FrontJson(s, spec);
   front["petune_version"] = PETUNE_VERSION;

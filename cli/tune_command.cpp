@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common.hpp"
+#include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/run_lock.hpp"
@@ -42,12 +43,27 @@ void ShowProgress(ProgressLine& line, const tuning::Progress& p) {
 }
 
 int RunTune(const TuneArgs& args) {
+  // First: a worker rank that fails on its input must still tell rank 0.
+  const MpiRun mpi("tune", args);
   const Problem problem = LoadProblem(args.problem);
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
+  if (mpi.worker()) {
+    // The same run as rank 0's up to its problem, then only evaluations: no
+    // output directory, journal, progress or outputs.
+    tuning::TuneOptions options;
+    if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+    if (args.budget > 0) options.budget = args.budget;
+    options.cancel = SigintScope::Flag();
+    options.backend = mpi.backend();
+    const SigintScope sigint;
+    tuning::Tune(problem, spec, options);
+    return kExitOk;
+  }
   const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
   const tuning::RunDirectoryLock lock(dir.string(), "--out");  // one writer per directory
 
   tuning::TuneOptions options;
+  options.backend = mpi.backend();
   options.threads = args.threads;
   options.journal_path = (dir / "run.sqlite").string();
   options.resume = args.resume;
@@ -67,6 +83,8 @@ int RunTune(const TuneArgs& args) {
     s = tuning::Tune(problem, spec, options);
   }
 
+  if (const std::string line = mpi.Summary(); !line.empty())
+    std::cerr << "petune: " << line << "\n";
   WriteTextFile(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
   tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
   WriteTextFile(dir / "report.md", tuning::ReportMarkdown(s, spec));

@@ -9,6 +9,8 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev libspectra-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev coinor-libipopt-dev libpagmo-dev
   libsqlite3-dev libgtest-dev libbenchmark-dev gnuplot-nox
+  # MPI evaluation (PETUNE_WITH_MPI, docs/cluster.md) and its mpirun tests.
+  libopenmpi-dev openmpi-bin
   # tests/cli/test_cli_usage.cpp: the generated man page through groff and man.
   groff-base man-db
   # The Python module (python/) and its tests (tests/python).

@@ -48,6 +48,9 @@ if(PETUNE_BUILD_TUNING)
   add_subdirectory(objectives)
   add_subdirectory(tuning)
   add_subdirectory(cli)
+  if(PETUNE_WITH_MPI)
+    add_subdirectory(mpi)
+  endif()
   # Not in the sanitizer build (scripts/sanitize.sh builds three test
   # targets only and runs every test that is not *_NOT_BUILT).
   if(NOT PETUNE_SANITIZE AND NOT PETUNE_FUZZ)

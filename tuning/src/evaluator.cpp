@@ -113,6 +113,7 @@ void ThreadPool::ParallelFor(std::size_t n, const std::function<void(std::size_t
 }
 
 std::vector<EvaluationDetail> BatchEvaluator::Evaluate(const std::vector<Vector>& xs) const {
+  if (backend_ != nullptr && !xs.empty()) return backend_->Evaluate(xs);
   std::vector<EvaluationDetail> out(xs.size());
   pool_.ParallelFor(xs.size(), [&](std::size_t i) {
     const auto start = std::chrono::steady_clock::now();

@@ -185,7 +185,7 @@ OptimizeSummary Optimize(const TuningProblem& problem, const MethodSpec& method,
   OptimizeSummary s;
   s.method = method.name;
   const auto start = std::chrono::steady_clock::now();
-  BatchEvaluator evaluator(problem, *options.pool);
+  BatchEvaluator evaluator(problem, *options.pool, options.backend);
   EvaluationLog log(evaluator, options);
   internal::MethodRun run{log,
                           method,

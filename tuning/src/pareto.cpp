@@ -324,9 +324,15 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
                      {"initial", initial_x},
                      {"reference", s.reference},
                      {"format", "petune-pareto-journal-2"}};
+  // As in Tune: a worker process serves the evaluations and returns.
+  if (options.backend != nullptr && !options.backend->Attach(sp)) {
+    s.served = true;
+    return s;
+  }
   internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
-                             options.stop, options.constraint_tolerance, options.on_start);
-  const BatchEvaluator evaluator(sp, run.pool);
+                             options.stop, options.constraint_tolerance, options.on_start,
+                             options.backend);
+  const BatchEvaluator evaluator(sp, run.pool, run.options.backend);
   EvaluationLog log(evaluator, run.options);
 
   std::size_t harvested = 0;

@@ -58,7 +58,8 @@ inline TuningSpec WithBudget(TuningSpec spec, const std::optional<std::int64_t>&
 struct RunResources {
   RunResources(const std::string& journal_path, bool resume, const nlohmann::json& meta,
                int threads, const TuningSpec& spec, std::function<bool()> stop,
-               double constraint_tolerance, const std::function<void()>& on_start = {})
+               double constraint_tolerance, const std::function<void()>& on_start = {},
+               BatchBackend* backend = nullptr)
       : pool(threads) {
     // Everything that can fail on bad input has been checked (the pool too):
     // only now may a previous run's outputs go.
@@ -68,6 +69,7 @@ struct RunResources {
     options.budget = spec.budget;
     options.seed = spec.seed;
     options.pool = &pool;
+    options.backend = backend;
     options.journal = journal.get();
     options.stop = std::move(stop);
     options.constraint_tolerance = constraint_tolerance;

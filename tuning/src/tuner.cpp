@@ -77,8 +77,15 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
                      {"problem", io::ProblemToJson(problem)},
                      {"seed", spec.seed},
                      {"format", "petune-journal-2"}};
+  // A worker process (an MPI rank but 0) evaluates here until the run ends
+  // and never touches the journal or the outputs.
+  if (options.backend != nullptr && !options.backend->Attach(sp)) {
+    s.served = true;
+    return s;
+  }
   internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
-                             options.stop, options.constraint_tolerance, options.on_start);
+                             options.stop, options.constraint_tolerance, options.on_start,
+                             options.backend);
   OptimizeOptions& oo = run.options;
   oo.planned_budget = spec_in.budget;  // --budget extends; it does not re-plan
   if (options.on_progress)

@@ -37,6 +37,9 @@ struct OptimizeOptions {
   std::int64_t budget = 500;             // evaluations, > 0
   std::uint64_t seed = 1;                // stochastic methods (NLopt's RNG, random search)
   ThreadPool* pool = nullptr;            // required
+  // Optional: fresh evaluations go there instead of `pool` (an MPI run);
+  // already attached to the problem given to Optimize.
+  BatchBackend* backend = nullptr;
   Journal* journal = nullptr;            // optional: every evaluation appended
   std::vector<EvaluationRecord> replay;  // resume: evaluations to take instead of computing
   std::function<bool()> stop;            // optional: true -> stop cleanly

@@ -142,6 +142,7 @@ struct ParetoOptions {
   Vector reference;                    // overrides pareto.reference (--reference); empty: none
   bool prune = true;                   // false: no pruning whatever the spec says (--no-prune)
   std::optional<std::int64_t> budget;  // overrides the spec's budget (--budget; extends on resume)
+  BatchBackend* backend = nullptr;     // as TuneOptions::backend
   bool IsValid(std::string* error) const;
 };
 
@@ -159,6 +160,7 @@ const char* ParetoStatusName(ParetoStatus status);
 
 struct ParetoSummary {
   ParetoStatus status = ParetoStatus::kNotRun;
+  bool served = false;  // as TuneSummary::served
   std::string algorithm;
   std::uint64_t seed = 0;
   std::vector<std::string> objective_names;

@@ -36,6 +36,10 @@ struct TuneOptions {
   // absorbs round-off such as the starting point's 1e-14 s convergence-time
   // difference from the baseline (T = θ T_max is the start's T to an ulp).
   double constraint_tolerance = 1e-12;
+  // Optional: where the evaluations run (an MPI run, petune::mpi); null: the
+  // thread pool of `threads`. Attached to the run's problem before the
+  // journal opens; a process it makes a worker gets a summary with `served`.
+  BatchBackend* backend = nullptr;
 
   bool IsValid(std::string* error) const;
 };
@@ -46,6 +50,9 @@ const char* TuneStatusName(TuneStatus status);
 
 struct TuneSummary {
   TuneStatus status = TuneStatus::kNotRun;
+  // This process only evaluated for another (TuneOptions::backend made it a
+  // worker): nothing else is set, and it has no outputs to write.
+  bool served = false;
   OptimizeSummary optimize;
   std::uint64_t seed = 0;
   objectives::Evaluation baseline;  // the starting design

@@ -1,0 +1,85 @@
+// MPI evaluation for petune tune and pareto (docs/cluster.md): every rank
+// builds the same run from the same command line; rank 0 runs the method,
+// owns the journal and writes the outputs, and hands the evaluations of each
+// batch one at a time to whichever worker rank is idle (evaluation costs
+// differ 10x between designs); ranks 1..K-1 only evaluate. Results come back
+// in input order and are the workers' own bytes (codec.hpp), so a run is
+// bit-identical to a threaded one. Rank 0 evaluates nothing itself while
+// there are workers (it would delay the hand-out); with one rank it
+// evaluates the batch in order.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "petune/tuning/evaluator.hpp"
+
+namespace petune::mpi {
+
+// Whether an MPI launcher started this process (mpirun / mpiexec of Open
+// MPI, or srun through PMI/PMIx): only then does petune initialise MPI, so
+// a plain `petune tune` behaves exactly as without MPI.
+bool LaunchedByMpi();
+
+struct SessionOptions {
+  // Equal on every rank for the same run (the command line and the inputs'
+  // bytes): a worker whose differs fails the run at Attach, before any
+  // evaluation, rather than computing another problem.
+  std::string fingerprint;
+  // The SIGINT/SIGTERM flag: rank 0 stops waiting for results and Evaluate
+  // throws petune::Cancelled (the batch is not journalled).
+  const std::atomic<bool>* cancel = nullptr;
+  // s between two looks for a message while waiting. A blocking MPI_Recv
+  // would spin a core, which an oversubscribed node (more ranks than cores)
+  // cannot spare.
+  double poll_interval = 1e-4;
+  // s rank 0 waits, once the run ends, for the results still in flight
+  // before it gives up on the workers (MPI_Abort).
+  double drain_timeout = 30.0;
+};
+
+// What rank 0 measured (for docs/cluster.md's scaling model).
+struct SessionStats {
+  std::int64_t evaluations = 0;     // handed out
+  std::int64_t bytes_sent = 0;      // work messages
+  std::int64_t bytes_received = 0;  // result messages
+  double busy_time = 0.0;           // s of worker evaluation (sum of wall_time)
+  double batch_time = 0.0;          // s spent inside Evaluate
+};
+
+class Session final : public tuning::BatchBackend {
+ public:
+  // MPI_Init_thread (MPI_THREAD_SERIALIZED); petune::Error when MPI is
+  // already initialised or refuses.
+  explicit Session(SessionOptions options);
+  // Rank 0: collects the results in flight and tells every worker to stop.
+  // Every rank: MPI_Finalize.
+  ~Session() override;
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+
+  // Rank 0: waits until every worker has built the same problem (its
+  // fingerprint) and returns true; petune::Error naming the rank when one
+  // failed or differs. Worker: serves evaluations until rank 0 stops it,
+  // returns false.
+  bool Attach(const tuning::TuningProblem& problem) override;
+  std::vector<tuning::EvaluationDetail> Evaluate(const std::vector<tuning::Vector>& xs) override;
+  const SessionStats& stats() const { return stats_; }
+
+ private:
+  void Serve(const tuning::TuningProblem& problem);
+  void Shutdown();
+  SessionOptions options_;
+  int rank_ = 0, size_ = 1;
+  bool attached_ = false, stopped_ = false;
+  const tuning::TuningProblem* problem_ = nullptr;
+  std::vector<int> busy_;  // per rank: 1 while a result is due
+  SessionStats stats_;
+};
+
+}  // namespace petune::mpi

@@ -1,0 +1,261 @@
+#include "petune/mpi/session.hpp"
+
+#include <mpi.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <exception>
+#include <thread>
+#include <utility>
+
+#include "petune/core/errors.hpp"
+#include "petune/mpi/codec.hpp"
+
+namespace petune::mpi {
+
+namespace {
+
+// MPI_Comm_rank and MPI_Finalize are called by their profiling names
+// (PMPI_*, the same functions): Debian's sequential MUMPS, which Ipopt
+// brings into the petune executable, exports stubs of MPI_Init,
+// MPI_Comm_rank, MPI_Finalize and MPI_Wtime that come before Open MPI's in
+// the symbol lookup (every rank was rank 0 and MPI was never finalised).
+
+// Message tags. A run's messages: each worker's hello (its fingerprint, or
+// that it failed before the run), work (index, x) and its result (index,
+// kind, detail or message), and stop.
+constexpr int kTagHello = 1;
+constexpr int kTagWork = 2;
+constexpr int kTagResult = 3;
+constexpr int kTagStop = 4;
+
+// The kinds of a hello and of a result.
+constexpr std::uint64_t kOk = 0;
+constexpr std::uint64_t kFailed = 1;
+constexpr std::uint64_t kCancelled = 2;
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void Send(const Bytes& data, int to, int tag) {
+  // MPI_Send takes a non-const buffer in old MPI headers; it only reads it.
+  MPI_Send(const_cast<std::uint8_t*>(data.data()), static_cast<int>(data.size()), MPI_BYTE, to, tag,
+           MPI_COMM_WORLD);
+}
+
+// Waits for a message from `source` (or MPI_ANY_SOURCE) with `tag` (or
+// MPI_ANY_TAG), looking every `poll` s; false when *cancel became true or
+// `deadline` passed first.
+bool Receive(int source, int tag, double poll, const std::atomic<bool>* cancel,
+             Clock::time_point deadline, Bytes* data, MPI_Status* status) {
+  const auto pause = std::chrono::duration<double>(poll);
+  for (;;) {
+    int flag = 0;
+    MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, status);
+    if (flag) {
+      int count = 0;
+      MPI_Get_count(status, MPI_BYTE, &count);
+      data->assign(static_cast<std::size_t>(count), 0);
+      MPI_Recv(data->data(), count, MPI_BYTE, status->MPI_SOURCE, status->MPI_TAG, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+      return true;
+    }
+    if (cancel != nullptr && cancel->load()) return false;
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(pause);
+  }
+}
+
+constexpr Clock::time_point kNever = Clock::time_point::max();
+
+tuning::EvaluationDetail EvaluateTimed(const tuning::TuningProblem& problem,
+                                       const tuning::Vector& x) {
+  const auto start = Clock::now();
+  tuning::EvaluationDetail d = problem.Evaluate(x);
+  d.wall_time = Since(start);
+  return d;
+}
+
+}  // namespace
+
+bool LaunchedByMpi() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(name) != nullptr) return true;
+  return false;
+}
+
+Session::Session(SessionOptions options) : options_(std::move(options)) {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (initialized) throw Error("MPI: already initialised (one Session per process)");
+  int provided = 0;
+  if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
+    throw Error("MPI: MPI_Init_thread failed");
+  PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  busy_.assign(static_cast<std::size_t>(size_), 0);
+}
+
+Session::~Session() {
+  try {
+    Shutdown();
+  } catch (...) {
+    // A destructor must not throw; MPI's own errors abort the job anyway.
+  }
+  PMPI_Finalize();
+}
+
+void Session::Shutdown() {
+  if (rank_ != 0) {
+    if (!attached_) {
+      // This worker failed before the run started (its own message says
+      // why): rank 0 must not wait for it.
+      Bytes hello;
+      PutU64(kFailed, &hello);
+      PutU64(Fingerprint(options_.fingerprint), &hello);
+      Send(hello, 0, kTagHello);
+    }
+    return;
+  }
+  if (stopped_) return;
+  stopped_ = true;
+  // Results still in flight (a batch interrupted by a signal) are received
+  // and dropped: a worker blocked sending a large one would never see stop.
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(options_.drain_timeout));
+  for (int r = 1; r < size_; ++r) {
+    while (busy_[static_cast<std::size_t>(r)]) {
+      Bytes msg;
+      MPI_Status status;
+      if (!Receive(r, kTagResult, options_.poll_interval, nullptr, deadline, &msg, &status))
+        MPI_Abort(MPI_COMM_WORLD, 1);  // a worker that never answers: end the job
+      busy_[static_cast<std::size_t>(r)] = 0;
+    }
+  }
+  const Bytes none;
+  for (int r = 1; r < size_; ++r) Send(none, r, kTagStop);
+}
+
+bool Session::Attach(const tuning::TuningProblem& problem) {
+  problem_ = &problem;
+  const std::uint64_t fingerprint = Fingerprint(options_.fingerprint);
+  if (rank_ != 0) {
+    Bytes hello;
+    PutU64(kOk, &hello);
+    PutU64(fingerprint, &hello);
+    Send(hello, 0, kTagHello);
+    attached_ = true;
+    Serve(problem);
+    return false;
+  }
+  attached_ = true;
+  std::string error;
+  for (int k = 1; k < size_; ++k) {
+    Bytes msg;
+    MPI_Status status;
+    if (!Receive(MPI_ANY_SOURCE, kTagHello, options_.poll_interval, options_.cancel, kNever, &msg,
+                 &status))
+      throw Cancelled("interrupted while waiting for the MPI workers");
+    std::size_t pos = 0;
+    const std::uint64_t kind = GetU64(msg, &pos);
+    const std::uint64_t theirs = GetU64(msg, &pos);
+    const std::string rank = "MPI rank " + std::to_string(status.MPI_SOURCE);
+    if (!error.empty()) continue;
+    if (kind != kOk)
+      error = rank + " failed before the run started (its own message says why)";
+    else if (theirs != fingerprint)
+      error = rank + " read another command line or other input files than rank 0";
+  }
+  if (!error.empty()) throw Error(error);
+  return true;
+}
+
+void Session::Serve(const tuning::TuningProblem& problem) {
+  for (;;) {
+    Bytes msg;
+    MPI_Status status;
+    Receive(0, MPI_ANY_TAG, options_.poll_interval, nullptr, kNever, &msg, &status);
+    if (status.MPI_TAG == kTagStop) return;
+    if (status.MPI_TAG != kTagWork) continue;
+    std::size_t pos = 0;
+    const std::uint64_t index = GetU64(msg, &pos);
+    const std::uint64_t n = GetU64(msg, &pos);
+    tuning::Vector x(n);
+    for (double& v : x) v = GetDouble(msg, &pos);
+    Bytes reply;
+    PutU64(index, &reply);
+    try {
+      const tuning::EvaluationDetail d = EvaluateTimed(problem, x);
+      PutU64(kOk, &reply);
+      EncodeDetail(d, &reply);
+    } catch (const Cancelled& e) {
+      PutU64(kCancelled, &reply);
+      PutString(e.what(), &reply);
+    } catch (const std::exception& e) {
+      PutU64(kFailed, &reply);
+      PutString(e.what(), &reply);
+    }
+    Send(reply, 0, kTagResult);
+  }
+}
+
+std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning::Vector>& xs) {
+  if (problem_ == nullptr || rank_ != 0) throw Error("MPI: Evaluate before Attach, or on a worker");
+  const auto start = Clock::now();
+  const std::size_t n = xs.size();
+  std::vector<tuning::EvaluationDetail> out(n);
+  if (size_ == 1) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = EvaluateTimed(*problem_, xs[i]);
+    stats_.evaluations += static_cast<std::int64_t>(n);
+    stats_.batch_time += Since(start);
+    return out;
+  }
+  // The error of each failed evaluation (kind, message); the lowest index's
+  // is thrown once the batch is complete, as ThreadPool::ParallelFor does.
+  std::vector<std::pair<std::uint64_t, std::string>> errors(n, {kOk, ""});
+  std::size_t next = 0, done = 0;
+  auto dispatch = [&](int r) {
+    Bytes work;
+    PutU64(next, &work);
+    PutU64(xs[next].size(), &work);
+    for (double v : xs[next]) PutDouble(v, &work);
+    Send(work, r, kTagWork);
+    busy_[static_cast<std::size_t>(r)] = 1;
+    stats_.bytes_sent += static_cast<std::int64_t>(work.size());
+    ++stats_.evaluations;
+    ++next;
+  };
+  for (int r = 1; r < size_ && next < n; ++r) dispatch(r);
+  while (done < n) {
+    Bytes msg;
+    MPI_Status status;
+    if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, options_.cancel, kNever, &msg,
+                 &status))
+      throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
+    busy_[static_cast<std::size_t>(status.MPI_SOURCE)] = 0;
+    stats_.bytes_received += static_cast<std::int64_t>(msg.size());
+    std::size_t pos = 0;
+    const std::uint64_t index = GetU64(msg, &pos);
+    const std::uint64_t kind = GetU64(msg, &pos);
+    if (index >= n) throw Error("MPI: a result for no evaluation of the batch");
+    if (kind == kOk) {
+      out[index] = DecodeDetail(msg, &pos);
+      stats_.busy_time += out[index].wall_time;
+    } else {
+      errors[index] = {kind, GetString(msg, &pos)};
+    }
+    ++done;
+    if (next < n) dispatch(status.MPI_SOURCE);
+  }
+  stats_.batch_time += Since(start);
+  for (const auto& [kind, message] : errors) {
+    if (kind == kCancelled) throw Cancelled(message);
+    if (kind == kFailed) throw Error(message);
+  }
+  return out;
+}
+
+}  // namespace petune::mpi

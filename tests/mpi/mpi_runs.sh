@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# MPI runs of petune tune and pareto (docs/cluster.md) against threaded ones:
+#   matches   mpirun -n 3 tune and pareto on the paper example equal the
+#             threaded runs byte for byte (best.json, history.csv without its
+#             wall_time column; front.csv, hypervolume.csv), and a tune run
+#             stopped by its budget and continued with --resume under MPI
+#             equals an uninterrupted one;
+#   faults    a worker killed (SIGKILL) mid-run: the job ends, the journal
+#             survives and a threaded --resume ends where an uninterrupted
+#             run does; SIGTERM to rank 0: every rank ends, the outputs are
+#             written (exit 1, "continue with --resume") and --resume under
+#             MPI completes the same run.
+# Usage: mpi_runs.sh PETUNE MPIEXEC SOURCE_DIR WORK_DIR matches|faults
+set -euo pipefail
+PETUNE=$1 MPIEXEC=$2 SRC=$3 WORK=$4 CASE=$5
+# CI runs as root (Open MPI refuses root without these); --oversubscribe:
+# 3 ranks on a 2-core machine.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1
+# Shared memory and loopback only: no network interfaces to probe.
+export OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=none
+PROBLEM=$SRC/examples/paper/problem.json
+rm -rf "$WORK/$CASE" && mkdir -p "$WORK/$CASE" && cd "$WORK/$CASE"
+mpi() { timeout -k 5 120 "$MPIEXEC" --oversubscribe -n 3 "$PETUNE" "$@"; }
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# history.csv without wall_time (the one column measured, not computed).
+strip_time() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time") c = i }
+           { out = ""; for (i = 1; i <= NF; i++) if (i != c) out = out (out == "" && i == 1 ? "" : ",") $i; print out }' "$1"
+}
+same_tune() {  # DIR_A DIR_B
+  cmp "$1/best.json" "$2/best.json" || fail "best.json differs: $1 $2"
+  cmp <(strip_time "$1/history.csv") <(strip_time "$2/history.csv") ||
+    fail "history.csv differs: $1 $2"
+}
+same_pareto() {
+  for f in front.csv hypervolume.csv; do cmp "$1/$f" "$2/$f" || fail "$f differs: $1 $2"; done
+}
+# A tune run of random search: batches, so the hand-out is exercised.
+cat > random.json <<'JSON'
+{"parameters": [
+   {"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log", "per_follower": true},
+   {"name": "gamma_psi", "lower": 0.2, "upper": 3, "scale": "log", "per_follower": true},
+   {"name": "T_fraction", "lower": 0.2, "upper": 0.95}],
+ "objective": {"minimize": "messages", "constraints": ["convergence_time <= baseline"]},
+ "method": {"name": "random"}, "budget": 24, "seed": 5}
+JSON
+TUNE=(tune "$PROBLEM" --spec random.json)
+PARETO=(pareto "$PROBLEM" --spec "$SRC/examples/paper/pareto.json" --budget 48 --seed 2)
+
+case $CASE in
+matches)
+  "$PETUNE" "${TUNE[@]}" --out tune_threads --threads 2 >/dev/null
+  mpi "${TUNE[@]}" --out tune_mpi >/dev/null 2>mpi.err || { cat mpi.err; fail "mpirun tune"; }
+  grep -q "MPI: 3 ranks (2 evaluating), 24 evaluations" mpi.err || { cat mpi.err; fail "no MPI summary"; }
+  same_tune tune_threads tune_mpi
+  # sbplx (one evaluation per batch) with the paper's own spec.
+  "$PETUNE" tune "$PROBLEM" --spec "$SRC/examples/paper/tune.json" --budget 12 \
+    --out sbplx_threads --threads 1 >/dev/null
+  mpi tune "$PROBLEM" --spec "$SRC/examples/paper/tune.json" --budget 12 --out sbplx_mpi >/dev/null 2>&1 ||
+    fail "mpirun tune sbplx"
+  same_tune sbplx_threads sbplx_mpi
+  "$PETUNE" "${PARETO[@]}" --out pareto_threads --threads 2 >/dev/null
+  mpi "${PARETO[@]}" --out pareto_mpi >/dev/null 2>&1 || fail "mpirun pareto"
+  same_pareto pareto_threads pareto_mpi
+  # Stopped by its budget, continued under MPI: the uninterrupted run.
+  mpi "${TUNE[@]}" --budget 10 --out tune_resumed >/dev/null 2>&1 || fail "mpirun tune --budget 10"
+  mpi "${TUNE[@]}" --resume --out tune_resumed >/dev/null 2>&1 || fail "mpirun tune --resume"
+  same_tune tune_threads tune_resumed
+  ;;
+faults)
+  # Long enough to be stopped in the middle: 9 simulations an evaluation
+  # (about 3 s for the 200 evaluations on 2 cores).
+  sed 's/"budget": 24/"budget": 200, "scenarios": {"count": 8}/' random.json > long.json
+  LONG=(tune "$PROBLEM" --spec long.json)
+  "$PETUNE" "${LONG[@]}" --out uninterrupted --threads 2 >/dev/null 2>&1
+  rank_pid() {  # the pid of MPI rank $1 of the run writing to --out $2
+    for p in $(pgrep -f -- "--out $2\$"); do
+      if tr '\0' '\n' < /proc/"$p"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$1"; then
+        echo "$p"; return
+      fi
+    done
+  }
+  start_mpi() {  # OUT: the run in the background (pid $MPIRUN) once its journal has rows
+    timeout -k 5 120 "$MPIEXEC" --oversubscribe -n 3 "$PETUNE" "${LONG[@]}" \
+      --out "$1" >"$1.out" 2>"$1.err" &
+    MPIRUN=$!
+    for _ in $(seq 200); do [ -s "$1/run.sqlite" ] && break; sleep 0.05; done
+    sleep 0.5
+    for _ in $(seq 100); do
+      [ -n "$(rank_pid 1 "$1")" ] && [ -n "$(rank_pid 0 "$1")" ] && return
+      sleep 0.05
+    done
+    fail "no mpirun ranks for $1"
+  }
+  # 1. A worker killed: the job ends, bounded; --resume without MPI completes.
+  start_mpi killed
+  kill -KILL "$(rank_pid 1 killed)"
+  set +e; wait "$MPIRUN"; status=$?; set -e
+  [ "$status" -ne 0 ] || fail "a killed worker went unnoticed"
+  [ "$status" -ne 124 ] || fail "mpirun hung after a worker died"
+  "$PETUNE" "${LONG[@]}" --resume --out killed --threads 2 >/dev/null ||
+    fail "resume after a killed worker"
+  same_tune uninterrupted killed
+  # 2. SIGTERM to rank 0: outputs written, every rank ends, resume completes.
+  start_mpi terminated
+  kill -TERM "$(rank_pid 0 terminated)"
+  set +e; wait "$MPIRUN"; status=$?; set -e
+  [ "$status" -eq 1 ] || { cat terminated.err; fail "SIGTERM on rank 0: exit $status, not 1"; }
+  grep -q "continue with --resume" terminated.err || { cat terminated.err; fail "no resume hint"; }
+  [ -s terminated/best.json ] && [ -s terminated/history.csv ] || fail "no outputs after SIGTERM"
+  mpi "${LONG[@]}" --resume --out terminated >/dev/null 2>&1 ||
+    fail "resume after SIGTERM"
+  same_tune uninterrupted terminated
+  ;;
+*) fail "unknown case $CASE" ;;
+esac
+echo "ok: $CASE"
