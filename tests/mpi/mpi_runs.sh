@@ -69,11 +69,13 @@ matches)
   same_tune tune_threads tune_resumed
   ;;
 faults)
-  # Long enough to be stopped in the middle: 9 simulations an evaluation
-  # (about 3 s for the 200 evaluations on 2 cores).
-  sed 's/"budget": 24/"budget": 200, "scenarios": {"count": 8}/' random.json > long.json
+  # 9 simulations an evaluation and a budget of 2000 (half a minute): a run
+  # is always stopped in the middle, however fast the machine. The resumed
+  # runs and the uninterrupted one stop at 80 (--budget: the journal's
+  # identity leaves the budget out), about 1.5 s on 2 cores.
+  sed 's/"budget": 24/"budget": 2000, "scenarios": {"count": 8}/' random.json > long.json
   LONG=(tune "$PROBLEM" --spec long.json)
-  "$PETUNE" "${LONG[@]}" --out uninterrupted --threads 2 >/dev/null 2>&1
+  "$PETUNE" "${LONG[@]}" --budget 80 --out uninterrupted --threads 2 >/dev/null 2>&1
   rank_pid() {  # the pid of MPI rank $1 of the run writing to --out $2
     for p in $(pgrep -f -- "--out $2\$"); do
       if tr '\0' '\n' < /proc/"$p"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$1"; then
@@ -99,7 +101,7 @@ faults)
   set +e; wait "$MPIRUN"; status=$?; set -e
   [ "$status" -ne 0 ] || fail "a killed worker went unnoticed"
   [ "$status" -ne 124 ] || fail "mpirun hung after a worker died"
-  "$PETUNE" "${LONG[@]}" --resume --out killed --threads 2 >/dev/null ||
+  "$PETUNE" "${LONG[@]}" --budget 80 --resume --out killed --threads 2 >/dev/null 2>&1 ||
     fail "resume after a killed worker"
   same_tune uninterrupted killed
   # 2. SIGTERM to rank 0: outputs written, every rank ends, resume completes.
@@ -109,7 +111,7 @@ faults)
   [ "$status" -eq 1 ] || { cat terminated.err; fail "SIGTERM on rank 0: exit $status, not 1"; }
   grep -q "continue with --resume" terminated.err || { cat terminated.err; fail "no resume hint"; }
   [ -s terminated/best.json ] && [ -s terminated/history.csv ] || fail "no outputs after SIGTERM"
-  mpi "${LONG[@]}" --resume --out terminated >/dev/null 2>&1 ||
+  mpi "${LONG[@]}" --budget 80 --resume --out terminated >/dev/null 2>&1 ||
     fail "resume after SIGTERM"
   same_tune uninterrupted terminated
   ;;
