@@ -1,5 +1,6 @@
 #include "mpi_run.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -67,14 +68,20 @@ std::string MpiRun::Summary() const {
   const mpi::SessionStats& s = session_->stats();
   const double n = s.evaluations > 0 ? static_cast<double>(s.evaluations) : 1.0;
   const int workers = session_->size() - 1;
-  char line[320];
+  // Rank 0's own time between batches (the method, the journal, progress)
+  // is serial: the scaling model's s. Idle worker time per evaluation: what the hand-out costs
+  // (messages, latency) plus the batches' tails (workers waiting for the slowest).
+  const double idle = std::max(0.0, s.batch_time * workers - s.busy_time) / n;
+  char line[400];
   std::snprintf(line, sizeof line,
                 "MPI: %d ranks (%d evaluating), %lld evaluations, %.0f bytes out and %.0f back "
-                "per evaluation, %.3f s evaluating per evaluation, %.1f eval/s in batches",
+                "per evaluation, %.4f s evaluating and %.4f s idle per evaluation, %.1f eval/s "
+                "in batches, rank 0 %.5f s per evaluation between them",
                 session_->size(), workers, static_cast<long long>(s.evaluations),
                 static_cast<double>(s.bytes_sent) / n, static_cast<double>(s.bytes_received) / n,
-                s.busy_time / n,
-                s.batch_time > 0 ? static_cast<double>(s.evaluations) / s.batch_time : 0.0);
+                s.busy_time / n, idle,
+                s.batch_time > 0 ? static_cast<double>(s.evaluations) / s.batch_time : 0.0,
+                std::max(0.0, s.run_time - s.batch_time) / n);
   return line;
 }
 

@@ -34,9 +34,10 @@ class MpiRun {
   // Where the evaluations go: null (the thread pool) without MPI or with
   // one rank.
   tuning::BatchBackend* backend() const;
-  // One line for stderr at the end of rank 0's run ("" without MPI): ranks,
-  // evaluations handed out, bytes per evaluation and the mean time rank 0
-  // waited per evaluation beyond the evaluation itself.
+  // One line for stderr at the end of rank 0's run ("" without MPI or with
+  // one rank): ranks, evaluations handed out, bytes per evaluation each way,
+  // evaluation and idle worker time per evaluation, evaluations per second
+  // inside batches (docs/cluster.md's scaling model reads these).
   std::string Summary() const;
 
  private:

@@ -170,6 +170,7 @@ bool Session::Attach(const tuning::TuningProblem& problem) {
       error = rank + " read another command line or other input files than rank 0";
   }
   if (!error.empty()) throw Error(error);
+  attached_at_ = Clock::now();
   return true;
 }
 
@@ -211,6 +212,7 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
     for (std::size_t i = 0; i < n; ++i) out[i] = EvaluateTimed(*problem_, xs[i]);
     stats_.evaluations += static_cast<std::int64_t>(n);
     stats_.batch_time += Since(start);
+    stats_.run_time = Since(attached_at_);
     return out;
   }
   // The error of each failed evaluation (kind, message); the lowest index's
@@ -251,6 +253,7 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
     if (next < n) dispatch(status.MPI_SOURCE);
   }
   stats_.batch_time += Since(start);
+  stats_.run_time = Since(attached_at_);
   for (const auto& [kind, message] : errors) {
     if (kind == kCancelled) throw Cancelled(message);
     if (kind == kFailed) throw Error(message);

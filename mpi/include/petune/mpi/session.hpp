@@ -10,6 +10,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,6 +48,7 @@ struct SessionStats {
   std::int64_t bytes_received = 0;  // result messages
   double busy_time = 0.0;           // s of worker evaluation (sum of wall_time)
   double batch_time = 0.0;          // s spent inside Evaluate
+  double run_time = 0.0;            // s from Attach to the end of the last Evaluate
 };
 
 class Session final : public tuning::BatchBackend {
@@ -79,6 +81,7 @@ class Session final : public tuning::BatchBackend {
   bool attached_ = false, stopped_ = false;
   const tuning::TuningProblem* problem_ = nullptr;
   std::vector<int> busy_;  // per rank: 1 while a result is due
+  std::chrono::steady_clock::time_point attached_at_;
   SessionStats stats_;
 };
 
