@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <exception>
@@ -47,11 +48,13 @@ void Send(const Bytes& data, int to, int tag) {
 }
 
 // Waits for a message from `source` (or MPI_ANY_SOURCE) with `tag` (or
-// MPI_ANY_TAG), looking every `poll` s; false when *cancel became true or
-// `deadline` passed first.
+// MPI_ANY_TAG), looking first after 10 us, then at twice the pause each
+// time up to `poll` s (a fast answer is seen at once, a long wait wakes
+// rarely); false when *cancel became true or `deadline` passed first.
 bool Receive(int source, int tag, double poll, const std::atomic<bool>* cancel,
              Clock::time_point deadline, Bytes* data, MPI_Status* status) {
-  const auto pause = std::chrono::duration<double>(poll);
+  const double most = std::max(poll, 1e-6);
+  double pause = std::min(1e-5, most);
   for (;;) {
     int flag = 0;
     MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, status);
@@ -65,7 +68,8 @@ bool Receive(int source, int tag, double poll, const std::atomic<bool>* cancel,
     }
     if (cancel != nullptr && cancel->load()) return false;
     if (Clock::now() > deadline) return false;
-    std::this_thread::sleep_for(pause);
+    std::this_thread::sleep_for(std::chrono::duration<double>(pause));
+    pause = std::min(2 * pause, most);
   }
 }
 

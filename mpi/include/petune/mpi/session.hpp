@@ -32,10 +32,11 @@ struct SessionOptions {
   // The SIGINT/SIGTERM flag: rank 0 stops waiting for results and Evaluate
   // throws petune::Cancelled (the batch is not journalled).
   const std::atomic<bool>* cancel = nullptr;
-  // s between two looks for a message while waiting. A blocking MPI_Recv
-  // would spin a core, which an oversubscribed node (more ranks than cores)
-  // cannot spare.
-  double poll_interval = 1e-4;
+  // s between two looks for a message at most while waiting (from 10 us,
+  // doubling). A blocking MPI_Recv would spin a core, which an
+  // oversubscribed node (more ranks than cores) cannot spare; 1 ms delays a
+  // result by 0.5 ms on average against evaluations of 20 ms and more.
+  double poll_interval = 1e-3;
   // s rank 0 waits, once the run ends, for the results still in flight
   // before it gives up on the workers (MPI_Abort).
   double drain_timeout = 30.0;
