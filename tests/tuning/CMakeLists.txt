@@ -14,6 +14,10 @@ petune_add_test(test_tuning
 petune_unity(test_tuning)
 target_link_libraries(test_tuning PRIVATE petune::tuning)
 
+# tuning::BatchBackend (the MPI evaluator's seam) without MPI.
+petune_add_test(test_batch_backend test_batch_backend.cpp)
+target_link_libraries(test_batch_backend PRIVATE petune::tuning)
+
 # The deployable C controller, built with cc and compared with the simulator.
 petune_add_test(test_export_c test_export_c.cpp)
 target_link_libraries(test_export_c PRIVATE petune::tuning)
