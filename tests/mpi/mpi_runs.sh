@@ -76,10 +76,12 @@ faults)
   sed 's/"budget": 24/"budget": 2000, "scenarios": {"count": 8}/' random.json > long.json
   LONG=(tune "$PROBLEM" --spec long.json)
   "$PETUNE" "${LONG[@]}" --budget 80 --out uninterrupted --threads 2 >/dev/null 2>&1
-  rank_pid() {  # the pid of MPI rank $1 of the run writing to --out $2
-    for p in $(pgrep -f -- "--out $2\$"); do
-      if tr '\0' '\n' < /proc/"$p"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$1"; then
-        echo "$p"; return
+  rank_pid() {  # the pid of MPI rank $1 of the run writing to --out $2 (no procps needed)
+    local d
+    for d in /proc/[0-9]*; do
+      grep -qzx -- "$2" "$d/cmdline" 2>/dev/null || continue
+      if grep -qzx "OMPI_COMM_WORLD_RANK=$1" "$d/environ" 2>/dev/null; then
+        echo "${d#/proc/}"; return
       fi
     done
   }
