@@ -162,7 +162,8 @@ bool Session::Attach(const tuning::TuningProblem& problem) {
     MPI_Status status;
     if (!Receive(MPI_ANY_SOURCE, kTagHello, options_.poll_interval, options_.cancel, kNever, &msg,
                  &status))
-      throw Cancelled("interrupted while waiting for the MPI workers");
+      // Nothing was evaluated or journalled yet: a plain error, no resume.
+      throw Error("interrupted while waiting for the MPI workers");
     std::size_t pos = 0;
     const std::uint64_t kind = GetU64(msg, &pos);
     const std::uint64_t theirs = GetU64(msg, &pos);

@@ -68,8 +68,8 @@ class Session final : public tuning::BatchBackend {
 
   // Rank 0: waits until every worker has built the same problem (its
   // fingerprint) and returns true; petune::Error naming the rank when one
-  // failed or differs. Worker: serves evaluations until rank 0 stops it,
-  // returns false.
+  // failed or differs, or when interrupted (options.cancel) while waiting.
+  // Worker: serves evaluations until rank 0 stops it, returns false.
   bool Attach(const tuning::TuningProblem& problem) override;
   std::vector<tuning::EvaluationDetail> Evaluate(const std::vector<tuning::Vector>& xs) override;
   const SessionStats& stats() const { return stats_; }
