@@ -85,6 +85,8 @@ std::string MpiRun::Summary() const {
   return line;
 }
 
+std::string MpiRun::Failure() const { return session_ == nullptr ? "" : session_->failure(); }
+
 #else
 
 }  // namespace petune::cli
@@ -97,6 +99,7 @@ MpiRun::MpiRun(const std::string&, const SearchArgs&, const std::vector<std::str
 MpiRun::~MpiRun() = default;
 tuning::BatchBackend* MpiRun::backend() const { return nullptr; }
 std::string MpiRun::Summary() const { return ""; }
+std::string MpiRun::Failure() const { return ""; }
 
 #endif
 

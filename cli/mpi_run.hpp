@@ -39,6 +39,9 @@ class MpiRun {
   // evaluation and idle worker time per evaluation, evaluations per second
   // inside batches (docs/cluster.md's scaling model reads these).
   std::string Summary() const;
+  // Why the run stopped early on MPI's side ("" when it did not): a worker
+  // taken as hung (mpi::SessionOptions::result_timeout).
+  std::string Failure() const;
 
  private:
   std::unique_ptr<mpi::Session> session_;

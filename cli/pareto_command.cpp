@@ -200,6 +200,7 @@ int RunPareto(const ParetoArgs& args) {
   std::cout << "wrote " << (dir / "front.csv").string()
             << ", front.json, hypervolume.csv, report.md, run.sqlite\n";
   if (s.status == tuning::ParetoStatus::kStopped) {
+    if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";
     std::cerr << "petune: interrupted after " << s.evaluations
               << " evaluations; continue with --resume\n";
     return kExitFailed;

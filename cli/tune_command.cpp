@@ -113,6 +113,7 @@ int RunTune(const TuneArgs& args) {
               << ", history.csv, summary.json, report.md, run.sqlite\n";
   }
   if (s.status == tuning::TuneStatus::kStopped) {
+    if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";
     std::cerr << "petune: interrupted after " << s.optimize.evaluations
               << " evaluations; continue with --resume\n";
     return kExitFailed;

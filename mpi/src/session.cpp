@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <thread>
@@ -101,6 +102,7 @@ Session::Session(SessionOptions options) : options_(std::move(options)) {
   PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
   busy_.assign(static_cast<std::size_t>(size_), 0);
+  sent_at_.assign(static_cast<std::size_t>(size_), Clock::time_point{});
 }
 
 Session::~Session() {
@@ -126,6 +128,9 @@ void Session::Shutdown() {
   }
   if (stopped_) return;
   stopped_ = true;
+  // A hung worker never answers nor sees a stop, and MPI_Finalize would
+  // wait for it: end the job (the outputs are written by now).
+  if (!failure_.empty()) MPI_Abort(MPI_COMM_WORLD, 1);
   // Results still in flight (a batch interrupted by a signal) are received
   // and dropped: a worker blocked sending a large one would never see stop.
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -208,6 +213,14 @@ void Session::Serve(const tuning::TuningProblem& problem) {
   }
 }
 
+double Session::ResultTimeout() const {
+  if (options_.result_timeout > 0) return options_.result_timeout;
+  // Only a simulation problem has a spec with a time limit.
+  const auto* simulation = dynamic_cast<const tuning::SimulationProblem*>(problem_);
+  const double limit = simulation == nullptr ? 0.0 : simulation->spec().evaluation_time_limit;
+  return limit > 0 ? 2 * limit + 5 : 0.0;
+}
+
 std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning::Vector>& xs) {
   if (problem_ == nullptr || rank_ != 0) throw Error("MPI: Evaluate before Attach, or on a worker");
   const auto start = Clock::now();
@@ -231,17 +244,40 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
     for (double v : xs[next]) PutDouble(v, &work);
     Send(work, r, kTagWork);
     busy_[static_cast<std::size_t>(r)] = 1;
+    sent_at_[static_cast<std::size_t>(r)] = Clock::now();
     stats_.bytes_sent += static_cast<std::int64_t>(work.size());
     ++stats_.evaluations;
     ++next;
   };
   for (int r = 1; r < size_ && next < n; ++r) dispatch(r);
+  const double timeout = ResultTimeout();
+  const auto timeout_duration =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
   while (done < n) {
+    // Until the oldest work in flight is overdue.
+    Clock::time_point deadline = kNever;
+    int oldest = 0;
+    if (timeout > 0)
+      for (int r = 1; r < size_; ++r)
+        if (busy_[static_cast<std::size_t>(r)] &&
+            sent_at_[static_cast<std::size_t>(r)] + timeout_duration < deadline) {
+          deadline = sent_at_[static_cast<std::size_t>(r)] + timeout_duration;
+          oldest = r;
+        }
     Bytes msg;
     MPI_Status status;
-    if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, options_.cancel, kNever, &msg,
-                 &status))
+    if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, options_.cancel, deadline,
+                 &msg, &status)) {
+      if (options_.cancel == nullptr || !options_.cancel->load()) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "MPI rank %d has not answered an evaluation for %.3g s (hung? the limit is "
+                      "2 x the spec's evaluation_time_limit + 5 s); the run stops",
+                      oldest, timeout);
+        failure_ = text;
+      }
       throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
+    }
     busy_[static_cast<std::size_t>(status.MPI_SOURCE)] = 0;
     stats_.bytes_received += static_cast<std::int64_t>(msg.size());
     std::size_t pos = 0;

@@ -9,7 +9,10 @@
 #             survives and a threaded --resume ends where an uninterrupted
 #             run does; SIGTERM to rank 0: every rank ends, the outputs are
 #             written (exit 1, "continue with --resume") and --resume under
-#             MPI completes the same run.
+#             MPI completes the same run; a worker stopped (SIGSTOP) is
+#             taken as hung after 2 x evaluation_time_limit + 5 s: rank 0
+#             writes the outputs, names the rank, the job ends, --resume
+#             completes.
 # Usage: mpi_runs.sh PETUNE MPIEXEC SOURCE_DIR WORK_DIR matches|faults
 set -euo pipefail
 PETUNE=$1 MPIEXEC=$2 SRC=$3 WORK=$4 CASE=$5
@@ -116,6 +119,21 @@ faults)
   mpi "${LONG[@]}" --budget 80 --resume --out terminated >/dev/null 2>&1 ||
     fail "resume after SIGTERM"
   same_tune uninterrupted terminated
+  # 3. A worker stopped (SIGSTOP, as a hung one): with evaluation_time_limit
+  # 1 s, rank 0 gives up on it after 2 x 1 + 5 s, writes the outputs, says
+  # which rank, and the job ends; --resume completes the same run.
+  sed 's/"seed": 5}/"seed": 5, "evaluation_time_limit": 1}/' long.json > hung.json
+  LONG=(tune "$PROBLEM" --spec hung.json)
+  start_mpi hung
+  kill -STOP "$(rank_pid 2 hung)"
+  set +e; wait "$MPIRUN"; status=$?; set -e
+  [ "$status" -ne 0 ] || fail "a hung worker went unnoticed"
+  [ "$status" -ne 124 ] || { cat hung.err; fail "mpirun hung with a stopped worker"; }
+  grep -q "MPI rank 2 has not answered an evaluation for 7 s" hung.err || { cat hung.err; fail "no hung-worker message"; }
+  grep -q "continue with --resume" hung.err || { cat hung.err; fail "no resume hint"; }
+  [ -s hung/best.json ] && [ -s hung/history.csv ] || fail "no outputs after a hung worker"
+  mpi "${LONG[@]}" --budget 80 --resume --out hung >/dev/null 2>&1 || fail "resume after a hung worker"
+  same_tune uninterrupted hung
   ;;
 *) fail "unknown case $CASE" ;;
 esac

@@ -40,6 +40,15 @@ struct SessionOptions {
   // s rank 0 waits, once the run ends, for the results still in flight
   // before it gives up on the workers (MPI_Abort).
   double drain_timeout = 30.0;
+  // s a worker may take to answer one evaluation before rank 0 takes it as
+  // hung (stopped, deadlocked, swapping): Evaluate then throws
+  // petune::Cancelled with failure() saying which rank, so the run ends as
+  // an interrupted one (outputs written, the journal holds every batch
+  // before this one, --resume continues) and the job is aborted at
+  // shutdown. <= 0: from the spec's evaluation_time_limit, 2 x it + 5 s
+  // (that limit bounds a simulation, not the decoding and certification
+  // around it); no limit when the spec sets none.
+  double result_timeout = 0.0;
 };
 
 // What rank 0 measured (for docs/cluster.md's scaling model).
@@ -73,15 +82,20 @@ class Session final : public tuning::BatchBackend {
   bool Attach(const tuning::TuningProblem& problem) override;
   std::vector<tuning::EvaluationDetail> Evaluate(const std::vector<tuning::Vector>& xs) override;
   const SessionStats& stats() const { return stats_; }
+  // Why rank 0 stopped waiting for a worker ("" unless one was taken as hung).
+  const std::string& failure() const { return failure_; }
 
  private:
   void Serve(const tuning::TuningProblem& problem);
   void Shutdown();
+  double ResultTimeout() const;
   SessionOptions options_;
   int rank_ = 0, size_ = 1;
   bool attached_ = false, stopped_ = false;
   const tuning::TuningProblem* problem_ = nullptr;
   std::vector<int> busy_;  // per rank: 1 while a result is due
+  std::vector<std::chrono::steady_clock::time_point> sent_at_;  // per rank: its work's dispatch
+  std::string failure_;
   std::chrono::steady_clock::time_point attached_at_;
   SessionStats stats_;
 };
