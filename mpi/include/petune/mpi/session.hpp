@@ -93,7 +93,7 @@ class Session final : public tuning::BatchBackend {
   int rank_ = 0, size_ = 1;
   bool attached_ = false, stopped_ = false;
   const tuning::TuningProblem* problem_ = nullptr;
-  std::vector<int> busy_;  // per rank: 1 while a result is due
+  std::vector<int> busy_;                                       // per rank: 1 while a result is due
   std::vector<std::chrono::steady_clock::time_point> sent_at_;  // per rank: its work's dispatch
   std::string failure_;
   std::chrono::steady_clock::time_point attached_at_;
