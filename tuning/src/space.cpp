@@ -38,11 +38,6 @@ std::size_t Width(const FreeParameter& p, const FollowerModel& f) {
   return 1;
 }
 
-// 𝒯_max,i of follower f under design fd (theory::SensorPeriodBound).
-double SensorBound(const FollowerModel& f, const FollowerDesign& fd, bool petm_c) {
-  return theory::SensorPeriodBound(f, fd.K, fd.L, petm_c);
-}
-
 bool IsPeriodFraction(ParameterRole r) {
   return r == ParameterRole::kTFraction || r == ParameterRole::kTsFraction ||
          r == ParameterRole::kTsCommonFraction;
@@ -201,6 +196,11 @@ ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> p
   }
 }
 
+const theory::TMaxDetails& ParameterSpace::GraphTMax() const {
+  if (graph_t_max_ == nullptr) throw NumericalError(graph_t_max_error_);
+  return *graph_t_max_;
+}
+
 std::vector<double> ParameterSpace::External(const std::vector<double>& x) const {
   std::vector<double> e(x.size());
   for (std::size_t k = 0; k < x.size(); ++k) {
@@ -252,15 +252,14 @@ std::vector<double> ParameterSpace::Extract(const Design& d, bool use_spec_initi
           try {
             // The structured T_max (graph_t_max_): the dense H's SVDs took
             // seconds at N = 256, twice per run.
-            if (graph_t_max_ == nullptr) throw NumericalError(graph_t_max_error_);
-            v[0] = d.T / graph_t_max_->TMaxAt(std::max(d.mu1, d.mu2));
+            v[0] = d.T / GraphTMax().TMaxAt(std::max(d.mu1, d.mu2));
           } catch (const std::exception&) {
             v[0] = 0.5 * (p.lower + p.upper);
           }
           break;
         case ParameterRole::kTsFraction:
           try {
-            v[0] = fd.Ts / SensorBound(f, fd, d.petm_c);
+            v[0] = fd.Ts / theory::SensorPeriodBound(f, fd.K, fd.L, d.petm_c);
           } catch (const std::exception&) {
             v[0] = 0.5 * (p.lower + p.upper);
           }
@@ -271,8 +270,10 @@ std::vector<double> ParameterSpace::Extract(const Design& d, bool use_spec_initi
           try {
             double theta = 0.0;
             for (std::size_t i = 0; i < base_.system.followers.size(); ++i)
-              theta = std::max(theta, d.followers[i].Ts / SensorBound(base_.system.followers[i],
-                                                                      d.followers[i], d.petm_c));
+              theta = std::max(
+                  theta, d.followers[i].Ts / theory::SensorPeriodBound(base_.system.followers[i],
+                                                                       d.followers[i].K,
+                                                                       d.followers[i].L, d.petm_c));
             v[0] = theta;
           } catch (const std::exception&) {
             v[0] = 0.5 * (p.lower + p.upper);
@@ -343,14 +344,14 @@ Problem ParameterSpace::Decode(const std::vector<double>& x) const {
         continue;
       }
       if (r == ParameterRole::kTFraction) {
-        if (graph_t_max_ == nullptr) throw NumericalError(graph_t_max_error_);
-        d.T = theory::CertifiedT(v[0], *graph_t_max_, std::max(d.mu1, d.mu2));
+        d.T = theory::CertifiedT(v[0], GraphTMax(), std::max(d.mu1, d.mu2));
         continue;
       }
       if (r == ParameterRole::kTsCommonFraction) {
         double bound = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < p.system.followers.size(); ++i)
-          bound = std::min(bound, SensorBound(p.system.followers[i], d.followers[i], d.petm_c));
+          bound = std::min(bound, theory::SensorPeriodBound(p.system.followers[i], d.followers[i].K,
+                                                            d.followers[i].L, d.petm_c));
         const double Ts = theory::PeriodFromFraction(v[0], bound);
         for (FollowerDesign& fd : d.followers) fd.Ts = Ts;
         continue;

@@ -70,6 +70,8 @@ class ParameterSpace {
   // (thrown as a NumericalError by Decode, as ComputeTMax would).
   std::shared_ptr<const theory::TMaxDetails> graph_t_max_;
   std::string graph_t_max_error_;
+  // *graph_t_max_, or the NumericalError of its computation.
+  const theory::TMaxDetails& GraphTMax() const;
 };
 
 // The problem a search starts from when its file leaves gains out (parsed
