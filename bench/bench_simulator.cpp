@@ -9,8 +9,9 @@ namespace {
 
 // Times repeated runs of one simulator with one reused context.
 void RunSimulations(benchmark::State& state, const petune::Problem& problem,
-                    const petune::RunOptions& options, bool dynamic_kernels = false) {
-  const petune::Simulator simulator(problem, dynamic_kernels);
+                    const petune::RunOptions& options,
+                    petune::KernelPath kernels = petune::KernelPath::kFastest) {
+  const petune::Simulator simulator(problem, kernels);
   auto context = simulator.CreateContext();
   for (auto _ : state) {
     petune::SimulationResult r = simulator.Simulate(*context, options);
@@ -44,7 +45,7 @@ BENCHMARK(BM_SimulatePaperExampleRecorded)->Unit(benchmark::kMillisecond);
 
 // The Eigen::Dynamic fallback kernels (followers of sizes without a fast path).
 void BM_SimulatePaperExampleDynamicKernels(benchmark::State& state) {
-  RunSimulations(state, petune::PaperExampleProblem(), kSummary, true);
+  RunSimulations(state, petune::PaperExampleProblem(), kSummary, petune::KernelPath::kDynamic);
 }
 BENCHMARK(BM_SimulatePaperExampleDynamicKernels)->Unit(benchmark::kMillisecond);
 

@@ -21,6 +21,24 @@ if(PETUNE_FIXED_KERNELS)
   )
   set_source_files_properties(src/follower_kernel_nv1.cpp src/follower_kernel_nv2.cpp
                               src/follower_kernel_nv3.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  # Lane kernels (core/src/lane_kernel.hpp): generic code, and AVX2 code chosen
+  # at run time on x86-64. -ffp-contract=off keeps a * b + c two roundings on
+  # every target, so both compute the same numbers.
+  target_sources(petune_core PRIVATE src/lane_kernel_generic.cpp)
+  set(_petune_lane_files src/lane_kernel_generic.cpp)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-mavx2 PETUNE_COMPILER_HAS_AVX2)
+  if(PETUNE_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    target_sources(petune_core PRIVATE src/lane_kernel_avx2.cpp)
+    list(APPEND _petune_lane_files src/lane_kernel_avx2.cpp)
+    set_source_files_properties(src/lane_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+    set_source_files_properties(src/lane_kernel_generic.cpp PROPERTIES COMPILE_DEFINITIONS
+                                PETUNE_LANE_AVX2=1)
+  endif()
+  set_source_files_properties(${_petune_lane_files} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  foreach(_file ${_petune_lane_files})
+    set_property(SOURCE ${_file} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
+  endforeach()
 endif()
 # Eigen's decompositions, declared extern in petune/core/eigen_solvers.hpp:
 # two long files of their own (builds in parallel with the unity batch).

@@ -138,7 +138,8 @@ void SendOnLinks(const Simulator::Impl& s, SimulationContext::Buffers& c, int i,
     }
     const int k = Push(q, t, Delay(s, Channel::kA, e, q));
     q.value[k] = Map<const VectorXd>(c.held[i].S_b.data(), nv * nv);
-    c.y.segment(s.links[e].off_slots + k * nv, nv) = c.y.segment(f.layout.off_vh, nv);
+    c.y.segment(s.links[e].off_slots + k * nv, nv) =
+        States(c.y, f.layout.off_vh, nv, f.layout.stride);
   }
 }
 
@@ -184,6 +185,35 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
     }
     h.dS *= s.problem.design.mu1;
   }
+  c.lane_slopes_stale = true;
+}
+
+void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
+  // Ŝ_i(t̄_i) and Ŝ_i' change with PETM-A events only, u_i's held and sent
+  // values with PETM-C only; the observer's correction at every sensor instant.
+  const bool slopes = c.lane_slopes_stale;
+  const bool inputs = s.problem.design.petm_c;
+  c.lane_slopes_stale = false;
+  for (size_t k = 0; k < s.groups.size(); ++k) {
+    const LaneGroup& g = s.groups[k];
+    const LaneHeldLayout o = HeldLayoutOf(g.dims);
+    double* const held = c.lane_held[k].data();
+    for (int l = 0; l < kLanes; ++l) {
+      const FollowerHeld& h = c.held[g.members[l]];
+      const auto put = [&](int at, const auto& values) {
+        for (Index j = 0; j < values.size(); ++j) held[kLanes * (at + j) + l] = values.data()[j];
+      };
+      if (slopes) {
+        put(o.S_b, h.S_b);
+        put(o.dS, h.dS);
+      }
+      put(o.corr, h.corr);
+      if (inputs) {
+        put(o.u_held, h.u_held);
+        put(o.u_sent, h.u_sent);
+      }
+    }
+  }
 }
 
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
@@ -192,23 +222,36 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   const double* y = c.y.data();
   const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
   const int N = static_cast<int>(s.followers.size());
+  // Every agent's distances first (four at a time in lane groups: their
+  // copies of Ŝ_i(t̄_i) are current, broadcasts come after).
+  for (size_t k = 0; k < s.groups.size(); ++k) {
+    double dS[kLanes], dv[kLanes];
+    s.groups[k].kernel->petm_a_distances(c.lane_args[k], y, dS, dv);
+    for (int l = 0; l < kLanes; ++l) {
+      c.distance_S[s.groups[k].members[l]] = dS[l];
+      c.distance_v[s.groups[k].members[l]] = dv[l];
+    }
+  }
+  for (int i : s.solo) {
+    s.followers[i].kernel->PetmADistances(y, c.held[i], c.distance_S[i], c.distance_v[i]);
+  }
   bool any = false;
   for (int i = 0; i < N; ++i) {
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
     const double thr_S = Threshold(f.design.iota_S, Decay(s, c, f.decay_S, t), 0.0);
     const double thr_v = Threshold(f.design.iota_v, Decay(s, c, f.decay_v, t), 0.0);
-    double dS = 0, dv = 0;
-    f.kernel->PetmADistances(y, h, dS, dv);
+    const double dS = c.distance_S[i], dv = c.distance_v[i];
     const bool fire_S = dS > thr_S;
     const bool fire_v = dv > thr_v;
     const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
     c.fire_a[i] = fire;
     if (!fire) continue;
     any = true;
-    Map<const MatrixXd> Sh(y + f.layout.off_Sh, nv, nv);
-    const auto vh = c.y.segment(f.layout.off_vh, nv);
-    const auto vb = c.y.segment(f.layout.off_vb, nv);
+    const internal::FollowerLayout& lay = f.layout;
+    const auto Sh = StateBlock(c.y, lay.off_Sh, nv, nv, lay.stride);
+    const auto vh = States(c.y, lay.off_vh, nv, lay.stride);
+    const auto vb = States(c.y, lay.off_vb, nv, lay.stride);
     const double noise_S = kRoundOffUlps * kEps * (Sh.norm() + h.S_b.norm());
     const double noise_v = kRoundOffUlps * kEps * (Norm(vh) + Norm(vb));
     // The test that fired with a threshold under round-off.
@@ -223,8 +266,9 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
     if (!c.fire_a[i]) continue;
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
-    h.S_b = Map<const MatrixXd>(y + f.layout.off_Sh, nv, nv);
-    c.y.segment(f.layout.off_vb, nv) = c.y.segment(f.layout.off_vh, nv);
+    const internal::FollowerLayout& lay = f.layout;
+    h.S_b = StateBlock(c.y, lay.off_Sh, nv, nv, lay.stride);
+    States(c.y, lay.off_vb, nv, lay.stride) = States(c.y, lay.off_vh, nv, lay.stride);
     RecordEvent(r, Channel::kA, i, t, options, h);
     r.messages += f.out_degree;  // lost or not (Table 1's count)
     if (s.links_a) SendOnLinks(s, c, i, t, options, r);

@@ -16,6 +16,7 @@
 
 #include "petune/core/channels.hpp"
 #include "petune/core/model.hpp"
+#include "rk4_stage.hpp"
 
 namespace petune::internal {
 
@@ -44,9 +45,14 @@ struct FollowerHeld {
   bool warned[kChannelCount] = {};
 };
 
-// Layout of follower i's states in the stacked state vector.
+// Layout of follower i's states in the stacked state vector: entry j of x_i
+// is at off_x + j stride, and so on (Ẑ_i and Ŝ_i column-major). stride is 1
+// for a follower of its own, kLanes in a lane group (lane_kernel.hpp),
+// whose states are interleaved; `end` is one past the last entry when the
+// stride is 1.
 struct FollowerLayout {
   Eigen::Index off_x = 0, off_xh = 0, off_vh = 0, off_vb = 0, off_Z = 0, off_Sh = 0, end = 0;
+  Eigen::Index stride = 1;
 };
 
 struct KernelSettings {
@@ -55,26 +61,13 @@ struct KernelSettings {
   bool observer_omega = false;  // x̂_i driven by ω_i instead of the applied u_i
 };
 
-// One stage s of the classical RK4 step y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4).
-// Each follower applies its part as soon as its k_s is known, with the
-// operations of that formula in its order (so the result is the same, bit for
-// bit, as forming k1..k4 first and combining them):
-//   kFirst:  acc = k1,          out = y + a k1
-//   kMiddle: acc = acc + 2 k_s, out = y + a k_s      (s = 2, 3)
-//   kLast:   y = y + h6 (acc + k4)
-enum class StageKind { kFirst, kMiddle, kLast };
-struct StageStep {
-  StageKind kind;
-  double a;   // h/2 or h: where the next stage evaluates
-  double h6;  // h/6 (kLast)
-};
-
 class FollowerKernel {
  public:
   virtual ~FollowerKernel() = default;
   // Entries of FollowerHeld::scratch this kernel needs.
   virtual Eigen::Index ScratchSize() const = 0;
   // Derivatives k_s of this follower's states at the stage point `in`
+  // (a follower of its own: layout stride 1; lane groups have their own)
   // (eq:5-1-1, eq:6-1, eq:7-2-1, eq:5, eq:2-1, eq:11), then the stage update
   // of its segment of `out`, `y`, `acc` (see StageStep). All four are whole
   // stacked vectors; the leader state is in[0..nv). `out` is unused by kLast,
@@ -104,7 +97,8 @@ struct KernelInputs {
   const FollowerDesign* design;
   Eigen::Index nv;
   FollowerLayout layout;
-  std::vector<Eigen::Index> neighbour_vb_offsets;  // v̄_j of the in-neighbours
+  // v̄_j of the in-neighbours: component r at offset + r stride.
+  std::vector<Eigen::Index> neighbour_vb_offsets, neighbour_vb_strides;
   double a_i0;    // hears the leader
   double degree;  // Σ_j a_ij + a_i0
   KernelSettings settings;

@@ -35,6 +35,10 @@ template <int R, int C>
 using CMap = Map<const Mat<R, C>>;
 template <int R, int C>
 using MMap = Map<Mat<R, C>>;
+// States of a follower whose layout may have a stride (FollowerLayout).
+using AnyStride = Eigen::Stride<Dynamic, Dynamic>;
+template <int R, int C>
+using SMap = Map<const Mat<R, C>, Eigen::Unaligned, AnyStride>;
 
 // Temporaries of a kernel call: fixed-size ones are locals (on the stack, in
 // registers), Eigen::Dynamic ones are carved out of FollowerHeld::scratch
@@ -80,6 +84,7 @@ class Kernel final : public FollowerKernel {
         nv_(in.nv),
         lay_(in.layout),
         neighbours_(in.neighbour_vb_offsets),
+        neighbour_strides_(in.neighbour_vb_strides),
         a_i0_(in.a_i0),
         degree_(in.degree),
         s_(in.settings),
@@ -110,7 +115,10 @@ class Kernel final : public FollowerKernel {
     has_Dm_ = !f.Dm.isZero(0.0);
     has_Fm_ = !f.Fm.isZero(0.0);
     has_F_ = !f.F.isZero(0.0);
-    if (!(SegmentOffsets() == LayoutOffsets())) {
+    if (neighbour_strides_.size() != neighbours_.size()) {
+      throw std::logic_error("follower kernel: one stride per neighbour offset");
+    }
+    if (lay_.stride == 1 && !(SegmentOffsets() == LayoutOffsets())) {
       throw std::logic_error("follower kernel: state layout differs from FollowerLayout");
     }
   }
@@ -145,18 +153,18 @@ class Kernel final : public FollowerKernel {
 
   [[gnu::flatten]] void PetmADistances(const double* y, const FollowerHeld& h, double& dS,
                                        double& dv) const override {
-    CMap<kNV, kNV> Sh(y + lay_.off_Sh, nv_, nv_);
-    CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
+    const auto Sh = At<kNV, kNV>(y, lay_.off_Sh, nv_, nv_);
+    const auto vh = At<kNV, 1>(y, lay_.off_vh, nv_, 1);
+    const auto vb = At<kNV, 1>(y, lay_.off_vb, nv_, 1);
     dS = (Sh - CMap<kNV, kNV>(h.S_b.data(), nv_, nv_)).norm();  // Frobenius
     dv = (vh - vb).norm();
   }
 
   [[gnu::flatten]] void Omega(const double* y, FollowerHeld& h) const override {
     Scratch scratch(h.scratch);
-    CMap<kN, 1> xh(y + lay_.off_xh, n_);
-    CMap<kNV, 1> vh(y + lay_.off_vh, nv_);
-    CMap<kZ, kNV> Z(y + lay_.off_Z, n_ + m_, nv_);
+    const auto xh = At<kN, 1>(y, lay_.off_xh, n_, 1);
+    const auto vh = At<kNV, 1>(y, lay_.off_vh, nv_, 1);
+    const auto Z = At<kZ, kNV>(y, lay_.off_Z, n_ + m_, nv_);
     MMap<kM, 1> omega(h.omega.data(), m_);
     ComputeOmega(xh, vh, Z, omega, scratch);
   }
@@ -164,7 +172,7 @@ class Kernel final : public FollowerKernel {
   [[gnu::flatten]] void Outputs(const double* y, const Eigen::VectorXd& u_in,
                                 FollowerHeld& h) const override {
     CMap<kNV, 1> v(y, nv_);
-    CMap<kN, 1> x(y + lay_.off_x, n_);
+    const auto x = At<kN, 1>(y, lay_.off_x, n_, 1);
     CMap<kM, 1> u(u_in.data(), m_);
     MMap<kNE, 1> e(h.e.data(), ne_);
     e.noalias() = C_.lazyProduct(x);
@@ -185,7 +193,7 @@ class Kernel final : public FollowerKernel {
 
   void Psi(const double* y, FollowerHeld& h) const override {
     Scratch scratch(h.scratch);
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
+    const auto vb = At<kNV, 1>(y, lay_.off_vb, nv_, 1);
     MMap<kNY, 1> psi(h.psi.data(), ny_);
     psi = -CMap<kNY, 1>(h.ym.data(), ny_);
     if (sigma_ != 0.0 && has_Fm_) psi.noalias() += sigma_ * Fm_.lazyProduct(vb);
@@ -200,8 +208,8 @@ class Kernel final : public FollowerKernel {
   void Correction(const double* y, const Eigen::VectorXd& u_obs_in,
                   FollowerHeld& h) const override {
     Scratch scratch(h.scratch);
-    CMap<kN, 1> xh(y + lay_.off_xh, n_);
-    CMap<kNV, 1> vb(y + lay_.off_vb, nv_);
+    const auto xh = At<kN, 1>(y, lay_.off_xh, n_, 1);
+    const auto vb = At<kNV, 1>(y, lay_.off_vb, nv_, 1);
     CMap<kM, 1> u_obs(u_obs_in.data(), m_);
     auto innovation = scratch.Take<kNY, 1>(ny_, 1);
     innovation.noalias() = Cm_.lazyProduct(xh);
@@ -247,7 +255,14 @@ class Kernel final : public FollowerKernel {
     auto coupling = scratch.Take<kNV, 1>(nv_, 1);
     coupling = (-degree_) * vb;
     if (a_i0_ != 0.0) coupling += a_i0_ * v;
-    for (Index off : neighbours_) coupling += CMap<kNV, 1>(in + off, nv_);
+    for (std::size_t j = 0; j < neighbours_.size(); ++j) {
+      if (neighbour_strides_[j] == 1) {
+        coupling += CMap<kNV, 1>(in + neighbours_[j], nv_);
+      } else {  // a follower of a lane group
+        coupling += Map<const Mat<kNV, 1>, Eigen::Unaligned, Eigen::InnerStride<>>(
+            in + neighbours_[j], nv_, Eigen::InnerStride<>(neighbour_strides_[j]));
+      }
+    }
     auto dvh = Derivative<kNV, 1>(k + o.vh, nv_, 1);
     dvh.noalias() = S_b.lazyProduct(vh);
     dvh += s_.mu2 * coupling;
@@ -342,10 +357,17 @@ class Kernel final : public FollowerKernel {
     }
   }
 
+  // States of this follower at y: block (rows × cols, column-major) at
+  // `off` of its layout, with its stride.
+  template <int R, int C>
+  SMap<R, C> At(const double* y, Index off, Index rows, Index cols) const {
+    return SMap<R, C>(y + off, rows, cols, AnyStride(rows * lay_.stride, lay_.stride));
+  }
+
   // ω = K x̂ + (Û − K X̂) v̂ (eq:12-2)
-  template <typename Out>
-  void ComputeOmega(const CMap<kN, 1>& xh, const CMap<kNV, 1>& vh, const CMap<kZ, kNV>& Z,
-                    Out& omega, Scratch& scratch) const {
+  template <typename XHat, typename VHat, typename ZHat, typename Out>
+  void ComputeOmega(const XHat& xh, const VHat& vh, const ZHat& Z, Out& omega,
+                    Scratch& scratch) const {
     auto G = scratch.Take<kM, kNV>(m_, nv_);
     G = Z.template bottomRows<kM>(m_);
     G.noalias() -= K_.lazyProduct(Z.template topRows<kN>(n_));
@@ -376,7 +398,7 @@ class Kernel final : public FollowerKernel {
 
   Index n_, m_, ne_, ny_, nv_;
   FollowerLayout lay_;
-  std::vector<Index> neighbours_;
+  std::vector<Index> neighbours_, neighbour_strides_;
   double a_i0_, degree_;
   KernelSettings s_;
   double sigma_, rho_;

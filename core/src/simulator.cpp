@@ -136,6 +136,15 @@ void LinearStageAt(const double* M, Index nv, Index off, const double* in, doubl
   }
 }
 
+// Whether every entry of y is finite and at most `limit` in size, in one
+// pass (a NaN fails the comparison).
+bool WithinLimit(const VectorXd& y, double limit) {
+  const double* p = y.data();
+  bool within = true;
+  for (Index i = 0; i < y.size(); ++i) within &= std::abs(p[i]) <= limit;
+  return within;
+}
+
 }  // namespace
 
 template <StageKind kKind>
@@ -144,9 +153,11 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
   double* y = c.y.data();
   double* acc = c.acc.data();
   LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
-  for (size_t i = 0; i < followers.size(); ++i) {
-    followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
+  for (size_t k = 0; k < groups.size(); ++k) {
+    groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step.a,
+                                                     step.h6);
   }
+  for (int i : solo) followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
   if (!links_a) return;
   // The receivers' copies and the messages in flight (their slots are
   // active for the whole interval or not at all).
@@ -208,8 +219,131 @@ std::string SimulationResult::BriefReport() const {
   return os.str();
 }
 
-Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
-    : impl_(std::make_unique<Impl>()) {
+namespace {
+
+// Lane groups of four followers of equal dimensions, in index order (the
+// rest keep their own kernel), or none for the per-follower paths.
+void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
+  const int N = static_cast<int>(s.followers.size());
+  std::vector<std::vector<int>> pending;  // followers waiting for a group, by dimensions
+  std::vector<internal::LaneDims> pending_dims;
+  std::vector<char> grouped(static_cast<std::size_t>(N), 0);
+  const bool lanes = kernels == KernelPath::kFastest || kernels == KernelPath::kGenericLanes;
+  for (int i = 0; i < N && lanes; ++i) {
+    const FollowerData& f = s.followers[i];
+    const internal::LaneDims d{static_cast<int>(f.n), static_cast<int>(f.m), static_cast<int>(f.ne),
+                               static_cast<int>(f.ny), static_cast<int>(s.nv)};
+    const internal::LaneKernel* kernel = kernels == KernelPath::kGenericLanes
+                                             ? internal::FindLaneKernelGeneric(d)
+                                             : internal::FindLaneKernel(d);
+    if (kernel == nullptr) continue;
+    std::size_t k = 0;
+    while (k < pending.size() && !(pending_dims[k].n == d.n && pending_dims[k].m == d.m &&
+                                   pending_dims[k].ne == d.ne && pending_dims[k].ny == d.ny)) {
+      ++k;
+    }
+    if (k == pending.size()) {
+      pending.emplace_back();
+      pending_dims.push_back(d);
+    }
+    pending[k].push_back(i);
+    if (static_cast<int>(pending[k].size()) < internal::kLanes) continue;
+    internal::LaneGroup g;
+    g.dims = d;
+    g.kernel = kernel;
+    for (int l = 0; l < internal::kLanes; ++l) {
+      g.members[l] = pending[k][l];
+      grouped[pending[k][l]] = 1;
+    }
+    pending[k].clear();
+    s.groups.push_back(std::move(g));
+  }
+  for (int i = 0; i < N; ++i) {
+    if (!grouped[i]) s.solo.push_back(i);
+  }
+}
+
+// Follower i's layout from `offset` on: a segment of its own (stride 1), or
+// lane l of a group's interleaved block.
+void AssignLayout(FollowerData& f, Index nv, Index offset, Index stride) {
+  internal::FollowerLayout& lay = f.layout;
+  lay.stride = stride;
+  lay.off_x = offset;
+  lay.off_xh = lay.off_x + f.n * stride;
+  lay.off_vh = lay.off_xh + f.n * stride;
+  lay.off_vb = lay.off_vh + nv * stride;
+  lay.off_Z = lay.off_vb + nv * stride;
+  lay.off_Sh = lay.off_Z + (f.n + f.m) * nv * stride;
+  lay.end = lay.off_Sh + nv * nv * stride;
+}
+
+// A lane group's constants (LaneConstLayout) and the arguments of its
+// kernel, once the layout and the followers' kernel inputs are known.
+void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
+                      const std::vector<internal::KernelInputs>& inputs) {
+  using internal::kLanes;
+  const internal::LaneConstLayout o = internal::ConstLayoutOf(g.dims);
+  g.consts.assign(static_cast<std::size_t>(kLanes * o.size), 0.0);
+  // Entries from `at` on: matrix M of lane l, column-major.
+  const auto put = [&g](int at, int l, const MatrixXd& M) {
+    for (Index c = 0; c < M.cols(); ++c)
+      for (Index r = 0; r < M.rows(); ++r) g.consts[kLanes * (at + c * M.rows() + r) + l] = M(r, c);
+  };
+  internal::LaneTerms terms{false, false, false, false, false};
+  int slots = 0;
+  for (int l = 0; l < kLanes; ++l)
+    slots = std::max(slots, static_cast<int>(inputs[g.members[l]].neighbour_vb_offsets.size()));
+  g.neighbour_offset.assign(static_cast<std::size_t>(kLanes * slots), s.zero_entry);
+  g.neighbour_stride.assign(static_cast<std::size_t>(kLanes * slots), 0);
+  for (int l = 0; l < kLanes; ++l) {
+    const internal::KernelInputs& in = inputs[g.members[l]];
+    const FollowerModel& f = *in.model;
+    const MatrixXd& A_plant = f.A_plant.size() > 0 ? f.A_plant : f.A;
+    const MatrixXd& B_plant = f.B_plant.size() > 0 ? f.B_plant : f.B;
+    MatrixXd M(f.n() + f.ne(), f.n() + f.m()), W(f.n() + f.ne(), in.nv);
+    M << f.A, f.B, f.C, f.D;  // eq:5
+    W << f.E, f.F;
+    put(o.A, l, f.A);
+    put(o.B, l, f.B);
+    put(o.A_plant, l, A_plant);
+    put(o.B_plant, l, B_plant);
+    put(o.C, l, f.C);
+    put(o.D, l, f.D);
+    put(o.E, l, f.E);
+    put(o.F, l, f.F);
+    put(o.Cm, l, f.Cm);
+    put(o.Dm, l, f.Dm);
+    put(o.Fm, l, f.Fm);
+    put(o.K, l, in.design->K);
+    put(o.M, l, M);
+    put(o.W, l, W);
+    g.consts[kLanes * o.neg_degree + l] = -in.degree;
+    g.consts[kLanes * o.a_i0 + l] = in.a_i0;
+    terms.E = terms.E || !f.E.isZero(0.0);
+    terms.D = terms.D || !f.D.isZero(0.0);
+    terms.F = terms.F || !f.F.isZero(0.0);
+    terms.Dm = terms.Dm || !f.Dm.isZero(0.0);
+    terms.Fm = terms.Fm || !f.Fm.isZero(0.0);
+    for (std::size_t k = 0; k < in.neighbour_vb_offsets.size(); ++k) {
+      g.neighbour_offset[kLanes * k + l] = in.neighbour_vb_offsets[k];
+      g.neighbour_stride[kLanes * k + l] = in.neighbour_vb_strides[k];
+    }
+  }
+  g.args.neighbour_slots = slots;
+  g.args.consts = g.consts.data();
+  g.args.block = s.followers[g.members[0]].layout.off_x;
+  g.args.neighbour_offset = g.neighbour_offset.data();
+  g.args.neighbour_stride = g.neighbour_stride.data();
+  g.args.mu2 = inputs[g.members[0]].settings.mu2;
+  g.args.kappa = inputs[g.members[0]].settings.kappa;
+  g.args.petm_c = inputs[g.members[0]].settings.petm_c;
+  g.args.observer_omega = inputs[g.members[0]].settings.observer_omega;
+  g.args.terms = terms;
+}
+
+}  // namespace
+
+Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_unique<Impl>()) {
   const std::vector<ValidationIssue> issues = Validate(problem);
   if (!issues.empty()) throw InputError(issues.front().path, issues.front().message);
   CheckWorkLimit(problem);
@@ -249,15 +383,18 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
     if (static_cast<int>(s.problem.simulation.initial.size()) == N) {
       f.initial = s.problem.simulation.initial[i];
     }
-    internal::FollowerLayout& lay = f.layout;
-    lay.off_x = offset;
-    lay.off_xh = lay.off_x + f.n;
-    lay.off_vh = lay.off_xh + f.n;
-    lay.off_vb = lay.off_vh + nv;
-    lay.off_Z = lay.off_vb + nv;
-    lay.off_Sh = lay.off_Z + (f.n + f.m) * nv;
-    lay.end = lay.off_Sh + nv * nv;
-    offset = lay.end;
+  }
+  // The stacked state: v, the lane groups' blocks, the other followers'
+  // segments, then the PETM-A links' states.
+  FormLaneGroups(s, kernels);
+  for (const internal::LaneGroup& g : s.groups) {
+    for (int l = 0; l < internal::kLanes; ++l)
+      AssignLayout(s.followers[g.members[l]], nv, offset + l, internal::kLanes);
+    offset += internal::kLanes * internal::StateLayoutOf(g.dims).size;
+  }
+  for (int i : s.solo) {
+    AssignLayout(s.followers[i], nv, offset, 1);
+    offset = s.followers[i].layout.end;
   }
   // Message losses and delays (docs/robustness.md): the slots in flight per
   // link, ceil(bound / period) + 1, and PETM-A's per-link copies.
@@ -287,23 +424,33 @@ Simulator::Simulator(Problem problem, bool force_dynamic_kernels_)
       }
     }
   }
-  s.state_size = offset;
+  // One entry that stays zero (nothing integrates it): what lanes with fewer
+  // in-neighbours than their group's others read (LaneGroupArgs).
+  s.zero_entry = offset;
+  s.state_size = offset + 1;
   // Kernels last: they need every follower's layout for the coupling terms.
   const internal::KernelSettings settings{
       s.problem.design.mu2, s.problem.design.kappa, s.problem.design.petm_c,
       s.problem.simulation.observer_input == ObserverInput::kOmega};
+  std::vector<internal::KernelInputs> inputs;
   for (int i = 0; i < N; ++i) {
     FollowerData& f = s.followers[i];
-    internal::KernelInputs in{&sys.followers[i], &f.design, nv, f.layout, {}, f.a_i0, f.degree,
-                              settings};
+    internal::KernelInputs in{&sys.followers[i], &f.design, nv, f.layout, {}, {}, f.a_i0,
+                              f.degree,          settings};
     // The v̄_j this follower uses: the sender's own, or its copy of it.
     for (size_t k = 0; k < f.in_neighbors.size(); ++k) {
+      const internal::FollowerLayout& from = s.followers[f.in_neighbors[k]].layout;
       in.neighbour_vb_offsets.push_back(s.links_a ? s.links[f.first_in_link + k].off_copy
-                                                  : s.followers[f.in_neighbors[k]].layout.off_vb);
+                                                  : from.off_vb);
+      in.neighbour_vb_strides.push_back(s.links_a ? 1 : from.stride);
     }
-    f.kernel = force_dynamic_kernels_ ? internal::MakeDynamicFollowerKernel(in)
-                                      : internal::MakeFollowerKernel(in);
+    // Lane groups' followers keep a kernel of their own too: the channel
+    // checks' per-follower arithmetic (ψ_i, the correction, PETM-A's distances).
+    f.kernel = kernels == KernelPath::kDynamic ? internal::MakeDynamicFollowerKernel(in)
+                                               : internal::MakeFollowerKernel(in);
+    inputs.push_back(std::move(in));
   }
+  for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs);
 }
 
 Simulator::~Simulator() = default;
@@ -316,10 +463,12 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   const Impl& s = *impl_;
   auto c = std::make_unique<SimulationContext::Buffers>();
   c->y.resize(s.state_size);
-  c->acc.resize(s.state_size);
-  c->stage_a.resize(s.state_size);
-  c->stage_b.resize(s.state_size);
+  c->acc.setZero(s.state_size);
+  c->stage_a.setZero(s.state_size);  // zero_entry stays 0 in every buffer
+  c->stage_b.setZero(s.state_size);
   c->fire_a.assign(s.followers.size(), 0);
+  c->distance_S.assign(s.followers.size(), 0.0);
+  c->distance_v.assign(s.followers.size(), 0.0);
   c->decay.assign(s.decay_rates.size(), 0.0);
   c->decay_time.assign(s.decay_rates.size(), kNaN);
   c->held.resize(s.followers.size());
@@ -341,6 +490,23 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     h.psi.resize(f.ny);
     h.e.resize(f.ne);
     h.scratch.resize(f.kernel->ScratchSize());
+  }
+  for (const internal::LaneGroup& g : s.groups) {
+    c->lane_held.emplace_back(
+        static_cast<std::size_t>(internal::kLanes * internal::HeldLayoutOf(g.dims).size), 0.0);
+    internal::LaneGroupArgs args = g.args;
+    args.held = c->lane_held.back().data();
+    c->lane_args.push_back(args);
+    internal::LaneOutputs out{};
+    for (int l = 0; l < internal::kLanes; ++l) {
+      FollowerHeld& h = c->held[g.members[l]];
+      out.omega[l] = h.omega.data();
+      out.e[l] = h.e.data();
+      out.ym[l] = h.ym.data();
+      out.e_norm[l] = &h.e_norm;
+      out.u_squared_norm[l] = &h.u_squared_norm;
+    }
+    c->lane_outputs.push_back(out);
   }
   const auto pool = [](int capacity, Index size, Index size2) {
     internal::InFlight q;
@@ -434,14 +600,14 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   for (int i = 0; i < N; ++i) {
     const FollowerData& f = s.followers[i];
     const InitialEstimates& init = f.initial;
-    y.segment(f.layout.off_x, f.n) = p.system.followers[i].x0;
-    if (init.x_hat.size() > 0) y.segment(f.layout.off_xh, f.n) = init.x_hat;
-    if (init.v_hat.size() > 0) y.segment(f.layout.off_vh, nv) = init.v_hat;
-    Map<MatrixXd> Z(y.data() + f.layout.off_Z, f.n + f.m, nv);
+    const internal::FollowerLayout& lay = f.layout;
+    internal::States(y, lay.off_x, f.n, lay.stride) = p.system.followers[i].x0;
+    if (init.x_hat.size() > 0) internal::States(y, lay.off_xh, f.n, lay.stride) = init.x_hat;
+    if (init.v_hat.size() > 0) internal::States(y, lay.off_vh, nv, lay.stride) = init.v_hat;
+    auto Z = internal::StateBlock(y, lay.off_Z, f.n + f.m, nv, lay.stride);
     if (init.X_hat.size() > 0) Z.topRows(f.n) = init.X_hat;
     if (init.U_hat.size() > 0) Z.bottomRows(f.m) = init.U_hat;
-    Map<MatrixXd> Sh(y.data() + f.layout.off_Sh, nv, nv);
-    if (init.S_hat.size() > 0) Sh = init.S_hat;
+    if (init.S_hat.size() > 0) internal::StateBlock(y, lay.off_Sh, nv, nv, lay.stride) = init.S_hat;
     FollowerHeld& h = c.held[i];
     std::fill(std::begin(h.last_event), std::end(h.last_event), 0.0);
     std::fill(std::begin(h.warned), std::end(h.warned), false);
@@ -454,15 +620,18 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   for (int i = 0; i < N; ++i) {
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
-    h.S_b = Map<const MatrixXd>(y.data() + f.layout.off_Sh, nv, nv);
-    y.segment(f.layout.off_vb, nv) = y.segment(f.layout.off_vh, nv);  // v̄_i(0) = v̂_i(0)
+    const internal::FollowerLayout& lay = f.layout;
+    h.S_b = internal::StateBlock(y, lay.off_Sh, nv, nv, lay.stride);
+    internal::States(y, lay.off_vb, nv, lay.stride) =
+        internal::States(y, lay.off_vh, nv, lay.stride);  // v̄_i(0) = v̂_i(0)
   }
   // t = 0's broadcasts are delivered on every link; nothing is in flight.
   for (size_t e = 0; e < s.links.size(); ++e) {
     internal::InFlight& q = c.flight_a[e];
     const FollowerData& from = s.followers[s.links[e].from];
     q.held = Map<const VectorXd>(c.held[s.links[e].from].S_b.data(), nv * nv);
-    y.segment(s.links[e].off_copy, nv) = y.segment(from.layout.off_vb, nv);
+    y.segment(s.links[e].off_copy, nv) =
+        internal::States(y, from.layout.off_vb, nv, from.layout.stride);
   }
   for (auto* flights : {&c.flight_a, &c.flight_b, &c.flight_c}) {
     for (internal::InFlight& q : *flights) {
@@ -495,11 +664,9 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   // ω_i, e_i and y_mi at the current y for the applied input, after every
   // RK4 step: the sampling instant's checks and the metrics share them.
   auto evaluate_outputs = [&] {
-    for (int i = 0; i < N; ++i) {
-      const FollowerData& f = s.followers[i];
-      FollowerHeld& h = c.held[i];
-      f.kernel->EvaluateOutputs(y.data(), h);
-    }
+    for (size_t k = 0; k < s.groups.size(); ++k)
+      s.groups[k].kernel->evaluate_outputs(c.lane_args[k], y.data(), c.lane_outputs[k]);
+    for (int i : s.solo) s.followers[i].kernel->EvaluateOutputs(y.data(), c.held[i]);
   };
   // Metrics of the outputs of evaluate_outputs().
   auto sample = [&](double t) {
@@ -550,6 +717,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2, prev_max_e = max_e;
     t_prev_sample = t;
   };
+  internal::RefreshLaneHeld(s, c);
   evaluate_outputs();
   sample(0.0);
 
@@ -562,6 +730,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   const bool watched = options.cancel != nullptr ||
                        options.deadline != std::chrono::steady_clock::time_point::max();
   while (grid.Next()) {
+    // The held values changed at the last instant's checks (or at t = 0).
+    internal::RefreshLaneHeld(s, c);
     const double t_next = grid.now();
     const Index steps = StepsPerInterval(t_next - t, max_step);
     const double h_step = (t_next - t) / static_cast<double>(steps);
@@ -591,9 +761,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
       s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
       const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
-      // A NaN anywhere makes the sum NaN (an infinity is caught by the max).
-      const double size = y.cwiseAbs().maxCoeff();
-      if (!(size <= options.divergence_limit) || std::isnan(y.sum())) {
+      if (!WithinLimit(y, options.divergence_limit)) {
         r.status = SimulationStatus::kDiverged;
         r.end_time = t_step;
         // Off the hot path: the run is over.
@@ -639,14 +807,15 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   for (int i = 0; i < N; ++i) {
     const internal::FollowerLayout& lay = s.followers[i].layout;
     const Index n = s.followers[i].n, m = s.followers[i].m;
-    r.final_x.push_back(y.segment(lay.off_x, n));
+    const VectorXd& y_end = y;
+    r.final_x.push_back(internal::States(y_end, lay.off_x, n, lay.stride));
     InitialEstimates est;
-    est.S_hat = Map<const MatrixXd>(y.data() + lay.off_Sh, nv, nv);
-    est.v_hat = y.segment(lay.off_vh, nv);
-    const Map<const MatrixXd> Z(y.data() + lay.off_Z, n + m, nv);
+    est.S_hat = internal::StateBlock(y_end, lay.off_Sh, nv, nv, lay.stride);
+    est.v_hat = internal::States(y_end, lay.off_vh, nv, lay.stride);
+    const auto Z = internal::StateBlock(y_end, lay.off_Z, n + m, nv, lay.stride);
     est.X_hat = Z.topRows(n);
     est.U_hat = Z.bottomRows(m);
-    est.x_hat = y.segment(lay.off_xh, n);
+    est.x_hat = internal::States(y_end, lay.off_xh, n, lay.stride);
     r.final_estimates.push_back(std::move(est));
   }
   if (r.status == SimulationStatus::kCompleted) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "follower_kernel.hpp"
+#include "lane_kernel.hpp"
 #include "petune/core/simulator.hpp"
 
 namespace petune {
@@ -46,6 +47,42 @@ struct FollowerData {
   std::unique_ptr<internal::FollowerKernel> kernel;
 };
 
+// Four followers of equal dimensions integrated by one lane kernel
+// (lane_kernel.hpp): their states interleaved from `block` on, follower
+// members[l] in lane l (its FollowerLayout has stride kLanes).
+struct LaneGroup {
+  int members[kLanes] = {};
+  LaneDims dims;
+  const LaneKernel* kernel = nullptr;
+  std::vector<double> consts;  // LaneConstLayout
+  std::vector<std::ptrdiff_t> neighbour_offset, neighbour_stride;
+  LaneGroupArgs args;  // all but `held` (per context)
+};
+
+// A follower's states with its layout's stride (FollowerLayout): `size`
+// entries from `off`, or a rows × cols column-major block.
+using StridedVector = Eigen::Map<Eigen::VectorXd, 0, Eigen::InnerStride<>>;
+using ConstStridedVector = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>>;
+using StridedMatrix = Eigen::Map<Eigen::MatrixXd, 0, Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>>;
+using ConstStridedMatrix =
+    Eigen::Map<const Eigen::MatrixXd, 0, Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>>;
+inline StridedVector States(Eigen::VectorXd& y, Index off, Index size, Index stride) {
+  return StridedVector(y.data() + off, size, Eigen::InnerStride<>(stride));
+}
+inline ConstStridedVector States(const Eigen::VectorXd& y, Index off, Index size, Index stride) {
+  return ConstStridedVector(y.data() + off, size, Eigen::InnerStride<>(stride));
+}
+inline StridedMatrix StateBlock(Eigen::VectorXd& y, Index off, Index rows, Index cols,
+                                Index stride) {
+  return StridedMatrix(y.data() + off, rows, cols,
+                       Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>(rows * stride, stride));
+}
+inline ConstStridedMatrix StateBlock(const Eigen::VectorXd& y, Index off, Index rows, Index cols,
+                                     Index stride) {
+  return ConstStridedMatrix(y.data() + off, rows, cols,
+                            Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>(rows * stride, stride));
+}
+
 // A directed PETM-A link j → i when each delivery is modelled
 // (SimulationOptions::loss_a, delay_a): the receiver's copy of the sender's
 // v̄_j is a state of the stacked vector at off_copy (nv entries), and the
@@ -77,6 +114,7 @@ struct Simulator::Impl {
   Problem problem;
   Eigen::Index nv = 0;
   Eigen::Index state_size = 0;
+  Eigen::Index zero_entry = 0;  // the last entry of the stacked vector: always 0
   std::vector<internal::FollowerData> followers;
   // The distinct decay rates γ of all thresholds: followers and channels
   // usually share them, and e^{−γt} is then evaluated once per instant.
@@ -92,6 +130,9 @@ struct Simulator::Impl {
   // Two instants closer than this are one (SamplingGrid); a message arrived
   // at t + d takes effect at the first instant >= t + d − instant_tol.
   double instant_tol = 0.0;
+  // Lane groups, and the followers integrated by their own kernel.
+  std::vector<internal::LaneGroup> groups;
+  std::vector<int> solo;
 
   // One RK4 stage of the whole stacked state (see internal::StageStep).
   template <internal::StageKind kKind>
@@ -104,7 +145,14 @@ struct SimulationContext::Buffers {
   Eigen::VectorXd acc;               // k1 + 2 k2 + 2 k3 of the current RK4 step
   Eigen::VectorXd stage_a, stage_b;  // the stage points y + (h/2) k1, y + (h/2) k2, y + h k3
   std::vector<internal::FollowerHeld> held;
+  // Per lane group: its arguments (with `held` pointing at lane_held), the
+  // held values its stages read (LaneHeldLayout) and where its outputs go.
+  std::vector<internal::LaneGroupArgs> lane_args;
+  std::vector<std::vector<double>> lane_held;
+  std::vector<internal::LaneOutputs> lane_outputs;
+  bool lane_slopes_stale = true;  // Ŝ_i(t̄_i) or Ŝ_i' changed since RefreshLaneHeld
   std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
+  std::vector<double> distance_S, distance_v;  // and their distances (eq:26)
   std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
   std::vector<double> decay_time;
   // Messages in flight: per PETM-A link (Impl::links), per follower for
@@ -133,6 +181,10 @@ inline double Norm(const T& x) {
 
 // The threshold ι e^{−γt} + ῑ, given e^{−γt}.
 inline double Threshold(double iota, double decay, double floor) { return iota * decay + floor; }
+
+// The lane groups' copies of their followers' held values (LaneHeldLayout),
+// before an interval of the sampling grid.
+void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c);
 
 // Ŝ_i' on the next interval from the broadcasts held (eq:5-1-1).
 void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c);

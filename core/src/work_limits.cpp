@@ -68,7 +68,11 @@ std::string StepHint(const Problem& problem, double h) {
 }  // namespace internal
 
 std::int64_t StepsPerInterval(double dt, double max_step) {
-  const double steps = std::ceil(dt / max_step - 1e-9);
+  const double q = dt / max_step - 1e-9;
+  // The common case without std::ceil (a libm call on x86-64's baseline):
+  // one step when the interval is at most max_step.
+  if (q <= 1.0) return 1;
+  const double steps = std::ceil(q);
   if (!(steps >= 1.0)) return 1;
   // 2^63, the first double that does not convert (a NaN does not either).
   constexpr double kTooMany = 9223372036854775808.0;

@@ -113,8 +113,8 @@ TEST(Numerics, FixedSizeKernelsMatchDynamicKernels) {
   Problem p = PaperExampleProblem();
   p.design.petm_c = true;
   for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = 0.001;
-  const SimulationResult fast = Simulator(p, false).Simulate();
-  const SimulationResult dynamic = Simulator(p, true).Simulate();
+  const SimulationResult fast = Simulator(p, KernelPath::kPerFollower).Simulate();
+  const SimulationResult dynamic = Simulator(p, KernelPath::kDynamic).Simulate();
   for (Channel c : {Channel::kA, Channel::kB, Channel::kC}) {
     EXPECT_EQ(fast.channel(c).times, dynamic.channel(c).times);
   }
@@ -245,7 +245,7 @@ TEST(Heterogeneous, ThreeStateTwoInputFollowerConverges) {
   EXPECT_LT((est.X_hat * S - f.A * est.X_hat - f.B * est.U_hat - f.E).norm(), 1e-3);
   EXPECT_LT((f.C * est.X_hat + f.D * est.U_hat + f.F).norm(), 1e-3);
   // Dynamic and fixed-size kernels agree on the mixed system too.
-  const SimulationResult dynamic = Simulator(p, true).Simulate();
+  const SimulationResult dynamic = Simulator(p, KernelPath::kDynamic).Simulate();
   EXPECT_EQ(r.channel(Channel::kB).times, dynamic.channel(Channel::kB).times);
 }
 

@@ -1,12 +1,14 @@
-// The simulator over a set of variants (every option and both kernel paths):
-// the fixed-size kernels against the independent Eigen::Dynamic kernels
-// (identical trigger instants, metrics and final states to round-off), and
-// summary mode against recorded mode (bit for bit).
+// The simulator over a set of variants (every option and every kernel path):
+// the lane and fixed-size kernels against the independent Eigen::Dynamic
+// kernels (identical trigger instants, metrics and final states to
+// round-off), the lane kernels' AVX2 code against their generic code and
+// summary mode against recorded mode (both bit for bit).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "petune/core/paper_example.hpp"
@@ -18,7 +20,7 @@ namespace {
 struct Variant {
   const char* name;
   std::function<Problem()> make;
-  bool dynamic_kernels = false;
+  KernelPath kernels = KernelPath::kFastest;
 };
 
 Problem PetmC(double floor) {
@@ -59,6 +61,26 @@ Problem HeterogeneousProblem() {
   FollowerDesign& d = p.design.followers[1];
   d.K = (Eigen::MatrixXd(2, 3) << -4, -4, -0.5, 0, 0, -2).finished();
   d.L = (Eigen::MatrixXd(3, 2) << -5, 0, -6, -0.5, 0, -4).finished();
+  return p;
+}
+
+// Nine second-order followers: two lane groups (followers 1–4 and 5–8) and
+// one follower of its own (9), coupled across groups both ways.
+Problem NineFollowerProblem() {
+  Problem p = PaperExampleProblem();
+  const double delta[5] = {-0.2, -0.35, -0.6, -0.25, -0.45};
+  for (int k = 0; k < 5; ++k) {
+    FollowerModel f = p.system.followers[k % 4];
+    f.A(1, 1) = delta[k];
+    f.x0 = (Eigen::VectorXd(2) << 0.1 * k - 0.2, 0.3 - 0.05 * k).finished();
+    p.system.followers.push_back(f);
+    p.design.followers.push_back(p.design.followers[k % 4]);
+  }
+  p.design.followers[6].K(0, 1) = -4.0;  // lanes differ in their gains too
+  p.design.followers[8].L(1, 0) = -6.0;
+  p.system.graph.leader_to = {1, 7};
+  p.system.graph.edges = {{1, 2}, {1, 3}, {2, 4}, {3, 4}, {4, 5}, {5, 6},
+                          {9, 6}, {7, 8}, {8, 9}, {6, 2}, {5, 1}};
   return p;
 }
 
@@ -111,8 +133,24 @@ std::vector<Variant> Variants() {
                  for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = 0.001;
                  return p;
                }});
-  v.push_back({"dynamic_petm_c", [] { return PetmC(0.001); }, true});
-  v.push_back({"dynamic_dense", [] { return DenseFollowerProblem(); }, true});
+  v.push_back({"nine_followers", [] { return NineFollowerProblem(); }});
+  v.push_back({"nine_followers_c", [] {
+                 Problem p = NineFollowerProblem();
+                 p.design.petm_c = true;
+                 for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = 0.001;
+                 p.design.followers[3].sigma = 0.6;
+                 return p;
+               }});
+  v.push_back({"nine_followers_lossy_delayed", [] {
+                 // Per-link PETM-A copies (stride 1) feed the lane groups.
+                 Problem p = NineFollowerProblem();
+                 p.simulation.loss_a = 0.2;
+                 p.simulation.delay_a = 0.025;
+                 p.simulation.delay_b = 0.015;
+                 return p;
+               }});
+  v.push_back({"dynamic_petm_c", [] { return PetmC(0.001); }, KernelPath::kDynamic});
+  v.push_back({"dynamic_dense", [] { return DenseFollowerProblem(); }, KernelPath::kDynamic});
   return v;
 }
 
@@ -152,7 +190,7 @@ Fingerprint Measure(const char* name, const SimulationResult& r) {
 }
 
 SimulationResult RunVariant(const Variant& v, const RunOptions& options = {}) {
-  return Simulator(v.make(), v.dynamic_kernels).Simulate(options);
+  return Simulator(v.make(), v.kernels).Simulate(options);
 }
 
 void ExpectClose(double expected, double actual, double rel, const std::string& what) {
@@ -164,29 +202,61 @@ void ExpectClose(double expected, double actual, double rel, const std::string& 
       << what << ": expected " << expected << ", got " << actual;
 }
 
-TEST(Variants, FixedSizeKernelsMatchTheDynamicKernels) {
+// Every fingerprint entry equal, bit for bit.
+void ExpectIdentical(const Fingerprint& a, const Fingerprint& b, const std::string& name) {
+  EXPECT_EQ(a.counts, b.counts) << name;
+  EXPECT_EQ(a.time_sums, b.time_sums) << name;
+  EXPECT_EQ(a.time_sums2, b.time_sums2) << name;
+  EXPECT_EQ(a.messages, b.messages) << name;
+  for (auto [x, y, what] : {std::tuple{a.convergence_time, b.convergence_time, "convergence"},
+                            std::tuple{a.final_error, b.final_error, "final_error"},
+                            std::tuple{a.max_error, b.max_error, "max_error"},
+                            std::tuple{a.iae, b.iae, "iae"}, std::tuple{a.ise, b.ise, "ise"},
+                            std::tuple{a.control_effort, b.control_effort, "control_effort"},
+                            std::tuple{a.state_sum, b.state_sum, "state_sum"}}) {
+    EXPECT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << name << " " << what;
+  }
+}
+
+TEST(Variants, LaneKernelsAreTheSameInEveryInstructionSet) {
+  // AVX2 and generic lane code do the same operations in the same order:
+  // the same numbers (on a CPU without AVX2 both are the generic code).
   for (Variant v : Variants()) {
-    if (v.dynamic_kernels) continue;  // already the Dynamic path
-    const std::string name = v.name;
-    const Fingerprint fixed = Measure(v.name, RunVariant(v));
-    v.dynamic_kernels = true;
+    if (v.kernels != KernelPath::kFastest) continue;
+    const Fingerprint fastest = Measure(v.name, RunVariant(v));
+    v.kernels = KernelPath::kGenericLanes;
+    ExpectIdentical(fastest, Measure(v.name, RunVariant(v)), v.name);
+  }
+}
+
+TEST(Variants, EveryKernelPathMatchesTheDynamicKernels) {
+  for (Variant v : Variants()) {
+    if (v.kernels != KernelPath::kFastest) continue;  // the Dynamic variants are references
+    v.kernels = KernelPath::kDynamic;
     const Fingerprint dynamic = Measure(v.name, RunVariant(v));
-    EXPECT_EQ(fixed.counts, dynamic.counts) << name;
-    EXPECT_EQ(fixed.messages, dynamic.messages) << name;
-    for (size_t j = 0; j < dynamic.time_sums.size() && j < fixed.time_sums.size(); ++j) {
-      ExpectClose(dynamic.time_sums[j], fixed.time_sums[j], 1e-12, name + " Σt");
-      ExpectClose(dynamic.time_sums2[j], fixed.time_sums2[j], 1e-12, name + " Σt²");
+    for (KernelPath path : {KernelPath::kFastest, KernelPath::kPerFollower}) {
+      v.kernels = path;
+      const std::string name =
+          std::string(v.name) + (path == KernelPath::kFastest ? " (lanes)" : " (per follower)");
+      const Fingerprint fixed = Measure(v.name, RunVariant(v));
+      EXPECT_EQ(fixed.counts, dynamic.counts) << name;
+      EXPECT_EQ(fixed.messages, dynamic.messages) << name;
+      for (size_t j = 0; j < dynamic.time_sums.size() && j < fixed.time_sums.size(); ++j) {
+        ExpectClose(dynamic.time_sums[j], fixed.time_sums[j], 1e-12, name + " Σt");
+        ExpectClose(dynamic.time_sums2[j], fixed.time_sums2[j], 1e-12, name + " Σt²");
+      }
+      // Round-off accumulated over 1500+ RK4 steps; a changed trigger decision
+      // would move these by far more.
+      const double rel = 1e-10;
+      ExpectClose(dynamic.convergence_time, fixed.convergence_time, rel,
+                  name + " convergence_time");
+      ExpectClose(dynamic.final_error, fixed.final_error, 1e-8, name + " final_error");
+      ExpectClose(dynamic.max_error, fixed.max_error, rel, name + " max_error");
+      ExpectClose(dynamic.iae, fixed.iae, rel, name + " iae");
+      ExpectClose(dynamic.ise, fixed.ise, rel, name + " ise");
+      ExpectClose(dynamic.control_effort, fixed.control_effort, rel, name + " control_effort");
+      ExpectClose(dynamic.state_sum, fixed.state_sum, rel, name + " state_sum");
     }
-    // Round-off accumulated over 1500+ RK4 steps; a changed trigger decision
-    // would move these by far more.
-    const double rel = 1e-10;
-    ExpectClose(dynamic.convergence_time, fixed.convergence_time, rel, name + " convergence_time");
-    ExpectClose(dynamic.final_error, fixed.final_error, 1e-8, name + " final_error");
-    ExpectClose(dynamic.max_error, fixed.max_error, rel, name + " max_error");
-    ExpectClose(dynamic.iae, fixed.iae, rel, name + " iae");
-    ExpectClose(dynamic.ise, fixed.ise, rel, name + " ise");
-    ExpectClose(dynamic.control_effort, fixed.control_effort, rel, name + " control_effort");
-    ExpectClose(dynamic.state_sum, fixed.state_sum, rel, name + " state_sum");
   }
 }
 

@@ -221,15 +221,30 @@ class SimulationContext {
   std::unique_ptr<Buffers> buffers_;
 };
 
+// The arithmetic the simulator integrates the followers with. All paths
+// compute the same model; they differ in round-off only (the tests compare
+// them: identical trigger instants, metrics to 1e-10).
+enum class KernelPath {
+  // Lane kernels for every 4 followers of equal dimensions (in index order),
+  // in AVX2 code when the CPU has it; fixed-size kernels for the others;
+  // Eigen::Dynamic ones for sizes without a fixed-size kernel.
+  kFastest,
+  // The same with the lane kernels' generic code (equal to AVX2's, bit for bit).
+  kGenericLanes,
+  // No lane groups: a fixed-size (or Dynamic) kernel per follower.
+  kPerFollower,
+  // The Eigen::Dynamic kernel for every follower.
+  kDynamic,
+};
+
 class Simulator {
  public:
   // Validates the problem (throws InputError naming the first issue),
   // checks its work limit (CheckWorkLimit, WorkLimitError) and precomputes
   // everything that does not change during a run.
-  explicit Simulator(Problem problem) : Simulator(std::move(problem), false) {}
-  // Testing hook: `force_dynamic_kernels` uses the Eigen::Dynamic arithmetic
-  // for every follower instead of the fixed-size fast paths.
-  Simulator(Problem problem, bool force_dynamic_kernels);
+  explicit Simulator(Problem problem) : Simulator(std::move(problem), KernelPath::kFastest) {}
+  // Testing and benchmarking hook: the arithmetic to use (KernelPath).
+  Simulator(Problem problem, KernelPath kernels);
   ~Simulator();
   Simulator(Simulator&&) noexcept;
   Simulator& operator=(Simulator&&) noexcept;

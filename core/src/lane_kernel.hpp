@@ -1,0 +1,154 @@
+// Private to petune::core: lane kernels, the RK4 stages and outputs of four
+// followers of equal dimensions at once, one follower per SIMD lane.
+//
+// A follower kernel (follower_kernel.hpp) spends most of its time on
+// products of matrices of a handful of entries, too small to fill SIMD
+// registers. Four followers of the same dimensions do the same arithmetic
+// on different numbers, so a group of them (a lane group) keeps its states
+// interleaved in the stacked vector, entry j of lane l at block + 4 j + l,
+// and every operation of the kernel is one 4-wide vector operation
+// (docs/design.md, "Simulator speed"). Each lane computes exactly the
+// operations of a scalar evaluation in a fixed order, without fused
+// multiply-adds, so the results do not depend on the instruction set the
+// kernel was compiled for (AVX2, or generic code elsewhere).
+//
+// No Eigen here: the AVX2 translation unit includes only this header and
+// rk4_stage.hpp, so that no template instantiation of it can be merged with
+// a generic one at link time. Matrices are column-major, like Eigen's.
+#pragma once
+
+#include <cstddef>
+
+#include "rk4_stage.hpp"
+
+namespace petune::internal {
+
+inline constexpr int kLanes = 4;
+
+struct LaneDims {
+  int n = 0, m = 0, ne = 0, ny = 0, nv = 0;
+};
+
+// Where each constant of a group is, in entries of kLanes doubles (lane l of
+// entry k at consts[kLanes k + l]); matrices column-major.
+struct LaneConstLayout {
+  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, M, W, neg_degree, a_i0, size;
+};
+constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
+  LaneConstLayout o{};
+  int at = 0;
+  const auto take = [&at](int entries) {
+    const int here = at;
+    at += entries;
+    return here;
+  };
+  o.A = take(d.n * d.n);
+  o.B = take(d.n * d.m);
+  o.A_plant = take(d.n * d.n);
+  o.B_plant = take(d.n * d.m);
+  o.C = take(d.ne * d.n);
+  o.D = take(d.ne * d.m);
+  o.E = take(d.n * d.nv);
+  o.F = take(d.ne * d.nv);
+  o.Cm = take(d.ny * d.n);
+  o.Dm = take(d.ny * d.m);
+  o.Fm = take(d.ny * d.nv);
+  o.K = take(d.m * d.n);
+  o.M = take((d.n + d.ne) * (d.n + d.m));  // [A B; C D] (eq:5)
+  o.W = take((d.n + d.ne) * d.nv);         // [E; F]
+  o.neg_degree = take(1);                  // −(Σ_j a_ij + a_i0)
+  o.a_i0 = take(1);
+  o.size = at;
+  return o;
+}
+
+// The held values of a group that the stages read, refreshed from the
+// followers' FollowerHeld before each interval of the sampling grid (they
+// are constant on it).
+struct LaneHeldLayout {
+  int S_b, dS, corr, u_held, u_sent, size;
+};
+constexpr LaneHeldLayout HeldLayoutOf(const LaneDims& d) {
+  LaneHeldLayout o{};
+  o.S_b = 0;
+  o.dS = o.S_b + d.nv * d.nv;
+  o.corr = o.dS + d.nv * d.nv;
+  o.u_held = o.corr + d.n;
+  o.u_sent = o.u_held + d.m;
+  o.size = o.u_sent + d.m;
+  return o;
+}
+
+// A lane's states, as in a follower's segment (FollowerLayout): x, x̂, v̂, v̄,
+// Ẑ = col(X̂, Û) and Ŝ, in entries from the group's block.
+struct LaneStateLayout {
+  int x, xh, vh, vb, Z, Sh, size;
+};
+constexpr LaneStateLayout StateLayoutOf(const LaneDims& d) {
+  LaneStateLayout o{};
+  o.x = 0;
+  o.xh = d.n;
+  o.vh = 2 * d.n;
+  o.vb = o.vh + d.nv;
+  o.Z = o.vb + d.nv;
+  o.Sh = o.Z + (d.n + d.m) * d.nv;
+  o.size = o.Sh + d.nv * d.nv;
+  return o;
+}
+
+// The terms some followers lack (the paper's E = D = Dm = Fm = 0): off when
+// every lane's matrix is zero.
+struct LaneTerms {
+  bool E = true, D = true, F = true, Dm = true, Fm = true;
+};
+
+// What a lane kernel reads of its group.
+struct LaneGroupArgs {
+  const double* consts = nullptr;  // LaneConstLayout
+  const double* held = nullptr;    // LaneHeldLayout (the run's context)
+  std::ptrdiff_t block = 0;        // the group's states in the stacked vector
+  // The v̄_j each lane couples to (eq:6-1), in `neighbour_slots` slots of
+  // kLanes: lane l's k-th in slot k, its component r at
+  // neighbour_offset[kLanes k + l] + r neighbour_stride[kLanes k + l]. A lane
+  // with fewer neighbours reads a zero entry of the stacked vector (stride 0)
+  // in its last slots: whole vectors are gathered, and x + 0 = x.
+  int neighbour_slots = 0;
+  const std::ptrdiff_t* neighbour_offset = nullptr;
+  const std::ptrdiff_t* neighbour_stride = nullptr;
+  double mu2 = 0, kappa = 0;
+  bool petm_c = false;          // u_i is the held ω_i(ς̄_m)
+  bool observer_omega = false;  // x̂_i driven by ω_i instead of what was sent
+  LaneTerms terms;
+};
+
+// Where a lane kernel's outputs go: each lane's FollowerHeld.
+struct LaneOutputs {
+  double* omega[kLanes];
+  double* e[kLanes];
+  double* ym[kLanes];
+  double* e_norm[kLanes];
+  double* u_squared_norm[kLanes];
+};
+
+struct LaneKernel {
+  // One RK4 stage (StageStep) of the group's states, as FollowerKernel::Stage.
+  using StageFn = void (*)(const LaneGroupArgs& g, const double* in, double* out, double* y,
+                           double* acc, double a, double h6);
+  StageFn stage[3];  // by StageKind
+  // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
+  void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneOutputs& out);
+  // PETM-A's distances (eq:26) at y, as FollowerKernel::PetmADistances:
+  // ‖Ŝ_i − Ŝ_i(t̄_i)‖_F into dS[l], ‖v̂_i − v̄_i‖ into dv[l].
+  void (*petm_a_distances)(const LaneGroupArgs& g, const double* y, double* dS, double* dv);
+  const char* instruction_set;  // "avx2" or "generic"
+};
+
+// The lane kernel for these dimensions, nullptr when there is none (n ≤ 4,
+// m ≤ min(n, 2), ne = ny ≤ min(n, 2), nv ≤ 3 are covered, as the fixed-size
+// follower kernels). AVX2 code when the CPU has AVX2, generic code otherwise.
+const LaneKernel* FindLaneKernel(const LaneDims& dims);
+// One instruction set (tests compare them); nullptr when not built.
+const LaneKernel* FindLaneKernelGeneric(const LaneDims& dims);
+const LaneKernel* FindLaneKernelAvx2(const LaneDims& dims);
+
+}  // namespace petune::internal

@@ -1,0 +1,320 @@
+// Private to petune::core: the lane kernel template behind lane_kernel.hpp,
+// included once per instruction set (lane_kernel_generic.cpp,
+// lane_kernel_avx2.cpp) inside a namespace of its own, with everything in an
+// unnamed namespace: nothing compiled for AVX2 can be merged with generic
+// code at link time. Only lane_kernel.hpp is included: no Eigen, no standard
+// headers with templates.
+//
+// Every lane computes the operations of the scalar formulas below, in their
+// order, with one rounding each (the build does not contract a * b + c into
+// a fused multiply-add: GCC fuses only with -mfma, which is never given).
+#ifndef PETUNE_LANE_NAMESPACE
+#error "define PETUNE_LANE_NAMESPACE before including lane_kernel_impl.hpp"
+#endif
+
+#include "lane_kernel.hpp"
+
+// Without AVX a 32-byte vector passes in memory, which GCC warns of as an ABI
+// change: here every function taking one is internal and inlined.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace petune::internal::PETUNE_LANE_NAMESPACE {
+namespace {
+
+// kLanes doubles (GCC's vector extension: +, −, * lane by lane; a scalar
+// operand is broadcast).
+typedef double V __attribute__((vector_size(kLanes * sizeof(double))));
+
+[[gnu::always_inline]] inline V Load(const double* p) {
+  V v;
+  __builtin_memcpy(&v, p, sizeof v);  // unaligned
+  return v;
+}
+[[gnu::always_inline]] inline void Store(double* p, const V& v) {
+  __builtin_memcpy(p, &v, sizeof v);
+}
+[[gnu::always_inline]] inline V Splat(double s) { return V{} + s; }
+
+// Kernel for n states, m inputs, ne = ny outputs, nv = dim v.
+template <int kN, int kM, int kNE, int kNV>
+struct Lanes {
+  static constexpr LaneDims kDims{kN, kM, kNE, kNE, kNV};
+  static constexpr LaneConstLayout kC = ConstLayoutOf(kDims);
+  static constexpr LaneHeldLayout kH = HeldLayoutOf(kDims);
+  static constexpr LaneStateLayout kS = StateLayoutOf(kDims);
+  static constexpr int kZ = kN + kM;   // rows of Ẑ = col(X̂, Û)
+  static constexpr int kR = kN + kNE;  // rows of the residual R
+
+  // Entry (r, c) of a column-major matrix of `rows` rows at entry `at`.
+  [[gnu::always_inline]] static V Const(const LaneGroupArgs& g, int at, int rows, int r, int c) {
+    return Load(g.consts + kLanes * (at + c * rows + r));
+  }
+  [[gnu::always_inline]] static V Held(const LaneGroupArgs& g, int at) {
+    return Load(g.held + kLanes * at);
+  }
+
+  // The lanes' states at `s` (the group's block of a stacked vector).
+  struct States {
+    V x[kN], xh[kN], vh[kNV], vb[kNV], Z[kZ * kNV], Sh[kNV * kNV];
+  };
+  [[gnu::always_inline]] static void LoadStates(const double* s, States& st) {
+    for (int j = 0; j < kN; ++j) st.x[j] = Load(s + kLanes * (kS.x + j));
+    for (int j = 0; j < kN; ++j) st.xh[j] = Load(s + kLanes * (kS.xh + j));
+    for (int j = 0; j < kNV; ++j) st.vh[j] = Load(s + kLanes * (kS.vh + j));
+    for (int j = 0; j < kNV; ++j) st.vb[j] = Load(s + kLanes * (kS.vb + j));
+    for (int j = 0; j < kZ * kNV; ++j) st.Z[j] = Load(s + kLanes * (kS.Z + j));
+  }
+
+  // ω = K x̂ + (Û − K X̂) v̂ (eq:12-2).
+  [[gnu::always_inline]] static void Omega(const LaneGroupArgs& g, const States& st, V* omega) {
+    V G[kM * kNV];
+    for (int c = 0; c < kNV; ++c) {
+      for (int r = 0; r < kM; ++r) {
+        V s = Const(g, kC.K, kM, r, 0) * st.Z[c * kZ + 0];
+        for (int j = 1; j < kN; ++j) s = s + Const(g, kC.K, kM, r, j) * st.Z[c * kZ + j];
+        G[c * kM + r] = st.Z[c * kZ + kN + r] - s;
+      }
+    }
+    for (int r = 0; r < kM; ++r) {
+      V s = Const(g, kC.K, kM, r, 0) * st.xh[0];
+      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.K, kM, r, j) * st.xh[j];
+      for (int c = 0; c < kNV; ++c) s = s + G[c * kM + r] * st.vh[c];
+      omega[r] = s;
+    }
+  }
+
+  // The stage update of entry j of the block (see StageStep).
+  template <int kKind>
+  [[gnu::always_inline]] static void Update(int j, const V& k, double a, double h6, double* out,
+                                            double* y, double* acc) {
+    double* const acc_j = acc + kLanes * j;
+    double* const y_j = y + kLanes * j;
+    if constexpr (kKind == static_cast<int>(StageKind::kFirst)) {
+      Store(acc_j, k);
+      Store(out + kLanes * j, Load(y_j) + a * k);
+    } else if constexpr (kKind == static_cast<int>(StageKind::kMiddle)) {
+      Store(acc_j, Load(acc_j) + 2.0 * k);
+      Store(out + kLanes * j, Load(y_j) + a * k);
+    } else {
+      Store(y_j, Load(y_j) + h6 * (Load(acc_j) + k));
+    }
+  }
+
+  // One RK4 stage: the derivatives at `in` (eq:7-2-1, eq:6-1, eq:5, eq:12-2,
+  // eq:2-1, eq:11, eq:5-1-1), each applied to out, y, acc at once.
+  template <int kKind>
+  [[gnu::flatten]] static void Stage(const LaneGroupArgs& g, const double* in, double* out,
+                                     double* y, double* acc, double a, double h6) {
+    States st;
+    LoadStates(in + g.block, st);
+    double* const out_b = kKind == static_cast<int>(StageKind::kLast) ? nullptr : out + g.block;
+    double* const y_b = y + g.block;
+    double* const acc_b = acc + g.block;
+    V v[kNV];
+    for (int j = 0; j < kNV; ++j) v[j] = Splat(in[j]);
+
+    // eq:7-2-1: v̄' = Ŝ(t̄) v̄.
+    for (int r = 0; r < kNV; ++r) {
+      V s = Held(g, kH.S_b + r) * st.vb[0];
+      for (int j = 1; j < kNV; ++j) s = s + Held(g, kH.S_b + j * kNV + r) * st.vb[j];
+      Update<kKind>(kS.vb + r, s, a, h6, out_b, y_b, acc_b);
+    }
+    // eq:6-1: v̂' = Ŝ(t̄) v̂ + μ2 (−degree v̄ + a_i0 v + Σ_j a_ij v̄_j), the
+    // in-neighbours gathered slot by slot (a vector built from four loads:
+    // four scalar stores read back as one vector would stall).
+    V coupling[kNV];
+    for (int r = 0; r < kNV; ++r)
+      coupling[r] = Const(g, kC.neg_degree, 1, 0, 0) * st.vb[r] + Const(g, kC.a_i0, 1, 0, 0) * v[r];
+    for (int k = 0; k < g.neighbour_slots; ++k) {
+      const std::ptrdiff_t* off = g.neighbour_offset + kLanes * k;
+      const std::ptrdiff_t* stride = g.neighbour_stride + kLanes * k;
+      for (int r = 0; r < kNV; ++r) {
+        static_assert(kLanes == 4);
+        const V from{in[off[0] + r * stride[0]], in[off[1] + r * stride[1]],
+                     in[off[2] + r * stride[2]], in[off[3] + r * stride[3]]};
+        coupling[r] = coupling[r] + from;
+      }
+    }
+    for (int r = 0; r < kNV; ++r) {
+      V s = Held(g, kH.S_b + r) * st.vh[0];
+      for (int j = 1; j < kNV; ++j) s = s + Held(g, kH.S_b + j * kNV + r) * st.vh[j];
+      Update<kKind>(kS.vh + r, s + g.mu2 * coupling[r], a, h6, out_b, y_b, acc_b);
+    }
+
+    // eq:5 without Kronecker products: R = J Ẑ Ŝ − M Ẑ − W and
+    // Ẑ' = −κ (Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
+    for (int j = 0; j < kNV * kNV; ++j) st.Sh[j] = Load(in + g.block + kLanes * (kS.Sh + j));
+    V R[kR * kNV];
+    for (int c = 0; c < kNV; ++c) {
+      for (int r = 0; r < kR; ++r) {
+        V s = Const(g, kC.M, kR, r, 0) * st.Z[c * kZ + 0];
+        for (int k = 1; k < kZ; ++k) s = s + Const(g, kC.M, kR, r, k) * st.Z[c * kZ + k];
+        s = -s;
+        if (r < kN) {
+          for (int j = 0; j < kNV; ++j) s = s + st.Z[j * kZ + r] * st.Sh[c * kNV + j];
+        }
+        R[c * kR + r] = s - Const(g, kC.W, kR, r, c);
+      }
+    }
+    for (int c = 0; c < kNV; ++c) {
+      for (int r = 0; r < kZ; ++r) {
+        V s = Const(g, kC.M, kR, 0, r) * R[c * kR + 0];
+        for (int k = 1; k < kR; ++k) s = s + Const(g, kC.M, kR, k, r) * R[c * kR + k];
+        if (r < kN) {
+          for (int j = 0; j < kNV; ++j) s = s - R[j * kR + r] * st.Sh[j * kNV + c];
+        }
+        Update<kKind>(kS.Z + c * kZ + r, g.kappa * s, a, h6, out_b, y_b, acc_b);
+      }
+    }
+
+    // eq:12-2, eq:10 / eq:10-2: the applied input and the observer's.
+    V omega[kM], u[kM], u_obs[kM];
+    Omega(g, st, omega);
+    for (int j = 0; j < kM; ++j) {
+      u[j] = g.petm_c ? Held(g, kH.u_held + j) : omega[j];
+      u_obs[j] = g.petm_c ? (g.observer_omega ? omega[j] : Held(g, kH.u_sent + j)) : u[j];
+    }
+    // eq:2-1: x' = A x + B u + E v (the simulated plant's A, B).
+    for (int r = 0; r < kN; ++r) {
+      V s = Const(g, kC.A_plant, kN, r, 0) * st.x[0];
+      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.A_plant, kN, r, j) * st.x[j];
+      for (int j = 0; j < kM; ++j) s = s + Const(g, kC.B_plant, kN, r, j) * u[j];
+      if (g.terms.E) {
+        for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * v[j];
+      }
+      Update<kKind>(kS.x + r, s, a, h6, out_b, y_b, acc_b);
+    }
+    // eq:11: x̂' = A x̂ + B u_obs + E v̂ + (the correction held since τ_p).
+    for (int r = 0; r < kN; ++r) {
+      V s = Const(g, kC.A, kN, r, 0) * st.xh[0];
+      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.A, kN, r, j) * st.xh[j];
+      for (int j = 0; j < kM; ++j) s = s + Const(g, kC.B, kN, r, j) * u_obs[j];
+      if (g.terms.E) {
+        for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * st.vh[j];
+      }
+      Update<kKind>(kS.xh + r, s + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
+    }
+    // eq:5-1-1: Ŝ' is constant between events.
+    for (int j = 0; j < kNV * kNV; ++j)
+      Update<kKind>(kS.Sh + j, Held(g, kH.dS + j), a, h6, out_b, y_b, acc_b);
+  }
+
+  // ω, then e = C x + D u + F v and y_m = Cm x + Dm u + Fm v (eq:2, eq:2-2)
+  // for the applied input u, ‖e‖ and ‖u‖².
+  [[gnu::flatten]] static void EvaluateOutputs(const LaneGroupArgs& g, const double* y,
+                                               const LaneOutputs& o) {
+    States st;
+    LoadStates(y + g.block, st);
+    V v[kNV];
+    for (int j = 0; j < kNV; ++j) v[j] = Splat(y[j]);
+    V omega[kM], u[kM];
+    Omega(g, st, omega);
+    for (int j = 0; j < kM; ++j) u[j] = g.petm_c ? Held(g, kH.u_held + j) : omega[j];
+    V e[kNE], ym[kNE];
+    V e2 = Splat(0.0), u2 = Splat(0.0);
+    for (int r = 0; r < kNE; ++r) {
+      V s = Const(g, kC.C, kNE, r, 0) * st.x[0];
+      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.C, kNE, r, j) * st.x[j];
+      if (g.terms.D) {
+        for (int j = 0; j < kM; ++j) s = s + Const(g, kC.D, kNE, r, j) * u[j];
+      }
+      if (g.terms.F) {
+        for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.F, kNE, r, j) * v[j];
+      }
+      e[r] = s;
+      e2 = r == 0 ? s * s : e2 + s * s;
+      V q = Const(g, kC.Cm, kNE, r, 0) * st.x[0];
+      for (int j = 1; j < kN; ++j) q = q + Const(g, kC.Cm, kNE, r, j) * st.x[j];
+      if (g.terms.Dm) {
+        for (int j = 0; j < kM; ++j) q = q + Const(g, kC.Dm, kNE, r, j) * u[j];
+      }
+      if (g.terms.Fm) {
+        for (int j = 0; j < kNV; ++j) q = q + Const(g, kC.Fm, kNE, r, j) * v[j];
+      }
+      ym[r] = q;
+    }
+    for (int j = 0; j < kM; ++j) u2 = j == 0 ? u[j] * u[j] : u2 + u[j] * u[j];
+    for (int l = 0; l < kLanes; ++l) {
+      for (int j = 0; j < kM; ++j) o.omega[l][j] = omega[j][l];
+      for (int r = 0; r < kNE; ++r) {
+        o.e[l][r] = e[r][l];
+        o.ym[l][r] = ym[r][l];
+      }
+      *o.e_norm[l] = __builtin_sqrt(e2[l]);
+      *o.u_squared_norm[l] = u2[l];
+    }
+  }
+
+  [[gnu::flatten]] static void PetmADistances(const LaneGroupArgs& g, const double* y, double* dS,
+                                              double* dv) {
+    const double* const b = y + g.block;
+    V S2 = Splat(0.0), v2 = Splat(0.0);
+    for (int j = 0; j < kNV * kNV; ++j) {
+      const V d = Load(b + kLanes * (kS.Sh + j)) - Held(g, kH.S_b + j);
+      S2 = j == 0 ? d * d : S2 + d * d;
+    }
+    for (int j = 0; j < kNV; ++j) {
+      const V d = Load(b + kLanes * (kS.vh + j)) - Load(b + kLanes * (kS.vb + j));
+      v2 = j == 0 ? d * d : v2 + d * d;
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      dS[l] = __builtin_sqrt(S2[l]);
+      dv[l] = __builtin_sqrt(v2[l]);
+    }
+  }
+
+  static constexpr LaneKernel kKernel{
+      {&Stage<static_cast<int>(StageKind::kFirst)>, &Stage<static_cast<int>(StageKind::kMiddle)>,
+       &Stage<static_cast<int>(StageKind::kLast)>},
+      &EvaluateOutputs,
+      &PetmADistances,
+      PETUNE_LANE_INSTRUCTION_SET};
+};
+
+template <int kNV>
+const LaneKernel* FindForNv(const LaneDims& d) {
+  const auto by_e = [&]<int kN, int kM>() -> const LaneKernel* {
+    if (d.ne == 1) return &Lanes<kN, kM, 1, kNV>::kKernel;
+    if constexpr (kN >= 2) {
+      if (d.ne == 2) return &Lanes<kN, kM, 2, kNV>::kKernel;
+    }
+    return nullptr;
+  };
+  const auto by_m = [&]<int kN>() -> const LaneKernel* {
+    if (d.m == 1) return by_e.template operator()<kN, 1>();
+    if constexpr (kN >= 2) {
+      if (d.m == 2) return by_e.template operator()<kN, 2>();
+    }
+    return nullptr;
+  };
+  switch (d.n) {
+    case 1:
+      return by_m.template operator()<1>();
+    case 2:
+      return by_m.template operator()<2>();
+    case 3:
+      return by_m.template operator()<3>();
+    case 4:
+      return by_m.template operator()<4>();
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+const LaneKernel* Find(const LaneDims& d) {
+  if (d.ne != d.ny) return nullptr;
+  switch (d.nv) {
+    case 1:
+      return FindForNv<1>(d);
+    case 2:
+      return FindForNv<2>(d);
+    case 3:
+      return FindForNv<3>(d);
+  }
+  return nullptr;
+}
+
+}  // namespace petune::internal::PETUNE_LANE_NAMESPACE
