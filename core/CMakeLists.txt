@@ -23,7 +23,8 @@ if(PETUNE_FIXED_KERNELS)
                               src/follower_kernel_nv3.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   # Lane kernels (core/src/lane_kernel.hpp): generic code, and AVX2 code chosen
   # at run time on x86-64. -ffp-contract=off keeps a * b + c two roundings on
-  # every target, so both compute the same numbers.
+  # every target, so both compute the same numbers; -fno-math-errno lets
+  # square roots be vector instructions (the kernels never read errno).
   target_sources(petune_core PRIVATE src/lane_kernel_generic.cpp)
   set(_petune_lane_files src/lane_kernel_generic.cpp)
   include(CheckCXXCompilerFlag)
@@ -37,7 +38,7 @@ if(PETUNE_FIXED_KERNELS)
   endif()
   set_source_files_properties(${_petune_lane_files} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   foreach(_file ${_petune_lane_files})
-    set_property(SOURCE ${_file} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
+    set_property(SOURCE ${_file} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off -fno-math-errno)
   endforeach()
 endif()
 # Eigen's decompositions, declared extern in petune/core/eigen_solvers.hpp:

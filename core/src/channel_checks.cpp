@@ -196,6 +196,9 @@ void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
   c.lane_slopes_stale = false;
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
+    const bool corr = c.lane_corr_stale[k];
+    c.lane_corr_stale[k] = 0;
+    if (!slopes && !corr && !inputs) continue;
     const LaneHeldLayout o = HeldLayoutOf(g.dims);
     double* const held = c.lane_held[k].data();
     for (int l = 0; l < kLanes; ++l) {
@@ -207,7 +210,7 @@ void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
         put(o.S_b, h.S_b);
         put(o.dS, h.dS);
       }
-      put(o.corr, h.corr);
+      if (corr) put(o.corr, h.corr);
       if (inputs) {
         put(o.u_held, h.u_held);
         put(o.u_sent, h.u_sent);
@@ -280,12 +283,12 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
 }
 
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
-                const RunOptions& options, SimulationResult& r) {
+                const RunOptions& options, SimulationResult& r, bool psi_ready) {
   const FollowerData& f = s.followers[i];
   FollowerHeld& h = c.held[i];
   const bool output_b = s.problem.simulation.petm_b_signal == PetmBSignal::kOutput;
   // ω_i, e_i, y_mi are those of the last step: PETM-A changed only v̄_i.
-  f.kernel->Psi(c.y.data(), h);
+  if (!psi_ready) f.kernel->Psi(c.y.data(), h);
   const double thr_b =
       Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
   // The sensor compares what it measures (y_mi + n, so ψ_i − n; n = 0 when
@@ -331,6 +334,22 @@ void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, in
   // message was lost); the left limit: PETM-C has not decided yet.
   const VectorXd& u_obs = petm_c && !observer_omega ? h.u_sent : h.omega;
   s.followers[i].kernel->Correction(c.y.data(), u_obs, h);
+  if (s.followers[i].group >= 0) c.lane_corr_stale[s.followers[i].group] = 1;
+}
+
+void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k,
+                          double t, const RunOptions& options, SimulationResult& r) {
+  const LaneGroup& g = s.groups[k];
+  const bool petm_c = s.problem.design.petm_c;
+  const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;
+  g.kernel->psi(c.lane_args[k], c.y.data(), c.lane_followers[k]);
+  for (int i : g.members) CheckPetmB(s, c, i, t, options, r, true);
+  double* const held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
+  g.kernel->correction(c.lane_args[k], c.y.data(), !(petm_c && !observer_omega),
+                       c.lane_followers[k], held_corr);
+  if (petm_c) {
+    for (int i : g.members) CheckPetmC(s, c, i, t, options, r);
+  }
 }
 
 void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,

@@ -22,8 +22,9 @@ void MeasurementAtSensorInstant(const Simulator::Impl& s, int i, FollowerHeld& h
 
 // PETM-B of follower i (eq:26-1-1, eq:17-2 / eq:17-2-1 / eq:17-2-2) at one of
 // its sensor instants t, on ψ_i (or y_mi) of the outputs just evaluated.
+// `psi_ready`: h.psi is ψ_i already (its lane group computed it).
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
-                const RunOptions& options, SimulationResult& r);
+                const RunOptions& options, SimulationResult& r, bool psi_ready = false);
 
 // The observer correction of eq:11 held on the next sensor interval, from the
 // signal PETM-B holds and the input the observer sees (the applied u_i, or ω_i
@@ -35,5 +36,13 @@ void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, in
 // are re-evaluated with the new input.
 void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
                 const RunOptions& options, SimulationResult& r);
+
+// PETM-B, the observer correction and PETM-C at t of the four followers of
+// lane group k, all at a sensor instant, in that order per channel: the
+// followers are independent at a sensor instant (their draws count on
+// their own streams), so ψ_i and the corrections are computed by the lane
+// kernel, four at a time.
+void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k,
+                          double t, const RunOptions& options, SimulationResult& r);
 
 }  // namespace petune::internal

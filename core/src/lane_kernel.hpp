@@ -32,7 +32,8 @@ struct LaneDims {
 // Where each constant of a group is, in entries of kLanes doubles (lane l of
 // entry k at consts[kLanes k + l]); matrices column-major.
 struct LaneConstLayout {
-  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, M, W, neg_degree, a_i0, size;
+  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, M, W, neg_degree, a_i0, sigma, rho,
+      size;
 };
 constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   LaneConstLayout o{};
@@ -54,10 +55,13 @@ constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   o.Dm = take(d.ny * d.m);
   o.Fm = take(d.ny * d.nv);
   o.K = take(d.m * d.n);
+  o.L = take(d.n * d.ny);
   o.M = take((d.n + d.ne) * (d.n + d.m));  // [A B; C D] (eq:5)
   o.W = take((d.n + d.ne) * d.nv);         // [E; F]
   o.neg_degree = take(1);                  // −(Σ_j a_ij + a_i0)
   o.a_i0 = take(1);
+  o.sigma = take(1);
+  o.rho = take(1);
   o.size = at;
   return o;
 }
@@ -121,11 +125,15 @@ struct LaneGroupArgs {
   LaneTerms terms;
 };
 
-// Where a lane kernel's outputs go: each lane's FollowerHeld.
-struct LaneOutputs {
+// The entries of each lane's FollowerHeld that a lane kernel reads or writes.
+struct LaneFollowerHeld {
   double* omega[kLanes];
   double* e[kLanes];
   double* ym[kLanes];
+  double* psi[kLanes];
+  double* psi_held[kLanes];
+  double* u_sent[kLanes];
+  double* corr[kLanes];
   double* e_norm[kLanes];
   double* u_squared_norm[kLanes];
 };
@@ -136,7 +144,15 @@ struct LaneKernel {
                            double* acc, double a, double h6);
   StageFn stage[3];  // by StageKind
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
-  void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneOutputs& out);
+  void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
+  // ψ_i from y and the held y_mi, as FollowerKernel::Psi.
+  void (*psi)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
+  // The observer correction of eq:11 at a sensor instant, as
+  // FollowerKernel::Correction, for the observer input ω_i (from_omega) or
+  // what the controller last sent: into h.corr and the group's held copy
+  // (`held_corr`, LaneHeldLayout::corr of the context's held values).
+  void (*correction)(const LaneGroupArgs& g, const double* y, bool from_omega,
+                     const LaneFollowerHeld& h, double* held_corr);
   // PETM-A's distances (eq:26) at y, as FollowerKernel::PetmADistances:
   // ‖Ŝ_i − Ŝ_i(t̄_i)‖_F into dS[l], ‖v̂_i − v̄_i‖ into dv[l].
   void (*petm_a_distances)(const LaneGroupArgs& g, const double* y, double* dS, double* dv);

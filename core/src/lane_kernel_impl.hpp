@@ -204,7 +204,7 @@ struct Lanes {
   // ω, then e = C x + D u + F v and y_m = Cm x + Dm u + Fm v (eq:2, eq:2-2)
   // for the applied input u, ‖e‖ and ‖u‖².
   [[gnu::flatten]] static void EvaluateOutputs(const LaneGroupArgs& g, const double* y,
-                                               const LaneOutputs& o) {
+                                               const LaneFollowerHeld& o) {
     States st;
     LoadStates(y + g.block, st);
     V v[kNV];
@@ -265,10 +265,92 @@ struct Lanes {
     }
   }
 
+  // Entries 0..rows−1 of each lane's vector at p[l], as lanes.
+  template <int kRows>
+  [[gnu::always_inline]] static void Gather(double* const* p, V* out) {
+    static_assert(kLanes == 4);
+    for (int r = 0; r < kRows; ++r) out[r] = V{p[0][r], p[1][r], p[2][r], p[3][r]};
+  }
+  template <int kRows>
+  [[gnu::always_inline]] static void Scatter(const V* in, double* const* p) {
+    for (int l = 0; l < kLanes; ++l)
+      for (int r = 0; r < kRows; ++r) p[l][r] = in[r][l];
+  }
+
+  // F v̄ and Fm v̄ (zero when the group has no such term).
+  [[gnu::always_inline]] static void OutputMaps(const LaneGroupArgs& g, const V* vb, V* Fvb,
+                                                V* Fmvb) {
+    for (int r = 0; r < kNE; ++r) {
+      V f = Splat(0.0), fm = Splat(0.0);
+      if (g.terms.F) {
+        f = Const(g, kC.F, kNE, r, 0) * vb[0];
+        for (int j = 1; j < kNV; ++j) f = f + Const(g, kC.F, kNE, r, j) * vb[j];
+      }
+      if (g.terms.Fm) {
+        fm = Const(g, kC.Fm, kNE, r, 0) * vb[0];
+        for (int j = 1; j < kNV; ++j) fm = fm + Const(g, kC.Fm, kNE, r, j) * vb[j];
+      }
+      Fvb[r] = f;
+      Fmvb[r] = fm;
+    }
+  }
+
+  // ψ = σ Fm v̄ − ρ F v̄ − y_m (eq:12).
+  [[gnu::flatten]] static void Psi(const LaneGroupArgs& g, const double* y,
+                                   const LaneFollowerHeld& o) {
+    const double* const b = y + g.block;
+    V vb[kNV], ym[kNE], Fvb[kNE], Fmvb[kNE], psi[kNE];
+    for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
+    Gather<kNE>(o.ym, ym);
+    OutputMaps(g, vb, Fvb, Fmvb);
+    const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
+    for (int r = 0; r < kNE; ++r) {
+      V s = -ym[r];
+      if (g.terms.Fm) s = s + sigma * Fmvb[r];
+      if (g.terms.F) s = s - rho * Fvb[r];
+      psi[r] = s;
+    }
+    Scatter<kNE>(psi, o.psi);
+  }
+
+  // L (Cm x̂ + Dm u_obs + ρ F v̄ + (1 − σ) Fm v̄ + ψ(τ̄_q)) (eq:11).
+  [[gnu::flatten]] static void Correction(const LaneGroupArgs& g, const double* y,
+                                          bool from_omega, const LaneFollowerHeld& o,
+                                          double* held_corr) {
+    const double* const b = y + g.block;
+    V xh[kN], vb[kNV], u_obs[kM], psi_held[kNE], Fvb[kNE], Fmvb[kNE], innovation[kNE];
+    for (int j = 0; j < kN; ++j) xh[j] = Load(b + kLanes * (kS.xh + j));
+    for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
+    Gather<kM>(from_omega ? o.omega : o.u_sent, u_obs);
+    Gather<kNE>(o.psi_held, psi_held);
+    OutputMaps(g, vb, Fvb, Fmvb);
+    const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
+    for (int r = 0; r < kNE; ++r) {
+      V s = Const(g, kC.Cm, kNE, r, 0) * xh[0];
+      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.Cm, kNE, r, j) * xh[j];
+      if (g.terms.Dm) {
+        for (int j = 0; j < kM; ++j) s = s + Const(g, kC.Dm, kNE, r, j) * u_obs[j];
+      }
+      if (g.terms.F) s = s + rho * Fvb[r];
+      if (g.terms.Fm) s = s + (1.0 - sigma) * Fmvb[r];
+      innovation[r] = s + psi_held[r];
+    }
+    V corr[kN];
+    for (int r = 0; r < kN; ++r) {
+      V s = Const(g, kC.L, kN, r, 0) * innovation[0];
+      for (int j = 1; j < kNE; ++j) s = s + Const(g, kC.L, kN, r, j) * innovation[j];
+      corr[r] = s;
+      Store(held_corr + kLanes * r, s);
+    }
+    Scatter<kN>(corr, o.corr);
+  }
+
   static constexpr LaneKernel kKernel{
       {&Stage<static_cast<int>(StageKind::kFirst)>, &Stage<static_cast<int>(StageKind::kMiddle)>,
        &Stage<static_cast<int>(StageKind::kLast)>},
       &EvaluateOutputs,
+      &Psi,
+      &Correction,
       &PetmADistances,
       PETUNE_LANE_INSTRUCTION_SET};
 };

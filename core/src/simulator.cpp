@@ -50,15 +50,20 @@ int DecayIndex(std::vector<double>& rates, double gamma) {
 
 // The merged grid of all sampling instants: PETM-A at kT, follower i's sensor
 // (PETM-B/C) at p·𝒯^i. Instants are computed as k·period (no accumulation).
+// Followers of equal periods share one counter: an instant costs the number
+// of distinct periods, not of followers.
 class SamplingGrid {
  public:
   SamplingGrid(const Problem& p) : T_(p.design.T), horizon_(p.simulation.horizon) {
     double smallest = T_;
     for (const auto& fd : p.design.followers) {
-      Ts_.push_back(fd.Ts);
+      const auto it = std::find(Ts_.begin(), Ts_.end(), fd.Ts);
+      period_of_.push_back(static_cast<int>(it - Ts_.begin()));
+      if (it == Ts_.end()) Ts_.push_back(fd.Ts);
       smallest = std::min(smallest, fd.Ts);
     }
     p_.assign(Ts_.size(), 0);
+    on_.assign(Ts_.size(), 0);
     merge_tol_ = 1e-9 * smallest;
   }
   // Advances to the next instant after the current one; false past the horizon.
@@ -70,6 +75,7 @@ class SamplingGrid {
     if (on_a_) ++k_;
     for (size_t i = 0; i < Ts_.size(); ++i) {
       if (std::abs((p_[i] + 1) * Ts_[i] - next) <= merge_tol_) ++p_[i];
+      on_[i] = std::abs(p_[i] * Ts_[i] - next) <= merge_tol_;
     }
     now_ = next;
     return true;
@@ -77,17 +83,18 @@ class SamplingGrid {
   double now() const { return now_; }
   bool on_a() const { return on_a_; }
   // True when the current instant is on follower i's sensor grid.
-  bool on_sensor(size_t i) const { return std::abs(p_[i] * Ts_[i] - now_) <= merge_tol_; }
+  bool on_sensor(size_t i) const { return on_[period_of_[i]]; }
 
  private:
   double T_, horizon_, merge_tol_ = 0;
-  std::vector<double> Ts_;
+  std::vector<double> Ts_;    // the distinct sensor periods
+  std::vector<int> period_of_;  // per follower: its index in Ts_
   long k_ = 0;
   std::vector<long> p_;
+  std::vector<char> on_;
   double now_ = 0;
   bool on_a_ = false;
 };
-
 
 // The leader's part of an RK4 stage: eq:1, v' = S v, and the stage update
 // written out as in FollowerKernel::Stage. Plain loops, with a compile-time
@@ -140,9 +147,10 @@ void LinearStageAt(const double* M, Index nv, Index off, const double* in, doubl
 // pass (a NaN fails the comparison).
 bool WithinLimit(const VectorXd& y, double limit) {
   const double* p = y.data();
-  bool within = true;
-  for (Index i = 0; i < y.size(); ++i) within &= std::abs(p[i]) <= limit;
-  return within;
+  // Counted as integers, so that the compiler vectorizes the loop.
+  std::int64_t outside = 0;
+  for (Index i = 0; i < y.size(); ++i) outside += !(std::abs(p[i]) <= limit);
+  return outside == 0;
 }
 
 }  // namespace
@@ -254,6 +262,7 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
     for (int l = 0; l < internal::kLanes; ++l) {
       g.members[l] = pending[k][l];
       grouped[pending[k][l]] = 1;
+      s.followers[pending[k][l]].group = static_cast<int>(s.groups.size());
     }
     pending[k].clear();
     s.groups.push_back(std::move(g));
@@ -315,6 +324,9 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
     put(o.Dm, l, f.Dm);
     put(o.Fm, l, f.Fm);
     put(o.K, l, in.design->K);
+    put(o.L, l, in.design->L);
+    g.consts[kLanes * o.sigma + l] = in.design->sigma;
+    g.consts[kLanes * o.rho + l] = in.design->rho;
     put(o.M, l, M);
     put(o.W, l, W);
     g.consts[kLanes * o.neg_degree + l] = -in.degree;
@@ -497,17 +509,23 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     internal::LaneGroupArgs args = g.args;
     args.held = c->lane_held.back().data();
     c->lane_args.push_back(args);
-    internal::LaneOutputs out{};
+    internal::LaneFollowerHeld out{};
     for (int l = 0; l < internal::kLanes; ++l) {
       FollowerHeld& h = c->held[g.members[l]];
       out.omega[l] = h.omega.data();
       out.e[l] = h.e.data();
       out.ym[l] = h.ym.data();
+      out.psi[l] = h.psi.data();
+      out.psi_held[l] = h.psi_held.data();
+      out.u_sent[l] = h.u_sent.data();
+      out.corr[l] = h.corr.data();
       out.e_norm[l] = &h.e_norm;
       out.u_squared_norm[l] = &h.u_squared_norm;
     }
-    c->lane_outputs.push_back(out);
+    c->lane_followers.push_back(out);
   }
+  c->lane_corr_stale.assign(s.groups.size(), 1);
+  c->lane_at_sensor.assign(s.groups.size(), 0);
   const auto pool = [](int capacity, Index size, Index size2) {
     internal::InFlight q;
     q.capacity = capacity;
@@ -665,7 +683,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   // RK4 step: the sampling instant's checks and the metrics share them.
   auto evaluate_outputs = [&] {
     for (size_t k = 0; k < s.groups.size(); ++k)
-      s.groups[k].kernel->evaluate_outputs(c.lane_args[k], y.data(), c.lane_outputs[k]);
+      s.groups[k].kernel->evaluate_outputs(c.lane_args[k], y.data(), c.lane_followers[k]);
     for (int i : s.solo) s.followers[i].kernel->EvaluateOutputs(y.data(), c.held[i]);
   };
   // Metrics of the outputs of evaluate_outputs().
@@ -717,6 +735,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2, prev_max_e = max_e;
     t_prev_sample = t;
   };
+  std::fill(c.lane_corr_stale.begin(), c.lane_corr_stale.end(), 1);
   internal::RefreshLaneHeld(s, c);
   evaluate_outputs();
   sample(0.0);
@@ -788,8 +807,17 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     // agents, then per follower on its sensor grid PETM-B, the observer
     // correction and PETM-C (channel_checks.hpp).
     if (grid.on_a()) internal::CheckPetmA(s, c, t, options, r);
+    // A lane group with all four followers on their grids does its
+    // followers' part four at a time (the followers are independent here).
+    for (size_t k = 0; k < s.groups.size(); ++k) {
+      bool all = true;
+      for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
+      c.lane_at_sensor[k] = all;
+      if (all) internal::SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r);
+    }
     for (int i = 0; i < N; ++i) {
-      if (!grid.on_sensor(i)) continue;
+      const int group = s.followers[i].group;
+      if (!grid.on_sensor(i) || (group >= 0 && c.lane_at_sensor[group])) continue;
       internal::CheckPetmB(s, c, i, t, options, r);
       internal::CorrectObserver(s, c, i);
       if (petm_c) internal::CheckPetmC(s, c, i, t, options, r);

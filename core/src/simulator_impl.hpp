@@ -35,6 +35,7 @@ struct FollowerData {
   double a_i0 = 0.0;
   double degree = 0.0;  // Σ_j a_ij + a_i0
   int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
+  int group = -1;       // its lane group (Simulator::Impl::groups), or −1
   // With PETM-A links (Simulator::Impl::links_a): the links j → i into this
   // follower are Impl::links[first_in_link + k] for in_neighbors[k], and
   // the links out of it are out_links.
@@ -149,8 +150,11 @@ struct SimulationContext::Buffers {
   // held values its stages read (LaneHeldLayout) and where its outputs go.
   std::vector<internal::LaneGroupArgs> lane_args;
   std::vector<std::vector<double>> lane_held;
-  std::vector<internal::LaneOutputs> lane_outputs;
+  std::vector<internal::LaneFollowerHeld> lane_followers;
   bool lane_slopes_stale = true;  // Ŝ_i(t̄_i) or Ŝ_i' changed since RefreshLaneHeld
+  // Per group: a follower's correction changed outside the lane kernel (so
+  // RefreshLaneHeld copies them); all four followers at a sensor instant now.
+  std::vector<char> lane_corr_stale, lane_at_sensor;
   std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
   std::vector<double> distance_S, distance_v;  // and their distances (eq:26)
   std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
