@@ -11,6 +11,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -146,11 +147,25 @@ void LinearStageAt(const double* M, Index nv, Index off, const double* in, doubl
 // Whether every entry of y is finite and at most `limit` in size, in one
 // pass (a NaN fails the comparison).
 bool WithinLimit(const VectorXd& y, double limit) {
+  // Two entries at a time (GCC's vector extension: the compiler leaves the
+  // scalar loop a compare and a branch per entry): |x| as x without its sign
+  // bit, and a comparison's lanes are −1 when true.
+  typedef double Pair __attribute__((vector_size(16)));
+  typedef long long Mask __attribute__((vector_size(16)));
+  constexpr long long kNoSign = 0x7fffffffffffffffLL;
   const double* p = y.data();
-  // Counted as integers, so that the compiler vectorizes the loop.
-  std::int64_t outside = 0;
-  for (Index i = 0; i < y.size(); ++i) outside += !(std::abs(p[i]) <= limit);
-  return outside == 0;
+  const Index n = y.size();
+  const Pair bound = {limit, limit};
+  Mask within = {-1, -1};
+  Index i = 0;
+  for (; i + 2 <= n; i += 2) {
+    Pair x;
+    std::memcpy(&x, p + i, sizeof x);
+    within &= reinterpret_cast<Pair>(reinterpret_cast<Mask>(x) & Mask{kNoSign, kNoSign}) <= bound;
+  }
+  bool all = within[0] != 0 && within[1] != 0;
+  for (; i < n; ++i) all = all && std::abs(p[i]) <= limit;
+  return all;
 }
 
 }  // namespace
