@@ -111,14 +111,13 @@ struct LaneGroupArgs {
   const double* consts = nullptr;  // LaneConstLayout
   const double* held = nullptr;    // LaneHeldLayout (the run's context)
   std::ptrdiff_t block = 0;        // the group's states in the stacked vector
-  // The v̄_j each lane couples to (eq:6-1), in `neighbour_slots` slots of
-  // kLanes: lane l's k-th in slot k, its component r at
-  // neighbour_offset[kLanes k + l] + r neighbour_stride[kLanes k + l]. A lane
-  // with fewer neighbours reads a zero entry of the stacked vector (stride 0)
-  // in its last slots: whole vectors are gathered, and x + 0 = x.
+  // The v̄_j each lane couples to (eq:6-1), in `neighbour_slots` slots:
+  // component r of lane l's k-th in-neighbour is entry
+  // neighbour_index[kLanes (nv k + r) + l] of the stacked vector. A lane with
+  // fewer neighbours reads a zero entry in its last slots: whole vectors are
+  // gathered, and x + 0 = x.
   int neighbour_slots = 0;
-  const std::ptrdiff_t* neighbour_offset = nullptr;
-  const std::ptrdiff_t* neighbour_stride = nullptr;
+  const std::ptrdiff_t* neighbour_index = nullptr;
   double mu2 = 0, kappa = 0;
   bool petm_c = false;          // u_i is the held ω_i(ς̄_m)
   bool observer_omega = false;  // x̂_i driven by ω_i instead of what was sent

@@ -128,13 +128,10 @@ struct Lanes {
     for (int r = 0; r < kNV; ++r)
       coupling[r] = Const(g, kC.neg_degree, 1, 0, 0) * st.vb[r] + Const(g, kC.a_i0, 1, 0, 0) * v[r];
     for (int k = 0; k < g.neighbour_slots; ++k) {
-      const std::ptrdiff_t* off = g.neighbour_offset + kLanes * k;
-      const std::ptrdiff_t* stride = g.neighbour_stride + kLanes * k;
       for (int r = 0; r < kNV; ++r) {
         static_assert(kLanes == 4);
-        const V from{in[off[0] + r * stride[0]], in[off[1] + r * stride[1]],
-                     in[off[2] + r * stride[2]], in[off[3] + r * stride[3]]};
-        coupling[r] = coupling[r] + from;
+        const std::ptrdiff_t* at = g.neighbour_index + kLanes * (kNV * k + r);
+        coupling[r] = coupling[r] + V{in[at[0]], in[at[1]], in[at[2]], in[at[3]]};
       }
     }
     for (int r = 0; r < kNV; ++r) {

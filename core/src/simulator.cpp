@@ -317,8 +317,7 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
   int slots = 0;
   for (int l = 0; l < kLanes; ++l)
     slots = std::max(slots, static_cast<int>(inputs[g.members[l]].neighbour_vb_offsets.size()));
-  g.neighbour_offset.assign(static_cast<std::size_t>(kLanes * slots), s.zero_entry);
-  g.neighbour_stride.assign(static_cast<std::size_t>(kLanes * slots), 0);
+  g.neighbour_index.assign(static_cast<std::size_t>(kLanes * s.nv * slots), s.zero_entry);
   for (int l = 0; l < kLanes; ++l) {
     const internal::KernelInputs& in = inputs[g.members[l]];
     const FollowerModel& f = *in.model;
@@ -352,15 +351,16 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
     terms.Dm = terms.Dm || !f.Dm.isZero(0.0);
     terms.Fm = terms.Fm || !f.Fm.isZero(0.0);
     for (std::size_t k = 0; k < in.neighbour_vb_offsets.size(); ++k) {
-      g.neighbour_offset[kLanes * k + l] = in.neighbour_vb_offsets[k];
-      g.neighbour_stride[kLanes * k + l] = in.neighbour_vb_strides[k];
+      for (Index r = 0; r < s.nv; ++r) {
+        g.neighbour_index[kLanes * (s.nv * k + r) + l] =
+            in.neighbour_vb_offsets[k] + r * in.neighbour_vb_strides[k];
+      }
     }
   }
   g.args.neighbour_slots = slots;
   g.args.consts = g.consts.data();
   g.args.block = s.followers[g.members[0]].layout.off_x;
-  g.args.neighbour_offset = g.neighbour_offset.data();
-  g.args.neighbour_stride = g.neighbour_stride.data();
+  g.args.neighbour_index = g.neighbour_index.data();
   g.args.mu2 = inputs[g.members[0]].settings.mu2;
   g.args.kappa = inputs[g.members[0]].settings.kappa;
   g.args.petm_c = inputs[g.members[0]].settings.petm_c;

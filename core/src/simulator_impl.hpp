@@ -56,7 +56,7 @@ struct LaneGroup {
   LaneDims dims;
   const LaneKernel* kernel = nullptr;
   std::vector<double> consts;  // LaneConstLayout
-  std::vector<std::ptrdiff_t> neighbour_offset, neighbour_stride;
+  std::vector<std::ptrdiff_t> neighbour_index;  // LaneGroupArgs::neighbour_index
   LaneGroupArgs args;  // all but `held` (per context)
 };
 
