@@ -138,9 +138,11 @@ struct LaneFollowerHeld {
 };
 
 struct LaneKernel {
-  // One RK4 stage (StageStep) of the group's states, as FollowerKernel::Stage.
+  // One RK4 stage (StageStep) of the group's states, as FollowerKernel::Stage;
+  // the last also evaluates the outputs at the new states into `outputs`, as
+  // evaluate_outputs (the others ignore it).
   using StageFn = void (*)(const LaneGroupArgs& g, const double* in, double* out, double* y,
-                           double* acc, double a, double h6);
+                           double* acc, double a, double h6, const LaneFollowerHeld* outputs);
   StageFn stage[3];  // by StageKind
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);

@@ -85,28 +85,37 @@ struct Lanes {
     }
   }
 
-  // The stage update of entry j of the block (see StageStep).
+  // The stage update of entry j of the block (see StageStep); kLast
+  // returns the entry's new value.
   template <int kKind>
-  [[gnu::always_inline]] static void Update(int j, const V& k, double a, double h6, double* out,
-                                            double* y, double* acc) {
+  [[gnu::always_inline]] static V Update(int j, const V& k, double a, double h6, double* out,
+                                         double* y, double* acc) {
     double* const acc_j = acc + kLanes * j;
     double* const y_j = y + kLanes * j;
     if constexpr (kKind == static_cast<int>(StageKind::kFirst)) {
       Store(acc_j, k);
       Store(out + kLanes * j, Load(y_j) + a * k);
+      return k;
     } else if constexpr (kKind == static_cast<int>(StageKind::kMiddle)) {
       Store(acc_j, Load(acc_j) + 2.0 * k);
       Store(out + kLanes * j, Load(y_j) + a * k);
+      return k;
     } else {
-      Store(y_j, Load(y_j) + h6 * (Load(acc_j) + k));
+      const V next = Load(y_j) + h6 * (Load(acc_j) + k);
+      Store(y_j, next);
+      return next;
     }
   }
 
   // One RK4 stage: the derivatives at `in` (eq:7-2-1, eq:6-1, eq:5, eq:12-2,
-  // eq:2-1, eq:11, eq:5-1-1), each applied to out, y, acc at once.
+  // eq:2-1, eq:11, eq:5-1-1), each applied to out, y, acc at once; the last
+  // stage then evaluates the outputs at the new y from its registers.
   template <int kKind>
   [[gnu::flatten]] static void Stage(const LaneGroupArgs& g, const double* in, double* out,
-                                     double* y, double* acc, double a, double h6) {
+                                     double* y, double* acc, double a, double h6,
+                                     const LaneFollowerHeld* outputs) {
+    constexpr bool kLast = kKind == static_cast<int>(StageKind::kLast);
+    States next;  // kLast: the new states
     States st;
     LoadStates(in + g.block, st);
     double* const out_b = kKind == static_cast<int>(StageKind::kLast) ? nullptr : out + g.block;
@@ -137,7 +146,7 @@ struct Lanes {
     for (int r = 0; r < kNV; ++r) {
       V s = Held(g, kH.S_b + r) * st.vh[0];
       for (int j = 1; j < kNV; ++j) s = s + Held(g, kH.S_b + j * kNV + r) * st.vh[j];
-      Update<kKind>(kS.vh + r, s + g.mu2 * coupling[r], a, h6, out_b, y_b, acc_b);
+      next.vh[r] = Update<kKind>(kS.vh + r, s + g.mu2 * coupling[r], a, h6, out_b, y_b, acc_b);
     }
 
     // eq:5 without Kronecker products: R = J Ẑ Ŝ − M Ẑ − W and
@@ -162,7 +171,7 @@ struct Lanes {
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s - R[j * kR + r] * st.Sh[j * kNV + c];
         }
-        Update<kKind>(kS.Z + c * kZ + r, g.kappa * s, a, h6, out_b, y_b, acc_b);
+        next.Z[c * kZ + r] = Update<kKind>(kS.Z + c * kZ + r, g.kappa * s, a, h6, out_b, y_b, acc_b);
       }
     }
 
@@ -181,7 +190,7 @@ struct Lanes {
       if (g.terms.E) {
         for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * v[j];
       }
-      Update<kKind>(kS.x + r, s, a, h6, out_b, y_b, acc_b);
+      next.x[r] = Update<kKind>(kS.x + r, s, a, h6, out_b, y_b, acc_b);
     }
     // eq:11: x̂' = A x̂ + B u_obs + E v̂ + (the correction held since τ_p).
     for (int r = 0; r < kN; ++r) {
@@ -191,11 +200,17 @@ struct Lanes {
       if (g.terms.E) {
         for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * st.vh[j];
       }
-      Update<kKind>(kS.xh + r, s + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
+      next.xh[r] = Update<kKind>(kS.xh + r, s + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
     }
     // eq:5-1-1: Ŝ' is constant between events.
     for (int j = 0; j < kNV * kNV; ++j)
       Update<kKind>(kS.Sh + j, Held(g, kH.dS + j), a, h6, out_b, y_b, acc_b);
+    if constexpr (kLast) {
+      // The leader's states are updated before the followers'.
+      V v_next[kNV];
+      for (int j = 0; j < kNV; ++j) v_next[j] = Splat(y[j]);
+      OutputsOf(g, next, v_next, *outputs);
+    }
   }
 
   // ω, then e = C x + D u + F v and y_m = Cm x + Dm u + Fm v (eq:2, eq:2-2)
@@ -206,6 +221,10 @@ struct Lanes {
     LoadStates(y + g.block, st);
     V v[kNV];
     for (int j = 0; j < kNV; ++j) v[j] = Splat(y[j]);
+    OutputsOf(g, st, v, o);
+  }
+  [[gnu::always_inline]] static void OutputsOf(const LaneGroupArgs& g, const States& st,
+                                               const V* v, const LaneFollowerHeld& o) {
     V omega[kM], u[kM];
     Omega(g, st, omega);
     for (int j = 0; j < kM; ++j) u[j] = g.petm_c ? Held(g, kH.u_held + j) : omega[j];

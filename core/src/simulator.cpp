@@ -178,7 +178,7 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
   LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
   for (size_t k = 0; k < groups.size(); ++k) {
     groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step.a,
-                                                     step.h6);
+                                                     step.h6, &c.lane_followers[k]);
   }
   for (int i : solo) followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
   if (!links_a) return;
@@ -696,8 +696,9 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   bool first_sample = true;
   // ω_i, e_i and y_mi at the current y for the applied input, after every
   // RK4 step: the sampling instant's checks and the metrics share them.
-  auto evaluate_outputs = [&] {
-    for (size_t k = 0; k < s.groups.size(); ++k)
+  // (The lane groups' last RK4 stage evaluates theirs: `groups` false.)
+  auto evaluate_outputs = [&](bool groups) {
+    for (size_t k = 0; groups && k < s.groups.size(); ++k)
       s.groups[k].kernel->evaluate_outputs(c.lane_args[k], y.data(), c.lane_followers[k]);
     for (int i : s.solo) s.followers[i].kernel->EvaluateOutputs(y.data(), c.held[i]);
   };
@@ -752,7 +753,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   };
   std::fill(c.lane_corr_stale.begin(), c.lane_corr_stale.end(), 1);
   internal::RefreshLaneHeld(s, c);
-  evaluate_outputs();
+  evaluate_outputs(true);
   sample(0.0);
 
   // --- Main loop over the merged sampling grid.
@@ -804,7 +805,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
                     internal::StepHint(p, h_step);
         break;
       }
-      evaluate_outputs();
+      evaluate_outputs(false);
       if (k + 1 < steps) {
         sample(t_step);
         if (stop_at_exit && r.scope_exit.out()) break;
