@@ -169,9 +169,12 @@ void MeasurementAtSensorInstant(const Simulator::Impl& s, int i, FollowerHeld& h
 }
 
 // Ŝ_i' = μ1 Σ_j a_ij (Ŝ_j(t̄_j) − Ŝ_i(t̄_i)) with Ŝ_0 = S (eq:5-1-1).
-void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c) {
+namespace {
+
+// Ŝ_i' of follower i (eq:5-1-1) from the broadcasts held.
+void UpdateObserverSlope(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
   const MatrixXd& S = s.problem.system.leader.S;
-  for (size_t i = 0; i < s.followers.size(); ++i) {
+  {
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
     h.dS = (-f.degree) * h.S_b;
@@ -184,19 +187,48 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
       for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
     }
     h.dS *= s.problem.design.mu1;
+    if (f.group >= 0) c.lane_slopes_stale[f.group] = 1;
   }
-  c.lane_slopes_stale = true;
+}
+
+// Ŝ_i' of the followers that the broadcasts of the agents with c.fire_a set
+// change: the agents themselves and their receivers (without per-link
+// copies, whose deliveries come later, UpdateObserverSlopes). Each from
+// scratch, as UpdateObserverSlopes computes it.
+void UpdateObserverSlopesAfterBroadcasts(const Simulator::Impl& s,
+                                         SimulationContext::Buffers& c) {
+  c.slope_followers.clear();
+  const auto mark = [&c](int i) {
+    if (c.slope_marked[i]) return;
+    c.slope_marked[i] = 1;
+    c.slope_followers.push_back(i);
+  };
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    if (!c.fire_a[i]) continue;
+    mark(static_cast<int>(i));
+    for (int j : s.followers[i].out_neighbors) mark(j);
+  }
+  for (int i : c.slope_followers) {
+    UpdateObserverSlope(s, c, i);
+    c.slope_marked[i] = 0;
+  }
+}
+
+}  // namespace
+
+void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c) {
+  for (size_t i = 0; i < s.followers.size(); ++i) UpdateObserverSlope(s, c, static_cast<int>(i));
 }
 
 void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
   // Ŝ_i(t̄_i) and Ŝ_i' change with PETM-A events only, u_i's held and sent
   // values with PETM-C only; the observer's correction at every sensor instant.
-  const bool slopes = c.lane_slopes_stale;
   const bool inputs = s.problem.design.petm_c;
-  c.lane_slopes_stale = false;
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
+    const bool slopes = c.lane_slopes_stale[k];
     const bool corr = c.lane_corr_stale[k];
+    c.lane_slopes_stale[k] = 0;
     c.lane_corr_stale[k] = 0;
     if (!slopes && !corr && !inputs) continue;
     const LaneHeldLayout o = HeldLayoutOf(g.dims);
@@ -279,7 +311,11 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   // Then every message arrived by t takes effect (those just sent, too,
   // when their delay is 0).
   const bool delivered = s.links_a && DeliverOnLinks(s, c, t);
-  if (any || delivered) UpdateObserverSlopes(s, c);
+  if (s.links_a) {
+    if (any || delivered) UpdateObserverSlopes(s, c);
+  } else if (any) {
+    UpdateObserverSlopesAfterBroadcasts(s, c);
+  }
 }
 
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,

@@ -384,9 +384,11 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
   const VectorXd a0 = LeaderAdjacency(sys);
   std::vector<std::vector<int>> senders(static_cast<std::size_t>(N));
   std::vector<int> out_degree(static_cast<std::size_t>(N), 0);
+  std::vector<std::vector<int>> receivers(static_cast<std::size_t>(N));
   for (const auto& [j, i] : sys.graph.edges) {
     senders[i - 1].push_back(j - 1);
     ++out_degree[j - 1];
+    receivers[j - 1].push_back(i - 1);
   }
   Index offset = nv;
   s.followers.resize(N);
@@ -403,6 +405,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
     f.a_i0 = a0(i);
     f.degree = static_cast<double>(f.in_neighbors.size()) + a0(i);
     f.out_degree = out_degree[i];
+    f.out_neighbors = receivers[i];
     f.decay_S = DecayIndex(s.decay_rates, f.design.gamma_S);
     f.decay_v = DecayIndex(s.decay_rates, f.design.gamma_v);
     f.decay_psi = DecayIndex(s.decay_rates, f.design.gamma_psi);
@@ -494,6 +497,9 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   c->stage_a.setZero(s.state_size);  // zero_entry stays 0 in every buffer
   c->stage_b.setZero(s.state_size);
   c->fire_a.assign(s.followers.size(), 0);
+  c->slope_marked.assign(s.followers.size(), 0);
+  c->slope_followers.reserve(s.followers.size());
+  c->lane_slopes_stale.assign(s.groups.size(), 1);
   c->distance_S.assign(s.followers.size(), 0.0);
   c->distance_v.assign(s.followers.size(), 0.0);
   c->decay.assign(s.decay_rates.size(), 0.0);

@@ -35,6 +35,7 @@ struct FollowerData {
   double a_i0 = 0.0;
   double degree = 0.0;  // Σ_j a_ij + a_i0
   int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
+  std::vector<int> out_neighbors;  // 0-based i with a_ij = 1 (j this follower)
   int group = -1;       // its lane group (Simulator::Impl::groups), or −1
   // With PETM-A links (Simulator::Impl::links_a): the links j → i into this
   // follower are Impl::links[first_in_link + k] for in_neighbors[k], and
@@ -151,11 +152,15 @@ struct SimulationContext::Buffers {
   std::vector<internal::LaneGroupArgs> lane_args;
   std::vector<std::vector<double>> lane_held;
   std::vector<internal::LaneFollowerHeld> lane_followers;
-  bool lane_slopes_stale = true;  // Ŝ_i(t̄_i) or Ŝ_i' changed since RefreshLaneHeld
+  // Per group: Ŝ_i(t̄_i) or Ŝ_i' of a follower changed since RefreshLaneHeld.
+  std::vector<char> lane_slopes_stale;
   // Per group: a follower's correction changed outside the lane kernel (so
   // RefreshLaneHeld copies them); all four followers at a sensor instant now.
   std::vector<char> lane_corr_stale, lane_at_sensor;
   std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
+  // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
+  std::vector<char> slope_marked;
+  std::vector<int> slope_followers;
   std::vector<double> distance_S, distance_v;  // and their distances (eq:26)
   std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
   std::vector<double> decay_time;
@@ -190,7 +195,8 @@ inline double Threshold(double iota, double decay, double floor) { return iota *
 // before an interval of the sampling grid.
 void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c);
 
-// Ŝ_i' on the next interval from the broadcasts held (eq:5-1-1).
+// Ŝ_i' on the next interval from the broadcasts held (eq:5-1-1), of every
+// follower.
 void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c);
 
 // The divergence hint for RK4 step h (work_limits.cpp): "" unless h is
