@@ -30,10 +30,11 @@ struct LaneDims {
 };
 
 // Where each constant of a group is, in entries of kLanes doubles (lane l of
-// entry k at consts[kLanes k + l]); matrices column-major.
+// entry k at consts[kLanes k + l]); matrices column-major. Each matrix once
+// (M = [A B; C D] and W = [E; F] of eq:5 are read from their blocks), so
+// that a large network's constants stay in cache.
 struct LaneConstLayout {
-  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, M, W, neg_degree, a_i0, sigma, rho,
-      size;
+  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, neg_degree, a_i0, sigma, rho, size;
 };
 constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   LaneConstLayout o{};
@@ -56,8 +57,6 @@ constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   o.Fm = take(d.ny * d.nv);
   o.K = take(d.m * d.n);
   o.L = take(d.n * d.ny);
-  o.M = take((d.n + d.ne) * (d.n + d.m));  // [A B; C D] (eq:5)
-  o.W = take((d.n + d.ne) * d.nv);         // [E; F]
   o.neg_degree = take(1);                  // −(Σ_j a_ij + a_i0)
   o.a_i0 = take(1);
   o.sigma = take(1);
@@ -109,6 +108,9 @@ struct LaneTerms {
 // What a lane kernel reads of its group.
 struct LaneGroupArgs {
   const double* consts = nullptr;  // LaneConstLayout
+  // Where the simulated plant's A and B are: LaneConstLayout::A_plant and
+  // B_plant, or A and B when every lane's plant is its model.
+  int A_plant = 0, B_plant = 0;
   const double* held = nullptr;    // LaneHeldLayout (the run's context)
   std::ptrdiff_t block = 0;        // the group's states in the stacked vector
   // The v̄_j each lane couples to (eq:6-1), in `neighbour_slots` slots:

@@ -51,6 +51,16 @@ struct Lanes {
   [[gnu::always_inline]] static V Const(const LaneGroupArgs& g, int at, int rows, int r, int c) {
     return Load(g.consts + kLanes * (at + c * rows + r));
   }
+  // Entry (r, c) of M = [A B; C D] (eq:5); r, c are compile-time constants
+  // once the loops are unrolled, so is the block.
+  [[gnu::always_inline]] static V MEntry(const LaneGroupArgs& g, int r, int c) {
+    if (r < kN) return c < kN ? Const(g, kC.A, kN, r, c) : Const(g, kC.B, kN, r, c - kN);
+    return c < kN ? Const(g, kC.C, kNE, r - kN, c) : Const(g, kC.D, kNE, r - kN, c - kN);
+  }
+  // Entry (r, c) of W = [E; F].
+  [[gnu::always_inline]] static V WEntry(const LaneGroupArgs& g, int r, int c) {
+    return r < kN ? Const(g, kC.E, kN, r, c) : Const(g, kC.F, kNE, r - kN, c);
+  }
   [[gnu::always_inline]] static V Held(const LaneGroupArgs& g, int at) {
     return Load(g.held + kLanes * at);
   }
@@ -155,19 +165,19 @@ struct Lanes {
     V R[kR * kNV];
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kR; ++r) {
-        V s = Const(g, kC.M, kR, r, 0) * st.Z[c * kZ + 0];
-        for (int k = 1; k < kZ; ++k) s = s + Const(g, kC.M, kR, r, k) * st.Z[c * kZ + k];
+        V s = MEntry(g, r, 0) * st.Z[c * kZ + 0];
+        for (int k = 1; k < kZ; ++k) s = s + MEntry(g, r, k) * st.Z[c * kZ + k];
         s = -s;
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s + st.Z[j * kZ + r] * st.Sh[c * kNV + j];
         }
-        R[c * kR + r] = s - Const(g, kC.W, kR, r, c);
+        R[c * kR + r] = s - WEntry(g, r, c);
       }
     }
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kZ; ++r) {
-        V s = Const(g, kC.M, kR, 0, r) * R[c * kR + 0];
-        for (int k = 1; k < kR; ++k) s = s + Const(g, kC.M, kR, k, r) * R[c * kR + k];
+        V s = MEntry(g, 0, r) * R[c * kR + 0];
+        for (int k = 1; k < kR; ++k) s = s + MEntry(g, k, r) * R[c * kR + k];
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s - R[j * kR + r] * st.Sh[j * kNV + c];
         }
@@ -184,9 +194,9 @@ struct Lanes {
     }
     // eq:2-1: x' = A x + B u + E v (the simulated plant's A, B).
     for (int r = 0; r < kN; ++r) {
-      V s = Const(g, kC.A_plant, kN, r, 0) * st.x[0];
-      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.A_plant, kN, r, j) * st.x[j];
-      for (int j = 0; j < kM; ++j) s = s + Const(g, kC.B_plant, kN, r, j) * u[j];
+      V s = Const(g, g.A_plant, kN, r, 0) * st.x[0];
+      for (int j = 1; j < kN; ++j) s = s + Const(g, g.A_plant, kN, r, j) * st.x[j];
+      for (int j = 0; j < kM; ++j) s = s + Const(g, g.B_plant, kN, r, j) * u[j];
       if (g.terms.E) {
         for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * v[j];
       }

@@ -323,9 +323,6 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
     const FollowerModel& f = *in.model;
     const MatrixXd& A_plant = f.A_plant.size() > 0 ? f.A_plant : f.A;
     const MatrixXd& B_plant = f.B_plant.size() > 0 ? f.B_plant : f.B;
-    MatrixXd M(f.n() + f.ne(), f.n() + f.m()), W(f.n() + f.ne(), in.nv);
-    M << f.A, f.B, f.C, f.D;  // eq:5
-    W << f.E, f.F;
     put(o.A, l, f.A);
     put(o.B, l, f.B);
     put(o.A_plant, l, A_plant);
@@ -341,8 +338,6 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
     put(o.L, l, in.design->L);
     g.consts[kLanes * o.sigma + l] = in.design->sigma;
     g.consts[kLanes * o.rho + l] = in.design->rho;
-    put(o.M, l, M);
-    put(o.W, l, W);
     g.consts[kLanes * o.neg_degree + l] = -in.degree;
     g.consts[kLanes * o.a_i0 + l] = in.a_i0;
     terms.E = terms.E || !f.E.isZero(0.0);
@@ -359,6 +354,14 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
   }
   g.args.neighbour_slots = slots;
   g.args.consts = g.consts.data();
+  // The plants' A and B from the models' when all four are the models.
+  bool plant_is_model = true;
+  for (int l = 0; l < kLanes; ++l) {
+    const FollowerModel& f = *inputs[g.members[l]].model;
+    plant_is_model = plant_is_model && f.A_plant.size() == 0 && f.B_plant.size() == 0;
+  }
+  g.args.A_plant = plant_is_model ? o.A : o.A_plant;
+  g.args.B_plant = plant_is_model ? o.B : o.B_plant;
   g.args.block = s.followers[g.members[0]].layout.off_x;
   g.args.neighbour_index = g.neighbour_index.data();
   g.args.mu2 = inputs[g.members[0]].settings.mu2;
