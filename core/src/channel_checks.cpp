@@ -319,19 +319,21 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
 }
 
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
-                const RunOptions& options, SimulationResult& r, bool psi_ready) {
+                const RunOptions& options, SimulationResult& r, const double* lane_distance) {
   const FollowerData& f = s.followers[i];
   FollowerHeld& h = c.held[i];
   const bool output_b = s.problem.simulation.petm_b_signal == PetmBSignal::kOutput;
   // ω_i, e_i, y_mi are those of the last step: PETM-A changed only v̄_i.
-  if (!psi_ready) f.kernel->Psi(c.y.data(), h);
+  if (lane_distance == nullptr) f.kernel->Psi(c.y.data(), h);
   const double thr_b =
       Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
   // The sensor compares what it measures (y_mi + n, so ψ_i − n; n = 0 when
   // the noise is off) with what it last sent.
   if (s.problem.simulation.measurement_noise > 0.0) DrawNoise(s, i, h);
   const double dist_b =
-      output_b ? Norm(h.ym + h.noise - h.ym_sent) : Norm(h.psi - h.noise - h.psi_sent);
+      lane_distance != nullptr ? *lane_distance
+      : output_b               ? Norm(h.ym + h.noise - h.ym_sent)
+                               : Norm(h.psi - h.noise - h.psi_sent);
   InFlight& q = c.flight_b[i];
   if (dist_b > thr_b) {
     const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_sent))
@@ -378,8 +380,14 @@ void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& 
   const LaneGroup& g = s.groups[k];
   const bool petm_c = s.problem.design.petm_c;
   const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;
-  g.kernel->psi(c.lane_args[k], c.y.data(), c.lane_followers[k]);
-  for (int i : g.members) CheckPetmB(s, c, i, t, options, r, true);
+  const bool output_b = s.problem.simulation.petm_b_signal == PetmBSignal::kOutput;
+  double distance[kLanes];
+  g.kernel->psi(c.lane_args[k], c.y.data(), output_b, c.lane_followers[k], distance);
+  // With measurement noise the distance needs the instant's draw: CheckPetmB
+  // computes ψ_i and the distance itself.
+  const bool noise = s.problem.simulation.measurement_noise > 0.0;
+  for (int l = 0; l < kLanes; ++l)
+    CheckPetmB(s, c, g.members[l], t, options, r, noise ? nullptr : &distance[l]);
   double* const held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
   g.kernel->correction(c.lane_args[k], c.y.data(), !(petm_c && !observer_omega),
                        c.lane_followers[k], held_corr);

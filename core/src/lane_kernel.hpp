@@ -132,6 +132,8 @@ struct LaneFollowerHeld {
   double* e[kLanes];
   double* ym[kLanes];
   double* psi[kLanes];
+  double* psi_sent[kLanes];
+  double* ym_sent[kLanes];
   double* psi_held[kLanes];
   double* u_sent[kLanes];
   double* corr[kLanes];
@@ -148,8 +150,11 @@ struct LaneKernel {
   StageFn stage[3];  // by StageKind
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
-  // ψ_i from y and the held y_mi, as FollowerKernel::Psi.
-  void (*psi)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
+  // ψ_i from y and the held y_mi, as FollowerKernel::Psi, and PETM-B's
+  // distance without measurement noise (eq:26-1-1): ‖ψ_i − ψ_i sent‖, or
+  // ‖y_mi − y_mi sent‖ with `output` (PetmBSignal::kOutput), into distance[l].
+  void (*psi)(const LaneGroupArgs& g, const double* y, bool output, const LaneFollowerHeld& h,
+              double* distance);
   // The observer correction of eq:11 at a sensor instant, as
   // FollowerKernel::Correction, for the observer input ω_i (from_omega) or
   // what the controller last sent: into h.corr and the group's held copy

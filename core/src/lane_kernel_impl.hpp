@@ -322,8 +322,8 @@ struct Lanes {
   }
 
   // ψ = σ Fm v̄ − ρ F v̄ − y_m (eq:12).
-  [[gnu::flatten]] static void Psi(const LaneGroupArgs& g, const double* y,
-                                   const LaneFollowerHeld& o) {
+  [[gnu::flatten]] static void Psi(const LaneGroupArgs& g, const double* y, bool output,
+                                   const LaneFollowerHeld& o, double* distance) {
     const double* const b = y + g.block;
     V vb[kNV], ym[kNE], Fvb[kNE], Fmvb[kNE], psi[kNE];
     for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
@@ -337,6 +337,13 @@ struct Lanes {
       psi[r] = s;
     }
     Scatter<kNE>(psi, o.psi);
+    V sent[kNE], d2 = Splat(0.0);
+    Gather<kNE>(output ? o.ym_sent : o.psi_sent, sent);
+    for (int r = 0; r < kNE; ++r) {
+      const V d = (output ? ym[r] : psi[r]) - sent[r];
+      d2 = r == 0 ? d * d : d2 + d * d;
+    }
+    for (int l = 0; l < kLanes; ++l) distance[l] = __builtin_sqrt(d2[l]);
   }
 
   // L (Cm x̂ + Dm u_obs + ρ F v̄ + (1 − σ) Fm v̄ + ψ(τ̄_q)) (eq:11).

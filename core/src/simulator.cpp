@@ -540,6 +540,8 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
       out.e[l] = h.e.data();
       out.ym[l] = h.ym.data();
       out.psi[l] = h.psi.data();
+      out.psi_sent[l] = h.psi_sent.data();
+      out.ym_sent[l] = h.ym_sent.data();
       out.psi_held[l] = h.psi_held.data();
       out.u_sent[l] = h.u_sent.data();
       out.corr[l] = h.corr.data();
