@@ -21,20 +21,22 @@ if(PETUNE_FIXED_KERNELS)
   )
   set_source_files_properties(src/follower_kernel_nv1.cpp src/follower_kernel_nv2.cpp
                               src/follower_kernel_nv3.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-  # Lane kernels (core/src/lane_kernel.hpp): generic code, and AVX2 code chosen
-  # at run time on x86-64. -ffp-contract=off keeps a * b + c two roundings on
+  # Lane kernels (core/src/lane_kernel.hpp): generic code, and AVX2 and
+  # AVX-512VL code chosen at run time on x86-64. -ffp-contract=off keeps a * b + c two roundings on
   # every target, so both compute the same numbers; -fno-math-errno lets
   # square roots be vector instructions (the kernels never read errno).
   target_sources(petune_core PRIVATE src/lane_kernel_generic.cpp)
   set(_petune_lane_files src/lane_kernel_generic.cpp)
   include(CheckCXXCompilerFlag)
-  check_cxx_compiler_flag(-mavx2 PETUNE_COMPILER_HAS_AVX2)
-  if(PETUNE_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-    target_sources(petune_core PRIVATE src/lane_kernel_avx2.cpp)
-    list(APPEND _petune_lane_files src/lane_kernel_avx2.cpp)
+  check_cxx_compiler_flag("-mavx2 -mavx512f -mavx512vl" PETUNE_COMPILER_HAS_AVX512VL)
+  if(PETUNE_COMPILER_HAS_AVX512VL AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    target_sources(petune_core PRIVATE src/lane_kernel_avx2.cpp src/lane_kernel_avx512.cpp)
+    list(APPEND _petune_lane_files src/lane_kernel_avx2.cpp src/lane_kernel_avx512.cpp)
     set_source_files_properties(src/lane_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+    set_source_files_properties(src/lane_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                                "-mavx2;-mavx512f;-mavx512vl")
     set_source_files_properties(src/lane_kernel_generic.cpp PROPERTIES COMPILE_DEFINITIONS
-                                PETUNE_LANE_AVX2=1)
+                                PETUNE_LANE_X86=1)
   endif()
   set_source_files_properties(${_petune_lane_files} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   foreach(_file ${_petune_lane_files})

@@ -164,14 +164,16 @@ struct LaneKernel {
   // PETM-A's distances (eq:26) at y, as FollowerKernel::PetmADistances:
   // ‖Ŝ_i − Ŝ_i(t̄_i)‖_F into dS[l], ‖v̂_i − v̄_i‖ into dv[l].
   void (*petm_a_distances)(const LaneGroupArgs& g, const double* y, double* dS, double* dv);
-  const char* instruction_set;  // "avx2" or "generic"
+  const char* instruction_set;  // "avx512", "avx2" or "generic"
 };
 
 // The lane kernel for these dimensions, nullptr when there is none (n ≤ 4,
 // m ≤ min(n, 2), ne = ny ≤ min(n, 2), nv ≤ 3 are covered, as the fixed-size
-// follower kernels). AVX2 code when the CPU has AVX2, generic code otherwise.
+// follower kernels): AVX-512VL code when the CPU has it (the same 256-bit
+// operations with 32 registers), else AVX2 code, else generic code.
 const LaneKernel* FindLaneKernel(const LaneDims& dims);
-// One instruction set (tests compare them); nullptr when not built.
+// The generic code, and the AVX2 code (generic without AVX2): tests compare
+// them with FindLaneKernel's.
 const LaneKernel* FindLaneKernelGeneric(const LaneDims& dims);
 const LaneKernel* FindLaneKernelAvx2(const LaneDims& dims);
 

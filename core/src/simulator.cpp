@@ -251,13 +251,16 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
   std::vector<std::vector<int>> pending;  // followers waiting for a group, by dimensions
   std::vector<internal::LaneDims> pending_dims;
   std::vector<char> grouped(static_cast<std::size_t>(N), 0);
-  const bool lanes = kernels == KernelPath::kFastest || kernels == KernelPath::kGenericLanes;
+  const bool lanes = kernels == KernelPath::kFastest || kernels == KernelPath::kGenericLanes ||
+                     kernels == KernelPath::kAvx2Lanes;
   for (int i = 0; i < N && lanes; ++i) {
     const FollowerData& f = s.followers[i];
     const internal::LaneDims d{static_cast<int>(f.n), static_cast<int>(f.m), static_cast<int>(f.ne),
                                static_cast<int>(f.ny), static_cast<int>(s.nv)};
     const internal::LaneKernel* kernel = kernels == KernelPath::kGenericLanes
                                              ? internal::FindLaneKernelGeneric(d)
+                                         : kernels == KernelPath::kAvx2Lanes
+                                             ? internal::FindLaneKernelAvx2(d)
                                              : internal::FindLaneKernel(d);
     if (kernel == nullptr) continue;
     std::size_t k = 0;
@@ -491,6 +494,14 @@ Simulator::Simulator(Simulator&&) noexcept = default;
 Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 
 const Problem& Simulator::problem() const { return impl_->problem; }
+
+KernelInfo Simulator::kernel_info() const {
+  KernelInfo info;
+  info.lane_groups = static_cast<int>(impl_->groups.size());
+  info.own_kernels = static_cast<int>(impl_->solo.size());
+  if (!impl_->groups.empty()) info.lane_instruction_set = impl_->groups[0].kernel->instruction_set;
+  return info;
+}
 
 std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   const Impl& s = *impl_;

@@ -219,13 +219,15 @@ void ExpectIdentical(const Fingerprint& a, const Fingerprint& b, const std::stri
 }
 
 TEST(Variants, LaneKernelsAreTheSameInEveryInstructionSet) {
-  // AVX2 and generic lane code do the same operations in the same order:
-  // the same numbers (on a CPU without AVX2 both are the generic code).
+  // AVX-512VL, AVX2 and generic lane code do the same operations in the same
+  // order: the same numbers (on a CPU without them, the generic code twice).
   for (Variant v : Variants()) {
     if (v.kernels != KernelPath::kFastest) continue;
     const Fingerprint fastest = Measure(v.name, RunVariant(v));
-    v.kernels = KernelPath::kGenericLanes;
-    ExpectIdentical(fastest, Measure(v.name, RunVariant(v)), v.name);
+    for (KernelPath path : {KernelPath::kGenericLanes, KernelPath::kAvx2Lanes}) {
+      v.kernels = path;
+      ExpectIdentical(fastest, Measure(v.name, RunVariant(v)), v.name);
+    }
   }
 }
 
@@ -256,6 +258,50 @@ TEST(Variants, EveryKernelPathMatchesTheDynamicKernels) {
       ExpectClose(dynamic.ise, fixed.ise, rel, name + " ise");
       ExpectClose(dynamic.control_effort, fixed.control_effort, rel, name + " control_effort");
       ExpectClose(dynamic.state_sum, fixed.state_sum, rel, name + " state_sum");
+    }
+  }
+}
+
+TEST(Variants, LaneGroupsAreFourFollowersOfEqualDimensions) {
+  struct Case {
+    const char* name;
+    Problem problem;
+    KernelPath path;
+    int groups, own;
+  };
+  const Case cases[] = {
+      {"paper", PaperExampleProblem(), KernelPath::kFastest, 1, 0},
+      {"paper, per follower", PaperExampleProblem(), KernelPath::kPerFollower, 0, 4},
+      {"paper, dynamic", PaperExampleProblem(), KernelPath::kDynamic, 0, 4},
+      {"nine followers", NineFollowerProblem(), KernelPath::kFastest, 2, 1},
+      // Three followers of 2 states and one of 3: no four of a kind.
+      {"heterogeneous", HeterogeneousProblem(), KernelPath::kFastest, 0, 4},
+  };
+  for (const Case& k : cases) {
+    const KernelInfo info = Simulator(k.problem, k.path).kernel_info();
+    EXPECT_EQ(info.lane_groups, k.groups) << k.name;
+    EXPECT_EQ(info.own_kernels, k.own) << k.name;
+    EXPECT_EQ(info.lane_instruction_set.empty(), k.groups == 0) << k.name;
+  }
+  EXPECT_EQ(Simulator(NineFollowerProblem(), KernelPath::kGenericLanes)
+                .kernel_info()
+                .lane_instruction_set,
+            "generic");
+}
+
+TEST(Variants, DivergenceEndsTheRunAtTheSameStepOnEveryPath) {
+  // The lane kernels' states are checked like every other state: the same
+  // step ends the run (an unstable design: K = (5, 5)).
+  for (const Problem& base : {PaperExampleProblem(), NineFollowerProblem()}) {
+    Problem p = base;
+    for (auto& f : p.design.followers) f.K = (Eigen::MatrixXd(1, 2) << 5, 5).finished();
+    const SimulationResult lanes = Simulator(p, KernelPath::kFastest).Simulate();
+    ASSERT_EQ(lanes.status, SimulationStatus::kDiverged);
+    for (KernelPath path : {KernelPath::kGenericLanes, KernelPath::kAvx2Lanes,
+                            KernelPath::kPerFollower, KernelPath::kDynamic}) {
+      const SimulationResult r = Simulator(p, path).Simulate();
+      EXPECT_EQ(r.status, SimulationStatus::kDiverged);
+      EXPECT_EQ(r.end_time, lanes.end_time);
     }
   }
 }

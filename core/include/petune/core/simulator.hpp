@@ -226,15 +226,25 @@ class SimulationContext {
 // them: identical trigger instants, metrics to 1e-10).
 enum class KernelPath {
   // Lane kernels for every 4 followers of equal dimensions (in index order),
-  // in AVX2 code when the CPU has it; fixed-size kernels for the others;
-  // Eigen::Dynamic ones for sizes without a fixed-size kernel.
+  // in AVX-512VL or AVX2 code when the CPU has it; fixed-size kernels for the
+  // others; Eigen::Dynamic ones for sizes without a fixed-size kernel.
   kFastest,
-  // The same with the lane kernels' generic code (equal to AVX2's, bit for bit).
+  // The same with the lane kernels' generic code, or their AVX2 code (generic
+  // on CPUs without AVX2). Every instruction set computes the same numbers,
+  // bit for bit.
   kGenericLanes,
+  kAvx2Lanes,
   // No lane groups: a fixed-size (or Dynamic) kernel per follower.
   kPerFollower,
   // The Eigen::Dynamic kernel for every follower.
   kDynamic,
+};
+
+// How a Simulator integrates its followers (KernelPath).
+struct KernelInfo {
+  int lane_groups = 0;  // groups of four followers in SIMD lanes
+  int own_kernels = 0;  // followers with a kernel of their own
+  std::string lane_instruction_set;  // "avx512", "avx2" or "generic"; "" without groups
 };
 
 class Simulator {
@@ -250,6 +260,7 @@ class Simulator {
   Simulator& operator=(Simulator&&) noexcept;
 
   const Problem& problem() const;
+  KernelInfo kernel_info() const;
 
   // A context sized for this simulator; reuse it for many runs.
   std::unique_ptr<SimulationContext> CreateContext() const;
