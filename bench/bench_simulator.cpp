@@ -12,6 +12,8 @@ void RunSimulations(benchmark::State& state, const petune::Problem& problem,
                     const petune::RunOptions& options,
                     petune::KernelPath kernels = petune::KernelPath::kFastest) {
   const petune::Simulator simulator(problem, kernels);
+  const petune::KernelInfo info = simulator.kernel_info();
+  if (info.lane_groups > 0) state.SetLabel("lanes: " + info.lane_instruction_set);
   auto context = simulator.CreateContext();
   for (auto _ : state) {
     petune::SimulationResult r = simulator.Simulate(*context, options);
@@ -42,6 +44,17 @@ void BM_SimulatePaperExampleRecorded(benchmark::State& state) {
   RunSimulations(state, petune::PaperExampleProblem(), petune::RunOptions{});
 }
 BENCHMARK(BM_SimulatePaperExampleRecorded)->Unit(benchmark::kMillisecond);
+
+// The same without lane groups (a fixed-size kernel per follower, as before
+// the lane kernels), and with the lane kernels' generic code.
+void BM_SimulatePaperExamplePerFollower(benchmark::State& state) {
+  RunSimulations(state, petune::PaperExampleProblem(), kSummary, petune::KernelPath::kPerFollower);
+}
+BENCHMARK(BM_SimulatePaperExamplePerFollower)->Unit(benchmark::kMillisecond);
+void BM_SimulatePaperExampleGenericLanes(benchmark::State& state) {
+  RunSimulations(state, petune::PaperExampleProblem(), kSummary, petune::KernelPath::kGenericLanes);
+}
+BENCHMARK(BM_SimulatePaperExampleGenericLanes)->Unit(benchmark::kMillisecond);
 
 // The Eigen::Dynamic fallback kernels (followers of sizes without a fast path).
 void BM_SimulatePaperExampleDynamicKernels(benchmark::State& state) {
