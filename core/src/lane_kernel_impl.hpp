@@ -166,18 +166,24 @@ struct Lanes {
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kR; ++r) {
         V s = MEntry(g, r, 0) * st.Z[c * kZ + 0];
-        for (int k = 1; k < kZ; ++k) s = s + MEntry(g, r, k) * st.Z[c * kZ + k];
+        for (int k = 1; k < kZ; ++k) {
+          if (r >= kN && k >= kN && !g.terms.D) continue;  // a zero D block adds nothing
+          s = s + MEntry(g, r, k) * st.Z[c * kZ + k];
+        }
         s = -s;
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s + st.Z[j * kZ + r] * st.Sh[c * kNV + j];
         }
-        R[c * kR + r] = s - WEntry(g, r, c);
+        R[c * kR + r] = (r < kN ? g.terms.E : g.terms.F) ? s - WEntry(g, r, c) : s;
       }
     }
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kZ; ++r) {
         V s = MEntry(g, 0, r) * R[c * kR + 0];
-        for (int k = 1; k < kR; ++k) s = s + MEntry(g, k, r) * R[c * kR + k];
+        for (int k = 1; k < kR; ++k) {
+          if (k >= kN && r >= kN && !g.terms.D) continue;
+          s = s + MEntry(g, k, r) * R[c * kR + k];
+        }
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s - R[j * kR + r] * st.Sh[j * kNV + c];
         }
