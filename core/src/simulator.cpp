@@ -156,14 +156,24 @@ bool WithinLimit(const VectorXd& y, double limit) {
   const double* p = y.data();
   const Index n = y.size();
   const Pair bound = {limit, limit};
-  Mask within = {-1, -1};
-  Index i = 0;
-  for (; i + 2 <= n; i += 2) {
+  const auto within = [&](Index at) -> Mask {
     Pair x;
-    std::memcpy(&x, p + i, sizeof x);
-    within &= reinterpret_cast<Pair>(reinterpret_cast<Mask>(x) & Mask{kNoSign, kNoSign}) <= bound;
+    std::memcpy(&x, p + at, sizeof x);
+    return reinterpret_cast<Mask>(
+        reinterpret_cast<Pair>(reinterpret_cast<Mask>(x) & Mask{kNoSign, kNoSign}) <= bound);
+  };
+  // Four chains of & (one would wait for the last entry's at every entry).
+  Mask w0 = {-1, -1}, w1 = w0, w2 = w0, w3 = w0;
+  Index i = 0;
+  for (; i + 8 <= n; i += 8) {
+    w0 &= within(i);
+    w1 &= within(i + 2);
+    w2 &= within(i + 4);
+    w3 &= within(i + 6);
   }
-  bool all = within[0] != 0 && within[1] != 0;
+  for (; i + 2 <= n; i += 2) w0 &= within(i);
+  const Mask w = w0 & w1 & w2 & w3;
+  bool all = w[0] != 0 && w[1] != 0;
   for (; i < n; ++i) all = all && std::abs(p[i]) <= limit;
   return all;
 }
@@ -562,7 +572,6 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     c->lane_followers.push_back(out);
   }
   c->lane_corr_stale.assign(s.groups.size(), 1);
-  c->lane_at_sensor.assign(s.groups.size(), 0);
   const auto pool = [](int capacity, Index size, Index size2) {
     internal::InFlight q;
     q.capacity = capacity;
@@ -791,7 +800,8 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     internal::RefreshLaneHeld(s, c);
     const double t_next = grid.now();
     const Index steps = StepsPerInterval(t_next - t, max_step);
-    const double h_step = (t_next - t) / static_cast<double>(steps);
+    // (One step is the common case: no division on the way to the first stage.)
+    const double h_step = steps == 1 ? t_next - t : (t_next - t) / static_cast<double>(steps);
     const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0};
     const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0};
     const StageStep stage3{StageKind::kMiddle, h_step, 0.0};
@@ -847,19 +857,22 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     if (grid.on_a()) internal::CheckPetmA(s, c, t, options, r);
     // A lane group with all four followers on their grids does its
     // followers' part four at a time (the followers are independent here).
-    for (size_t k = 0; k < s.groups.size(); ++k) {
-      bool all = true;
-      for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
-      c.lane_at_sensor[k] = all;
-      if (all) internal::SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r);
-    }
-    for (int i = 0; i < N; ++i) {
-      const int group = s.followers[i].group;
-      if (!grid.on_sensor(i) || (group >= 0 && c.lane_at_sensor[group])) continue;
+    const auto sensor_instant = [&](int i) {
+      if (!grid.on_sensor(i)) return;
       internal::CheckPetmB(s, c, i, t, options, r);
       internal::CorrectObserver(s, c, i);
       if (petm_c) internal::CheckPetmC(s, c, i, t, options, r);
+    };
+    for (size_t k = 0; k < s.groups.size(); ++k) {
+      bool all = true;
+      for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
+      if (all) {
+        internal::SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r);
+      } else {
+        for (int i : s.groups[k].members) sensor_instant(i);
+      }
     }
+    for (int i : s.solo) sensor_instant(i);
     if (r.messages > options.message_limit && !r.scope_exit.out())
       r.scope_exit = {ScopeExitReason::kMessages, t, r.messages, prev_max_e, conv_candidate};
     sample(t);

@@ -155,8 +155,8 @@ struct SimulationContext::Buffers {
   // Per group: Ŝ_i(t̄_i) or Ŝ_i' of a follower changed since RefreshLaneHeld.
   std::vector<char> lane_slopes_stale;
   // Per group: a follower's correction changed outside the lane kernel (so
-  // RefreshLaneHeld copies them); all four followers at a sensor instant now.
-  std::vector<char> lane_corr_stale, lane_at_sensor;
+  // RefreshLaneHeld copies them).
+  std::vector<char> lane_corr_stale;
   std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
   // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
   std::vector<char> slope_marked;
