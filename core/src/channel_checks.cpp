@@ -272,10 +272,9 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   }
   bool any = false;
   for (int i = 0; i < N; ++i) {
-    const FollowerData& f = s.followers[i];
-    FollowerHeld& h = c.held[i];
-    const double thr_S = Threshold(f.design.iota_S, Decay(s, c, f.decay_S, t), 0.0);
-    const double thr_v = Threshold(f.design.iota_v, Decay(s, c, f.decay_v, t), 0.0);
+    const TriggerParams& q = s.triggers[i];
+    const double thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), 0.0);
+    const double thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), 0.0);
     const double dS = c.distance_S[i], dv = c.distance_v[i];
     const bool fire_S = dS > thr_S;
     const bool fire_v = dv > thr_v;
@@ -283,6 +282,8 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
     c.fire_a[i] = fire;
     if (!fire) continue;
     any = true;
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c.held[i];
     const internal::FollowerLayout& lay = f.layout;
     const auto Sh = StateBlock(c.y, lay.off_Sh, nv, nv, lay.stride);
     const auto vh = States(c.y, lay.off_vh, nv, lay.stride);
@@ -386,8 +387,18 @@ void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& 
   // With measurement noise the distance needs the instant's draw: CheckPetmB
   // computes ψ_i and the distance itself.
   const bool noise = s.problem.simulation.measurement_noise > 0.0;
-  for (int l = 0; l < kLanes; ++l)
-    CheckPetmB(s, c, g.members[l], t, options, r, noise ? nullptr : &distance[l]);
+  for (int l = 0; l < kLanes; ++l) {
+    const int i = g.members[l];
+    const TriggerParams& q = s.triggers[i];
+    // Without noise and delays a sensor that does not fire does nothing:
+    // decided here on the packed parameters, CheckPetmB (which decides the
+    // same) is left out.
+    if (!noise && !q.delayed_b &&
+        !(distance[l] > Threshold(q.iota_psi, Decay(s, c, q.decay_psi, t), q.iota_psi_bar))) {
+      continue;
+    }
+    CheckPetmB(s, c, i, t, options, r, noise ? nullptr : &distance[l]);
+  }
   double* const held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
   g.kernel->correction(c.lane_args[k], c.y.data(), !(petm_c && !observer_omega),
                        c.lane_followers[k], held_corr);

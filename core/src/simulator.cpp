@@ -478,6 +478,12 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
   const internal::KernelSettings settings{
       s.problem.design.mu2, s.problem.design.kappa, s.problem.design.petm_c,
       s.problem.simulation.observer_input == ObserverInput::kOmega};
+  for (int i = 0; i < N; ++i) {
+    const FollowerData& f = s.followers[i];
+    s.triggers.push_back({f.design.iota_S, f.design.iota_v, f.design.iota_psi,
+                          f.design.iota_psi_bar, f.decay_S, f.decay_v, f.decay_psi,
+                          s.capacity_b[i] > 0});
+  }
   std::vector<internal::KernelInputs> inputs;
   for (int i = 0; i < N; ++i) {
     FollowerData& f = s.followers[i];

@@ -49,6 +49,15 @@ struct FollowerData {
   std::unique_ptr<internal::FollowerKernel> kernel;
 };
 
+// What the trigger decisions of follower i read at every sampling instant
+// (eq:26, eq:26-1-1), packed: a large network's decisions then stream
+// through one array instead of every follower's FollowerData.
+struct TriggerParams {
+  double iota_S = 0, iota_v = 0, iota_psi = 0, iota_psi_bar = 0;
+  int decay_S = 0, decay_v = 0, decay_psi = 0;
+  bool delayed_b = false;  // PETM-B messages in flight (SimulationOptions::delay_b)
+};
+
 // Four followers of equal dimensions integrated by one lane kernel
 // (lane_kernel.hpp): their states interleaved from `block` on, follower
 // members[l] in lane l (its FollowerLayout has stride kLanes).
@@ -118,6 +127,7 @@ struct Simulator::Impl {
   Eigen::Index state_size = 0;
   Eigen::Index zero_entry = 0;  // the last entry of the stacked vector: always 0
   std::vector<internal::FollowerData> followers;
+  std::vector<internal::TriggerParams> triggers;  // per follower
   // The distinct decay rates γ of all thresholds: followers and channels
   // usually share them, and e^{−γt} is then evaluated once per instant.
   std::vector<double> decay_rates;
