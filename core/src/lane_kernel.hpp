@@ -7,14 +7,14 @@
 // on different numbers, so a group of them (a lane group) keeps its states
 // interleaved in the stacked vector, entry j of lane l at block + 4 j + l,
 // and every operation of the kernel is one 4-wide vector operation
-// (docs/design.md, "Simulator speed"). Each lane computes exactly the
-// operations of a scalar evaluation in a fixed order, without fused
-// multiply-adds, so the results do not depend on the instruction set the
-// kernel was compiled for (AVX2, or generic code elsewhere).
+// (docs/design.md §1.4, "Simulator speed: lane kernels"). Each lane computes
+// exactly the operations of a scalar evaluation in a fixed order, without
+// fused multiply-adds, so the results do not depend on the instruction set
+// the kernel was compiled for (AVX-512VL, AVX2, or generic code).
 //
-// No Eigen here: the AVX2 translation unit includes only this header and
-// rk4_stage.hpp, so that no template instantiation of it can be merged with
-// a generic one at link time. Matrices are column-major, like Eigen's.
+// No Eigen here: the AVX translation units include only this header and
+// rk4_stage.hpp, so that no template instantiation of them can be merged
+// with a generic one at link time. Matrices are column-major, like Eigen's.
 #pragma once
 
 #include <cstddef>

@@ -1,13 +1,13 @@
 // Private to petune::core: the lane kernel template behind lane_kernel.hpp,
 // included once per instruction set (lane_kernel_generic.cpp,
-// lane_kernel_avx2.cpp) inside a namespace of its own, with everything in an
-// unnamed namespace: nothing compiled for AVX2 can be merged with generic
-// code at link time. Only lane_kernel.hpp is included: no Eigen, no standard
-// headers with templates.
+// lane_kernel_avx2.cpp, lane_kernel_avx512.cpp) inside a namespace of its
+// own, with everything in an unnamed namespace: nothing compiled for AVX can
+// be merged with generic code at link time. Only lane_kernel.hpp is
+// included: no Eigen, no standard headers with templates.
 //
 // Every lane computes the operations of the scalar formulas below, in their
-// order, with one rounding each (the build does not contract a * b + c into
-// a fused multiply-add: GCC fuses only with -mfma, which is never given).
+// order, with one rounding each: core/CMakeLists.txt compiles these files
+// with -ffp-contract=off, so a * b + c is never fused into one operation.
 #ifndef PETUNE_LANE_NAMESPACE
 #error "define PETUNE_LANE_NAMESPACE before including lane_kernel_impl.hpp"
 #endif
