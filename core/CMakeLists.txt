@@ -21,28 +21,31 @@ if(PETUNE_FIXED_KERNELS)
   )
   set_source_files_properties(src/follower_kernel_nv1.cpp src/follower_kernel_nv2.cpp
                               src/follower_kernel_nv3.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-  # Lane kernels (core/src/lane_kernel.hpp): generic code, and AVX2 and
-  # AVX-512VL code chosen at run time on x86-64. -ffp-contract=off keeps a * b + c two roundings on
-  # every target, so both compute the same numbers; -fno-math-errno lets
-  # square roots be vector instructions (the kernels never read errno).
-  target_sources(petune_core PRIVATE src/lane_kernel_generic.cpp)
-  set(_petune_lane_files src/lane_kernel_generic.cpp)
-  include(CheckCXXCompilerFlag)
-  check_cxx_compiler_flag("-mavx2 -mavx512f -mavx512vl" PETUNE_COMPILER_HAS_AVX512VL)
-  if(PETUNE_COMPILER_HAS_AVX512VL AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-    target_sources(petune_core PRIVATE src/lane_kernel_avx2.cpp src/lane_kernel_avx512.cpp)
-    list(APPEND _petune_lane_files src/lane_kernel_avx2.cpp src/lane_kernel_avx512.cpp)
-    set_source_files_properties(src/lane_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
-    set_source_files_properties(src/lane_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
-                                "-mavx2;-mavx512f;-mavx512vl")
-    set_source_files_properties(src/lane_kernel_generic.cpp PROPERTIES COMPILE_DEFINITIONS
-                                PETUNE_LANE_X86=1)
-  endif()
-  set_source_files_properties(${_petune_lane_files} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-  foreach(_file ${_petune_lane_files})
-    set_property(SOURCE ${_file} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off -fno-math-errno)
-  endforeach()
 endif()
+# Lane kernels (core/src/lane_kernel.hpp): generic code in every build (the
+# sanitizer builds test it too), AVX2 and AVX-512VL code chosen at run time
+# on x86-64 with the fixed-size kernels. -ffp-contract=off keeps a * b + c
+# two roundings on every target, so all of them compute the same numbers;
+# -fno-math-errno lets square roots be vector instructions (the kernels
+# never read errno).
+target_sources(petune_core PRIVATE src/lane_kernel_generic.cpp)
+set(_petune_lane_files src/lane_kernel_generic.cpp)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mavx512f -mavx512vl" PETUNE_COMPILER_HAS_AVX512VL)
+if(PETUNE_FIXED_KERNELS AND PETUNE_COMPILER_HAS_AVX512VL
+   AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  target_sources(petune_core PRIVATE src/lane_kernel_avx2.cpp src/lane_kernel_avx512.cpp)
+  list(APPEND _petune_lane_files src/lane_kernel_avx2.cpp src/lane_kernel_avx512.cpp)
+  set_source_files_properties(src/lane_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(src/lane_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                              "-mavx2;-mavx512f;-mavx512vl")
+  set_source_files_properties(src/lane_kernel_generic.cpp PROPERTIES COMPILE_DEFINITIONS
+                              PETUNE_LANE_X86=1)
+endif()
+set_source_files_properties(${_petune_lane_files} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+foreach(_file ${_petune_lane_files})
+  set_property(SOURCE ${_file} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off -fno-math-errno)
+endforeach()
 # Eigen's decompositions, declared extern in petune/core/eigen_solvers.hpp:
 # two long files of their own (builds in parallel with the unity batch).
 set_source_files_properties(src/eigen_solvers_real.cpp src/eigen_solvers_complex.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
