@@ -61,6 +61,28 @@ struct Lanes {
   [[gnu::always_inline]] static V WEntry(const LaneGroupArgs& g, int r, int c) {
     return r < kN ? Const(g, kC.E, kN, r, c) : Const(g, kC.F, kNE, r - kN, c);
   }
+  // Row r of the matrix at `at` (kRows × kCols) times x: M(r, 0) x[0] + …,
+  // in that order; AddRow adds it to s term by term.
+  template <int kRows, int kCols>
+  [[gnu::always_inline]] static V Row(const LaneGroupArgs& g, int at, int r, const V* x) {
+    V s = Const(g, at, kRows, r, 0) * x[0];
+    for (int j = 1; j < kCols; ++j) s = s + Const(g, at, kRows, r, j) * x[j];
+    return s;
+  }
+  template <int kRows, int kCols>
+  [[gnu::always_inline]] static V AddRow(const LaneGroupArgs& g, int at, int r, const V* x, V s) {
+    for (int j = 0; j < kCols; ++j) s = s + Const(g, at, kRows, r, j) * x[j];
+    return s;
+  }
+  // Row r of C x + D u + F v (eq:2), or of Cm x + Dm u + Fm v (eq:2-2):
+  // the matrices at c, d, f; d and f only when the group has them.
+  [[gnu::always_inline]] static V OutputRow(const LaneGroupArgs& g, int c, int d, int f, bool has_d,
+                                            bool has_f, int r, const V* x, const V* u, const V* v) {
+    V s = Row<kNE, kN>(g, c, r, x);
+    if (has_d) s = AddRow<kNE, kM>(g, d, r, u, s);
+    if (has_f) s = AddRow<kNE, kNV>(g, f, r, v, s);
+    return s;
+  }
   [[gnu::always_inline]] static V Held(const LaneGroupArgs& g, int at) {
     return Load(g.held + kLanes * at);
   }
@@ -88,8 +110,7 @@ struct Lanes {
       }
     }
     for (int r = 0; r < kM; ++r) {
-      V s = Const(g, kC.K, kM, r, 0) * st.xh[0];
-      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.K, kM, r, j) * st.xh[j];
+      V s = Row<kM, kN>(g, kC.K, r, st.xh);
       for (int c = 0; c < kNV; ++c) s = s + G[c * kM + r] * st.vh[c];
       omega[r] = s;
     }
@@ -200,21 +221,19 @@ struct Lanes {
     }
     // eq:2-1: x' = A x + B u + E v (the simulated plant's A, B).
     for (int r = 0; r < kN; ++r) {
-      V s = Const(g, g.A_plant, kN, r, 0) * st.x[0];
-      for (int j = 1; j < kN; ++j) s = s + Const(g, g.A_plant, kN, r, j) * st.x[j];
-      for (int j = 0; j < kM; ++j) s = s + Const(g, g.B_plant, kN, r, j) * u[j];
+      V s = Row<kN, kN>(g, g.A_plant, r, st.x);
+      s = AddRow<kN, kM>(g, g.B_plant, r, u, s);
       if (g.terms.E) {
-        for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * v[j];
+        s = AddRow<kN, kNV>(g, kC.E, r, v, s);
       }
       next.x[r] = Update<kKind>(kS.x + r, s, a, h6, out_b, y_b, acc_b);
     }
     // eq:11: x̂' = A x̂ + B u_obs + E v̂ + (the correction held since τ_p).
     for (int r = 0; r < kN; ++r) {
-      V s = Const(g, kC.A, kN, r, 0) * st.xh[0];
-      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.A, kN, r, j) * st.xh[j];
-      for (int j = 0; j < kM; ++j) s = s + Const(g, kC.B, kN, r, j) * u_obs[j];
+      V s = Row<kN, kN>(g, kC.A, r, st.xh);
+      s = AddRow<kN, kM>(g, kC.B, r, u_obs, s);
       if (g.terms.E) {
-        for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.E, kN, r, j) * st.vh[j];
+        s = AddRow<kN, kNV>(g, kC.E, r, st.vh, s);
       }
       next.xh[r] = Update<kKind>(kS.xh + r, s + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
     }
@@ -247,25 +266,9 @@ struct Lanes {
     V e[kNE], ym[kNE];
     V e2 = Splat(0.0), u2 = Splat(0.0);
     for (int r = 0; r < kNE; ++r) {
-      V s = Const(g, kC.C, kNE, r, 0) * st.x[0];
-      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.C, kNE, r, j) * st.x[j];
-      if (g.terms.D) {
-        for (int j = 0; j < kM; ++j) s = s + Const(g, kC.D, kNE, r, j) * u[j];
-      }
-      if (g.terms.F) {
-        for (int j = 0; j < kNV; ++j) s = s + Const(g, kC.F, kNE, r, j) * v[j];
-      }
-      e[r] = s;
-      e2 = r == 0 ? s * s : e2 + s * s;
-      V q = Const(g, kC.Cm, kNE, r, 0) * st.x[0];
-      for (int j = 1; j < kN; ++j) q = q + Const(g, kC.Cm, kNE, r, j) * st.x[j];
-      if (g.terms.Dm) {
-        for (int j = 0; j < kM; ++j) q = q + Const(g, kC.Dm, kNE, r, j) * u[j];
-      }
-      if (g.terms.Fm) {
-        for (int j = 0; j < kNV; ++j) q = q + Const(g, kC.Fm, kNE, r, j) * v[j];
-      }
-      ym[r] = q;
+      e[r] = OutputRow(g, kC.C, kC.D, kC.F, g.terms.D, g.terms.F, r, st.x, u, v);
+      e2 = r == 0 ? e[r] * e[r] : e2 + e[r] * e[r];
+      ym[r] = OutputRow(g, kC.Cm, kC.Dm, kC.Fm, g.terms.Dm, g.terms.Fm, r, st.x, u, v);
     }
     for (int j = 0; j < kM; ++j) u2 = j == 0 ? u[j] * u[j] : u2 + u[j] * u[j];
     for (int l = 0; l < kLanes; ++l) {
@@ -315,12 +318,10 @@ struct Lanes {
     for (int r = 0; r < kNE; ++r) {
       V f = Splat(0.0), fm = Splat(0.0);
       if (g.terms.F) {
-        f = Const(g, kC.F, kNE, r, 0) * vb[0];
-        for (int j = 1; j < kNV; ++j) f = f + Const(g, kC.F, kNE, r, j) * vb[j];
+        f = Row<kNE, kNV>(g, kC.F, r, vb);
       }
       if (g.terms.Fm) {
-        fm = Const(g, kC.Fm, kNE, r, 0) * vb[0];
-        for (int j = 1; j < kNV; ++j) fm = fm + Const(g, kC.Fm, kNE, r, j) * vb[j];
+        fm = Row<kNE, kNV>(g, kC.Fm, r, vb);
       }
       Fvb[r] = f;
       Fmvb[r] = fm;
@@ -365,10 +366,9 @@ struct Lanes {
     OutputMaps(g, vb, Fvb, Fmvb);
     const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
     for (int r = 0; r < kNE; ++r) {
-      V s = Const(g, kC.Cm, kNE, r, 0) * xh[0];
-      for (int j = 1; j < kN; ++j) s = s + Const(g, kC.Cm, kNE, r, j) * xh[j];
+      V s = Row<kNE, kN>(g, kC.Cm, r, xh);
       if (g.terms.Dm) {
-        for (int j = 0; j < kM; ++j) s = s + Const(g, kC.Dm, kNE, r, j) * u_obs[j];
+        s = AddRow<kNE, kM>(g, kC.Dm, r, u_obs, s);
       }
       if (g.terms.F) s = s + rho * Fvb[r];
       if (g.terms.Fm) s = s + (1.0 - sigma) * Fmvb[r];
@@ -376,8 +376,7 @@ struct Lanes {
     }
     V corr[kN];
     for (int r = 0; r < kN; ++r) {
-      V s = Const(g, kC.L, kN, r, 0) * innovation[0];
-      for (int j = 1; j < kNE; ++j) s = s + Const(g, kC.L, kN, r, j) * innovation[j];
+      V s = Row<kN, kNE>(g, kC.L, r, innovation);
       corr[r] = s;
       Store(held_corr + kLanes * r, s);
     }
