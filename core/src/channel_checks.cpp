@@ -195,8 +195,7 @@ void UpdateObserverSlope(const Simulator::Impl& s, SimulationContext::Buffers& c
 // change: the agents themselves and their receivers (without per-link
 // copies, whose deliveries come later, UpdateObserverSlopes). Each from
 // scratch, as UpdateObserverSlopes computes it.
-void UpdateObserverSlopesAfterBroadcasts(const Simulator::Impl& s,
-                                         SimulationContext::Buffers& c) {
+void UpdateObserverSlopesAfterBroadcasts(const Simulator::Impl& s, SimulationContext::Buffers& c) {
   c.slope_followers.clear();
   const auto mark = [&c](int i) {
     if (c.slope_marked[i]) return;
@@ -331,10 +330,9 @@ void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   // The sensor compares what it measures (y_mi + n, so ψ_i − n; n = 0 when
   // the noise is off) with what it last sent.
   if (s.problem.simulation.measurement_noise > 0.0) DrawNoise(s, i, h);
-  const double dist_b =
-      lane_distance != nullptr ? *lane_distance
-      : output_b               ? Norm(h.ym + h.noise - h.ym_sent)
-                               : Norm(h.psi - h.noise - h.psi_sent);
+  const double dist_b = lane_distance != nullptr ? *lane_distance
+                        : output_b               ? Norm(h.ym + h.noise - h.ym_sent)
+                                                 : Norm(h.psi - h.noise - h.psi_sent);
   InFlight& q = c.flight_b[i];
   if (dist_b > thr_b) {
     const double noise = output_b ? kRoundOffUlps * kEps * (Norm(h.ym) + Norm(h.ym_sent))
@@ -376,8 +374,8 @@ void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, in
   if (s.followers[i].group >= 0) c.lane_corr_stale[s.followers[i].group] = 1;
 }
 
-void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k,
-                          double t, const RunOptions& options, SimulationResult& r) {
+void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
+                          const RunOptions& options, SimulationResult& r) {
   const LaneGroup& g = s.groups[k];
   const bool petm_c = s.problem.design.petm_c;
   const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;

@@ -44,7 +44,7 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
 // followers are independent at a sensor instant (their draws count on
 // their own streams), so ψ_i and the corrections are computed by the lane
 // kernel, four at a time.
-void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k,
-                          double t, const RunOptions& options, SimulationResult& r);
+void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
+                          const RunOptions& options, SimulationResult& r);
 
 }  // namespace petune::internal

@@ -57,7 +57,7 @@ constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   o.Fm = take(d.ny * d.nv);
   o.K = take(d.m * d.n);
   o.L = take(d.n * d.ny);
-  o.neg_degree = take(1);                  // −(Σ_j a_ij + a_i0)
+  o.neg_degree = take(1);  // −(Σ_j a_ij + a_i0)
   o.a_i0 = take(1);
   o.sigma = take(1);
   o.rho = take(1);
@@ -111,8 +111,8 @@ struct LaneGroupArgs {
   // Where the simulated plant's A and B are: LaneConstLayout::A_plant and
   // B_plant, or A and B when every lane's plant is its model.
   int A_plant = 0, B_plant = 0;
-  const double* held = nullptr;    // LaneHeldLayout (the run's context)
-  std::ptrdiff_t block = 0;        // the group's states in the stacked vector
+  const double* held = nullptr;  // LaneHeldLayout (the run's context)
+  std::ptrdiff_t block = 0;      // the group's states in the stacked vector
   // The v̄_j each lane couples to (eq:6-1), in `neighbour_slots` slots:
   // component r of lane l's k-th in-neighbour is entry
   // neighbour_index[kLanes (nv k + r) + l] of the stacked vector. A lane with

@@ -208,7 +208,8 @@ struct Lanes {
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s - R[j * kR + r] * st.Sh[j * kNV + c];
         }
-        next.Z[c * kZ + r] = Update<kKind>(kS.Z + c * kZ + r, g.kappa * s, a, h6, out_b, y_b, acc_b);
+        next.Z[c * kZ + r] =
+            Update<kKind>(kS.Z + c * kZ + r, g.kappa * s, a, h6, out_b, y_b, acc_b);
       }
     }
 
@@ -258,8 +259,8 @@ struct Lanes {
     for (int j = 0; j < kNV; ++j) v[j] = Splat(y[j]);
     OutputsOf(g, st, v, o);
   }
-  [[gnu::always_inline]] static void OutputsOf(const LaneGroupArgs& g, const States& st,
-                                               const V* v, const LaneFollowerHeld& o) {
+  [[gnu::always_inline]] static void OutputsOf(const LaneGroupArgs& g, const States& st, const V* v,
+                                               const LaneFollowerHeld& o) {
     V omega[kM], u[kM];
     Omega(g, st, omega);
     for (int j = 0; j < kM; ++j) u[j] = g.petm_c ? Held(g, kH.u_held + j) : omega[j];
@@ -354,9 +355,8 @@ struct Lanes {
   }
 
   // L (Cm x̂ + Dm u_obs + ρ F v̄ + (1 − σ) Fm v̄ + ψ(τ̄_q)) (eq:11).
-  [[gnu::flatten]] static void Correction(const LaneGroupArgs& g, const double* y,
-                                          bool from_omega, const LaneFollowerHeld& o,
-                                          double* held_corr) {
+  [[gnu::flatten]] static void Correction(const LaneGroupArgs& g, const double* y, bool from_omega,
+                                          const LaneFollowerHeld& o, double* held_corr) {
     const double* const b = y + g.block;
     V xh[kN], vb[kNV], u_obs[kM], psi_held[kNE], Fvb[kNE], Fmvb[kNE], innovation[kNE];
     for (int j = 0; j < kN; ++j) xh[j] = Load(b + kLanes * (kS.xh + j));

@@ -88,7 +88,7 @@ class SamplingGrid {
 
  private:
   double T_, horizon_, merge_tol_ = 0;
-  std::vector<double> Ts_;    // the distinct sensor periods
+  std::vector<double> Ts_;      // the distinct sensor periods
   std::vector<int> period_of_;  // per follower: its index in Ts_
   long k_ = 0;
   std::vector<long> p_;
@@ -267,10 +267,9 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
     const FollowerData& f = s.followers[i];
     const internal::LaneDims d{static_cast<int>(f.n), static_cast<int>(f.m), static_cast<int>(f.ne),
                                static_cast<int>(f.ny), static_cast<int>(s.nv)};
-    const internal::LaneKernel* kernel = kernels == KernelPath::kGenericLanes
-                                             ? internal::FindLaneKernelGeneric(d)
-                                         : kernels == KernelPath::kAvx2Lanes
-                                             ? internal::FindLaneKernelAvx2(d)
+    const internal::LaneKernel* kernel =
+        kernels == KernelPath::kGenericLanes ? internal::FindLaneKernelGeneric(d)
+        : kernels == KernelPath::kAvx2Lanes  ? internal::FindLaneKernelAvx2(d)
                                              : internal::FindLaneKernel(d);
     if (kernel == nullptr) continue;
     std::size_t k = 0;

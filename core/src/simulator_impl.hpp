@@ -36,7 +36,7 @@ struct FollowerData {
   double degree = 0.0;  // Σ_j a_ij + a_i0
   int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
   std::vector<int> out_neighbors;  // 0-based i with a_ij = 1 (j this follower)
-  int group = -1;       // its lane group (Simulator::Impl::groups), or −1
+  int group = -1;                  // its lane group (Simulator::Impl::groups), or −1
   // With PETM-A links (Simulator::Impl::links_a): the links j → i into this
   // follower are Impl::links[first_in_link + k] for in_neighbors[k], and
   // the links out of it are out_links.
@@ -65,9 +65,9 @@ struct LaneGroup {
   int members[kLanes] = {};
   LaneDims dims;
   const LaneKernel* kernel = nullptr;
-  std::vector<double> consts;  // LaneConstLayout
+  std::vector<double> consts;                   // LaneConstLayout
   std::vector<std::ptrdiff_t> neighbour_index;  // LaneGroupArgs::neighbour_index
-  LaneGroupArgs args;  // all but `held` (per context)
+  LaneGroupArgs args;                           // all but `held` (per context)
 };
 
 // A follower's states with its layout's stride (FollowerLayout): `size`

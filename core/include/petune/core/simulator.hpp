@@ -242,8 +242,8 @@ enum class KernelPath {
 
 // How a Simulator integrates its followers (KernelPath).
 struct KernelInfo {
-  int lane_groups = 0;  // groups of four followers in SIMD lanes
-  int own_kernels = 0;  // followers with a kernel of their own
+  int lane_groups = 0;               // groups of four followers in SIMD lanes
+  int own_kernels = 0;               // followers with a kernel of their own
   std::string lane_instruction_set;  // "avx512", "avx2" or "generic"; "" without groups
 };
 
