@@ -16,7 +16,9 @@
 
 // Without AVX a 32-byte vector passes in memory, which GCC warns of as an ABI
 // change: here every function taking one is internal and inlined.
-#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wpsabi"
+#elif defined(__GNUC__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
