@@ -144,9 +144,11 @@ struct LaneFollowerHeld {
 struct LaneKernel {
   // One RK4 stage (StageStep) of the group's states, as FollowerKernel::Stage;
   // the last also evaluates the outputs at the new states into `outputs`, as
-  // evaluate_outputs (the others ignore it).
+  // evaluate_outputs (the others ignore it). Ŝ_i, whose slope is constant on
+  // the interval, is not written to `out` and `acc`: each stage forms it from
+  // y and a_in with the operations RK4 would (see lane_kernel_impl.hpp).
   using StageFn = void (*)(const LaneGroupArgs& g, const double* in, double* out, double* y,
-                           double* acc, double a, double h6, const LaneFollowerHeld* outputs);
+                           double* acc, const StageStep& step, const LaneFollowerHeld* outputs);
   StageFn stage[3];  // by StageKind
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);

@@ -145,8 +145,9 @@ struct Lanes {
   // stage then evaluates the outputs at the new y from its registers.
   template <int kKind>
   [[gnu::flatten]] static void Stage(const LaneGroupArgs& g, const double* in, double* out,
-                                     double* y, double* acc, double a, double h6,
+                                     double* y, double* acc, const StageStep& step,
                                      const LaneFollowerHeld* outputs) {
+    const double a = step.a, h6 = step.h6;
     constexpr bool kLast = kKind == static_cast<int>(StageKind::kLast);
     States next;  // kLast: the new states
     States st;
@@ -184,7 +185,16 @@ struct Lanes {
 
     // eq:5 without Kronecker products: R = J Ẑ Ŝ − M Ẑ − W and
     // Ẑ' = −κ (Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
-    for (int j = 0; j < kNV * kNV; ++j) st.Sh[j] = Load(in + g.block + kLanes * (kS.Sh + j));
+    // Ŝ' = Ŝ_i' is constant on the interval (eq:5-1-1), so RK4's stage points
+    // are y + a_in Ŝ' and its step y + h/6 (((Ŝ' + 2 Ŝ') + 2 Ŝ') + Ŝ'): formed
+    // here with exactly those operations (the same numbers as writing them to
+    // `out` and `acc`, which nothing else reads for a lane group's Ŝ_i).
+    V dSh[kNV * kNV], y_Sh[kNV * kNV];
+    for (int j = 0; j < kNV * kNV; ++j) {
+      dSh[j] = Held(g, kH.dS + j);
+      y_Sh[j] = Load(y_b + kLanes * (kS.Sh + j));
+      st.Sh[j] = kKind == static_cast<int>(StageKind::kFirst) ? y_Sh[j] : y_Sh[j] + step.a_in * dSh[j];
+    }
     V R[kR * kNV];
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kR; ++r) {
@@ -240,9 +250,12 @@ struct Lanes {
       }
       next.xh[r] = Update<kKind>(kS.xh + r, s + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
     }
-    // eq:5-1-1: Ŝ' is constant between events.
-    for (int j = 0; j < kNV * kNV; ++j)
-      Update<kKind>(kS.Sh + j, Held(g, kH.dS + j), a, h6, out_b, y_b, acc_b);
+    if constexpr (kLast) {
+      for (int j = 0; j < kNV * kNV; ++j) {
+        const V sum = (dSh[j] + 2.0 * dSh[j]) + 2.0 * dSh[j];  // acc after three stages
+        Store(y_b + kLanes * (kS.Sh + j), y_Sh[j] + h6 * (sum + dSh[j]));
+      }
+    }
     if constexpr (kLast) {
       // The leader's states are updated before the followers'.
       V v_next[kNV];

@@ -17,8 +17,9 @@ namespace petune::internal {
 enum class StageKind { kFirst, kMiddle, kLast };
 struct StageStep {
   StageKind kind;
-  double a;   // h/2 or h: where the next stage evaluates
-  double h6;  // h/6 (kLast)
+  double a;     // h/2 or h: where the next stage evaluates
+  double h6;    // h/6 (kLast)
+  double a_in;  // where this stage evaluates: 0, h/2, h/2, h (the last stage's a)
 };
 
 }  // namespace petune::internal

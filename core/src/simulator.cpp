@@ -187,8 +187,8 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
   double* acc = c.acc.data();
   LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
   for (size_t k = 0; k < groups.size(); ++k) {
-    groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step.a,
-                                                     step.h6, &c.lane_followers[k]);
+    groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step,
+                                                     &c.lane_followers[k]);
   }
   for (int i : solo) followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
   if (!links_a) return;
@@ -807,10 +807,10 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
     const Index steps = StepsPerInterval(t_next - t, max_step);
     // (One step is the common case: no division on the way to the first stage.)
     const double h_step = steps == 1 ? t_next - t : (t_next - t) / static_cast<double>(steps);
-    const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0};
-    const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0};
-    const StageStep stage3{StageKind::kMiddle, h_step, 0.0};
-    const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0};
+    const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0, 0.0};
+    const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0, stage1.a};
+    const StageStep stage3{StageKind::kMiddle, h_step, 0.0, stage2.a};
+    const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0, stage3.a};
     double* const point_a = c.stage_a.data();
     double* const point_b = c.stage_b.data();
     for (Index k = 0; k < steps; ++k) {
