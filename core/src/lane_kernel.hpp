@@ -44,23 +44,27 @@ constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
     at += entries;
     return here;
   };
+  // What every RK4 stage reads first, then what the sensor instants read,
+  // then the blocks that are often zero or aliased (LaneTerms,
+  // LaneGroupArgs::A_plant): a stage then streams through as few cache
+  // lines as it can.
   o.A = take(d.n * d.n);
   o.B = take(d.n * d.m);
-  o.A_plant = take(d.n * d.n);
-  o.B_plant = take(d.n * d.m);
   o.C = take(d.ne * d.n);
+  o.K = take(d.m * d.n);
+  o.neg_degree = take(1);  // −(Σ_j a_ij + a_i0)
+  o.a_i0 = take(1);
+  o.Cm = take(d.ny * d.n);
+  o.L = take(d.n * d.ny);
+  o.sigma = take(1);
+  o.rho = take(1);
   o.D = take(d.ne * d.m);
   o.E = take(d.n * d.nv);
   o.F = take(d.ne * d.nv);
-  o.Cm = take(d.ny * d.n);
   o.Dm = take(d.ny * d.m);
   o.Fm = take(d.ny * d.nv);
-  o.K = take(d.m * d.n);
-  o.L = take(d.n * d.ny);
-  o.neg_degree = take(1);  // −(Σ_j a_ij + a_i0)
-  o.a_i0 = take(1);
-  o.sigma = take(1);
-  o.rho = take(1);
+  o.A_plant = take(d.n * d.n);
+  o.B_plant = take(d.n * d.m);
   o.size = at;
   return o;
 }
