@@ -149,6 +149,18 @@ std::vector<Variant> Variants() {
                  p.simulation.delay_b = 0.015;
                  return p;
                }});
+  v.push_back({"nine_followers_noisy_lossy_c", [] {
+                 // Measurement noise (CheckPetmB's own ψ_i and distance), PETM-B
+                 // and PETM-C losses and delays with lane groups.
+                 Problem p = NineFollowerProblem();
+                 p.design.petm_c = true;
+                 for (auto& f : p.design.followers) f.iota_psi_bar = f.iota_omega_bar = 0.002;
+                 p.simulation.measurement_noise = 1e-4;
+                 p.simulation.loss_b = 0.1;
+                 p.simulation.loss_c = 0.1;
+                 p.simulation.delay_c = 0.02;
+                 return p;
+               }});
   v.push_back({"dynamic_petm_c", [] { return PetmC(0.001); }, KernelPath::kDynamic});
   v.push_back({"dynamic_dense", [] { return DenseFollowerProblem(); }, KernelPath::kDynamic});
   return v;
