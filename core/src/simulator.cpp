@@ -534,25 +534,27 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   c->decay.assign(s.decay_rates.size(), 0.0);
   c->decay_time.assign(s.decay_rates.size(), kNaN);
   c->held.resize(s.followers.size());
-  for (size_t i = 0; i < s.followers.size(); ++i) {
-    const FollowerData& f = s.followers[i];
-    FollowerHeld& h = c->held[i];
-    h.S_b.resize(s.nv, s.nv);
-    h.dS.resize(s.nv, s.nv);
-    h.corr.resize(f.n);
-    h.u_held.resize(f.m);
-    h.psi_held.resize(f.ny);
-    h.ym_held.resize(f.ny);
-    h.u_sent.resize(f.m);
-    h.psi_sent.resize(f.ny);
-    h.ym_sent.resize(f.ny);
-    h.noise.setZero(f.ny);
-    h.omega.resize(f.m);
-    h.ym.resize(f.ny);
-    h.psi.resize(f.ny);
-    h.e.resize(f.ne);
-    h.scratch.resize(f.kernel->ScratchSize());
-  }
+  // One value after the other for all followers (not follower after
+  // follower): a lane group's four followers then have each value in one or
+  // two cache lines, and the groups of a large network read them in order.
+  const auto each = [&](auto&& size) {
+    for (size_t i = 0; i < s.followers.size(); ++i) size(s.followers[i], c->held[i]);
+  };
+  each([](const FollowerData& f, FollowerHeld& h) { h.omega.resize(f.m); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.e.resize(f.ne); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.ym.resize(f.ny); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.psi.resize(f.ny); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.psi_sent.resize(f.ny); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.ym_sent.resize(f.ny); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.psi_held.resize(f.ny); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.ym_held.resize(f.ny); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.corr.resize(f.n); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.u_held.resize(f.m); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.u_sent.resize(f.m); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.noise.setZero(f.ny); });
+  each([&s](const FollowerData&, FollowerHeld& h) { h.S_b.resize(s.nv, s.nv); });
+  each([&s](const FollowerData&, FollowerHeld& h) { h.dS.resize(s.nv, s.nv); });
+  each([](const FollowerData& f, FollowerHeld& h) { h.scratch.resize(f.kernel->ScratchSize()); });
   for (const internal::LaneGroup& g : s.groups) {
     c->lane_held.emplace_back(
         static_cast<std::size_t>(internal::kLanes * internal::HeldLayoutOf(g.dims).size), 0.0);
