@@ -72,7 +72,9 @@ struct Lanes {
     return s;
   }
   template <int kRows, int kCols>
-  [[gnu::always_inline]] static V AddRow(const LaneGroupArgs& g, int at, int r, const V* x, V s) {
+  [[gnu::always_inline]] static V AddRow(const LaneGroupArgs& g, int at, int r, const V* x,
+                                         const V& s0) {
+    V s = s0;
     for (int j = 0; j < kCols; ++j) s = s + Const(g, at, kRows, r, j) * x[j];
     return s;
   }
