@@ -15,6 +15,7 @@
 #include <iomanip>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "channel_checks.hpp"
@@ -521,6 +522,7 @@ KernelInfo Simulator::kernel_info() const {
 std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   const Impl& s = *impl_;
   auto c = std::make_unique<SimulationContext::Buffers>();
+  c->owner = &s;
   c->y.resize(s.state_size);
   c->acc.setZero(s.state_size);
   c->stage_a.setZero(s.state_size);  // zero_entry stays 0 in every buffer
@@ -609,6 +611,11 @@ SimulationResult Simulator::Simulate(const RunOptions& options) const {
 SimulationResult Simulator::Simulate(SimulationContext& context, const RunOptions& options) const {
   const Impl& s = *impl_;
   SimulationContext::Buffers& c = context.buffers();
+  if (c.owner != &s) {
+    throw std::invalid_argument(
+        "Simulator::Simulate: the context was created by another Simulator (use this one's "
+        "CreateContext)");
+  }
   const Problem& p = s.problem;
   const Index nv = s.nv;
   const int N = static_cast<int>(s.followers.size());

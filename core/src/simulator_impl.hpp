@@ -153,6 +153,7 @@ struct Simulator::Impl {
 };
 
 struct SimulationContext::Buffers {
+  const Simulator::Impl* owner = nullptr;  // the simulator whose CreateContext made it
   Eigen::VectorXd y;
   Eigen::VectorXd acc;               // k1 + 2 k2 + 2 k3 of the current RK4 step
   Eigen::VectorXd stage_a, stage_b;  // the stage points y + (h/2) k1, y + (h/2) k2, y + h k3

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <stdexcept>
 #include <thread>
 
 #include "petune/core/eigen_solvers.hpp"
@@ -259,6 +260,15 @@ TEST(Graph, UnreachedFollowerIsSimulatedAndNeverConverges) {
   EXPECT_EQ(r.final_estimates[3].S_hat.norm(), 0.0);
   EXPECT_LT(std::abs(r.final_estimates[0].S_hat.norm() - std::sqrt(2.0)), 1e-6);
   EXPECT_GT(r.final_error, 0.1);
+}
+
+TEST(Robustness, AContextServesOnlyTheSimulatorThatMadeIt) {
+  // A context holds pointers into its simulator (the lane groups' constants).
+  const Simulator a(PaperExampleProblem());
+  const Simulator b(PaperExampleProblem());
+  auto context = a.CreateContext();
+  EXPECT_THROW(b.Simulate(*context), std::invalid_argument);
+  EXPECT_EQ(a.Simulate(*context).messages, a.Simulate().messages);
 }
 
 TEST(Robustness, DivergenceIsAStatusNotACrash) {

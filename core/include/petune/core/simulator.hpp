@@ -265,7 +265,9 @@ class Simulator {
   // A context sized for this simulator; reuse it for many runs.
   std::unique_ptr<SimulationContext> CreateContext() const;
 
-  // Runs one simulation from the problem's initial state.
+  // Runs one simulation from the problem's initial state. `context` must
+  // come from this simulator's CreateContext (std::invalid_argument if not:
+  // it holds pointers into the simulator that made it).
   SimulationResult Simulate(SimulationContext& context, const RunOptions& options = {}) const;
   SimulationResult Simulate(const RunOptions& options = {}) const;
 
