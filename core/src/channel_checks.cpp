@@ -173,22 +173,19 @@ namespace {
 
 // Ŝ_i' of follower i (eq:5-1-1) from the broadcasts held.
 void UpdateObserverSlope(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
-  const MatrixXd& S = s.problem.system.leader.S;
-  {
-    const FollowerData& f = s.followers[i];
-    FollowerHeld& h = c.held[i];
-    h.dS = (-f.degree) * h.S_b;
-    if (f.a_i0 != 0.0) h.dS += S;
-    if (s.links_a) {
-      // Each receiver's own copy of Ŝ_j(t̄_j) (loss_a, delay_a).
-      for (size_t k = 0; k < f.in_neighbors.size(); ++k)
-        h.dS += Map<const MatrixXd>(c.flight_a[f.first_in_link + k].held.data(), s.nv, s.nv);
-    } else {
-      for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
-    }
-    h.dS *= s.problem.design.mu1;
-    if (f.group >= 0) c.lane_slopes_stale[f.group] = 1;
+  const FollowerData& f = s.followers[i];
+  FollowerHeld& h = c.held[i];
+  h.dS = (-f.degree) * h.S_b;
+  if (f.a_i0 != 0.0) h.dS += s.problem.system.leader.S;
+  if (s.links_a) {
+    // Each receiver's own copy of Ŝ_j(t̄_j) (loss_a, delay_a).
+    for (size_t k = 0; k < f.in_neighbors.size(); ++k)
+      h.dS += Map<const MatrixXd>(c.flight_a[f.first_in_link + k].held.data(), s.nv, s.nv);
+  } else {
+    for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
   }
+  h.dS *= s.problem.design.mu1;
+  if (f.group >= 0) c.lane_slopes_stale[f.group] = 1;
 }
 
 // Ŝ_i' of the followers that the broadcasts of the agents with c.fire_a set
@@ -319,14 +316,20 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
 }
 
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
-                const RunOptions& options, SimulationResult& r, const double* lane_distance) {
+                const RunOptions& options, SimulationResult& r, bool psi_ready,
+                const double* lane_distance) {
+  // The follower's own data (FollowerData, FollowerHeld, its queue) is read
+  // only when it fires, is noisy or has messages in flight; a sensor that
+  // does not fire reads the packed TriggerParams alone (a large network's
+  // instants then touch little memory).
+  const TriggerParams& params = s.triggers[i];
   const FollowerData& f = s.followers[i];
   FollowerHeld& h = c.held[i];
   const bool output_b = s.problem.simulation.petm_b_signal == PetmBSignal::kOutput;
   // ω_i, e_i, y_mi are those of the last step: PETM-A changed only v̄_i.
-  if (lane_distance == nullptr) f.kernel->Psi(c.y.data(), h);
+  if (!psi_ready) f.kernel->Psi(c.y.data(), h);
   const double thr_b =
-      Threshold(f.design.iota_psi, Decay(s, c, f.decay_psi, t), f.design.iota_psi_bar);
+      Threshold(params.iota_psi, Decay(s, c, params.decay_psi, t), params.iota_psi_bar);
   // The sensor compares what it measures (y_mi + n, so ψ_i − n; n = 0 when
   // the noise is off) with what it last sent.
   if (s.problem.simulation.measurement_noise > 0.0) DrawNoise(s, i, h);
@@ -356,7 +359,7 @@ void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
     }
   }
   // Delayed messages arrived by t reach the observer (before its correction).
-  if (q.capacity == 0) return;
+  if (!params.delayed_b) return;
   if (const int k = Arrived(q, t, s.instant_tol); k >= 0) {
     h.psi_held = q.value[k];
     h.ym_held = q.value2[k];
@@ -383,20 +386,10 @@ void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& 
   double distance[kLanes];
   g.kernel->psi(c.lane_args[k], c.y.data(), output_b, c.lane_followers[k], distance);
   // With measurement noise the distance needs the instant's draw: CheckPetmB
-  // computes ψ_i and the distance itself.
+  // computes it itself.
   const bool noise = s.problem.simulation.measurement_noise > 0.0;
-  for (int l = 0; l < kLanes; ++l) {
-    const int i = g.members[l];
-    const TriggerParams& q = s.triggers[i];
-    // Without noise and delays a sensor that does not fire does nothing:
-    // decided here on the packed parameters, CheckPetmB (which decides the
-    // same) is left out.
-    if (!noise && !q.delayed_b &&
-        !(distance[l] > Threshold(q.iota_psi, Decay(s, c, q.decay_psi, t), q.iota_psi_bar))) {
-      continue;
-    }
-    CheckPetmB(s, c, i, t, options, r, noise ? nullptr : &distance[l]);
-  }
+  for (int l = 0; l < kLanes; ++l)
+    CheckPetmB(s, c, g.members[l], t, options, r, true, noise ? nullptr : &distance[l]);
   double* const held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
   g.kernel->correction(c.lane_args[k], c.y.data(), !(petm_c && !observer_omega),
                        c.lane_followers[k], held_corr);

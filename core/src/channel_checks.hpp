@@ -22,10 +22,11 @@ void MeasurementAtSensorInstant(const Simulator::Impl& s, int i, FollowerHeld& h
 
 // PETM-B of follower i (eq:26-1-1, eq:17-2 / eq:17-2-1 / eq:17-2-2) at one of
 // its sensor instants t, on ψ_i (or y_mi) of the outputs just evaluated.
-// `lane_distance`: h.psi is ψ_i already and *lane_distance the distance
-// without noise (its lane group computed both; only when the noise is off).
+// `psi_ready`: h.psi is ψ_i already; `lane_distance`: the distance without
+// noise (both from the follower's lane group; the distance only when the
+// noise is off).
 void CheckPetmB(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
-                const RunOptions& options, SimulationResult& r,
+                const RunOptions& options, SimulationResult& r, bool psi_ready = false,
                 const double* lane_distance = nullptr);
 
 // The observer correction of eq:11 held on the next sensor interval, from the

@@ -235,6 +235,7 @@ class Kernel final : public FollowerKernel {
   template <int kKind>
   [[gnu::flatten]] void StageOf(const double* in, double* out, double* y, double* acc,
                                 const StageStep& step, FollowerHeld& h) const {
+    eigen_assert(lay_.stride == 1 && "lane groups' followers are integrated by their lane kernel");
     const Offsets o = SegmentOffsets();
     const double* const seg = in + lay_.off_x;  // this follower's states at the stage point
     double* const k = h.scratch.data();         // Eigen::Dynamic: the segment's derivative

@@ -255,6 +255,12 @@ std::string SimulationResult::BriefReport() const {
 
 namespace {
 
+// The dimensions of follower f (and v).
+internal::LaneDims DimsOf(const FollowerData& f, Index nv) {
+  return {static_cast<int>(f.n), static_cast<int>(f.m), static_cast<int>(f.ne),
+          static_cast<int>(f.ny), static_cast<int>(nv)};
+}
+
 // Lane groups of four followers of equal dimensions, in index order (the
 // rest keep their own kernel), or none for the per-follower paths.
 void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
@@ -266,8 +272,7 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
                      kernels == KernelPath::kAvx2Lanes;
   for (int i = 0; i < N && lanes; ++i) {
     const FollowerData& f = s.followers[i];
-    const internal::LaneDims d{static_cast<int>(f.n), static_cast<int>(f.m), static_cast<int>(f.ne),
-                               static_cast<int>(f.ny), static_cast<int>(s.nv)};
+    const internal::LaneDims d = DimsOf(f, s.nv);
     const internal::LaneKernel* kernel =
         kernels == KernelPath::kGenericLanes ? internal::FindLaneKernelGeneric(d)
         : kernels == KernelPath::kAvx2Lanes  ? internal::FindLaneKernelAvx2(d)
@@ -300,18 +305,20 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
   }
 }
 
-// Follower i's layout from `offset` on: a segment of its own (stride 1), or
-// lane l of a group's interleaved block.
+// Follower f's layout from `offset` on, in the order of its segment
+// (internal::StateLayoutOf, which the lane kernels read too): a segment of its
+// own (stride 1), or lane l of a group's interleaved block (stride kLanes).
 void AssignLayout(FollowerData& f, Index nv, Index offset, Index stride) {
+  const internal::LaneStateLayout o = internal::StateLayoutOf(DimsOf(f, nv));
   internal::FollowerLayout& lay = f.layout;
   lay.stride = stride;
-  lay.off_x = offset;
-  lay.off_xh = lay.off_x + f.n * stride;
-  lay.off_vh = lay.off_xh + f.n * stride;
-  lay.off_vb = lay.off_vh + nv * stride;
-  lay.off_Z = lay.off_vb + nv * stride;
-  lay.off_Sh = lay.off_Z + (f.n + f.m) * nv * stride;
-  lay.end = lay.off_Sh + nv * nv * stride;
+  lay.off_x = offset + o.x * stride;
+  lay.off_xh = offset + o.xh * stride;
+  lay.off_vh = offset + o.vh * stride;
+  lay.off_vb = offset + o.vb * stride;
+  lay.off_Z = offset + o.Z * stride;
+  lay.off_Sh = offset + o.Sh * stride;
+  lay.end = offset + o.size * stride;
 }
 
 // A lane group's constants (LaneConstLayout) and the arguments of its
