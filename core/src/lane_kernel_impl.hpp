@@ -150,20 +150,25 @@ struct Lanes {
                                      double* y, double* acc, const StageStep& step,
                                      const LaneFollowerHeld* outputs) {
     const double a = step.a, h6 = step.h6;
+    constexpr bool kFirstStage = kKind == static_cast<int>(StageKind::kFirst);
     constexpr bool kLast = kKind == static_cast<int>(StageKind::kLast);
     States next;  // kLast: the new states
     States st;
     LoadStates(in + g.block, st);
-    double* const out_b = kKind == static_cast<int>(StageKind::kLast) ? nullptr : out + g.block;
+    double* const out_b = kLast ? nullptr : out + g.block;
     double* const y_b = y + g.block;
     double* const acc_b = acc + g.block;
     V v[kNV];
     for (int j = 0; j < kNV; ++j) v[j] = Splat(in[j]);
 
+    // Ŝ(t̄), read once (the stores below may alias the held values for the
+    // compiler, which would otherwise load it twice).
+    V S_b[kNV * kNV];
+    for (int j = 0; j < kNV * kNV; ++j) S_b[j] = Held(g, kH.S_b + j);
     // eq:7-2-1: v̄' = Ŝ(t̄) v̄.
     for (int r = 0; r < kNV; ++r) {
-      V s = Held(g, kH.S_b + r) * st.vb[0];
-      for (int j = 1; j < kNV; ++j) s = s + Held(g, kH.S_b + j * kNV + r) * st.vb[j];
+      V s = S_b[r] * st.vb[0];
+      for (int j = 1; j < kNV; ++j) s = s + S_b[j * kNV + r] * st.vb[j];
       Update<kKind>(kS.vb + r, s, a, h6, out_b, y_b, acc_b);
     }
     // eq:6-1: v̂' = Ŝ(t̄) v̂ + μ2 (−degree v̄ + a_i0 v + Σ_j a_ij v̄_j), the
@@ -180,13 +185,11 @@ struct Lanes {
       }
     }
     for (int r = 0; r < kNV; ++r) {
-      V s = Held(g, kH.S_b + r) * st.vh[0];
-      for (int j = 1; j < kNV; ++j) s = s + Held(g, kH.S_b + j * kNV + r) * st.vh[j];
+      V s = S_b[r] * st.vh[0];
+      for (int j = 1; j < kNV; ++j) s = s + S_b[j * kNV + r] * st.vh[j];
       next.vh[r] = Update<kKind>(kS.vh + r, s + g.mu2 * coupling[r], a, h6, out_b, y_b, acc_b);
     }
 
-    // eq:5 without Kronecker products: R = J Ẑ Ŝ − M Ẑ − W and
-    // Ẑ' = −κ (Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
     // Ŝ' = Ŝ_i' is constant on the interval (eq:5-1-1), so RK4's stage points
     // are y + a_in Ŝ' and its step y + h/6 (((Ŝ' + 2 Ŝ') + 2 Ŝ') + Ŝ'): formed
     // here with exactly those operations (the same numbers as writing them to
@@ -195,8 +198,10 @@ struct Lanes {
     for (int j = 0; j < kNV * kNV; ++j) {
       dSh[j] = Held(g, kH.dS + j);
       y_Sh[j] = Load(y_b + kLanes * (kS.Sh + j));
-      st.Sh[j] = kKind == static_cast<int>(StageKind::kFirst) ? y_Sh[j] : y_Sh[j] + step.a_in * dSh[j];
+      st.Sh[j] = kFirstStage ? y_Sh[j] : y_Sh[j] + step.a_in * dSh[j];
     }
+    // eq:5 without Kronecker products: R = J Ẑ Ŝ − M Ẑ − W and
+    // Ẑ' = −κ (Jᵀ R Ŝᵀ − Mᵀ R), J = [I 0; 0 0].
     V R[kR * kNV];
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kR; ++r) {
