@@ -17,11 +17,12 @@ option(PETUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(PETUNE_FIXED_KERNELS "Build the fixed-size follower kernels (the fast path)" ON)
 # libFuzzer targets in fuzz/ (clang only; see scripts/sanitize.sh).
 option(PETUNE_FUZZ "Build the libFuzzer targets (clang)" OFF)
-# The library (docs/library.md). OFF for PETUNE_BUILD_TUNING builds core, io,
-# theory and objectives only, with Eigen, SLICOT/LAPACK and nlohmann_json.
-option(PETUNE_BUILD_TUNING "Build petune::tuning and the petune executable" ON)
-# Optional backends of petune::tuning: a method, metric or command whose
-# backend is off fails with an InputError naming it and the option.
+# The search wing (docs/library.md): OFF builds everything but petune::search,
+# petune::tuning and petune::mpi (no NLopt, SQLite, pagmo2): the petune
+# executable then answers tune and pareto with the unavailable InputError.
+option(PETUNE_BUILD_TUNING "Build petune::search and petune::tuning (tune, pareto)" ON)
+# Optional backends: a method, metric or command whose backend is off fails
+# with the InputError of core/unavailable.hpp naming it and the option.
 option(PETUNE_WITH_CERES "Ceres: the ceres method, the decay_rate/ultimate_bound fit" ON)
 option(PETUNE_WITH_IPOPT "Ipopt: petune design" ON)
 option(PETUNE_WITH_PAGMO "pagmo2: cmaes, xnes, sade, pso; nsga2, moead, nspso" ON)
@@ -81,35 +82,44 @@ find_package(LAPACK REQUIRED)
 find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
 # Header-only Lanczos / Arnoldi (libspectra-dev), used privately by petune::theory.
 find_package(spectra 1.0 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+if(PETUNE_WITH_CERES)
+  find_package(Ceres REQUIRED)
+endif()
+if(PETUNE_WITH_IPOPT)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+endif()
 if(PETUNE_BUILD_TUNING)
-  find_package(CLI11 REQUIRED)
-  find_package(Threads REQUIRED)
   find_package(NLopt REQUIRED)
   find_package(SQLite3 REQUIRED)
-  if(PETUNE_WITH_CERES)
-    find_package(Ceres REQUIRED)
-  endif()
-  if(PETUNE_WITH_IPOPT)
-    find_package(PkgConfig REQUIRED)
-    pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+  if(PETUNE_WITH_PAGMO)
+    find_package(Pagmo REQUIRED)
   endif()
   if(PETUNE_WITH_MPI)
     find_package(MPI REQUIRED COMPONENTS C)
   endif()
 endif()
 
+# One folder, one target; dependencies flow downwards only (docs/design.md §4):
+#   cli -> tuning -> search -> objectives -> io, theory -> core
+#   cli -> design, codegen, generate -> core (+ theory, io)
 add_subdirectory(core)
-add_subdirectory(core/io)
-add_subdirectory(core/theory)
-add_subdirectory(core/generate)
+add_subdirectory(io)
+add_subdirectory(theory)
+add_subdirectory(generate)
 add_subdirectory(objectives)
+add_subdirectory(codegen)
+add_subdirectory(design)
 if(PETUNE_BUILD_TUNING)
+  add_subdirectory(search)
   add_subdirectory(tuning)
   if(PETUNE_WITH_MPI)
     add_subdirectory(mpi)
   endif()
-  add_subdirectory(cli)
 endif()
+add_subdirectory(cli)
 if(PETUNE_PYTHON)
   add_subdirectory(python)
 endif()

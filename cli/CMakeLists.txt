@@ -1,42 +1,43 @@
-# The petune executable (CLI11 subcommands). Only this target prints or
-# chooses exit codes.
+# The petune executable (CLI11 subcommands): commands/ (one file a command),
+# support/ (options shared by commands, usage errors, the generated shell
+# docs, mpirun), plot/ (the figure builders, a library of their own). Only
+# this folder prints or chooses exit codes.
+add_subdirectory(plot)
+
 add_executable(petune
   main.cpp
-  common.cpp
-  simulate_command.cpp
-  check_command.cpp
-  reproduce_command.cpp
-  tune_command.cpp
-  pareto_command.cpp
-  export_command.cpp
-  robustness_command.cpp
-  design_command.cpp
-  generate_command.cpp
-  plot_command.cpp
-  plots.cpp
-  plot_files.cpp
-  plot_gnuplot.cpp
-  plot_labels.cpp
-  plot_simulation_data.cpp
-  plot_signals.cpp
-  plot_events.cpp
-  plot_pareto.cpp
-  plot_tune.cpp
-  plot_robustness.cpp
-  usage.cpp
-  shell_docs.cpp
-  mpi_run.cpp
+  commands/check.cpp
+  commands/simulate.cpp
+  commands/reproduce.cpp
+  commands/export.cpp
+  commands/robustness.cpp
+  commands/design.cpp
+  commands/generate.cpp
+  commands/plot.cpp
+  support/common.cpp
+  support/usage.cpp
+  support/shell_docs.cpp
 )
+target_include_directories(petune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(petune PRIVATE petune_plot petune::design petune::codegen petune::objectives
+                      petune::io petune::generate petune::theory petune::core CLI11::CLI11
+                      petune_warnings)
+# The tuning wing, or tune and pareto's unavailable answer.
+if(PETUNE_BUILD_TUNING)
+  target_sources(petune PRIVATE commands/tune.cpp commands/pareto.cpp support/starting_gains.cpp
+                 support/mpi_run.cpp)
+  target_link_libraries(petune PRIVATE petune::tuning petune::search)
+  if(PETUNE_WITH_MPI)
+    target_link_libraries(petune PRIVATE petune::mpi)
+  endif()
+else()
+  target_sources(petune PRIVATE commands/search_unavailable.cpp
+                 support/starting_gains_unavailable.cpp)
+endif()
 petune_unity(petune)
 petune_pch(petune <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
-target_link_libraries(petune PRIVATE petune::tuning petune::objectives petune::io petune::generate petune::theory petune::core CLI11::CLI11
-                      petune_warnings)
 target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}"
                            PETUNE_WITH_MPI=$<BOOL:${PETUNE_WITH_MPI}>)
-if(PETUNE_WITH_MPI)
-  target_link_libraries(petune PRIVATE petune::mpi)
-endif()
-
 # The bash completion script and the man page, generated from the command
 # definitions of the executable just built (`petune --generate KIND`);
 # installed by cmake/install.cmake, read by tests/cli/test_cli_usage.cpp.

@@ -7,6 +7,7 @@ add_library(petune_core
   src/metric_table.cpp
   src/channel_checks.cpp
   src/work_limits.cpp
+  src/thread_pool.cpp
   src/follower_kernel.cpp
   src/paper_example.cpp
   src/eigen_solvers_real.cpp
@@ -55,4 +56,4 @@ add_library(petune::core ALIAS petune_core)
 target_include_directories(petune_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(petune_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(petune_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:petune_warnings>)
+target_link_libraries(petune_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:petune_warnings>)

@@ -1,12 +1,22 @@
-# petune::objectives — named metrics and objective/constraint definitions on
-# simulation results.
+# petune::objectives — what a simulation is worth: named metrics and
+# objective/constraint definitions on results, scenario sets (and their
+# spec section), units, the decay fit (Ceres) and the robustness study.
 add_library(petune_objectives
   src/metrics.cpp
   src/units.cpp
+  src/scenario_spec.cpp
+  src/robustness.cpp
 )
+if(PETUNE_WITH_CERES)
+  target_sources(petune_objectives PRIVATE src/decay_fit.cpp)
+  target_link_libraries(petune_objectives PRIVATE Ceres::ceres)
+else()
+  target_sources(petune_objectives PRIVATE src/decay_fit_unavailable.cpp)
+endif()
 petune_unity(petune_objectives)
 add_library(petune::objectives ALIAS petune_objectives)
 target_include_directories(petune_objectives PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(petune_objectives PROPERTIES EXPORT_NAME objectives)
-target_link_libraries(petune_objectives PUBLIC petune::core petune::theory PRIVATE $<BUILD_INTERFACE:petune_warnings>)
+target_link_libraries(petune_objectives PUBLIC petune::core petune::theory nlohmann_json::nlohmann_json
+                      PRIVATE petune::io Threads::Threads $<BUILD_INTERFACE:petune_warnings>)

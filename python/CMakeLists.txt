@@ -22,7 +22,7 @@ set(PETUNE_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python/petune)
 pybind11_add_module(petune_python MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(petune_python PROPERTIES OUTPUT_NAME _petune
                       LIBRARY_OUTPUT_DIRECTORY ${PETUNE_PYTHON_BUILD_DIR})
-target_link_libraries(petune_python PRIVATE petune::tuning petune::io petune::theory petune::core
+target_link_libraries(petune_python PRIVATE petune::tuning petune::codegen petune::design petune::io petune::theory petune::core
                       petune_warnings)
 target_compile_definitions(petune_python PRIVATE PETUNE_VERSION="${PROJECT_VERSION}")
 

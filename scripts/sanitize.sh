@@ -8,14 +8,14 @@
 #     fixed-size kernels are most of the build time and the same template;
 #     test_simulator_variants compares them with the dynamic kernel in the
 #     main build) and no benchmark;
-#   ${TSAN_BUILD_DIR:-build-tsan}: ThreadSanitizer, test_tuning only.
+#   ${TSAN_BUILD_DIR:-build-tsan}: ThreadSanitizer, test_tuning and test_search only.
 # Jobs:
 #   1. every test suite under ASan + UBSan + LeakSanitizer (core, io,
 #      theory, objectives, tuning, export, CLI and plot tests), except the
 #      tests labelled `asan_slow` (tests/asan_slow.cmake says which and why:
 #      whole searches and many full simulations, hours in this build);
 #   2. ThreadSanitizer over the thread pool and the batch evaluator
-#      (ThreadPool.*, BatchEvaluator.*: tests/tuning/test_thread_pool.cpp)
+#      (ThreadPool.*, BatchEvaluator.*: tests/search/test_thread_pool.cpp)
 #      and whole tune / pareto runs compared across thread counts;
 #   3. libFuzzer, ${PETUNE_FUZZ_SECONDS:-30} s per target: petune_fuzz_problem
 #      (ReadJsonFile, --set, ParseProblem and the ProblemToJson round trip),
@@ -73,7 +73,7 @@ echo "ASan+UBSan tests: ok ($((SECONDS - T0)) s)"
 if [ "${PETUNE_SKIP_TSAN:-0}" = 1 ]; then
   echo "ThreadSanitizer: skipped (PETUNE_SKIP_TSAN=1)"
 else
-  echo "== ThreadSanitizer build (clang-14, test_tuning only) in $TSAN_DIR"
+  echo "== ThreadSanitizer build (clang-14, test_tuning and test_search only) in $TSAN_DIR"
   T0=$SECONDS
   # The flags by hand (PETUNE_SANITIZE is ASan's); one test target.
   CC=clang-14 CXX=clang++-14 cmake -S . -B "$TSAN_DIR" -G Ninja \
@@ -83,7 +83,7 @@ else
     -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DPETUNE_FIXED_KERNELS=OFF \
     -DPETUNE_BUILD_BENCHMARKS=OFF -DPETUNE_WERROR=OFF -DCMAKE_UNITY_BUILD=OFF \
     -UCMAKE_PROJECT_INCLUDE >/dev/null  # as above
-  cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning
+  cmake --build "$TSAN_DIR" --parallel "$(nproc)" --target test_tuning test_search
   echo "ThreadSanitizer build: $((SECONDS - T0)) s"
   T0=$SECONDS
   # The pool itself, the batch evaluator (in order, exceptions), one

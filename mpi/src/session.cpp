@@ -12,6 +12,7 @@
 
 #include "petune/core/errors.hpp"
 #include "petune/mpi/codec.hpp"
+#include "petune/tuning/simulation_problem.hpp"
 
 namespace petune::mpi {
 

@@ -22,7 +22,8 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/units.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/tuning/export.hpp"
+#include "petune/codegen/c_export.hpp"
+#include "petune/io/run_outputs.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/spec.hpp"
 #include "petune/tuning/tuner.hpp"
@@ -348,12 +349,12 @@ PYBIND11_MODULE(_petune, m) {
 
   m.def("pick_front_point", [](const std::string& front_text, const std::string& pick) {
     const json front = json::parse(front_text);
-    const json& point = tuning::PickFrontPoint(front, pick);
-    return py::make_tuple(tuning::PointProblemJson(front, point).dump(),
-                          tuning::PointProvenance(front, point, kVersion).dump());
+    const json& point = io::PickFrontPoint(front, pick);
+    return py::make_tuple(io::PointProblemJson(front, point).dump(),
+                          io::PointProvenance(front, point, kVersion).dump());
   });
   m.def("load_export_source", [](const std::string& path, std::optional<std::string> pick) {
-    const tuning::ExportSource s = tuning::LoadExportSource(path, pick, kVersion);
+    const io::ExportSource s = io::LoadExportSource(path, pick, kVersion);
     return py::make_tuple(s.problem.dump(), s.provenance.dump(), s.what);
   });
   m.def("export_text",
@@ -361,12 +362,12 @@ PYBIND11_MODULE(_petune, m) {
            const std::string& format) -> py::object {
           const json problem = json::parse(problem_text);
           const json provenance = json::parse(provenance_text);
-          if (format == "json") return py::str(tuning::ReadableJson(problem));
+          if (format == "json") return py::str(io::ReadableJson(problem));
           if (format == "c-header")
-            return py::str(tuning::DesignCHeader(io::ParseProblem(problem), provenance));
+            return py::str(codegen::DesignCHeader(io::ParseProblem(problem), provenance));
           if (format == "c") {
-            const tuning::ControllerSources c =
-                tuning::ControllerC(io::ParseProblem(problem), provenance);
+            const codegen::ControllerSources c =
+                codegen::ControllerC(io::ParseProblem(problem), provenance);
             py::dict files;
             files["petune_controller.h"] = c.header;
             files["petune_controller.c"] = c.source;

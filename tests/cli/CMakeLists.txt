@@ -1,4 +1,20 @@
-# End-to-end tests of the petune executable.
+# End-to-end tests of the petune executable. Without the tuning wing
+# (PETUNE_BUILD_TUNING=OFF) only the robustness suite and the suite of that
+# build (tune's unavailable answer, export --format c) are built.
+# petune robustness end to end.
+petune_add_test(test_robustness_cli test_robustness_cli.cpp)
+target_link_libraries(test_robustness_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_robustness_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_robustness_cli petune)
+
+if(NOT PETUNE_BUILD_TUNING)
+  petune_add_test(test_cli_without_tuning test_cli_without_tuning.cpp)
+  target_link_libraries(test_cli_without_tuning PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_without_tuning PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+  add_dependencies(test_cli_without_tuning petune)
+  return()
+endif()
+
 petune_add_test(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE petune::io petune::core)
 target_compile_definitions(test_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
@@ -32,12 +48,6 @@ add_dependencies(test_cli_reliability petune)
 
 # After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
-
-# petune robustness end to end.
-petune_add_test(test_robustness_cli test_robustness_cli.cpp)
-target_link_libraries(test_robustness_cli PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(test_robustness_cli PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
-add_dependencies(test_robustness_cli petune)
 
 # `petune generate` end to end (the file through check and simulate, errors).
 petune_add_test(test_cli_generate test_cli_generate.cpp)

@@ -1,4 +1,5 @@
-# tests for objectives: metrics, penalties, scenarios, aggregation.
-petune_add_test(test_objectives test_metrics.cpp test_uncertain.cpp)
+# tests for objectives: metrics, penalties, scenarios, aggregation, the
+# robustness study.
+petune_add_test(test_objectives test_metrics.cpp test_uncertain.cpp test_robustness.cpp)
 petune_unity(test_objectives)
-target_link_libraries(test_objectives PRIVATE petune::tuning)
+target_link_libraries(test_objectives PRIVATE petune::objectives petune::io)

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "petune/core/paper_example.hpp"
-#include "petune/tuning/evaluator.hpp"
+#include "petune/search/evaluator.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/tuner.hpp"
 

@@ -8,12 +8,17 @@
 #include "petune/core/simulator.hpp"
 #include "petune/theory/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/tuning/ceres_fit.hpp"
-#include "petune/tuning/design.hpp"
+#include "petune/objectives/decay_fit.hpp"
+#include "petune/design/design.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::tuning {
 namespace {
+
+using namespace petune::design;
+using objectives::DecayFitSummary;
+using objectives::FitDecay;
+using objectives::DecayFitOptions;
 
 using nlohmann::json;
 

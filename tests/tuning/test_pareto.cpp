@@ -15,11 +15,18 @@
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
+#include "petune/codegen/c_export.hpp"
+#include "petune/io/run_outputs.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/space.hpp"
 
 namespace petune::tuning {
 namespace {
+
+using codegen::DesignCHeader;
+using io::PickFrontPoint;
+using io::PointProblemJson;
+using io::PointProvenance;
 
 using nlohmann::json;
 

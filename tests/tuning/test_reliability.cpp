@@ -11,7 +11,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/tuning/evaluator.hpp"
+#include "petune/search/evaluator.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/tuner.hpp"
 

@@ -6,8 +6,8 @@
 #include "petune/core/paper_example.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/tuning/design.hpp"
-#include "petune/tuning/problem.hpp"
+#include "petune/design/design.hpp"
+#include "petune/tuning/simulation_problem.hpp"
 #include "petune/tuning/space.hpp"
 #include "petune/tuning/spec.hpp"
 
@@ -116,8 +116,8 @@ TEST(Spec, DescriptionMustBeAString) {
     j["description"] = bad;
     EXPECT_EQ(ErrorOf(j).rfind("description: expected a string", 0), 0u) << ErrorOf(j);
   }
-  EXPECT_THROW(ParseDesignSpec(json{{"description", 1}}), InputError);
-  EXPECT_NO_THROW(ParseDesignSpec(json{{"description", "x"}}));
+  EXPECT_THROW(design::ParseDesignSpec(json{{"description", 1}}), InputError);
+  EXPECT_NO_THROW(design::ParseDesignSpec(json{{"description", "x"}}));
 }
 
 // "expected 1 or 1 values" for a one-value parameter; the count given too.

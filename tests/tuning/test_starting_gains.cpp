@@ -15,7 +15,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/tuning/design.hpp"
+#include "petune/design/design.hpp"
 #include "petune/tuning/space.hpp"
 #include "petune/tuning/spec.hpp"
 

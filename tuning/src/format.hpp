@@ -1,55 +1,18 @@
-// Private to petune::tuning: small formatting helpers shared by the writers
-// (history.csv, front.csv, report.md, spec errors).
+// Private to petune::tuning: the writers' formatting helpers, shared with
+// the robustness study (petune/objectives/internal/format.hpp), and the
+// certificate entries of a metrics object (petune/io/run_outputs.hpp).
 #pragma once
 
-#include <cmath>
-#include <cstdio>
-#include <limits>
-#include <nlohmann/json.hpp>
-#include <string>
-
-#include "petune/core/metric_table.hpp"
-#include "petune/objectives/metrics.hpp"
+#include "petune/io/run_outputs.hpp"
+#include "petune/objectives/internal/format.hpp"
 
 namespace petune::tuning::internal {
 
-// printf-style formatting of one number; "nan" for NaN.
-inline std::string FormatNumber(double x, const char* format) {
-  if (std::isnan(x)) return "nan";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, x);
-  return buffer;
-}
-
-// One number for messages and reports: six significant digits unless told.
-inline std::string Fmt(double x, const char* format = "%.6g") { return FormatNumber(x, format); }
-
-// A JSON number, or null when not finite.
-inline nlohmann::json NumberOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-}
-
-// A named metric, NaN when absent.
-inline double MetricOrNaN(const objectives::MetricValues& metrics, const std::string& name) {
-  const auto it = metrics.find(name);
-  return it == metrics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
-}
-
-// Metrics as a JSON object (non-finite values as null).
-inline nlohmann::json MetricsJson(const objectives::MetricValues& metrics) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [k, v] : metrics) j[k] = NumberOrNull(v);
-  return j;
-}
-
-// The certificate entries of a metrics object: margin_T, margin_Ts, ..., certified.
-inline nlohmann::json CertificateMargins(const nlohmann::json& metrics) {
-  nlohmann::json margins = nlohmann::json::object();
-  for (const auto& [k, v] : metrics.items()) {
-    const MetricDefinition* d = ParseMetricName(k).definition;
-    if (d != nullptr && d->certificate) margins[k] = v;
-  }
-  return margins;
-}
+using io::CertificateMargins;
+using objectives::internal::Fmt;
+using objectives::internal::FormatNumber;
+using objectives::internal::MetricOrNaN;
+using objectives::internal::MetricsJson;
+using objectives::internal::NumberOrNull;
 
 }  // namespace petune::tuning::internal

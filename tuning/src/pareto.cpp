@@ -12,9 +12,9 @@
 #include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/tuning/evaluator.hpp"
-#include "petune/tuning/journal.hpp"
-#include "petune/tuning/problem.hpp"
+#include "petune/search/evaluator.hpp"
+#include "petune/search/journal.hpp"
+#include "petune/tuning/simulation_problem.hpp"
 #include "run_setup.hpp"
 
 namespace petune::tuning {

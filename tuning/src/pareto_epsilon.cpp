@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "pareto_search.hpp"
-#include "petune/tuning/evaluator.hpp"
+#include "petune/search/evaluator.hpp"
 
 namespace petune::tuning::internal {
 namespace {

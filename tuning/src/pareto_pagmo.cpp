@@ -11,7 +11,7 @@
 
 #include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
-#include "sampling.hpp"
+#include "petune/search/internal/sampling.hpp"
 #if PETUNE_WITH_PAGMO  // OFF: RunPagmoSearch says so; random search stays
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
@@ -23,7 +23,8 @@
 #include <pagmo/problem.hpp>
 #include <pagmo/utils/multi_objective.hpp>
 
-#include "pagmo_adapter.hpp"
+#include "petune/search/internal/pagmo_udp.hpp"
+#include "tied_space.hpp"
 #endif
 
 namespace petune::tuning::internal {
@@ -115,7 +116,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   full.lower = sp.space().lower();
   full.upper = sp.space().upper();
 
-  const TiedMap tied_map(sp.space());
+  const TiedMap tied_map = TieFollowers(sp.space());
   const bool staged = c.tied_evaluations > 0 && tied_map.reduces();
   LogUdp tied = full;
   tied.tied = &tied_map;

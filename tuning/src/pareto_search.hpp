@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "petune/tuning/optimizer.hpp"
+#include "petune/search/optimizer.hpp"
 #include "petune/tuning/pareto.hpp"
-#include "petune/tuning/problem.hpp"
+#include "petune/tuning/simulation_problem.hpp"
 
 namespace petune::tuning::internal {
 

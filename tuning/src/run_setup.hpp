@@ -13,10 +13,10 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/objectives/metrics.hpp"
-#include "petune/tuning/evaluator.hpp"
-#include "petune/tuning/journal.hpp"
-#include "petune/tuning/optimizer.hpp"
-#include "petune/tuning/problem.hpp"
+#include "petune/search/evaluator.hpp"
+#include "petune/search/journal.hpp"
+#include "petune/search/optimizer.hpp"
+#include "petune/tuning/simulation_problem.hpp"
 #include "petune/tuning/spec.hpp"
 
 namespace petune::tuning::internal {

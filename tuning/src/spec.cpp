@@ -6,10 +6,11 @@
 #include <regex>
 
 #include "format.hpp"
-#include "methods.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
 #include "petune/io/parameters.hpp"
+#include "petune/io/spec_values.hpp"
+#include "petune/objectives/scenario_spec.hpp"
 #include "petune/tuning/pareto.hpp"
 
 namespace petune::tuning {
@@ -19,44 +20,13 @@ using nlohmann::json;
 
 using internal::Fmt;
 
-void CheckKeys(const json& j, const std::string& path, const std::vector<std::string_view>& keys) {
-  if (!j.is_object()) throw InputError(path.empty() ? "spec" : path, "expected an object");
-  for (const auto& [k, v] : j.items()) {
-    if (std::find(keys.begin(), keys.end(), k) == keys.end()) {
-      const std::vector<std::string> close =
-          io::ClosestNames(k, std::span<const std::string_view>(keys.data(), keys.size()));
-      std::string msg = "unknown key";
-      if (!close.empty()) msg += "; did you mean " + io::JoinNames(close) + "?";
-      throw InputError(path.empty() ? k : path + "." + k, msg);
-    }
-  }
-}
-
-double Number(const json& j, const std::string& path) {
-  if (!j.is_number()) throw InputError(path, "expected a number");
-  const double x = j.get<double>();
-  if (!std::isfinite(x)) throw InputError(path, "expected a finite number");
-  return x;
-}
-
-std::int64_t Integer(const json& j, const std::string& path, std::int64_t lo, std::int64_t hi) {
-  if (!j.is_number_integer() && !j.is_number_unsigned())
-    throw InputError(path, "expected an integer");
-  const std::int64_t x = j.get<std::int64_t>();
-  if (x < lo || x > hi)
-    throw InputError(path, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return x;
-}
-
-std::string String(const json& j, const std::string& path) {
-  if (!j.is_string()) throw InputError(path, "expected a string");
-  return j.get<std::string>();
-}
+using io::spec_json::CheckKeys;
+using io::spec_json::Integer;
+using io::spec_json::Number;
+using io::spec_json::String;
 
 const std::vector<std::string> kParameterisations = {
     "T_fraction", "Ts_fraction", "Ts_common_fraction", "K_poles", "L_poles", "K_lqr", "L_kalman"};
-
-const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
 
 // `owners`: each design quantity set so far -> "parameters[k] ('NAME')".
 FreeParameter ParseParameter(const json& j, const std::string& path, const Problem& problem,
@@ -281,136 +251,9 @@ ObjectiveSpec ParseObjective(const json& j, const Problem& problem) {
   return o;
 }
 
-MethodSpec ParseMethod(json j) {
-  MethodSpec m;
-  if (j.is_string()) {
-    j = json{{"name", j}};
-  }
-  CheckKeys(j, "method",
-            {"name", "local", "initial_step", "xtol_rel", "ftol_rel", "population", "local_budget",
-             "batch", "start_at_initial", "residuals"});
-  if (!j.contains("name")) throw InputError("method.name", "missing");
-  m.name = String(j["name"], "method.name");
-  if (internal::FindMethod(m.name) == nullptr) {
-    std::vector<std::string_view> names;
-    for (const internal::MethodEntry& e : internal::Methods()) names.push_back(e.name);
-    const auto close = io::ClosestNames(m.name, names);
-    throw InputError("method.name",
-                     "unknown method '" + m.name + "'" +
-                         (close.empty() ? "" : "; did you mean " + io::JoinNames(close) + "?"));
-  }
-  if (j.contains("local")) {
-    m.local = String(j["local"], "method.local");
-    if (std::find(kLocals.begin(), kLocals.end(), m.local) == kLocals.end())
-      throw InputError("method.local", "expected cobyla, bobyqa, neldermead or sbplx");
-  }
-  if (j.contains("initial_step")) {
-    m.initial_step = Number(j["initial_step"], "method.initial_step");
-    if (!(m.initial_step > 0 && m.initial_step <= 1))
-      throw InputError("method.initial_step", "must lie in (0, 1]");
-  }
-  if (j.contains("xtol_rel")) {
-    m.xtol_rel = Number(j["xtol_rel"], "method.xtol_rel");
-    if (m.xtol_rel < 0) throw InputError("method.xtol_rel", "must be >= 0");
-  }
-  if (j.contains("ftol_rel")) {
-    m.ftol_rel = Number(j["ftol_rel"], "method.ftol_rel");
-    if (m.ftol_rel < 0) throw InputError("method.ftol_rel", "must be >= 0");
-  }
-  if (j.contains("population"))
-    m.population = static_cast<int>(Integer(j["population"], "method.population", 0, 1000000));
-  if (j.contains("local_budget"))
-    m.local_budget =
-        static_cast<int>(Integer(j["local_budget"], "method.local_budget", 0, 100000000));
-  if (j.contains("batch"))
-    m.batch = static_cast<int>(Integer(j["batch"], "method.batch", 0, 100000));
-  if (j.contains("start_at_initial")) {
-    if (!j["start_at_initial"].is_boolean())
-      throw InputError("method.start_at_initial", "expected a boolean");
-    m.start_at_initial = j["start_at_initial"].get<bool>();
-  }
-  if (j.contains("residuals")) {
-    m.residuals = String(j["residuals"], "method.residuals");
-    if (m.residuals != "ise") throw InputError("method.residuals", "expected \"ise\"");
-  }
-  return m;
-}
-
-// A spread: a number (every nonzero entry) or a rectangular matrix.
-Eigen::MatrixXd Spread(const json& j, const std::string& path) {
-  if (j.is_number()) return Eigen::MatrixXd::Constant(1, 1, Number(j, path));
-  if (!j.is_array() || j.empty() || !j[0].is_array() || j[0].empty())
-    throw InputError(path, "expected a number or a matrix (nested arrays of numbers)");
-  Eigen::MatrixXd m(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(j[0].size()));
-  for (std::size_t r = 0; r < j.size(); ++r) {
-    const std::string row = path + "[" + std::to_string(r) + "]";
-    if (!j[r].is_array() || j[r].size() != j[0].size())
-      throw InputError(row, "expected " + std::to_string(j[0].size()) + " numbers (every row)");
-    for (std::size_t c = 0; c < j[r].size(); ++c)
-      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
-          Number(j[r][c], row + "[" + std::to_string(c) + "]");
-  }
-  return m;
-}
-
-objectives::ScenarioOptions ParseScenarios(const json& j, std::uint64_t seed,
-                                           const Problem& problem) {
-  CheckKeys(j, "scenarios",
-            {"count", "include_nominal", "seed", "x0_spread", "v0_spread", "aggregate", "quantile",
-             "A_relative_spread", "A_absolute_spread", "B_relative_spread", "B_absolute_spread",
-             "S_frequency_spread"});
-  objectives::ScenarioOptions s;
-  s.seed = seed;
-  if (j.contains("count"))
-    s.count = static_cast<int>(Integer(j["count"], "scenarios.count", 0, 100000));
-  if (j.contains("include_nominal")) {
-    if (!j["include_nominal"].is_boolean())
-      throw InputError("scenarios.include_nominal", "expected a boolean");
-    s.include_nominal = j["include_nominal"].get<bool>();
-  }
-  if (j.contains("seed"))
-    s.seed = static_cast<std::uint64_t>(Integer(j["seed"], "scenarios.seed", 0, INT64_MAX));
-  if (j.contains("x0_spread")) s.x0_spread = Number(j["x0_spread"], "scenarios.x0_spread");
-  if (j.contains("v0_spread")) s.v0_spread = Number(j["v0_spread"], "scenarios.v0_spread");
-  for (const auto& [key, target] : {std::pair{"A_relative_spread", &s.A_relative_spread},
-                                    std::pair{"A_absolute_spread", &s.A_absolute_spread},
-                                    std::pair{"B_relative_spread", &s.B_relative_spread},
-                                    std::pair{"B_absolute_spread", &s.B_absolute_spread}})
-    if (j.contains(key)) *target = Spread(j[key], std::string("scenarios.") + key);
-  if (j.contains("S_frequency_spread"))
-    s.S_frequency_spread = Number(j["S_frequency_spread"], "scenarios.S_frequency_spread");
-  if (j.contains("aggregate")) {
-    const std::string a = String(j["aggregate"], "scenarios.aggregate");
-    if (a == "mean") {
-      s.aggregate = objectives::Aggregate::kMean;
-    } else if (a == "quantile") {
-      s.aggregate = objectives::Aggregate::kQuantile;
-    } else if (a != "max") {
-      throw InputError("scenarios.aggregate", "expected \"max\", \"mean\" or \"quantile\"");
-    }
-  }
-  if (j.contains("quantile")) {
-    if (s.aggregate != objectives::Aggregate::kQuantile)
-      throw InputError("scenarios.quantile", "needs \"aggregate\": \"quantile\"");
-    s.quantile = Number(j["quantile"], "scenarios.quantile");
-    if (!(s.quantile >= 0 && s.quantile <= 1))
-      throw InputError("scenarios.quantile", "must lie in [0, 1]");
-  }
-  std::string error;
-  if (!s.IsValid(&error)) throw InputError("scenarios", error);
-  objectives::CheckSpreadShapes(problem, s);
-  return s;
-}
-
 }  // namespace
 
 const std::vector<std::string>& ParameterisationNames() { return kParameterisations; }
-
-objectives::ScenarioOptions ParseScenarioOptions(const json& section, std::uint64_t seed,
-                                                 const Problem& problem) {
-  if (!section.is_object()) throw InputError("scenarios", "expected an object");
-  return ParseScenarios(section, seed, problem);
-}
 
 std::string DesignQuantity(const FreeParameter& parameter) {
   switch (parameter.role) {
@@ -472,12 +315,12 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
         ParseParameter(ps[k], "parameters[" + std::to_string(k) + "]", problem, &owners));
   if (!document.contains("objective")) throw InputError("objective", "missing");
   spec.objective = ParseObjective(document["objective"], problem);
-  if (document.contains("method")) spec.method = ParseMethod(document["method"]);
+  if (document.contains("method")) spec.method = ParseMethodSpec(document["method"]);
   if (document.contains("budget"))
     spec.budget = Integer(document["budget"], "budget", 1, 100000000);
   spec.scenarios.seed = spec.seed;
   if (document.contains("scenarios"))
-    spec.scenarios = ParseScenarios(document["scenarios"], spec.seed, problem);
+    spec.scenarios = objectives::ParseScenarioOptions(document["scenarios"], spec.seed, problem);
   if (document.contains("metrics")) {
     const json& m = document["metrics"];
     // not_converged_time: the name of not_converged_penalty before petune 0.5.

@@ -13,9 +13,9 @@
 #include "petune/io/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/tuning/journal.hpp"
+#include "petune/search/journal.hpp"
 #include "petune/tuning/pareto.hpp"
-#include "petune/tuning/problem.hpp"
+#include "petune/tuning/simulation_problem.hpp"
 #include "run_setup.hpp"
 
 namespace petune::tuning {
@@ -198,18 +198,6 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   j["spec_hash"] = SpecHash(spec.source);
   j["problem"] = io::ProblemToJson(s.start_problem);  // the starting problem
   return j;
-}
-
-nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& version) {
-  const nlohmann::json metrics = summary.value("best_metrics", nlohmann::json::object());
-  return {{"petune_version", version},
-          {"spec_hash", summary.value("spec_hash", "")},
-          {"seed", summary.value("seed", nlohmann::json())},
-          {"method", summary.value("method", "")},
-          {"objective", summary.value("objective", nlohmann::json())},
-          {"best_index", summary.value("best_index", nlohmann::json())},
-          {"metrics", metrics},
-          {"certificate_margins", internal::CertificateMargins(metrics)}};
 }
 
 std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {

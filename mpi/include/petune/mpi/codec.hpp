@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "petune/tuning/problem.hpp"
+#include "petune/search/problem.hpp"
 
 namespace petune::mpi {
 

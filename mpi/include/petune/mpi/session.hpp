@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "petune/tuning/evaluator.hpp"
+#include "petune/search/evaluator.hpp"
 
 namespace petune::mpi {
 

@@ -14,6 +14,7 @@
 
 #include "petune/core/model.hpp"
 #include "petune/objectives/metrics.hpp"
+#include "petune/search/method_spec.hpp"
 
 namespace petune::tuning {
 
@@ -73,22 +74,6 @@ struct ObjectiveSpec {
   std::vector<std::string> Metrics() const;  // every metric used
 };
 
-struct MethodSpec {
-  // "cobyla", "bobyqa", "direct_l", "crs2", "isres", "mlsl", "neldermead",
-  // "sbplx" (NLopt), "random" (batch uniform sampling), "ceres".
-  std::string name = "cobyla";
-  std::string local = "bobyqa";  // mlsl's local solver and auglag's subsidiary choice
-  double initial_step = 0.1;     // local methods: fraction of each variable's range
-  double xtol_rel = 1e-8;        // NLopt stopping tolerance on x (relative)
-  double ftol_rel = 0.0;         // NLopt stopping tolerance on f (0: off)
-  int population = 0;            // crs2 / isres / mlsl population (0: NLopt's default)
-  int local_budget = 0;          // evaluations per local solve (mlsl, auglag); 0: budget / 10
-  int batch = 0;                 // random: points per batch (0: 8 x threads, at least 16)
-  bool start_at_initial = true;  // random: evaluate the initial point first
-  // ceres: the least-squares objective, "ise" (residuals ‖e(t)‖ √dt over time).
-  std::string residuals = "ise";
-};
-
 struct TuningSpec {
   std::vector<FreeParameter> parameters;
   ObjectiveSpec objective;
@@ -112,11 +97,6 @@ struct TuningSpec {
 
 // Parses and validates a spec for `problem`. Throws InputError naming the field.
 TuningSpec ParseTuningSpec(const nlohmann::json& document, const Problem& problem);
-
-// A "scenarios" section alone (as in a tuning spec; petune robustness),
-// validated for `problem`; `seed` is the seed when the section gives none.
-objectives::ScenarioOptions ParseScenarioOptions(const nlohmann::json& section, std::uint64_t seed,
-                                                 const Problem& problem);
 
 // The names a spec may use for free parameters besides the §5 numbers.
 const std::vector<std::string>& ParameterisationNames();

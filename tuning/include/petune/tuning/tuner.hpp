@@ -11,7 +11,7 @@
 
 #include "petune/core/model.hpp"
 #include "petune/objectives/metrics.hpp"
-#include "petune/tuning/optimizer.hpp"
+#include "petune/search/optimizer.hpp"
 #include "petune/tuning/spec.hpp"
 
 namespace petune::tuning {
@@ -81,9 +81,4 @@ std::string ReportMarkdown(const TuneSummary& summary, const TuningSpec& spec);
 // resolved limits, spec hash, best index / objective / feasibility, the baseline's and
 // the best design's metrics, the starting problem. For scripts and `petune plot`.
 nlohmann::json TuneSummaryJson(const TuneSummary& summary, const TuningSpec& spec);
-// export of a tune directory: the provenance of best.json (petune version,
-// spec hash, seed, method, objective, metrics, certificate margins) from its
-// summary.json document.
-nlohmann::json TuneProvenance(const nlohmann::json& summary, const std::string& version);
-
 }  // namespace petune::tuning

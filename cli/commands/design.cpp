@@ -1,0 +1,83 @@
+// `petune design PROBLEM [--spec SPEC] [--out FILE] [--json]`: a certified
+// design from the theory alone (Ipopt, no simulation): the largest
+// guaranteed inter-event times at a required decay rate. FILE is a complete
+// problem file, a starting point for `petune tune`, written only when the
+// design succeeds. The problem file may leave out K and L (the design sets
+// them). Exit status: 0 designed and certified; 1 the design failed (why, on
+// stderr; FILE not written); 2 bad input.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "common.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/design/design.hpp"
+
+namespace petune::cli {
+namespace {
+
+struct DesignArgs {
+  ProblemArgs problem;
+  std::string spec;
+  std::string out;
+  bool json = false;
+};
+
+int RunDesign(const DesignArgs& args) {
+  const Problem problem = LoadProblem(args.problem);
+  const design::DesignOptions options = args.spec.empty()
+                                            ? design::DesignOptions{}
+                                            : design::ParseDesignSpec(io::ReadJsonFile(args.spec));
+  const design::DesignSummary s = design::DesignFromTheory(problem, options);
+  const nlohmann::json designed = io::ProblemToJson(s.problem);
+  // A failed design is no starting point: FILE is written only on success.
+  if (!args.out.empty() && s.success) {
+    WriteTextFile(args.out, designed.dump(2) + "\n");
+  }
+  if (args.json) {
+    nlohmann::json j = {
+        {"status", s.status},           {"success", s.success}, {"reason", s.reason},
+        {"iterations", s.iterations},   {"mu", s.mu},           {"T_max", s.T_max},
+        {"T_max_start", s.T_max_start}, {"Ts_max", s.Ts_max},   {"Ts_max_start", s.Ts_max_start},
+        {"T", s.problem.design.T},      {"problem", designed}};
+    std::cout << j.dump(2) << "\n";
+  } else if (s.success) {
+    std::cout << s.BriefReport() << "\n";
+    std::printf("decay rate >= %g 1/s, periods at %g of their bounds: T = %.5g s\n",
+                options.decay_rate, options.period_fraction, s.problem.design.T);
+    for (std::size_t i = 0; i < s.Ts_max.size(); ++i) {
+      char start[32] = "-";  // no starting gains (left out of the file)
+      if (i < s.Ts_max_start.size()) std::snprintf(start, sizeof start, "%.5g", s.Ts_max_start[i]);
+      std::printf("  follower %zu: Ts_max %s -> %.5g s, Ts = %.5g s\n", i + 1, start, s.Ts_max[i],
+                  s.problem.design.followers[i].Ts);
+    }
+    if (!args.out.empty()) std::cout << "wrote " << args.out << "\n";
+  }
+  if (!s.success) {
+    std::cerr << "petune: design failed: " << InputError::OneLine(s.reason)
+              << (args.out.empty() ? "" : "; " + args.out + " not written") << "\n";
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterDesignCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<DesignArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("design",
+                         "Certified design from the theory alone (Ipopt): largest guaranteed "
+                         "inter-event times at a required decay rate");
+  AddProblemArgs(cmd, &args->problem);
+  args->problem.gains_computed = true;  // the design sets every K_i and L_i
+  cmd->add_option("--spec", args->spec, "Design spec (JSON, docs/tuning.md)");
+  cmd->add_option("--out", args->out, "Write the designed problem file here");
+  cmd->add_flag("--json", args->json, "Print the result as one JSON object");
+  cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunDesign(*args); }); });
+}
+
+}  // namespace petune::cli

@@ -1,0 +1,134 @@
+// `petune tune PROBLEM --spec SPEC --out DIR [--threads N] [--seed S] [--resume]`
+// and `petune design PROBLEM [--spec SPEC]`.
+//
+// tune writes DIR/best.json (a complete problem file), DIR/history.csv,
+// DIR/summary.json, DIR/report.md and DIR/run.sqlite (the journal; --resume
+// continues it).
+// Exit status: 0 a feasible design was found; 1 none feasible or
+// interrupted (SIGINT; the journal stays consistent, resume with --resume);
+// 2 bad input.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "common.hpp"
+#include "mpi_run.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
+#include "petune/search/run_lock.hpp"
+#include "petune/tuning/tuner.hpp"
+
+namespace petune::cli {
+namespace {
+
+struct TuneArgs : SearchArgs {
+  bool json = false;
+};
+
+// tune's progress: the best objective so far, the rate and the ETA.
+void ShowProgress(ProgressLine& line, const tuning::Progress& p) {
+  if (!line.Due(p.done >= p.budget)) return;
+  char best[64] = "-";
+  if (p.has_best)
+    std::snprintf(best, sizeof best, "%.6g%s", p.best_objective,
+                  p.best_feasible ? "" : " (infeasible)");
+  char terminal[160], plain[160];
+  std::snprintf(terminal, sizeof terminal, "best %s  %.0f eval/s  ETA %s", best, p.per_second,
+                FormatClock(p.eta).c_str());
+  std::snprintf(plain, sizeof plain, "best %s, %.0f eval/s, ETA %s", best, p.per_second,
+                FormatClock(p.eta).c_str());
+  line.Show(p.done, p.budget, terminal, plain);
+}
+
+int RunTune(const TuneArgs& args) {
+  // First: a worker rank that fails on its input must still tell rank 0.
+  const MpiRun mpi("tune", args);
+  const Problem problem = LoadProblem(args.problem);
+  const tuning::TuningSpec spec = tuning::ParseTuningSpec(io::ReadJsonFile(args.spec), problem);
+  if (mpi.worker()) {
+    // The same run as rank 0's up to its problem, then only evaluations: no
+    // output directory, journal, progress or outputs.
+    tuning::TuneOptions options;
+    if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+    if (args.budget > 0) options.budget = args.budget;
+    options.cancel = SigintScope::Flag();
+    options.backend = mpi.backend();
+    const SigintScope sigint;
+    tuning::Tune(problem, spec, options);
+    return kExitOk;
+  }
+  const std::filesystem::path dir = CreateOutputDirectory(args.out, "--out");
+  const tuning::RunDirectoryLock lock(dir.string(), "--out");  // one writer per directory
+
+  tuning::TuneOptions options;
+  options.backend = mpi.backend();
+  options.threads = args.threads;
+  options.journal_path = (dir / "run.sqlite").string();
+  options.resume = args.resume;
+  if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  if (args.budget > 0) options.budget = args.budget;
+  options.stop = [] { return SigintScope::Interrupted(); };
+  options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation
+  if (!args.resume)
+    options.on_start = [dir] {
+      RemovePreviousOutputs(dir, {"best.json", "history.csv", "summary.json", "report.md"});
+    };
+  tuning::TuneSummary s;
+  {
+    ProgressLine line("tune");  // ends its line however the run ends
+    options.on_progress = [&](const tuning::Progress& p) { ShowProgress(line, p); };
+    const SigintScope sigint;
+    s = tuning::Tune(problem, spec, options);
+  }
+
+  if (const std::string line = mpi.Summary(); !line.empty())
+    std::cerr << "petune: " << line << "\n";
+  WriteTextFile(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
+  tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
+  WriteTextFile(dir / "report.md", tuning::ReportMarkdown(s, spec));
+  nlohmann::json summary = tuning::TuneSummaryJson(s, spec);
+  summary["petune_version"] = PETUNE_VERSION;
+  WriteTextFile(dir / "summary.json", summary.dump(2) + "\n");
+  WriteUnitsFile(dir);
+
+  auto metric = [](const objectives::MetricValues& m, const char* k) {
+    const auto it = m.find(k);
+    return it == m.end() ? std::nan("") : it->second;
+  };
+  if (args.json) {
+    // summary.json without the starting problem (the input), plus where it went.
+    nlohmann::json j = summary;
+    j.erase("problem");
+    j["out"] = args.out;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << s.BriefReport() << "\n";
+    std::printf(
+        "start: messages %g, convergence_time %g s;  best: messages %g, convergence_time %g s\n",
+        metric(s.baseline.metrics, "messages"), metric(s.baseline.metrics, "convergence_time"),
+        metric(s.best.metrics, "messages"), metric(s.best.metrics, "convergence_time"));
+    std::cout << "wrote " << (dir / "best.json").string()
+              << ", history.csv, summary.json, report.md, run.sqlite\n";
+  }
+  if (s.status == tuning::TuneStatus::kStopped) {
+    if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";
+    std::cerr << "petune: interrupted after " << s.optimize.evaluations
+              << " evaluations; continue with --resume\n";
+    return kExitFailed;
+  }
+  return s.best_feasible ? kExitOk : kExitFailed;
+}
+
+}  // namespace
+
+void RegisterTuneCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<TuneArgs>();
+  CLI::App* cmd = app.add_subcommand("tune", "Tune a design by simulation (spec: docs/tuning.md)");
+  AddSearchArgs(cmd, args.get(), "Tuning spec (JSON)");
+  cmd->add_flag("--json", args->json, "Print the result as one JSON object");
+  cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunTune(*args); }); });
+}
+
+}  // namespace petune::cli

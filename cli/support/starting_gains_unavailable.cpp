@@ -1,0 +1,15 @@
+// Starting gains from a tuning spec without the tuning wing
+// (PETUNE_BUILD_TUNING=OFF): only tune and pareto ask for them.
+#include <string>
+
+#include "common.hpp"
+#include "petune/core/unavailable.hpp"
+
+namespace petune::cli {
+
+Problem WithSpecStartingGains(Problem, const std::string&) {
+  ThrowUnavailable("--spec", "starting gains from a tuning spec", "the tuning wing",
+                   "PETUNE_BUILD_TUNING");
+}
+
+}  // namespace petune::cli

@@ -1,0 +1,420 @@
+// The design-independent C99 text of the deployable controller (see
+// export_c_text.hpp). The arithmetic mirrors core/src/follower_kernel_impl.hpp
+// and core/src/simulator.cpp term by term (the same formulas in the same
+// order of additions) so that the generated code reproduces the simulator's
+// trigger instants; tests/tuning/test_export_c.cpp checks it.
+#include "controller_text.hpp"
+
+namespace petune::codegen::internal {
+
+const char kControllerSourceBody[] = R"C(
+#define NV PETUNE_NV
+
+static double petune_fabs(double x) { return x < 0.0 ? -x : x; }
+
+/* Sub-steps of an interval: max(1, ceil(dt / max_step - 1e-9)). */
+static long petune_steps(double dt) {
+  const double q = dt / petune_shared.max_step - 1e-9;
+  long s = (long)q;
+  if ((double)s < q) ++s;
+  return s < 1 ? 1 : s;
+}
+
+void petune_grid_init(petune_grid_t *g) {
+  double smallest = petune_shared.T;
+  int i;
+  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
+    if (petune_followers[i].Ts < smallest) smallest = petune_followers[i].Ts;
+    g->p[i] = 0;
+  }
+  g->k = 0;
+  g->now = 0.0;
+  g->on_a = 1;
+  g->tol = 1e-9 * smallest;
+}
+
+double petune_grid_next(petune_grid_t *g) {
+  double next = (double)(g->k + 1) * petune_shared.T;
+  int i;
+  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
+    const double ti = (double)(g->p[i] + 1) * petune_followers[i].Ts;
+    if (ti < next) next = ti;
+  }
+  g->on_a = petune_fabs((double)(g->k + 1) * petune_shared.T - next) <= g->tol;
+  if (g->on_a) ++g->k;
+  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
+    if (petune_fabs((double)(g->p[i] + 1) * petune_followers[i].Ts - next) <= g->tol) ++g->p[i];
+  }
+  g->now = next;
+  return next;
+}
+
+int petune_grid_on_sensor(const petune_grid_t *g, int i) {
+  return petune_fabs((double)g->p[i] * petune_followers[i].Ts - g->now) <= g->tol;
+}
+
+/* omega = K x_hat + (U_hat - K X_hat) v_hat (eq:12-2); Z row-major
+ * (n + m) x nv. */
+static void petune_omega(const petune_follower_config_t *f, const double *xh, const double *vh,
+                         const double *Z, double *omega) {
+  int r, q, col;
+  for (r = 0; r < f->m; ++r) {
+    double a = 0.0, b = 0.0;
+    for (q = 0; q < f->n; ++q) a += f->K[r][q] * xh[q];
+    for (col = 0; col < NV; ++col) {
+      double g = 0.0;
+      for (q = 0; q < f->n; ++q) g += f->K[r][q] * Z[q * NV + col];
+      g = Z[(f->n + r) * NV + col] - g;
+      b += g * vh[col];
+    }
+    omega[r] = a + b;
+  }
+}
+
+/* psi = sigma Fm v_bar - rho F v_bar - y_m (eq:12). */
+static void petune_psi(const petune_follower_config_t *f, const double *y_m, const double *vb,
+                       double *psi) {
+  int r, j;
+  for (r = 0; r < f->ny; ++r) {
+    double p = -y_m[r];
+    if (f->sigma != 0.0) {
+      double s = 0.0;
+      for (j = 0; j < NV; ++j) s += f->Fm[r][j] * vb[j];
+      p += f->sigma * s;
+    }
+    if (f->rho != 0.0) {
+      double s = 0.0;
+      for (j = 0; j < NV; ++j) s += f->F[r][j] * vb[j];
+      p -= f->rho * s;
+    }
+    psi[r] = p;
+  }
+}
+
+static double petune_distance(const double *a, const double *b, int size) {
+  double s = 0.0;
+  int r;
+  for (r = 0; r < size; ++r) s += (a[r] - b[r]) * (a[r] - b[r]);
+  return sqrt(s);
+}
+
+/* The derivative k of the controller's states at the stage point `in`;
+ * u_out (may be NULL) receives the input u_i at that point. */
+static void petune_rhs(const petune_controller_t *c, const double *in, double *k, double *u_out) {
+  const petune_follower_config_t *f = c->cfg;
+  const int n = f->n, m = f->m, nr = f->n + f->ne, nz = f->n + f->m;
+  const double *xh = in, *vh = in + c->o_vh, *vb = in + c->o_vb, *Z = in + c->o_Z;
+  const double *Sh = in + c->o_Sh, *nb = in + c->o_nb, *v = in + c->o_v;
+  double R[PETUNE_R_MAX][NV], omega[PETUNE_M_MAX];
+  const double *u, *u_obs;
+  int r, j, q, col;
+  for (r = 0; r < NV; ++r) {
+    double s = 0.0, w = 0.0, coupling = (-f->degree) * vb[r];
+    for (j = 0; j < NV; ++j) s += c->S_b[r][j] * vb[j];
+    k[c->o_vb + r] = s; /* eq:7-2-1: v_bar_i' = S_hat_i(t_i) v_bar_i */
+    if (f->hears_leader) coupling += v[r];
+    for (q = 0; q < f->n_in; ++q) coupling += nb[q * NV + r];
+    for (j = 0; j < NV; ++j) w += c->S_b[r][j] * vh[j];
+    /* eq:6-1: v_hat_i' = S_hat_i(t_i) v_hat_i + mu2 sum_j a_ij (v_bar_j - v_bar_i) */
+    k[c->o_vh + r] = w + petune_shared.mu2 * coupling;
+  }
+  for (q = 0; q < f->n_in; ++q) { /* the in-neighbours' v_bar_j' = S_hat_j(t_j) v_bar_j */
+    for (r = 0; r < NV; ++r) {
+      double s = 0.0;
+      for (j = 0; j < NV; ++j) s += c->nb_S[q][r][j] * nb[q * NV + j];
+      k[c->o_nb + q * NV + r] = s;
+    }
+  }
+  if (f->hears_leader) { /* eq:1: the leader copy */
+    for (r = 0; r < NV; ++r) {
+      double s = 0.0;
+      for (j = 0; j < NV; ++j) s += petune_shared.S[r][j] * v[j];
+      k[c->o_v + r] = s;
+    }
+  }
+  /* eq:5 without Kronecker products: R = J Z S_hat - M Z - W and
+   * Z' = -kappa (J^T R S_hat^T - M^T R) with J = [I 0; 0 0], M = [A B; C D],
+   * W = [E; F] (eq:6: Z = col(X_hat, U_hat)). */
+  for (r = 0; r < nr; ++r) {
+    for (col = 0; col < NV; ++col) {
+      double s = 0.0;
+      for (q = 0; q < nz; ++q) s += c->M[r][q] * Z[q * NV + col];
+      R[r][col] = -s;
+      if (r < n) {
+        double t = 0.0;
+        for (j = 0; j < NV; ++j) t += Z[r * NV + j] * Sh[j * NV + col];
+        R[r][col] += t;
+      }
+      R[r][col] -= c->W[r][col];
+    }
+  }
+  for (r = 0; r < nz; ++r) {
+    for (col = 0; col < NV; ++col) {
+      double s = 0.0;
+      for (q = 0; q < nr; ++q) s += c->M[q][r] * R[q][col];
+      if (r < n) {
+        double t = 0.0;
+        for (j = 0; j < NV; ++j) t += R[r][j] * Sh[col * NV + j];
+        s -= t;
+      }
+      k[c->o_Z + r * NV + col] = petune_shared.kappa * s;
+    }
+  }
+  /* eq:12-2, eq:10 / eq:10-2 */
+  petune_omega(f, xh, vh, Z, omega);
+  u = PETUNE_PETM_C ? c->u_held : omega;
+  u_obs = (PETUNE_PETM_C && PETUNE_OBSERVER_OMEGA) ? omega : u;
+  /* eq:11: x_hat' = A x_hat + B u + E v_hat + (correction held since tau_p) */
+  for (r = 0; r < n; ++r) {
+    double a = 0.0, b = 0.0, e = 0.0;
+    for (q = 0; q < n; ++q) a += f->A[r][q] * xh[q];
+    for (q = 0; q < m; ++q) b += f->B[r][q] * u_obs[q];
+    for (j = 0; j < NV; ++j) e += f->E[r][j] * vh[j];
+    k[r] = ((a + b) + e) + c->corr[r];
+  }
+  /* eq:5-1-1: S_hat_i' is constant between events */
+  for (r = 0; r < NV; ++r)
+    for (col = 0; col < NV; ++col) k[c->o_Sh + r * NV + col] = c->dS[r][col];
+  if (u_out != NULL)
+    for (q = 0; q < m; ++q) u_out[q] = u[q];
+}
+
+/* S_hat_i' = mu1 sum_j a_ij (S_hat_j(t_j) - S_hat_i(t_i)), S_hat_0 = S (eq:5-1-1). */
+static void petune_slopes(petune_controller_t *c) {
+  const petune_follower_config_t *f = c->cfg;
+  int r, col, q;
+  for (r = 0; r < NV; ++r) {
+    for (col = 0; col < NV; ++col) {
+      double s = (-f->degree) * c->S_b[r][col];
+      if (f->hears_leader) s += petune_shared.S[r][col];
+      for (q = 0; q < f->n_in; ++q) s += c->nb_S[q][r][col];
+      c->dS[r][col] = s * petune_shared.mu1;
+    }
+  }
+}
+
+void petune_controller_init(petune_controller_t *c, int i, const double *v0,
+                            petune_broadcast_t *msg) {
+  const petune_follower_config_t *f = &petune_followers[i];
+  const int n = f->n, m = f->m;
+  int r, q, col;
+  c->index = i;
+  c->cfg = f;
+  c->t = 0.0;
+  c->o_vh = n;
+  c->o_vb = n + NV;
+  c->o_Z = n + 2 * NV;
+  c->o_Sh = c->o_Z + (n + m) * NV;
+  c->o_nb = c->o_Sh + NV * NV;
+  c->o_v = c->o_nb + f->n_in * NV;
+  c->size = c->o_v + (f->hears_leader ? NV : 0);
+  for (r = 0; r < PETUNE_STATE_MAX; ++r) c->y[r] = c->k[r] = c->acc[r] = c->pa[r] = c->pb[r] = 0.0;
+  for (r = 0; r < n; ++r) c->y[r] = f->x_hat0[r];
+  for (r = 0; r < NV; ++r) {
+    c->y[c->o_vh + r] = f->v_hat0[r];
+    c->y[c->o_vb + r] = f->v_hat0[r]; /* v_bar_i(0) = v_hat_i(0) */
+    if (f->hears_leader) c->y[c->o_v + r] = v0[r];
+    for (col = 0; col < NV; ++col) {
+      c->y[c->o_Sh + r * NV + col] = f->S_hat0[r][col];
+      c->S_b[r][col] = f->S_hat0[r][col];
+      for (q = 0; q < PETUNE_IN_MAX; ++q) c->nb_S[q][r][col] = 0.0;
+    }
+  }
+  for (r = 0; r < n + m; ++r)
+    for (col = 0; col < NV; ++col)
+      c->y[c->o_Z + r * NV + col] = r < n ? f->X_hat0[r][col] : f->U_hat0[r - n][col];
+  for (r = 0; r < PETUNE_R_MAX; ++r) {
+    for (q = 0; q < PETUNE_Z_MAX; ++q) {
+      double value = 0.0;
+      if (r < n && q < n) value = f->A[r][q];
+      else if (r < n && q < n + m) value = f->B[r][q - n];
+      else if (r < n + f->ne && q < n) value = f->C[r - n][q];
+      else if (r < n + f->ne && q < n + m) value = f->D[r - n][q - n];
+      c->M[r][q] = value;
+    }
+    for (col = 0; col < NV; ++col)
+      c->W[r][col] = r < n ? f->E[r][col] : (r < n + f->ne ? f->F[r - n][col] : 0.0);
+  }
+  for (r = 0; r < PETUNE_N_MAX; ++r) c->corr[r] = 0.0;
+  for (r = 0; r < PETUNE_NY_MAX; ++r) c->psi_held[r] = 0.0;
+  for (r = 0; r < PETUNE_M_MAX; ++r) c->omega[r] = c->u_held[r] = 0.0;
+  petune_omega(f, c->y, c->y + c->o_vh, c->y + c->o_Z, c->omega);
+  for (r = 0; r < m; ++r) c->u_held[r] = c->omega[r]; /* PETM-C event at 0 */
+  msg->from = i;
+  for (r = 0; r < NV; ++r) {
+    msg->v_hat[r] = c->y[c->o_vh + r];
+    for (col = 0; col < NV; ++col) msg->S_hat[r][col] = c->S_b[r][col];
+  }
+}
+
+int petune_controller_receive_a(petune_controller_t *c, const petune_broadcast_t *msg) {
+  int q, r, col;
+  for (q = 0; q < c->cfg->n_in; ++q) {
+    if (c->cfg->in[q] != msg->from) continue;
+    for (r = 0; r < NV; ++r) {
+      c->y[c->o_nb + q * NV + r] = msg->v_hat[r]; /* v_bar_j(t_j) = v_hat_j(t_j) */
+      for (col = 0; col < NV; ++col) c->nb_S[q][r][col] = msg->S_hat[r][col];
+    }
+    return 0;
+  }
+  return -1;
+}
+
+void petune_controller_set_leader(petune_controller_t *c, const double *v) {
+  int r;
+  if (!c->cfg->hears_leader) return;
+  for (r = 0; r < NV; ++r) c->y[c->o_v + r] = v[r];
+}
+
+int petune_controller_advance(petune_controller_t *c, double t_next,
+                              double (*u_stages)[PETUNE_M_MAX]) {
+  const double dt = t_next - c->t;
+  long steps, s;
+  double h, a, h6;
+  int q;
+  if (!(dt > 0.0)) return -1;
+  steps = petune_steps(dt);
+  if (steps > PETUNE_MAX_SUBSTEPS) return -1;
+  h = dt / (double)steps;
+  a = 0.5 * h;
+  h6 = h / 6.0;
+  petune_slopes(c);
+  /* Classical RK4, y <- y + h/6 (k1 + 2 k2 + 2 k3 + k4); the held values
+   * are constant on the whole interval. */
+  for (s = 0; s < steps; ++s) {
+    petune_rhs(c, c->y, c->k, u_stages ? u_stages[4 * s] : NULL);
+    for (q = 0; q < c->size; ++q) {
+      c->acc[q] = c->k[q];
+      c->pa[q] = c->y[q] + a * c->k[q];
+    }
+    petune_rhs(c, c->pa, c->k, u_stages ? u_stages[4 * s + 1] : NULL);
+    for (q = 0; q < c->size; ++q) {
+      c->acc[q] = c->acc[q] + 2.0 * c->k[q];
+      c->pb[q] = c->y[q] + a * c->k[q];
+    }
+    petune_rhs(c, c->pb, c->k, u_stages ? u_stages[4 * s + 2] : NULL);
+    for (q = 0; q < c->size; ++q) {
+      c->acc[q] = c->acc[q] + 2.0 * c->k[q];
+      c->pa[q] = c->y[q] + h * c->k[q];
+    }
+    petune_rhs(c, c->pa, c->k, u_stages ? u_stages[4 * s + 3] : NULL);
+    for (q = 0; q < c->size; ++q) c->y[q] = c->y[q] + h6 * (c->acc[q] + c->k[q]);
+  }
+  c->t = t_next;
+  petune_omega(c->cfg, c->y, c->y + c->o_vh, c->y + c->o_Z, c->omega);
+  return (int)steps;
+}
+
+int petune_controller_petm_a(petune_controller_t *c, double t, petune_broadcast_t *msg) {
+  const petune_follower_config_t *f = c->cfg;
+  double *Sh = c->y + c->o_Sh, *vh = c->y + c->o_vh, *vb = c->y + c->o_vb;
+  const double dS = petune_distance(Sh, &c->S_b[0][0], NV * NV); /* Frobenius */
+  const double dv = petune_distance(vh, vb, NV);
+  const double thr_S = f->iota_S * exp(-f->gamma_S * t);
+  const double thr_v = f->iota_v * exp(-f->gamma_v * t);
+  const int fire_S = dS > thr_S, fire_v = dv > thr_v;
+  int r, col;
+  if (!(PETUNE_TRIGGER_AND ? (fire_S && fire_v) : (fire_S || fire_v))) return 0;
+  msg->from = c->index;
+  for (r = 0; r < NV; ++r) {
+    vb[r] = vh[r];
+    msg->v_hat[r] = vh[r];
+    for (col = 0; col < NV; ++col) msg->S_hat[r][col] = c->S_b[r][col] = Sh[r * NV + col];
+  }
+  return 1;
+}
+
+const double *petune_controller_vbar(const petune_controller_t *c) { return c->y + c->o_vb; }
+
+const double *petune_controller_input(const petune_controller_t *c) {
+  return PETUNE_PETM_C ? c->u_held : c->omega;
+}
+
+void petune_controller_receive_b(petune_controller_t *c, const double *msg) {
+  int r;
+  if (PETUNE_PETM_B_OUTPUT) {
+    petune_psi(c->cfg, msg, c->y + c->o_vb, c->psi_held); /* eq:17-2-2 */
+  } else {
+    for (r = 0; r < c->cfg->ny; ++r) c->psi_held[r] = msg[r];
+  }
+}
+
+/* The held correction of eq:11 at a sensor instant:
+ * L (Cm x_hat + Dm u_obs + rho F v_bar + (1 - sigma) Fm v_bar + psi(tau_q)). */
+static void petune_correction(petune_controller_t *c, const double *u_obs) {
+  const petune_follower_config_t *f = c->cfg;
+  const double *xh = c->y, *vb = c->y + c->o_vb;
+  double innovation[PETUNE_NY_MAX];
+  int r, q;
+  for (r = 0; r < f->ny; ++r) {
+    double a = 0.0, b = 0.0, value;
+    for (q = 0; q < f->n; ++q) a += f->Cm[r][q] * xh[q];
+    for (q = 0; q < f->m; ++q) b += f->Dm[r][q] * u_obs[q];
+    value = a + b;
+    if (f->rho != 0.0) {
+      double s = 0.0;
+      for (q = 0; q < NV; ++q) s += f->F[r][q] * vb[q];
+      value += f->rho * s;
+    }
+    if (f->sigma != 1.0) {
+      double s = 0.0;
+      for (q = 0; q < NV; ++q) s += f->Fm[r][q] * vb[q];
+      value += (1.0 - f->sigma) * s;
+    }
+    innovation[r] = value + c->psi_held[r];
+  }
+  for (r = 0; r < f->n; ++r) {
+    double s = 0.0;
+    for (q = 0; q < f->ny; ++q) s += f->L[r][q] * innovation[q];
+    c->corr[r] = s;
+  }
+}
+
+void petune_controller_start(petune_controller_t *c) { petune_correction(c, c->omega); }
+
+int petune_controller_sample(petune_controller_t *c, double t, double *omega_msg) {
+  const petune_follower_config_t *f = c->cfg;
+  const double *u = PETUNE_PETM_C ? c->u_held : c->omega; /* left limit */
+  int r;
+  petune_correction(c, (PETUNE_PETM_C && PETUNE_OBSERVER_OMEGA) ? c->omega : u);
+  if (!PETUNE_PETM_C) return 0;
+  /* eq:26-1-1-1: send omega_i when it left the band around the held value */
+  if (!(petune_distance(c->omega, c->u_held, f->m) >
+        f->iota_omega * exp(-f->gamma_omega * t) + f->iota_omega_bar))
+    return 0;
+  for (r = 0; r < f->m; ++r) omega_msg[r] = c->u_held[r] = c->omega[r];
+  return 1;
+}
+
+int petune_sensor_init(petune_sensor_t *s, int i, const double *y_m, const double *v_bar,
+                       double *msg) {
+  int r;
+  s->index = i;
+  s->cfg = &petune_followers[i];
+  if (PETUNE_PETM_B_OUTPUT) {
+    for (r = 0; r < s->cfg->ny; ++r) s->held[r] = y_m[r];
+  } else {
+    petune_psi(s->cfg, y_m, v_bar, s->held);
+  }
+  for (r = 0; r < s->cfg->ny; ++r) msg[r] = s->held[r];
+  return 1;
+}
+
+int petune_sensor_step(petune_sensor_t *s, double t, const double *y_m, const double *v_bar,
+                       double *msg) {
+  const petune_follower_config_t *f = s->cfg;
+  const double thr = f->iota_psi * exp(-f->gamma_psi * t) + f->iota_psi_bar;
+  double value[PETUNE_NY_MAX];
+  int r;
+  if (PETUNE_PETM_B_OUTPUT) { /* eq:17-2-2 */
+    for (r = 0; r < f->ny; ++r) value[r] = y_m[r];
+  } else { /* eq:17-2, eq:17-2-1 */
+    petune_psi(f, y_m, v_bar, value);
+  }
+  if (!(petune_distance(value, s->held, f->ny) > thr)) return 0;
+  for (r = 0; r < f->ny; ++r) msg[r] = s->held[r] = value[r];
+  return 1;
+}
+)C";
+
+}  // namespace petune::codegen::internal

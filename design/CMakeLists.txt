@@ -1,0 +1,15 @@
+# petune::design — a certified design from the theory alone (petune design):
+# Ipopt over μ and the gains' poles with the paper's bounds as constraints.
+# With PETUNE_WITH_IPOPT=OFF, DesignFromTheory gives the unavailable answer.
+add_library(petune_design src/design.cpp)
+petune_unity(petune_design)
+add_library(petune::design ALIAS petune_design)
+target_include_directories(petune_design PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(petune_design PROPERTIES EXPORT_NAME design)
+target_link_libraries(petune_design PUBLIC petune::core nlohmann_json::nlohmann_json
+                      PRIVATE petune::theory petune::io $<BUILD_INTERFACE:petune_warnings>)
+if(PETUNE_WITH_IPOPT)
+  target_link_libraries(petune_design PRIVATE PkgConfig::IPOPT)
+endif()
+target_compile_definitions(petune_design PRIVATE PETUNE_WITH_IPOPT=$<BOOL:${PETUNE_WITH_IPOPT}>)

@@ -1,0 +1,57 @@
+// The run journal: one SQLite file per run holding the spec, the problem and
+// every evaluation as it completes (decision vector, decoded design,
+// metrics, fitness, seed, status, wall time). Each evaluation is its own
+// transaction, so a run killed at any moment leaves a consistent prefix
+// that Tune(..., resume) replays.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "petune/search/problem.hpp"
+
+struct sqlite3;
+
+namespace petune::tuning {
+
+struct EvaluationRecord {
+  std::int64_t index = 0;  // 0-based, in the order the method asked
+  Vector x;                // internal coordinates
+  EvaluationDetail detail;
+  std::uint64_t seed = 0;  // the run's seed (scenarios and stochastic methods)
+  double wall_time = 0.0;  // s spent in this evaluation
+};
+
+class Journal {
+ public:
+  // Creates a new journal (an existing file is replaced) or opens one to
+  // resume. Throws petune::Error when SQLite fails.
+  static std::unique_ptr<Journal> Create(const std::string& path, const nlohmann::json& meta);
+  static std::unique_ptr<Journal> Open(const std::string& path);
+  // A run's journal: created with `meta`, or with `resume` opened, checked
+  // to hold the same value for every key of `meta` (InputError naming the
+  // first that differs) and its evaluations loaded into *replay.
+  static std::unique_ptr<Journal> ForRun(const std::string& path, bool resume,
+                                         const nlohmann::json& meta,
+                                         std::vector<EvaluationRecord>* replay);
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  nlohmann::json meta() const;  // spec, problem, seed, ... as stored
+  void SetMeta(const std::string& key, const nlohmann::json& value);
+  std::vector<EvaluationRecord> Load() const;
+  void Append(const EvaluationRecord& record);
+  const std::string& path() const { return path_; }
+
+ private:
+  Journal(std::string path, sqlite3* db) : path_(std::move(path)), db_(db) {}
+  void Exec(const std::string& sql) const;
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace petune::tuning

@@ -1,0 +1,31 @@
+// A search method by name and its options: a tuning spec's "method"
+// section (petune tune; the local solves of petune pareto).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace petune::tuning {
+
+// A search method and its options (a tuning spec's "method" section).
+struct MethodSpec {
+  // "cobyla", "bobyqa", "direct_l", "crs2", "isres", "mlsl", "neldermead",
+  // "sbplx" (NLopt), "random" (batch uniform sampling), "ceres".
+  std::string name = "cobyla";
+  std::string local = "bobyqa";  // mlsl's local solver and auglag's subsidiary choice
+  double initial_step = 0.1;     // local methods: fraction of each variable's range
+  double xtol_rel = 1e-8;        // NLopt stopping tolerance on x (relative)
+  double ftol_rel = 0.0;         // NLopt stopping tolerance on f (0: off)
+  int population = 0;            // crs2 / isres / mlsl population (0: NLopt's default)
+  int local_budget = 0;          // evaluations per local solve (mlsl, auglag); 0: budget / 10
+  int batch = 0;                 // random: points per batch (0: 8 x threads, at least 16)
+  bool start_at_initial = true;  // random: evaluate the initial point first
+  // ceres: the least-squares objective, "ise" (residuals ‖e(t)‖ √dt over time).
+  std::string residuals = "ise";
+};
+
+// Parses a spec's "method" section (a name or an object). Throws InputError
+// naming the field.
+MethodSpec ParseMethodSpec(nlohmann::json section);
+
+}  // namespace petune::tuning

@@ -1,0 +1,81 @@
+// A tuning spec's "method" section (petune/search/optimizer.hpp).
+#include <algorithm>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "methods/registry.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/parameters.hpp"
+#include "petune/io/spec_values.hpp"
+#include "petune/search/method_spec.hpp"
+
+namespace petune::tuning {
+namespace {
+
+using nlohmann::json;
+using io::spec_json::CheckKeys;
+using io::spec_json::Integer;
+using io::spec_json::Number;
+using io::spec_json::String;
+
+const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
+
+}  // namespace
+
+MethodSpec ParseMethodSpec(json j) {
+  MethodSpec m;
+  if (j.is_string()) {
+    j = json{{"name", j}};
+  }
+  CheckKeys(j, "method",
+            {"name", "local", "initial_step", "xtol_rel", "ftol_rel", "population", "local_budget",
+             "batch", "start_at_initial", "residuals"});
+  if (!j.contains("name")) throw InputError("method.name", "missing");
+  m.name = String(j["name"], "method.name");
+  if (internal::FindMethod(m.name) == nullptr) {
+    std::vector<std::string_view> names;
+    for (const internal::MethodEntry& e : internal::Methods()) names.push_back(e.name);
+    const auto close = io::ClosestNames(m.name, names);
+    throw InputError("method.name",
+                     "unknown method '" + m.name + "'" +
+                         (close.empty() ? "" : "; did you mean " + io::JoinNames(close) + "?"));
+  }
+  if (j.contains("local")) {
+    m.local = String(j["local"], "method.local");
+    if (std::find(kLocals.begin(), kLocals.end(), m.local) == kLocals.end())
+      throw InputError("method.local", "expected cobyla, bobyqa, neldermead or sbplx");
+  }
+  if (j.contains("initial_step")) {
+    m.initial_step = Number(j["initial_step"], "method.initial_step");
+    if (!(m.initial_step > 0 && m.initial_step <= 1))
+      throw InputError("method.initial_step", "must lie in (0, 1]");
+  }
+  if (j.contains("xtol_rel")) {
+    m.xtol_rel = Number(j["xtol_rel"], "method.xtol_rel");
+    if (m.xtol_rel < 0) throw InputError("method.xtol_rel", "must be >= 0");
+  }
+  if (j.contains("ftol_rel")) {
+    m.ftol_rel = Number(j["ftol_rel"], "method.ftol_rel");
+    if (m.ftol_rel < 0) throw InputError("method.ftol_rel", "must be >= 0");
+  }
+  if (j.contains("population"))
+    m.population = static_cast<int>(Integer(j["population"], "method.population", 0, 1000000));
+  if (j.contains("local_budget"))
+    m.local_budget =
+        static_cast<int>(Integer(j["local_budget"], "method.local_budget", 0, 100000000));
+  if (j.contains("batch"))
+    m.batch = static_cast<int>(Integer(j["batch"], "method.batch", 0, 100000));
+  if (j.contains("start_at_initial")) {
+    if (!j["start_at_initial"].is_boolean())
+      throw InputError("method.start_at_initial", "expected a boolean");
+    m.start_at_initial = j["start_at_initial"].get<bool>();
+  }
+  if (j.contains("residuals")) {
+    m.residuals = String(j["residuals"], "method.residuals");
+    if (m.residuals != "ise") throw InputError("method.residuals", "expected \"ise\"");
+  }
+  return m;
+}
+
+}  // namespace petune::tuning

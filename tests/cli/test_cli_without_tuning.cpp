@@ -1,0 +1,67 @@
+// A build without the tuning wing (PETUNE_BUILD_TUNING=OFF, scripts/test.sh's
+// minimal build): tune and pareto keep their options but answer with the
+// unavailable InputError (exit 2), while export --format c still writes a
+// controller whose closed loop triggers exactly as `simulate` counts.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "capture.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kPaper = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/problem.json";
+
+Output Petune(const std::string& args) { return Capture(std::string(PETUNE_EXE) + " " + args); }
+
+class CliWithoutTuning : public ScratchDirectory {
+ protected:
+  CliWithoutTuning() : ScratchDirectory("petune_cli_without_tuning") {}
+};
+
+TEST_F(CliWithoutTuning, TuneAndParetoNameTheMissingOption) {
+  for (const std::string command : {"tune", "pareto"}) {
+    const Output r = Petune(command + " " + kPaper + " --spec " + std::string(PETUNE_SOURCE_DIR) +
+                            "/examples/paper/" + command + ".json --out " +
+                            (dir_ / command).string() + " 2>&1");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find("PETUNE_BUILD_TUNING=OFF"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(dir_ / command)) << "an unavailable command wrote its directory";
+  }
+  const Output help = Petune("tune --help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("--budget"), std::string::npos) << help.out;
+}
+
+TEST_F(CliWithoutTuning, ExportedControllerTriggersAsSimulateCounts) {
+  const std::string sim = (dir_ / "sim").string();
+  ASSERT_EQ(Petune("simulate " + kPaper + " --out " + sim).status, 0);
+  const fs::path c = dir_ / "c";
+  ASSERT_EQ(Petune("export " + sim + " --format c -o " + c.string()).status, 0);
+  const std::string build = "cd " + c.string() +
+                            " && cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
+                            "petune_controller.c petune_example.c -lm -o loop 2>&1";
+  ASSERT_EQ(std::system(build.c_str()), 0);
+  FILE* pipe = popen((c / "loop").string().c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::array<int, 3> counts{0, 0, 0};
+  std::array<char, 256> line;
+  while (fgets(line.data(), line.size(), pipe) != nullptr)
+    if (line[0] >= 'A' && line[0] <= 'C' && line[1] == ' ') ++counts[line[0] - 'A'];
+  EXPECT_EQ(pclose(pipe), 0);
+  const nlohmann::json j = nlohmann::json::parse(Petune("simulate " + kPaper + " --json").out);
+  int a = 0, b = 0;
+  for (int n : j["events"]["petm_a"]) a += n;
+  for (int n : j["events"]["petm_b"]) b += n;
+  EXPECT_EQ(counts[0], a);
+  EXPECT_EQ(counts[1], b);
+  EXPECT_GT(a + b, 0);
+}
+
+}  // namespace

@@ -1,0 +1,171 @@
+// Generic harness (ensmallen-style): every method, through the same
+// TuningProblem interface, must find the known optimum of small analytic
+// problems.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "petune/search/optimizer.hpp"
+
+namespace petune::tuning {
+namespace {
+
+// f = Σ (x_k − c_k)², residuals r = x − c; optimum c.
+class ShiftedSphere final : public TuningProblem {
+ public:
+  Vector fitness(const Vector& x) const override {
+    double f = 0.0;
+    for (std::size_t k = 0; k < x.size(); ++k) f += (x[k] - c_[k]) * (x[k] - c_[k]);
+    return {f};
+  }
+  std::pair<Vector, Vector> get_bounds() const override { return {{-2, -2}, {2, 2}}; }
+  bool has_residuals() const override { return true; }
+  std::size_t residual_count() const override { return 2; }
+  EvaluationDetail Evaluate(const Vector& x) const override {
+    EvaluationDetail d = TuningProblem::Evaluate(x);
+    d.residuals = {x[0] - c_[0], x[1] - c_[1]};
+    d.fitness[0] *= 0.5;  // ½‖r‖²
+    return d;
+  }
+  const Vector c_ = {0.5, -0.3};
+};
+
+// min x0 + x1 subject to x0² + x1² ≤ 1: optimum −(1, 1)/√2, f = −√2.
+class DiskLinear final : public TuningProblem {
+ public:
+  Vector fitness(const Vector& x) const override {
+    return {x[0] + x[1], x[0] * x[0] + x[1] * x[1] - 1.0};
+  }
+  std::pair<Vector, Vector> get_bounds() const override { return {{-2, -2}, {2, 2}}; }
+  std::size_t get_nic() const override { return 1; }
+};
+
+struct Case {
+  std::string method;
+  std::int64_t budget;
+  double tolerance;  // on the distance to the optimum
+  bool constrained;
+};
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.method << (c.constrained ? "_constrained" : "");
+}
+
+class Harness : public ::testing::TestWithParam<Case> {};
+
+const std::vector<Case> kCases = {
+    Case{"cobyla", 500, 1e-3, false},      Case{"bobyqa", 500, 1e-3, false},
+    Case{"neldermead", 1000, 1e-3, false}, Case{"sbplx", 1000, 1e-3, false},
+    Case{"direct_l", 2000, 1e-2, false},   Case{"crs2", 3000, 1e-2, false},
+    Case{"isres", 6000, 5e-2, false},      Case{"mlsl", 3000, 1e-2, false},
+    Case{"random", 4000, 0.1, false},      Case{"ceres", 200, 1e-3, false},
+    Case{"cobyla", 1000, 1e-3, true},      Case{"bobyqa", 3000, 1e-2, true},
+    Case{"sbplx", 5000, 1e-2, true},       Case{"direct_l", 6000, 5e-2, true},
+    Case{"crs2", 8000, 5e-2, true},        Case{"isres", 10000, 5e-2, true},
+    Case{"mlsl", 8000, 5e-2, true},        Case{"cmaes", 2000, 1e-3, false},
+    Case{"xnes", 3000, 1e-3, false},       Case{"sade", 3000, 1e-2, false},
+    Case{"pso", 3000, 1e-2, false},        Case{"cmaes", 4000, 5e-2, true},
+    Case{"sade", 6000, 5e-2, true}};
+
+// Every registered method has a case below (adding a method: its entry in
+// tuning/src/methods.cpp and a case here).
+TEST(Harness, EveryRegisteredMethodHasACase) {
+  std::set<std::string> covered;
+  for (const Case& c : kCases) covered.insert(c.method);
+  for (const std::string& name : MethodNames()) EXPECT_TRUE(covered.count(name)) << name;
+}
+
+TEST_P(Harness, FindsKnownOptimum) {
+  const Case& c = GetParam();
+  ShiftedSphere sphere;
+  DiskLinear disk;
+  const TuningProblem& problem = c.constrained ? static_cast<const TuningProblem&>(disk) : sphere;
+  const Vector optimum =
+      c.constrained ? Vector{-std::sqrt(0.5), -std::sqrt(0.5)} : Vector{0.5, -0.3};
+  ThreadPool pool(2);
+  OptimizeOptions o;
+  o.budget = c.budget;
+  o.seed = 3;
+  o.pool = &pool;
+  o.constraint_tolerance = 1e-4;
+  MethodSpec m;
+  m.name = c.method;
+  m.local = c.method == "mlsl" ? "bobyqa" : "cobyla";
+  m.initial_step = 0.25;
+  m.xtol_rel = 1e-10;
+  const OptimizeSummary s = Optimize(problem, m, {1.5, 1.2}, o);
+  ASSERT_GE(s.best_index, 0) << s.BriefReport();
+  EXPECT_LE(s.evaluations, c.budget);
+  const double d = std::hypot(s.best_x[0] - optimum[0], s.best_x[1] - optimum[1]);
+  EXPECT_LT(d, c.tolerance) << s.BriefReport() << " at (" << s.best_x[0] << ", " << s.best_x[1]
+                            << ")";
+  if (c.constrained) {
+    EXPECT_LE(s.best_fitness[1], 1e-4);
+  }
+  EXPECT_NE(s.status, OptimizeStatus::kNotRun);
+}
+
+// AUGLAG ends when a subsidiary solve ends on its own limit (local_budget);
+// the run then goes on from the best point rather than stopping there.
+TEST(AugLag, DoesNotStopAtTheFirstSubsidiaryLimit) {
+  DiskLinear disk;
+  ThreadPool pool(1);
+  OptimizeOptions o;
+  o.budget = 400;
+  o.pool = &pool;
+  o.constraint_tolerance = 1e-4;
+  MethodSpec m;
+  m.name = "sbplx";
+  m.local_budget = 20;
+  m.initial_step = 0.25;
+  const OptimizeSummary s = Optimize(disk, m, {1.5, 1.2}, o);
+  EXPECT_GT(s.evaluations, 21) << s.BriefReport();
+  EXPECT_LT(std::hypot(s.best_x[0] + std::sqrt(0.5), s.best_x[1] + std::sqrt(0.5)), 0.1)
+      << s.BriefReport();
+}
+
+INSTANTIATE_TEST_SUITE_P(AllMethods, Harness, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           return param_info.param.method +
+                                  (param_info.param.constrained ? "_constrained" : "");
+                         });
+
+TEST(Harness, BudgetIsHonouredAndStopIsClean) {
+  ShiftedSphere sphere;
+  ThreadPool pool(1);
+  OptimizeOptions o;
+  o.budget = 37;
+  o.pool = &pool;
+  MethodSpec m;
+  m.name = "direct_l";
+  EXPECT_EQ(Optimize(sphere, m, {1, 1}, o).evaluations, 37);
+  int calls = 0;
+  o.budget = 1000;
+  o.stop = [&] { return ++calls > 10; };
+  const OptimizeSummary s = Optimize(sphere, m, {1, 1}, o);
+  EXPECT_EQ(s.status, OptimizeStatus::kStopped);
+  EXPECT_EQ(s.evaluations, 10);
+}
+
+// A problem that throws: NLopt is force-stopped and the exception rethrown.
+class Throwing final : public TuningProblem {
+ public:
+  Vector fitness(const Vector&) const override { throw std::runtime_error("boom"); }
+  std::pair<Vector, Vector> get_bounds() const override { return {{0}, {1}}; }
+};
+
+TEST(Harness, ExceptionsCrossNloptSafely) {
+  Throwing t;
+  ThreadPool pool(1);
+  OptimizeOptions o;
+  o.pool = &pool;
+  MethodSpec m;
+  m.name = "bobyqa";
+  EXPECT_THROW(Optimize(t, m, {0.5}, o), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace petune::tuning
