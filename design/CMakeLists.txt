@@ -2,6 +2,12 @@
 # Ipopt over μ and the gains' poles with the paper's bounds as constraints.
 # With PETUNE_WITH_IPOPT=OFF, DesignFromTheory gives the unavailable answer.
 add_library(petune_design src/design.cpp)
+# The backend, or its unavailable answer.
+if(PETUNE_WITH_IPOPT)
+  target_sources(petune_design PRIVATE src/design_ipopt.cpp)
+else()
+  target_sources(petune_design PRIVATE src/design_unavailable.cpp)
+endif()
 petune_unity(petune_design)
 add_library(petune::design ALIAS petune_design)
 target_include_directories(petune_design PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -12,4 +18,3 @@ target_link_libraries(petune_design PUBLIC petune::core nlohmann_json::nlohmann_
 if(PETUNE_WITH_IPOPT)
   target_link_libraries(petune_design PRIVATE PkgConfig::IPOPT)
 endif()
-target_compile_definitions(petune_design PRIVATE PETUNE_WITH_IPOPT=$<BOOL:${PETUNE_WITH_IPOPT}>)

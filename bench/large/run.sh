@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Tuning on a large network end to end (README "Large networks"): a 256-follower
+# Tuning on a large network end to end (docs/large-networks.md): a 256-follower
 # random tree (`petune generate tree -N 256 --seed 3`), a `petune tune` and a
 # `petune pareto` run with the shared (tied) parameter spaces of
 # bench/large/tune.json and pareto.json, each journalled; then the pareto run

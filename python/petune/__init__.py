@@ -1,7 +1,7 @@
 """petune: periodic event-triggered control of leader-follower multi-agent systems.
 
 The Python face of petune's C++ library (docs/library.md). A problem is the
-problem file of the CLI (README, "The problem file"); results are the
+problem file of the CLI (docs/problem-file.md); results are the
 CLI's, with numpy arrays for event times and trajectories. Errors are
 petune.InputError (a ValueError; ``.path`` names the field, e.g.
 ``system.followers[2].A``), petune.NumericalError and petune.Error.

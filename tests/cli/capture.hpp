@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -44,3 +45,29 @@ class ScratchDirectory : public ::testing::Test {
  private:
   std::string prefix_;
 };
+
+// The closed loop of an exported C controller (`petune export --format c -o
+// DIR`): built with cc (-Werror -pedantic) and run; the number of PETM-A,
+// PETM-B and PETM-C trigger lines it prints. A build or run failure is a
+// test failure (and the counts are then -1).
+inline std::array<int, 3> RunExportedLoop(const std::filesystem::path& dir) {
+  const std::string build = "cd " + dir.string() +
+                            " && cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
+                            "petune_controller.c petune_example.c -lm -o loop 2>&1";
+  std::array<int, 3> counts{-1, -1, -1};
+  if (std::system(build.c_str()) != 0) {
+    ADD_FAILURE() << "the exported controller does not build: " << build;
+    return counts;
+  }
+  FILE* pipe = popen((dir / "loop").string().c_str(), "r");
+  if (pipe == nullptr) {
+    ADD_FAILURE() << "cannot run " << (dir / "loop");
+    return counts;
+  }
+  counts = {0, 0, 0};
+  std::array<char, 256> line;
+  while (fgets(line.data(), line.size(), pipe) != nullptr)
+    if (line[0] >= 'A' && line[0] <= 'C' && line[1] == ' ') ++counts[line[0] - 'A'];
+  EXPECT_EQ(pclose(pipe), 0);
+  return counts;
+}

@@ -231,7 +231,7 @@ TEST(Cli, OutDirectoryHasTrajectoriesEventsAndSummary) {
 
 // export from a simulate directory and from a `design` result: the JSON is
 // the problem itself (one matrix row per line); --format c builds and its
-// closed loop triggers as `simulate` does (tests/tuning/test_export_c.cpp
+// closed loop triggers as `simulate` does (tests/codegen/test_export_c.cpp
 // compares instant by instant).
 TEST(Cli, ExportSimulateDirectoryAndDesignResult) {
   const std::filesystem::path dir =
@@ -255,17 +255,7 @@ TEST(Cli, ExportSimulateDirectoryAndDesignResult) {
             0);
   const std::filesystem::path c = dir / "c";
   ASSERT_EQ(Petune("export " + designed + " --format c -o " + c.string()).status, 0);
-  const std::string build = "cd " + c.string() +
-                            " && cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
-                            "petune_controller.c petune_example.c -lm -o loop 2>&1";
-  ASSERT_EQ(std::system(build.c_str()), 0);
-  FILE* pipe = popen((c / "loop").string().c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::array<int, 3> counts{0, 0, 0};
-  std::array<char, 256> line;
-  while (fgets(line.data(), line.size(), pipe) != nullptr)
-    if (line[0] >= 'A' && line[0] <= 'C' && line[1] == ' ') ++counts[line[0] - 'A'];
-  EXPECT_EQ(pclose(pipe), 0);
+  const std::array<int, 3> counts = RunExportedLoop(c);
   const nlohmann::json j = nlohmann::json::parse(Petune("simulate " + designed + " --json").out);
   int a = 0, b = 0;
   for (int n : j["events"]["petm_a"]) a += n;

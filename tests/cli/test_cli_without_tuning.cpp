@@ -44,17 +44,7 @@ TEST_F(CliWithoutTuning, ExportedControllerTriggersAsSimulateCounts) {
   ASSERT_EQ(Petune("simulate " + kPaper + " --out " + sim).status, 0);
   const fs::path c = dir_ / "c";
   ASSERT_EQ(Petune("export " + sim + " --format c -o " + c.string()).status, 0);
-  const std::string build = "cd " + c.string() +
-                            " && cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
-                            "petune_controller.c petune_example.c -lm -o loop 2>&1";
-  ASSERT_EQ(std::system(build.c_str()), 0);
-  FILE* pipe = popen((c / "loop").string().c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::array<int, 3> counts{0, 0, 0};
-  std::array<char, 256> line;
-  while (fgets(line.data(), line.size(), pipe) != nullptr)
-    if (line[0] >= 'A' && line[0] <= 'C' && line[1] == ' ') ++counts[line[0] - 'A'];
-  EXPECT_EQ(pclose(pipe), 0);
+  const std::array<int, 3> counts = RunExportedLoop(c);
   const nlohmann::json j = nlohmann::json::parse(Petune("simulate " + kPaper + " --json").out);
   int a = 0, b = 0;
   for (int n : j["events"]["petm_a"]) a += n;

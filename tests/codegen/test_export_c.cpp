@@ -261,7 +261,7 @@ TEST_F(ExportC, SanitizedBuildMatchesSimulator) {
 }
 
 // The comparison is sharp: code exported with half the RK4 step (a change
-// the README measures at ~1e-8 on e_i) or with one threshold changed by 1 %
+// docs/simulator.md#numerics measures at ~1e-8 on e_i) or with one threshold changed by 1 %
 // is told apart from the simulator.
 TEST_F(ExportC, ComparisonDetectsADifferentController) {
   const Problem problem = Load(kPaper, {});

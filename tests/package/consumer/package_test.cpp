@@ -47,7 +47,7 @@ int main() {
   Expect(c.certified, "certified: " + c.BriefReport());
   Expect(std::abs(c.bounds.T_max - 0.0535) < 5e-4, "T_max = 0.0535 s");
 
-  // 50 evaluations of the README's tuning spec (NLopt Subplex).
+  // 50 evaluations of docs/tuning.md's tuning spec (NLopt Subplex).
   const petune::tuning::TuningSpec spec = petune::tuning::ParseTuningSpec(
       petune::io::ReadJsonFile(examples + "/paper/tune.json"), paper);
   petune::tuning::TuneOptions options;
