@@ -62,3 +62,10 @@ endif()
 if(PETUNE_PYTHON)
   add_subdirectory(python)
 endif()
+
+# The layering of docs/design.md §4.1: no upward include, CLI11 in cli only.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering COMMAND ${Python3_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR}/scripts/check-layering.py ${PROJECT_SOURCE_DIR})
+endif()
