@@ -11,7 +11,7 @@
 
 #include "petune/core/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
-#include "simulator_impl.hpp"
+#include "simulator/simulator_impl.hpp"
 
 namespace petune {
 namespace {

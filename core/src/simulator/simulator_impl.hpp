@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "follower_kernel.hpp"
-#include "lane_kernel.hpp"
+#include "kernels/follower_kernel.hpp"
+#include "kernels/lane_kernel.hpp"
 #include "petune/core/simulator.hpp"
 
 namespace petune {

@@ -18,10 +18,10 @@
 #include <stdexcept>
 #include <utility>
 
-#include "channel_checks.hpp"
-#include "follower_kernel.hpp"
+#include "trigger/channel_checks.hpp"
+#include "kernels/follower_kernel.hpp"
 #include "petune/core/errors.hpp"
-#include "simulator_impl.hpp"
+#include "simulator/simulator_impl.hpp"
 
 namespace petune {
 

@@ -1,4 +1,4 @@
-#include "channel_checks.hpp"
+#include "trigger/channel_checks.hpp"
 
 #include <Eigen/Core>
 #include <cmath>

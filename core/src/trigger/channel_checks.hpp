@@ -5,7 +5,7 @@
 // sensor grid, PETM-B, the observer correction and PETM-C.
 #pragma once
 
-#include "simulator_impl.hpp"
+#include "simulator/simulator_impl.hpp"
 
 namespace petune::internal {
 
