@@ -5,13 +5,17 @@
 add_library(petune_core
   src/model.cpp
   src/validate.cpp
-  src/simulator/simulator.cpp
   src/channels.cpp
   src/metric_table.cpp
-  src/trigger/channel_checks.cpp
   src/work_limits.cpp
-  src/kernels/follower_kernel.cpp
   src/paper_example.cpp
+  src/kernels/follower_kernel.cpp
+  src/simulator/simulator.cpp
+  # In this order a unity build has the run's loop, its metrics and the
+  # channel checks in one batch (of 8 files).
+  src/simulator/simulate.cpp
+  src/simulator/run_metrics.cpp
+  src/trigger/channel_checks.cpp
   src/eigen_solvers_real.cpp
   src/eigen_solvers_complex.cpp
 )

@@ -1,39 +1,26 @@
-// The PET multi-agent simulator: classical RK4 on the stacked state between
-// the instants of the merged sampling grid; the event logic of PETM-A/B/C at
-// those instants (docs/design.md §1; semantics documented in simulator.hpp).
-// Above 500 lines because the constructor (the precomputed model) and
-// Simulate() (the loop over instants, which reads top to bottom as the
-// algorithm) belong together; each channel's decision is in
-// channel_checks.cpp, the work limits and step hints in work_limits.cpp.
+// The PET multi-agent simulator's precomputed model: Simulator's constructor
+// (the followers' data, the lane groups, the stacked state's layout, the
+// kernels), CreateContext (a run's buffers) and the result's reports
+// (semantics documented in simulator.hpp). The run itself is simulate.cpp.
 #include "petune/core/simulator.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <iomanip>
-#include <limits>
 #include <sstream>
-#include <stdexcept>
 #include <utility>
 
-#include "trigger/channel_checks.hpp"
 #include "kernels/follower_kernel.hpp"
 #include "petune/core/errors.hpp"
 #include "simulator/simulator_impl.hpp"
 
 namespace petune {
 
-using internal::FollowerData;
-using internal::FollowerHeld;
-using internal::kNaN;
-using internal::StageKind;
-using internal::StageStep;
 using Eigen::Index;
-using Eigen::Map;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+using internal::FollowerData;
+using internal::FollowerHeld;
 
 SimulationContext::SimulationContext(std::unique_ptr<Buffers> buffers)
     : buffers_(std::move(buffers)) {}
@@ -50,168 +37,18 @@ int DecayIndex(std::vector<double>& rates, double gamma) {
   return static_cast<int>(rates.size()) - 1;
 }
 
-// The merged grid of all sampling instants: PETM-A at kT, follower i's sensor
-// (PETM-B/C) at p·𝒯^i. Instants are computed as k·period (no accumulation).
-// Followers of equal periods share one counter: an instant costs the number
-// of distinct periods, not of followers.
-class SamplingGrid {
- public:
-  SamplingGrid(const Problem& p) : T_(p.design.T), horizon_(p.simulation.horizon) {
-    double smallest = T_;
-    for (const auto& fd : p.design.followers) {
-      const auto it = std::find(Ts_.begin(), Ts_.end(), fd.Ts);
-      period_of_.push_back(static_cast<int>(it - Ts_.begin()));
-      if (it == Ts_.end()) Ts_.push_back(fd.Ts);
-      smallest = std::min(smallest, fd.Ts);
-    }
-    p_.assign(Ts_.size(), 0);
-    on_.assign(Ts_.size(), 0);
-    merge_tol_ = 1e-9 * smallest;
-  }
-  // Advances to the next instant after the current one; false past the horizon.
-  bool Next() {
-    double next = static_cast<double>(k_ + 1) * T_;
-    for (size_t i = 0; i < Ts_.size(); ++i) next = std::min(next, (p_[i] + 1) * Ts_[i]);
-    if (next > horizon_ + merge_tol_) return false;
-    on_a_ = std::abs((k_ + 1) * T_ - next) <= merge_tol_;
-    if (on_a_) ++k_;
-    for (size_t i = 0; i < Ts_.size(); ++i) {
-      if (std::abs((p_[i] + 1) * Ts_[i] - next) <= merge_tol_) ++p_[i];
-      on_[i] = std::abs(p_[i] * Ts_[i] - next) <= merge_tol_;
-    }
-    now_ = next;
-    return true;
-  }
-  double now() const { return now_; }
-  bool on_a() const { return on_a_; }
-  // True when the current instant is on follower i's sensor grid.
-  bool on_sensor(size_t i) const { return on_[period_of_[i]]; }
-
- private:
-  double T_, horizon_, merge_tol_ = 0;
-  std::vector<double> Ts_;      // the distinct sensor periods
-  std::vector<int> period_of_;  // per follower: its index in Ts_
-  long k_ = 0;
-  std::vector<long> p_;
-  std::vector<char> on_;
-  double now_ = 0;
-  bool on_a_ = false;
-};
-
-// The leader's part of an RK4 stage: eq:1, v' = S v, and the stage update
-// written out as in FollowerKernel::Stage. Plain loops, with a compile-time
-// trip count for kNV > 0: nv is tiny and Eigen's dynamic-size product
-// dispatch would cost more than the arithmetic.
-template <StageKind kKind, int kNV>
-void LinearStage(const double* s, Index nv_dynamic, const double* in, double* out, double* y,
-                 double* acc, const StageStep& step) {
-  const Index nv = kNV > 0 ? kNV : nv_dynamic;  // s: nv x nv, column-major
-  for (Index r = 0; r < nv; ++r) {
-    double k = 0.0;
-    for (Index j = 0; j < nv; ++j) k += s[j * nv + r] * in[j];
-    if constexpr (kKind == StageKind::kFirst) {
-      acc[r] = k;
-      out[r] = y[r] + step.a * k;
-    } else if constexpr (kKind == StageKind::kMiddle) {
-      acc[r] = acc[r] + 2.0 * k;
-      out[r] = y[r] + step.a * k;
-    } else {
-      y[r] = y[r] + step.h6 * (acc[r] + k);
-    }
-  }
-}
-
-// x' = M x for the nv states at `off` of the stacked vectors: the leader
-// (M = S, off = 0) and, with PETM-A links, each link's predicted v̄_j
-// (M = Ŝ_j(t̄_j) of the message, eq:7-2-1).
-template <StageKind kKind>
-void LinearStageAt(const double* M, Index nv, Index off, const double* in, double* out, double* y,
-                   double* acc, const StageStep& step) {
-  in += off, y += off, acc += off;
-  if (out != nullptr) out += off;
-  switch (nv) {
-    case 1:
-      LinearStage<kKind, 1>(M, nv, in, out, y, acc, step);
-      break;
-    case 2:
-      LinearStage<kKind, 2>(M, nv, in, out, y, acc, step);
-      break;
-    case 3:
-      LinearStage<kKind, 3>(M, nv, in, out, y, acc, step);
-      break;
-    default:
-      LinearStage<kKind, 0>(M, nv, in, out, y, acc, step);
-      break;
-  }
-}
-
-// Whether every entry of y is finite and at most `limit` in size, in one
-// pass (a NaN fails the comparison).
-bool WithinLimit(const VectorXd& y, double limit) {
-  // Two entries at a time (GCC's vector extension: the compiler leaves the
-  // scalar loop a compare and a branch per entry): |x| as x without its sign
-  // bit, and a comparison's lanes are −1 when true.
-  typedef double Pair __attribute__((vector_size(16)));
-  typedef long long Mask __attribute__((vector_size(16)));
-  constexpr long long kNoSign = 0x7fffffffffffffffLL;
-  const double* p = y.data();
-  const Index n = y.size();
-  const Pair bound = {limit, limit};
-  const auto within = [&](Index at) -> Mask {
-    Pair x;
-    std::memcpy(&x, p + at, sizeof x);
-    return reinterpret_cast<Mask>(
-        reinterpret_cast<Pair>(reinterpret_cast<Mask>(x) & Mask{kNoSign, kNoSign}) <= bound);
-  };
-  // Four chains of & (one would wait for the last entry's at every entry).
-  Mask w0 = {-1, -1}, w1 = w0, w2 = w0, w3 = w0;
-  Index i = 0;
-  for (; i + 8 <= n; i += 8) {
-    w0 &= within(i);
-    w1 &= within(i + 2);
-    w2 &= within(i + 4);
-    w3 &= within(i + 6);
-  }
-  for (; i + 2 <= n; i += 2) w0 &= within(i);
-  const Mask w = w0 & w1 & w2 & w3;
-  bool all = w[0] != 0 && w[1] != 0;
-  for (; i < n; ++i) all = all && std::abs(p[i]) <= limit;
-  return all;
-}
-
 }  // namespace
-
-template <StageKind kKind>
-void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, double* out,
-                            const StageStep& step) const {
-  double* y = c.y.data();
-  double* acc = c.acc.data();
-  LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
-  for (size_t k = 0; k < groups.size(); ++k) {
-    groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step,
-                                                     &c.lane_followers[k]);
-  }
-  for (int i : solo) followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
-  if (!links_a) return;
-  // The receivers' copies and the messages in flight (their slots are
-  // active for the whole interval or not at all).
-  for (size_t e = 0; e < links.size(); ++e) {
-    const internal::InFlight& q = c.flight_a[e];
-    LinearStageAt<kKind>(q.held.data(), nv, links[e].off_copy, in, out, y, acc, step);
-    for (int k = 0; k < q.capacity; ++k) {
-      if (!q.active[k]) continue;
-      LinearStageAt<kKind>(q.value[k].data(), nv, links[e].off_slots + k * nv, in, out, y, acc,
-                           step);
-    }
-  }
-}
 
 const char* SimulationStatusName(SimulationStatus status) {
   switch (status) {
-    case SimulationStatus::kNotRun: return "not run";
-    case SimulationStatus::kCompleted: return "completed";
-    case SimulationStatus::kDiverged: return "diverged";
-    case SimulationStatus::kStopped: return "stopped (out of scope)";
+    case SimulationStatus::kNotRun:
+      return "not run";
+    case SimulationStatus::kCompleted:
+      return "completed";
+    case SimulationStatus::kDiverged:
+      return "diverged";
+    case SimulationStatus::kStopped:
+      return "stopped (out of scope)";
     case SimulationStatus::kCancelled:
       return "cancelled";
     case SimulationStatus::kTimeLimit:
@@ -225,8 +62,7 @@ std::string RoundOffWarning::Message() const {
   os << ChannelName(channel) << " follower " << follower << ": from t = " << time
      << " s the threshold (" << threshold << ") is below the round-off level (" << noise
      << "); its triggers from then on are numerical noise (add a floor, e.g. "
-     << Info(channel).floor_hint
-     << ")";
+     << Info(channel).floor_hint << ")";
   return os.str();
 }
 
@@ -541,7 +377,7 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   c->distance_S.assign(s.followers.size(), 0.0);
   c->distance_v.assign(s.followers.size(), 0.0);
   c->decay.assign(s.decay_rates.size(), 0.0);
-  c->decay_time.assign(s.decay_rates.size(), kNaN);
+  c->decay_time.assign(s.decay_rates.size(), internal::kNaN);
   c->held.resize(s.followers.size());
   // One value after the other for all followers (not follower after
   // follower): a lane group's four followers then have each value in one or
@@ -608,330 +444,6 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     c->flight_c.push_back(pool(s.capacity_c[i], f.m, 0));
   }
   return std::make_unique<SimulationContext>(std::move(c));
-}
-
-SimulationResult Simulator::Simulate(const RunOptions& options) const {
-  auto context = CreateContext();
-  return Simulate(*context, options);
-}
-
-SimulationResult Simulator::Simulate(SimulationContext& context, const RunOptions& options) const {
-  const Impl& s = *impl_;
-  SimulationContext::Buffers& c = context.buffers();
-  if (c.owner != &s) {
-    throw std::invalid_argument(
-        "Simulator::Simulate: the context was created by another Simulator (use this one's "
-        "CreateContext)");
-  }
-  const Problem& p = s.problem;
-  const Index nv = s.nv;
-  const int N = static_cast<int>(s.followers.size());
-  const bool petm_c = p.design.petm_c;
-  const double horizon = p.simulation.horizon;
-  const double max_step = p.simulation.max_step;
-  const double tol = p.simulation.convergence_tol;
-  const double final_from = horizon - p.simulation.final_window - 1e-12;
-  const bool stop_at_exit = options.stop_out_of_scope;
-
-  // --- Result buffers, sized up front so the loop never allocates.
-  SimulationResult r;
-  const SamplingGrid grid0(p);
-  for (const ChannelInfo& info : Channels()) {
-    ChannelEvents& ev = r.events[static_cast<int>(info.channel)];
-    ev.counts.assign(N, 0);
-    ev.lost.assign(N, 0);
-    ev.times.resize(N);
-    ev.lost_times.resize(N);
-    if (options.record_event_times) {
-      for (int i = 0; i < N; ++i) {
-        const double period = ChannelPeriod(info.channel, p.design, i);
-        const size_t most = static_cast<size_t>(horizon / period) + 2;
-        ev.times[i].reserve(most);
-        const bool lossy = LossProbability(info.channel, p.simulation) > 0;
-        const size_t receivers =
-            info.channel == Channel::kA ? std::max(s.followers[i].out_degree, 1) : 1;
-        if (lossy) ev.lost_times[i].reserve(most * receivers);
-      }
-    }
-  }
-  r.warnings.reserve(static_cast<size_t>(kChannelCount) * N);
-  Trajectories& tr = r.trajectories;
-  if (options.record_trajectories) {
-    // One sample at t = 0 and one per RK4 step: walk the grid once to count.
-    size_t samples = 1;
-    SamplingGrid g = grid0;
-    double t_prev = 0;
-    while (g.Next()) {
-      samples += StepsPerInterval(g.now() - t_prev, max_step);
-      t_prev = g.now();
-    }
-    r.has_trajectories = true;
-    tr.t.reserve(samples);
-    tr.v.resize(nv, samples);
-    for (int i = 0; i < N; ++i) {
-      const FollowerData& f = s.followers[i];
-      tr.r.emplace_back(f.ne, samples);
-      tr.y.emplace_back(f.ny, samples);
-      tr.e.emplace_back(f.ne, samples);
-      tr.u.emplace_back(f.m, samples);
-      tr.e_norm.emplace_back(samples);
-    }
-  }
-
-  // --- Initial state (estimators default to zero, docs/design.md §1).
-  VectorXd& y = c.y;
-  y.setZero();
-  y.segment(0, nv) = p.system.leader.v0;
-  for (int i = 0; i < N; ++i) {
-    const FollowerData& f = s.followers[i];
-    const InitialEstimates& init = f.initial;
-    const internal::FollowerLayout& lay = f.layout;
-    internal::States(y, lay.off_x, f.n, lay.stride) = p.system.followers[i].x0;
-    if (init.x_hat.size() > 0) internal::States(y, lay.off_xh, f.n, lay.stride) = init.x_hat;
-    if (init.v_hat.size() > 0) internal::States(y, lay.off_vh, nv, lay.stride) = init.v_hat;
-    auto Z = internal::StateBlock(y, lay.off_Z, f.n + f.m, nv, lay.stride);
-    if (init.X_hat.size() > 0) Z.topRows(f.n) = init.X_hat;
-    if (init.U_hat.size() > 0) Z.bottomRows(f.m) = init.U_hat;
-    if (init.S_hat.size() > 0) internal::StateBlock(y, lay.off_Sh, nv, nv, lay.stride) = init.S_hat;
-    FollowerHeld& h = c.held[i];
-    std::fill(std::begin(h.last_event), std::end(h.last_event), 0.0);
-    std::fill(std::begin(h.warned), std::end(h.warned), false);
-    h.noise_draws = 0;
-    std::fill(std::begin(h.loss_draws), std::end(h.loss_draws), std::uint64_t{0});
-  }
-  std::fill(c.decay_time.begin(), c.decay_time.end(), kNaN);
-
-  // t = 0 is an event of every channel (not counted).
-  for (int i = 0; i < N; ++i) {
-    const FollowerData& f = s.followers[i];
-    FollowerHeld& h = c.held[i];
-    const internal::FollowerLayout& lay = f.layout;
-    h.S_b = internal::StateBlock(y, lay.off_Sh, nv, nv, lay.stride);
-    internal::States(y, lay.off_vb, nv, lay.stride) =
-        internal::States(y, lay.off_vh, nv, lay.stride);  // v̄_i(0) = v̂_i(0)
-  }
-  // t = 0's broadcasts are delivered on every link; nothing is in flight.
-  for (size_t e = 0; e < s.links.size(); ++e) {
-    internal::InFlight& q = c.flight_a[e];
-    const FollowerData& from = s.followers[s.links[e].from];
-    q.held = Map<const VectorXd>(c.held[s.links[e].from].S_b.data(), nv * nv);
-    y.segment(s.links[e].off_copy, nv) =
-        internal::States(y, from.layout.off_vb, nv, from.layout.stride);
-  }
-  for (auto* flights : {&c.flight_a, &c.flight_b, &c.flight_c}) {
-    for (internal::InFlight& q : *flights) {
-      std::fill(q.active.begin(), q.active.end(), 0);
-      q.held_sent = 0.0;
-      q.loss_draws = q.delay_draws = 0;
-    }
-  }
-  internal::UpdateObserverSlopes(s, c);
-  for (int i = 0; i < N; ++i) {
-    const FollowerData& f = s.followers[i];
-    FollowerHeld& h = c.held[i];
-    f.kernel->Omega(y.data(), h);
-    h.u_held = h.omega;  // PETM-C event at 0: u_i(0) = ω_i(0)
-    h.u_sent = h.u_held;
-    f.kernel->Outputs(y.data(), h.omega, h);
-    f.kernel->Psi(y.data(), h);
-    // The sensor's reading at 0 is noisy too (delivered: t = 0's events are).
-    internal::MeasurementAtSensorInstant(s, i, h);
-    h.psi_held = h.psi_sent;
-    h.ym_held = h.ym_sent;
-    f.kernel->Correction(y.data(), h.omega, h);
-  }
-
-  // Metrics bookkeeping on the step grid.
-  double conv_candidate = kNaN;
-  double prev_sum_e = 0, prev_sum_e2 = 0, prev_sum_u2 = 0;
-  double t_prev_sample = 0, prev_max_e = 0;
-  bool first_sample = true;
-  // ω_i, e_i and y_mi at the current y for the applied input, after every
-  // RK4 step: the sampling instant's checks and the metrics share them.
-  // (The lane groups' last RK4 stage evaluates theirs: `groups` false.)
-  auto evaluate_outputs = [&](bool groups) {
-    for (size_t k = 0; groups && k < s.groups.size(); ++k)
-      s.groups[k].kernel->evaluate_outputs(c.lane_args[k], y.data(), c.lane_followers[k]);
-    for (int i : s.solo) s.followers[i].kernel->EvaluateOutputs(y.data(), c.held[i]);
-  };
-  // Metrics of the outputs of evaluate_outputs().
-  auto sample = [&](double t) {
-    double max_e = 0, sum_e = 0, sum_e2 = 0, sum_u2 = 0;
-    for (int i = 0; i < N; ++i) {
-      FollowerHeld& h = c.held[i];
-      const VectorXd& u = petm_c ? h.u_held : h.omega;
-      const double en = h.e_norm;
-      max_e = std::max(max_e, en);
-      sum_e += en;
-      sum_e2 += en * en;
-      sum_u2 += h.u_squared_norm;
-      if (options.record_trajectories) {
-        const Index k = static_cast<Index>(tr.t.size());
-        tr.y[i].col(k) = h.ym;
-        tr.e[i].col(k) = h.e;
-        tr.u[i].col(k) = u;
-        tr.e_norm[i](k) = en;
-        tr.r[i].col(k).noalias() = p.system.followers[i].F.lazyProduct(y.head(nv));
-        tr.r[i].col(k) *= -1.0;
-      }
-    }
-    if (options.record_trajectories) {
-      tr.v.col(static_cast<Index>(tr.t.size())) = y.segment(0, nv);
-      tr.t.push_back(t);
-    }
-    r.max_error = std::max(r.max_error, max_e);
-    if (t >= final_from) r.final_error = std::max(r.final_error, max_e);
-    if (first_sample) {
-      if (max_e < tol) conv_candidate = 0.0;
-    } else {
-      const double dt = t - t_prev_sample;
-      r.iae += 0.5 * dt * (sum_e + prev_sum_e);
-      r.ise += 0.5 * dt * (sum_e2 + prev_sum_e2);
-      r.control_effort += 0.5 * dt * (sum_u2 + prev_sum_u2);
-      // Convergence time: the last downward crossing of tol by max_i ‖e_i‖,
-      // linearly interpolated between samples (first-order independent of
-      // the step size).
-      if (max_e >= tol) {
-        conv_candidate = kNaN;
-      } else if (prev_max_e >= tol) {
-        conv_candidate = t_prev_sample + dt * (prev_max_e - tol) / (prev_max_e - max_e);
-      }
-    }
-    if (max_e >= tol && t > options.convergence_deadline && !r.scope_exit.out())
-      r.scope_exit = {ScopeExitReason::kConvergence, t, r.messages, max_e, kNaN};
-    first_sample = false;
-    prev_sum_e = sum_e, prev_sum_e2 = sum_e2, prev_sum_u2 = sum_u2, prev_max_e = max_e;
-    t_prev_sample = t;
-  };
-  std::fill(c.lane_corr_stale.begin(), c.lane_corr_stale.end(), 1);
-  internal::RefreshLaneHeld(s, c);
-  evaluate_outputs(true);
-  sample(0.0);
-
-  // --- Main loop over the merged sampling grid.
-  SamplingGrid grid = grid0;
-  double t = 0.0;
-  r.status = SimulationStatus::kCompleted;
-  // Steps until the next look at options.cancel (0: look before the first).
-  std::int64_t until_cancel_check = 0;
-  const bool watched = options.cancel != nullptr ||
-                       options.deadline != std::chrono::steady_clock::time_point::max();
-  while (grid.Next()) {
-    // The held values changed at the last instant's checks (or at t = 0).
-    internal::RefreshLaneHeld(s, c);
-    const double t_next = grid.now();
-    const Index steps = StepsPerInterval(t_next - t, max_step);
-    // (One step is the common case: no division on the way to the first stage.)
-    const double h_step = steps == 1 ? t_next - t : (t_next - t) / static_cast<double>(steps);
-    const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0, 0.0};
-    const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0, stage1.a};
-    const StageStep stage3{StageKind::kMiddle, h_step, 0.0, stage2.a};
-    const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0, stage3.a};
-    double* const point_a = c.stage_a.data();
-    double* const point_b = c.stage_b.data();
-    for (Index k = 0; k < steps; ++k) {
-      if (watched && --until_cancel_check < 0) {
-        until_cancel_check = kCancelCheckSteps - 1;
-        const bool cancelled =
-            options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed);
-        if (cancelled || std::chrono::steady_clock::now() > options.deadline) {
-          r.status = cancelled ? SimulationStatus::kCancelled : SimulationStatus::kTimeLimit;
-          r.end_time = t + static_cast<double>(k) * h_step;
-          r.message = std::string(cancelled ? "cancelled" : "time limit reached") + " at t = " +
-                      std::to_string(r.end_time) + " s";
-          break;
-        }
-      }
-      // Classical RK4, y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4); held quantities
-      // are constant on the whole interval.
-      s.Stage<StageKind::kFirst>(c, y.data(), point_a, stage1);  // k1 at y
-      s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
-      s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
-      s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
-      const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
-      if (!WithinLimit(y, options.divergence_limit)) {
-        r.status = SimulationStatus::kDiverged;
-        r.end_time = t_step;
-        // Off the hot path: the run is over.
-        r.message = "state exceeded " + std::to_string(options.divergence_limit) +
-                    " (or became non-finite) at t = " + std::to_string(t_step) + " s" +
-                    internal::StepHint(p, h_step);
-        break;
-      }
-      evaluate_outputs(false);
-      if (k + 1 < steps) {
-        sample(t_step);
-        if (stop_at_exit && r.scope_exit.out()) break;
-      }
-    }
-    if (r.status != SimulationStatus::kCompleted) break;  // diverged, cancelled, time limit
-    if (stop_at_exit && r.scope_exit.out()) {
-      r.status = SimulationStatus::kStopped;
-      r.end_time = r.scope_exit.time;
-      break;
-    }
-    t = t_next;
-
-    // The channels at t, in the order of the channel table: PETM-A of all
-    // agents, then per follower on its sensor grid PETM-B, the observer
-    // correction and PETM-C (channel_checks.hpp).
-    if (grid.on_a()) internal::CheckPetmA(s, c, t, options, r);
-    // A lane group with all four followers on their grids does its
-    // followers' part four at a time (the followers are independent here).
-    const auto sensor_instant = [&](int i) {
-      if (!grid.on_sensor(i)) return;
-      internal::CheckPetmB(s, c, i, t, options, r);
-      internal::CorrectObserver(s, c, i);
-      if (petm_c) internal::CheckPetmC(s, c, i, t, options, r);
-    };
-    for (size_t k = 0; k < s.groups.size(); ++k) {
-      bool all = true;
-      for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
-      if (all) {
-        internal::SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r);
-      } else {
-        for (int i : s.groups[k].members) sensor_instant(i);
-      }
-    }
-    for (int i : s.solo) sensor_instant(i);
-    if (r.messages > options.message_limit && !r.scope_exit.out())
-      r.scope_exit = {ScopeExitReason::kMessages, t, r.messages, prev_max_e, conv_candidate};
-    sample(t);
-    if (stop_at_exit && r.scope_exit.out()) {
-      r.status = SimulationStatus::kStopped;
-      r.end_time = r.scope_exit.time;
-      break;
-    }
-  }
-  r.final_v = y.head(nv);
-  for (int i = 0; i < N; ++i) {
-    const internal::FollowerLayout& lay = s.followers[i].layout;
-    const Index n = s.followers[i].n, m = s.followers[i].m;
-    const VectorXd& y_end = y;
-    r.final_x.push_back(internal::States(y_end, lay.off_x, n, lay.stride));
-    InitialEstimates est;
-    est.S_hat = internal::StateBlock(y_end, lay.off_Sh, nv, nv, lay.stride);
-    est.v_hat = internal::States(y_end, lay.off_vh, nv, lay.stride);
-    const auto Z = internal::StateBlock(y_end, lay.off_Z, n + m, nv, lay.stride);
-    est.X_hat = Z.topRows(n);
-    est.U_hat = Z.bottomRows(m);
-    est.x_hat = internal::States(y_end, lay.off_xh, n, lay.stride);
-    r.final_estimates.push_back(std::move(est));
-  }
-  if (r.status == SimulationStatus::kCompleted) {
-    r.end_time = t;
-    r.convergence_time = conv_candidate;
-  } else if (r.status == SimulationStatus::kDiverged) {
-    r.convergence_time = kNaN;
-    r.final_error = std::numeric_limits<double>::infinity();
-  } else {
-    r.convergence_time = kNaN;  // stopped: unknown, beyond the deadline
-  }
-  return r;
-}
-
-SimulationResult Simulate(const Problem& problem, const RunOptions& options) {
-  return Simulator(problem).Simulate(options);
 }
 
 }  // namespace petune

@@ -1,7 +1,7 @@
 // Private to petune::core: the simulator's precomputed model (Simulator::Impl),
 // its per-run buffers (SimulationContext::Buffers) and the helpers shared by
-// the integration loop (simulator.cpp), the channel checks
-// (channel_checks.cpp) and the work limits (work_limits.cpp).
+// the integration loop (simulate.cpp), the channel checks (trigger/) and the
+// work limits (work_limits.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -33,8 +33,8 @@ struct FollowerData {
   internal::FollowerLayout layout;
   std::vector<int> in_neighbors;  // 0-based j with a_ij = 1
   double a_i0 = 0.0;
-  double degree = 0.0;  // Σ_j a_ij + a_i0
-  int out_degree = 0;   // receivers of this follower's PETM-A broadcasts
+  double degree = 0.0;             // Σ_j a_ij + a_i0
+  int out_degree = 0;              // receivers of this follower's PETM-A broadcasts
   std::vector<int> out_neighbors;  // 0-based i with a_ij = 1 (j this follower)
   int group = -1;                  // its lane group (Simulator::Impl::groups), or −1
   // With PETM-A links (Simulator::Impl::links_a): the links j → i into this
@@ -168,12 +168,12 @@ struct SimulationContext::Buffers {
   // Per group: a follower's correction changed outside the lane kernel (so
   // RefreshLaneHeld copies them).
   std::vector<char> lane_corr_stale;
-  std::vector<char> fire_a;   // PETM-A decisions of all agents at one instant
+  std::vector<char> fire_a;  // PETM-A decisions of all agents at one instant
   // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
   std::vector<char> slope_marked;
   std::vector<int> slope_followers;
   std::vector<double> distance_S, distance_v;  // and their distances (eq:26)
-  std::vector<double> decay;  // e^{−γ t} per decay rate, at decay_time
+  std::vector<double> decay;                   // e^{−γ t} per decay rate, at decay_time
   std::vector<double> decay_time;
   // Messages in flight: per PETM-A link (Impl::links), per follower for
   // PETM-B and PETM-C (capacity 0 when the channel has no delay).
@@ -201,10 +201,6 @@ inline double Norm(const T& x) {
 
 // The threshold ι e^{−γt} + ῑ, given e^{−γt}.
 inline double Threshold(double iota, double decay, double floor) { return iota * decay + floor; }
-
-// The lane groups' copies of their followers' held values (LaneHeldLayout),
-// before an interval of the sampling grid.
-void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c);
 
 // Ŝ_i' on the next interval from the broadcasts held (eq:5-1-1), of every
 // follower.

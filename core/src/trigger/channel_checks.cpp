@@ -216,37 +216,6 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
   for (size_t i = 0; i < s.followers.size(); ++i) UpdateObserverSlope(s, c, static_cast<int>(i));
 }
 
-void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
-  // Ŝ_i(t̄_i) and Ŝ_i' change with PETM-A events only, u_i's held and sent
-  // values with PETM-C only; the observer's correction at every sensor instant.
-  const bool inputs = s.problem.design.petm_c;
-  for (size_t k = 0; k < s.groups.size(); ++k) {
-    const LaneGroup& g = s.groups[k];
-    const bool slopes = c.lane_slopes_stale[k];
-    const bool corr = c.lane_corr_stale[k];
-    c.lane_slopes_stale[k] = 0;
-    c.lane_corr_stale[k] = 0;
-    if (!slopes && !corr && !inputs) continue;
-    const LaneHeldLayout o = HeldLayoutOf(g.dims);
-    double* const held = c.lane_held[k].data();
-    for (int l = 0; l < kLanes; ++l) {
-      const FollowerHeld& h = c.held[g.members[l]];
-      const auto put = [&](int at, const auto& values) {
-        for (Index j = 0; j < values.size(); ++j) held[kLanes * (at + j) + l] = values.data()[j];
-      };
-      if (slopes) {
-        put(o.S_b, h.S_b);
-        put(o.dS, h.dS);
-      }
-      if (corr) put(o.corr, h.corr);
-      if (inputs) {
-        put(o.u_held, h.u_held);
-        put(o.u_sent, h.u_sent);
-      }
-    }
-  }
-}
-
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
                 const RunOptions& options, SimulationResult& r) {
   const Index nv = s.nv;

@@ -1,6 +1,6 @@
 // Private to petune::core: the decisions of each trigger channel at one
 // sampling instant (the rows of petune/core/channels.hpp), called by the
-// integration loop of simulator.cpp in the table's order (docs/design.md §1):
+// integration loop of simulate.cpp in the table's order (docs/design.md §1):
 // PETM-A of all agents on the pre-event states, then, per follower on its
 // sensor grid, PETM-B, the observer correction and PETM-C.
 #pragma once
