@@ -15,7 +15,12 @@ add_library(petune_core
   # channel checks in one batch (of 8 files).
   src/simulator/simulate.cpp
   src/simulator/run_metrics.cpp
-  src/trigger/channel_checks.cpp
+  src/trigger/petm_a.cpp
+  src/trigger/petm_b.cpp
+  src/trigger/petm_c.cpp
+  src/trigger/sensor_instant.cpp
+  src/trigger/network_model.cpp
+  src/trigger/random_draws.cpp
   src/eigen_solvers_real.cpp
   src/eigen_solvers_complex.cpp
 )

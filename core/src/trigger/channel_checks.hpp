@@ -2,7 +2,10 @@
 // sampling instant (the rows of petune/core/channels.hpp), called by the
 // integration loop of simulate.cpp in the table's order (docs/design.md §1):
 // PETM-A of all agents on the pre-event states, then, per follower on its
-// sensor grid, PETM-B, the observer correction and PETM-C.
+// sensor grid, PETM-B, the observer correction and PETM-C. One file each:
+// petm_a.cpp, petm_b.cpp, petm_c.cpp, sensor_instant.cpp (the correction and
+// a lane group's instant); losses, delays and draws in network_model.hpp and
+// random_draws.hpp.
 #pragma once
 
 #include "simulator/simulator_impl.hpp"

@@ -1,0 +1,168 @@
+// PETM-A (eq:26, eq:9, eq:10-3): at t_k = kT every agent decides on the
+// pre-event states, the agents that fired broadcast Ŝ_i(t̄_i), v̂_i(t̄_i),
+// and the observers' slopes Ŝ_i' (eq:5-1-1) follow the broadcasts held;
+// with loss_a or delay_a each link's delivery on its own (network_model.hpp).
+#include <Eigen/Core>
+
+#include "trigger/channel_checks.hpp"
+#include "trigger/event_record.hpp"
+#include "trigger/network_model.hpp"
+
+namespace petune::internal {
+namespace {
+
+using Eigen::Map;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Follower i's PETM-A broadcast at t on each of its links: one loss draw per
+// delivery, then the message (Ŝ_i(t̄_i), v̂_i(t̄_i), the latter integrated
+// in flight as v̄_i) waits for its arrival.
+void SendOnLinks(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, double t,
+                 const RunOptions& options, SimulationResult& r) {
+  const FollowerData& f = s.followers[i];
+  const Index nv = s.nv;
+  for (int e : f.out_links) {
+    InFlight& q = c.flight_a[e];
+    if (Lost(s.problem.simulation, Channel::kA, e, q.loss_draws)) {
+      RecordLost(r, Channel::kA, i, t, options);
+      continue;
+    }
+    const int k = Push(q, t, Delay(s, Channel::kA, e, q));
+    q.value[k] = Map<const VectorXd>(c.held[i].S_b.data(), nv * nv);
+    c.y.segment(s.links[e].off_slots + k * nv, nv) =
+        States(c.y, f.layout.off_vh, nv, f.layout.stride);
+  }
+}
+
+// The PETM-A messages that have arrived by t replace their receivers'
+// copies; true when a copy changed.
+bool DeliverOnLinks(const Simulator::Impl& s, SimulationContext::Buffers& c, double t) {
+  const Index nv = s.nv;
+  bool changed = false;
+  for (size_t e = 0; e < s.links.size(); ++e) {
+    InFlight& q = c.flight_a[e];
+    const int k = Arrived(q, t, s.instant_tol);
+    if (k < 0) continue;
+    q.held = q.value[k];
+    c.y.segment(s.links[e].off_copy, nv) = c.y.segment(s.links[e].off_slots + k * nv, nv);
+    changed = true;
+  }
+  return changed;
+}
+
+// Ŝ_i' of follower i from the broadcasts held: Ŝ_i' = μ1 Σ_j a_ij
+// (Ŝ_j(t̄_j) − Ŝ_i(t̄_i)) with Ŝ_0 = S (eq:5-1-1).
+void UpdateObserverSlope(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
+  const FollowerData& f = s.followers[i];
+  FollowerHeld& h = c.held[i];
+  h.dS = (-f.degree) * h.S_b;
+  if (f.a_i0 != 0.0) h.dS += s.problem.system.leader.S;
+  if (s.links_a) {
+    // Each receiver's own copy of Ŝ_j(t̄_j) (loss_a, delay_a).
+    for (size_t k = 0; k < f.in_neighbors.size(); ++k)
+      h.dS += Map<const MatrixXd>(c.flight_a[f.first_in_link + k].held.data(), s.nv, s.nv);
+  } else {
+    for (int j : f.in_neighbors) h.dS += c.held[j].S_b;
+  }
+  h.dS *= s.problem.design.mu1;
+  if (f.group >= 0) c.lane_slopes_stale[f.group] = 1;
+}
+
+// Ŝ_i' of the followers that the broadcasts of the agents with c.fire_a set
+// change: the agents themselves and their receivers (without per-link
+// copies, whose deliveries come later, UpdateObserverSlopes). Each from
+// scratch, as UpdateObserverSlopes computes it.
+void UpdateObserverSlopesAfterBroadcasts(const Simulator::Impl& s, SimulationContext::Buffers& c) {
+  c.slope_followers.clear();
+  const auto mark = [&c](int i) {
+    if (c.slope_marked[i]) return;
+    c.slope_marked[i] = 1;
+    c.slope_followers.push_back(i);
+  };
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    if (!c.fire_a[i]) continue;
+    mark(static_cast<int>(i));
+    for (int j : s.followers[i].out_neighbors) mark(j);
+  }
+  for (int i : c.slope_followers) {
+    UpdateObserverSlope(s, c, i);
+    c.slope_marked[i] = 0;
+  }
+}
+
+}  // namespace
+
+void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c) {
+  for (size_t i = 0; i < s.followers.size(); ++i) UpdateObserverSlope(s, c, static_cast<int>(i));
+}
+
+void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
+                const RunOptions& options, SimulationResult& r) {
+  const Index nv = s.nv;
+  const double* y = c.y.data();
+  const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
+  const int N = static_cast<int>(s.followers.size());
+  // Every agent's distances first (four at a time in lane groups: their
+  // copies of Ŝ_i(t̄_i) are current, broadcasts come after).
+  for (size_t k = 0; k < s.groups.size(); ++k) {
+    double dS[kLanes], dv[kLanes];
+    s.groups[k].kernel->petm_a_distances(c.lane_args[k], y, dS, dv);
+    for (int l = 0; l < kLanes; ++l) {
+      c.distance_S[s.groups[k].members[l]] = dS[l];
+      c.distance_v[s.groups[k].members[l]] = dv[l];
+    }
+  }
+  for (int i : s.solo) {
+    s.followers[i].kernel->PetmADistances(y, c.held[i], c.distance_S[i], c.distance_v[i]);
+  }
+  bool any = false;
+  for (int i = 0; i < N; ++i) {
+    const TriggerParams& q = s.triggers[i];
+    const double thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), 0.0);
+    const double thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), 0.0);
+    const double dS = c.distance_S[i], dv = c.distance_v[i];
+    const bool fire_S = dS > thr_S;
+    const bool fire_v = dv > thr_v;
+    const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
+    c.fire_a[i] = fire;
+    if (!fire) continue;
+    any = true;
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c.held[i];
+    const internal::FollowerLayout& lay = f.layout;
+    const auto Sh = StateBlock(c.y, lay.off_Sh, nv, nv, lay.stride);
+    const auto vh = States(c.y, lay.off_vh, nv, lay.stride);
+    const auto vb = States(c.y, lay.off_vb, nv, lay.stride);
+    const double noise_S = kRoundOffUlps * kEps * (Sh.norm() + h.S_b.norm());
+    const double noise_v = kRoundOffUlps * kEps * (Norm(vh) + Norm(vb));
+    // The test that fired with a threshold under round-off.
+    if (fire_S && thr_S < noise_S) {
+      CheckRoundOff(r, Channel::kA, i, t, thr_S, noise_S, h);
+    } else if (fire_v && thr_v < noise_v) {
+      CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
+    }
+  }
+  if (!any && !s.links_a) return;
+  for (int i = 0; i < N; ++i) {
+    if (!c.fire_a[i]) continue;
+    const FollowerData& f = s.followers[i];
+    FollowerHeld& h = c.held[i];
+    const internal::FollowerLayout& lay = f.layout;
+    h.S_b = StateBlock(c.y, lay.off_Sh, nv, nv, lay.stride);
+    States(c.y, lay.off_vb, nv, lay.stride) = States(c.y, lay.off_vh, nv, lay.stride);
+    RecordEvent(r, Channel::kA, i, t, options, h);
+    r.messages += f.out_degree;  // lost or not (Table 1's count)
+    if (s.links_a) SendOnLinks(s, c, i, t, options, r);
+  }
+  // Then every message arrived by t takes effect (those just sent, too,
+  // when their delay is 0).
+  const bool delivered = s.links_a && DeliverOnLinks(s, c, t);
+  if (s.links_a) {
+    if (any || delivered) UpdateObserverSlopes(s, c);
+  } else if (any) {
+    UpdateObserverSlopesAfterBroadcasts(s, c);
+  }
+}
+
+}  // namespace petune::internal
