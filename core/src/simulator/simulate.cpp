@@ -157,8 +157,8 @@ void EventsAtZero(const Simulator::Impl& s, SimulationContext::Buffers& c) {
     FollowerHeld& h = c.held[i];
     const FollowerLayout& lay = f.layout;
     h.S_b = StateBlock(y, lay.off_Sh, nv, nv, lay.stride);
-    States(y, lay.off_vb, nv, lay.stride) =
-        States(y, lay.off_vh, nv, lay.stride);  // v̄_i(0) = v̂_i(0)
+    // v̄_i(0) = v̂_i(0)
+    States(y, lay.off_vb, nv, lay.stride) = States(y, lay.off_vh, nv, lay.stride);
   }
   // t = 0's broadcasts are delivered on every link; nothing is in flight.
   for (size_t e = 0; e < s.links.size(); ++e) {
@@ -287,9 +287,9 @@ bool IntegrateInterval(const Simulator::Impl& s, SimulationContext::Buffers& c, 
 }
 
 // The channels' decisions at instant t, in the order of the channel table
-// (channel_checks.hpp): PETM-A of all agents (eq:26), then per follower on
-// its sensor grid PETM-B (eq:26-1-1), the observer correction (eq:11) and
-// PETM-C (eq:26-1-1-1).
+// (trigger/channel_checks.hpp): PETM-A of all agents (eq:26), then per
+// follower on its sensor grid PETM-B (eq:26-1-1), the observer correction
+// (eq:11) and PETM-C (eq:26-1-1-1).
 void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
                        const SamplingGrid& grid, double t, const RunOptions& options,
                        SimulationResult& r) {

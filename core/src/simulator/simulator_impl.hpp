@@ -59,8 +59,8 @@ struct TriggerParams {
 };
 
 // Four followers of equal dimensions integrated by one lane kernel
-// (lane_kernel.hpp): their states interleaved from `block` on, follower
-// members[l] in lane l (its FollowerLayout has stride kLanes).
+// (kernels/lane_kernel.hpp): their states interleaved from `block` on,
+// follower members[l] in lane l (its FollowerLayout has stride kLanes).
 struct LaneGroup {
   int members[kLanes] = {};
   LaneDims dims;

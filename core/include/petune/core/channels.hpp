@@ -2,7 +2,8 @@
 // docs/extending.md "Adding a trigger mechanism"). Every per-channel array
 // (event counts, metric names, CSV files, figure rows, round-off hints) is
 // sized and named from this table; the simulator's per-channel decisions are
-// the functions of core/src/channel_checks.hpp, called in the table's order.
+// the functions of core/src/trigger/channel_checks.hpp, called in the table's
+// order.
 #pragma once
 
 #include <array>
