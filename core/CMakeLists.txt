@@ -12,14 +12,13 @@ add_library(petune_core
   src/kernels/follower_kernel.cpp
   src/simulator/simulator.cpp
   # In this order a unity build has the run's loop, its metrics and the
-  # channel checks in one batch (of 8 files).
+  # channel checks in one batch (up to 8 files a batch).
   src/simulator/simulate.cpp
   src/simulator/run_metrics.cpp
   src/trigger/petm_a.cpp
   src/trigger/petm_b.cpp
   src/trigger/petm_c.cpp
   src/trigger/sensor_instant.cpp
-  src/trigger/network_model.cpp
   src/trigger/random_draws.cpp
   src/eigen_solvers_real.cpp
   src/eigen_solvers_complex.cpp

@@ -8,20 +8,20 @@ RunMetrics::RunMetrics(const Simulator::Impl& s, const RunOptions& options, Simu
     : s_(s),
       options_(options),
       r_(r),
+      n_followers_(static_cast<int>(s.followers.size())),
+      nv_(s.nv),
+      petm_c_(s.problem.design.petm_c),
       tol_(s.problem.simulation.convergence_tol),
       final_from_(s.problem.simulation.horizon - s.problem.simulation.final_window - 1e-12) {}
 
 void RunMetrics::Sample(const SimulationContext::Buffers& c, double t) {
-  const Problem& p = s_.problem;
   const Eigen::VectorXd& y = c.y;
-  const Index nv = s_.nv;
-  const bool petm_c = p.design.petm_c;
+  const Index nv = nv_;
   Trajectories& tr = r_.trajectories;
-  const int N = static_cast<int>(s_.followers.size());
   double max_e = 0, sum_e = 0, sum_e2 = 0, sum_u2 = 0;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < n_followers_; ++i) {
     const FollowerHeld& h = c.held[i];
-    const Eigen::VectorXd& u = petm_c ? h.u_held : h.omega;
+    const Eigen::VectorXd& u = petm_c_ ? h.u_held : h.omega;
     const double en = h.e_norm;
     max_e = std::max(max_e, en);
     sum_e += en;
@@ -33,7 +33,8 @@ void RunMetrics::Sample(const SimulationContext::Buffers& c, double t) {
       tr.e[i].col(k) = h.e;
       tr.u[i].col(k) = u;
       tr.e_norm[i](k) = en;
-      tr.r[i].col(k).noalias() = p.system.followers[i].F.lazyProduct(y.head(nv));  // r_i = −F_i v
+      tr.r[i].col(k).noalias() =
+          s_.problem.system.followers[i].F.lazyProduct(y.head(nv));  // r_i = −F_i v
       tr.r[i].col(k) *= -1.0;
     }
   }

@@ -28,6 +28,9 @@ class RunMetrics {
   const Simulator::Impl& s_;
   const RunOptions& options_;
   SimulationResult& r_;
+  const int n_followers_;
+  const Index nv_;
+  const bool petm_c_;
   const double tol_, final_from_;
   double conv_candidate_ = kNaN;
   double prev_sum_e_ = 0, prev_sum_e2_ = 0, prev_sum_u2_ = 0;

@@ -244,10 +244,13 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
 // estimators), the held values constant on the interval; the metrics after
 // each step before t_next (the instant's own sample follows its checks).
 // False when the run ends on the way: diverged, cancelled, time limit, or
-// stopped out of scope.
-bool IntegrateInterval(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
-                       double t_next, const RunOptions& options, CancelWatch& watch,
-                       RunMetrics& metrics, SimulationResult& r) {
+// stopped out of scope. Inlined: the call would cost more than the paper
+// example's interval.
+[[gnu::always_inline]] inline bool IntegrateInterval(const Simulator::Impl& s,
+                                                     SimulationContext::Buffers& c, double t,
+                                                     double t_next, const RunOptions& options,
+                                                     CancelWatch& watch, RunMetrics& metrics,
+                                                     SimulationResult& r) {
   // The held values changed at the last instant's checks (or at t = 0).
   RefreshLaneHeld(s, c);
   const Index steps = StepsPerInterval(t_next - t, s.problem.simulation.max_step);
