@@ -1,6 +1,6 @@
 // The design-independent C99 text of petune_example.c (see
 // export_c_text.hpp): a C model of the plants, the leader and the network
-// that plays the simulator's role (core/src/simulator.cpp): the merged grid
+// that plays the simulator's role (core/src/simulator/simulate.cpp): the merged grid
 // of sampling instants, PETM-A decisions of all agents first, then sensor
 // sampling / PETM-B and PETM-C follower by follower, and RK4 of the plants
 // and the leader on the same sub-steps as the controllers.

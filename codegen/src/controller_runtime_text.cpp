@@ -1,6 +1,6 @@
 // The design-independent C99 text of the deployable controller (see
-// export_c_text.hpp). The arithmetic mirrors core/src/follower_kernel_impl.hpp
-// and core/src/simulator.cpp term by term (the same formulas in the same
+// controller_text.hpp). The arithmetic mirrors core/src/kernels/follower_kernel_impl.hpp
+// and core/src/simulator/simulate.cpp term by term (the same formulas in the same
 // order of additions) so that the generated code reproduces the simulator's
 // trigger instants; tests/tuning/test_export_c.cpp checks it.
 #include "controller_text.hpp"
