@@ -22,7 +22,9 @@ target_include_directories(petune_tuning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURREN
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(petune_tuning PROPERTIES EXPORT_NAME tuning)
 target_link_libraries(petune_tuning
-  PUBLIC petune::search petune::objectives petune::io petune::theory petune::core
+  # design and codegen for petune/petune.hpp, the umbrella header.
+  PUBLIC petune::search petune::design petune::codegen petune::objectives petune::io petune::theory
+         petune::core
          nlohmann_json::nlohmann_json
   PRIVATE NLopt::nlopt Threads::Threads $<BUILD_INTERFACE:petune_warnings>)
 target_compile_definitions(petune_tuning PRIVATE PETUNE_WITH_PAGMO=$<BOOL:${PETUNE_WITH_PAGMO}>)

@@ -18,9 +18,9 @@
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
-#include "petune/search/run_lock.hpp"
 
 namespace petune::cli {
 namespace {

@@ -17,7 +17,7 @@
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/search/run_lock.hpp"
+#include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::cli {

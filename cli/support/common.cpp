@@ -13,7 +13,7 @@
 #include <utility>
 
 #include "petune/core/errors.hpp"
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/units.hpp"
 

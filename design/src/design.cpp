@@ -18,6 +18,8 @@
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/graph_algebra.hpp"
+// Closed-loop eigenvalues: Eigen's decompositions compiled once, in petune::core.
+#include "petune/core/eigen_solvers.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 

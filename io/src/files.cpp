@@ -1,4 +1,4 @@
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

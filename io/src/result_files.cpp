@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "petune/core/errors.hpp"
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace petune::io {

@@ -6,7 +6,7 @@
 
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace petune::io {

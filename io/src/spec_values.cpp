@@ -1,4 +1,4 @@
-#include "petune/io/spec_values.hpp"
+#include "petune/io/internal/spec_values.hpp"
 
 #include <algorithm>
 #include <cmath>

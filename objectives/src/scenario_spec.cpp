@@ -4,7 +4,7 @@
 #include <utility>
 
 #include "petune/core/errors.hpp"
-#include "petune/io/spec_values.hpp"
+#include "petune/io/internal/spec_values.hpp"
 
 namespace petune::objectives {
 namespace {

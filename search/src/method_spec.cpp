@@ -6,18 +6,18 @@
 
 #include "methods/registry.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/internal/spec_values.hpp"
 #include "petune/io/parameters.hpp"
-#include "petune/io/spec_values.hpp"
 #include "petune/search/method_spec.hpp"
 
 namespace petune::tuning {
 namespace {
 
-using nlohmann::json;
 using io::spec_json::CheckKeys;
 using io::spec_json::Integer;
 using io::spec_json::Number;
 using io::spec_json::String;
+using nlohmann::json;
 
 const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
 

@@ -9,6 +9,7 @@
 
 #include "methods/registry.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/search/journal.hpp"
 
 namespace petune::tuning {
 

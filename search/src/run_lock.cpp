@@ -1,4 +1,4 @@
-#include "petune/search/run_lock.hpp"
+#include "petune/search/internal/run_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "petune/core/errors.hpp"
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 
 namespace petune::io {
 namespace {

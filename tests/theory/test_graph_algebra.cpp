@@ -15,7 +15,9 @@
 #include "petune/core/paper_example.hpp"
 #include "petune/generate/network.hpp"
 #include "petune/theory/graph_algebra.hpp"
-#include "petune/theory/lyapunov.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
+// Closed-loop eigenvalues: Eigen's decompositions compiled once, in petune::core.
+#include "petune/core/eigen_solvers.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 

@@ -18,8 +18,8 @@
 #include "petune/core/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
-#include "petune/theory/lambert_w.hpp"
-#include "petune/theory/lyapunov.hpp"
+#include "petune/theory/internal/lambert_w.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 

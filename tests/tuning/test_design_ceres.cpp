@@ -6,19 +6,19 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
-#include "petune/theory/lyapunov.hpp"
-#include "petune/theory/theory.hpp"
-#include "petune/objectives/decay_fit.hpp"
 #include "petune/design/design.hpp"
+#include "petune/objectives/decay_fit.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
+#include "petune/theory/theory.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::tuning {
 namespace {
 
 using namespace petune::design;
+using objectives::DecayFitOptions;
 using objectives::DecayFitSummary;
 using objectives::FitDecay;
-using objectives::DecayFitOptions;
 
 using nlohmann::json;
 

@@ -11,8 +11,8 @@
 #include "petune/core/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/theory/graph_algebra.hpp"
-#include "petune/theory/lambert_w.hpp"
-#include "petune/theory/lyapunov.hpp"
+#include "petune/theory/internal/lambert_w.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::theory {

@@ -15,7 +15,7 @@
 #include "internal.hpp"
 #include "petune/core/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
-#include "petune/theory/lyapunov.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
 #include "slicot.hpp"
 
 namespace petune::theory {

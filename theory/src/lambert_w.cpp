@@ -1,4 +1,4 @@
-#include "petune/theory/lambert_w.hpp"
+#include "petune/theory/internal/lambert_w.hpp"
 
 #include <algorithm>
 #include <cmath>

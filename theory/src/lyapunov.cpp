@@ -1,4 +1,4 @@
-#include "petune/theory/lyapunov.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>

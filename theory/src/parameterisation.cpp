@@ -13,7 +13,7 @@
 #include "petune/core/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/theory/graph_algebra.hpp"
-#include "petune/theory/lyapunov.hpp"
+#include "petune/theory/internal/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
 #include "slicot.hpp"
 

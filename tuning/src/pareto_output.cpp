@@ -8,7 +8,7 @@
 
 #include "format.hpp"
 #include "petune/core/errors.hpp"
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/space.hpp"

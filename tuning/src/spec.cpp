@@ -9,7 +9,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
 #include "petune/io/parameters.hpp"
-#include "petune/io/spec_values.hpp"
+#include "petune/io/internal/spec_values.hpp"
 #include "petune/objectives/scenario_spec.hpp"
 #include "petune/tuning/pareto.hpp"
 

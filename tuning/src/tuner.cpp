@@ -10,7 +10,7 @@
 #include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
-#include "petune/io/files.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/search/journal.hpp"

@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // The one answer of an optional backend that was not built (Ceres, pagmo2,
 // Ipopt, the tuning wing): an InputError naming what was asked for, the
 // backend it needs and the CMake option that builds it, so that a build

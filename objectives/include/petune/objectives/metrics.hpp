@@ -62,6 +62,22 @@ struct Evaluation {
   EvaluationStatus status = EvaluationStatus::kInvalid;
   std::string reason;  // why it is not "ok" ("" when ok)
   MetricValues metrics;
+
+  // Typed reads of the network-level metrics, so that code does not spell
+  // their names: NaN when undefined or not computed.
+  double messages() const { return Value("messages"); }
+  double convergence_time() const { return Value("convergence_time"); }
+  double iae() const { return Value("iae"); }
+  double ise() const { return Value("ise"); }
+  double final_error() const { return Value("final_error"); }
+  double max_error() const { return Value("max_error"); }
+  double control_effort() const { return Value("control_effort"); }
+  bool certified() const { return Value("certified") == 1.0; }
+  // Any metric by its table name (NaN when absent).
+  double Value(const std::string& name) const {
+    const auto it = metrics.find(name);
+    return it == metrics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+  }
 };
 // A cancelled run (SimulationStatus::kCancelled) throws petune::Cancelled:
 // its partial metrics are no evaluation.

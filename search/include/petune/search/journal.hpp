@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // The run journal: one SQLite file per run holding the spec, the problem and
 // every evaluation as it completes (decision vector, decoded design,
 // metrics, fitness, seed, status, wall time). Each evaluation is its own
@@ -16,14 +17,6 @@
 struct sqlite3;
 
 namespace petune::tuning {
-
-struct EvaluationRecord {
-  std::int64_t index = 0;  // 0-based, in the order the method asked
-  Vector x;                // internal coordinates
-  EvaluationDetail detail;
-  std::uint64_t seed = 0;  // the run's seed (scenarios and stochastic methods)
-  double wall_time = 0.0;  // s spent in this evaluation
-};
 
 class Journal {
  public:

@@ -15,11 +15,13 @@
 #include <vector>
 
 #include "petune/search/evaluator.hpp"
-#include "petune/search/journal.hpp"
 #include "petune/search/method_spec.hpp"
 #include "petune/search/problem.hpp"
 
 namespace petune::tuning {
+
+// petune/search/journal.hpp is internal: runs name their journal by path.
+class Journal;
 
 struct Progress {
   std::int64_t done = 0;  // evaluations (replayed ones included)

@@ -29,6 +29,16 @@ struct EvaluationDetail {
   double wall_time = 0.0;             // s (filled by BatchEvaluator)
 };
 
+// One evaluation of a run, as the optimisers return it and the journal
+// stores it (search/journal.hpp, not installed).
+struct EvaluationRecord {
+  std::int64_t index = 0;  // 0-based, in the order the method asked
+  Vector x;                // internal coordinates
+  EvaluationDetail detail;
+  std::uint64_t seed = 0;  // the run's seed (scenarios and stochastic methods)
+  double wall_time = 0.0;  // s spent in this evaluation
+};
+
 class TuningProblem {
  public:
   virtual ~TuningProblem() = default;

@@ -12,9 +12,6 @@
 #include <complex>
 #include <vector>
 
-// The users of the parameterisation check closed-loop eigenvalues: Eigen's
-// decompositions compiled once, in petune::core (build time only).
-#include "petune/core/eigen_solvers.hpp"
 #include "petune/core/model.hpp"
 
 namespace petune::theory {

@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // The principal branch W0 of the Lambert W function (w e^w = x), used for the
 // closed-form largest sampling period of eq:16-1 and eq:16-1-2-1.
 #pragma once

@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // One writer per run directory: an advisory lock (flock) on DIR/.petune-lock,
 // held for the whole run, outputs included. A second tune or pareto run (or
 // a second --resume) into the same directory is refused at once instead of

@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // Writing output files so that a reader never sees half of one: the text goes
 // to a temporary file beside the target (same directory, so the same file
 // system), is flushed to disk and renamed over the target. A run killed at

@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // The value readers of petune's spec files (tuning specs, pareto and
 // scenarios sections): each throws an InputError naming the field.
 #pragma once

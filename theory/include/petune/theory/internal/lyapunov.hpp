@@ -1,3 +1,4 @@
+// Internal to petune's own targets, not installed (docs/library.md).
 // Linear-algebra building blocks of the theory: spectral norm and abscissa,
 // Lyapunov equations through SLICOT SB03MD, each solution checked by its
 // residual.
