@@ -1,15 +1,19 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
+#include "petune/design/design.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/design/design.hpp"
+#include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 #include "petune/tuning/space.hpp"
 #include "petune/tuning/spec.hpp"
+#include "petune/tuning/tuner.hpp"
 
 namespace petune::tuning {
 namespace {
@@ -286,6 +290,142 @@ TEST(Spec, EveryPerturbedPlantMustBeCertified) {
       SimulationProblem(p, wild, EvaluateBaseline(p, calm).metrics).EvaluateProblem(p);
   EXPECT_EQ(bad.status, objectives::EvaluationStatus::kUncertified) << bad.reason;
   EXPECT_NE(bad.reason.find("(perturbed plant)"), std::string::npos) << bad.reason;
+}
+
+// TuningSpec::IsValid: every spec ParseTuningSpec returns passes it (so a
+// run from a file is never refused by it), and a hand-built spec that
+// breaks an invariant the parser enforces is refused, by Tune and
+// RunPareto too, before anything is simulated.
+std::string InvalidReason(const TuningSpec& spec) {
+  std::string error;
+  return spec.IsValid(&error) ? "valid" : error;
+}
+
+TEST(SpecIsValid, EveryParsedSpecIsValid) {
+  const Problem paper = PaperExampleProblem();
+  EXPECT_EQ(InvalidReason(ParseTuningSpec(Minimal(), paper)), "valid");
+  for (const char* name : {"tune", "robust", "pareto", "pareto3"}) {
+    const std::string file = std::string(PETUNE_SOURCE_DIR "/examples/paper/") + name + ".json";
+    EXPECT_EQ(InvalidReason(ParseTuningSpec(io::ReadJsonFile(file), paper)), "valid") << file;
+  }
+  const Problem heterogeneous =
+      io::LoadProblemFile(PETUNE_SOURCE_DIR "/examples/heterogeneous/problem.json");
+  EXPECT_EQ(InvalidReason(ParseTuningSpec(
+                io::ReadJsonFile(PETUNE_SOURCE_DIR "/examples/heterogeneous/pareto.json"),
+                heterogeneous)),
+            "valid");
+}
+
+TEST(SpecIsValid, HandBuiltSpecsBreakingAnInvariant) {
+  const TuningSpec good = ParseTuningSpec(Minimal(), PaperExampleProblem());
+  const auto reason = [&](const std::function<void(TuningSpec&)>& change) {
+    TuningSpec s = good;
+    change(s);
+    return InvalidReason(s);
+  };
+  const auto starts = [](const std::string& text, const std::string& prefix) {
+    return text.rfind(prefix, 0) == 0;
+  };
+  const auto param = [](const char* name, ParameterRole role, double lower, double upper) {
+    FreeParameter p;
+    p.name = name, p.role = role, p.lower = lower, p.upper = upper;
+    return p;
+  };
+  std::string r = reason([](TuningSpec& s) { s.parameters.clear(); });
+  EXPECT_TRUE(starts(r, "parameters:")) << r;
+  r = reason([](TuningSpec& s) { s.parameters[0].upper = 0.01; });
+  EXPECT_TRUE(starts(r, "parameters[0].upper: must be greater than lower")) << r;
+  r = reason([](TuningSpec& s) { s.parameters[0].upper = std::nan(""); });
+  EXPECT_TRUE(starts(r, "parameters[0]: bounds must be finite")) << r;
+  // A period fraction of 1.5 would tune T past T_max: uncertified designs.
+  r = reason([&](TuningSpec& s) {
+    s.parameters.push_back(param("T_fraction", ParameterRole::kTFraction, 0.1, 1.5));
+  });
+  EXPECT_TRUE(starts(r, "parameters[1].lower: a period fraction")) << r;
+  r = reason([&](TuningSpec& s) {
+    s.parameters.push_back(param("K_poles", ParameterRole::kKPoles, -5, 1));
+  });
+  EXPECT_TRUE(starts(r, "parameters[1].upper: closed-loop poles")) << r;
+  r = reason(
+      [&](TuningSpec& s) { s.parameters.push_back(param("K_lqr", ParameterRole::kKLqr, 0, 10)); });
+  EXPECT_TRUE(starts(r, "parameters[1].lower: LQR")) << r;
+  r = reason([](TuningSpec& s) { s.parameters[0].lower = -1; });  // log scale
+  EXPECT_TRUE(starts(r, "parameters[0].lower: log scale")) << r;
+  // The role decides what a parameter sets; its name must agree.
+  r = reason([&](TuningSpec& s) {
+    s.parameters.push_back(param("K_poles", ParameterRole::kNumber, -5, -1));
+  });
+  EXPECT_TRUE(starts(r, "parameters[1].name:")) << r;
+  r = reason([&](TuningSpec& s) {
+    s.parameters.push_back(param("Ts_fraction", ParameterRole::kTFraction, 0.1, 0.9));
+  });
+  EXPECT_TRUE(starts(r, "parameters[1].name:")) << r;
+  r = reason([&](TuningSpec& s) {
+    s.parameters.push_back(param("iota_psi", ParameterRole::kNumber, 1, 2));
+  });
+  EXPECT_TRUE(starts(r, "parameters[1].name: 'iota_psi' is already set by parameters[0]")) << r;
+  r = reason([](TuningSpec& s) { s.parameters[0].followers = {2, 1}; });
+  EXPECT_TRUE(starts(r, "parameters[0].followers:")) << r;
+  r = reason([](TuningSpec& s) { s.parameters[0].followers = {0}; });
+  EXPECT_TRUE(starts(r, "parameters[0].followers:")) << r;
+  r = reason([&](TuningSpec& s) {
+    FreeParameter p = param("mu1", ParameterRole::kNumber, 1, 5);
+    p.followers = {1};
+    s.parameters.push_back(p);
+  });
+  EXPECT_TRUE(starts(r, "parameters[1].followers: 'mu1' is one value")) << r;
+  r = reason([](TuningSpec& s) { s.parameters[0].initial = {20}; });
+  EXPECT_TRUE(starts(r, "parameters[0].initial:")) << r;
+  // Nothing to minimise would make every design equally good.
+  r = reason([](TuningSpec& s) { s.objective.weights.clear(); });
+  EXPECT_TRUE(starts(r, "objective.minimize:")) << r;
+  r = reason([](TuningSpec& s) { s.objective.weights = {{"mesages", 1.0}}; });
+  EXPECT_TRUE(starts(r, "objective.minimize.mesages: unknown metric")) << r;
+  r = reason([](TuningSpec& s) {
+    s.objective.weights.clear();
+    s.objective.objectives = {"messages", "messages"};
+  });
+  EXPECT_TRUE(starts(r, "objective.minimize[1]: duplicate objective")) << r;
+  r = reason([](TuningSpec& s) { s.objective.constraints[0].metric = "convergence_tim"; });
+  EXPECT_TRUE(starts(r, "objective.constraints[0]: unknown metric")) << r;
+  r = reason([](TuningSpec& s) { s.method.name = "ceres"; });
+  EXPECT_TRUE(starts(r, "objective.constraints: the ceres method")) << r;
+  r = reason([](TuningSpec& s) { s.budget = 0; });
+  EXPECT_TRUE(starts(r, "budget:")) << r;
+  r = reason([](TuningSpec& s) { s.evaluation_time_limit = -1; });
+  EXPECT_TRUE(starts(r, "evaluation_time_limit:")) << r;
+  r = reason([](TuningSpec& s) { s.scenarios.count = -1; });
+  EXPECT_TRUE(starts(r, "scenarios:")) << r;
+  r = reason([](TuningSpec& s) { s.metrics.failure_value = 0; });
+  EXPECT_TRUE(starts(r, "metrics:")) << r;
+}
+
+TEST(SpecIsValid, TuneAndParetoRefuseAnInvalidSpec) {
+  const Problem paper = PaperExampleProblem();
+  TuningSpec spec = ParseTuningSpec(Minimal(), paper);
+  spec.parameters[0].upper = 0.01;
+  TuneOptions tune;
+  tune.threads = 1;
+  try {
+    Tune(paper, spec, tune);
+    ADD_FAILURE() << "Tune ran an invalid spec";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "spec");
+    EXPECT_NE(std::string(e.what()).find("parameters[0].upper"), std::string::npos) << e.what();
+  }
+  json j = Minimal();
+  j["objective"] = {{"minimize", {"messages", "convergence_time"}}};
+  TuningSpec multi = ParseTuningSpec(j, paper);
+  multi.budget = -3;
+  ParetoOptions pareto;
+  pareto.threads = 1;
+  try {
+    RunPareto(paper, multi, pareto);
+    ADD_FAILURE() << "RunPareto ran an invalid spec";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "spec");
+    EXPECT_NE(std::string(e.what()).find("budget"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -79,8 +79,9 @@ struct RunResources {
   OptimizeOptions options;
 };
 
-// The starting design's evaluation, the first step of every search run,
-// with the two checks that need it:
+// The starting design's evaluation, the first step of every search run:
+// the spec's own invariants first (a hand-built spec has not been through
+// ParseTuningSpec), then the two checks that need the start:
 // - an evaluation simulates every scenario (scenarios.count, plus the
 //   nominal one), so its work, the start's RK4 steps times the simulations,
 //   must stay within simulation.step_limit like one simulation's: a spec
@@ -91,6 +92,8 @@ struct RunResources {
 //   would make the limit vacuous and every design "feasible" (InputError
 //   naming the constraint and why the start failed).
 inline objectives::Evaluation EvaluateStart(const Problem& problem, const TuningSpec& spec) {
+  std::string error;
+  if (!spec.IsValid(&error)) throw InputError("spec", error);
   const double simulations = std::max(1.0, static_cast<double>(spec.scenarios.count) +
                                                (spec.scenarios.include_nominal ? 1.0 : 0.0));
   const double per_simulation = EstimateWork(problem).rk4_steps;

@@ -8,8 +8,8 @@
 #include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
-#include "petune/io/parameters.hpp"
 #include "petune/io/internal/spec_values.hpp"
+#include "petune/io/parameters.hpp"
 #include "petune/objectives/scenario_spec.hpp"
 #include "petune/tuning/pareto.hpp"
 
@@ -291,6 +291,132 @@ bool TuningSpec::NeedsTrajectories() const {
     if (d != nullptr && d->source == MetricSource::kFit) return true;
   }
   return false;
+}
+
+namespace {
+
+// The spec name of a parameterisation role; nullptr for kNumber (a §5 name).
+const char* RoleName(ParameterRole role) {
+  switch (role) {
+    case ParameterRole::kNumber:
+      return nullptr;
+    case ParameterRole::kTFraction:
+      return "T_fraction";
+    case ParameterRole::kTsFraction:
+      return "Ts_fraction";
+    case ParameterRole::kTsCommonFraction:
+      return "Ts_common_fraction";
+    case ParameterRole::kKPoles:
+      return "K_poles";
+    case ParameterRole::kLPoles:
+      return "L_poles";
+    case ParameterRole::kKLqr:
+      return "K_lqr";
+    case ParameterRole::kLKalman:
+      return "L_kalman";
+    case ParameterRole::kKEntries:
+      return "K";
+    case ParameterRole::kLEntries:
+      return "L";
+  }
+  return nullptr;
+}
+
+// A hand-built parameter's invariants; the first failure as "field: why".
+std::string ParameterError(const FreeParameter& p, const std::string& path) {
+  bool shared_only =
+      p.role == ParameterRole::kTFraction || p.role == ParameterRole::kTsCommonFraction;
+  if (const char* name = RoleName(p.role)) {
+    if (p.name != name)
+      return path + ".name: '" + p.name + "' does not name its role, '" + name + "'";
+  } else {
+    const io::Parameter* param = io::FindParameter(p.name);
+    if (param == nullptr || param->kind != io::ParameterKind::kNumber ||
+        (param->scope != io::ParameterScope::kDesignShared &&
+         param->scope != io::ParameterScope::kPerFollower))
+      return path + ".name: '" + p.name + "' is not a tunable number";
+    shared_only = param->scope == io::ParameterScope::kDesignShared;
+  }
+  if (!std::isfinite(p.lower) || !std::isfinite(p.upper)) return path + ": bounds must be finite";
+  if (!(p.upper > p.lower))
+    return path + ".upper: must be greater than lower (" + Fmt(p.lower) + ")";
+  const bool poles = p.role == ParameterRole::kKPoles || p.role == ParameterRole::kLPoles;
+  const bool fraction = p.role == ParameterRole::kTFraction ||
+                        p.role == ParameterRole::kTsFraction ||
+                        p.role == ParameterRole::kTsCommonFraction;
+  if (fraction && !(p.lower > 0.0 && p.upper < 1.0))
+    return path + ".lower: a period fraction's bounds must lie in (0, 1)";
+  if (poles && !(p.upper < 0.0))
+    return path + ".upper: closed-loop poles must be negative (stable)";
+  if ((p.role == ParameterRole::kKLqr || p.role == ParameterRole::kLKalman) && !(p.lower > 0.0))
+    return path + ".lower: LQR / Kalman weights must be positive";
+  if (p.scale == Scale::kLog && !poles && !(p.lower > 0.0))
+    return path + ".lower: log scale needs positive bounds";
+  if (p.scale == Scale::kLog &&
+      (p.role == ParameterRole::kKEntries || p.role == ParameterRole::kLEntries))
+    return path + ".scale: gain entries take a linear scale";
+  if (shared_only && !p.followers.empty())
+    return path + ".followers: '" + p.name + "' is one value for all followers";
+  for (std::size_t k = 0; k < p.followers.size(); ++k)
+    if (p.followers[k] < 1 || (k > 0 && p.followers[k] <= p.followers[k - 1]))
+      return path + ".followers: expected increasing follower numbers from 1";
+  for (double x : p.initial)
+    if (!(x >= p.lower && x <= p.upper)) return path + ".initial: outside [lower, upper]";
+  return "";
+}
+
+std::string MetricError(const std::string& name, const std::string& path) {
+  return objectives::IsMetricName(name, -1) ? "" : path + ": unknown metric '" + name + "'";
+}
+
+}  // namespace
+
+bool TuningSpec::IsValid(std::string* error) const {
+  const auto fail = [&](std::string message) {
+    if (error != nullptr) *error = std::move(message);
+    return false;
+  };
+  if (parameters.empty()) return fail("parameters: expected at least one free parameter");
+  std::map<std::string, std::string> owners;
+  for (std::size_t k = 0; k < parameters.size(); ++k) {
+    const std::string path = "parameters[" + std::to_string(k) + "]";
+    if (std::string e = ParameterError(parameters[k], path); !e.empty()) return fail(e);
+    const auto [owner, inserted] = owners.emplace(DesignQuantity(parameters[k]), path);
+    if (!inserted)
+      return fail(path + ".name: '" + owner->first + "' is already set by " + owner->second);
+  }
+  const ObjectiveSpec& o = objective;
+  if (o.weights.empty() == o.objectives.empty())
+    return fail("objective.minimize: expected a weighted sum or a list of objectives");
+  for (const auto& [name, weight] : o.weights) {
+    if (std::string e = MetricError(name, "objective.minimize." + name); !e.empty()) return fail(e);
+    if (!std::isfinite(weight)) return fail("objective.minimize." + name + ": must be finite");
+  }
+  if (!o.objectives.empty() && (o.objectives.size() < 2 || o.objectives.size() > 3))
+    return fail("objective.minimize: a list of objectives holds 2 or 3 metric names");
+  for (std::size_t k = 0; k < o.objectives.size(); ++k) {
+    const std::string path = "objective.minimize[" + std::to_string(k) + "]";
+    if (std::string e = MetricError(o.objectives[k], path); !e.empty()) return fail(e);
+    if (std::find(o.objectives.begin(), o.objectives.begin() + k, o.objectives[k]) !=
+        o.objectives.begin() + k)
+      return fail(path + ": duplicate objective '" + o.objectives[k] + "'");
+  }
+  for (std::size_t k = 0; k < o.constraints.size(); ++k) {
+    const std::string path = "objective.constraints[" + std::to_string(k) + "]";
+    if (std::string e = MetricError(o.constraints[k].metric, path); !e.empty()) return fail(e);
+    if (!o.constraints[k].baseline && !std::isfinite(o.constraints[k].limit))
+      return fail(path + ": the limit must be finite");
+  }
+  if (method.name.empty()) return fail("method.name: missing");
+  if (method.name == "ceres" && !o.constraints.empty())
+    return fail("objective.constraints: the ceres method takes no constraints");
+  if (budget < 1) return fail("budget: must be > 0");
+  if (!(evaluation_time_limit >= 0) || !std::isfinite(evaluation_time_limit))
+    return fail("evaluation_time_limit: must be a number of seconds >= 0 (0: none)");
+  std::string e;
+  if (!scenarios.IsValid(&e)) return fail("scenarios: " + e);
+  if (!metrics.IsValid(&e)) return fail("metrics: " + e);
+  return true;
 }
 
 TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {

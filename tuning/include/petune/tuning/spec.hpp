@@ -93,6 +93,17 @@ struct TuningSpec {
 
   // Metrics that need trajectories (decay_rate, ultimate_bound, ceres residuals).
   bool NeedsTrajectories() const;
+
+  // The invariants of a spec that do not depend on the problem, as
+  // ParseTuningSpec checks them in a file: parameters present, each with a
+  // name matching its role, finite ordered bounds within its role's domain
+  // (period fractions in (0, 1), poles < 0, weights > 0, log scales > 0),
+  // sorted followers, initial values within the bounds and one parameter per
+  // design quantity; one objective form with known metrics; budget > 0.
+  // On failure *error names the field, e.g. "parameters[1].upper: must be
+  // greater than lower (0.5)". Tune and RunPareto reject an invalid spec
+  // with InputError("spec", *error).
+  bool IsValid(std::string* error) const;
 };
 
 // Parses and validates a spec for `problem`. Throws InputError naming the field.
