@@ -1,11 +1,13 @@
 # petune::objectives — what a simulation is worth: named metrics and
 # objective/constraint definitions on results, scenario sets (and their
-# spec section), units, the decay fit (Ceres) and the robustness study.
+# spec section), units, the decay fit (Ceres), the robustness study and the
+# certificate's JSON.
 add_library(petune_objectives
   src/metrics.cpp
   src/units.cpp
   src/scenario_spec.cpp
   src/robustness.cpp
+  src/certificate.cpp
 )
 if(PETUNE_WITH_CERES)
   target_sources(petune_objectives PRIVATE src/decay_fit.cpp)

@@ -14,21 +14,17 @@
 #include <vector>
 
 #include "common.hpp"
+#include "petune/objectives/certificate.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::cli {
 namespace {
-
-using nlohmann::json;
 
 struct CheckArgs {
   ProblemArgs problem;
   bool json = false;
   std::string reading = "paper";
 };
-
-// JSON has no inf / NaN: non-finite numbers become null.
-json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 std::string Fmt(double x) {
   if (std::isnan(x)) return "-";
@@ -43,90 +39,6 @@ std::string Percent(double fraction) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.1f %%", 100.0 * fraction);
   return buffer;
-}
-
-theory::PhiReading ParseReading(const std::string& name) {
-  if (name == "printed") return theory::PhiReading::kPrinted;
-  if (name == "derived") return theory::PhiReading::kDerived;
-  return theory::PhiReading::kPaper;
-}
-
-json CheckToJson(const theory::Check& c, bool bound) {
-  json j = {{"name", c.name},         {"follower", c.follower},   {"passed", c.passed},
-            {"required", c.required}, {"value", Number(c.value)}, {"limit", Number(c.limit)},
-            {"label", c.label},       {"message", c.message}};
-  if (bound) j["margin_percent"] = Number(100.0 * c.margin);
-  return j;
-}
-
-json UltimateBoundToJson(const theory::UltimateBound& u) {
-  return {{"meaningful", u.meaningful},
-          {"message", u.message},
-          {"delta_3", Number(u.delta_3)},
-          {"delta_4", Number(u.delta_4)},
-          {"delta_x_tilde", Number(u.delta_x_tilde)},
-          {"delta_x_bar", Number(u.delta_x_bar)},
-          {"denominator_tilde", Number(u.denominator_tilde)},
-          {"denominator_bar", Number(u.denominator_bar)},
-          {"phi_1", Number(u.phi_1)},
-          {"phi_2", Number(u.phi_2)},
-          {"phi_3", Number(u.phi_3)},
-          {"phi_4", Number(u.phi_4)},
-          {"phi_5", Number(u.phi_5)},
-          {"phi_6", Number(u.phi_6)},
-          {"phi_7", Number(u.phi_7)},
-          {"phi_8", Number(u.phi_8)}};
-}
-
-json ReportToJson(const std::string& file, const Problem& problem,
-                  const theory::CertificationReport& r) {
-  const theory::BoundsReport& b = r.bounds;
-  json Ts = json::array(), Ts_max = json::array(), Ts_max_actuator = json::array();
-  json Ts_max_petm_c = json::array(), binding = json::array();
-  json phi8 = json::array(), ultimate = json::array();
-  for (const theory::FollowerBounds& f : b.followers) {
-    Ts.push_back(Number(f.Ts));
-    Ts_max.push_back(Number(f.Ts_max));
-    Ts_max_actuator.push_back(Number(f.Ts_max_actuator));
-    Ts_max_petm_c.push_back(Number(f.Ts_max_petm_c));
-    binding.push_back(f.petm_c_binding.empty() ? json(nullptr) : json(f.petm_c_binding));
-    phi8.push_back(f.phi.meaningful ? Number(f.phi.phi_8) : json(nullptr));
-    ultimate.push_back(UltimateBoundToJson(f.phi));
-  }
-  json assumptions = json::array(), bounds = json::array(), failures = json::array();
-  for (const theory::Check& c : r.assumptions.checks) assumptions.push_back(CheckToJson(c, false));
-  for (const theory::Check& c : b.checks) bounds.push_back(CheckToJson(c, true));
-  for (const theory::Check& c : r.Failures()) failures.push_back(c.message);
-
-  json out = {{"problem", file},
-              {"certified", r.certified},
-              {"verdict", r.BriefReport()},
-              {"petm_c", b.petm_c},
-              {"mu_max", Number(b.mu_max)},
-              {"T", Number(b.T)},
-              {"T_max", Number(b.T_max)},
-              {"T_margin_percent", Number(100.0 * (1.0 - b.T / b.T_max))},
-              {"Ts", Ts},
-              {"Ts_max", Ts_max},
-              {"Ts_max_actuator", Ts_max_actuator},
-              {"Ts_max_petm_c", Ts_max_petm_c},
-              {"Ts_max_petm_c_binding", binding},
-              {"theory",
-               {{"epsilon", problem.theory.epsilon},
-                {"zeta1", problem.theory.zeta1},
-                {"zeta2", Number(b.zeta2)},
-                {"zeta2_derived", problem.theory.derive_zeta2},
-                {"zeta3", problem.theory.zeta3},
-                {"phi_reading", theory::ToString(b.reading)}}},
-              {"assumptions", assumptions},
-              {"bounds", bounds},
-              {"failures", failures}};
-  if (b.petm_c) {
-    out["phi8"] = phi8;
-    out["phi8_max"] = Number(b.phi8_max);
-    out["ultimate_bound"] = ultimate;
-  }
-  return out;
 }
 
 void PrintRows(std::ostream& os, const std::vector<theory::Check>& checks, bool bound) {
@@ -204,9 +116,10 @@ void RegisterCheckCommand(CLI::App& app, int* exit_code) {
     *exit_code = RunGuarded([&args] {
       const Problem problem = LoadProblem(args->problem);
       const theory::CertificationReport report =
-          theory::Certify(problem, ParseReading(args->reading));
+          theory::Certify(problem, objectives::ParsePhiReading(args->reading, "--phi-reading"));
       if (args->json) {
-        std::cout << ReportToJson(args->problem.file, problem, report).dump(2) << "\n";
+        std::cout << objectives::CertificateToJson(problem, report, args->problem.file).dump(2)
+                  << "\n";
       } else {
         PrintReport(std::cout, args->problem.file, problem, report);
       }

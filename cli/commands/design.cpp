@@ -38,12 +38,7 @@ int RunDesign(const DesignArgs& args) {
     WriteTextFile(args.out, designed.dump(2) + "\n");
   }
   if (args.json) {
-    nlohmann::json j = {
-        {"status", s.status},           {"success", s.success}, {"reason", s.reason},
-        {"iterations", s.iterations},   {"mu", s.mu},           {"T_max", s.T_max},
-        {"T_max_start", s.T_max_start}, {"Ts_max", s.Ts_max},   {"Ts_max_start", s.Ts_max_start},
-        {"T", s.problem.design.T},      {"problem", designed}};
-    std::cout << j.dump(2) << "\n";
+    std::cout << design::DesignToJson(s).dump(2) << "\n";
   } else if (s.success) {
     std::cout << s.BriefReport() << "\n";
     std::printf("decay rate >= %g 1/s, periods at %g of their bounds: T = %.5g s\n",

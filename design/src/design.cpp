@@ -479,4 +479,18 @@ DesignSummary DesignFromTheory(const Problem& problem_in, const DesignOptions& o
 #endif
 }
 
+nlohmann::json DesignToJson(const DesignSummary& s) {
+  return {{"status", s.status},
+          {"success", s.success},
+          {"reason", s.reason},
+          {"iterations", s.iterations},
+          {"mu", s.mu},
+          {"T_max", s.T_max},
+          {"T_max_start", s.T_max_start},
+          {"Ts_max", s.Ts_max},
+          {"Ts_max_start", s.Ts_max_start},
+          {"T", s.problem.design.T},
+          {"problem", io::ProblemToJson(s.problem)}};
+}
+
 }  // namespace petune::design

@@ -17,7 +17,7 @@ from . import _petune
 __all__ = [
     "Error", "InputError", "NumericalError", "Problem", "SimulationResult", "TuneResult",
     "ParetoResult", "CHANNELS", "unit", "examples", "problem", "load", "from_state_space",
-    "check", "simulate", "tune", "pareto", "export",
+    "check", "simulate", "tune", "pareto", "export", "robustness", "design",
 ]
 
 CHANNELS = ("PETM-A", "PETM-B", "PETM-C")
@@ -141,10 +141,14 @@ class _Examples:
 examples = _Examples()
 
 
-def check(p):
-    """The paper's assumptions and bounds: {"certified", "brief", "T",
-    "T_max", "phi8_max", "followers": [...], "checks": [...]}."""
-    return _petune.certify(problem(p))
+def check(p, *, phi_reading="paper"):
+    """The paper's assumptions and bounds, the object ``petune check --json``
+    prints: "certified", "verdict", "T", "T_max", "mu_max", per follower
+    "Ts" and "Ts_max", the "assumptions" and "bounds" checks, "failures"
+    and, with PETM-C, "phi8_max" ("problem": the file when ``p`` is a
+    path). ``phi_reading``: "paper", "printed" or "derived" (``--phi-reading``)."""
+    file = _os.fspath(p) if isinstance(p, (str, _os.PathLike)) else ""
+    return _petune.certify(problem(p), str(phi_reading), file)
 
 
 class SimulationResult:
@@ -278,3 +282,58 @@ def export(source, *, pick=None, format="json"):
         return _petune.export_text(source.to_json(), _dumps(provenance), format)
     text, prov, _ = _petune.load_export_source(_os.fspath(source), pick)
     return _petune.export_text(text, prov, format)
+
+
+def _export_source(source, pick):
+    """(problem file text, what it is, source path or None), as ``petune
+    export`` and ``petune robustness`` read a design."""
+    if isinstance(source, ParetoResult):
+        text, provenance = _petune.pick_front_point(source._front_json, pick or "knee")
+        return text, f"point #{_json.loads(provenance)['point_id']}", None
+    if isinstance(source, TuneResult):
+        return source.best.to_json(), "the tuned design", None
+    if isinstance(source, Problem):
+        return source.to_json(), "the given problem", None
+    path = _os.fspath(source)
+    text, _, what = _petune.load_export_source(path, pick)
+    return text, what, path
+
+
+def robustness(source, scenarios, *, pick=None, count=None, seed=None, threads=0,
+               progress=None):
+    """A Monte-Carlo study of one design over a scenario set, as ``petune
+    robustness --json`` (docs/robustness.md): robustness.json's dict
+    (scenario count, status counts, converged share, certified count, worst
+    margins, per metric its unit, mean and quantiles) with "design",
+    "source" and "scenario_seed". ``source``: a Problem, a TuneResult, a
+    ParetoResult (``pick``) or a path as ``petune export`` takes;
+    ``scenarios``: a dict, JSON text or file holding a "scenarios" section
+    (a tuning spec will do) or the section alone; ``count``, ``seed``
+    override it. ``progress(dict)`` (done, total) is called after each
+    batch of scenarios."""
+    text, what, path = _export_source(source, pick)
+    return _petune.robustness(text, what, path, _spec_text(scenarios),
+                              None if count is None else int(count),
+                              None if seed is None else int(seed), int(threads), progress)
+
+
+def design(p, spec=None, **settings):
+    """A certified design from the theory alone (Ipopt), as ``petune design
+    --json``: {"status", "success", "reason", "iterations", "mu", "T_max",
+    "T_max_start", "Ts_max", "Ts_max_start", "T", "problem"} where
+    "problem" is the designed problem file (``petune.problem(d["problem"])``).
+    ``p`` may leave out K and L (a path or dict); ``spec``: a design spec
+    (dict, JSON text or file; docs/tuning.md), ``settings`` its keys
+    (decay_rate=1.0, ...) on top."""
+    if isinstance(p, Problem):
+        text = p.to_json()
+    elif isinstance(p, (str, _os.PathLike)):
+        with open(p, encoding="utf-8") as f:
+            text = f.read()
+    elif isinstance(p, dict):
+        text = _dumps(p)
+    else:
+        raise TypeError(f"cannot make a problem from {type(p).__name__}")
+    document = {} if spec is None else _json.loads(_spec_text(spec))
+    document.update(settings)
+    return _petune.design(text, _dumps(document) if document else "")

@@ -16,14 +16,18 @@
 #include <string>
 #include <vector>
 
+#include "petune/codegen/c_export.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
+#include "petune/design/design.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/io/run_outputs.hpp"
+#include "petune/objectives/certificate.hpp"
+#include "petune/objectives/robustness.hpp"
+#include "petune/objectives/scenario_spec.hpp"
 #include "petune/objectives/units.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/codegen/c_export.hpp"
-#include "petune/io/run_outputs.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/spec.hpp"
 #include "petune/tuning/tuner.hpp"
@@ -68,39 +72,15 @@ Simulation Simulate(const Problem& problem, bool trajectories) {
   return {problem, petune::Simulate(problem, options)};
 }
 
-json CheckJson(const theory::Check& c) {
-  return {{"name", c.name},
-          {"follower", c.follower},
-          {"passed", c.passed},
-          {"required", c.required},
-          {"value", Number(c.value)},
-          {"limit", Number(c.limit)},
-          {"margin", Number(c.margin)},
-          {"label", c.label},
-          {"message", c.message}};
-}
-
-json CertifyJson(const Problem& problem) {
+// The certificate as `petune check --json` prints it (one writer for both).
+json CertifyJson(const Problem& problem, const std::string& reading, const std::string& file) {
+  const theory::PhiReading phi = objectives::ParsePhiReading(reading, "phi_reading");
   theory::CertificationReport report;
   {
     py::gil_scoped_release release;
-    report = theory::Certify(problem);
+    report = theory::Certify(problem, phi);
   }
-  json checks = json::array();
-  for (const theory::Check& c : report.checks) checks.push_back(CheckJson(c));
-  json followers = json::array();
-  for (const theory::FollowerBounds& f : report.bounds.followers)
-    followers.push_back({{"Ts", Number(f.Ts)},
-                         {"Ts_max", Number(f.Ts_max)},
-                         {"Ts_max_petm_c", Number(f.Ts_max_petm_c)},
-                         {"phi_8", Number(f.phi.phi_8)}});
-  return {{"certified", report.certified},
-          {"brief", report.BriefReport()},
-          {"T", Number(report.bounds.T)},
-          {"T_max", Number(report.bounds.T_max)},
-          {"phi8_max", Number(report.bounds.phi8_max)},
-          {"followers", followers},
-          {"checks", checks}};
+  return objectives::CertificateToJson(problem, report, file);
 }
 
 // A Python progress callback called from C++ threads: the GIL is taken for
@@ -220,6 +200,71 @@ ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int th
   return out;
 }
 
+// `petune robustness`: the design (a problem file's JSON, as the export
+// sources give it) studied over the scenario section of `scenarios_text` (a
+// tuning spec or the section alone); robustness.json with the design's
+// description, its source and the scenario seed, as the CLI writes it.
+json RobustnessJson(const std::string& problem_text, const std::string& what, const json& source,
+                    const std::string& scenarios_text, std::optional<long long> count,
+                    std::optional<long long> seed, int threads, py::object progress) {
+  const Problem design = io::ParseProblem(json::parse(problem_text));
+  const json document = json::parse(scenarios_text);
+  if (!document.is_object()) throw InputError("scenarios", "expected a JSON object");
+  const json section = document.contains("scenarios") ? document["scenarios"] : document;
+  std::uint64_t spec_seed = 1;
+  if (document.contains("seed") && document["seed"].is_number_unsigned())
+    spec_seed = document["seed"].get<std::uint64_t>();
+  objectives::ScenarioOptions scenarios =
+      objectives::ParseScenarioOptions(section, spec_seed, design);
+  if (count) {
+    if (*count < 1 || *count > 100000) throw InputError("count", "must lie in [1, 100000]");
+    scenarios.count = static_cast<int>(*count);
+  }
+  if (seed) {
+    if (*seed < 0) throw InputError("seed", "must be >= 0");
+    scenarios.seed = static_cast<std::uint64_t>(*seed);
+  }
+  Callback callback(std::move(progress));
+  // Stops the study when the callback raised (its exception is raised below).
+  std::atomic<bool> cancel{false};
+  objectives::RobustnessOptions options;
+  options.threads = threads;
+  options.cancel = &cancel;
+  options.progress = [&](std::int64_t done, std::int64_t total) {
+    callback.Call({{"done", done}, {"total", total}});
+    if (callback.failed()) cancel = true;
+  };
+  json out;
+  try {
+    py::gil_scoped_release release;
+    out = objectives::RobustnessToJson(objectives::StudyRobustness(design, scenarios, options));
+  } catch (const Cancelled&) {
+    callback.RaiseIfFailed();
+    throw;
+  }
+  callback.RaiseIfFailed();
+  out["design"] = what;
+  out["source"] = source;
+  out["scenario_seed"] = scenarios.seed;
+  return out;
+}
+
+// `petune design --json`: a problem file's JSON that may leave out K and L
+// (the design sets them) and a design spec.
+json DesignJson(const std::string& problem_text, const std::string& spec_text) {
+  io::ParseOptions parse;
+  parse.allow_missing_gains = true;
+  const Problem problem = io::ParseProblem(json::parse(problem_text), parse);
+  const design::DesignOptions options =
+      spec_text.empty() ? design::DesignOptions{} : design::ParseDesignSpec(json::parse(spec_text));
+  design::DesignSummary s;
+  {
+    py::gil_scoped_release release;
+    s = design::DesignFromTheory(problem, options);
+  }
+  return design::DesignToJson(s);
+}
+
 // Translates petune's typed errors; InputError carries the field path.
 void TranslateErrors(std::exception_ptr error) {
   try {
@@ -277,7 +322,12 @@ PYBIND11_MODULE(_petune, m) {
     return io::ParseProblem(document);
   });
   m.def("unit_of", [](const std::string& name) { return objectives::UnitOf(name); });
-  m.def("certify", [](const Problem& p) { return ToPython(CertifyJson(p)); });
+  m.def(
+      "certify",
+      [](const Problem& p, const std::string& reading, const std::string& file) {
+        return ToPython(CertifyJson(p, reading, file));
+      },
+      py::arg("problem"), py::arg("phi_reading"), py::arg("file"));
 
   py::class_<Simulation>(m, "Simulation")
       .def_property_readonly(
@@ -346,6 +396,25 @@ PYBIND11_MODULE(_petune, m) {
   m.def("pareto", &petune::python::Pareto, py::arg("problem"), py::arg("spec"), py::arg("threads"),
         py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
         py::arg("reference"), py::arg("prune"), py::arg("progress"));
+
+  m.def(
+      "robustness",
+      [](const std::string& problem_text, const std::string& what, py::object source,
+         const std::string& scenarios_text, std::optional<long long> count,
+         std::optional<long long> seed, int threads, py::object progress) {
+        const json source_json =
+            source.is_none() ? json(nullptr) : json(py::cast<std::string>(source));
+        return ToPython(RobustnessJson(problem_text, what, source_json, scenarios_text, count, seed,
+                                       threads, std::move(progress)));
+      },
+      py::arg("problem"), py::arg("what"), py::arg("source"), py::arg("scenarios"),
+      py::arg("count"), py::arg("seed"), py::arg("threads"), py::arg("progress"));
+  m.def(
+      "design",
+      [](const std::string& problem_text, const std::string& spec_text) {
+        return ToPython(DesignJson(problem_text, spec_text));
+      },
+      py::arg("problem"), py::arg("spec"));
 
   m.def("pick_front_point", [](const std::string& front_text, const std::string& pick) {
     const json front = json::parse(front_text);

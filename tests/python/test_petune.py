@@ -95,12 +95,110 @@ def test_input_errors_carry_the_field_path():
 
 def test_check_certifies_the_paper_design():
     c = petune.check(petune.examples.paper())
-    assert c["certified"] is True
+    assert c["certified"] is True and c["failures"] == []
     assert c["T_max"] == pytest.approx(0.0535, abs=5e-4)
-    assert c["phi8_max"] == max(f["phi_8"] for f in c["followers"])
-    assert all(ch["passed"] for ch in c["checks"] if ch["required"])
+    assert c["problem"] is None  # not read from a file
+    assert all(ch["passed"] for ch in c["assumptions"] + c["bounds"] if ch["required"])
+    assert all(ts <= ts_max for ts, ts_max in zip(c["Ts"], c["Ts_max"]))
+    assert "phi8_max" not in c  # PETM-C is off in the paper's example
     slow = petune.check(petune.examples.paper().set(T=0.06))
-    assert slow["certified"] is False
+    assert slow["certified"] is False and slow["failures"]
+    with_c = petune.check(petune.examples.paper().set(petm_c=True))
+    assert with_c["phi8_max"] == max(with_c["phi8"])
+    with pytest.raises(petune.InputError) as info:
+        petune.check(PAPER, phi_reading="typeset")
+    assert info.value.path == "phi_reading"
+
+
+def run_cli(*args):
+    import subprocess
+
+    done = subprocess.run([os.environ["PETUNE_EXE"], *map(str, args)], capture_output=True,
+                          text=True)
+    return done.returncode, done.stdout
+
+
+@pytest.mark.skipif("PETUNE_EXE" not in os.environ, reason="needs the petune executable")
+def test_check_is_the_cli_certificate():
+    # One writer: petune.check equals `petune check --json`, key for key.
+    for reading in ("paper", "derived"):
+        code, out = run_cli("check", PAPER, "--json", "--phi-reading", reading)
+        assert code in (0, 1)  # certified or not: the JSON is printed either way
+        assert petune.check(str(PAPER), phi_reading=reading) == json.loads(out)
+    code, out = run_cli("check", PAPER, "--set", "petm_c=true", "--json")
+    c = petune.check(petune.problem(PAPER).set(petm_c=True))
+    assert c == dict(json.loads(out), problem=None)
+
+
+def test_robustness_nominal_scenario_is_the_simulation():
+    # With no perturbed scenario the study is one simulation of the design:
+    # every quantile of every metric is simulate's value.
+    p = petune.examples.paper()
+    study = petune.robustness(p, {"scenarios": {"count": 0}})
+    metrics = petune.simulate(p, trajectories=False).to_dict()["metrics"]
+    assert study["scenarios"] == 1 and study["certified"] == 1
+    assert study["converged_share"] == 1 and study["source"] is None
+    assert study["design"] == "the given problem"
+    for name, m in study["metrics"].items():
+        values = set(m["quantiles"].values()) | {m["mean"]}
+        assert values == {metrics[name]}, name
+
+
+def test_robustness_of_perturbed_scenarios():
+    calls = []
+    spec = {"scenarios": {"count": 6, "x0_spread": 0.5, "seed": 3}}
+    a = petune.robustness(PAPER, spec, threads=1, progress=calls.append)
+    b = petune.robustness(PAPER, spec, threads=2)
+    assert a == b  # each scenario depends on its seed alone
+    assert a["scenarios"] == 7 and a["scenario_seed"] == 3 and a["source"] == str(PAPER)
+    assert calls and calls[-1] == {"done": 7, "total": 7}
+    m = a["metrics"]["messages"]
+    assert m["quantiles"]["0"] <= m["quantiles"]["0.5"] <= m["quantiles"]["1"]
+    assert petune.robustness(PAPER, spec, count=2)["scenarios"] == 3
+    with pytest.raises(petune.InputError) as info:
+        petune.robustness(PAPER, spec, count=0)
+    assert info.value.path == "count"
+    with pytest.raises(petune.InputError) as info:
+        petune.robustness(PAPER, {"scenarios": {"x0_sprad": 1}})
+    assert info.value.path.startswith("scenarios")
+
+
+@pytest.mark.skipif("PETUNE_EXE" not in os.environ, reason="needs the petune executable")
+def test_robustness_is_the_cli_study(tmp_path):
+    spec = tmp_path / "scenarios.json"
+    spec.write_text(json.dumps({"scenarios": {"count": 4, "v0_spread": 0.2}, "seed": 9}))
+    code, out = run_cli("robustness", PAPER, "--scenarios", spec, "--json", "--threads", 1)
+    assert code == 0
+    assert petune.robustness(str(PAPER), spec) == json.loads(out)
+
+
+def test_design_is_certified_and_simulates():
+    d = petune.design(petune.examples.paper(), decay_rate=0.5)
+    assert d["success"] and d["reason"] == ""
+    designed = petune.problem(d["problem"])
+    c = petune.check(designed)
+    assert c["certified"]
+    # The periods are the design's fraction (0.5 by default) of their bounds.
+    assert d["T"] == pytest.approx(0.5 * d["T_max"], rel=1e-9)
+    assert c["T_max"] == pytest.approx(d["T_max"], rel=1e-6)
+    assert c["Ts"] == pytest.approx([0.5 * t for t in d["Ts_max"]], rel=1e-9)
+    assert petune.simulate(designed, trajectories=False).status == "completed"
+    # A problem file without gains: the design sets them.
+    document = json.loads(PAPER.read_text())
+    shared = document["design"]["followers"]
+    for f in shared if isinstance(shared, list) else [shared]:
+        f.pop("K", None), f.pop("L", None)
+    assert petune.check(petune.design(document)["problem"])["certified"]
+    with pytest.raises(petune.InputError) as info:
+        petune.design(PAPER, decay_rate=-1)
+    assert info.value.path.startswith("decay_rate")
+
+
+@pytest.mark.skipif("PETUNE_EXE" not in os.environ, reason="needs the petune executable")
+def test_design_is_the_cli_design():
+    code, out = run_cli("design", PAPER, "--spec", EXAMPLES / "paper" / "design.json", "--json")
+    assert code == 0
+    assert petune.design(PAPER, EXAMPLES / "paper" / "design.json") == json.loads(out)
 
 
 def test_state_space_objects():

@@ -14,7 +14,9 @@
 #include "petune/io/run_outputs.hpp"
 // The theory: assumptions, bounds, Certify.
 #include "petune/theory/theory.hpp"
-// Metrics, units, scenario sets and the robustness study.
+// Metrics, units, the certificate's JSON, scenario sets and the robustness
+// study.
+#include "petune/objectives/certificate.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/objectives/robustness.hpp"
 #include "petune/objectives/scenario_spec.hpp"

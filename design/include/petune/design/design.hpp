@@ -57,4 +57,9 @@ struct DesignSummary {
 // the design sets them all, starting from the middle of the pole box.
 DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& options);
 
+// The object `petune design --json` prints (and petune.design() returns):
+// status, success, reason, iterations, mu, T_max, T_max_start, Ts_max,
+// Ts_max_start, T and the designed "problem" (a complete problem file).
+nlohmann::json DesignToJson(const DesignSummary& summary);
+
 }  // namespace petune::design

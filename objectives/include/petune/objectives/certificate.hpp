@@ -1,0 +1,29 @@
+// The certificate of a design as JSON: the theory's checks and bounds
+// (theory::Certify) in the one form that `petune check --json` prints and
+// petune.check() returns in Python.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "petune/core/model.hpp"
+#include "petune/theory/theory.hpp"
+
+namespace petune::objectives {
+
+// The object of `petune check --json`: "problem" (`problem_file`, null when
+// empty), "certified", "verdict" (the brief report), "petm_c", "mu_max",
+// "T", "T_max", "T_margin_percent", the per-follower "Ts", "Ts_max",
+// "Ts_max_actuator", "Ts_max_petm_c", "Ts_max_petm_c_binding", the "theory"
+// settings, the "assumptions" and "bounds" checks (name, follower, passed,
+// required, value, limit, label, message; bounds also margin_percent), the
+// failed checks' messages ("failures") and, with PETM-C, "phi8",
+// "phi8_max" and the "ultimate_bound" terms. Non-finite numbers are null.
+nlohmann::json CertificateToJson(const Problem& problem, const theory::CertificationReport& report,
+                                 const std::string& problem_file = "");
+
+// "paper", "printed" or "derived" (`--phi-reading`); InputError naming
+// `path` otherwise.
+theory::PhiReading ParsePhiReading(const std::string& name, const std::string& path);
+
+}  // namespace petune::objectives

@@ -1,0 +1,108 @@
+#include "petune/objectives/certificate.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "petune/core/errors.hpp"
+
+namespace petune::objectives {
+namespace {
+
+using nlohmann::json;
+
+// JSON has no inf / NaN: non-finite numbers become null.
+json FiniteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json CheckToJson(const theory::Check& c, bool bound) {
+  json j = {{"name", c.name},
+            {"follower", c.follower},
+            {"passed", c.passed},
+            {"required", c.required},
+            {"value", FiniteOrNull(c.value)},
+            {"limit", FiniteOrNull(c.limit)},
+            {"label", c.label},
+            {"message", c.message}};
+  if (bound) j["margin_percent"] = FiniteOrNull(100.0 * c.margin);
+  return j;
+}
+
+json UltimateBoundToJson(const theory::UltimateBound& u) {
+  return {{"meaningful", u.meaningful},
+          {"message", u.message},
+          {"delta_3", FiniteOrNull(u.delta_3)},
+          {"delta_4", FiniteOrNull(u.delta_4)},
+          {"delta_x_tilde", FiniteOrNull(u.delta_x_tilde)},
+          {"delta_x_bar", FiniteOrNull(u.delta_x_bar)},
+          {"denominator_tilde", FiniteOrNull(u.denominator_tilde)},
+          {"denominator_bar", FiniteOrNull(u.denominator_bar)},
+          {"phi_1", FiniteOrNull(u.phi_1)},
+          {"phi_2", FiniteOrNull(u.phi_2)},
+          {"phi_3", FiniteOrNull(u.phi_3)},
+          {"phi_4", FiniteOrNull(u.phi_4)},
+          {"phi_5", FiniteOrNull(u.phi_5)},
+          {"phi_6", FiniteOrNull(u.phi_6)},
+          {"phi_7", FiniteOrNull(u.phi_7)},
+          {"phi_8", FiniteOrNull(u.phi_8)}};
+}
+
+}  // namespace
+
+json CertificateToJson(const Problem& problem, const theory::CertificationReport& r,
+                       const std::string& problem_file) {
+  const theory::BoundsReport& b = r.bounds;
+  json Ts = json::array(), Ts_max = json::array(), Ts_max_actuator = json::array();
+  json Ts_max_petm_c = json::array(), binding = json::array();
+  json phi8 = json::array(), ultimate = json::array();
+  for (const theory::FollowerBounds& f : b.followers) {
+    Ts.push_back(FiniteOrNull(f.Ts));
+    Ts_max.push_back(FiniteOrNull(f.Ts_max));
+    Ts_max_actuator.push_back(FiniteOrNull(f.Ts_max_actuator));
+    Ts_max_petm_c.push_back(FiniteOrNull(f.Ts_max_petm_c));
+    binding.push_back(f.petm_c_binding.empty() ? json(nullptr) : json(f.petm_c_binding));
+    phi8.push_back(f.phi.meaningful ? FiniteOrNull(f.phi.phi_8) : json(nullptr));
+    ultimate.push_back(UltimateBoundToJson(f.phi));
+  }
+  json assumptions = json::array(), bounds = json::array(), failures = json::array();
+  for (const theory::Check& c : r.assumptions.checks) assumptions.push_back(CheckToJson(c, false));
+  for (const theory::Check& c : b.checks) bounds.push_back(CheckToJson(c, true));
+  for (const theory::Check& c : r.Failures()) failures.push_back(c.message);
+
+  json out = {{"problem", problem_file.empty() ? json(nullptr) : json(problem_file)},
+              {"certified", r.certified},
+              {"verdict", r.BriefReport()},
+              {"petm_c", b.petm_c},
+              {"mu_max", FiniteOrNull(b.mu_max)},
+              {"T", FiniteOrNull(b.T)},
+              {"T_max", FiniteOrNull(b.T_max)},
+              {"T_margin_percent", FiniteOrNull(100.0 * (1.0 - b.T / b.T_max))},
+              {"Ts", Ts},
+              {"Ts_max", Ts_max},
+              {"Ts_max_actuator", Ts_max_actuator},
+              {"Ts_max_petm_c", Ts_max_petm_c},
+              {"Ts_max_petm_c_binding", binding},
+              {"theory",
+               {{"epsilon", problem.theory.epsilon},
+                {"zeta1", problem.theory.zeta1},
+                {"zeta2", FiniteOrNull(b.zeta2)},
+                {"zeta2_derived", problem.theory.derive_zeta2},
+                {"zeta3", problem.theory.zeta3},
+                {"phi_reading", theory::ToString(b.reading)}}},
+              {"assumptions", assumptions},
+              {"bounds", bounds},
+              {"failures", failures}};
+  if (b.petm_c) {
+    out["phi8"] = phi8;
+    out["phi8_max"] = FiniteOrNull(b.phi8_max);
+    out["ultimate_bound"] = ultimate;
+  }
+  return out;
+}
+
+theory::PhiReading ParsePhiReading(const std::string& name, const std::string& path) {
+  if (name == "paper") return theory::PhiReading::kPaper;
+  if (name == "printed") return theory::PhiReading::kPrinted;
+  if (name == "derived") return theory::PhiReading::kDerived;
+  throw InputError(path, "expected \"paper\", \"printed\" or \"derived\", got \"" + name + "\"");
+}
+
+}  // namespace petune::objectives
