@@ -24,6 +24,7 @@ BELOW = {
     "mpi": {"mpi", "tuning", "search", "objectives", "io", "theory", "core"},
 }
 EVERY_LIBRARY = set().union(*BELOW.values())
+BELOW["api"] = EVERY_LIBRARY - {"mpi"}
 BELOW["python"] = EVERY_LIBRARY
 BELOW["cli"] = EVERY_LIBRARY
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]petune/([a-z_]+)/')

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
 
 namespace petune::design {
 namespace {
@@ -72,6 +73,20 @@ std::string DesignSummary::BriefReport() const {
   std::snprintf(b, sizeof b, "design %s (%s, %d iterations): mu = %.4g, T_max %.4g -> %.4g s",
                 success ? "found" : "failed", status.c_str(), iterations, mu, T_max_start, T_max);
   return b;
+}
+
+nlohmann::json DesignToJson(const DesignSummary& s) {
+  return {{"status", s.status},
+          {"success", s.success},
+          {"reason", s.reason},
+          {"iterations", s.iterations},
+          {"mu", s.mu},
+          {"T_max", s.T_max},
+          {"T_max_start", s.T_max_start},
+          {"Ts_max", s.Ts_max},
+          {"Ts_max_start", s.Ts_max_start},
+          {"T", s.problem.design.T},
+          {"problem", io::ProblemToJson(s.problem)}};
 }
 
 }  // namespace petune::design
