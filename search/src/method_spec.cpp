@@ -1,4 +1,6 @@
 // A tuning spec's "method" section (petune/search/optimizer.hpp).
+#include "petune/search/method_spec.hpp"
+
 #include <algorithm>
 #include <string>
 #include <string_view>
@@ -8,18 +10,26 @@
 #include "petune/core/errors.hpp"
 #include "petune/io/parameters.hpp"
 #include "petune/io/spec_values.hpp"
-#include "petune/search/method_spec.hpp"
 
 namespace petune::tuning {
 namespace {
 
-using nlohmann::json;
 using io::spec_json::CheckKeys;
 using io::spec_json::Integer;
 using io::spec_json::Number;
 using io::spec_json::String;
+using nlohmann::json;
 
-const std::vector<std::string_view> kLocals = {"cobyla", "bobyqa", "neldermead", "sbplx"};
+// "cobyla, bobyqa, neldermead or sbplx": the registry's local methods.
+std::string LocalMethodList() {
+  const std::vector<std::string>& names = LocalMethodNames();
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) text += i + 1 == names.size() ? " or " : ", ";
+    text += names[i];
+  }
+  return text;
+}
 
 }  // namespace
 
@@ -43,8 +53,8 @@ MethodSpec ParseMethodSpec(json j) {
   }
   if (j.contains("local")) {
     m.local = String(j["local"], "method.local");
-    if (std::find(kLocals.begin(), kLocals.end(), m.local) == kLocals.end())
-      throw InputError("method.local", "expected cobyla, bobyqa, neldermead or sbplx");
+    if (!internal::IsNloptLocal(m.local))
+      throw InputError("method.local", "expected " + LocalMethodList());
   }
   if (j.contains("initial_step")) {
     m.initial_step = Number(j["initial_step"], "method.initial_step");

@@ -164,6 +164,16 @@ std::string OptimizeSummary::BriefReport() const {
   return b;
 }
 
+const std::vector<std::string>& LocalMethodNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const internal::MethodEntry& m : internal::Methods())
+      if (internal::IsNloptLocal(m.name)) out.emplace_back(m.name);
+    return out;
+  }();
+  return names;
+}
+
 const std::vector<std::string>& MethodNames() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> out;
@@ -187,7 +197,8 @@ OptimizeSummary Optimize(const TuningProblem& problem, const MethodSpec& method,
   const auto start = std::chrono::steady_clock::now();
   BatchEvaluator evaluator(problem, *options.pool, options.backend);
   EvaluationLog log(evaluator, options);
-  internal::MethodRun run{log,
+  internal::MethodRun run{*entry,
+                          log,
                           method,
                           x0,
                           options.seed,

@@ -3,11 +3,14 @@
 // problems.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "petune/core/errors.hpp"
+#include "petune/search/method_spec.hpp"
 #include "petune/search/optimizer.hpp"
 
 namespace petune::tuning {
@@ -76,6 +79,38 @@ TEST(Harness, EveryRegisteredMethodHasACase) {
   std::set<std::string> covered;
   for (const Case& c : kCases) covered.insert(c.method);
   for (const std::string& name : MethodNames()) EXPECT_TRUE(covered.count(name)) << name;
+}
+
+// The local solvers are the registry's local methods: accepted as mlsl's
+// local solver exactly when LocalMethodNames() lists them, and each runs as
+// one (a global algorithm flagged local would fail or be refused here).
+TEST(Registry, LocalSolversAreTheRegistrysLocalMethods) {
+  const std::vector<std::string>& locals = LocalMethodNames();
+  ASSERT_FALSE(locals.empty());
+  for (const std::string& name : MethodNames()) {
+    const bool local = std::find(locals.begin(), locals.end(), name) != locals.end();
+    const nlohmann::json j = {{"name", "mlsl"}, {"local", name}};
+    if (local) {
+      EXPECT_EQ(ParseMethodSpec(j).local, name);
+    } else {
+      EXPECT_THROW((void)ParseMethodSpec(j), InputError) << name;
+    }
+  }
+  ShiftedSphere sphere;
+  ThreadPool pool(1);
+  OptimizeOptions o;
+  o.budget = 60;
+  o.pool = &pool;
+  for (const std::string& name : locals) {
+    MethodSpec m;
+    m.name = "mlsl";
+    m.local = name;
+    m.local_budget = 20;
+    const OptimizeSummary s = Optimize(sphere, m, {1.5, 1.2}, o);
+    EXPECT_EQ(s.evaluations, 60) << name << ": " << s.BriefReport();
+    m.name = name;  // and on its own
+    EXPECT_GT(Optimize(sphere, m, {1.5, 1.2}, o).evaluations, 0) << name;
+  }
 }
 
 TEST_P(Harness, FindsKnownOptimum) {

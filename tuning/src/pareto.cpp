@@ -11,6 +11,8 @@
 #include "format.hpp"
 #include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
+#include "petune/io/parameters.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/search/evaluator.hpp"
 #include "petune/search/journal.hpp"
@@ -157,10 +159,9 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else if (k == "epsilon_method") {
       if (!v.is_string()) throw InputError(path, "expected a string");
       s.epsilon_method = v.get<std::string>();
-      const std::vector<std::string> local{"cobyla", "bobyqa", "neldermead", "sbplx"};
+      const std::vector<std::string>& local = LocalMethodNames();
       if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
-        throw InputError(path,
-                         "unknown '" + s.epsilon_method + "' (cobyla, bobyqa, neldermead, sbplx)");
+        throw InputError(path, "unknown '" + s.epsilon_method + "' (" + io::JoinNames(local) + ")");
     } else if (k == "initial_samples") {
       s.initial_samples = integer(v, path);
     } else if (k == "islands") {

@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <exception>
 #include <memory>
+#include <string_view>
 
-#include "registry.hpp"
 #include "petune/core/errors.hpp"
+#include "registry.hpp"
 
 namespace petune::tuning::internal {
 namespace {
@@ -64,28 +65,10 @@ void NloptConstraints(unsigned m, double* result, unsigned n, const double* x, d
   for (unsigned k = 0; k < m; ++k) result[k] = f == nullptr ? kHuge : (*f)[d->nobj + k];
 }
 
-struct AlgorithmInfo {
-  const char* name;
-  nlopt_algorithm algorithm;
-  bool constraints;  // inequality constraints natively
-  bool global;
-};
-
-const AlgorithmInfo kAlgorithms[] = {
-    {"cobyla", NLOPT_LN_COBYLA, true, false},
-    {"bobyqa", NLOPT_LN_BOBYQA, false, false},
-    {"neldermead", NLOPT_LN_NELDERMEAD, false, false},
-    {"sbplx", NLOPT_LN_SBPLX, false, false},
-    {"direct_l", NLOPT_GN_DIRECT_L, false, true},
-    {"crs2", NLOPT_GN_CRS2_LM, false, true},
-    {"isres", NLOPT_GN_ISRES, true, true},
-    {"mlsl", NLOPT_G_MLSL_LDS, false, true},
-};
-
-const AlgorithmInfo* FindAlgorithm(const std::string& name) {
-  for (const AlgorithmInfo& a : kAlgorithms)
-    if (name == a.name) return &a;
-  return nullptr;
+// An NLopt method of the registry by name (mlsl's local solver), or nullptr.
+const NloptTraits* FindNlopt(std::string_view name) {
+  const MethodEntry* m = FindMethod(name);
+  return m != nullptr && m->family == MethodFamily::kNlopt ? &m->nlopt : nullptr;
 }
 
 class Opt {
@@ -116,10 +99,10 @@ void Configure(nlopt_opt opt, const TuningProblem& problem, const MethodSpec& m,
   nlopt_set_maxeval(opt, static_cast<int>(std::min<std::int64_t>(maxeval, 1 << 30)));
 }
 
-std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, std::uint64_t seed,
+std::string RunNlopt(EvaluationLog& log, const NloptTraits* info, const NloptTraits* local_info,
+                     const MethodSpec& m, const Vector& x0, std::uint64_t seed,
                      std::int64_t planned_budget) {
   const TuningProblem& problem = log.problem();
-  const AlgorithmInfo* info = FindAlgorithm(m.name);
   const unsigned n = static_cast<unsigned>(x0.size());
   const std::size_t nic = problem.get_nic();
   const bool auglag = nic > 0 && !info->constraints;
@@ -143,8 +126,7 @@ std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, 
   Configure(algorithm.get(), problem, m, auglag ? local_budget : kNoLimit);
   std::unique_ptr<Opt> local;
   if (info->algorithm == NLOPT_G_MLSL_LDS) {
-    const AlgorithmInfo* li = FindAlgorithm(m.local);
-    local = std::make_unique<Opt>(li->algorithm, n);
+    local = std::make_unique<Opt>(local_info->algorithm, n);
     Configure(local->get(), problem, m, local_budget);
     if (m.xtol_rel <= 0) nlopt_set_xtol_rel(local->get(), 1e-6);
     nlopt_set_local_optimizer(algorithm.get(), local->get());
@@ -209,17 +191,15 @@ std::string RunNlopt(EvaluationLog& log, const MethodSpec& m, const Vector& x0, 
 
 }  // namespace
 
-bool IsNloptLocal(std::string_view name) {
-  const AlgorithmInfo* a = FindAlgorithm(std::string(name));
-  return a != nullptr && !a->global;
-}
-
 std::string RunNloptMethod(MethodRun& run) {
-  if (FindAlgorithm(run.method.name) == nullptr)
-    throw InputError("method.name", "unknown NLopt method '" + run.method.name + "'");
-  if (run.method.name == "mlsl" && FindAlgorithm(run.method.local) == nullptr)
-    throw InputError("method.local", "unknown local solver '" + run.method.local + "'");
-  return RunNlopt(run.log, run.method, run.x0, run.seed, run.planned_budget);
+  const NloptTraits& info = run.entry.nlopt;
+  const NloptTraits* local = nullptr;
+  if (info.algorithm == NLOPT_G_MLSL_LDS) {
+    local = FindNlopt(run.method.local);
+    if (local == nullptr)
+      throw InputError("method.local", "unknown local solver '" + run.method.local + "'");
+  }
+  return RunNlopt(run.log, &info, local, run.method, run.x0, run.seed, run.planned_budget);
 }
 
 }  // namespace petune::tuning::internal

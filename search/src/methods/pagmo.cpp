@@ -17,27 +17,32 @@
 #include <pagmo/problem.hpp>
 #include <random>
 
-#include "registry.hpp"
-#include "petune/search/internal/pagmo_udp.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/search/internal/pagmo_udp.hpp"
 #include "petune/search/internal/sampling.hpp"
+#include "registry.hpp"
 
 namespace petune::tuning::internal {
 namespace {
 
-pagmo::algorithm MakeAlgorithm(const std::string& name, double sigma0, unsigned seed) {
-  if (name == "cmaes")
-    return pagmo::algorithm(
-        pagmo::cmaes(1u, -1, -1, -1, -1, sigma0, 1e-12, 1e-12, true, true, seed));
-  if (name == "xnes")
-    return pagmo::algorithm(pagmo::xnes(1u, -1, -1, -1, sigma0, 1e-12, 1e-12, true, true, seed));
-  if (name == "sade") return pagmo::algorithm(pagmo::sade(1u, 2u, 1u, 1e-12, 1e-12, true, seed));
-  if (name == "pso") {
-    pagmo::pso_gen a(1u, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, true, seed);
-    a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
-    return pagmo::algorithm(a);
+pagmo::algorithm MakeAlgorithm(const MethodEntry& entry, double sigma0, unsigned seed) {
+  switch (entry.pagmo) {
+    case PagmoAlgorithm::kCmaes:
+      return pagmo::algorithm(
+          pagmo::cmaes(1u, -1, -1, -1, -1, sigma0, 1e-12, 1e-12, true, true, seed));
+    case PagmoAlgorithm::kXnes:
+      return pagmo::algorithm(pagmo::xnes(1u, -1, -1, -1, sigma0, 1e-12, 1e-12, true, true, seed));
+    case PagmoAlgorithm::kSade:
+      return pagmo::algorithm(pagmo::sade(1u, 2u, 1u, 1e-12, 1e-12, true, seed));
+    case PagmoAlgorithm::kPso: {
+      pagmo::pso_gen a(1u, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, true, seed);
+      a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
+      return pagmo::algorithm(a);
+    }
+    case PagmoAlgorithm::kNone:
+      break;
   }
-  throw InputError("method.name", "unknown pagmo method '" + name + "'");
+  throw InputError("method.name", "unknown pagmo method '" + std::string(entry.name) + "'");
 }
 
 }  // namespace
@@ -73,7 +78,7 @@ std::string RunPagmoMethod(MethodRun& run) {
   for (std::size_t k = 0; k < xs.size(); ++k) pop.push_back(xs[k], udp.rule.Objectives(first[k]));
 
   // CMA-ES / xNES work in the unit box's scale: sigma0 is initial_step.
-  pagmo::algorithm algo = MakeAlgorithm(run.method.name, run.method.initial_step, seed32);
+  pagmo::algorithm algo = MakeAlgorithm(run.entry, run.method.initial_step, seed32);
   while (!log.StopRequested() && run.budget - log.size() >= static_cast<std::int64_t>(pop_size)) {
     const std::int64_t before = log.size();
     pop = algo.evolve(pop);

@@ -34,9 +34,9 @@ struct Progress {
 };
 
 struct OptimizeOptions {
-  std::int64_t budget = 500;             // evaluations, > 0
-  std::uint64_t seed = 1;                // stochastic methods (NLopt's RNG, random search)
-  ThreadPool* pool = nullptr;            // required
+  std::int64_t budget = 500;   // evaluations, > 0
+  std::uint64_t seed = 1;      // stochastic methods (NLopt's RNG, random search)
+  ThreadPool* pool = nullptr;  // required
   // Optional: fresh evaluations go there instead of `pool` (an MPI run);
   // already attached to the problem given to Optimize.
   BatchBackend* backend = nullptr;
@@ -109,6 +109,9 @@ struct OptimizeSummary {
 
 // Names accepted as MethodSpec::name.
 const std::vector<std::string>& MethodNames();
+// The local methods among them (NLopt's, in registry order): accepted as
+// MethodSpec::local and as pareto's epsilon_method.
+const std::vector<std::string>& LocalMethodNames();
 
 // Runs `method` on `problem` from x0. Throws InputError for a bad method or
 // options; exceptions thrown by the problem propagate (after the solver is
