@@ -9,14 +9,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
+#include "petune/codegen/c_export.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/objectives/metrics.hpp"
-#include "petune/codegen/c_export.hpp"
 #include "petune/io/run_outputs.hpp"
+#include "petune/objectives/metrics.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/space.hpp"
 
@@ -441,6 +442,25 @@ TEST(ParetoSpec, RejectsBadSettings) {
   EXPECT_THROW(ParseParetoSettings(json{{"migration_interval", -1}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"initial_samples", 0}}, 2), InputError);
   EXPECT_EQ(ParseParetoSettings(json(), 2).algorithm, "nsga2");
+}
+
+// Every algorithm of the table maps to its own enum and back, and the
+// settings accept exactly the table's names.
+TEST(ParetoAlgorithms, EveryNameRoundTrips) {
+  std::set<ParetoAlgorithm> seen;
+  for (const std::string& name : ParetoAlgorithmNames()) {
+    ParetoAlgorithm a{};
+    ASSERT_TRUE(StringToParetoAlgorithm(name, &a)) << name;
+    EXPECT_EQ(ParetoAlgorithmToString(a), name);
+    EXPECT_TRUE(seen.insert(a).second) << "two names for one algorithm: " << name;
+    ParetoSettings s;
+    s.algorithm = name;
+    std::string error;
+    EXPECT_TRUE(s.IsValid(&error)) << name << ": " << error;
+  }
+  ParetoAlgorithm a = ParetoAlgorithm::kRandom;
+  EXPECT_FALSE(StringToParetoAlgorithm("nsga3", &a));
+  EXPECT_EQ(a, ParetoAlgorithm::kRandom);
 }
 
 }  // namespace

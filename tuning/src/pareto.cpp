@@ -1,6 +1,7 @@
 #include "petune/tuning/pareto.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -57,22 +58,69 @@ double MaxRelativeDifference(const json& a, const json& b) {
 
 }  // namespace
 
+namespace internal {
+namespace {
+
+// The one table of petune pareto's algorithms.
+constexpr std::array<ParetoAlgorithmEntry, 5> kParetoAlgorithms{{
+    {"nsga2", ParetoAlgorithm::kNsga2, "pagmo2 NSGA-II (population a multiple of 4, >= 8)",
+     RunPagmoSearch},
+    {"moead", ParetoAlgorithm::kMoead, "pagmo2 MOEA/D (Tchebycheff decomposition)", RunPagmoSearch},
+    {"nspso", ParetoAlgorithm::kNspso, "pagmo2 non-dominated sorting particle swarm",
+     RunPagmoSearch},
+    {"epsilon", ParetoAlgorithm::kEpsilon,
+     "NLopt epsilon-constraint sweep (epsilon_method on levels of the second objective)",
+     RunEpsilonSweep},
+    {"random", ParetoAlgorithm::kRandom, "uniform random batches (a baseline)", RunRandomSearch},
+}};
+
+}  // namespace
+
+std::span<const ParetoAlgorithmEntry> ParetoAlgorithms() { return kParetoAlgorithms; }
+
+const ParetoAlgorithmEntry* FindParetoAlgorithm(std::string_view name) {
+  for (const ParetoAlgorithmEntry& e : kParetoAlgorithms)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+}  // namespace internal
+
+bool StringToParetoAlgorithm(std::string_view name, ParetoAlgorithm* algorithm) {
+  const internal::ParetoAlgorithmEntry* e = internal::FindParetoAlgorithm(name);
+  if (e == nullptr) return false;
+  *algorithm = e->algorithm;
+  return true;
+}
+
+const char* ParetoAlgorithmToString(ParetoAlgorithm algorithm) {
+  for (const internal::ParetoAlgorithmEntry& e : internal::ParetoAlgorithms())
+    if (e.algorithm == algorithm) return e.name.data();
+  return "unknown";
+}
+
 const std::vector<std::string>& ParetoAlgorithmNames() {
-  static const std::vector<std::string> names{"nsga2", "moead", "nspso", "epsilon", "random"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const internal::ParetoAlgorithmEntry& e : internal::ParetoAlgorithms())
+      out.emplace_back(e.name);
+    return out;
+  }();
   return names;
 }
 
 bool ParetoSettings::IsValid(std::string* error) const {
-  const auto& names = ParetoAlgorithmNames();
-  if (std::find(names.begin(), names.end(), algorithm) == names.end()) {
-    *error = "algorithm: unknown '" + algorithm + "' (nsga2, moead, nspso, epsilon, random)";
+  ParetoAlgorithm kind{};
+  if (!StringToParetoAlgorithm(algorithm, &kind)) {
+    *error =
+        "algorithm: unknown '" + algorithm + "' (" + io::JoinNames(ParetoAlgorithmNames()) + ")";
     return false;
   }
   if (population < 4 || population > 100000) {
     *error = "population: must be in [4, 100000]";
     return false;
   }
-  if (algorithm == "nsga2" && (population % 4 != 0 || population < 8)) {
+  if (kind == ParetoAlgorithm::kNsga2 && (population % 4 != 0 || population < 8)) {
     *error = "population: nsga2 needs a multiple of 4, at least 8";
     return false;
   }
@@ -394,13 +442,9 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   };
   context.after_generation = harvest;
   context.notes = &s.notes;
-  if (settings.algorithm == "epsilon") {
-    internal::RunEpsilonSweep(context);
-  } else if (settings.algorithm == "random") {
-    internal::RunRandomSearch(context);
-  } else {
-    internal::RunPagmoSearch(context);
-  }
+  const internal::ParetoAlgorithmEntry& entry = *internal::FindParetoAlgorithm(settings.algorithm);
+  context.algorithm = entry.algorithm;
+  entry.run(context);
 
   s.history.assign(log.records().begin(), log.records().end());
   s.evaluations = log.size();

@@ -31,16 +31,16 @@ namespace petune::tuning::internal {
 namespace {
 
 #if PETUNE_WITH_PAGMO
-pagmo::algorithm MakeAlgorithm(const ParetoSettings& settings, std::size_t dim, std::size_t nobj,
-                               unsigned seed) {
+pagmo::algorithm MakeAlgorithm(ParetoAlgorithm algorithm, const ParetoSettings& settings,
+                               std::size_t dim, std::size_t nobj, unsigned seed) {
   const auto pop_size = static_cast<std::int64_t>(settings.population);
-  if (settings.algorithm == "nsga2") {
+  if (algorithm == ParetoAlgorithm::kNsga2) {
     pagmo::nsga2 a(1u, settings.crossover, settings.eta_c, 1.0 / static_cast<double>(dim),
                    settings.eta_m, seed);
     a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
     return pagmo::algorithm(a);
   }
-  if (settings.algorithm == "nspso") {
+  if (algorithm == ParetoAlgorithm::kNspso) {
     pagmo::nspso a(1u, 0.6, 2.0, 2.0, 1.0, 0.5, 60u, "crowding distance", false, seed);
     a.set_bfe(pagmo::bfe{pagmo::member_bfe{}});
     return pagmo::algorithm(a);
@@ -214,7 +214,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
     // the tied stage explores several basins instead of one.
     std::vector<pagmo::population> islands{pop};
     std::vector<pagmo::algorithm> algos{
-        MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32)};
+        MakeAlgorithm(c.algorithm, settings, tied_map.tied_dimension(), nobj, seed32)};
     for (unsigned i = 1; i < static_cast<unsigned>(settings.islands); ++i) {
       std::vector<Vector> ts, ys;
       const std::size_t near = settings.initial_spread > 0 ? pop_size / 2 : 0;
@@ -231,7 +231,8 @@ void RunPagmoSearch(ParetoSearchContext& c) {
       for (std::size_t k = 0; k < ts.size(); ++k)
         p.push_back(ts[k], first_udp.rule.Objectives(r[k]));
       islands.push_back(std::move(p));
-      algos.push_back(MakeAlgorithm(settings, tied_map.tied_dimension(), nobj, seed32 + 7919u * i));
+      algos.push_back(MakeAlgorithm(c.algorithm, settings, tied_map.tied_dimension(), nobj,
+                                    seed32 + 7919u * i));
     }
     evolve(algos, islands, c.tied_evaluations);
     // The islands' members together: the tied stage's population.
@@ -274,7 +275,8 @@ void RunPagmoSearch(ParetoSearchContext& c) {
       next.push_back(fill[k], full.rule.Objectives(filled[k]));
     pop = std::move(next);
   }
-  std::vector<pagmo::algorithm> algos{MakeAlgorithm(settings, full.lower.size(), nobj, seed32)};
+  std::vector<pagmo::algorithm> algos{
+      MakeAlgorithm(c.algorithm, settings, full.lower.size(), nobj, seed32)};
   std::vector<pagmo::population> islands{std::move(pop)};
   evolve(algos, islands, c.spec.budget);
 }

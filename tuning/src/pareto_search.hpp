@@ -5,7 +5,9 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "petune/search/optimizer.hpp"
@@ -14,12 +16,26 @@
 
 namespace petune::tuning::internal {
 
+struct ParetoSearchContext;
+
+// One row of the Pareto algorithm table (pareto.cpp).
+struct ParetoAlgorithmEntry {
+  std::string_view name;
+  ParetoAlgorithm algorithm;
+  std::string_view summary;
+  void (*run)(ParetoSearchContext& context);
+};
+
+std::span<const ParetoAlgorithmEntry> ParetoAlgorithms();
+const ParetoAlgorithmEntry* FindParetoAlgorithm(std::string_view name);
+
 struct ParetoSearchContext {
   ParetoSearchContext(const ParetoSettings& settings_, const TuningSpec& spec_,
                       const SimulationProblem& problem_, EvaluationLog& log_,
                       const ParetoArchive& archive_)
       : settings(settings_), spec(spec_), problem(problem_), log(log_), archive(archive_) {}
   const ParetoSettings& settings;
+  ParetoAlgorithm algorithm = ParetoAlgorithm::kNsga2;  // settings.algorithm's
   const TuningSpec& spec;
   const SimulationProblem& problem;
   EvaluationLog& log;

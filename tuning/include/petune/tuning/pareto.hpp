@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -67,6 +68,14 @@ struct ParetoSettings {
 
 // Parses spec.pareto (null: defaults). Throws InputError naming the field.
 ParetoSettings ParseParetoSettings(const nlohmann::json& section, std::size_t nobj);
+
+// The algorithms of petune pareto (ParetoSettings::algorithm), one table
+// (pareto.cpp): name, enum, summary and the search that runs it.
+enum class ParetoAlgorithm { kNsga2, kMoead, kNspso, kEpsilon, kRandom };
+// False for a name that is no algorithm (then *algorithm is unchanged).
+bool StringToParetoAlgorithm(std::string_view name, ParetoAlgorithm* algorithm);
+const char* ParetoAlgorithmToString(ParetoAlgorithm algorithm);
+// The names, in table order.
 const std::vector<std::string>& ParetoAlgorithmNames();
 
 struct ParetoProgress {
