@@ -7,6 +7,8 @@
 // will do) or that section alone. Prints the distribution of messages,
 // convergence time, errors and inter-event times over the scenarios; --out
 // writes robustness.json, scenarios.csv, design.json and units.json.
+#include "petune/objectives/robustness.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -17,11 +19,11 @@
 
 #include "common.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/choices.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/objectives/units.hpp"
 #include "petune/io/run_outputs.hpp"
-#include "petune/objectives/robustness.hpp"
 #include "petune/objectives/scenario_spec.hpp"
+#include "petune/objectives/units.hpp"
 
 namespace petune::cli {
 namespace {
@@ -154,8 +156,9 @@ void RegisterRobustnessCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--set", args->sets,
                   "Override a parameter of the design, NAME=VALUE (repeatable), e.g. --set "
                   "measurement_noise=0.01 --set loss_b=0.1; also loss_a, loss_c, delay_a, "
-                  "delay_b, delay_c (s), delay_distribution=constant|uniform, the seeds "
-                  "noise_seed, loss_seed, delay_seed");
+                  "delay_b, delay_c (s), delay_distribution=" +
+                      io::JoinChoices<DelayDistribution>("|") +
+                      ", the seeds noise_seed, loss_seed, delay_seed");
   cmd->add_option("--count", args->count, "Override the section's scenario count");
   cmd->add_option("--seed", args->seed, "Override the scenario seed");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")

@@ -7,8 +7,9 @@
 
 #include "c_format.hpp"
 #include "controller_text.hpp"
-#include "petune/core/errors.hpp"
 #include "petune/codegen/c_export.hpp"
+#include "petune/core/errors.hpp"
+#include "petune/io/choices.hpp"
 #include "petune/io/run_outputs.hpp"
 
 namespace petune::codegen {
@@ -47,12 +48,6 @@ MatrixXd OrZero(const MatrixXd& m, Index rows, Index cols) {
 }
 VectorXd OrZero(const VectorXd& v, Index size) { return v.size() > 0 ? v : VectorXd::Zero(size); }
 
-const char* TriggerRuleName(TriggerRule r) { return r == TriggerRule::kAnd ? "and" : "or"; }
-const char* ObserverInputName(ObserverInput o) {
-  return o == ObserverInput::kOmega ? "omega" : "applied";
-}
-const char* PetmBSignalName(PetmBSignal s) { return s == PetmBSignal::kOutput ? "output" : "psi"; }
-
 struct Sizes {
   Index n = 1, m = 1, ne = 1, ny = 1, in = 1;
 };
@@ -88,11 +83,11 @@ std::string GeneratedBanner(const char* file, const Problem& p, const json& prov
      << " * The PET output-regulation controller of Zheng, Shi, Agarwal and Lim for "
      << p.system.N() << " followers\n"
      << " * (nv = " << p.system.nv() << "): PETM-A every T = " << CNumber(p.design.T)
-     << " s (trigger rule \"" << TriggerRuleName(o.trigger_rule) << "\"), PETM-B"
+     << " s (trigger rule \"" << io::ToString(o.trigger_rule) << "\"), PETM-B"
      << (p.design.petm_c ? " and PETM-C" : "") << " every Ts_i,\n"
      << " * PETM-C " << (p.design.petm_c ? "on" : "off") << ", observer input \""
-     << ObserverInputName(o.observer_input) << "\", PETM-B signal \""
-     << PetmBSignalName(o.petm_b_signal) << "\".\n"
+     << io::ToString(o.observer_input) << "\", PETM-B signal \"" << io::ToString(o.petm_b_signal)
+     << "\".\n"
      << " *\n"
      << " * Integration: between consecutive instants of the merged grid of all\n"
      << " * sampling instants (k T and p Ts_i), classical RK4 in equal sub-steps of\n"

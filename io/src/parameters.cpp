@@ -5,14 +5,10 @@
 #include <cctype>
 #include <cstddef>
 
+#include "petune/io/choices.hpp"
+
 namespace petune::io {
 namespace {
-
-constexpr std::array<std::string_view, 2> kTriggerRuleChoices = {"or", "and"};
-constexpr std::array<std::string_view, 2> kObserverInputChoices = {"applied", "omega"};
-constexpr std::array<std::string_view, 2> kPetmBSignalChoices = {"psi", "output"};
-constexpr std::array<std::string_view, 2> kNoiseDistributionChoices = {"gaussian", "uniform"};
-constexpr std::array<std::string_view, 2> kDelayDistributionChoices = {"constant", "uniform"};
 
 using Scope = ParameterScope;
 using Kind = ParameterKind;
@@ -128,12 +124,12 @@ const std::array<Parameter, 45> kParameters = {{
      .scope = Scope::kSimulation,
      .kind = Kind::kChoice,
      .description = "how PETM-A combines its two tests (eq:26)",
-     .choices = kTriggerRuleChoices},
+     .choices = kChoiceNames<TriggerRule>},
     {.name = "observer_input",
      .scope = Scope::kSimulation,
      .kind = Kind::kChoice,
      .description = "what drives x_hat under PETM-C: held input or omega (eq:11)",
-     .choices = kObserverInputChoices},
+     .choices = kChoiceNames<ObserverInput>},
     {.name = "epsilon",
      .scope = Scope::kTheory,
      .kind = Kind::kNumber,
@@ -158,7 +154,7 @@ const std::array<Parameter, 45> kParameters = {{
      .scope = Scope::kSimulation,
      .kind = Kind::kChoice,
      .description = "what PETM-B monitors: psi (eq:17-2) or y_m (eq:17-2-2)",
-     .choices = kPetmBSignalChoices},
+     .choices = kChoiceNames<PetmBSignal>},
     {.name = "max_step",
      .scope = Scope::kSimulation,
      .kind = Kind::kNumber,
@@ -188,7 +184,7 @@ const std::array<Parameter, 45> kParameters = {{
      .scope = Scope::kSimulation,
      .kind = Kind::kChoice,
      .description = "distribution of the measurement noise, per component",
-     .choices = kNoiseDistributionChoices},
+     .choices = kChoiceNames<NoiseDistribution>},
     {.name = "noise_seed",
      .scope = Scope::kSimulation,
      .kind = Kind::kNumber,
@@ -234,7 +230,7 @@ const std::array<Parameter, 45> kParameters = {{
      .scope = Scope::kSimulation,
      .kind = Kind::kChoice,
      .description = "delays: constant (the bound) or uniform in [0, bound]",
-     .choices = kDelayDistributionChoices},
+     .choices = kChoiceNames<DelayDistribution>},
     {.name = "delay_seed",
      .scope = Scope::kSimulation,
      .kind = Kind::kNumber,

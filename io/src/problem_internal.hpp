@@ -1,6 +1,6 @@
 // Private to petune_io: the helpers the problem file's reader, writer,
-// `--set` overrides and JSON file reader share (paths, errors, the enum
-// spellings of the file).
+// `--set` overrides and JSON file reader share (paths, errors, reading a
+// choice by its table).
 #pragma once
 
 #include <Eigen/Core>
@@ -15,6 +15,7 @@
 
 #include "petune/core/errors.hpp"
 #include "petune/core/model.hpp"
+#include "petune/io/choices.hpp"
 
 namespace petune::io::internal {
 
@@ -93,26 +94,6 @@ inline std::string ExceptionDetail(const std::string& what) {
   return detail;
 }
 
-// The enum spellings of the file (also written by ProblemToJson).
-inline constexpr std::pair<std::string_view, TriggerRule> kTriggerRules[] = {
-    {"or", TriggerRule::kOr}, {"and", TriggerRule::kAnd}};
-inline constexpr std::pair<std::string_view, ObserverInput> kObserverInputs[] = {
-    {"applied", ObserverInput::kApplied}, {"omega", ObserverInput::kOmega}};
-inline constexpr std::pair<std::string_view, PetmBSignal> kPetmBSignals[] = {
-    {"psi", PetmBSignal::kPsi}, {"output", PetmBSignal::kOutput}};
-inline constexpr std::pair<std::string_view, NoiseDistribution> kNoiseDistributions[] = {
-    {"gaussian", NoiseDistribution::kGaussian}, {"uniform", NoiseDistribution::kUniform}};
-inline constexpr std::pair<std::string_view, DelayDistribution> kDelayDistributions[] = {
-    {"constant", DelayDistribution::kConstant}, {"uniform", DelayDistribution::kUniform}};
-
-template <typename Enum, std::size_t Count>
-std::string_view ChoiceName(const std::pair<std::string_view, Enum> (&choices)[Count], Enum value) {
-  for (const auto& [name, choice] : choices) {
-    if (choice == value) return name;
-  }
-  return choices[0].first;
-}
-
 inline const json* Find(const json& object, std::string_view key) {
   const auto it = object.find(std::string(key));
   return it == object.end() ? nullptr : &*it;
@@ -142,11 +123,11 @@ std::vector<std::pair<const json*, std::string>> PerFollowerEntries(const json& 
                                                                     const std::string& path,
                                                                     std::size_t follower_count);
 
-template <typename Enum, std::size_t Count>
-Enum ReadChoice(const json& value, const std::string& path,
-                const std::pair<std::string_view, Enum> (&choices)[Count]) {
+// One of Enum's spellings (petune/io/choices.hpp), or an error listing them.
+template <ChoiceEnum Enum>
+Enum ReadChoice(const json& value, const std::string& path) {
   std::string expected;
-  for (const auto& [name, choice] : choices) {
+  for (const auto& [name, choice] : ChoiceTable<Enum>::entries) {
     if (value.is_string() && value.get_ref<const std::string&>() == name) return choice;
     expected += (expected.empty() ? "\"" : " or \"") + std::string(name) + "\"";
   }

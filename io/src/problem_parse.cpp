@@ -286,21 +286,21 @@ SimulationOptions ParseSimulation(const json* value, std::size_t follower_count)
     }
   }
   if (const json* item = Find(*value, "trigger_rule")) {
-    simulation.trigger_rule = ReadChoice(*item, Join(path, "trigger_rule"), kTriggerRules);
+    simulation.trigger_rule = ReadChoice<TriggerRule>(*item, Join(path, "trigger_rule"));
   }
   if (const json* item = Find(*value, "observer_input")) {
-    simulation.observer_input = ReadChoice(*item, Join(path, "observer_input"), kObserverInputs);
+    simulation.observer_input = ReadChoice<ObserverInput>(*item, Join(path, "observer_input"));
   }
   if (const json* item = Find(*value, "petm_b_signal")) {
-    simulation.petm_b_signal = ReadChoice(*item, Join(path, "petm_b_signal"), kPetmBSignals);
+    simulation.petm_b_signal = ReadChoice<PetmBSignal>(*item, Join(path, "petm_b_signal"));
   }
   if (const json* item = Find(*value, "noise_distribution")) {
     simulation.noise_distribution =
-        ReadChoice(*item, Join(path, "noise_distribution"), kNoiseDistributions);
+        ReadChoice<NoiseDistribution>(*item, Join(path, "noise_distribution"));
   }
   if (const json* item = Find(*value, "delay_distribution")) {
     simulation.delay_distribution =
-        ReadChoice(*item, Join(path, "delay_distribution"), kDelayDistributions);
+        ReadChoice<DelayDistribution>(*item, Join(path, "delay_distribution"));
   }
   if (const json* item = Find(*value, "initial_estimates")) {
     for (const auto& [entry, entry_path] :

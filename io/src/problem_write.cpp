@@ -88,16 +88,11 @@ nlohmann::json ProblemToJson(const Problem& problem) {
       simulation[std::string(parameter.name)] = problem.simulation.*parameter.simulation_number;
     }
   }
-  simulation["trigger_rule"] =
-      std::string(ChoiceName(kTriggerRules, problem.simulation.trigger_rule));
-  simulation["observer_input"] =
-      std::string(ChoiceName(kObserverInputs, problem.simulation.observer_input));
-  simulation["petm_b_signal"] =
-      std::string(ChoiceName(kPetmBSignals, problem.simulation.petm_b_signal));
-  simulation["noise_distribution"] =
-      std::string(ChoiceName(kNoiseDistributions, problem.simulation.noise_distribution));
-  simulation["delay_distribution"] =
-      std::string(ChoiceName(kDelayDistributions, problem.simulation.delay_distribution));
+  simulation["trigger_rule"] = std::string(ToString(problem.simulation.trigger_rule));
+  simulation["observer_input"] = std::string(ToString(problem.simulation.observer_input));
+  simulation["petm_b_signal"] = std::string(ToString(problem.simulation.petm_b_signal));
+  simulation["noise_distribution"] = std::string(ToString(problem.simulation.noise_distribution));
+  simulation["delay_distribution"] = std::string(ToString(problem.simulation.delay_distribution));
   // Omitted when empty (= all zero); an empty matrix inside an entry is
   // omitted too, so the round trip keeps "empty" as "empty".
   if (!problem.simulation.initial.empty()) {

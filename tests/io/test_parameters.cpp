@@ -7,6 +7,7 @@
 #include <string>
 
 #include "io_test_helpers.hpp"
+#include "petune/io/choices.hpp"
 #include "petune/io/parameters.hpp"
 #include "petune/io/problem_io.hpp"
 
@@ -159,6 +160,33 @@ TEST(Parameters, EveryChoiceParses) {
       EXPECT_EQ(exported["simulation"][std::string(p.name)], std::string(choice));
     }
   }
+}
+
+// Each choice enum's table: distinct spellings, every value once, and
+// ToString / FromString inverse to each other.
+template <typename Enum>
+void ExpectRoundTrips(const char* what) {
+  std::set<std::string_view> names;
+  std::set<Enum> values;
+  for (const ChoiceEntry<Enum>& e : ChoiceTable<Enum>::entries) {
+    EXPECT_TRUE(names.insert(e.name).second) << what << ": " << e.name;
+    EXPECT_TRUE(values.insert(e.value).second) << what << ": " << e.name;
+    EXPECT_EQ(ToString(e.value), e.name) << what;
+    Enum back{};
+    ASSERT_TRUE(FromString(e.name, &back)) << what << ": " << e.name;
+    EXPECT_EQ(back, e.value) << what << ": " << e.name;
+  }
+  Enum untouched = ChoiceTable<Enum>::entries[1].value;
+  EXPECT_FALSE(FromString("no such choice", &untouched)) << what;
+  EXPECT_EQ(untouched, ChoiceTable<Enum>::entries[1].value) << what;
+}
+
+TEST(Choices, EveryChoiceRoundTrips) {
+  ExpectRoundTrips<TriggerRule>("trigger_rule");
+  ExpectRoundTrips<ObserverInput>("observer_input");
+  ExpectRoundTrips<PetmBSignal>("petm_b_signal");
+  ExpectRoundTrips<NoiseDistribution>("noise_distribution");
+  ExpectRoundTrips<DelayDistribution>("delay_distribution");
 }
 
 TEST(ClosestNames, CaseEditDistanceAndPrefix) {
