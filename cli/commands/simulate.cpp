@@ -1,5 +1,7 @@
 // petune simulate PROBLEM [--set NAME=VALUE]... [--tol X] [--json] [--out DIR]
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -7,8 +9,10 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "petune/core/channels.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
+#include "petune/io/choices.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/io/result_files.hpp"
 #include "petune/theory/theory.hpp"
@@ -76,10 +80,10 @@ void PrintSpreadRow(std::ostream& os, const std::string& label, const std::vecto
 
 void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r) {
   const int N = p.system.N();
-  const char* rule = p.simulation.trigger_rule == TriggerRule::kOr ? "or" : "and";
   os << "petune simulate: " << N << " followers, nv = " << p.system.nv() << ", horizon "
-     << p.simulation.horizon << " s, T = " << p.design.T << " s, PETM-C "
-     << (p.design.petm_c ? "on" : "off") << ", PETM-A rule \"" << rule << "\"\n";
+     << p.simulation.horizon << " s, T = " << p.design.T << " s, " << ChannelName(Channel::kC)
+     << " " << (Info(Channel::kC).active(p.design) ? "on" : "off") << ", "
+     << ChannelName(Channel::kA) << " rule \"" << io::ToString(p.simulation.trigger_rule) << "\"\n";
   os << "status: " << SimulationStatusName(r.status);
   if (!r.message.empty()) os << " (" << r.message << ")";
   os << "\n\n";
@@ -98,21 +102,32 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
         os, std::string(info.row_label), r.channel(info.channel).counts, info.active(p.design));
   const int a_messages =
       r.messages - r.channel(Channel::kB).total() - r.channel(Channel::kC).total();
-  os << "\nmessages          " << r.messages << "  (PETM-A " << a_messages
-     << " = broadcasts x receivers, PETM-B " << r.channel(Channel::kB).total() << ", PETM-C "
+  os << "\nmessages          " << r.messages << "  (" << ChannelName(Channel::kA) << " "
+     << a_messages << " = broadcasts x receivers, " << ChannelName(Channel::kB) << " "
+     << r.channel(Channel::kB).total() << ", " << ChannelName(Channel::kC) << " "
      << r.channel(Channel::kC).total() << ")\n";
-  int lost_a = 0, lost_b = 0, lost_c = 0;
-  for (int k : r.channel(Channel::kA).lost) lost_a += k;
-  for (int k : r.channel(Channel::kB).lost) lost_b += k;
-  for (int k : r.channel(Channel::kC).lost) lost_c += k;
   const SimulationOptions& so = p.simulation;
-  if (so.loss_a > 0 || so.loss_b > 0 || so.loss_c > 0)
-    os << "lost              " << lost_a + lost_b + lost_c << "  (PETM-A " << lost_a << ", PETM-B "
-       << lost_b << ", PETM-C " << lost_c << "; delivered " << r.messages - lost_a - lost_b - lost_c
-       << ")\n";
-  if (so.delay_a > 0 || so.delay_b > 0 || so.delay_c > 0) {
-    os << "delays            PETM-A " << Seconds(so.delay_a) << ", PETM-B " << Seconds(so.delay_b)
-       << ", PETM-C " << Seconds(so.delay_c);
+  std::array<int, kChannelCount> lost{};
+  int lost_total = 0;
+  bool lossy = false, delayed = false;
+  for (const ChannelInfo& info : Channels()) {
+    for (int k : r.channel(info.channel).lost) lost[static_cast<int>(info.channel)] += k;
+    lost_total += lost[static_cast<int>(info.channel)];
+    lossy = lossy || LossProbability(info.channel, so) > 0;
+    delayed = delayed || DelayBound(info.channel, so) > 0;
+  }
+  if (lossy) {
+    os << "lost              " << lost_total << "  (";
+    for (const ChannelInfo& info : Channels())
+      os << (info.channel == Channel::kA ? "" : ", ") << info.name << " "
+         << lost[static_cast<int>(info.channel)];
+    os << "; delivered " << r.messages - lost_total << ")\n";
+  }
+  if (delayed) {
+    os << "delays            ";
+    for (const ChannelInfo& info : Channels())
+      os << (info.channel == Channel::kA ? "" : ", ") << info.name << " "
+         << Seconds(DelayBound(info.channel, so));
     if (so.delay_distribution == DelayDistribution::kUniform) {
       os << " (bounds: uniform in [0, bound], seed " << static_cast<long long>(so.delay_seed)
          << ")";
@@ -137,9 +152,14 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
      << p.simulation.final_window << " s)\n";
   os << "IAE / ISE         " << r.iae << " / " << r.ise << "\n";
   os << "control effort    " << r.control_effort << "  (sum_i integral |u_i|^2 dt)\n";
-  os << "min inter-event   A " << Seconds(r.channel(Channel::kA).min_inter_event) << ", B "
-     << Seconds(r.channel(Channel::kB).min_inter_event);
-  if (p.design.petm_c) os << ", C " << Seconds(r.channel(Channel::kC).min_inter_event);
+  // Channels that are on, by their key in capitals ("A 0.005 s, B ...").
+  os << "min inter-event   ";
+  for (const ChannelInfo& info : Channels()) {
+    if (!info.active(p.design)) continue;
+    os << (info.channel == Channel::kA ? "" : ", ")
+       << static_cast<char>(std::toupper(static_cast<unsigned char>(info.key[0]))) << " "
+       << Seconds(r.channel(info.channel).min_inter_event);
+  }
   os << "\n";
 }
 
