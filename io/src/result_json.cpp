@@ -24,12 +24,12 @@ nlohmann::json ResultToJson(const Problem& problem, const SimulationResult& resu
   // Per channel and follower: the metric table's events_{c}.<i>, so that a
   // channel that is off (PETM-C without petm_c) has zero triggers.
   json events = json::object();
-  const MetricName events_row = ParseMetricName("events_a");
+  const MetricDefinition& events_row = MetricRow(MetricId::kEvents);
   for (const ChannelInfo& info : Channels()) {
     json counts = json::array();
     for (int i = 1; i <= followers; ++i)
-      counts.push_back(static_cast<long long>(
-          events_row.definition->compute(problem, result, info.channel, i)));
+      counts.push_back(
+          static_cast<long long>(events_row.compute(problem, result, info.channel, i)));
     events[std::string(info.file_key)] = std::move(counts);
   }
   out["events"] = std::move(events);
@@ -40,8 +40,8 @@ nlohmann::json ResultToJson(const Problem& problem, const SimulationResult& resu
     const MetricDefinition& d = *n.definition;
     if (d.source != MetricSource::kSimulation) continue;
     const double v = d.compute(problem, result, n.channel, n.follower);
-    metrics[n.name] = d.unit == "count" && std::isfinite(v) ? json(static_cast<long long>(v))
-                                                             : NumberOrNull(v);
+    metrics[n.name] =
+        d.unit == "count" && std::isfinite(v) ? json(static_cast<long long>(v)) : NumberOrNull(v);
   }
   out["metrics"] = std::move(metrics);
   json warnings = json::array();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "petune/core/metric_table.hpp"
 
 namespace petune::objectives {
 namespace {
@@ -103,8 +104,8 @@ void AddDecayMetrics(const SimulationResult& result, MetricValues* metrics) {
     for (std::size_t k = 0; k < y.size() && k < static_cast<std::size_t>(en.size()); ++k)
       y[k] = std::max(y[k], en[static_cast<Eigen::Index>(k)]);
   const DecayFitSummary fit = FitDecay(tr.t, y);
-  (*metrics)["decay_rate"] = fit.decay_rate;
-  (*metrics)["ultimate_bound"] = fit.ultimate_bound;
+  (*metrics)[MetricKey(MetricId::kDecayRate)] = fit.decay_rate;
+  (*metrics)[MetricKey(MetricId::kUltimateBound)] = fit.ultimate_bound;
 }
 
 }  // namespace petune::objectives

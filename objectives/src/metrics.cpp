@@ -75,8 +75,8 @@ bool IsMetricName(const std::string& name, int followers) {
   return n.definition != nullptr && n.definition->source != MetricSource::kScope;
 }
 
-double ObjectiveValue(const Evaluation& evaluation, const std::string& name,
-                      const Problem& problem, const MetricsOptions& options) {
+double ObjectiveValue(const Evaluation& evaluation, const std::string& name, const Problem& problem,
+                      const MetricsOptions& options) {
   const auto it = evaluation.metrics.find(name);
   const double value = it == evaluation.metrics.end() ? kNaN : it->second;
   if (!std::isnan(value)) return value;
@@ -97,27 +97,34 @@ double ObjectiveValue(const Evaluation& evaluation, const std::string& name,
   return worst;
 }
 
+namespace {
+
+// The certificate's rows of the metric table, written from `values`.
+void WriteCertificate(const CertificateValues& values, MetricValues& m) {
+  for (const MetricDefinition& d : MetricTable())
+    if (d.source == MetricSource::kTheory) m[std::string(d.name)] = values.*d.certificate_value;
+}
+
+}  // namespace
+
 MetricValues TheoryMargins(const Problem& problem) {
-  MetricValues m;
-  m["margin_T"] = -1.0;
-  m["margin_Ts"] = -1.0;
-  m["certified"] = 0.0;
-  m["phi8_max"] = -1.0;
+  CertificateValues c;  // a bound that cannot be computed leaves the pessimistic defaults
   try {
     const theory::CertificationReport report = theory::Certify(problem);
-    m["certified"] = report.certified ? 1.0 : 0.0;
+    c.certified = report.certified ? 1.0 : 0.0;
     const theory::BoundsReport& b = report.bounds;
-    if (std::isfinite(b.T_max) && b.T_max > 0) m["margin_T"] = 1.0 - b.T / b.T_max;
+    if (std::isfinite(b.T_max) && b.T_max > 0) c.margin_T = 1.0 - b.T / b.T_max;
     double ts = std::numeric_limits<double>::infinity();
     for (const theory::FollowerBounds& f : b.followers) {
       const double bound = problem.design.petm_c ? f.Ts_max_petm_c : f.Ts_max;
       ts = std::min(ts, std::isfinite(bound) && bound > 0 ? 1.0 - f.Ts / bound : -1.0);
     }
-    if (std::isfinite(ts)) m["margin_Ts"] = ts;
-    if (problem.design.petm_c && std::isfinite(b.phi8_max)) m["phi8_max"] = b.phi8_max;
+    if (std::isfinite(ts)) c.margin_Ts = ts;
+    if (problem.design.petm_c && std::isfinite(b.phi8_max)) c.phi8_max = b.phi8_max;
   } catch (const std::exception&) {
-    // A bound that cannot be computed leaves the pessimistic defaults.
   }
+  MetricValues m;
+  WriteCertificate(c, m);
   return m;
 }
 
@@ -138,7 +145,10 @@ MetricValues WorseMargins(const MetricValues& a, const MetricValues& b) {
     if (it == out.end()) {
       out[name] = v;
     } else {
-      it->second = name == "phi8_max" ? std::max(it->second, v) : std::min(it->second, v);
+      // The worse by the row's direction (smaller where higher is better).
+      const MetricDefinition* d = ParseMetricName(name).definition;
+      const bool lower_is_better = d != nullptr && d->better == MetricBetter::kLower;
+      it->second = lower_is_better ? std::max(it->second, v) : std::min(it->second, v);
     }
   }
   return out;
@@ -153,8 +163,7 @@ Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std
   e.reason = std::move(reason);
   for (const MetricName& n : ExpandMetricNames(problem.system.N(), true))
     if (n.definition->source != MetricSource::kScope) e.metrics[n.name] = kNaN;
-  e.metrics["certified"] = 0.0;
-  e.metrics["margin_T"] = e.metrics["margin_Ts"] = e.metrics["phi8_max"] = -1.0;
+  WriteCertificate(CertificateValues{}, e.metrics);
   return e;
 }
 
@@ -189,11 +198,12 @@ Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result
   }
   if (result.scope_exit.out()) {
     e.status = EvaluationStatus::kOutOfScope;
-    const ScopeExit& x = result.scope_exit;
-    m["scope_exit_time"] = x.time;
-    m["scope_exit_messages"] = x.messages;
-    m["scope_exit_error"] = x.max_error;
-    if (std::isfinite(x.convergence_so_far)) m["scope_exit_convergence"] = x.convergence_so_far;
+    // The scope rows, but those that may be undefined only when defined.
+    for (const MetricDefinition& d : MetricTable()) {
+      if (d.source != MetricSource::kScope) continue;
+      const double v = d.at_scope_exit(result.scope_exit);
+      if (d.undefined == MetricUndefined::kNever || std::isfinite(v)) m[std::string(d.name)] = v;
+    }
     e.reason = result.scope_exit.reason == ScopeExitReason::kMessages
                    ? "out of scope: over the message limit at t = "
                    : "out of scope: not converged by the deadline (max_i |e_i| >= tol at t = ";

@@ -122,13 +122,13 @@ RobustnessSummary StudyRobustness(const Problem& design,
     const objectives::Evaluation& e = o.evaluation;
     ++s.status_counts[objectives::EvaluationStatusName(e.status)];
     if (e.status == objectives::EvaluationStatus::kOk) ++ok;
-    if (e.metrics.at("certified") == 1.0) ++s.certified;
-    if (e.metrics.at("margin_T") < s.worst_margin_T) {
-      s.worst_margin_T = e.metrics.at("margin_T");
+    if (e.metrics.at(MetricKey(MetricId::kCertified)) == 1.0) ++s.certified;
+    if (e.metrics.at(MetricKey(MetricId::kMarginT)) < s.worst_margin_T) {
+      s.worst_margin_T = e.metrics.at(MetricKey(MetricId::kMarginT));
       s.worst_margin_T_scenario = o.index;
     }
-    if (e.metrics.at("margin_Ts") < s.worst_margin_Ts) {
-      s.worst_margin_Ts = e.metrics.at("margin_Ts");
+    if (e.metrics.at(MetricKey(MetricId::kMarginTs)) < s.worst_margin_Ts) {
+      s.worst_margin_Ts = e.metrics.at(MetricKey(MetricId::kMarginTs));
       s.worst_margin_Ts_scenario = o.index;
     }
   }
@@ -219,7 +219,8 @@ std::string ScenariosCsv(const RobustnessSummary& s) {
   std::string out = "scenario,status";
   std::vector<std::string> columns;
   for (const MetricDistribution& d : s.metrics) columns.push_back(d.name);
-  for (const char* c : {"certified", "margin_T", "margin_Ts"}) columns.emplace_back(c);
+  for (MetricId id : {MetricId::kCertified, MetricId::kMarginT, MetricId::kMarginTs})
+    columns.push_back(MetricKey(id));
   for (const std::string& c : columns) {
     out += ',';  // (appends, not operator+: GCC 12's -Wrestrict false positive)
     out += c;

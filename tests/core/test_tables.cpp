@@ -73,6 +73,24 @@ TEST(MetricTable, RowsAreConsistent) {
   EXPECT_EQ(MetricLabel(ParseMetricName("events_b.2")), "PETM-B triggers, follower 2");
 }
 
+// MetricRow indexes the table by id; the certificate and scope rows carry
+// what writes them, and only the simulation rows a scope limit.
+TEST(MetricTable, IdsAndPerSourceFields) {
+  const auto rows = MetricTable();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const MetricDefinition& d = rows[k];
+    EXPECT_EQ(static_cast<std::size_t>(d.id), k) << d.name;
+    EXPECT_EQ(&MetricRow(d.id), &d) << d.name;
+    EXPECT_EQ(d.certificate_value != nullptr, d.source == MetricSource::kTheory) << d.name;
+    EXPECT_EQ(d.at_scope_exit != nullptr, d.source == MetricSource::kScope) << d.name;
+    if (d.scope_limit != MetricScopeLimit::kNone) {
+      EXPECT_EQ(d.source, MetricSource::kSimulation) << d.name;
+    }
+  }
+  EXPECT_EQ(MetricKey(MetricId::kPhi8Max), "phi8_max");
+  EXPECT_EQ(MetricKey(MetricId::kScopeExitConvergence), "scope_exit_convergence");
+}
+
 // The simulation metrics of a result whose numbers are known.
 TEST(MetricTable, SimulationMetricsOfAHandMadeResult) {
   Problem p = PaperExampleProblem();

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
+#include "petune/core/metric_table.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
-#include "petune/core/metric_table.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/objectives/units.hpp"
@@ -67,10 +67,10 @@ TEST(Metrics, WorstCaseOverScenariosFollowsTheTable) {
   Evaluation converged, not_converged, no_trigger;
   converged.status = not_converged.status = no_trigger.status = EvaluationStatus::kOk;
   converged.metrics = {{"convergence_time", 3.0}, {"min_inter_event_b", 0.2}, {"margin_T", 0.5}};
-  not_converged.metrics = {{"convergence_time", std::nan("")}, {"min_inter_event_b", 0.1},
-                           {"margin_T", 0.9}};
-  no_trigger.metrics = {{"convergence_time", 5.0}, {"min_inter_event_b", std::nan("")},
-                        {"margin_T", 0.9}};
+  not_converged.metrics = {
+      {"convergence_time", std::nan("")}, {"min_inter_event_b", 0.1}, {"margin_T", 0.9}};
+  no_trigger.metrics = {
+      {"convergence_time", 5.0}, {"min_inter_event_b", std::nan("")}, {"margin_T", 0.9}};
   const Evaluation a = AggregateEvaluations({converged, no_trigger}, Aggregate::kMax);
   EXPECT_EQ(a.metrics.at("convergence_time"), 5.0);   // lower is better: the largest
   EXPECT_EQ(a.metrics.at("min_inter_event_b"), 0.2);  // higher is better; no trigger is no worse
@@ -81,6 +81,17 @@ TEST(Metrics, WorstCaseOverScenariosFollowsTheTable) {
   const Evaluation m = AggregateEvaluations({converged, no_trigger}, Aggregate::kMean);
   EXPECT_EQ(m.metrics.at("convergence_time"), 4.0);
   EXPECT_TRUE(std::isnan(m.metrics.at("min_inter_event_b")));
+}
+
+// The worse of two certificates goes by each row's direction.
+TEST(Metrics, WorseMarginsFollowTheTable) {
+  for (const MetricDefinition& d : MetricTable()) {
+    if (d.source != MetricSource::kTheory) continue;
+    const std::string name(d.name);
+    const double worse = d.better == MetricBetter::kLower ? 2.0 : 1.0;
+    EXPECT_EQ(WorseMargins({{name, 1.0}}, {{name, 2.0}}).at(name), worse) << name;
+    EXPECT_EQ(WorseMargins({{name, 2.0}}, {{name, 1.0}}).at(name), worse) << name;
+  }
 }
 
 TEST(Metrics, NamesAreKnown) {

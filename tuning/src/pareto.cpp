@@ -328,9 +328,13 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
       for (double r : s.reference)
         scope.objective_limits.push_back(r >= 0 ? r * settings.scope_factor
                                                 : r / settings.scope_factor);
+      // An objective whose row limits the simulation stops it early.
       for (std::size_t k = 0; k < nobj; ++k) {
-        if (s.objective_names[k] == "messages") scope.message_limit = scope.objective_limits[k];
-        if (s.objective_names[k] == "convergence_time")
+        const MetricDefinition* d = ParseMetricName(s.objective_names[k]).definition;
+        const MetricScopeLimit limit = d != nullptr ? d->scope_limit : MetricScopeLimit::kNone;
+        if (limit == MetricScopeLimit::kMessageLimit)
+          scope.message_limit = scope.objective_limits[k];
+        if (limit == MetricScopeLimit::kConvergenceDeadline)
           scope.convergence_deadline = scope.objective_limits[k];
       }
       scope.prune = settings.prune;
@@ -452,7 +456,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   for (const EvaluationRecord& r : s.history) {
     if (r.detail.evaluation.status != objectives::EvaluationStatus::kOutOfScope) continue;
     ++s.out_of_scope;
-    const auto it = r.detail.evaluation.metrics.find("scope_exit_time");
+    const auto it = r.detail.evaluation.metrics.find(MetricKey(MetricId::kScopeExitTime));
     if (r.detail.evaluation.reason.find("pruned") == std::string::npos ||
         it == r.detail.evaluation.metrics.end())
       continue;

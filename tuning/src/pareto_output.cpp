@@ -137,7 +137,8 @@ void WriteFrontCsv(const std::string& path, const ParetoSummary& s, const Tuning
   std::ostringstream out;
   const std::size_t nobj = s.objective_names.size();
   const ParameterSpace space(s.start_problem, spec.parameters);
-  const std::vector<std::string> margins{"margin_T", "margin_Ts"};
+  const std::vector<std::string> margins{MetricKey(MetricId::kMarginT),
+                                         MetricKey(MetricId::kMarginTs)};
   out << "id,knee";
   for (const std::string& n : s.objective_names) out << "," << n;
   for (const std::string& n : s.variable_names) out << "," << n;

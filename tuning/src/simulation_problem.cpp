@@ -7,6 +7,7 @@
 #include <new>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/decay_fit.hpp"
@@ -21,7 +22,6 @@ using objectives::EvaluationStatus;
 // Resampling grid of the ISE residuals: fixed, so that a change of the
 // sampling periods (T_fraction) does not change the residual count.
 constexpr std::size_t kResidualSamples = 400;
-
 
 // r_k = √(h Σ_i ‖e_i(t_k)‖²) on a uniform grid: Σ r_k² ≈ ISE.
 Vector IseResiduals(const SimulationResult& r, double horizon) {
@@ -146,7 +146,8 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
     }
     return fail(EvaluationStatus::kUncertified, which + why);
   };
-  if (spec_.require_certified && margins.at("certified") != 1.0) return not_certified(problem, "");
+  if (spec_.require_certified && margins.at(MetricKey(MetricId::kCertified)) != 1.0)
+    return not_certified(problem, "");
   const std::size_t first_perturbed = spec_.scenarios.include_nominal ? 1 : 0;
   for (std::size_t k = first_perturbed; spec_.scenarios.PerturbsSystem() && k < scenarios.size();
        ++k) {
@@ -158,7 +159,7 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
       return fail(EvaluationStatus::kInvalid,
                   "theory, scenario " + std::to_string(k) + ": " + e.what());
     }
-    if (spec_.require_certified && m.at("certified") != 1.0)
+    if (spec_.require_certified && m.at(MetricKey(MetricId::kCertified)) != 1.0)
       return not_certified(plant, "scenario " + std::to_string(k) + " (perturbed plant): ");
     margins = objectives::WorseMargins(margins, m);
   }
@@ -215,7 +216,7 @@ void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon
     if (Metric(e, name) > scope_.objective_limits[k]) {
       e.status = EvaluationStatus::kOutOfScope;
       e.reason = "out of scope: " + name + " above " + std::to_string(scope_.objective_limits[k]);
-      e.metrics["scope_exit_time"] = horizon;
+      e.metrics[MetricKey(MetricId::kScopeExitTime)] = horizon;
       return;
     }
   }
@@ -223,23 +224,27 @@ void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon
 
 void SimulationProblem::PlaceOutOfScope(EvaluationDetail& d) const {
   const objectives::MetricValues& m = d.evaluation.metrics;
-  if (d.evaluation.status != EvaluationStatus::kOutOfScope || m.count("scope_exit_messages") == 0)
+  if (d.evaluation.status != EvaluationStatus::kOutOfScope ||
+      m.count(MetricKey(MetricId::kScopeExitMessages)) == 0)
     return;
   const Problem& base = space_.base();
   const double horizon = base.simulation.horizon, tol = base.simulation.convergence_tol;
-  const double exit = std::max(m.at("scope_exit_time"), 1e-9);
+  const double exit = std::max(m.at(MetricKey(MetricId::kScopeExitTime)), 1e-9);
   const double early = std::clamp(1.0 - exit / horizon, 0.0, 1.0);
-  const double error = m.at("scope_exit_error");
-  const auto so_far = m.find("scope_exit_convergence");
+  const double error = m.at(MetricKey(MetricId::kScopeExitError));
+  const auto so_far = m.find(MetricKey(MetricId::kScopeExitConvergence));
   const std::size_t nobj = get_nobj();
   for (std::size_t k = 0; k < nobj && k < d.fitness.size(); ++k) {
     const std::string name =
         spec_.objective.objectives.empty() ? std::string() : spec_.objective.objectives[k];
     const double limit = k < scope_.objective_limits.size() ? scope_.objective_limits[k] : 0.0;
     double v = limit + std::max(std::abs(limit), 1.0) * early;
-    if (name == "messages") {
-      v = m.at("scope_exit_messages") * std::max(1.0, horizon / exit);
-    } else if (name == "convergence_time") {
+    // The objectives that stop the run: extrapolated from where it stopped.
+    const MetricDefinition* row = ParseMetricName(name).definition;
+    const MetricScopeLimit stops = row != nullptr ? row->scope_limit : MetricScopeLimit::kNone;
+    if (stops == MetricScopeLimit::kMessageLimit) {
+      v = m.at(MetricKey(MetricId::kScopeExitMessages)) * std::max(1.0, horizon / exit);
+    } else if (stops == MetricScopeLimit::kConvergenceDeadline) {
       v = so_far != m.end() && error < tol
               ? so_far->second
               : exit * (1.0 + std::clamp(std::log10(std::max(error, tol) / tol), 0.0, 3.0));

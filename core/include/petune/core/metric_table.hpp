@@ -19,8 +19,51 @@
 namespace petune {
 
 struct SimulationResult;
+struct ScopeExit;
+
+// Every row of the table, in its order (MetricTable()[k].id == MetricId(k)):
+// code that writes or reads one particular metric names it by id, never by
+// a string of its own.
+enum class MetricId {
+  kEvents,
+  kEventsTotal,
+  kMessages,
+  kLost,
+  kConvergenceTime,
+  kIae,
+  kIse,
+  kFinalError,
+  kMaxError,
+  kControlEffort,
+  kMinInterEvent,
+  kMarginT,
+  kMarginTs,
+  kCertified,
+  kPhi8Max,
+  kDecayRate,
+  kUltimateBound,
+  kScopeExitTime,
+  kScopeExitMessages,
+  kScopeExitError,
+  kScopeExitConvergence,
+};
 
 enum class MetricBetter { kLower, kHigher };
+
+// A design's certificate as numbers (objectives::TheoryMargins fills it);
+// the defaults are what a design gets when a bound does not exist or cannot
+// be computed: not certified, margins and phi8_max −1.
+struct CertificateValues {
+  double margin_T = -1.0;
+  double margin_Ts = -1.0;
+  double certified = 0.0;
+  double phi8_max = -1.0;
+};
+
+// What a scope's limit on this metric does to a simulation (an objective of
+// petune pareto with a reference point): the run leaves its scope as soon as
+// it is over the message limit, or not converged by the deadline.
+enum class MetricScopeLimit { kNone, kMessageLimit, kConvergenceDeadline };
 
 // Where a metric's value comes from.
 enum class MetricSource {
@@ -39,6 +82,7 @@ enum class MetricUndefined {
 };
 
 struct MetricDefinition {
+  MetricId id;
   std::string_view name;   // stable: specs, journals, CSV headers; "{c}" = channel key
   std::string_view unit;   // objectives::UnitOf, docs/library.md "Units"
   std::string_view label;  // axis label and report text ("{C}" = channel name)
@@ -52,10 +96,19 @@ struct MetricDefinition {
   // kSimulation: the value of one run (NaN when undefined); nullptr otherwise.
   double (*compute)(const Problem& problem, const SimulationResult& result, Channel channel,
                     int follower);
+  // kTheory: its entry of the certificate; nullptr otherwise.
+  double CertificateValues::*certificate_value = nullptr;
+  // kScope: its value where the run left its scope (NaN when undefined);
+  // nullptr otherwise.
+  double (*at_scope_exit)(const ScopeExit& exit) = nullptr;
+  MetricScopeLimit scope_limit = MetricScopeLimit::kNone;
 };
 
 // Every metric, in the order summaries and reports list them.
 std::span<const MetricDefinition> MetricTable();
+const MetricDefinition& MetricRow(MetricId id);
+// The name of a row that is not per channel ("margin_T").
+std::string MetricKey(MetricId id);
 
 // A concrete metric name: a row, and its channel / follower when the row is
 // per channel / per follower.
