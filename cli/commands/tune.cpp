@@ -16,6 +16,7 @@
 #include "common.hpp"
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/search/run_lock.hpp"
 #include "petune/tuning/tuner.hpp"
@@ -93,7 +94,7 @@ int RunTune(const TuneArgs& args) {
   WriteTextFile(dir / "summary.json", summary.dump(2) + "\n");
   WriteUnitsFile(dir);
 
-  auto metric = [](const objectives::MetricValues& m, const char* k) {
+  auto metric = [](const objectives::MetricValues& m, const std::string& k) {
     const auto it = m.find(k);
     return it == m.end() ? std::nan("") : it->second;
   };
@@ -107,8 +108,10 @@ int RunTune(const TuneArgs& args) {
     std::cout << s.BriefReport() << "\n";
     std::printf(
         "start: messages %g, convergence_time %g s;  best: messages %g, convergence_time %g s\n",
-        metric(s.baseline.metrics, "messages"), metric(s.baseline.metrics, "convergence_time"),
-        metric(s.best.metrics, "messages"), metric(s.best.metrics, "convergence_time"));
+        metric(s.baseline.metrics, MetricKey(MetricId::kMessages)),
+        metric(s.baseline.metrics, MetricKey(MetricId::kConvergenceTime)),
+        metric(s.best.metrics, MetricKey(MetricId::kMessages)),
+        metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
     std::cout << "wrote " << (dir / "best.json").string()
               << ", history.csv, summary.json, report.md, run.sqlite\n";
   }

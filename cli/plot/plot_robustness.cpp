@@ -9,6 +9,7 @@
 
 #include "petune/core/channels.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "plot_files.hpp"
 #include "plot_gnuplot.hpp"
 #include "plot_labels.hpp"
@@ -74,10 +75,11 @@ FigureSet RobustnessFigures(const fs::path& dir, const FigureContext& context) {
   set.kind = "robustness";
   set.source = d;
   size_t not_converged = 0;
+  set.data.push_back({"robustness_messages_hist.csv",
+                      HistogramCsv(Column(csv, MetricKey(MetricId::kMessages), nullptr), true)});
   set.data.push_back(
-      {"robustness_messages_hist.csv", HistogramCsv(Column(csv, "messages", nullptr), true)});
-  set.data.push_back({"robustness_convergence_hist.csv",
-                      HistogramCsv(Column(csv, "convergence_time", &not_converged), false)});
+      {"robustness_convergence_hist.csv",
+       HistogramCsv(Column(csv, MetricKey(MetricId::kConvergenceTime), &not_converged), false)});
   auto data = [&](const char* name) { return PathIn(context, context.fig_dir / name); };
 
   std::ostringstream h;
@@ -86,13 +88,14 @@ FigureSet RobustnessFigures(const fs::path& dir, const FigureContext& context) {
                      d.filename().string() + ")")
     << "\nset style fill solid 0.6 border lc rgb '#404040'\nset ylabel 'scenarios'\n"
     << "set yrange [0:*]\nunset key\n";
-  h << "set title 'messages'\nset xlabel " << GnuplotString(AxisLabel("messages")) << "\n"
+  h << "set title 'messages'\nset xlabel "
+    << GnuplotString(AxisLabel(MetricKey(MetricId::kMessages))) << "\n"
     << "plot " << data("robustness_messages_hist.csv")
     << " every ::1 using (($1+$2)/2):3:($2-$1) with boxes lc rgb '#6baed6'\n";
   h << "set title "
     << GnuplotString("convergence time (" + std::to_string(not_converged) +
                      " not converged, not drawn)")
-    << "\nset xlabel " << GnuplotString(AxisLabel("convergence_time")) << "\n"
+    << "\nset xlabel " << GnuplotString(AxisLabel(MetricKey(MetricId::kConvergenceTime))) << "\n"
     << "plot " << data("robustness_convergence_hist.csv")
     << " every ::1 using (($1+$2)/2):3:($2-$1) with boxes lc rgb '#fd8d3c'\n"
     << "unset multiplot\nset output\n";

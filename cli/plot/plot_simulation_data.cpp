@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
 #include "petune/io/problem_io.hpp"
 #include "plot_simulation.hpp"
 
@@ -97,7 +98,8 @@ EventTimes ReadEvents(const fs::path& file, int n_followers) {
       throw InputError(
           where, "follower " + csv.rows[row][1] + " is not in 1.." + std::to_string(n_followers));
     }
-    times[it - Channels().begin()][static_cast<size_t>(follower) - 1].push_back(Number(csv, row, 2));
+    times[it - Channels().begin()][static_cast<size_t>(follower) - 1].push_back(
+        Number(csv, row, 2));
   }
   for (auto& channel : times) {
     for (auto& follower : channel) std::sort(follower.begin(), follower.end());
@@ -149,7 +151,7 @@ SimulationData ReadSimulationData(const fs::path& dir) {
   const nlohmann::json summary = io::ReadJsonFile((d.dir / "summary.json").string());
   d.tolerance = NumberAt(summary, "tolerance").value_or(std::numeric_limits<double>::quiet_NaN());
   if (const nlohmann::json* metrics = Find(summary, "metrics")) {
-    d.convergence_time = NumberAt(*metrics, "convergence_time");
+    d.convergence_time = NumberAt(*metrics, MetricKey(MetricId::kConvergenceTime).c_str());
   }
   const nlohmann::json problem = io::ReadJsonFile((d.dir / "problem.json").string());
   d.sampling = ReadSampling(problem, N(d));

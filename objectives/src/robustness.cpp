@@ -171,10 +171,12 @@ std::string RobustnessSummary::BriefReport() const {
   const std::size_t n = scenarios.size();
   std::string out = std::to_string(n) + " scenarios: " + FourDigits(100.0 * converged_share) +
                     " % converged, " + std::to_string(certified) + " certified on their own plant";
-  out += "; messages median " + FourDigits(quantile("messages", 0.5)) + ", 95 % " +
-         FourDigits(quantile("messages", 0.95)) + "; convergence_time median " +
-         FourDigits(quantile("convergence_time", 0.5)) + " s, 95 % " +
-         FourDigits(quantile("convergence_time", 0.95)) + " s (converged scenarios)";
+  out += "; messages median " + FourDigits(quantile(MetricKey(MetricId::kMessages), 0.5)) +
+         ", 95 % " + FourDigits(quantile(MetricKey(MetricId::kMessages), 0.95)) +
+         "; convergence_time median " +
+         FourDigits(quantile(MetricKey(MetricId::kConvergenceTime), 0.5)) + " s, 95 % " +
+         FourDigits(quantile(MetricKey(MetricId::kConvergenceTime), 0.95)) +
+         " s (converged scenarios)";
   return out;
 }
 
