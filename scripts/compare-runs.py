@@ -79,9 +79,16 @@ def timing_key(key):
     return key in TIMING_KEYS or "wall_time" in key
 
 
+# The run directories' own names (set by main): output that names its
+# directory (a provenance's "source") is compared without them.
+RUN_ROOTS = []
+
+
 def normalise_json(value):
     if isinstance(value, str):
-        return re.sub(r"/[^ ]*petune-compare-runs/(old|new)/", "<run>/", value)
+        for root in RUN_ROOTS:
+            value = value.replace(root, "<run>")
+        return value
     if isinstance(value, dict):
         return {k: normalise_json(v) for k, v in value.items() if not timing_key(k)}
     if isinstance(value, list):
@@ -175,7 +182,8 @@ def main():
     ap.add_argument("--compare-only", action="store_true",
                     help="compare the outputs already in --work (no run)")
     a = ap.parse_args()
-    roots = {label: os.path.join(a.work, label) for label in ("old", "new")}
+    roots = {label: os.path.join(os.path.abspath(a.work), label) for label in ("old", "new")}
+    RUN_ROOTS.extend(roots.values())
     if not a.compare_only:
         for label, exe in (("old", a.old), ("new", a.new)):
             print(f"{label}: {exe}", flush=True)

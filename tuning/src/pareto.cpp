@@ -1,6 +1,7 @@
 #include "petune/tuning/pareto.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,8 @@
 #include "format.hpp"
 #include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/metric_table.hpp"
+#include "petune/io/parameters.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/search/evaluator.hpp"
 #include "petune/search/journal.hpp"
@@ -55,22 +58,69 @@ double MaxRelativeDifference(const json& a, const json& b) {
 
 }  // namespace
 
+namespace internal {
+namespace {
+
+// The one table of petune pareto's algorithms.
+constexpr std::array<ParetoAlgorithmEntry, 5> kParetoAlgorithms{{
+    {"nsga2", ParetoAlgorithm::kNsga2, "pagmo2 NSGA-II (population a multiple of 4, >= 8)",
+     RunPagmoSearch},
+    {"moead", ParetoAlgorithm::kMoead, "pagmo2 MOEA/D (Tchebycheff decomposition)", RunPagmoSearch},
+    {"nspso", ParetoAlgorithm::kNspso, "pagmo2 non-dominated sorting particle swarm",
+     RunPagmoSearch},
+    {"epsilon", ParetoAlgorithm::kEpsilon,
+     "NLopt epsilon-constraint sweep (epsilon_method on levels of the second objective)",
+     RunEpsilonSweep},
+    {"random", ParetoAlgorithm::kRandom, "uniform random batches (a baseline)", RunRandomSearch},
+}};
+
+}  // namespace
+
+std::span<const ParetoAlgorithmEntry> ParetoAlgorithms() { return kParetoAlgorithms; }
+
+const ParetoAlgorithmEntry* FindParetoAlgorithm(std::string_view name) {
+  for (const ParetoAlgorithmEntry& e : kParetoAlgorithms)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+}  // namespace internal
+
+bool StringToParetoAlgorithm(std::string_view name, ParetoAlgorithm* algorithm) {
+  const internal::ParetoAlgorithmEntry* e = internal::FindParetoAlgorithm(name);
+  if (e == nullptr) return false;
+  *algorithm = e->algorithm;
+  return true;
+}
+
+const char* ParetoAlgorithmToString(ParetoAlgorithm algorithm) {
+  for (const internal::ParetoAlgorithmEntry& e : internal::ParetoAlgorithms())
+    if (e.algorithm == algorithm) return e.name.data();
+  return "unknown";
+}
+
 const std::vector<std::string>& ParetoAlgorithmNames() {
-  static const std::vector<std::string> names{"nsga2", "moead", "nspso", "epsilon", "random"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const internal::ParetoAlgorithmEntry& e : internal::ParetoAlgorithms())
+      out.emplace_back(e.name);
+    return out;
+  }();
   return names;
 }
 
 bool ParetoSettings::IsValid(std::string* error) const {
-  const auto& names = ParetoAlgorithmNames();
-  if (std::find(names.begin(), names.end(), algorithm) == names.end()) {
-    *error = "algorithm: unknown '" + algorithm + "' (nsga2, moead, nspso, epsilon, random)";
+  ParetoAlgorithm kind{};
+  if (!StringToParetoAlgorithm(algorithm, &kind)) {
+    *error =
+        "algorithm: unknown '" + algorithm + "' (" + io::JoinNames(ParetoAlgorithmNames()) + ")";
     return false;
   }
   if (population < 4 || population > 100000) {
     *error = "population: must be in [4, 100000]";
     return false;
   }
-  if (algorithm == "nsga2" && (population % 4 != 0 || population < 8)) {
+  if (kind == ParetoAlgorithm::kNsga2 && (population % 4 != 0 || population < 8)) {
     *error = "population: nsga2 needs a multiple of 4, at least 8";
     return false;
   }
@@ -157,10 +207,9 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else if (k == "epsilon_method") {
       if (!v.is_string()) throw InputError(path, "expected a string");
       s.epsilon_method = v.get<std::string>();
-      const std::vector<std::string> local{"cobyla", "bobyqa", "neldermead", "sbplx"};
+      const std::vector<std::string>& local = LocalMethodNames();
       if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
-        throw InputError(path,
-                         "unknown '" + s.epsilon_method + "' (cobyla, bobyqa, neldermead, sbplx)");
+        throw InputError(path, "unknown '" + s.epsilon_method + "' (" + io::JoinNames(local) + ")");
     } else if (k == "initial_samples") {
       s.initial_samples = integer(v, path);
     } else if (k == "islands") {
@@ -279,9 +328,13 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
       for (double r : s.reference)
         scope.objective_limits.push_back(r >= 0 ? r * settings.scope_factor
                                                 : r / settings.scope_factor);
+      // An objective whose row limits the simulation stops it early.
       for (std::size_t k = 0; k < nobj; ++k) {
-        if (s.objective_names[k] == "messages") scope.message_limit = scope.objective_limits[k];
-        if (s.objective_names[k] == "convergence_time")
+        const MetricDefinition* d = ParseMetricName(s.objective_names[k]).definition;
+        const MetricScopeLimit limit = d != nullptr ? d->scope_limit : MetricScopeLimit::kNone;
+        if (limit == MetricScopeLimit::kMessageLimit)
+          scope.message_limit = scope.objective_limits[k];
+        if (limit == MetricScopeLimit::kConvergenceDeadline)
           scope.convergence_deadline = scope.objective_limits[k];
       }
       scope.prune = settings.prune;
@@ -393,13 +446,9 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   };
   context.after_generation = harvest;
   context.notes = &s.notes;
-  if (settings.algorithm == "epsilon") {
-    internal::RunEpsilonSweep(context);
-  } else if (settings.algorithm == "random") {
-    internal::RunRandomSearch(context);
-  } else {
-    internal::RunPagmoSearch(context);
-  }
+  const internal::ParetoAlgorithmEntry& entry = *internal::FindParetoAlgorithm(settings.algorithm);
+  context.algorithm = entry.algorithm;
+  entry.run(context);
 
   s.history.assign(log.records().begin(), log.records().end());
   s.evaluations = log.size();
@@ -407,7 +456,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   for (const EvaluationRecord& r : s.history) {
     if (r.detail.evaluation.status != objectives::EvaluationStatus::kOutOfScope) continue;
     ++s.out_of_scope;
-    const auto it = r.detail.evaluation.metrics.find("scope_exit_time");
+    const auto it = r.detail.evaluation.metrics.find(MetricKey(MetricId::kScopeExitTime));
     if (r.detail.evaluation.reason.find("pruned") == std::string::npos ||
         it == r.detail.evaluation.metrics.end())
       continue;
