@@ -22,7 +22,7 @@ option(PETUNE_FUZZ "Build the libFuzzer targets (clang)" OFF)
 # executable then answers tune and pareto with the unavailable InputError.
 option(PETUNE_BUILD_TUNING "Build petune::search and petune::tuning (tune, pareto)" ON)
 # Optional backends: a method, metric or command whose backend is off fails
-# with the InputError of core/unavailable.hpp naming it and the option.
+# with the InputError of core/internal/unavailable.hpp naming it and the option.
 option(PETUNE_WITH_CERES "Ceres: the ceres method, the decay_rate/ultimate_bound fit" ON)
 option(PETUNE_WITH_IPOPT "Ipopt: petune design" ON)
 option(PETUNE_WITH_PAGMO "pagmo2: cmaes, xnes, sade, pso; nsga2, moead, nspso" ON)

@@ -25,16 +25,9 @@ install(TARGETS ${_petune_libraries} EXPORT petuneTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # internal/ folders hold headers shared by petune's own targets, not the API.
-# Three internal headers still sit beside the public ones, where files of
-# core/src, search/src/methods and tuning/src/pareto.cpp include them: left
-# out by name until those includes move to internal/.
-set(_petune_private_patterns)
-foreach(header core/eigen_solvers core/unavailable search/journal)
-  list(APPEND _petune_private_patterns REGEX "/petune/${header}\\.hpp$" EXCLUDE)
-endforeach()
 foreach(dir IN LISTS _petune_include_dirs)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          PATTERN internal EXCLUDE ${_petune_private_patterns})
+          PATTERN internal EXCLUDE)
 endforeach()
 install(EXPORT petuneTargets NAMESPACE petune:: DESTINATION ${PETUNE_CMAKE_DIR})
 

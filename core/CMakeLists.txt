@@ -62,7 +62,7 @@ set_source_files_properties(${_petune_lane_files} PROPERTIES SKIP_UNITY_BUILD_IN
 foreach(_file ${_petune_lane_files})
   set_property(SOURCE ${_file} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off -fno-math-errno)
 endforeach()
-# Eigen's decompositions, declared extern in petune/core/eigen_solvers.hpp:
+# Eigen's decompositions, declared extern in petune/core/internal/eigen_solvers.hpp:
 # two long files of their own (builds in parallel with the unity batch).
 set_source_files_properties(src/eigen_solvers_real.cpp src/eigen_solvers_complex.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 petune_unity(petune_core)

@@ -17,7 +17,7 @@
 
 #include "fuzz_support.hpp"
 #include "petune/core/errors.hpp"
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 
 namespace {
 

@@ -16,7 +16,7 @@ add_library(petune_search
   src/methods/random.cpp
 )
 # Optional backends: a file per backend, or its unavailable answer
-# (core/unavailable.hpp) when the option is off.
+# (core/internal/unavailable.hpp) when the option is off.
 if(PETUNE_WITH_CERES)
   target_sources(petune_search PRIVATE src/methods/ceres.cpp)
   target_link_libraries(petune_search PRIVATE Ceres::ceres)
@@ -24,10 +24,12 @@ else()
   target_sources(petune_search PRIVATE src/methods/ceres_unavailable.cpp)
 endif()
 if(PETUNE_WITH_PAGMO)
-  target_sources(petune_search PRIVATE src/methods/pagmo.cpp src/methods/pagmo_udp.cpp)
+  target_sources(petune_search PRIVATE src/methods/pagmo.cpp src/methods/pagmo_udp.cpp
+                 src/hypervolume_pagmo.cpp)
   target_link_libraries(petune_search PRIVATE Pagmo::pagmo)
 else()
-  target_sources(petune_search PRIVATE src/methods/pagmo_unavailable.cpp)
+  # Without pagmo2 the archive's hypervolume is computed by slicing.
+  target_sources(petune_search PRIVATE src/methods/pagmo_unavailable.cpp src/hypervolume_sliced.cpp)
 endif()
 petune_unity(petune_search)
 petune_pch(petune_search <nlohmann/json.hpp> <Eigen/Core>)
@@ -38,4 +40,3 @@ set_target_properties(petune_search PROPERTIES EXPORT_NAME search)
 target_link_libraries(petune_search
   PUBLIC petune::objectives petune::core nlohmann_json::nlohmann_json
   PRIVATE petune::io NLopt::nlopt SQLite::SQLite3 Threads::Threads $<BUILD_INTERFACE:petune_warnings>)
-target_compile_definitions(petune_search PRIVATE PETUNE_WITH_PAGMO=$<BOOL:${PETUNE_WITH_PAGMO}>)

@@ -8,12 +8,15 @@ add_library(petune_tuning
   src/tuner.cpp
   src/pareto.cpp
   src/pareto_output.cpp
-  src/pareto_pagmo.cpp
+  src/pareto_random.cpp
   src/pareto_epsilon.cpp
 )
+# pagmo2's algorithms with their tied stage, or their unavailable answer.
 if(PETUNE_WITH_PAGMO)
-  target_sources(petune_tuning PRIVATE src/tied_space.cpp)
+  target_sources(petune_tuning PRIVATE src/pareto_pagmo.cpp src/tied_space.cpp)
   target_link_libraries(petune_tuning PRIVATE Pagmo::pagmo)
+else()
+  target_sources(petune_tuning PRIVATE src/pareto_pagmo_unavailable.cpp)
 endif()
 petune_unity(petune_tuning)
 petune_pch(petune_tuning <nlohmann/json.hpp> <Eigen/Core>)
@@ -25,4 +28,3 @@ target_link_libraries(petune_tuning
   PUBLIC petune::search petune::objectives petune::io petune::theory petune::core
          nlohmann_json::nlohmann_json
   PRIVATE NLopt::nlopt Threads::Threads $<BUILD_INTERFACE:petune_warnings>)
-target_compile_definitions(petune_tuning PRIVATE PETUNE_WITH_PAGMO=$<BOOL:${PETUNE_WITH_PAGMO}>)

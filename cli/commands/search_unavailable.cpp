@@ -1,12 +1,12 @@
 // tune and pareto in a build without the tuning wing (PETUNE_BUILD_TUNING=OFF):
 // the commands and their options stay as they are (--help, completion, the
 // man page), and running one gives the unavailable answer
-// (core/unavailable.hpp), exit status 2.
+// (core/internal/unavailable.hpp), exit status 2.
 #include <memory>
 #include <string>
 
 #include "common.hpp"
-#include "petune/core/unavailable.hpp"
+#include "petune/core/internal/unavailable.hpp"
 
 namespace petune::cli {
 namespace {

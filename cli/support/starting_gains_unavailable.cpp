@@ -3,7 +3,7 @@
 #include <string>
 
 #include "common.hpp"
-#include "petune/core/unavailable.hpp"
+#include "petune/core/internal/unavailable.hpp"
 
 namespace petune::cli {
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "simulator/simulator_impl.hpp"
 

@@ -1,9 +1,9 @@
 // petune design without Ipopt (PETUNE_WITH_IPOPT=OFF): the options are
-// still checked, then the unavailable answer (core/unavailable.hpp).
+// still checked, then the unavailable answer (core/internal/unavailable.hpp).
 #include <string>
 
 #include "petune/core/errors.hpp"
-#include "petune/core/unavailable.hpp"
+#include "petune/core/internal/unavailable.hpp"
 #include "petune/design/design.hpp"
 
 namespace petune::design {

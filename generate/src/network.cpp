@@ -10,7 +10,7 @@
 
 #include "petune/core/errors.hpp"
 // Closed-loop eigenvalues: Eigen's decompositions compiled once, in petune::core.
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/theory/parameterisation.hpp"
 
 namespace petune::generate {

@@ -1,10 +1,10 @@
 // The decay fit without Ceres (PETUNE_WITH_CERES=OFF): the unavailable
-// answer (core/unavailable.hpp); the metrics decay_rate and ultimate_bound
+// answer (core/internal/unavailable.hpp); the metrics decay_rate and ultimate_bound
 // fail only when a run asks for them.
 #include <string>
 #include <vector>
 
-#include "petune/core/unavailable.hpp"
+#include "petune/core/internal/unavailable.hpp"
 #include "petune/objectives/decay_fit.hpp"
 
 namespace petune::objectives {

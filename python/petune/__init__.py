@@ -20,7 +20,8 @@ __all__ = [
     "check", "simulate", "tune", "pareto", "export", "robustness", "design",
 ]
 
-CHANNELS = ("PETM-A", "PETM-B", "PETM-C")
+# The channels' names in the channel table's order (core/channels.hpp).
+CHANNELS = _petune.CHANNELS
 
 def unit(name):
     """The unit of a metric, output column or tuning parameter (docs/library.md,

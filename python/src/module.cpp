@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "petune/codegen/c_export.hpp"
+#include "petune/core/channels.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
@@ -292,6 +293,12 @@ PYBIND11_MODULE(_petune, m) {
   using namespace petune::python;
   m.doc() = "petune's C++ core; use the package petune (docs/library.md).";
   m.attr("__version__") = kVersion;
+  // The channels' names in the channel table's order (core/channels.hpp):
+  // Simulation.counts and event_times are keyed by them.
+  py::tuple channels(kChannelCount);
+  for (int k = 0; k < kChannelCount; ++k)
+    channels[k] = std::string(Channels()[static_cast<std::size_t>(k)].name);
+  m.attr("CHANNELS") = channels;
 
   // petune.Error (a RuntimeError); InputError is both a petune.Error and a
   // ValueError, with the attribute `path` (the field, "" when none).

@@ -1,4 +1,4 @@
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 
 #include <sqlite3.h>
 

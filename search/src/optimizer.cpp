@@ -9,7 +9,7 @@
 
 #include "methods/registry.hpp"
 #include "petune/core/errors.hpp"
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 
 namespace petune::tuning {
 

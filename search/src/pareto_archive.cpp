@@ -1,42 +1,15 @@
 // The Pareto archive of petune pareto (docs/pareto.md): the non-dominated
-// set over every feasible evaluation, pagmo2's exact hypervolume, the knee.
+// set over every feasible evaluation, its exact hypervolume
+// (hypervolume_pagmo.cpp or hypervolume_sliced.cpp), the knee.
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#if PETUNE_WITH_PAGMO
-#include <pagmo/utils/hypervolume.hpp>
-#endif
 
 #include "petune/core/errors.hpp"
+#include "hypervolume.hpp"
 #include "petune/search/pareto_archive.hpp"
 
 namespace petune::tuning {
-
-#if !PETUNE_WITH_PAGMO
-namespace {
-// Exact hypervolume of points inside the reference box by slicing along the
-// last of the first `d` objectives (without pagmo2's algorithms).
-double SlicedHypervolume(std::vector<Vector> points, const Vector& reference, std::size_t d) {
-  if (points.empty()) return 0.0;
-  if (d == 1) {
-    double lowest = reference[0];
-    for (const Vector& p : points) lowest = std::min(lowest, p[0]);
-    return reference[0] - lowest;
-  }
-  std::sort(points.begin(), points.end(),
-            [d](const Vector& a, const Vector& b) { return a[d - 1] < b[d - 1]; });
-  double volume = 0.0;
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const double next = k + 1 < points.size() ? points[k + 1][d - 1] : reference[d - 1];
-    if (next > points[k][d - 1])
-      volume += (next - points[k][d - 1]) *
-                SlicedHypervolume({points.begin(), points.begin() + static_cast<long>(k) + 1},
-                                  reference, d - 1);
-  }
-  return volume;
-}
-}  // namespace
-#endif
 
 bool Dominates(const Vector& a, const Vector& b) {
   bool strictly = false;
@@ -77,12 +50,7 @@ double ParetoArchive::Hypervolume(const Vector& reference) const {
     if (inside) pts.push_back(p.objectives);
   }
   if (pts.empty()) return 0.0;
-#if PETUNE_WITH_PAGMO
-  const pagmo::hypervolume hv(pts, true);
-  return hv.compute(reference);
-#else
-  return SlicedHypervolume(std::move(pts), reference, nobj_);
-#endif
+  return internal::ExactHypervolume(std::move(pts), reference, nobj_);
 }
 
 std::int64_t ParetoArchive::Knee(const Vector& reference) const {

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "capture.hpp"
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace {

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"

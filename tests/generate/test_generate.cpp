@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/generate/network.hpp"

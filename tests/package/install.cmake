@@ -17,7 +17,7 @@ endforeach()
 # is installed too (none is internal), so the API compiles from the prefix.
 file(GLOB_RECURSE headers RELATIVE ${PREFIX}/include ${PREFIX}/include/petune/*.hpp)
 foreach(h ${headers})
-  if(h MATCHES "/internal/|eigen_solvers|unavailable|journal")
+  if(h MATCHES "/internal/")
     message(FATAL_ERROR "internal header installed: ${h}")
   endif()
   file(STRINGS ${PREFIX}/include/${h} includes REGEX "^#include \"petune/")

@@ -17,7 +17,7 @@
 #include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/internal/lyapunov.hpp"
 // Closed-loop eigenvalues: Eigen's decompositions compiled once, in petune::core.
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 

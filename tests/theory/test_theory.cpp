@@ -15,7 +15,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/theory/internal/lambert_w.hpp"

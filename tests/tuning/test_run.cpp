@@ -16,7 +16,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::tuning {

@@ -14,7 +14,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 // Closed-loop eigenvalues: Eigen's decompositions compiled once, in petune::core.
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/design/design.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "internal.hpp"
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/internal/lambert_w.hpp"

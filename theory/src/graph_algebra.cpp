@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "internal.hpp"
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/theory/internal/lyapunov.hpp"
 #include "slicot.hpp"

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
 #include "slicot.hpp"
 

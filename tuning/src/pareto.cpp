@@ -16,7 +16,7 @@
 #include "petune/io/parameters.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/search/evaluator.hpp"
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 #include "run_setup.hpp"
 

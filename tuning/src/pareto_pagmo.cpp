@@ -12,7 +12,6 @@
 #include "pareto_search.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/search/internal/sampling.hpp"
-#if PETUNE_WITH_PAGMO  // OFF: RunPagmoSearch says so; random search stays
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
 #include <pagmo/algorithms/nsga2.hpp>
@@ -25,12 +24,10 @@
 
 #include "petune/search/internal/pagmo_udp.hpp"
 #include "tied_space.hpp"
-#endif
 
 namespace petune::tuning::internal {
 namespace {
 
-#if PETUNE_WITH_PAGMO
 pagmo::algorithm MakeAlgorithm(ParetoAlgorithm algorithm, const ParetoSettings& settings,
                                std::size_t dim, std::size_t nobj, unsigned seed) {
   const auto pop_size = static_cast<std::int64_t>(settings.population);
@@ -68,37 +65,9 @@ void MigrateRing(std::vector<pagmo::population>& islands, std::size_t pop_size) 
       islands[i].set_xf(order[i][pop_size - 1 - k], from.get_x()[best[k]], from.get_f()[best[k]]);
   }
 }
-#endif
 
 }  // namespace
 
-void RunRandomSearch(ParetoSearchContext& c) {
-  // The baseline every method must beat: the starts, then uniform batches.
-  std::mt19937_64 rng(c.spec.seed);
-  const Vector& lower = c.problem.space().lower();
-  const Vector& upper = c.problem.space().upper();
-  std::vector<Vector> xs = c.starts;
-  bool first = true;
-  while (!c.log.Exhausted() && !c.log.StopRequested()) {
-    while (xs.size() < static_cast<std::size_t>(c.settings.population))
-      xs.push_back(Uniform(rng, lower, upper));
-    const std::vector<const EvaluationRecord*> r = c.log.Evaluate(xs);
-    if (first && c.on_starts)
-      c.on_starts({r.begin(), r.begin() + std::min(r.size(), c.starts.size())});
-    first = false;
-    c.after_generation();
-    if (r.size() < xs.size()) break;
-    xs.clear();
-  }
-}
-
-#if !PETUNE_WITH_PAGMO
-void RunPagmoSearch(ParetoSearchContext& c) {
-  throw InputError("pareto.algorithm", "\"" + c.settings.algorithm +
-                                           "\" needs pagmo2: petune was built with "
-                                           "PETUNE_WITH_PAGMO=OFF (epsilon and random work)");
-}
-#else
 void RunPagmoSearch(ParetoSearchContext& c) {
   const ParetoSettings& settings = c.settings;
   const SimulationProblem& sp = c.problem;
@@ -281,6 +250,5 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   evolve(algos, islands, c.spec.budget);
 }
 
-#endif
 
 }  // namespace petune::tuning::internal

@@ -14,7 +14,7 @@
 #include "petune/core/simulator.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/search/evaluator.hpp"
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 #include "petune/search/optimizer.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 #include "petune/tuning/spec.hpp"

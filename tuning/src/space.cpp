@@ -13,7 +13,7 @@
 #include "petune/io/parameters.hpp"
 #include "petune/io/problem_io.hpp"
 // Closed-loop eigenvalues: Eigen's decompositions compiled once, in petune::core.
-#include "petune/core/eigen_solvers.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/theory/parameterisation.hpp"
 #include "petune/theory/theory.hpp"
 

@@ -13,7 +13,7 @@
 #include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/theory/theory.hpp"
-#include "petune/search/journal.hpp"
+#include "petune/search/internal/journal.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 #include "run_setup.hpp"

@@ -1,8 +1,8 @@
 // The ceres method without Ceres (PETUNE_WITH_CERES=OFF): still registered,
-// its runner gives the unavailable answer (core/unavailable.hpp).
+// its runner gives the unavailable answer (core/internal/unavailable.hpp).
 #include <string>
 
-#include "petune/core/unavailable.hpp"
+#include "petune/core/internal/unavailable.hpp"
 #include "registry.hpp"
 
 namespace petune::tuning::internal {

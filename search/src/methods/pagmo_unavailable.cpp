@@ -1,8 +1,8 @@
 // tune's pagmo methods without pagmo2 (PETUNE_WITH_PAGMO=OFF): still
-// registered, their runner gives the unavailable answer (core/unavailable.hpp).
+// registered, their runner gives the unavailable answer (core/internal/unavailable.hpp).
 #include <string>
 
-#include "petune/core/unavailable.hpp"
+#include "petune/core/internal/unavailable.hpp"
 #include "registry.hpp"
 
 namespace petune::tuning::internal {

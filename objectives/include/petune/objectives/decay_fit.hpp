@@ -1,5 +1,5 @@
 // The decay fit of an error trajectory (Ceres Solver; without it, every
-// function here throws the unavailable InputError of core/unavailable.hpp).
+// function here throws the unavailable InputError of core/internal/unavailable.hpp).
 //
 // DecayFit: ‖e(t)‖ ≈ a e^{−λ t} + b fitted to an error trajectory (max_i ‖e_i‖
 // on the simulator's grid): λ is the observed exponential decay rate and b

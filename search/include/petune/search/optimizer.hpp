@@ -20,7 +20,7 @@
 
 namespace petune::tuning {
 
-// petune/search/journal.hpp is internal: runs name their journal by path.
+// petune/search/internal/journal.hpp is internal: runs name their journal by path.
 class Journal;
 
 struct Progress {
