@@ -74,7 +74,7 @@ const std::vector<Case> kCases = {
     Case{"sade", 6000, 5e-2, true}};
 
 // Every registered method has a case below (adding a method: its entry in
-// tuning/src/methods.cpp and a case here).
+// search/src/methods/registry.cpp and a case here).
 TEST(Harness, EveryRegisteredMethodHasACase) {
   std::set<std::string> covered;
   for (const Case& c : kCases) covered.insert(c.method);

@@ -9,8 +9,8 @@ namespace petune::tuning {
 
 // A search method and its options (a tuning spec's "method" section).
 struct MethodSpec {
-  // "cobyla", "bobyqa", "direct_l", "crs2", "isres", "mlsl", "neldermead",
-  // "sbplx" (NLopt), "random" (batch uniform sampling), "ceres".
+  // A name of the method registry (MethodNames(): NLopt's, "random",
+  // "ceres", pagmo2's; search/src/methods/registry.cpp).
   std::string name = "cobyla";
   std::string local = "bobyqa";  // mlsl's local solver and auglag's subsidiary choice
   double initial_step = 0.1;     // local methods: fraction of each variable's range
