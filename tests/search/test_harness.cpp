@@ -131,7 +131,16 @@ TEST_P(Harness, FindsKnownOptimum) {
   m.local = c.method == "mlsl" ? "bobyqa" : "cobyla";
   m.initial_step = 0.25;
   m.xtol_rel = 1e-10;
-  const OptimizeSummary s = Optimize(problem, m, {1.5, 1.2}, o);
+  OptimizeSummary s;
+  try {
+    s = Optimize(problem, m, {1.5, 1.2}, o);
+  } catch (const InputError& e) {
+    // A build without the method's backend (PETUNE_WITH_CERES / _PAGMO=OFF)
+    // registers it with the unavailable answer: nothing to test here.
+    if (std::string(e.what()).find("petune was built with") != std::string::npos)
+      GTEST_SKIP() << e.what();
+    throw;
+  }
   ASSERT_GE(s.best_index, 0) << s.BriefReport();
   EXPECT_LE(s.evaluations, c.budget);
   const double d = std::hypot(s.best_x[0] - optimum[0], s.best_x[1] - optimum[1]);
