@@ -46,6 +46,7 @@ option(PETUNE_WITH_MPI "MPI evaluation for petune tune and pareto (mpirun; docs/
        ${_petune_mpi_default})
 include(CTest)  # provides BUILD_TESTING
 include(cmake/build_speed.cmake)
+include(cmake/rooms.cmake)
 include(GNUInstallDirs)
 # The static libraries are linked into the Python module (a shared object).
 if(PETUNE_PYTHON)

@@ -9,10 +9,7 @@ add_library(petune_codegen
   src/design_header.cpp
 )
 petune_unity(petune_codegen)
-add_library(petune::codegen ALIAS petune_codegen)
-target_include_directories(petune_codegen PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_codegen PROPERTIES EXPORT_NAME codegen)
+petune_room(codegen)
 target_link_libraries(petune_codegen PUBLIC petune::core nlohmann_json::nlohmann_json
                       PRIVATE petune::io
                       $<BUILD_INTERFACE:petune_warnings>)

@@ -67,10 +67,7 @@ endforeach()
 set_source_files_properties(src/eigen_solvers_real.cpp src/eigen_solvers_complex.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 petune_unity(petune_core)
 target_compile_definitions(petune_core PRIVATE PETUNE_FIXED_KERNELS=$<BOOL:${PETUNE_FIXED_KERNELS}>)
-add_library(petune::core ALIAS petune_core)
 # core/src's private headers by folder: "kernels/lane_kernel.hpp" and so on.
 target_include_directories(petune_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_include_directories(petune_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_core PROPERTIES EXPORT_NAME core)
+petune_room(core)
 target_link_libraries(petune_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:petune_warnings>)

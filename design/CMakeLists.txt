@@ -9,10 +9,7 @@ else()
   target_sources(petune_design PRIVATE src/design_unavailable.cpp)
 endif()
 petune_unity(petune_design)
-add_library(petune::design ALIAS petune_design)
-target_include_directories(petune_design PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_design PROPERTIES EXPORT_NAME design)
+petune_room(design)
 target_link_libraries(petune_design PUBLIC petune::core nlohmann_json::nlohmann_json
                       PRIVATE petune::theory petune::io $<BUILD_INTERFACE:petune_warnings>)
 if(PETUNE_WITH_IPOPT)

@@ -15,9 +15,6 @@ add_library(petune_io
   src/spec_values.cpp
 )
 petune_unity(petune_io)
-add_library(petune::io ALIAS petune_io)
-target_include_directories(petune_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_io PROPERTIES EXPORT_NAME io)
+petune_room(io)
 target_link_libraries(petune_io PUBLIC petune::core nlohmann_json::nlohmann_json
                       PRIVATE $<BUILD_INTERFACE:petune_warnings>)

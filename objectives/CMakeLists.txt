@@ -16,9 +16,6 @@ else()
   target_sources(petune_objectives PRIVATE src/decay_fit_unavailable.cpp)
 endif()
 petune_unity(petune_objectives)
-add_library(petune::objectives ALIAS petune_objectives)
-target_include_directories(petune_objectives PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_objectives PROPERTIES EXPORT_NAME objectives)
+petune_room(objectives)
 target_link_libraries(petune_objectives PUBLIC petune::core petune::theory nlohmann_json::nlohmann_json
                       PRIVATE petune::io Threads::Threads $<BUILD_INTERFACE:petune_warnings>)

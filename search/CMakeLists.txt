@@ -33,10 +33,7 @@ else()
 endif()
 petune_unity(petune_search)
 petune_pch(petune_search <nlohmann/json.hpp> <Eigen/Core>)
-add_library(petune::search ALIAS petune_search)
-target_include_directories(petune_search PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_search PROPERTIES EXPORT_NAME search)
+petune_room(search)
 target_link_libraries(petune_search
   PUBLIC petune::objectives petune::core nlohmann_json::nlohmann_json
   PRIVATE petune::io NLopt::nlopt SQLite::SQLite3 Threads::Threads $<BUILD_INTERFACE:petune_warnings>)

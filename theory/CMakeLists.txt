@@ -11,9 +11,6 @@ add_library(petune_theory
   src/parameterisation.cpp
 )
 petune_unity(petune_theory)
-add_library(petune::theory ALIAS petune_theory)
-target_include_directories(petune_theory PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_theory PROPERTIES EXPORT_NAME theory)
+petune_room(theory)
 target_link_libraries(petune_theory PUBLIC petune::core
                       PRIVATE $<BUILD_INTERFACE:Spectra::Spectra> ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran $<BUILD_INTERFACE:petune_warnings>)

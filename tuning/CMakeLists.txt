@@ -20,10 +20,7 @@ else()
 endif()
 petune_unity(petune_tuning)
 petune_pch(petune_tuning <nlohmann/json.hpp> <Eigen/Core>)
-add_library(petune::tuning ALIAS petune_tuning)
-target_include_directories(petune_tuning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(petune_tuning PROPERTIES EXPORT_NAME tuning)
+petune_room(tuning)
 target_link_libraries(petune_tuning
   PUBLIC petune::search petune::objectives petune::io petune::theory petune::core
          nlohmann_json::nlohmann_json
