@@ -193,13 +193,11 @@ def build_space(spec, base, shared):
     per-follower parameter whose width is the same for all followers)."""
     followers = base["system"]["followers"]
     N = len(followers)
-    order = {name: k for k, name in enumerate(
-        ["mu1", "mu2", "kappa", "T", *sorted(PER_FOLLOWER_NUMBERS)])}
     variables = []
     for k, p in enumerate(spec["parameters"]):
         name = p["name"]
         where = f"parameters[{k}] ('{name}')"
-        if name not in order and name not in GAINS and name not in PERIODS:
+        if not {name} & (SHARED_NUMBERS | PER_FOLLOWER_NUMBERS | GAINS | PERIODS):
             raise SystemExit(f"{where}: the peer does not decode '{name}' (supported: numbers, "
                              f"K_poles, L_poles, T_fraction, Ts_fraction, Ts_common_fraction)")
         lo, hi = float(p["lower"]), float(p["upper"])
@@ -282,12 +280,9 @@ class Decoder:
 
     def __init__(self, petune, base_dict, variables):
         self.petune, self.base, self.variables = petune, base_dict, variables
-        self.has_periods = any(v.name in PERIODS for v in variables)
-        self.has_gains = any(v.name in GAINS for v in variables)
 
     def decode(self, values):
         import copy
-        import numpy as np
         petune = self.petune
         doc = copy.deepcopy(self.base)
         d = doc["design"]
@@ -360,6 +355,8 @@ class Evaluator:
                                            m.get("not_converged_time", 2 * self.horizon))
         self.failure_value = m.get("failure_value", 1e9)
         self.require_certified = spec.get("require_certified", True)
+        if spec.get("scenarios", {}).get("count", 0):
+            raise SystemExit("scenarios: the peer simulates the nominal problem only")
         self.objectives = spec["objective"]["minimize"]
         if not isinstance(self.objectives, list) or len(self.objectives) != 2:
             raise SystemExit("objective.minimize: the peer takes 2 objectives")
@@ -733,8 +730,6 @@ def main(argv=None):
         return 0 if self_test() else 1
     if not args.problem:
         ap.error("a problem directory is required")
-    if args.sampler == "tpe" and args.jobs > 1:
-        pass  # allowed: TPE then samples without the trials in flight
     run(args)
     return 0
 
