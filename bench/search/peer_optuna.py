@@ -229,6 +229,15 @@ def build_space(spec, base, shared):
     return variables
 
 
+
+def sensor_bound(check, i, petm_c):
+    """Follower i's sensor-period bound from petune.check (with PETM-C the
+    Ts_max_petm_c reading, as petune's SensorPeriodBound): petune.check
+    returns `petune check --json`'s object, per-follower values as arrays."""
+    key = "Ts_max_petm_c" if petm_c else "Ts_max"
+    values = check[key]
+    return values[i] if isinstance(values, list) else values
+
 def start_coordinates(variables, spec, base, check):
     """The starting design's coordinates (petune's ParameterSpace::Coordinates:
     numbers read back, periods as fractions of their bounds, poles as the
@@ -239,10 +248,8 @@ def start_coordinates(variables, spec, base, check):
     d = base["design"]
     fl = base["system"]["followers"]
     initial = {p["name"]: p["initial"] for p in spec["parameters"] if "initial" in p}
-    fb = check["followers"]
-
     def bound(i):
-        return fb[i]["Ts_max_petm_c"] if d.get("petm_c") else fb[i]["Ts_max"]
+        return sensor_bound(check, i, d.get("petm_c"))
 
     def value(v, i):
         name = v.name
@@ -314,10 +321,8 @@ class Decoder:
             return petune.problem(doc)
         # The bounds at this design's mu and gains: petune.check.
         c = petune.check(petune.problem(doc))
-        fb = c["followers"]
-
         def bound(i):  # petune's SensorPeriodBound (with PETM-C the smaller of the two)
-            b = fb[i]["Ts_max_petm_c"] if d.get("petm_c") else fb[i]["Ts_max"]
+            b = sensor_bound(c, i, d.get("petm_c"))
             if b is None or not (math.isfinite(b) and b > 0):
                 raise PlacementError(f"period bound {b} is not a positive number")
             return b
@@ -385,7 +390,7 @@ class Evaluator:
             if self.require_certified:
                 c = petune.check(problem)
                 if not c["certified"]:
-                    return self._fail(out, "uncertified", c["brief"])
+                    return self._fail(out, "uncertified", c["verdict"])
             r = petune.simulate(problem, trajectories=False)
         except Exception as e:  # petune.Error, InputError, NumericalError
             return self._fail(out, "invalid", str(e))
