@@ -33,6 +33,11 @@ PROBLEMS=${3:-"paper heterogeneous"}
 OUT=${OUT:-runs/search-bench}
 PYTHON=${PYTHON:-/usr/bin/python3}
 export PYTHONPATH=${PYTHONPATH:-build/python}
+# Optuna from Debian's archive when it is missing (as root; a Debian package,
+# like every dependency).
+if ! "$PYTHON" -c 'import optuna' 2>/dev/null; then
+  apt-get install -y python3-optuna >/dev/null || { apt-get update >/dev/null && apt-get install -y python3-optuna >/dev/null; }
+fi
 mkdir -p "$OUT"
 problem_dir() { if [ -d "$1" ]; then echo "$1"; else echo "examples/$1"; fi; }
 labels=""
