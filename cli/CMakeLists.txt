@@ -24,11 +24,14 @@ target_link_libraries(petune PRIVATE petune_plot petune::design petune::codegen 
                       petune_warnings)
 # The tuning wing, or tune and pareto's unavailable answer.
 if(PETUNE_BUILD_TUNING)
-  target_sources(petune PRIVATE commands/tune.cpp commands/pareto.cpp support/starting_gains.cpp
-                 support/mpi_run.cpp)
+  target_sources(petune PRIVATE commands/tune.cpp commands/pareto.cpp support/starting_gains.cpp)
   target_link_libraries(petune PRIVATE petune::tuning petune::search)
+  # Evaluations on other ranks under mpirun, or one process.
   if(PETUNE_WITH_MPI)
+    target_sources(petune PRIVATE support/mpi_run.cpp)
     target_link_libraries(petune PRIVATE petune::mpi)
+  else()
+    target_sources(petune PRIVATE support/mpi_run_none.cpp)
   endif()
 else()
   target_sources(petune PRIVATE commands/search_unavailable.cpp
@@ -36,8 +39,7 @@ else()
 endif()
 petune_unity(petune)
 petune_pch(petune <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
-target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}"
-                           PETUNE_WITH_MPI=$<BOOL:${PETUNE_WITH_MPI}>)
+target_compile_definitions(petune PRIVATE PETUNE_VERSION="${PROJECT_VERSION}")
 # The bash completion script and the man page, generated from the command
 # definitions of the executable just built (`petune --generate KIND`);
 # installed by cmake/install.cmake, read by tests/cli/test_cli_usage.cpp.

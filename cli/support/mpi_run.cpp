@@ -1,3 +1,5 @@
+// tune and pareto under mpirun (PETUNE_WITH_MPI): rank 0 hands the
+// evaluations to the other ranks (petune::mpi::Session).
 #include "mpi_run.hpp"
 
 #include <algorithm>
@@ -5,23 +7,21 @@
 #include <fstream>
 #include <sstream>
 
-#if PETUNE_WITH_MPI
 #include "petune/mpi/session.hpp"
-#endif
 
 namespace petune::cli {
 
 namespace {
 
-[[maybe_unused]] std::string FileBytes(const std::string& path) {
+std::string FileBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
 }
 
-[[maybe_unused]] std::string Fingerprint(const std::string& command, const SearchArgs& args,
-                                         const std::vector<std::string>& files) {
+std::string Fingerprint(const std::string& command, const SearchArgs& args,
+                        const std::vector<std::string>& files) {
   // Every argument that shapes the run, then every input file's bytes (a
   // node with another copy of a file fails the run instead of computing
   // another problem). --out is rank 0's only.
@@ -44,8 +44,6 @@ namespace {
 }
 
 }  // namespace
-
-#if PETUNE_WITH_MPI
 
 MpiRun::MpiRun(const std::string& command, const SearchArgs& args,
                const std::vector<std::string>& files) {
@@ -86,21 +84,5 @@ std::string MpiRun::Summary() const {
 }
 
 std::string MpiRun::Failure() const { return session_ == nullptr ? "" : session_->failure(); }
-
-#else
-
-}  // namespace petune::cli
-namespace petune::mpi {
-class Session {};  // never made: the unique_ptr's deleter needs a complete type
-}  // namespace petune::mpi
-namespace petune::cli {
-
-MpiRun::MpiRun(const std::string&, const SearchArgs&, const std::vector<std::string>&) {}
-MpiRun::~MpiRun() = default;
-tuning::BatchBackend* MpiRun::backend() const { return nullptr; }
-std::string MpiRun::Summary() const { return ""; }
-std::string MpiRun::Failure() const { return ""; }
-
-#endif
 
 }  // namespace petune::cli

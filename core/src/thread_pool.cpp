@@ -14,8 +14,8 @@ int DefaultThreadCount() {
 
 ThreadPool::ThreadPool(int threads) : size_(threads <= 0 ? DefaultThreadCount() : threads) {
   if (size_ > kMaxThreads)
-    throw InputError("threads", "at most " + std::to_string(kMaxThreads) + ", got " +
-                                    std::to_string(size_));
+    throw InputError("threads",
+                     "at most " + std::to_string(kMaxThreads) + ", got " + std::to_string(size_));
   try {
     for (int k = 1; k < size_; ++k) workers_.emplace_back([this] { Work(); });
   } catch (const std::system_error& e) {

@@ -231,7 +231,7 @@ class DesignNlp final : public Ipopt::TNLP {
   std::vector<std::array<bool, 2>> missing_;
   std::optional<theory::TMaxDetails> graph_t_max_;  // eq:10-1's ‖H‖, ‖P H‖
   std::string graph_t_max_error_;                   // why there is none
-  mutable std::string first_error_;  // Ipopt calls the evaluations on one thread
+  mutable std::string first_error_;                 // Ipopt calls the evaluations on one thread
   Index n_ = 0;
   std::vector<double> best_;
   double objective_ = 0.0;

@@ -103,9 +103,9 @@ ExportSource LoadExportSource(const std::string& path, const std::optional<std::
     s.what = "the problem file's design";
   } else {
     throw InputError("SOURCE", p.string() +
-                                ": not a petune pareto (front.json), tune (best.json, "
-                                "summary.json) or simulate (problem.json) output directory, "
-                                "nor a problem file");
+                                   ": not a petune pareto (front.json), tune (best.json, "
+                                   "summary.json) or simulate (problem.json) output directory, "
+                                   "nor a problem file");
   }
   ParseProblem(s.problem);  // validates: InputError naming the field
   return s;

@@ -9,11 +9,11 @@
 namespace petune::objectives {
 namespace {
 
-using nlohmann::json;
 using io::spec_json::CheckKeys;
 using io::spec_json::Integer;
 using io::spec_json::Number;
 using io::spec_json::String;
+using nlohmann::json;
 
 // A spread: a number (every nonzero entry) or a rectangular matrix.
 Eigen::MatrixXd Spread(const json& j, const std::string& path) {

@@ -27,9 +27,9 @@ class CliWithoutTuning : public ScratchDirectory {
 
 TEST_F(CliWithoutTuning, TuneAndParetoNameTheMissingOption) {
   for (const std::string command : {"tune", "pareto"}) {
-    const Output r = Petune(command + " " + kPaper + " --spec " + std::string(PETUNE_SOURCE_DIR) +
-                            "/examples/paper/" + command + ".json --out " +
-                            (dir_ / command).string() + " 2>&1");
+    const Output r =
+        Petune(command + " " + kPaper + " --spec " + std::string(PETUNE_SOURCE_DIR) +
+               "/examples/paper/" + command + ".json --out " + (dir_ / command).string() + " 2>&1");
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find("PETUNE_BUILD_TUNING=OFF"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(dir_ / command)) << "an unavailable command wrote its directory";

@@ -1,13 +1,13 @@
 // The tied space of petune pareto's first stage (docs/pareto.md): every
 // per-follower parameter that covers all followers with one width becomes
 // one shared variable.
+#include "tied_space.hpp"
+
 #include <algorithm>
 #include <map>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include "tied_space.hpp"
 
 namespace petune::tuning::internal {
 
