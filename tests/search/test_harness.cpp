@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/internal/unavailable.hpp"
 #include "petune/search/method_spec.hpp"
 #include "petune/search/optimizer.hpp"
 
@@ -134,12 +135,10 @@ TEST_P(Harness, FindsKnownOptimum) {
   OptimizeSummary s;
   try {
     s = Optimize(problem, m, {1.5, 1.2}, o);
-  } catch (const InputError& e) {
+  } catch (const UnavailableError& e) {
     // A build without the method's backend (PETUNE_WITH_CERES / _PAGMO=OFF)
     // registers it with the unavailable answer: nothing to test here.
-    if (std::string(e.what()).find("petune was built with") != std::string::npos)
-      GTEST_SKIP() << e.what();
-    throw;
+    GTEST_SKIP() << e.what();
   }
   ASSERT_GE(s.best_index, 0) << s.BriefReport();
   EXPECT_LE(s.evaluations, c.budget);

@@ -4,14 +4,14 @@
 #include <string>
 
 #include "pareto_search.hpp"
-#include "petune/core/errors.hpp"
+#include "petune/core/internal/unavailable.hpp"
 
 namespace petune::tuning::internal {
 
 void RunPagmoSearch(ParetoSearchContext& c) {
-  throw InputError("pareto.algorithm", "\"" + c.settings.algorithm +
-                                           "\" needs pagmo2: petune was built with "
-                                           "PETUNE_WITH_PAGMO=OFF (epsilon and random work)");
+  throw UnavailableError("pareto.algorithm", "\"" + c.settings.algorithm +
+                                                 "\" needs pagmo2: petune was built with "
+                                                 "PETUNE_WITH_PAGMO=OFF (epsilon and random work)");
 }
 
 }  // namespace petune::tuning::internal

@@ -11,9 +11,18 @@
 
 namespace petune {
 
+// An InputError (exit status 2, the same message) whose type says that the
+// build lacks a backend, so that callers (the method harness) can tell it
+// from a bad input without reading the message.
+class UnavailableError final : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 [[noreturn]] inline void ThrowUnavailable(const std::string& path, const std::string& what,
                                           const char* backend, const char* option) {
-  throw InputError(path, what + " needs " + backend + ": petune was built with " + option + "=OFF");
+  throw UnavailableError(path,
+                         what + " needs " + backend + ": petune was built with " + option + "=OFF");
 }
 
 }  // namespace petune
