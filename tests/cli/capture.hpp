@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 struct Output {
@@ -70,4 +71,18 @@ inline std::array<int, 3> RunExportedLoop(const std::filesystem::path& dir) {
     if (line[0] >= 'A' && line[0] <= 'C' && line[1] == ' ') ++counts[line[0] - 'A'];
   EXPECT_EQ(pclose(pipe), 0);
   return counts;
+}
+
+// The exported controller's closed loop in `dir` (RunExportedLoop) triggers
+// PETM-A and PETM-B exactly as often as `simulate --json` (`simulate`) of
+// the same design counts, and at least once.
+inline void ExpectLoopTriggersAsSimulate(const std::filesystem::path& dir,
+                                         const nlohmann::json& simulate) {
+  const std::array<int, 3> counts = RunExportedLoop(dir);
+  int a = 0, b = 0;
+  for (int n : simulate["events"]["petm_a"]) a += n;
+  for (int n : simulate["events"]["petm_b"]) b += n;
+  EXPECT_EQ(counts[0], a);
+  EXPECT_EQ(counts[1], b);
+  EXPECT_GT(a + b, 0);
 }

@@ -255,14 +255,8 @@ TEST(Cli, ExportSimulateDirectoryAndDesignResult) {
             0);
   const std::filesystem::path c = dir / "c";
   ASSERT_EQ(Petune("export " + designed + " --format c -o " + c.string()).status, 0);
-  const std::array<int, 3> counts = RunExportedLoop(c);
-  const nlohmann::json j = nlohmann::json::parse(Petune("simulate " + designed + " --json").out);
-  int a = 0, b = 0;
-  for (int n : j["events"]["petm_a"]) a += n;
-  for (int n : j["events"]["petm_b"]) b += n;
-  EXPECT_EQ(counts[0], a);
-  EXPECT_EQ(counts[1], b);
-  EXPECT_GT(a + b, 0);
+  ExpectLoopTriggersAsSimulate(
+      c, nlohmann::json::parse(Petune("simulate " + designed + " --json").out));
   std::filesystem::remove_all(dir);
 }
 

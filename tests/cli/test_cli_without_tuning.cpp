@@ -44,14 +44,8 @@ TEST_F(CliWithoutTuning, ExportedControllerTriggersAsSimulateCounts) {
   ASSERT_EQ(Petune("simulate " + kPaper + " --out " + sim).status, 0);
   const fs::path c = dir_ / "c";
   ASSERT_EQ(Petune("export " + sim + " --format c -o " + c.string()).status, 0);
-  const std::array<int, 3> counts = RunExportedLoop(c);
-  const nlohmann::json j = nlohmann::json::parse(Petune("simulate " + kPaper + " --json").out);
-  int a = 0, b = 0;
-  for (int n : j["events"]["petm_a"]) a += n;
-  for (int n : j["events"]["petm_b"]) b += n;
-  EXPECT_EQ(counts[0], a);
-  EXPECT_EQ(counts[1], b);
-  EXPECT_GT(a + b, 0);
+  ExpectLoopTriggersAsSimulate(c,
+                               nlohmann::json::parse(Petune("simulate " + kPaper + " --json").out));
 }
 
 }  // namespace
