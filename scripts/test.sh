@@ -25,7 +25,7 @@ if [ "${PETUNE_SKIP_MINIMAL:-0}" != 1 ]; then
   cmake --build "$MIN_DIR" --parallel "$(nproc)" --target petune test_export_c test_objectives \
     test_robustness_cli test_cli_without_tuning
   ctest --test-dir "$MIN_DIR" --output-on-failure --parallel "$(nproc)" --timeout 600 \
-    -R '^(ExportC|Metrics|MetricTable|Quantile|RobustnessStudy|Scenarios|UncertainPlants|RobustnessCli|CliWithoutTuning)\.'
+    -R '^(ExportC|Metrics|MetricTable|Certificate|Quantile|RobustnessStudy|Scenarios|UncertainPlants|RobustnessCli|CliWithoutTuning)\.'
   echo "build without the tuning wing: ok ($((SECONDS - T0)) s)"
 fi
 bash scripts/sanitize.sh

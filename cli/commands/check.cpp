@@ -97,6 +97,13 @@ void PrintReport(std::ostream& os, const std::string& file, const Problem& probl
   }
 }
 
+// The --phi-reading values, from the theory's list.
+std::vector<std::string> PhiReadingNames() {
+  std::vector<std::string> names;
+  for (const theory::PhiReading r : theory::kPhiReadings) names.emplace_back(theory::ToString(r));
+  return names;
+}
+
 }  // namespace
 
 void RegisterCheckCommand(CLI::App& app, int* exit_code) {
@@ -111,7 +118,7 @@ void RegisterCheckCommand(CLI::App& app, int* exit_code) {
       ->add_option("--phi-reading", args->reading,
                    "How eq:phi1..eq:phi8 are read: paper (reproduces the paper's 0.43, default), "
                    "printed (as typeset), derived (see docs/theory.md)")
-      ->check(CLI::IsMember({"paper", "printed", "derived"}));
+      ->check(CLI::IsMember(PhiReadingNames()));
   command->callback([args, exit_code] {
     *exit_code = RunGuarded([&args] {
       const Problem problem = LoadProblem(args->problem);

@@ -1,6 +1,8 @@
 #include "petune/objectives/certificate.hpp"
 
 #include <cmath>
+#include <iterator>
+#include <string>
 #include <vector>
 
 #include "petune/core/errors.hpp"
@@ -99,10 +101,15 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
 }
 
 theory::PhiReading ParsePhiReading(const std::string& name, const std::string& path) {
-  if (name == "paper") return theory::PhiReading::kPaper;
-  if (name == "printed") return theory::PhiReading::kPrinted;
-  if (name == "derived") return theory::PhiReading::kDerived;
-  throw InputError(path, "expected \"paper\", \"printed\" or \"derived\", got \"" + name + "\"");
+  std::string expected;  // "paper", "printed" or "derived"
+  const std::size_t n = std::size(theory::kPhiReadings);
+  for (std::size_t k = 0; k < n; ++k) {
+    const theory::PhiReading reading = theory::kPhiReadings[k];
+    if (name == theory::ToString(reading)) return reading;
+    expected += (k == 0 ? "" : k + 1 == n ? " or " : ", ");
+    expected += std::string("\"") + theory::ToString(reading) + "\"";
+  }
+  throw InputError(path, "expected " + expected + ", got \"" + name + "\"");
 }
 
 }  // namespace petune::objectives

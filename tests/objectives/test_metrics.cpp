@@ -2,10 +2,12 @@
 
 #include <cmath>
 
+#include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/objectives/certificate.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/objectives/units.hpp"
 
@@ -30,6 +32,45 @@ TEST(Metrics, PaperExampleCountsAndMargins) {
   for (const char* name :
        {"iae", "ise", "final_error", "control_effort", "min_inter_event_a", "min_inter_event_b"})
     EXPECT_TRUE(std::isfinite(e.metrics.at(name))) << name;
+}
+
+// The typed reads name the rows they claim (a wrong MetricId would read a
+// neighbour, e.g. ise for iae), and an absent metric reads NaN.
+TEST(Metrics, TypedReadsAreTheirRows) {
+  const Problem p = PaperExampleProblem();
+  Evaluation e = EvaluateResult(p, Simulate(p, RunOptions{false, false}));
+  EXPECT_EQ(e.messages(), 173);  // Table 1's count, as above
+  EXPECT_EQ(e.convergence_time(), e.metrics.at("convergence_time"));
+  EXPECT_EQ(e.iae(), e.metrics.at("iae"));
+  EXPECT_EQ(e.ise(), e.metrics.at("ise"));
+  EXPECT_NE(e.iae(), e.ise());
+  EXPECT_EQ(e.final_error(), e.metrics.at("final_error"));
+  EXPECT_EQ(e.max_error(), e.metrics.at("max_error"));
+  EXPECT_NE(e.final_error(), e.max_error());
+  EXPECT_EQ(e.control_effort(), e.metrics.at("control_effort"));
+  EXPECT_TRUE(e.certified());
+  e.metrics.erase("iae");
+  EXPECT_TRUE(std::isnan(e.iae()));
+  e.metrics["certified"] = 0.0;
+  EXPECT_FALSE(e.certified());
+}
+
+// --phi-reading and Python's phi_reading: every reading by its name, and a
+// bad name answered with the list (docs/theory.md names the three).
+TEST(Certificate, PhiReadingsByName) {
+  for (const theory::PhiReading r : theory::kPhiReadings)
+    EXPECT_EQ(ParsePhiReading(theory::ToString(r), "--phi-reading"), r);
+  EXPECT_EQ(ParsePhiReading("printed", "x"), theory::PhiReading::kPrinted);
+  try {
+    ParsePhiReading("typeset", "--phi-reading");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "--phi-reading");
+    EXPECT_NE(std::string(e.what()).find(
+                  "expected \"paper\", \"printed\" or \"derived\", got \"typeset\""),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Metrics, NotConvergedIsUndefinedAndPenalisedAsSuch) {

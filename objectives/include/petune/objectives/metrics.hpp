@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "petune/core/metric_table.hpp"
 #include "petune/core/model.hpp"
 #include "petune/core/simulator.hpp"
 
@@ -63,16 +64,19 @@ struct Evaluation {
   std::string reason;  // why it is not "ok" ("" when ok)
   MetricValues metrics;
 
-  // Typed reads of the network-level metrics, so that code does not spell
-  // their names: NaN when undefined or not computed.
-  double messages() const { return Value("messages"); }
-  double convergence_time() const { return Value("convergence_time"); }
-  double iae() const { return Value("iae"); }
-  double ise() const { return Value("ise"); }
-  double final_error() const { return Value("final_error"); }
-  double max_error() const { return Value("max_error"); }
-  double control_effort() const { return Value("control_effort"); }
-  bool certified() const { return Value("certified") == 1.0; }
+  // Typed reads of the network-level metrics, by their rows of the metric
+  // table (core/metric_table.hpp), so that code does not spell their names:
+  // NaN when undefined or not computed.
+  double messages() const { return Value(MetricId::kMessages); }
+  double convergence_time() const { return Value(MetricId::kConvergenceTime); }
+  double iae() const { return Value(MetricId::kIae); }
+  double ise() const { return Value(MetricId::kIse); }
+  double final_error() const { return Value(MetricId::kFinalError); }
+  double max_error() const { return Value(MetricId::kMaxError); }
+  double control_effort() const { return Value(MetricId::kControlEffort); }
+  bool certified() const { return Value(MetricId::kCertified) == 1.0; }
+  // A row that is not per channel.
+  double Value(MetricId id) const { return Value(MetricKey(id)); }
   // Any metric by its table name (NaN when absent).
   double Value(const std::string& name) const {
     const auto it = metrics.find(name);
@@ -93,8 +97,8 @@ Evaluation FailedEvaluation(const Problem& problem, EvaluationStatus status, std
 // penalty options.failure_value (−failure_value where higher is better); for
 // a run that did not converge the not_converged_penalty (convergence_time);
 // without any trigger the horizon (min_inter_event_*: no two events in it).
-double ObjectiveValue(const Evaluation& evaluation, const std::string& name,
-                      const Problem& problem, const MetricsOptions& options);
+double ObjectiveValue(const Evaluation& evaluation, const std::string& name, const Problem& problem,
+                      const MetricsOptions& options);
 
 // Theory margins of a design: margin_T = 1 − T/T_max, margin_Ts = min_i
 // (1 − 𝒯^i/𝒯^i_max), certified (1 or 0), phi8_max (PETM-C on). A margin is

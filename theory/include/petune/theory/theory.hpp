@@ -203,6 +203,9 @@ enum class PhiReading {
   kDerived,  // kPaper with ‖R_i B_i‖φ_i4 in φ_i6, as the proof's steps give
 };
 const char* ToString(PhiReading reading);
+// Every reading, in the order --help and error messages list them.
+inline constexpr PhiReading kPhiReadings[] = {PhiReading::kPaper, PhiReading::kPrinted,
+                                              PhiReading::kDerived};
 
 // The knobs behind the readings (also used to investigate further readings).
 struct PhiOptions {
