@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "petune/core/errors.hpp"
+#include "petune/objectives/internal/format.hpp"
 
 namespace petune::objectives {
 namespace {
@@ -13,38 +14,38 @@ namespace {
 using nlohmann::json;
 
 // JSON has no inf / NaN: non-finite numbers become null.
-json FiniteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+using internal::NumberOrNull;
 
 json CheckToJson(const theory::Check& c, bool bound) {
   json j = {{"name", c.name},
             {"follower", c.follower},
             {"passed", c.passed},
             {"required", c.required},
-            {"value", FiniteOrNull(c.value)},
-            {"limit", FiniteOrNull(c.limit)},
+            {"value", NumberOrNull(c.value)},
+            {"limit", NumberOrNull(c.limit)},
             {"label", c.label},
             {"message", c.message}};
-  if (bound) j["margin_percent"] = FiniteOrNull(100.0 * c.margin);
+  if (bound) j["margin_percent"] = NumberOrNull(100.0 * c.margin);
   return j;
 }
 
 json UltimateBoundToJson(const theory::UltimateBound& u) {
   return {{"meaningful", u.meaningful},
           {"message", u.message},
-          {"delta_3", FiniteOrNull(u.delta_3)},
-          {"delta_4", FiniteOrNull(u.delta_4)},
-          {"delta_x_tilde", FiniteOrNull(u.delta_x_tilde)},
-          {"delta_x_bar", FiniteOrNull(u.delta_x_bar)},
-          {"denominator_tilde", FiniteOrNull(u.denominator_tilde)},
-          {"denominator_bar", FiniteOrNull(u.denominator_bar)},
-          {"phi_1", FiniteOrNull(u.phi_1)},
-          {"phi_2", FiniteOrNull(u.phi_2)},
-          {"phi_3", FiniteOrNull(u.phi_3)},
-          {"phi_4", FiniteOrNull(u.phi_4)},
-          {"phi_5", FiniteOrNull(u.phi_5)},
-          {"phi_6", FiniteOrNull(u.phi_6)},
-          {"phi_7", FiniteOrNull(u.phi_7)},
-          {"phi_8", FiniteOrNull(u.phi_8)}};
+          {"delta_3", NumberOrNull(u.delta_3)},
+          {"delta_4", NumberOrNull(u.delta_4)},
+          {"delta_x_tilde", NumberOrNull(u.delta_x_tilde)},
+          {"delta_x_bar", NumberOrNull(u.delta_x_bar)},
+          {"denominator_tilde", NumberOrNull(u.denominator_tilde)},
+          {"denominator_bar", NumberOrNull(u.denominator_bar)},
+          {"phi_1", NumberOrNull(u.phi_1)},
+          {"phi_2", NumberOrNull(u.phi_2)},
+          {"phi_3", NumberOrNull(u.phi_3)},
+          {"phi_4", NumberOrNull(u.phi_4)},
+          {"phi_5", NumberOrNull(u.phi_5)},
+          {"phi_6", NumberOrNull(u.phi_6)},
+          {"phi_7", NumberOrNull(u.phi_7)},
+          {"phi_8", NumberOrNull(u.phi_8)}};
 }
 
 }  // namespace
@@ -56,12 +57,12 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
   json Ts_max_petm_c = json::array(), binding = json::array();
   json phi8 = json::array(), ultimate = json::array();
   for (const theory::FollowerBounds& f : b.followers) {
-    Ts.push_back(FiniteOrNull(f.Ts));
-    Ts_max.push_back(FiniteOrNull(f.Ts_max));
-    Ts_max_actuator.push_back(FiniteOrNull(f.Ts_max_actuator));
-    Ts_max_petm_c.push_back(FiniteOrNull(f.Ts_max_petm_c));
+    Ts.push_back(NumberOrNull(f.Ts));
+    Ts_max.push_back(NumberOrNull(f.Ts_max));
+    Ts_max_actuator.push_back(NumberOrNull(f.Ts_max_actuator));
+    Ts_max_petm_c.push_back(NumberOrNull(f.Ts_max_petm_c));
     binding.push_back(f.petm_c_binding.empty() ? json(nullptr) : json(f.petm_c_binding));
-    phi8.push_back(f.phi.meaningful ? FiniteOrNull(f.phi.phi_8) : json(nullptr));
+    phi8.push_back(f.phi.meaningful ? NumberOrNull(f.phi.phi_8) : json(nullptr));
     ultimate.push_back(UltimateBoundToJson(f.phi));
   }
   json assumptions = json::array(), bounds = json::array(), failures = json::array();
@@ -73,10 +74,10 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
               {"certified", r.certified},
               {"verdict", r.BriefReport()},
               {"petm_c", b.petm_c},
-              {"mu_max", FiniteOrNull(b.mu_max)},
-              {"T", FiniteOrNull(b.T)},
-              {"T_max", FiniteOrNull(b.T_max)},
-              {"T_margin_percent", FiniteOrNull(100.0 * (1.0 - b.T / b.T_max))},
+              {"mu_max", NumberOrNull(b.mu_max)},
+              {"T", NumberOrNull(b.T)},
+              {"T_max", NumberOrNull(b.T_max)},
+              {"T_margin_percent", NumberOrNull(100.0 * (1.0 - b.T / b.T_max))},
               {"Ts", Ts},
               {"Ts_max", Ts_max},
               {"Ts_max_actuator", Ts_max_actuator},
@@ -85,7 +86,7 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
               {"theory",
                {{"epsilon", problem.theory.epsilon},
                 {"zeta1", problem.theory.zeta1},
-                {"zeta2", FiniteOrNull(b.zeta2)},
+                {"zeta2", NumberOrNull(b.zeta2)},
                 {"zeta2_derived", problem.theory.derive_zeta2},
                 {"zeta3", problem.theory.zeta3},
                 {"phi_reading", theory::ToString(b.reading)}}},
@@ -94,7 +95,7 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
               {"failures", failures}};
   if (b.petm_c) {
     out["phi8"] = phi8;
-    out["phi8_max"] = FiniteOrNull(b.phi8_max);
+    out["phi8_max"] = NumberOrNull(b.phi8_max);
     out["ultimate_bound"] = ultimate;
   }
   return out;
