@@ -70,22 +70,11 @@ int RunRobustness(const RobustnessArgs& args) {
   // --set applies to the design studied (e.g. measurement_noise, loss_b).
   for (const std::string& set : args.sets) io::ApplyOverride(source.problem, set);
   const Problem design = io::ParseProblem(source.problem);
-  const nlohmann::json document = io::ReadJsonFile(args.scenarios);
-  if (!document.is_object()) throw InputError("--scenarios", "expected a JSON object");
-  const nlohmann::json section = document.contains("scenarios") ? document["scenarios"] : document;
-  std::uint64_t seed = 1;
-  if (document.contains("seed") && document["seed"].is_number_unsigned())
-    seed = document["seed"].get<std::uint64_t>();
-  objectives::ScenarioOptions scenarios = objectives::ParseScenarioOptions(section, seed, design);
-  if (args.count) {
-    if (*args.count < 1 || *args.count > 100000)
-      throw InputError("--count", "must lie in [1, 100000]");
-    scenarios.count = static_cast<int>(*args.count);
-  }
-  if (args.seed) {
-    if (*args.seed < 0) throw InputError("--seed", "must be >= 0");
-    scenarios.seed = static_cast<std::uint64_t>(*args.seed);
-  }
+  objectives::ScenarioFileOptions file;
+  file.count = args.count;
+  file.seed = args.seed;
+  const objectives::ScenarioOptions scenarios =
+      objectives::ReadScenarioFile(io::ReadJsonFile(args.scenarios), design, file);
   std::filesystem::path dir;
   if (!args.out.empty()) dir = CreateOutputDirectory(args.out, "--out");
 

@@ -82,4 +82,24 @@ ScenarioOptions ParseScenarioOptions(const json& j, std::uint64_t seed, const Pr
   return s;
 }
 
+ScenarioOptions ReadScenarioFile(const json& document, const Problem& problem,
+                                 const ScenarioFileOptions& options) {
+  if (!document.is_object()) throw InputError(options.file_path, "expected a JSON object");
+  const json section = document.contains("scenarios") ? document["scenarios"] : document;
+  std::uint64_t seed = 1;
+  if (document.contains("seed") && document["seed"].is_number_unsigned())
+    seed = document["seed"].get<std::uint64_t>();
+  ScenarioOptions scenarios = ParseScenarioOptions(section, seed, problem);
+  if (options.count) {
+    if (*options.count < 1 || *options.count > 100000)
+      throw InputError(options.count_path, "must lie in [1, 100000]");
+    scenarios.count = static_cast<int>(*options.count);
+  }
+  if (options.seed) {
+    if (*options.seed < 0) throw InputError(options.seed_path, "must be >= 0");
+    scenarios.seed = static_cast<std::uint64_t>(*options.seed);
+  }
+  return scenarios;
+}
+
 }  // namespace petune::objectives

@@ -209,22 +209,14 @@ json RobustnessJson(const std::string& problem_text, const std::string& what, co
                     const std::string& scenarios_text, std::optional<long long> count,
                     std::optional<long long> seed, int threads, py::object progress) {
   const Problem design = io::ParseProblem(json::parse(problem_text));
-  const json document = json::parse(scenarios_text);
-  if (!document.is_object()) throw InputError("scenarios", "expected a JSON object");
-  const json section = document.contains("scenarios") ? document["scenarios"] : document;
-  std::uint64_t spec_seed = 1;
-  if (document.contains("seed") && document["seed"].is_number_unsigned())
-    spec_seed = document["seed"].get<std::uint64_t>();
-  objectives::ScenarioOptions scenarios =
-      objectives::ParseScenarioOptions(section, spec_seed, design);
-  if (count) {
-    if (*count < 1 || *count > 100000) throw InputError("count", "must lie in [1, 100000]");
-    scenarios.count = static_cast<int>(*count);
-  }
-  if (seed) {
-    if (*seed < 0) throw InputError("seed", "must be >= 0");
-    scenarios.seed = static_cast<std::uint64_t>(*seed);
-  }
+  objectives::ScenarioFileOptions file;
+  file.count = count;
+  file.seed = seed;
+  file.file_path = "scenarios";
+  file.count_path = "count";
+  file.seed_path = "seed";
+  const objectives::ScenarioOptions scenarios =
+      objectives::ReadScenarioFile(json::parse(scenarios_text), design, file);
   Callback callback(std::move(progress));
   // Stops the study when the callback raised (its exception is raised below).
   std::atomic<bool> cancel{false};
