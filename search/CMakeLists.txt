@@ -14,6 +14,7 @@ add_library(petune_search
   src/methods/registry.cpp
   src/methods/nlopt.cpp
   src/methods/random.cpp
+  src/methods/memetic.cpp
 )
 # Optional backends: a file per backend, or its unavailable answer
 # (core/internal/unavailable.hpp) when the option is off.

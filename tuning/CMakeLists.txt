@@ -10,6 +10,7 @@ add_library(petune_tuning
   src/pareto_output.cpp
   src/pareto_random.cpp
   src/pareto_epsilon.cpp
+  src/pareto_refine.cpp
 )
 # pagmo2's algorithms with their tied stage, or their unavailable answer.
 if(PETUNE_WITH_PAGMO)

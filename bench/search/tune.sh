@@ -13,7 +13,9 @@
 # bare name, else the path); without tune.json the parameters of its
 # pareto.json are used with the objective above. Each method runs that spec
 # with only method.name replaced (initial_step and everything else kept), so
-# the methods see the same space, start and budget. BUDGET=N replaces the
+# the methods see the same space, start and budget; a method written
+# NAME:KEY=VALUE,... also sets those method options (e.g.
+# memetic:penalty=300,segment=2000). BUDGET=N replaces the
 # budget, THREADS=N the worker threads (default 2).
 # Needs build/cli/petune (scripts/build.sh) and python3. Results in
 # ${OUT:-runs/tune-bench}/; the table goes to stdout.
@@ -44,7 +46,15 @@ else:
                           "constraints": ["convergence_time <= baseline"]},
             "method": {"name": "sbplx", "initial_step": 0.2},
             "budget": 1500}
-spec.setdefault("method", {})["name"] = method
+# "name" or "name:key=value,key=value" (method options, JSON values).
+name, _, options = method.partition(":")
+m = spec.setdefault("method", {})
+if isinstance(m, str):
+    m = spec["method"] = {"name": m}
+m["name"] = name
+for kv in filter(None, options.split(",")):
+    k, _, v = kv.partition("=")
+    m[k] = json.loads(v)
 if budget:
     spec["budget"] = int(budget)
 json.dump(spec, open(dst, "w"), indent=1)

@@ -5,6 +5,8 @@
 // --resume continues it). Exit status: 0 a front was found; 1 nothing
 // feasible (the least-infeasible designs are reported) or interrupted; 2 bad
 // input.
+#include "petune/tuning/pareto.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +21,6 @@
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/search/internal/run_lock.hpp"
-#include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 
 namespace petune::cli {
@@ -151,6 +152,13 @@ int RunPareto(const ParetoArgs& args) {
         "about %.1f s of computing saved)",
         static_cast<long long>(s.out_of_scope), static_cast<long long>(s.pruned),
         s.pruned_simulated_time_saved, s.pruned_wall_time_saved);
+  if (s.stages.size() > 1) {
+    std::printf("\nstages (evaluations):");
+    for (std::size_t k = 0; k < s.stages.size(); ++k)
+      std::printf("%s %s %lld-%lld", k > 0 ? ";" : "", s.stages[k].name.c_str(),
+                  static_cast<long long>(s.stages[k].first),
+                  static_cast<long long>(s.stages[k].end));
+  }
   std::printf("\nstarting design:");
   for (std::size_t k = 0; k < s.objective_names.size(); ++k)
     std::printf(" %s %g", s.objective_names[k].c_str(), s.baseline_objectives[k]);

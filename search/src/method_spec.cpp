@@ -40,7 +40,7 @@ MethodSpec ParseMethodSpec(json j) {
   }
   CheckKeys(j, "method",
             {"name", "local", "initial_step", "xtol_rel", "ftol_rel", "population", "local_budget",
-             "batch", "start_at_initial", "residuals"});
+             "batch", "start_at_initial", "residuals", "chains", "segment", "penalty"});
   if (!j.contains("name")) throw InputError("method.name", "missing");
   m.name = String(j["name"], "method.name");
   if (internal::FindMethod(m.name) == nullptr) {
@@ -53,6 +53,7 @@ MethodSpec ParseMethodSpec(json j) {
   }
   if (j.contains("local")) {
     m.local = String(j["local"], "method.local");
+    m.local_given = true;
     if (!internal::IsNloptLocal(m.local))
       throw InputError("method.local", "expected " + LocalMethodList());
   }
@@ -76,6 +77,14 @@ MethodSpec ParseMethodSpec(json j) {
         static_cast<int>(Integer(j["local_budget"], "method.local_budget", 0, 100000000));
   if (j.contains("batch"))
     m.batch = static_cast<int>(Integer(j["batch"], "method.batch", 0, 100000));
+  if (j.contains("chains"))
+    m.chains = static_cast<int>(Integer(j["chains"], "method.chains", 0, 4096));
+  if (j.contains("penalty")) {
+    m.penalty = Number(j["penalty"], "method.penalty");
+    if (!(m.penalty >= 0)) throw InputError("method.penalty", "must be >= 0");
+  }
+  if (j.contains("segment"))
+    m.segment = static_cast<int>(Integer(j["segment"], "method.segment", 0, 100000000));
   if (j.contains("start_at_initial")) {
     if (!j["start_at_initial"].is_boolean())
       throw InputError("method.start_at_initial", "expected a boolean");

@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/internal/unavailable.hpp"
+#include "petune/search/local_solves.hpp"
 #include "petune/search/method_spec.hpp"
 #include "petune/search/optimizer.hpp"
 
@@ -72,7 +74,8 @@ const std::vector<Case> kCases = {
     Case{"mlsl", 8000, 5e-2, true},        Case{"cmaes", 2000, 1e-3, false},
     Case{"xnes", 3000, 1e-3, false},       Case{"sade", 3000, 1e-2, false},
     Case{"pso", 3000, 1e-2, false},        Case{"cmaes", 4000, 5e-2, true},
-    Case{"sade", 6000, 5e-2, true}};
+    Case{"sade", 6000, 5e-2, true},        Case{"memetic", 2000, 1e-3, false},
+    Case{"memetic", 5000, 1e-2, true}};
 
 // Every registered method has a case below (adding a method: its entry in
 // search/src/methods/registry.cpp and a case here).
@@ -208,6 +211,160 @@ TEST(Harness, ExceptionsCrossNloptSafely) {
   MethodSpec m;
   m.name = "bobyqa";
   EXPECT_THROW(Optimize(t, m, {0.5}, o), std::runtime_error);
+}
+
+// memetic: chains in lock-step rounds, so the history is the same point
+// for point on 1 and 2 threads, a replayed journal gives it again, every
+// point lies in the box, and a stop or a throwing problem ends it cleanly
+// (no chain left waiting).
+class Grouped final : public TuningProblem {
+ public:
+  // A staircase along the diagonal of the first three coordinates plus a
+  // bowl: the groups say which coordinates move together.
+  Vector fitness(const Vector& x) const override {
+    double f = std::floor(4 * (x[0] + x[1] + x[2]));
+    for (double v : x) f += 0.01 * v * v;
+    return {f, x[3] - 1.5};  // x3 <= 1.5
+  }
+  std::pair<Vector, Vector> get_bounds() const override {
+    return {{-2, -2, -2, -2, -2}, {2, 2, 2, 2, 2}};
+  }
+  std::size_t get_nic() const override { return 1; }
+  std::vector<std::vector<std::size_t>> coordinate_groups() const override {
+    return {{0, 1, 2}, {3, 4}};
+  }
+};
+
+OptimizeSummary RunMemetic(const TuningProblem& problem, int threads, std::int64_t budget,
+                           std::vector<EvaluationRecord> replay = {},
+                           std::function<bool()> stop = {}) {
+  ThreadPool pool(threads);
+  OptimizeOptions o;
+  o.budget = budget;
+  o.seed = 7;
+  o.pool = &pool;
+  o.replay = std::move(replay);
+  o.stop = std::move(stop);
+  MethodSpec m;
+  m.name = "memetic";
+  m.chains = 3;
+  m.segment = 40;
+  m.penalty = 100;
+  m.initial_step = 0.2;
+  return Optimize(problem, m, {1.5, 1.5, 1.5, 1.9, 0.5}, o);
+}
+
+TEST(Memetic, SameHistoryOnAnyThreadCountAndFromItsJournal) {
+  Grouped problem;
+  const OptimizeSummary one = RunMemetic(problem, 1, 600);
+  const OptimizeSummary two = RunMemetic(problem, 2, 600);
+  ASSERT_EQ(one.evaluations, 600);
+  ASSERT_EQ(two.evaluations, 600);
+  for (std::size_t k = 0; k < one.history.size(); ++k) {
+    ASSERT_EQ(one.history[k].x, two.history[k].x) << "evaluation " << k;
+    ASSERT_EQ(one.history[k].detail.fitness, two.history[k].detail.fitness);
+  }
+  // The first 250 replayed, the rest computed: the same run.
+  std::vector<EvaluationRecord> journal(one.history.begin(), one.history.begin() + 250);
+  const OptimizeSummary resumed = RunMemetic(problem, 2, 600, journal);
+  EXPECT_EQ(resumed.replayed, 250);
+  for (std::size_t k = 0; k < one.history.size(); ++k)
+    ASSERT_EQ(one.history[k].x, resumed.history[k].x) << "evaluation " << k;
+  const auto [lb, ub] = problem.get_bounds();
+  for (const EvaluationRecord& r : one.history)
+    for (std::size_t k = 0; k < lb.size(); ++k) {
+      ASSERT_GE(r.x[k], lb[k]);
+      ASSERT_LE(r.x[k], ub[k]);
+    }
+  // Feasible and down the staircase from f(start) = 18: the best has
+  // x0 + x1 + x2 near its lower end (-6) and x3 <= 1.5.
+  ASSERT_TRUE(one.best_feasible);
+  EXPECT_LE(one.best_fitness[1], 0.0);
+  EXPECT_LT(one.best_fitness[0], -20.0) << one.BriefReport();
+}
+
+TEST(Memetic, StopsCleanlyAndRethrows) {
+  Grouped problem;
+  int calls = 0;
+  const OptimizeSummary s = RunMemetic(problem, 2, 10000, {}, [&] { return ++calls > 5; });
+  EXPECT_EQ(s.status, OptimizeStatus::kStopped);
+  EXPECT_LE(s.evaluations, 5 * 3);
+  Throwing t;
+  ThreadPool pool(2);
+  OptimizeOptions o;
+  o.pool = &pool;
+  MethodSpec m;
+  m.name = "memetic";
+  m.chains = 4;
+  EXPECT_THROW(Optimize(t, m, {0.5}, o), std::runtime_error);
+}
+
+// RunLocalSolves: ε-constraint subproblems of a bi-objective problem with
+// known answers, side by side, the same on 1 and 2 threads.
+// f = (x0² + x1², (x0 − 1)² + x1²): min f0 s.t. f1 <= 0.25 is at (0.5, 0),
+// f0 = 0.25; min f1 s.t. f0 <= 0.04 is at (0.2, 0), f1 = 0.64.
+class TwoBowls final : public TuningProblem {
+ public:
+  Vector fitness(const Vector& x) const override {
+    return {x[0] * x[0] + x[1] * x[1], (x[0] - 1) * (x[0] - 1) + x[1] * x[1]};
+  }
+  std::pair<Vector, Vector> get_bounds() const override { return {{-2, -2}, {2, 2}}; }
+  std::size_t get_nobj() const override { return 2; }
+};
+
+OptimizeSummary RunBowlSolves(int threads, std::vector<double>* best) {
+  TwoBowls problem;
+  ThreadPool pool(threads);
+  OptimizeOptions o;
+  o.budget = 2000;
+  o.pool = &pool;
+  BatchEvaluator evaluator(problem, pool);
+  EvaluationLog log(evaluator, o);
+  std::vector<LocalSolve> solves;
+  const std::vector<std::pair<std::size_t, double>> cases = {{0, 0.25}, {1, 0.04}};
+  for (const auto& [objective, bound] : cases)
+    for (const Vector& start : {Vector{1.5, 1.0}, Vector{-1.0, -1.2}}) {
+      LocalSolve s;
+      s.start = start;
+      s.budget = 300;
+      s.constraints = 1;
+      s.view = [objective = objective, bound = bound](const EvaluationRecord& r) {
+        const Vector& f = r.detail.fitness;
+        return Vector{f[objective], f[1 - objective] - bound};
+      };
+      solves.push_back(std::move(s));
+    }
+  LocalSolveOptions lo;
+  lo.method = "cobyla";
+  lo.initial_step = 0.2;
+  lo.parallel = 3;
+  RunLocalSolves(log, solves, lo);
+  // The best of each case over every evaluation of the run.
+  best->assign(2, 1e300);
+  for (const EvaluationRecord& r : log.records())
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      const auto [objective, bound] = cases[c];
+      if (r.detail.fitness[1 - objective] <= bound + 1e-6)
+        (*best)[c] = std::min((*best)[c], r.detail.fitness[objective]);
+    }
+  OptimizeSummary s;
+  s.history.assign(log.records().begin(), log.records().end());
+  s.evaluations = log.size();
+  return s;
+}
+
+TEST(LocalSolves, FindTheSubproblemsOptimaTheSameOnAnyThreadCount) {
+  std::vector<double> best1, best2;
+  const OptimizeSummary one = RunBowlSolves(1, &best1);
+  const OptimizeSummary two = RunBowlSolves(2, &best2);
+  ASSERT_GT(one.evaluations, 40);
+  EXPECT_LE(one.evaluations, 4 * 300);
+  ASSERT_EQ(one.evaluations, two.evaluations);
+  for (std::size_t k = 0; k < one.history.size(); ++k)
+    ASSERT_EQ(one.history[k].x, two.history[k].x) << "evaluation " << k;
+  EXPECT_NEAR(best1[0], 0.25, 2e-3);
+  EXPECT_NEAR(best1[1], 0.64, 2e-3);
+  EXPECT_EQ(best1, best2);
 }
 
 }  // namespace

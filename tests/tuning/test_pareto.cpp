@@ -175,6 +175,46 @@ TEST(ParetoRun, IslandsAndInitialSamplesAreDeterministic) {
   ExpectNonDominatedFront(a);
 }
 
+// The refinement stage: it starts once the search has used its share, takes
+// the rest of the budget, evaluates through the log (the same front on 1 and
+// 2 threads) and its points enter the archive (one of them on the front
+// here: ε-constraint solves from front points improve it).
+TEST(ParetoRun, RefinementStageTakesTheRestOfTheBudget) {
+  TuningSpec spec = SmallSpec(160);
+  spec.pareto["refine_fraction"] = 0.5;
+  spec.pareto["refine_points"] = 4;
+  ParetoOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  const ParetoSummary a = RunPareto(PaperExampleProblem(), spec, o1);
+  const ParetoSummary b = RunPareto(PaperExampleProblem(), spec, o2);
+  EXPECT_EQ(a.status, ParetoStatus::kFront);
+  EXPECT_EQ(Ids(a), Ids(b));
+  ASSERT_GE(a.refine_started, 0);
+  EXPECT_LE(a.refine_started, 80);
+  EXPECT_GT(a.refine_started, 40);
+  EXPECT_GT(a.evaluations, a.refine_started + 40);
+  EXPECT_LE(a.evaluations, 160);
+  ExpectNonDominatedFront(a);
+  EXPECT_TRUE(std::any_of(a.front.begin(), a.front.end(),
+                          [&](const ParetoPoint& p) { return p.id >= a.refine_started; }));
+  // The stages, in order, cover every evaluation once.
+  ASSERT_EQ(a.stages.size(), 3u);
+  EXPECT_EQ(a.stages[0].name, "tied");
+  EXPECT_EQ(a.stages[1].name, "search");
+  EXPECT_EQ(a.stages[2].name, "refine");
+  EXPECT_EQ(a.stages[0].first, 0);
+  for (std::size_t k = 1; k < a.stages.size(); ++k)
+    EXPECT_EQ(a.stages[k].first, a.stages[k - 1].end);
+  EXPECT_EQ(a.stages[2].first, a.refine_started);
+  EXPECT_EQ(a.stages[2].end, a.evaluations);
+  // Without it, the search itself takes the whole budget.
+  const ParetoSummary plain = RunPareto(PaperExampleProblem(), SmallSpec(160), o2);
+  EXPECT_EQ(plain.refine_started, -1);
+  ASSERT_EQ(plain.stages.size(), 2u);
+  EXPECT_EQ(plain.stages[1].end, plain.evaluations);
+}
+
 TEST(ParetoRun, ResumeEqualsUninterruptedRun) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("petune_pareto_" + std::to_string(::getpid()));

@@ -15,8 +15,8 @@
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
-#include "petune/theory/theory.hpp"
 #include "petune/search/internal/journal.hpp"
+#include "petune/theory/theory.hpp"
 #include "petune/tuning/tuner.hpp"
 
 namespace petune::tuning {
@@ -213,6 +213,19 @@ TEST(Run, BestJsonReproducesTheMetrics) {
   WriteHistoryCsv(csv, s, spec);
   EXPECT_GT(std::filesystem::file_size(csv), 100u);
   EXPECT_NE(ReportMarkdown(s, spec).find("certified"), std::string::npos);
+}
+
+// A budget given for the run (--budget) is the budget its outputs report,
+// not the spec's.
+TEST(Run, ReportsTheBudgetItRanWith) {
+  const TuningSpec spec = Spec("cobyla", 30, 0);
+  TuneOptions o;
+  o.threads = 1;
+  o.budget = 12;
+  const TuneSummary s = Tune(PaperExampleProblem(), spec, o);
+  EXPECT_EQ(s.optimize.evaluations, 12);
+  EXPECT_EQ(TuneSummaryJson(s, spec)["budget"], 12);
+  EXPECT_NE(ReportMarkdown(s, spec).find("budget 12,"), std::string::npos);
 }
 
 }  // namespace

@@ -152,6 +152,26 @@ bool ParetoSettings::IsValid(std::string* error) const {
     *error = "migration_interval: must be >= 0";
     return false;
   }
+  if (!(refine_fraction >= 0 && refine_fraction < 1)) {
+    *error = "refine_fraction: must be in [0, 1)";
+    return false;
+  }
+  if (!(tied_fraction + refine_fraction < 1)) {
+    *error = "tied_fraction + refine_fraction: must be below 1";
+    return false;
+  }
+  if (refine_rounds < 1 || refine_rounds > 1000) {
+    *error = "refine_rounds: must be in [1, 1000]";
+    return false;
+  }
+  if (refine_points < 1 || refine_points > 10000) {
+    *error = "refine_points: must be in [1, 10000]";
+    return false;
+  }
+  if (!(refine_step > 0 && refine_step <= 1)) {
+    *error = "refine_step: must be in (0, 1]";
+    return false;
+  }
   if (!(tied_fraction >= 0 && tied_fraction < 1)) {
     *error = "tied_fraction: must be in [0, 1)";
     return false;
@@ -210,6 +230,20 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       const std::vector<std::string>& local = LocalMethodNames();
       if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
         throw InputError(path, "unknown '" + s.epsilon_method + "' (" + io::JoinNames(local) + ")");
+    } else if (k == "refine_method") {
+      if (!v.is_string()) throw InputError(path, "expected a string");
+      s.refine_method = v.get<std::string>();
+      const std::vector<std::string>& local = LocalMethodNames();
+      if (std::find(local.begin(), local.end(), s.refine_method) == local.end())
+        throw InputError(path, "unknown '" + s.refine_method + "' (" + io::JoinNames(local) + ")");
+    } else if (k == "refine_fraction") {
+      s.refine_fraction = number(v, path);
+    } else if (k == "refine_points") {
+      s.refine_points = integer(v, path);
+    } else if (k == "refine_rounds") {
+      s.refine_rounds = integer(v, path);
+    } else if (k == "refine_step") {
+      s.refine_step = number(v, path);
     } else if (k == "initial_samples") {
       s.initial_samples = integer(v, path);
     } else if (k == "islands") {
@@ -240,12 +274,14 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
         s.reference.push_back(r.get<double>());
       }
     } else {
-      throw InputError(path,
-                       "unknown key (algorithm, population, generations, reference, scope, "
-                       "prune, scope_factor, tied_fraction, islands, migration_interval, "
-                       "initial_samples, initial_spread, crossover, eta_c, "
-                       "eta_m, epsilon_steps, "
-                       "epsilon_method)");
+      throw InputError(
+          path,
+          "unknown key (algorithm, population, generations, reference, scope, "
+          "prune, scope_factor, tied_fraction, islands, migration_interval, "
+          "initial_samples, initial_spread, crossover, eta_c, "
+          "eta_m, epsilon_steps, "
+          "epsilon_method, refine_fraction, refine_points, refine_rounds, refine_method, "
+          "refine_step)");
     }
   }
   std::string error;
@@ -446,9 +482,20 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   };
   context.after_generation = harvest;
   context.notes = &s.notes;
+  const std::int64_t refine_evaluations =
+      std::llround(settings.refine_fraction * static_cast<double>(spec_in.budget));
+  context.search_until = spec.budget - refine_evaluations;
   const internal::ParetoAlgorithmEntry& entry = *internal::FindParetoAlgorithm(settings.algorithm);
   context.algorithm = entry.algorithm;
+  context.stages = &s.stages;
   entry.run(context);
+  s.stages.push_back({"search", s.stages.empty() ? 0 : s.stages.back().end, log.size()});
+  if (refine_evaluations > 0 && !log.StopRequested() && !log.Exhausted()) {
+    s.refine_started = log.size();
+    internal::RunRefineStage(context);
+    harvest();
+    s.stages.push_back({"refine", s.refine_started, log.size()});
+  }
 
   s.history.assign(log.records().begin(), log.records().end());
   s.evaluations = log.size();

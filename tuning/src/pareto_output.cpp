@@ -44,6 +44,10 @@ json RunJson(const ParetoSummary& s) {
   j["hypervolume_default_rule"] =
       s.hypervolume.empty() ? 0.0 : s.hypervolume.back().hypervolume_default_rule;
   j["scope"] = s.scope;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const ParetoStage& st : s.stages)
+    stages.push_back({{"name", st.name}, {"first", st.first}, {"end", st.end}});
+  j["stages"] = stages;
   j["out_of_scope"] = s.out_of_scope;
   j["pruned"] = s.pruned;
   j["pruned_simulated_time_saved"] = s.pruned_simulated_time_saved;
@@ -218,6 +222,13 @@ std::string ParetoReportMarkdown(const ParetoSummary& s, const TuningSpec& spec)
        << " of them pruned (" << Fmt(s.pruned_simulated_time_saved, "%.0f")
        << " s of simulated time, about " << Fmt(s.pruned_wall_time_saved, "%.1f")
        << " s of computing saved)\n";
+  if (s.stages.size() > 1) {
+    os << "- stages (evaluations):";
+    for (std::size_t k = 0; k < s.stages.size(); ++k)
+      os << (k > 0 ? ";" : "") << " " << s.stages[k].name << " " << s.stages[k].first << "–"
+         << s.stages[k].end;
+    os << "\n";
+  }
   std::size_t dominating = 0;
   for (const ParetoPoint& p : s.front)
     if (Dominates(p.objectives, s.baseline_objectives)) ++dominating;

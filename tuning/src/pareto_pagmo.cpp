@@ -7,11 +7,6 @@
 // space from a population seeded with the front found so far.
 #include <algorithm>
 #include <memory>
-#include <random>
-
-#include "pareto_search.hpp"
-#include "petune/core/errors.hpp"
-#include "petune/search/internal/sampling.hpp"
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
 #include <pagmo/algorithms/nsga2.hpp>
@@ -21,8 +16,12 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 #include <pagmo/utils/multi_objective.hpp>
+#include <random>
 
+#include "pareto_search.hpp"
+#include "petune/core/errors.hpp"
 #include "petune/search/internal/pagmo_udp.hpp"
+#include "petune/search/internal/sampling.hpp"
 #include "tied_space.hpp"
 
 namespace petune::tuning::internal {
@@ -204,6 +203,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
                                     seed32 + 7919u * i));
     }
     evolve(algos, islands, c.tied_evaluations);
+    if (c.stages != nullptr) c.stages->push_back({"tied", 0, log.size()});
     // The islands' members together: the tied stage's population.
     pop = std::move(islands.front());
     for (std::size_t i = 1; i < islands.size(); ++i)
@@ -247,8 +247,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   std::vector<pagmo::algorithm> algos{
       MakeAlgorithm(c.algorithm, settings, full.lower.size(), nobj, seed32)};
   std::vector<pagmo::population> islands{std::move(pop)};
-  evolve(algos, islands, c.spec.budget);
+  evolve(algos, islands, c.search_until);
 }
-
 
 }  // namespace petune::tuning::internal

@@ -16,7 +16,7 @@ void RunRandomSearch(ParetoSearchContext& c) {
   const Vector& upper = c.problem.space().upper();
   std::vector<Vector> xs = c.starts;
   bool first = true;
-  while (!c.log.Exhausted() && !c.log.StopRequested()) {
+  while (!c.log.Exhausted() && !c.log.StopRequested() && c.log.size() < c.search_until) {
     while (xs.size() < static_cast<std::size_t>(c.settings.population))
       xs.push_back(Uniform(rng, lower, upper));
     const std::vector<const EvaluationRecord*> r = c.log.Evaluate(xs);

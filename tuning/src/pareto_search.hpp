@@ -48,10 +48,14 @@ struct ParetoSearchContext {
   // larger budget replays the run and extends it.
   std::int64_t tied_evaluations = 0;
   std::int64_t planned_budget = 0;
+  // The search stage ends at this many evaluations (the refinement stage
+  // takes the rest of the budget).
+  std::int64_t search_until = 0;
   // The evaluations of `starts` (in order), as soon as they are known.
   std::function<void(const std::vector<const EvaluationRecord*>&)> on_starts;
   std::function<void()> after_generation;  // harvest the log into the archive
   std::vector<std::string>* notes = nullptr;
+  std::vector<ParetoStage>* stages = nullptr;  // a stage that ends appends itself
 };
 
 // nsga2, moead, nspso (pagmo2), with the tied stage first when
@@ -63,5 +67,8 @@ void RunRandomSearch(ParetoSearchContext& context);
 
 // The NLopt ε-constraint sweep.
 void RunEpsilonSweep(ParetoSearchContext& context);
+
+// The memetic refinement of the front after any search (pareto_refine.cpp).
+void RunRefineStage(ParetoSearchContext& context);
 
 }  // namespace petune::tuning::internal

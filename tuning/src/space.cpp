@@ -424,4 +424,42 @@ Problem WithStartingGains(Problem problem, const std::vector<FreeParameter>& par
   return problem;
 }
 
+std::vector<std::vector<std::size_t>> ParameterSpace::CoordinateGroups() const {
+  std::vector<std::vector<std::size_t>> groups;
+  const auto add = [&](std::vector<std::size_t> g) {
+    if (g.size() > 1 && std::find(groups.begin(), groups.end(), g) == groups.end())
+      groups.push_back(std::move(g));
+  };
+  // One parameter's entry w over its followers.
+  for (std::size_t p = 0; p < parameters_.size(); ++p) {
+    std::size_t width = 0;
+    for (const Block& b : blocks_)
+      if (b.parameter == p && b.follower > 0) width = std::max(width, b.width);
+    for (std::size_t w = 0; w < width; ++w) {
+      std::vector<std::size_t> g;
+      for (const Block& b : blocks_)
+        if (b.parameter == p && b.follower > 0 && w < b.width) g.push_back(b.offset + w);
+      add(std::move(g));
+    }
+  }
+  // One follower's thresholds, its decay rates, all of it.
+  const int N = base_.system.N();
+  for (int i = 1; i <= N; ++i) {
+    std::vector<std::size_t> iotas, gammas, all;
+    for (const Block& b : blocks_) {
+      if (b.follower != i) continue;
+      const std::string& name = parameters_[b.parameter].name;
+      for (std::size_t w = 0; w < b.width; ++w) {
+        all.push_back(b.offset + w);
+        if (name.rfind("iota_", 0) == 0) iotas.push_back(b.offset + w);
+        if (name.rfind("gamma_", 0) == 0) gammas.push_back(b.offset + w);
+      }
+    }
+    add(std::move(iotas));
+    add(std::move(gammas));
+    add(std::move(all));
+  }
+  return groups;
+}
+
 }  // namespace petune::tuning

@@ -12,8 +12,8 @@
 #include "petune/core/metric_table.hpp"
 #include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/theory/theory.hpp"
 #include "petune/search/internal/journal.hpp"
+#include "petune/theory/theory.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 #include "run_setup.hpp"
@@ -65,6 +65,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
       internal::WithBudget(internal::WithSeed(spec_in, options.seed), options.budget);
   TuneSummary s;
   s.seed = spec.seed;
+  s.budget = spec.budget;
   s.start_problem = problem;
   s.baseline = internal::EvaluateStart(problem, spec);
   SimulationProblem sp(problem, spec, s.baseline.metrics);
@@ -173,7 +174,7 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   j["status"] = TuneStatusName(s.status);
   j["method"] = spec.method.name;
   j["seed"] = s.seed;
-  j["budget"] = spec.budget;
+  j["budget"] = s.budget > 0 ? s.budget : spec.budget;
   j["evaluations"] = s.optimize.evaluations;
   j["replayed"] = s.optimize.replayed;
   j["wall_time"] = s.optimize.wall_time;
@@ -204,8 +205,8 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   std::ostringstream os;
   os << "# petune tune report\n\n";
   os << "Status: **" << TuneStatusName(s.status) << "** — " << s.optimize.BriefReport() << "\n\n";
-  os << "Method `" << spec.method.name << "`, budget " << spec.budget << ", seed " << s.seed
-     << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
+  os << "Method `" << spec.method.name << "`, budget " << (s.budget > 0 ? s.budget : spec.budget)
+     << ", seed " << s.seed << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
   os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";
   for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
     os << "- subject to `" << spec.objective.constraints[k].text << "` (limit " << Fmt(s.limits[k])

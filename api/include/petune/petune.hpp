@@ -22,6 +22,7 @@
 #include "petune/objectives/scenario_spec.hpp"
 #include "petune/objectives/units.hpp"
 // Tuning specs, Tune and RunPareto.
+#include "petune/search/local_solves.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/spec.hpp"
 #include "petune/tuning/tuner.hpp"

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string_view>
 
+#include "nlopt_support.hpp"
 #include "petune/core/errors.hpp"
 #include "registry.hpp"
 
@@ -69,34 +70,6 @@ void NloptConstraints(unsigned m, double* result, unsigned n, const double* x, d
 const NloptTraits* FindNlopt(std::string_view name) {
   const MethodEntry* m = FindMethod(name);
   return m != nullptr && m->family == MethodFamily::kNlopt ? &m->nlopt : nullptr;
-}
-
-class Opt {
- public:
-  Opt(nlopt_algorithm a, unsigned n) : opt_(nlopt_create(a, n)) {
-    if (opt_ == nullptr) throw Error("NLopt: cannot create the solver");
-  }
-  ~Opt() { nlopt_destroy(opt_); }
-  Opt(const Opt&) = delete;
-  Opt& operator=(const Opt&) = delete;
-  nlopt_opt get() const { return opt_; }
-
- private:
-  nlopt_opt opt_;
-};
-
-void Configure(nlopt_opt opt, const TuningProblem& problem, const MethodSpec& m,
-               std::int64_t maxeval) {
-  const auto [lb, ub] = problem.get_bounds();
-  nlopt_set_lower_bounds(opt, lb.data());
-  nlopt_set_upper_bounds(opt, ub.data());
-  Vector step(lb.size());
-  for (std::size_t k = 0; k < lb.size(); ++k) step[k] = m.initial_step * (ub[k] - lb[k]);
-  nlopt_set_initial_step(opt, step.data());
-  if (m.xtol_rel > 0) nlopt_set_xtol_rel(opt, m.xtol_rel);
-  if (m.ftol_rel > 0) nlopt_set_ftol_rel(opt, m.ftol_rel);
-  if (m.population > 0) nlopt_set_population(opt, static_cast<unsigned>(m.population));
-  nlopt_set_maxeval(opt, static_cast<int>(std::min<std::int64_t>(maxeval, 1 << 30)));
 }
 
 std::string RunNlopt(EvaluationLog& log, const NloptTraits* info, const NloptTraits* local_info,

@@ -9,7 +9,7 @@ constexpr MethodFamily kNlopt = MethodFamily::kNlopt;
 constexpr MethodFamily kPagmo = MethodFamily::kPagmo;
 
 // The one table of tune's methods (registry.hpp).
-constexpr std::array<MethodEntry, 14> kMethods{{
+constexpr std::array<MethodEntry, 15> kMethods{{
     {"cobyla",
      kNlopt,
      "COBYLA: linear approximations, constraints natively (local)",
@@ -50,6 +50,9 @@ constexpr std::array<MethodEntry, 14> kMethods{{
      "MLSL: multi-level single linkage with a local solver (global)",
      RunNloptMethod,
      {NLOPT_G_MLSL_LDS, false, false}},
+    {"memetic", MethodFamily::kMemetic,
+     "parallel local solves (Subplex) restarted along coordinate groups, in batches (global)",
+     RunMemeticMethod},
     {"random", MethodFamily::kRandom, "uniform random search in batches (the baseline)",
      RunUniformSearch},
     {"ceres", MethodFamily::kCeres, "Ceres least squares on residuals (ISE)", RunCeresMethod},

@@ -33,7 +33,7 @@ struct MethodRun {
   double constraint_tolerance;  // g <= this holds
 };
 
-enum class MethodFamily { kNlopt, kRandom, kCeres, kPagmo };
+enum class MethodFamily { kNlopt, kRandom, kCeres, kPagmo, kMemetic };
 
 // What an NLopt method is to NLopt.
 struct NloptTraits {
@@ -64,6 +64,7 @@ std::string RunNloptMethod(MethodRun& run);    // nlopt.cpp
 std::string RunUniformSearch(MethodRun& run);  // random.cpp
 std::string RunCeresMethod(MethodRun& run);    // ceres.cpp
 std::string RunPagmoMethod(MethodRun& run);    // pagmo.cpp
+std::string RunMemeticMethod(MethodRun& run);  // memetic.cpp
 // NLopt's local methods by name (mlsl's and the ε-sweep's subsidiaries).
 bool IsNloptLocal(std::string_view name);
 

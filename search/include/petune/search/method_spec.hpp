@@ -13,6 +13,7 @@ struct MethodSpec {
   // "ceres", pagmo2's; search/src/methods/registry.cpp).
   std::string name = "cobyla";
   std::string local = "bobyqa";  // mlsl's local solver and auglag's subsidiary choice
+  bool local_given = false;      // "local" was in the spec (memetic's default is sbplx)
   double initial_step = 0.1;     // local methods: fraction of each variable's range
   double xtol_rel = 1e-8;        // NLopt stopping tolerance on x (relative)
   double ftol_rel = 0.0;         // NLopt stopping tolerance on f (0: off)
@@ -22,6 +23,14 @@ struct MethodSpec {
   bool start_at_initial = true;  // random: evaluate the initial point first
   // ceres: the least-squares objective, "ise" (residuals ‖e(t)‖ √dt over time).
   std::string residuals = "ise";
+  // memetic: local solves side by side, one point each per batch (0: 4),
+  // and the evaluations of one chain between restarts (0: planned budget /
+  // chains / 4).
+  int chains = 0;
+  int segment = 0;
+  // memetic: > 0 minimises objective + penalty × constraint violation (the
+  // normalised constraints) in each local solve instead of AUGLAG's.
+  double penalty = 0.0;
 };
 
 // Parses a spec's "method" section (a name or an object). Throws InputError

@@ -51,6 +51,10 @@ class TuningProblem {
   // Least-squares form (Ceres): ½‖r(x)‖² is fitness[0].
   virtual bool has_residuals() const { return false; }
   virtual std::size_t residual_count() const { return 0; }
+  // Groups of coordinates that are worth moving together (e.g. one
+  // parameter over every follower, one follower's thresholds): the memetic
+  // method's restarts move along them. Empty: none known.
+  virtual std::vector<std::vector<std::size_t>> coordinate_groups() const { return {}; }
   // The full evaluation; the default wraps fitness().
   virtual EvaluationDetail Evaluate(const Vector& x) const;
 };

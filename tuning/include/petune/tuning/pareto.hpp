@@ -26,6 +26,13 @@
 
 namespace petune::tuning {
 
+// One stage of a run: "tied" (the tied space), "search" (the algorithm in
+// the full space), "refine" (the refinement stage), evaluations [first, end).
+struct ParetoStage {
+  std::string name;
+  std::int64_t first = 0, end = 0;
+};
+
 // The "pareto" section of a spec.
 struct ParetoSettings {
   // "nsga2", "moead", "nspso" (pagmo2), "epsilon" (NLopt ε-constraint sweep) or
@@ -63,6 +70,16 @@ struct ParetoSettings {
   // (>= 1): a margin beyond the reference lets the search approach the box
   // from outside.
   double scope_factor = 1.0;
+  // The share of the budget spent last refining the front (memetic stage,
+  // docs/pareto.md): from `refine_points` front points spread along it, one
+  // local solve per objective, minimising it with the others no worse than
+  // the point's, `refine_method` with initial step `refine_step`, four
+  // solves at a time as one batch. 0: off.
+  double refine_fraction = 0.0;
+  int refine_points = 16;
+  int refine_rounds = 1;  // each from the front the previous one left
+  std::string refine_method = "cobyla";
+  double refine_step = 0.05;
   bool IsValid(std::string* error) const;
 };
 
@@ -154,6 +171,9 @@ struct ParetoSummary {
   Vector baseline_objectives;
   Problem start_problem;
   std::int64_t evaluations = 0, replayed = 0;
+  // The evaluation the refinement stage started at (-1: none ran).
+  std::int64_t refine_started = -1;
+  std::vector<ParetoStage> stages;  // in order; together every evaluation
   double wall_time = 0.0;
   std::vector<std::string> notes;  // e.g. an initial design not exactly in the space
   // (label, evaluation index) of each ParetoOptions::initial_designs entry evaluated.

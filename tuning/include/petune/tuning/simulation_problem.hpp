@@ -49,6 +49,9 @@ class SimulationProblem final : public TuningProblem {
   bool has_residuals() const override { return residual_count_ > 0; }
   std::size_t residual_count() const override { return residual_count_; }
   EvaluationDetail Evaluate(const Vector& x) const override;
+  std::vector<std::vector<std::size_t>> coordinate_groups() const override {
+    return space_.CoordinateGroups();
+  }
 
   // The design that Evaluate(x) simulates: Decode(x), except the initial
   // point, which is the starting design itself.

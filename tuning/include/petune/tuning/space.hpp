@@ -46,6 +46,12 @@ class ParameterSpace {
   std::vector<double> External(const std::vector<double>& x) const;
   std::vector<double> Internal(const std::vector<double>& external) const;
 
+  // Coordinates worth moving together (TuningProblem::coordinate_groups):
+  // each per-follower parameter's entry over all its followers, and per
+  // follower its PETM thresholds (iota_*), its decay rates (gamma_*) and
+  // all of its variables. Groups of one coordinate are left out.
+  std::vector<std::vector<std::size_t>> CoordinateGroups() const;
+
   const Problem& base() const { return base_; }
   const std::vector<FreeParameter>& parameters() const { return parameters_; }
 

@@ -55,6 +55,7 @@ struct TuneSummary {
   bool served = false;
   OptimizeSummary optimize;
   std::uint64_t seed = 0;
+  std::int64_t budget = 0;          // the run's budget (TuneOptions::budget, else the spec's)
   objectives::Evaluation baseline;  // the starting design
   objectives::Evaluation best;      // the best evaluation's metrics
   Vector best_fitness, baseline_fitness;
