@@ -441,6 +441,38 @@ TEST(ParetoRun, PruningChangesNeitherTheSearchNorTheFront) {
 
 // --resume with a larger budget continues a finished run; the result is the
 // uninterrupted run with that budget.
+// With the refinement stage too: the extension replays the first run (its
+// rounds are planned from the spec's budget), refines further, and ends as
+// an uninterrupted run with that budget does.
+TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRefinement) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_refine_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  TuningSpec spec = SmallSpec(120);
+  spec.pareto["refine_fraction"] = 0.4;
+  spec.pareto["refine_points"] = 3;
+  spec.pareto["refine_rounds"] = 2;
+  ParetoOptions first;
+  first.threads = 2;
+  first.journal_path = (dir / "run.sqlite").string();
+  const ParetoSummary short_run = RunPareto(PaperExampleProblem(), spec, first);
+  ASSERT_GE(short_run.refine_started, 0);
+  ParetoOptions more = first;
+  more.resume = true;
+  more.budget = 200;
+  const ParetoSummary extended = RunPareto(PaperExampleProblem(), spec, more);
+  EXPECT_EQ(extended.replayed, short_run.evaluations);
+  EXPECT_GT(extended.evaluations, short_run.evaluations);
+  ParetoOptions whole;
+  whole.threads = 1;
+  whole.budget = 200;
+  const ParetoSummary uninterrupted = RunPareto(PaperExampleProblem(), spec, whole);
+  EXPECT_EQ(extended.evaluations, uninterrupted.evaluations);
+  EXPECT_EQ(Ids(extended), Ids(uninterrupted));
+  EXPECT_EQ(extended.refine_started, short_run.refine_started);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRun) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("petune_extend_" + std::to_string(::getpid()));

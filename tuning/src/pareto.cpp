@@ -484,7 +484,9 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   context.notes = &s.notes;
   const std::int64_t refine_evaluations =
       std::llround(settings.refine_fraction * static_cast<double>(spec_in.budget));
-  context.search_until = spec.budget - refine_evaluations;
+  // Planned from the spec's budget like the tied stage, so that --resume
+  // --budget replays a run and extends it (the extension refines further).
+  context.search_until = spec_in.budget - refine_evaluations;
   const internal::ParetoAlgorithmEntry& entry = *internal::FindParetoAlgorithm(settings.algorithm);
   context.algorithm = entry.algorithm;
   context.stages = &s.stages;

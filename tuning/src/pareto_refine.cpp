@@ -41,10 +41,11 @@ void RefineRound(ParetoSearchContext& c, std::int64_t budget) {
   std::vector<LocalSolve> solves;
   for (std::size_t i : chosen) {
     const Vector bound = front[i].objectives;
-    const Vector start = c.log.records()[static_cast<std::size_t>(front[i].id)].x;
+    const EvaluationRecord& start = c.log.records()[static_cast<std::size_t>(front[i].id)];
     for (std::size_t o = 0; o < nobj; ++o) {
       LocalSolve s;
-      s.start = start;
+      s.start = start.x;
+      s.start_record = &start;
       s.budget = per;
       s.constraints = nobj - 1 + c.problem.get_nic();
       s.view = [bound, o, nobj](const EvaluationRecord& r) {
@@ -72,10 +73,19 @@ void RefineRound(ParetoSearchContext& c, std::int64_t budget) {
 }  // namespace
 
 void RunRefineStage(ParetoSearchContext& c) {
-  // Rounds, each from the front the previous one left.
+  // Rounds, each from the front the previous one left, sharing what the
+  // planned budget leaves (the spec's own, so that a run extended with
+  // --resume --budget replays them); then, with a larger budget, further
+  // rounds on the rest.
   const int rounds = c.settings.refine_rounds;
-  for (int r = 0; r < rounds && !c.log.Exhausted() && !c.log.StopRequested(); ++r)
-    RefineRound(c, (c.spec.budget - c.log.size()) / (rounds - r));
+  const auto running = [&] { return !c.log.Exhausted() && !c.log.StopRequested(); };
+  for (int r = 0; r < rounds && running() && c.log.size() < c.planned_budget; ++r)
+    RefineRound(c, (c.planned_budget - c.log.size()) / (rounds - r));
+  while (running()) {
+    const std::int64_t before = c.log.size();
+    RefineRound(c, c.spec.budget - c.log.size());
+    if (c.log.size() == before) break;  // nothing left to refine from
+  }
 }
 
 }  // namespace petune::tuning::internal

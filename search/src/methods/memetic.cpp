@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <condition_variable>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -61,6 +62,31 @@ class Rounds {
   bool closed() {
     std::lock_guard<std::mutex> lock(mutex_);
     return closed_;
+  }
+
+  // Runs body(k) for every slot k on a thread of its own (its points through
+  // Ask) while this thread evaluates the rounds; returns when every body has
+  // returned, rethrowing the first error (Drive's order).
+  void Run(const std::function<void(std::size_t)>& body) {
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < slots_.size(); ++k)
+      threads.emplace_back([&, k] {
+        std::exception_ptr error;
+        try {
+          body(k);
+        } catch (...) {
+          error = std::current_exception();
+        }
+        Finish(k, error);
+      });
+    std::exception_ptr error;
+    try {
+      Drive();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    for (std::thread& t : threads) t.join();
+    if (error) std::rethrow_exception(error);
   }
 
   // The coordinator: evaluates rounds until every chain has finished, then
@@ -316,25 +342,7 @@ std::string RunMemeticMethod(MethodRun& run) {
   std::vector<std::unique_ptr<Chain>> members;
   for (std::size_t k = 0; k < chains; ++k)
     members.push_back(std::make_unique<Chain>(k, rounds, run.log, m, settings, run.seed));
-  std::vector<std::thread> threads;
-  for (std::size_t k = 0; k < chains; ++k)
-    threads.emplace_back([&, k] {
-      std::exception_ptr error;
-      try {
-        members[k]->Run(run.x0);
-      } catch (...) {
-        error = std::current_exception();
-      }
-      rounds.Finish(k, error);
-    });
-  std::exception_ptr error;
-  try {
-    rounds.Drive();
-  } catch (...) {
-    error = std::current_exception();
-  }
-  for (std::thread& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+  rounds.Run([&](std::size_t k) { members[k]->Run(run.x0); });
   std::int64_t restarts = 0;
   for (const auto& c : members) restarts += c->restarts();
   return std::to_string(chains) + " chains, " + std::to_string(restarts) + " restarts";
@@ -385,7 +393,9 @@ class SolveSlot {
     if (ended_) return nullptr;
     const Vector xv(x, x + n);
     if (!last_x_.empty() && last_x_ == xv) return &last_view_;
-    const EvaluationRecord* r = rounds_.Ask(index_, xv);
+    const EvaluationRecord* r = solve_->start_record != nullptr && xv == solve_->start
+                                    ? solve_->start_record
+                                    : rounds_.Ask(index_, xv);
     if (r == nullptr) {
       ended_ = true;
       nlopt_force_stop(top_);
@@ -435,26 +445,10 @@ void RunLocalSolves(EvaluationLog& log, const std::vector<LocalSolve>& solves,
   std::vector<std::unique_ptr<SolveSlot>> slots;
   for (std::size_t k = 0; k < parallel; ++k)
     slots.push_back(std::make_unique<SolveSlot>(k, rounds, log, entry->nlopt, configured));
-  std::vector<std::thread> threads;
-  for (std::size_t k = 0; k < parallel; ++k)
-    threads.emplace_back([&, k] {
-      std::exception_ptr error;
-      try {
-        for (std::size_t j = k; j < solves.size() && !rounds.closed(); j += parallel)
-          slots[k]->Run(solves[j]);
-      } catch (...) {
-        error = std::current_exception();
-      }
-      rounds.Finish(k, error);
-    });
-  std::exception_ptr error;
-  try {
-    rounds.Drive();
-  } catch (...) {
-    error = std::current_exception();
-  }
-  for (std::thread& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+  rounds.Run([&](std::size_t k) {
+    for (std::size_t j = k; j < solves.size() && !rounds.closed(); j += parallel)
+      slots[k]->Run(solves[j]);
+  });
 }
 
 }  // namespace petune::tuning

@@ -18,6 +18,9 @@ namespace petune::tuning {
 
 struct LocalSolve {
   Vector start;  // internal coordinates
+  // Optional: the run's evaluation of `start`, served instead of
+  // evaluating it again.
+  const EvaluationRecord* start_record = nullptr;
   // What the solver sees of an evaluation: its objective, then `constraints`
   // values (each <= 0 when satisfied).
   std::function<Vector(const EvaluationRecord&)> view;
