@@ -9,6 +9,8 @@
 // point, the round is evaluated as one batch on the pool (every thread
 // busy), in chain order, and each chain sees only its own answers, so a run
 // is the same for a seed on any thread count and replays from its journal.
+// RunLocalSolves (petune/search/local_solves.hpp; petune pareto's
+// refinement stage) runs its solves on the same rounds.
 #include <nlopt.h>
 
 #include <algorithm>
