@@ -211,6 +211,25 @@ TEST(Cancel, EvaluationTimeLimitFailsTheEvaluation) {
   EXPECT_THROW(ParseTuningSpec(j, paper), InputError);
 }
 
+// A limit too long for the clock (1e10 s and more: its nanoseconds overflow)
+// is no limit, not a deadline in the past that fails every evaluation.
+TEST(Cancel, AHugeEvaluationTimeLimitIsNoLimit) {
+  const Problem paper = PaperExampleProblem();
+  for (const double limit : {1e10, 1e300}) {
+    json j = SpecJson("convergence_time <= 100");
+    j["evaluation_time_limit"] = limit;
+    const TuningSpec spec = ParseTuningSpec(j, paper);
+    TuneOptions o;
+    o.threads = 1;
+    o.budget = 3;
+    const TuneSummary s = Tune(paper, spec, o);
+    ASSERT_EQ(s.optimize.evaluations, 3) << limit;
+    EXPECT_EQ(s.optimize.history[0].detail.evaluation.status, objectives::EvaluationStatus::kOk)
+        << limit << ": " << s.optimize.history[0].detail.evaluation.reason;
+    EXPECT_TRUE(s.best_feasible) << limit;
+  }
+}
+
 // 100 000 scenarios of 1500 RK4 steps each exceed the default step_limit
 // (1e8) per evaluation: refused before the baseline, naming scenarios.count.
 TEST(WorkLimit, TooManyScenariosPerEvaluationIsRefused) {

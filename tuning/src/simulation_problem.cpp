@@ -165,11 +165,17 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   }
   std::vector<Evaluation> evaluations;
   if (residuals != nullptr) residuals->clear();
-  const auto deadline = spec_.evaluation_time_limit > 0
-                            ? std::chrono::steady_clock::now() +
-                                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                      std::chrono::duration<double>(spec_.evaluation_time_limit))
-                            : std::chrono::steady_clock::time_point::max();
+  // A limit beyond what the clock can represent from now is no limit (1e10 s
+  // would overflow its nanoseconds into a deadline in the past).
+  const auto now = std::chrono::steady_clock::now();
+  const double room =
+      std::chrono::duration<double>(std::chrono::steady_clock::time_point::max() - now).count();
+  const double limit = spec_.evaluation_time_limit;
+  const auto deadline =
+      limit > 0 && limit < 0.5 * room
+          ? now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(limit))
+          : std::chrono::steady_clock::time_point::max();
   try {
     for (const Problem& scenario : scenarios) {
       const Simulator simulator(scenario);
