@@ -2,6 +2,9 @@
 // regulation of leader–follower linear multi-agent systems.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
 
 #include "common.hpp"
@@ -63,6 +66,16 @@ int main(int argc, char** argv) {
     }
     const int code = app.exit(e);
     return code == 0 ? 0 : petune::cli::kExitBadInput;
+  }
+  // Output that could not be written (a full disk or a closed file behind
+  // stdout) fails the command: flushed and checked before the exit status.
+  errno = 0;
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    const int error = errno;
+    std::cerr << "petune: cannot write the standard output"
+              << (error != 0 ? std::string(": ") + std::strerror(error) : std::string()) << "\n";
+    return exit_code == petune::cli::kExitOk ? petune::cli::kExitFailed : exit_code;
   }
   return exit_code;
 }

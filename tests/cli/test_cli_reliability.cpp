@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "capture.hpp"
 
@@ -46,6 +47,21 @@ pid_t StartTune(const std::string& spec, const fs::path& out) {
     _exit(127);
   }
   return child;
+}
+
+// Output that cannot be written is a failure (exit 1, saying so), not
+// success: stdout on a full device (/dev/full) or closed (issue 31, item 8).
+TEST(Stdout, WriteErrorsFailTheCommand) {
+  for (const std::string& args : std::vector<std::string>{
+           "check " + kProblem, "simulate " + kProblem + " --json", "reproduce"}) {
+    const Output full = Capture(std::string(PETUNE_EXE) + " " + args + " 2>&1 >/dev/full");
+    EXPECT_EQ(full.status, 1) << args << ": " << full.out;
+    EXPECT_NE(full.out.find("cannot write the standard output"), std::string::npos) << full.out;
+    const Output closed = Capture(std::string(PETUNE_EXE) + " " + args + " 2>&1 >&-");
+    EXPECT_EQ(closed.status, 1) << args << ": " << closed.out;
+  }
+  // Written: exit 0 as before.
+  EXPECT_EQ(Capture(std::string(PETUNE_EXE) + " check " + kProblem + " >/dev/null").status, 0);
 }
 
 class RunDirectory : public ScratchDirectory {

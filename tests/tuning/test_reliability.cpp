@@ -122,7 +122,7 @@ TEST(Feasibility, PolePlacementFailureFailsTheEvaluationNotTheRun) {
     "objective": {"minimize": "messages", "constraints": ["convergence_time <= 15"]},
     "method": {"name": "random", "batch": 4}, "budget": 8, "seed": 5
   })"),
-                                              p);
+                                          p);
   TuneOptions o;
   o.threads = 1;
   const TuneSummary s = Tune(p, spec, o);
@@ -142,7 +142,8 @@ TEST(Feasibility, PolePlacementFailureFailsTheEvaluationNotTheRun) {
 
 TEST(Extend, AuglagRunExtendedWithBudgetEqualsUninterrupted) {
   json j = SpecJson("convergence_time <= baseline");
-  j["parameters"].push_back({{"name", "gamma_psi"}, {"lower", 0.2}, {"upper", 3}, {"scale", "log"}});
+  j["parameters"].push_back(
+      {{"name", "gamma_psi"}, {"lower", 0.2}, {"upper", 3}, {"scale", "log"}});
   j["method"] = {{"name", "sbplx"}, {"initial_step", 0.2}};
   j["budget"] = 60;
   const Problem paper = PaperExampleProblem();
@@ -279,8 +280,8 @@ TEST(ThreadPoolLimits, RefusedThreadIsAnErrorNotAHang) {
           if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
           std::fclose(f);
         }
-        limit.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(getpagesize()) +
-                         (64u << 20);
+        limit.rlim_cur =
+            static_cast<rlim_t>(pages) * static_cast<rlim_t>(getpagesize()) + (64u << 20);
         setrlimit(RLIMIT_AS, &limit);
         try {
           ThreadPool pool(200);

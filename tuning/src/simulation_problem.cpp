@@ -171,11 +171,10 @@ objectives::Evaluation SimulationProblem::EvaluateProblem(const Problem& problem
   const double room =
       std::chrono::duration<double>(std::chrono::steady_clock::time_point::max() - now).count();
   const double limit = spec_.evaluation_time_limit;
-  const auto deadline =
-      limit > 0 && limit < 0.5 * room
-          ? now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                      std::chrono::duration<double>(limit))
-          : std::chrono::steady_clock::time_point::max();
+  const auto deadline = limit > 0 && limit < 0.5 * room
+                            ? now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(limit))
+                            : std::chrono::steady_clock::time_point::max();
   try {
     for (const Problem& scenario : scenarios) {
       const Simulator simulator(scenario);
