@@ -11,6 +11,24 @@
 #include "shell_docs.hpp"
 #include "usage.hpp"
 
+namespace {
+
+// Output that could not be written (a full disk or a closed file behind
+// stdout) fails the command: flushed and checked before the exit status.
+int FinishOutput(int exit_code) {
+  errno = 0;
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    const int error = errno;
+    std::cerr << "petune: cannot write the standard output"
+              << (error != 0 ? std::string(": ") + std::strerror(error) : std::string()) << "\n";
+    return exit_code == petune::cli::kExitOk ? petune::cli::kExitFailed : exit_code;
+  }
+  return exit_code;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"petune " PETUNE_VERSION
                " — check, simulate and tune periodic event-triggered (PET) controllers for "
@@ -44,7 +62,7 @@ int main(int argc, char** argv) {
       std::cerr << "petune: --generate: expected bash-completion or man\n";
       return petune::cli::kExitBadInput;
     }
-    return std::cout.flush() ? petune::cli::kExitOk : petune::cli::kExitFailed;
+    return FinishOutput(petune::cli::kExitOk);
   }
   std::optional<std::vector<std::string>> checked = petune::cli::CheckCommandLine(app, args);
   if (!checked) return petune::cli::kExitBadInput;
@@ -67,15 +85,5 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : petune::cli::kExitBadInput;
   }
-  // Output that could not be written (a full disk or a closed file behind
-  // stdout) fails the command: flushed and checked before the exit status.
-  errno = 0;
-  std::cout.flush();
-  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
-    const int error = errno;
-    std::cerr << "petune: cannot write the standard output"
-              << (error != 0 ? std::string(": ") + std::strerror(error) : std::string()) << "\n";
-    return exit_code == petune::cli::kExitOk ? petune::cli::kExitFailed : exit_code;
-  }
-  return exit_code;
+  return FinishOutput(exit_code);
 }

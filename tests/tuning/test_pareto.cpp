@@ -506,6 +506,18 @@ TEST(ParetoSpec, RejectsBadSettings) {
   EXPECT_THROW(ParseParetoSettings(json{{"scope_factor", 0.5}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"prune", 1}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"epsilon_method", "bogus"}}, 2), InputError);
+  // The refinement stage's settings: each bound, and the sweep that has no
+  // stage to leave for it.
+  EXPECT_THROW(ParseParetoSettings(json{{"refine_method", "bogus"}}, 2), InputError);
+  EXPECT_EQ(ParseParetoSettings(json{{"refine_method", "sbplx"}}, 2).refine_method, "sbplx");
+  EXPECT_THROW(ParseParetoSettings(json{{"refine_fraction", 1.0}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"refine_fraction", 0.6}}, 2), InputError);  // + 0.4 tied
+  EXPECT_EQ(ParseParetoSettings(json{{"refine_fraction", 0.5}}, 2).refine_fraction, 0.5);
+  EXPECT_THROW(ParseParetoSettings(json{{"refine_points", 0}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"refine_rounds", 0}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"refine_step", 0.0}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"algorithm", "epsilon"}, {"refine_fraction", 0.2}}, 2),
+               InputError);
   EXPECT_EQ(ParseParetoSettings(json{{"tied_fraction", 0}}, 2).tied_fraction, 0.0);
   EXPECT_THROW(ParseParetoSettings(json{{"population", 10}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"reference", {1.0}}}, 2), InputError);

@@ -156,6 +156,11 @@ bool ParetoSettings::IsValid(std::string* error) const {
     *error = "refine_fraction: must be in [0, 1)";
     return false;
   }
+  if (refine_fraction > 0 && algorithm == "epsilon") {
+    *error =
+        "refine_fraction: the epsilon sweep uses the whole budget (its solves are local already)";
+    return false;
+  }
   if (!(tied_fraction + refine_fraction < 1)) {
     *error = "tied_fraction + refine_fraction: must be below 1";
     return false;
@@ -209,6 +214,15 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     if (!v.is_number()) throw InputError(path, "expected a number");
     return v.get<double>();
   };
+  // One of the registry's local methods (LocalMethodNames()).
+  auto local_method = [](const json& v, const std::string& path) {
+    if (!v.is_string()) throw InputError(path, "expected a string");
+    const std::string name = v.get<std::string>();
+    const std::vector<std::string>& local = LocalMethodNames();
+    if (std::find(local.begin(), local.end(), name) == local.end())
+      throw InputError(path, "unknown '" + name + "' (" + io::JoinNames(local) + ")");
+    return name;
+  };
   auto boolean = [](const json& v, const std::string& path) {
     if (!v.is_boolean()) throw InputError(path, "expected true or false");
     return v.get<bool>();
@@ -225,17 +239,9 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
     } else if (k == "epsilon_steps") {
       s.epsilon_steps = integer(v, path);
     } else if (k == "epsilon_method") {
-      if (!v.is_string()) throw InputError(path, "expected a string");
-      s.epsilon_method = v.get<std::string>();
-      const std::vector<std::string>& local = LocalMethodNames();
-      if (std::find(local.begin(), local.end(), s.epsilon_method) == local.end())
-        throw InputError(path, "unknown '" + s.epsilon_method + "' (" + io::JoinNames(local) + ")");
+      s.epsilon_method = local_method(v, path);
     } else if (k == "refine_method") {
-      if (!v.is_string()) throw InputError(path, "expected a string");
-      s.refine_method = v.get<std::string>();
-      const std::vector<std::string>& local = LocalMethodNames();
-      if (std::find(local.begin(), local.end(), s.refine_method) == local.end())
-        throw InputError(path, "unknown '" + s.refine_method + "' (" + io::JoinNames(local) + ")");
+      s.refine_method = local_method(v, path);
     } else if (k == "refine_fraction") {
       s.refine_fraction = number(v, path);
     } else if (k == "refine_points") {

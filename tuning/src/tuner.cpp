@@ -174,7 +174,7 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   j["status"] = TuneStatusName(s.status);
   j["method"] = spec.method.name;
   j["seed"] = s.seed;
-  j["budget"] = s.budget > 0 ? s.budget : spec.budget;
+  j["budget"] = s.budget;
   j["evaluations"] = s.optimize.evaluations;
   j["replayed"] = s.optimize.replayed;
   j["wall_time"] = s.optimize.wall_time;
@@ -205,8 +205,8 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   std::ostringstream os;
   os << "# petune tune report\n\n";
   os << "Status: **" << TuneStatusName(s.status) << "** — " << s.optimize.BriefReport() << "\n\n";
-  os << "Method `" << spec.method.name << "`, budget " << (s.budget > 0 ? s.budget : spec.budget)
-     << ", seed " << s.seed << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
+  os << "Method `" << spec.method.name << "`, budget " << s.budget << ", seed " << s.seed
+     << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
   os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";
   for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
     os << "- subject to `" << spec.objective.constraints[k].text << "` (limit " << Fmt(s.limits[k])

@@ -91,6 +91,7 @@ class Rounds {
     if (error) std::rethrow_exception(error);
   }
 
+ private:
   // The coordinator: evaluates rounds until every chain has finished, then
   // rethrows the first error (the log's, else the lowest chain's).
   void Drive() {
@@ -134,7 +135,6 @@ class Rounds {
       if (s.error) std::rethrow_exception(s.error);
   }
 
- private:
   enum class State { kRunning, kWaiting, kAnswered, kDone };
   struct Slot {
     State state = State::kRunning;
@@ -152,13 +152,16 @@ class Rounds {
 
 namespace {
 
+// A kick's size (fraction of each range) and the odds that a restart
+// starts at the run's best rather than the chain's own.
+constexpr double kKickLow = 0.1, kKickHigh = 0.4;
+constexpr double kFromRunBest = 0.5;
+
 struct MemeticSettings {
   const NloptTraits* local = nullptr;
-  std::int64_t segment = 0;                // evaluations of a chain between kicks
-  std::int64_t local_budget = 0;           // AUGLAG's subsidiary solves
-  double kick_low = 0.1, kick_high = 0.4;  // a kick's size, fraction of each range
-  double from_run_best = 0.5;              // probability a restart starts at the run's best
-  double penalty = 0.0;                    // > 0: minimise f + penalty · violation (no AUGLAG)
+  std::int64_t segment = 0;       // evaluations of a chain between kicks
+  std::int64_t local_budget = 0;  // AUGLAG's subsidiary solves
+  double penalty = 0.0;           // > 0: minimise f + penalty · violation (no AUGLAG)
 };
 
 // One chain: its local solves, its best point and its random numbers.
@@ -171,8 +174,7 @@ class Chain {
         log_(log),
         method_(method),
         settings_(settings),
-        engine_(seed ^ (0x9E3779B97F4A7C15ull * (index + 1))),
-        local_budget_(settings.local_budget) {
+        engine_(seed ^ (0x9E3779B97F4A7C15ull * (index + 1))) {
     const auto bounds = log.problem().get_bounds();
     lower_ = bounds.first;
     upper_ = bounds.second;
@@ -184,10 +186,10 @@ class Chain {
   void Run(const Vector& x0) {
     Vector start = index_ == 0 ? x0 : Kick(x0);
     while (!rounds_.closed()) {
-      Solve(start, settings_.penalty, settings_.segment, method_.initial_step);
+      Solve(start);
       if (rounds_.closed() || best_ == nullptr) break;
       const EvaluationRecord* run_best = log_.best();
-      const bool from_run = run_best != nullptr && Uniform01() < settings_.from_run_best;
+      const bool from_run = run_best != nullptr && Uniform01() < kFromRunBest;
       start = Kick(from_run ? run_best->x : best_->x);
       ++restarts_;
     }
@@ -206,8 +208,7 @@ class Chain {
     for (int m = 0; m < moves; ++m) {
       const std::vector<std::size_t>& group =
           groups_[std::uniform_int_distribution<std::size_t>(0, groups_.size() - 1)(engine_)];
-      const double size =
-          settings_.kick_low + (settings_.kick_high - settings_.kick_low) * Uniform01();
+      const double size = kKickLow + (kKickHigh - kKickLow) * Uniform01();
       const double sign = Uniform01() < 0.5 ? -1.0 : 1.0;
       for (std::size_t k : group) {
         double v = x[k] + sign * size * (upper_[k] - lower_[k]);
@@ -267,35 +268,33 @@ class Chain {
   // One segment: the local solver (under AUGLAG when it needs one) from
   // `start`, restarted from the chain's best with fresh multipliers while
   // that improves it, until the segment's evaluations are used.
-  void Solve(const Vector& start, double penalty, std::int64_t evaluations, double step) {
+  void Solve(const Vector& start) {
     const TuningProblem& problem = log_.problem();
     const unsigned n = static_cast<unsigned>(start.size());
     const std::size_t nic = problem.get_nic();
-    const bool penalised = nic > 0 && penalty > 0;
+    const bool penalised = nic > 0 && settings_.penalty > 0;
     const bool auglag = nic > 0 && !settings_.local->constraints && !penalised;
     constexpr std::int64_t kNoLimit = std::int64_t{1} << 30;
-    MethodSpec configured = method_;
-    configured.initial_step = step;
     Opt algorithm(settings_.local->algorithm, n);
-    Configure(algorithm.get(), problem, configured, auglag ? local_budget_ : kNoLimit);
+    Configure(algorithm.get(), problem, method_, auglag ? settings_.local_budget : kNoLimit);
     std::unique_ptr<Opt> outer;
     if (auglag) {
       outer = std::make_unique<Opt>(NLOPT_AUGLAG, n);
-      Configure(outer->get(), problem, configured, kNoLimit);
+      Configure(outer->get(), problem, method_, kNoLimit);
       nlopt_set_local_optimizer(outer->get(), algorithm.get());
     }
     nlopt_opt top = outer ? outer->get() : algorithm.get();
     SolveData data;
     data.chain = this;
     data.top = top;
-    data.penalty = penalised ? penalty : 0.0;
+    data.penalty = penalised ? settings_.penalty : 0.0;
     nlopt_set_min_objective(top, Objective, &data);
     if (nic > 0 && !penalised) {
       const Vector tol(nic, 0.0);
       nlopt_add_inequality_mconstraint(top, static_cast<unsigned>(nic), Constraints, &data,
                                        tol.data());
     }
-    std::int64_t left = evaluations;
+    std::int64_t left = settings_.segment;
     Vector x = start;
     for (;;) {
       nlopt_set_maxeval(top, static_cast<int>(std::max<std::int64_t>(left, 1)));
@@ -318,7 +317,6 @@ class Chain {
   Vector lower_, upper_;
   std::vector<std::vector<std::size_t>> groups_;
   const EvaluationRecord* best_ = nullptr;
-  std::int64_t local_budget_ = 0;  // AUGLAG's subsidiary solves
   std::int64_t restarts_ = 0;
 };
 
