@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -30,6 +31,10 @@ int FinishOutput(int exit_code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) makes the write that crosses it fail with
+  // EFBIG, reported like a full disk, instead of killing petune without a
+  // word (SIGXFSZ); what was journalled is kept either way.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"petune " PETUNE_VERSION
                " — check, simulate and tune periodic event-triggered (PET) controllers for "
                "leader-follower linear multi-agent systems (Zheng, Shi, Agarwal, Lim).",

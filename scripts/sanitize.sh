@@ -148,6 +148,13 @@ for problem in examples/*/problem.json; do
       horizon=1e400 'K.1=[[-6,-4]]' zeta2=0.5 rho=0 max_step=0.001 step_limit=10
   } >"$FUZZ_DIR/petune_fuzz_problem/seeds/$name-overrides"
 done
+# Nesting past the reader's depth limit (io::kMaxJsonDepth = 256; issue 31,
+# item 1): under a known key of the file and in a --set value.
+deep=$(printf '%.0s[' $(seq 300))$(printf '%.0s]' $(seq 300))
+printf '{"system": {"leader": {"S": %s}}}' "$deep" \
+  >"$FUZZ_DIR/petune_fuzz_problem/seeds/deep-nesting.json"
+{ cat examples/paper/problem.json; printf '\0sigma=%s' "$deep"; } \
+  >"$FUZZ_DIR/petune_fuzz_problem/seeds/deep-nesting-override"
 fuzz petune_fuzz_problem -dict=fuzz/problem.dict
 
 # Tuning specs: every bundled spec (tune, pareto, design files).
@@ -156,6 +163,8 @@ for spec in examples/*/*.json; do
   case $spec in */problem.json) continue ;; esac
   cp "$spec" "$FUZZ_DIR/petune_fuzz_spec/seeds/$(basename "$(dirname "$spec")")-$(basename "$spec")"
 done
+sed "s/\"budget\": *[0-9]*/\"budget\": $deep/" examples/paper/tune.json \
+  >"$FUZZ_DIR/petune_fuzz_spec/seeds/deep-nesting.json"
 fuzz petune_fuzz_spec -dict=fuzz/spec.dict
 
 # Journals: a real one, written by a short tune run of the sanitizer build

@@ -20,6 +20,7 @@
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/io/run_outputs.hpp"
 #include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 
@@ -95,10 +96,7 @@ int RunPareto(const ParetoArgs& args) {
   options.prune = !args.no_prune;
   options.stop = [] { return SigintScope::Interrupted(); };
   options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation
-  if (!args.resume && !worker)
-    options.on_start = [dir] {
-      RemovePreviousOutputs(dir, {"front.json", "front.csv", "hypervolume.csv", "report.md"});
-    };
+  if (!args.resume && !worker) options.on_start = [dir] { io::RemoveRunOutputs(dir.string()); };
   for (const std::string& file : args.initial) {
     ProblemArgs initial;
     initial.file = file;
@@ -119,6 +117,8 @@ int RunPareto(const ParetoArgs& args) {
   if (const std::string line = mpi.Summary(); !line.empty())
     std::cerr << "petune: " << line << "\n";
 
+  // One set: outputs.json says "incomplete" until the last file is in place.
+  io::BeginRunOutputs(dir.string(), "pareto");
   nlohmann::json front = tuning::FrontJson(s, spec);
   front["petune_version"] = PETUNE_VERSION;
   WriteTextFile(dir / "front.json", front.dump(2) + "\n");
@@ -126,6 +126,8 @@ int RunPareto(const ParetoArgs& args) {
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
   WriteTextFile(dir / "report.md", tuning::ParetoReportMarkdown(s, spec));
   WriteUnitsFile(dir);
+  io::FinishRunOutputs(dir.string(), "pareto",
+                       {"front.json", "front.csv", "hypervolume.csv", "report.md", "units.json"});
   if (args.json) {
     nlohmann::json j = tuning::ParetoSummaryJson(s);
     j["petune_version"] = PETUNE_VERSION;

@@ -18,6 +18,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/io/run_outputs.hpp"
 #include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/tuner.hpp"
 
@@ -72,10 +73,7 @@ int RunTune(const TuneArgs& args) {
   if (args.budget > 0) options.budget = args.budget;
   options.stop = [] { return SigintScope::Interrupted(); };
   options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation
-  if (!args.resume)
-    options.on_start = [dir] {
-      RemovePreviousOutputs(dir, {"best.json", "history.csv", "summary.json", "report.md"});
-    };
+  if (!args.resume) options.on_start = [dir] { io::RemoveRunOutputs(dir.string()); };
   tuning::TuneSummary s;
   {
     ProgressLine line("tune");  // ends its line however the run ends
@@ -86,6 +84,8 @@ int RunTune(const TuneArgs& args) {
 
   if (const std::string line = mpi.Summary(); !line.empty())
     std::cerr << "petune: " << line << "\n";
+  // One set: outputs.json says "incomplete" until the last file is in place.
+  io::BeginRunOutputs(dir.string(), "tune");
   WriteTextFile(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
   tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
   WriteTextFile(dir / "report.md", tuning::ReportMarkdown(s, spec));
@@ -93,6 +93,8 @@ int RunTune(const TuneArgs& args) {
   summary["petune_version"] = PETUNE_VERSION;
   WriteTextFile(dir / "summary.json", summary.dump(2) + "\n");
   WriteUnitsFile(dir);
+  io::FinishRunOutputs(dir.string(), "tune",
+                       {"best.json", "history.csv", "report.md", "summary.json", "units.json"});
 
   auto metric = [](const objectives::MetricValues& m, const std::string& k) {
     const auto it = m.find(k);

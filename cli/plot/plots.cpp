@@ -6,6 +6,7 @@
 #include "plots.hpp"
 
 #include "petune/core/errors.hpp"
+#include "petune/io/run_outputs.hpp"
 #include "plot_files.hpp"
 #include "plot_simulation.hpp"
 
@@ -40,6 +41,11 @@ std::optional<DirectoryKind> DetectDirectory(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) {
     throw InputError(dir.string(), Exists(dir) ? "not a directory" : "no such directory");
   }
+  // A run directory's complete set says which run wrote it; an incomplete
+  // one is refused (io::CheckRunOutputs).
+  const std::string run = io::CheckRunOutputs(dir.string());
+  if (run == "tune") return DirectoryKind::kTune;
+  if (run == "pareto") return DirectoryKind::kPareto;
   if (IsFile(dir / "front.csv") && IsFile(dir / "front.json")) return DirectoryKind::kPareto;
   if (IsFile(dir / "history.csv") && IsFile(dir / "best.json")) return DirectoryKind::kTune;
   if (IsFile(dir / "trajectories.csv")) return DirectoryKind::kSimulate;

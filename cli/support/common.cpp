@@ -110,18 +110,19 @@ void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_
   command->add_option("--seed", args->seed, "Override the spec's seed (0 to 2^63 - 1)")
       ->check(CLI::Validator(
           [](const std::string& text) -> std::string {
-            const bool digits = !text.empty() && text.size() <= 19 &&
-                                std::all_of(text.begin(), text.end(),
-                                            [](char c) { return c >= '0' && c <= '9'; });
+            const bool digits =
+                !text.empty() && text.size() <= 19 &&
+                std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
             if (!digits || (text.size() == 19 && text > "9223372036854775807"))
               return "must be an integer in [0, 9223372036854775807], got " + text;
             return "";
           },
           "SEED"));
   command->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
-  command->add_option("--budget", args->budget,
-                      "Override the spec's budget (evaluations); with --resume a finished run "
-                      "is extended to this budget and ends where an uninterrupted run would")
+  command
+      ->add_option("--budget", args->budget,
+                   "Override the spec's budget (evaluations); with --resume a finished run "
+                   "is extended to this budget and ends where an uninterrupted run would")
       ->check(CLI::PositiveNumber);
 }
 
@@ -130,16 +131,6 @@ std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::s
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(option, "cannot create " + dir + ": " + ec.message());
   return std::filesystem::path(dir);
-}
-
-void RemovePreviousOutputs(const std::filesystem::path& dir,
-                           const std::vector<std::string>& names) {
-  for (const std::string& name : names) {
-    std::error_code ec;
-    std::filesystem::remove(dir / name, ec);
-    if (ec) throw Error("cannot remove the previous run's " + (dir / name).string() + ": " +
-                        ec.message());
-  }
 }
 
 void WriteTextFile(const std::filesystem::path& file, const std::string& text) {
@@ -169,6 +160,12 @@ int RunGuarded(const std::function<int()>& body) {
     return kExitBadInput;
   } catch (const Error& e) {
     std::cerr << "petune: " << InputError::OneLine(e.what()) << "\n";
+    return kExitFailed;
+  } catch (const Cancelled& e) {
+    // Only a signal before a run's first journalled evaluation gets here (a
+    // run's search catches its own): nothing has been touched yet.
+    std::cerr << "petune: interrupted (" << InputError::OneLine(e.what())
+              << "); nothing was written\n";
     return kExitFailed;
   } catch (const std::exception& e) {
     std::cerr << "petune: internal error: " << InputError::OneLine(e.what()) << "\n";
@@ -209,12 +206,13 @@ void WriteUnitsFile(const std::filesystem::path& dir) {
       for (const nlohmann::json& point : j["points"])
         if (point.contains("metrics")) add_keys(point["metrics"]);
   }
-  const nlohmann::ordered_json units = {{"format", "petune-units-1"},
-                                {"legend",
-                                 "output: unit of e_i, y_mi, r_i; input: of u_i; state: of the "
-                                 "leader's v; 1: dimensionless (docs/library.md)"},
-                                {"files", files},
-                                {"metrics", metrics}};
+  const nlohmann::ordered_json units = {
+      {"format", "petune-units-1"},
+      {"legend",
+       "output: unit of e_i, y_mi, r_i; input: of u_i; state: of the "
+       "leader's v; 1: dimensionless (docs/library.md)"},
+      {"files", files},
+      {"metrics", metrics}};
   WriteTextFile(dir / "units.json", units.dump(2) + "\n");
 }
 

@@ -69,12 +69,6 @@ void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_
 // Creates DIR (and parents); InputError naming `option` when it cannot.
 std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::string& option);
 
-// Removes a previous run's output files (those of `names` that exist) from
-// DIR, so that a new run killed before its end never leaves them beside its
-// own journal. petune::Error when one cannot be removed.
-void RemovePreviousOutputs(const std::filesystem::path& dir,
-                           const std::vector<std::string>& names);
-
 // Writes a whole text file atomically (io::WriteFileAtomically: a temporary
 // file renamed over it); petune::Error when it cannot.
 void WriteTextFile(const std::filesystem::path& file, const std::string& text);

@@ -1,9 +1,11 @@
 #include "petune/io/internal/files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 
@@ -11,10 +13,36 @@
 
 namespace petune::io {
 
+namespace {
+
+// The permissions a plain open(…, 0666) would give under this process's
+// umask (read from /proc: umask() itself would change it for every thread).
+mode_t FileMode() {
+  mode_t mask = 022;
+  if (FILE* status = std::fopen("/proc/self/status", "re")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, status) != nullptr) {
+      unsigned value = 0;
+      if (std::sscanf(line, "Umask: %o", &value) == 1) {
+        mask = static_cast<mode_t>(value);
+        break;
+      }
+    }
+    std::fclose(status);
+  }
+  return static_cast<mode_t>(0666 & ~mask);
+}
+
+}  // namespace
+
 void WriteFileAtomically(const std::string& path, std::string_view contents) {
-  const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // A new file of an unpredictable name (mkstemp: O_CREAT | O_EXCL), so a
+  // symbolic link planted at a guessable temporary name is never followed;
+  // the rename replaces a link at `path` itself, not what it points to.
+  std::string temporary = path + kTemporarySuffix + "XXXXXX";
+  const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
   if (fd < 0) throw Error("cannot write '" + path + "': " + std::strerror(errno));
+  ::fchmod(fd, FileMode());  // mkstemp's 0600 would hide outputs from the group
   // Any failure from here on: no temporary file left behind.
   const auto fail = [&](const char* what) {
     const int e = errno;

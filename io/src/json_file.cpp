@@ -107,19 +107,22 @@ std::string ReadTextFile(const std::string& file) {
 struct DuplicateKey {
   std::string path;
 };
+struct TooDeep {
+  std::string path;
+};
 
 // A parser callback that fails on the second occurrence of a key in one
 // object, naming its path ("system.leader.S", "parameters[2].name"); nlohmann
-// itself keeps the last value silently.
+// itself keeps the last value silently. It also stops a container nested
+// deeper than kMaxJsonDepth before it is built.
 class DuplicateKeyCheck {
  public:
   bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
     switch (event) {
       case json::parse_event_t::object_start:
-        stack_->push_back({false, 0, {}, {}});
-        break;
       case json::parse_event_t::array_start:
-        stack_->push_back({true, 0, {}, {}});
+        if (stack_->size() >= kMaxJsonDepth) throw TooDeep{Path()};
+        stack_->push_back({event == json::parse_event_t::array_start, 0, {}, {}});
         break;
       case json::parse_event_t::object_end:
       case json::parse_event_t::array_end:
@@ -183,6 +186,9 @@ nlohmann::json ReadJsonFile(const std::string& file) {
   } catch (const DuplicateKey& error) {
     Fail(error.path,
          "duplicate key in " + file + " (JSON would keep only the last value silently)");
+  } catch (const TooDeep& error) {
+    Fail(error.path, "nested deeper than " + std::to_string(kMaxJsonDepth) +
+                         " arrays and objects in " + file + " (petune's files nest a few levels)");
   } catch (const json::exception& error) {
     throw InputError("", file + ": invalid JSON: " + ExceptionDetail(error.what()));
   }

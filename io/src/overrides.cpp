@@ -95,7 +95,23 @@ void ApplyOverride(nlohmann::json& document, const std::string& assignment) {
 
   // VALUE is JSON; a bare word (or, and, applied) is a string. The value's
   // type is checked when the document is parsed, with the field's path.
-  json value = json::parse(text, nullptr, /*allow_exceptions=*/false);  // never throws
+  // Nesting is bounded as in files (a deep value would overflow the stack
+  // when the document is copied).
+  struct TooDeep {};
+  const json::parser_callback_t depth_check = [](int depth, json::parse_event_t event, json&) {
+    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+        static_cast<std::size_t>(depth) >= kMaxJsonDepth) {
+      throw TooDeep{};
+    }
+    return true;
+  };
+  json value;
+  try {
+    value = json::parse(text, depth_check, /*allow_exceptions=*/false);  // only TooDeep escapes
+  } catch (const TooDeep&) {
+    Fail("--set", Quoted(target) + ": the value is nested deeper than " +
+                      std::to_string(kMaxJsonDepth) + " arrays and objects");
+  }
   if (value.is_discarded()) {
     if (parameter->kind != ParameterKind::kChoice) {
       Fail("--set", Quoted(assignment) + ": the value is not valid JSON");

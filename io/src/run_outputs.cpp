@@ -1,7 +1,10 @@
 // What `petune export` reads (ExportSource) and the readable JSON writer.
 #include "petune/io/run_outputs.hpp"
 
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "petune/core/errors.hpp"
@@ -58,7 +61,122 @@ void Write(std::ostringstream& os, const json& j, int indent) {
   }
 }
 
+// FNV-1a, 64 bits: enough to tell one run's file from another's.
+std::string FileHash(const fs::path& file, std::uintmax_t* bytes) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), "cannot read it");
+  std::uint64_t hash = 14695981039346656037ULL;
+  std::uintmax_t size = 0;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    const std::streamsize n = in.gcount();
+    for (std::streamsize k = 0; k < n; ++k) {
+      hash ^= static_cast<unsigned char>(buffer[k]);
+      hash *= 1099511628211ULL;
+    }
+    size += static_cast<std::uintmax_t>(n);
+  }
+  *bytes = size;
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
+  return text;
+}
+
 }  // namespace
+
+const std::vector<std::string>& RunOutputFiles() {
+  static const std::vector<std::string> files = {kOutputManifest, "best.json",       "history.csv",
+                                                 "summary.json",  "report.md",       "front.json",
+                                                 "front.csv",     "hypervolume.csv", "units.json"};
+  return files;
+}
+
+void RemoveRunOutputs(const std::string& dir) {
+  const auto remove = [&](const fs::path& file) {
+    std::error_code ec;
+    fs::remove(file, ec);
+    if (ec) throw Error("cannot remove the previous run's " + file.string() + ": " + ec.message());
+  };
+  // The manifest first: a kill part-way leaves no record claiming the rest.
+  for (const std::string& name : RunOutputFiles()) remove(fs::path(dir) / name);
+  RemoveLeftovers(dir);
+}
+
+void RemoveLeftovers(const std::string& dir) {
+  const auto remove = [&](const fs::path& file) {
+    std::error_code ec;
+    fs::remove(file, ec);
+    if (ec) throw Error("cannot remove " + file.string() + ": " + ec.message());
+  };
+  // What a killed writer left: FILE.tmp-XXXXXX of an output or of the lock,
+  // run.sqlite.new-XXXXXX (and its -journal), or an older petune's
+  // FILE.tmp-PID; nothing else of the directory is touched.
+  std::vector<std::string> leftovers = {"run.sqlite.new-", ".petune-lock.tmp-"};
+  for (const std::string& name : RunOutputFiles()) leftovers.push_back(name + kTemporarySuffix);
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    for (const std::string& prefix : leftovers)
+      if (name.size() > prefix.size() && name.compare(0, prefix.size(), prefix) == 0)
+        stale.push_back(entry.path());
+  }
+  for (const fs::path& file : stale) remove(file);
+}
+
+void BeginRunOutputs(const std::string& dir, const std::string& command) {
+  RemoveLeftovers(dir);
+  const json manifest = {{"format", "petune-outputs-1"}, {"command", command}, {"complete", false}};
+  WriteFileAtomically((fs::path(dir) / kOutputManifest).string(), manifest.dump(2) + "\n");
+}
+
+void FinishRunOutputs(const std::string& dir, const std::string& command,
+                      const std::vector<std::string>& files) {
+  json listed = json::object();
+  for (const std::string& name : files) {
+    std::uintmax_t bytes = 0;
+    const std::string hash = FileHash(fs::path(dir) / name, &bytes);
+    listed[name] = {{"bytes", bytes}, {"fnv1a64", hash}};
+  }
+  const json manifest = {
+      {"format", "petune-outputs-1"}, {"command", command}, {"complete", true}, {"files", listed}};
+  WriteFileAtomically((fs::path(dir) / kOutputManifest).string(), manifest.dump(2) + "\n");
+}
+
+std::string CheckRunOutputs(const std::string& dir) {
+  const fs::path manifest_path = fs::path(dir) / kOutputManifest;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(manifest_path, ec))) return "";
+  const json manifest = ReadJsonFile(manifest_path.string());
+  const auto again = [&](const std::string& command) {
+    return std::string("; write them again with the same `petune ") + command + " ... --out " +
+           dir + " --resume`";
+  };
+  const std::string command = manifest.is_object() && manifest.value("command", json()).is_string()
+                                  ? manifest["command"].get<std::string>()
+                                  : "";
+  if (!manifest.is_object() || manifest.value("format", json()) != "petune-outputs-1" ||
+      command.empty())
+    throw InputError(dir, std::string(kOutputManifest) + " is not a petune output record");
+  if (manifest.value("complete", json()) != true)
+    throw InputError(dir, "its outputs are incomplete: the " + command +
+                              " run was stopped while it wrote them" + again(command));
+  const json& files = manifest.value("files", json::object());
+  if (!files.is_object())
+    throw InputError(dir, std::string(kOutputManifest) + " is not a petune output record");
+  for (const auto& [name, record] : files.items()) {
+    const fs::path file = fs::path(dir) / name;
+    std::uintmax_t bytes = 0;
+    const bool present = fs::is_regular_file(file, ec);
+    const std::string hash = present ? FileHash(file, &bytes) : "";
+    if (!present || !record.is_object() || record.value("bytes", json()) != bytes ||
+        record.value("fnv1a64", json()) != hash)
+      throw InputError(dir, name + (present ? " is not the file" : " is missing from the set") +
+                                " the " + command + " run wrote (" + kOutputManifest +
+                                " records its outputs)" + again(command));
+  }
+  return command;
+}
 
 std::string ReadableJson(const json& document) {
   std::ostringstream os;
@@ -71,7 +189,10 @@ ExportSource LoadExportSource(const std::string& path, const std::optional<std::
                               const std::string& version) {
   const fs::path p(path);
   ExportSource s;
-  if (fs::is_directory(p) && fs::exists(p / "front.json")) {
+  // A complete set says which run wrote it (a tune into a former pareto
+  // directory is a tune directory); an incomplete one is refused.
+  const std::string run = fs::is_directory(p) ? CheckRunOutputs(p.string()) : "";
+  if (fs::is_directory(p) && run != "tune" && fs::exists(p / "front.json")) {
     const json front = ReadJsonFile((p / "front.json").string());
     const json& point = PickFrontPoint(front, pick.value_or("knee"));
     s.problem = PointProblemJson(front, point);

@@ -1,10 +1,12 @@
 #include "petune/search/internal/journal.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
-
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "petune/core/errors.hpp"
@@ -13,6 +15,26 @@ namespace petune::tuning {
 namespace {
 
 using nlohmann::json;
+
+// SQLite failed for want of room or a working disk (full, a file-size limit,
+// an I/O error), not because of what the file holds: --resume must not call
+// such a journal damaged.
+struct StorageError : Error {
+  using Error::Error;
+};
+
+// Error (StorageError for the storage's failures) with SQLite's message and,
+// when the system gave one, its reason.
+[[noreturn]] void ThrowSqlite(sqlite3* db, const std::string& prefix) {
+  const std::string message = db != nullptr ? sqlite3_errmsg(db) : "out of memory";
+  const int code = db != nullptr ? (sqlite3_errcode(db) & 0xff) : SQLITE_NOMEM;
+  const int system = db != nullptr ? sqlite3_system_errno(db) : 0;
+  if (code == SQLITE_FULL || code == SQLITE_IOERR || code == SQLITE_CANTOPEN ||
+      code == SQLITE_READONLY || system == ENOSPC || system == EFBIG || system == EDQUOT)
+    throw StorageError(prefix + message +
+                       (system != 0 ? std::string(" (") + std::strerror(system) + ")" : ""));
+  throw Error(prefix + message);
+}
 
 // JSON has no NaN / inf; metrics use null for them.
 json Numbers(const Vector& v) {
@@ -29,7 +51,8 @@ Vector FromNumbers(const json& a) {
 
 objectives::EvaluationStatus StatusFromName(const std::string& s) {
   using S = objectives::EvaluationStatus;
-  for (S st : {S::kOk, S::kNotConverged, S::kOutOfScope, S::kDiverged, S::kUncertified, S::kInvalid})
+  for (S st :
+       {S::kOk, S::kNotConverged, S::kOutOfScope, S::kDiverged, S::kUncertified, S::kInvalid})
     if (s == objectives::EvaluationStatusName(st)) return st;
   throw Error("unknown status '" + s + "'");
 }
@@ -37,8 +60,7 @@ objectives::EvaluationStatus StatusFromName(const std::string& s) {
 class Statement {
  public:
   Statement(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw Error(std::string("journal: ") + sqlite3_errmsg(db));
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) ThrowSqlite(db, "journal: ");
   }
   ~Statement() { sqlite3_finalize(stmt_); }
   void Text(int k, const std::string& s) {
@@ -50,7 +72,7 @@ class Statement {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw Error(std::string("journal: ") + sqlite3_errmsg(db_));
+    ThrowSqlite(db_, "journal: ");
   }
   std::string ColumnText(int k) const {
     const unsigned char* t = sqlite3_column_text(stmt_, k);
@@ -67,9 +89,11 @@ class Statement {
 sqlite3* OpenDb(const std::string& path, int flags) {
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, flags, nullptr) != SQLITE_OK) {
-    const std::string msg = db ? sqlite3_errmsg(db) : "out of memory";
-    sqlite3_close(db);
-    throw Error("journal " + path + ": " + msg);
+    struct Closer {
+      sqlite3* db;
+      ~Closer() { sqlite3_close(db); }
+    } closer{db};
+    ThrowSqlite(db, "journal " + path + ": ");
   }
   sqlite3_busy_timeout(db, 5000);
   return db;
@@ -98,9 +122,8 @@ Vector StoredNumbers(const std::string& text, const char* column) {
 void Journal::Exec(const std::string& sql) const {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string msg = err ? err : "unknown error";
-    sqlite3_free(err);
-    throw Error("journal " + path_ + ": " + msg);
+    sqlite3_free(err);  // the same text as sqlite3_errmsg
+    ThrowSqlite(db_, "journal " + path_ + ": ");
   }
 }
 
@@ -110,12 +133,16 @@ std::unique_ptr<Journal> Journal::Create(const std::string& path, const json& me
   // journal with its schema and meta (never an empty database that --resume
   // cannot open). Rollback-journal mode while building, so that the one file
   // holds everything at the rename; WAL once it is in place.
-  const std::string temporary = path + ".new-" + std::to_string(::getpid());
+  // The temporary is a new file of an unpredictable name (mkstemp), which
+  // SQLite takes as an empty database; no link is followed.
+  RequireJournalPath(path);
+  std::string temporary = path + kJournalTemporarySuffix + "XXXXXX";
+  const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
+  if (fd < 0) throw Error("journal " + path + ": cannot create it (" + std::strerror(errno) + ")");
+  ::close(fd);
   std::error_code ec;
-  for (const char* suffix : {"", "-journal", "-wal", "-shm"})
-    std::filesystem::remove(temporary + suffix, ec);
   {
-    Journal building(temporary, OpenDb(temporary, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE));
+    Journal building(temporary, OpenDb(temporary, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW));
     building.Exec(
         "BEGIN;"
         "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
@@ -130,20 +157,45 @@ std::unique_ptr<Journal> Journal::Create(const std::string& path, const json& me
     std::filesystem::remove(path + suffix, ec);
   std::filesystem::rename(temporary, path, ec);
   if (ec) {
-    std::filesystem::remove(temporary, ec);
-    throw Error("journal " + path + ": cannot create it (" + ec.message() + ")");
+    const std::string why = ec.message();  // before remove() resets ec
+    for (const char* suffix : {"", "-journal"}) std::filesystem::remove(temporary + suffix, ec);
+    throw Error("journal " + path + ": cannot create it (" + why + ")");
   }
-  std::unique_ptr<Journal> j(new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE)));
+  std::unique_ptr<Journal> j(
+      new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW)));
   j->Exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   return j;
 }
 
+void Journal::RequireJournalPath(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::symlink_status(path, ec);
+  if (ec || status.type() == std::filesystem::file_type::not_found ||
+      status.type() == std::filesystem::file_type::regular)
+    return;
+  const char* kind = status.type() == std::filesystem::file_type::symlink ? "a symbolic link"
+                     : status.type() == std::filesystem::file_type::directory
+                         ? "a directory"
+                         : "not a regular file";
+  throw InputError("--out", path + " is " + kind +
+                                ", not a journal; petune does not follow links or replace "
+                                "directories in a run directory (remove it or choose another "
+                                "directory)");
+}
+
 std::unique_ptr<Journal> Journal::Open(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError("--resume", "no journal " + path);
-  if (!std::filesystem::is_regular_file(path, ec))
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec)))
+    throw InputError("--resume", "no journal " + path);
+  const auto type = std::filesystem::symlink_status(path, ec).type();
+  if (type == std::filesystem::file_type::symlink)
+    throw InputError("--resume", path +
+                                     " is a symbolic link; petune does not follow links in a "
+                                     "run directory");
+  if (type != std::filesystem::file_type::regular)
     throw InputError("--resume", path + " is not a regular file");
-  std::unique_ptr<Journal> j(new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE)));
+  std::unique_ptr<Journal> j(
+      new Journal(path, OpenDb(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW)));
   j->Exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   return j;
 }
@@ -156,10 +208,15 @@ std::unique_ptr<Journal> Journal::ForRun(const std::string& path, bool resume, c
   try {
     journal = Open(path);
     stored = journal->meta();
-    if (!stored.contains("format"))
-      throw Error("it has no format entry");
+    if (!stored.contains("format")) throw Error("it has no format entry");
   } catch (const InputError&) {
     throw;
+  } catch (const StorageError& e) {
+    // WAL mode: what SQLite could not write never reached the journal.
+    throw Error("--resume: cannot open the journal " + path +
+                " for writing: " + PlainReason(e.what()) +
+                "; the journal is not damaged: make room (or raise the file-size limit) and "
+                "resume again");
   } catch (const std::exception& e) {
     // A damaged file or not a journal: bad input to --resume, said plainly
     // (not SQLite's or the JSON library's own text alone).
@@ -176,8 +233,7 @@ std::unique_ptr<Journal> Journal::ForRun(const std::string& path, bool resume, c
     *replay = journal->Load();
   } catch (const std::exception& e) {
     throw InputError("--resume", "cannot read the evaluations of the journal " + path +
-                                     ": it is damaged (" + PlainReason(e.what()) +
-                                     ")");
+                                     ": it is damaged (" + PlainReason(e.what()) + ")");
   }
   return journal;
 }
@@ -211,33 +267,33 @@ std::vector<EvaluationRecord> Journal::Load() const {
               "SELECT id, x, parameters, metrics, fitness, residuals, status, reason, seed, "
               "wall_time FROM evaluations ORDER BY id");
   while (s.Step()) try {
-    EvaluationRecord r;
-    r.index = s.ColumnInt(0);
-    if (r.index != static_cast<std::int64_t>(out.size()))
-      throw Error("journal " + path_ + ": evaluation " + std::to_string(out.size()) + " missing");
-    r.x = StoredNumbers(s.ColumnText(1), "x");
-    const std::string params = s.ColumnText(2);
-    r.detail.parameters = params.empty() ? json() : json::parse(params);
-    const json metrics = json::parse(s.ColumnText(3));
-    if (!metrics.is_object()) throw Error("column metrics is not an object");
-    for (const auto& [k, v] : metrics.items()) {
-      if (!v.is_null() && !v.is_number()) throw Error("metric " + k + " is not a number");
-      r.detail.evaluation.metrics[k] =
-          v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+      EvaluationRecord r;
+      r.index = s.ColumnInt(0);
+      if (r.index != static_cast<std::int64_t>(out.size()))
+        throw Error("journal " + path_ + ": evaluation " + std::to_string(out.size()) + " missing");
+      r.x = StoredNumbers(s.ColumnText(1), "x");
+      const std::string params = s.ColumnText(2);
+      r.detail.parameters = params.empty() ? json() : json::parse(params);
+      const json metrics = json::parse(s.ColumnText(3));
+      if (!metrics.is_object()) throw Error("column metrics is not an object");
+      for (const auto& [k, v] : metrics.items()) {
+        if (!v.is_null() && !v.is_number()) throw Error("metric " + k + " is not a number");
+        r.detail.evaluation.metrics[k] =
+            v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+      }
+      r.detail.fitness = StoredNumbers(s.ColumnText(4), "fitness");
+      const std::string res = s.ColumnText(5);
+      if (!res.empty()) r.detail.residuals = StoredNumbers(res, "residuals");
+      r.detail.evaluation.status = StatusFromName(s.ColumnText(6));
+      r.detail.evaluation.reason = s.ColumnText(7);
+      r.seed = static_cast<std::uint64_t>(s.ColumnInt(8));
+      r.wall_time = s.ColumnReal(9);
+      out.push_back(std::move(r));
+    } catch (const json::exception&) {
+      // The JSON library's own text says nothing to a user: where, in words.
+      throw Error("journal " + path_ + ": evaluation " + std::to_string(out.size()) +
+                  ": a stored value is malformed");
     }
-    r.detail.fitness = StoredNumbers(s.ColumnText(4), "fitness");
-    const std::string res = s.ColumnText(5);
-    if (!res.empty()) r.detail.residuals = StoredNumbers(res, "residuals");
-    r.detail.evaluation.status = StatusFromName(s.ColumnText(6));
-    r.detail.evaluation.reason = s.ColumnText(7);
-    r.seed = static_cast<std::uint64_t>(s.ColumnInt(8));
-    r.wall_time = s.ColumnReal(9);
-    out.push_back(std::move(r));
-  } catch (const json::exception&) {
-    // The JSON library's own text says nothing to a user: where, in words.
-    throw Error("journal " + path_ + ": evaluation " + std::to_string(out.size()) +
-                ": a stored value is malformed");
-  }
   return out;
 }
 

@@ -46,6 +46,13 @@ target_link_libraries(test_cli_reliability PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_reliability PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_cli_reliability petune)
 
+# Reliability, round two (issue 31): nesting, signals, links, output sets,
+# full disks and file-size limits end to end.
+petune_add_test(test_cli_hostile test_cli_hostile.cpp)
+target_link_libraries(test_cli_hostile PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_hostile PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_hostile petune)
+
 # After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
 

@@ -1,6 +1,7 @@
 // io::WriteFileAtomically: the target holds the old or the complete new text,
 // and no temporary file is left behind, whether the write succeeds or fails.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -60,6 +61,29 @@ TEST_F(AtomicFile, FailureKeepsTheOldFileAndNamesIt) {
   // A directory that does not exist: nothing to write into.
   EXPECT_THROW(WriteFileAtomically((dir_ / "no" / "such.txt").string(), std::string("x")), Error);
   EXPECT_EQ(Entries(), 1u);
+}
+
+// Issue 31, item 4: the temporary was PATH.tmp-PID, and a symbolic link
+// planted at that name had its target overwritten (and then became PATH).
+// Now the temporary's name is unpredictable and created exclusively: the
+// planted link and its target stay as they were, PATH is a new file with
+// the umask's permissions.
+TEST_F(AtomicFile, DoesNotFollowALinkAtAGuessableName) {
+  const fs::path victim = dir_ / "victim.txt";
+  std::ofstream(victim) << "precious\n";
+  const fs::path target = dir_ / "best.json";
+  const fs::path planted = dir_ / ("best.json.tmp-" + std::to_string(getpid()));
+  fs::create_symlink(victim, planted);
+  WriteFileAtomically(target.string(), std::string("{}\n"));
+  EXPECT_EQ(Read(victim), "precious\n");
+  EXPECT_TRUE(fs::is_symlink(planted));
+  EXPECT_FALSE(fs::is_symlink(target));
+  EXPECT_EQ(Read(target), "{}\n");
+  const mode_t mask = ::umask(022);
+  ::umask(mask);
+  const auto perms = fs::status(target).permissions();
+  EXPECT_EQ(static_cast<mode_t>(perms) & 0777, 0666 & ~mask);
+  EXPECT_EQ(Entries(), 3u);  // victim, the planted link, the target: no temporary
 }
 
 }  // namespace

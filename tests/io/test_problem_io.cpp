@@ -591,6 +591,40 @@ TEST(ReadJsonFile, DuplicateKeyWithControlCharactersIsOneLine) {
   EXPECT_EQ(what.find('\x1b'), std::string::npos) << what;
 }
 
+// Nesting deeper than kMaxJsonDepth is refused while parsing, naming where
+// the limit is crossed: a value 130 000 levels deep under a known key used to
+// overflow the stack when the document was copied (issue 31, item 1).
+TEST(ReadJsonFile, RefusesDeepNestingNamingThePath) {
+  const std::size_t levels = 130000;
+  const TempFile deep("{\"system\": {\"leader\": {\"S\": " + std::string(levels, '[') +
+                      std::string(levels, ']') + "}}}");
+  std::string limit_path = "system.leader.S";
+  for (std::size_t k = 3; k < kMaxJsonDepth; ++k) limit_path += "[0]";
+  ExpectInputError([&] { (void)ReadJsonFile(deep.path()); }, limit_path, "nested deeper than 256");
+  // Objects count as well as arrays; the deepest accepted nesting reads.
+  std::string objects;
+  for (std::size_t k = 0; k <= kMaxJsonDepth; ++k) objects += "{\"a\": ";
+  objects += "1" + std::string(kMaxJsonDepth + 1, '}');
+  const TempFile deep_objects(objects, "_objects");
+  std::string objects_path = "a";
+  for (std::size_t k = 1; k < kMaxJsonDepth; ++k) objects_path += ".a";
+  ExpectInputError([&] { (void)ReadJsonFile(deep_objects.path()); }, objects_path, "nested deeper");
+  const TempFile at_limit(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']'), "_at");
+  const json read = ReadJsonFile(at_limit.path());
+  EXPECT_TRUE(read.is_array());
+}
+
+// A `--set` value is bounded the same way.
+TEST(ApplyOverride, RefusesDeepNesting) {
+  json document = json::object();
+  ExpectInputError(
+      [&] {
+        ApplyOverride(document, "sigma=" + std::string(100000, '[') + std::string(100000, ']'));
+      },
+      "--set", "nested deeper than 256");
+  EXPECT_EQ(document, json::object());
+}
+
 // Non-regular files are refused before any read: a FIFO would block for
 // ever (no writer), /dev/zero would be read until memory runs out.
 TEST(ReadJsonFile, RefusesAFifo) {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <string>
 
 #include "petune/core/errors.hpp"
@@ -180,10 +181,16 @@ TEST(Cancel, FlagStopsTheSimulationsInFlight) {
   TuneOptions o;
   o.threads = 2;
   o.cancel = &cancel;
-  const TuneSummary s = Tune(paper, spec, o);
-  EXPECT_EQ(s.status, TuneStatus::kStopped);
-  EXPECT_EQ(s.optimize.evaluations, 0);
-  EXPECT_EQ(s.baseline.status, objectives::EvaluationStatus::kOk);
+  // Up before the start's simulation ends: it stops too (issue 31, item 3:
+  // it used to run to its end, minutes for a long horizon), Cancelled is
+  // thrown and no journal is made.
+  const std::string journal =
+      (std::filesystem::temp_directory_path() / ("petune_cancel_" + std::to_string(::getpid())))
+          .string();
+  o.journal_path = journal;
+  EXPECT_THROW(Tune(paper, spec, o), petune::Cancelled);
+  EXPECT_FALSE(std::filesystem::exists(journal));
+  o.journal_path.clear();
   // Down again: the same options run the whole budget.
   cancel = false;
   EXPECT_EQ(Tune(paper, spec, o).optimize.evaluations, 16);

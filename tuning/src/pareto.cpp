@@ -349,7 +349,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   s.seed = spec.seed;
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;
-  s.baseline = internal::EvaluateStart(problem, spec);
+  s.baseline = internal::EvaluateStart(problem, spec, options.cancel);
   {
     const SimulationProblem plain(problem, spec, s.baseline.metrics);
     const Vector f = plain.Fitness(s.baseline);

@@ -63,6 +63,7 @@ struct RunResources {
       : pool(threads) {
     // Everything that can fail on bad input has been checked (the pool too):
     // only now may a previous run's outputs go.
+    if (!journal_path.empty() && !resume) Journal::RequireJournalPath(journal_path);
     if (on_start) on_start();
     if (!journal_path.empty())
       journal = Journal::ForRun(journal_path, resume, meta, &options.replay);
@@ -91,7 +92,11 @@ struct RunResources {
 //   failed evaluation's metrics are placeholders (the failure value), which
 //   would make the limit vacuous and every design "feasible" (InputError
 //   naming the constraint and why the start failed).
-inline objectives::Evaluation EvaluateStart(const Problem& problem, const TuningSpec& spec) {
+//
+// The start is simulated under the run's cancel flag (Ctrl-C during a long
+// first simulation stops it: petune::Cancelled, nothing touched yet).
+inline objectives::Evaluation EvaluateStart(const Problem& problem, const TuningSpec& spec,
+                                            const std::atomic<bool>* cancel) {
   std::string error;
   if (!spec.IsValid(&error)) throw InputError("spec", error);
   const double simulations = std::max(1.0, static_cast<double>(spec.scenarios.count) +
@@ -105,7 +110,7 @@ inline objectives::Evaluation EvaluateStart(const Problem& problem, const Tuning
             count(simulations) + " simulations of " + count(per_simulation) +
             "), above simulation.step_limit = " + count(problem.simulation.step_limit) +
             "; use fewer scenarios or raise the limit (--set step_limit=N)");
-  objectives::Evaluation start = EvaluateBaseline(problem, spec);
+  objectives::Evaluation start = EvaluateBaseline(problem, spec, cancel);
   if (start.status == objectives::EvaluationStatus::kOk) return start;
   const auto& constraints = spec.objective.constraints;
   for (std::size_t k = 0; k < constraints.size(); ++k)

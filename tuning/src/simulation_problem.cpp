@@ -291,11 +291,13 @@ EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {
   return d;
 }
 
-objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec& spec) {
+objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec& spec,
+                                        const std::atomic<bool>* cancel) {
   // A space-free problem: the same pipeline on the problem's own design.
   TuningSpec s = spec;
   s.objective.constraints.clear();
   SimulationProblem sp(problem, s, {});
+  sp.set_cancel(cancel);
   return sp.EvaluateProblem(problem);
 }
 

@@ -67,7 +67,7 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   s.seed = spec.seed;
   s.budget = spec.budget;
   s.start_problem = problem;
-  s.baseline = internal::EvaluateStart(problem, spec);
+  s.baseline = internal::EvaluateStart(problem, spec, options.cancel);
   SimulationProblem sp(problem, spec, s.baseline.metrics);
   sp.set_cancel(options.cancel);
   s.limits = sp.limits();

@@ -60,12 +60,18 @@ void RequireGains(const Problem& problem);
 // few KiB, a journal's meta is stored elsewhere).
 inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{64} << 20;
 
+// The deepest nesting of arrays and objects ReadJsonFile and ApplyOverride
+// accept. petune's own files nest at most 6 levels; copying or destroying a
+// value nested ~100 000 levels deep overflows the stack, so a deeper value is
+// refused (an InputError naming the path where the limit is crossed).
+inline constexpr std::size_t kMaxJsonDepth = 256;
+
 // Reads a JSON file (problem files and tuning specs): missing file / JSON
 // syntax errors become InputError too (path "" and a message with the file
 // name, line and column). Also refused, with an InputError: anything but a
 // regular file (a FIFO, /dev/zero, a directory), a file above
-// kMaxJsonFileBytes, and a key repeated within one object (path: the key's,
-// e.g. "design.followers[1].sigma").
+// kMaxJsonFileBytes, a key repeated within one object (path: the key's,
+// e.g. "design.followers[1].sigma") and nesting deeper than kMaxJsonDepth.
 nlohmann::json ReadJsonFile(const std::string& file);
 Problem LoadProblemFile(const std::string& file);
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace petune::io {
 
@@ -22,6 +23,29 @@ struct ExportSource {
 };
 ExportSource LoadExportSource(const std::string& path, const std::optional<std::string>& pick,
                               const std::string& version);
+
+// A run directory's outputs as one set (docs/failure-modes.md): DIR/outputs.json
+// is rewritten "incomplete" before the first output is replaced and
+// "complete", with each file's size and hash, after the last; readers
+// (export, plot) refuse a set that is incomplete or differs from its record,
+// so a run killed while it writes its outputs never passes off a mix of two
+// runs' files as one.
+inline constexpr const char* kOutputManifest = "outputs.json";
+// Every file a tune or pareto run writes beside its journal (the manifest
+// included): a new run removes them all, whichever command wrote them.
+const std::vector<std::string>& RunOutputFiles();
+// Removes RunOutputFiles() and the temporaries a killed writer left
+// (FILE.tmp-XXXXXX, run.sqlite.new-XXXXXX). Throws Error naming the file.
+void RemoveRunOutputs(const std::string& dir);
+// Only the temporaries (BeginRunOutputs removes them too: a resumed run).
+void RemoveLeftovers(const std::string& dir);
+void BeginRunOutputs(const std::string& dir, const std::string& command);
+void FinishRunOutputs(const std::string& dir, const std::string& command,
+                      const std::vector<std::string>& files);
+// The command whose complete outputs `dir` holds ("tune", "pareto"); "" when
+// it has no manifest (not a run directory, or written before petune kept
+// one). Throws InputError(dir) when the set is incomplete or a file differs.
+std::string CheckRunOutputs(const std::string& dir);
 
 // JSON with two-space indentation where arrays of numbers stay on one line:
 // a matrix is one row per line.

@@ -96,7 +96,9 @@ class SimulationProblem final : public TuningProblem {
 };
 
 // The metrics of the base problem's own design (no decoding), for baselines
-// and reports.
-objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec& spec);
+// and reports. Once *cancel (when given) is true the simulation stops and
+// petune::Cancelled is thrown, as in a run's other evaluations.
+objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec& spec,
+                                        const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace petune::tuning

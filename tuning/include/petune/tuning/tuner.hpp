@@ -31,6 +31,9 @@ struct TuneOptions {
   // Optional: when *cancel becomes true, the simulations in flight stop
   // within a fraction of a second and the run stops like `stop` (the batch
   // in flight is not journalled). The CLI passes its SIGINT/SIGTERM flag.
+  // Up before the starting design's simulation has ended, that simulation
+  // stops too and Tune throws petune::Cancelled: nothing was journalled,
+  // no journal created, `on_start` not called.
   const std::atomic<bool>* cancel = nullptr;
   // A candidate is feasible when every normalised constraint g <= this: it
   // absorbs round-off such as the starting point's 1e-14 s convergence-time

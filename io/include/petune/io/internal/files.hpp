@@ -12,6 +12,10 @@
 
 namespace petune::io {
 
+// The temporaries are named PATH + kTemporarySuffix + six random characters
+// (a killed run's leftovers are recognised by it: RemoveStaleTemporaries).
+inline constexpr const char* kTemporarySuffix = ".tmp-";
+
 // Throws petune::Error naming the file and the system's reason.
 void WriteFileAtomically(const std::string& path, std::string_view contents);
 

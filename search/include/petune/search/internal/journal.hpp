@@ -24,6 +24,13 @@ class Journal {
   // resume. Throws petune::Error when SQLite fails.
   static std::unique_ptr<Journal> Create(const std::string& path, const nlohmann::json& meta);
   static std::unique_ptr<Journal> Open(const std::string& path);
+  // Throws InputError("--out") when `path` exists but is no regular file (a
+  // directory, a symbolic link: never replaced or followed). A run checks
+  // this before it removes the previous run's outputs.
+  static void RequireJournalPath(const std::string& path);
+  // Create's temporary is PATH + this + six random characters (a killed
+  // run's leftover is recognised by it).
+  static constexpr const char* kJournalTemporarySuffix = ".new-";
   // A run's journal: created with `meta`, or with `resume` opened, checked
   // to hold the same value for every key of `meta` (InputError naming the
   // first that differs) and its evaluations loaded into *replay.

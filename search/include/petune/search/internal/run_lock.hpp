@@ -1,6 +1,7 @@
 // Internal to petune's own targets, not installed (docs/library.md).
-// One writer per run directory: an advisory lock (flock) on DIR/.petune-lock,
-// held for the whole run, outputs included. A second tune or pareto run (or
+// One writer per run directory: an advisory lock (flock) on DIR itself,
+// held for the whole run, outputs included; DIR/.petune-lock names the
+// holder's pid (replaced, never written through a link). A second tune or pareto run (or
 // a second --resume) into the same directory is refused at once instead of
 // interleaving its journal rows and outputs with the first's. The lock goes
 // with the process, however it ends (the kernel releases it), so a killed
@@ -23,7 +24,11 @@ class RunDirectoryLock {
   static constexpr const char* kFileName = ".petune-lock";
 
  private:
-  int fd_ = -1;
+  // Where directories cannot be locked (NFS emulates flock with fcntl locks,
+  // which need a descriptor open for writing): the lock file itself, opened
+  // without following a link.
+  void LockTheFile(const std::string& path, const std::string& dir, const std::string& option);
+  int fd_ = -1;  // DIR's, or the lock file's
 };
 
 }  // namespace petune::tuning
