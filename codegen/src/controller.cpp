@@ -9,6 +9,7 @@
 #include "controller_text.hpp"
 #include "petune/codegen/c_export.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/io/choices.hpp"
 #include "petune/io/run_outputs.hpp"
 
@@ -121,6 +122,10 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
   // An interval of the merged grid is at most the smallest period (+ merge tolerance).
   const long max_substeps = static_cast<long>(std::ceil(smallest / o.max_step)) + 1;
 
+  // A double literal ("100000000.0"), so that the macro is a double in any expression.
+  std::string input_limit = CNumber(RunOptions{}.divergence_limit);
+  if (input_limit.find_first_of(".e") == std::string::npos) input_limit += ".0";
+
   ControllerSources out;
   std::ostringstream h;
   h << GeneratedBanner("petune_controller.h", p, provenance)
@@ -144,6 +149,9 @@ ControllerSources ControllerC(const Problem& p, const json& provenance) {
     << "#define PETUNE_OBSERVER_OMEGA " << (o.observer_input == ObserverInput::kOmega ? 1 : 0)
     << "\n"
     << "#define PETUNE_PETM_B_OUTPUT " << (o.petm_b_signal == PetmBSignal::kOutput ? 1 : 0) << "\n"
+    << "/* inputs beyond this magnitude are rejected (see \"Bad input\" below): the\n"
+       " * simulator's divergence limit, which no state of a completed run exceeds */\n"
+    << "#define PETUNE_DEFAULT_INPUT_LIMIT " << input_limit << "\n"
     << internal::kControllerHeaderBody;
   out.header = h.str();
 

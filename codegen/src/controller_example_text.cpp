@@ -127,7 +127,8 @@ static void print_errors(double t) {
 }
 
 /* Prints "A|B|C FOLLOWER TIME" for every trigger at t > 0 and
- * "e TIME FOLLOWER e_i..." at every instant of the merged grid. */
+ * "e TIME FOLLOWER e_i..." at every instant of the merged grid, and at the
+ * end a "fault" line for every follower that rejected an input. */
 int main(void) {
   petune_broadcast_t msg[PETUNE_N_FOLLOWERS];
   double e[PETUNE_NE_MAX], ym[PETUNE_NY_MAX], psi[PETUNE_NY_MAX], omega[PETUNE_M_MAX];
@@ -146,8 +147,8 @@ int main(void) {
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) deliver(&msg[i]);
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
     outputs(i, applied(i), e, ym);
-    petune_sensor_init(&sensor[i], i, ym, petune_controller_vbar(&ctrl[i]), psi);
-    petune_controller_receive_b(&ctrl[i], psi);
+    if (petune_sensor_init(&sensor[i], i, ym, petune_controller_vbar(&ctrl[i]), psi))
+      petune_controller_receive_b(&ctrl[i], psi);
     petune_controller_start(&ctrl[i]);
   }
   print_errors(0.0);
@@ -190,7 +191,17 @@ int main(void) {
     }
     print_errors(t);
   }
-  return 0;
+  /* Rejected inputs (bad measurements or messages): "fault FOLLOWER
+   * controller BITS COUNT sensor BITS COUNT", exit status 2. */
+  r = 0;
+  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
+    if (!petune_controller_faults(&ctrl[i]) && !petune_sensor_faults(&sensor[i])) continue;
+    printf("fault %d controller 0x%x %lu sensor 0x%x %lu\n", i + 1,
+           petune_controller_faults(&ctrl[i]), petune_controller_rejected(&ctrl[i]),
+           petune_sensor_faults(&sensor[i]), petune_sensor_rejected(&sensor[i]));
+    r = 2;
+  }
+  return r;
 }
 )C";
 

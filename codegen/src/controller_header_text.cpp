@@ -44,6 +44,41 @@ typedef struct {
   double x_hat0[PETUNE_N_MAX];
 } petune_follower_config_t;
 
+/* Bad input (docs/deploy.md, "Bad input"). Every value that enters from
+ * outside is checked before it is used: the leader state (init,
+ * set_leader), a PETM-A message (receive_a), a PETM-B message (receive_b),
+ * the measurement y_mi and the v_bar given to the sensor (sensor_init,
+ * sensor_step). One value that is NaN, +-Inf or of magnitude above
+ * PETUNE_INPUT_LIMIT rejects the whole input, which then changes nothing:
+ * the last good value is held, exactly as if the input had not arrived (a
+ * lost message, a skipped sample; the leader copy goes on integrating
+ * v' = S v). The call returns PETUNE_REJECTED (the sensor functions: 0,
+ * nothing to send) and the agent records it: a sticky PETUNE_FAULT_* bit
+ * and a count, read with petune_controller_faults / petune_sensor_faults
+ * and cleared only by init and petune_controller_clear_faults /
+ * petune_sensor_clear_faults. A sensor stuck at NaN is rejected at every
+ * instant: petune_sensor_rejected_in_a_row() counts the samples since the
+ * last good one, PETM-B sends nothing meanwhile, and the caller decides
+ * when that is a failure. For finite inputs within the limit nothing
+ * changes. The check is a comparison (-L <= x && x <= L, false for NaN):
+ * do not compile with -ffast-math or -ffinite-math-only. */
+#ifndef PETUNE_INPUT_LIMIT
+#define PETUNE_INPUT_LIMIT PETUNE_DEFAULT_INPUT_LIMIT /* finite; -D to change */
+#endif
+
+typedef enum {
+  PETUNE_OK = 0,                /* the input was used */
+  PETUNE_NOT_IN_NEIGHBOUR = -1, /* receive_a: msg->from is not an in-neighbour (ignored) */
+  PETUNE_REJECTED = -2          /* bad input: ignored, the last good value held */
+} petune_status_t;
+
+/* Fault bits: which input was rejected. */
+#define PETUNE_FAULT_LEADER 0x1u      /* leader state v (init, set_leader) */
+#define PETUNE_FAULT_BROADCAST 0x2u   /* PETM-A message S_hat_j, v_hat_j (receive_a) */
+#define PETUNE_FAULT_PETM_B 0x4u      /* PETM-B message psi_i or y_mi (receive_b) */
+#define PETUNE_FAULT_MEASUREMENT 0x8u /* y_mi at the sensor (sensor_init, sensor_step) */
+#define PETUNE_FAULT_VBAR 0x10u       /* v_bar at the sensor (PETM-B on psi_i) */
+
 extern const petune_shared_config_t petune_shared;
 extern const petune_follower_config_t petune_followers[PETUNE_N_FOLLOWERS];
 
@@ -74,6 +109,8 @@ typedef struct {
   double M[PETUNE_R_MAX][PETUNE_Z_MAX], W[PETUNE_R_MAX][PETUNE_NV]; /* eq:5 */
   double k[PETUNE_STATE_MAX], acc[PETUNE_STATE_MAX]; /* RK4 work */
   double pa[PETUNE_STATE_MAX], pb[PETUNE_STATE_MAX];
+  unsigned faults;        /* PETUNE_FAULT_* rejected since the last clear */
+  unsigned long rejected; /* inputs rejected since the last clear */
 } petune_controller_t;
 
 /* The sensor of one follower (PETM-B): the last transmitted value. */
@@ -81,6 +118,9 @@ typedef struct {
   int index;
   const petune_follower_config_t *cfg;
   double held[PETUNE_NY_MAX];
+  unsigned faults;                  /* PETUNE_FAULT_* rejected since the last clear */
+  unsigned long rejected, in_a_row; /* samples rejected since the clear / since a good one */
+  int resync; /* the t = 0 sample was rejected: the next good one is sent */
 } petune_sensor_t;
 
 /* The merged grid of all sampling instants: k T (PETM-A) and p Ts_i (the
@@ -103,16 +143,21 @@ int petune_grid_on_sensor(const petune_grid_t *g, int i);
  * `msg` receives the broadcast to deliver to cfg->out[]. Then: deliver all
  * followers' broadcasts, sample the sensors (petune_sensor_init), deliver
  * their messages (petune_controller_receive_b) and call
- * petune_controller_start. */
-void petune_controller_init(petune_controller_t *c, int i, const double *v0,
-                            petune_broadcast_t *msg);
+ * petune_controller_start. Clears the faults. Returns PETUNE_OK, or
+ * PETUNE_REJECTED for a bad v0: the leader copy then starts at v_hat_i(0)
+ * until a good petune_controller_set_leader (msg is filled either way). */
+petune_status_t petune_controller_init(petune_controller_t *c, int i, const double *v0,
+                                       petune_broadcast_t *msg);
 void petune_controller_start(petune_controller_t *c);
-/* A PETM-A message of an in-neighbour. Returns 0, or -1 when msg->from is
- * not an in-neighbour of this follower. */
-int petune_controller_receive_a(petune_controller_t *c, const petune_broadcast_t *msg);
+/* A PETM-A message of an in-neighbour. Returns PETUNE_OK (0),
+ * PETUNE_NOT_IN_NEIGHBOUR (-1) when msg->from is not an in-neighbour of this
+ * follower, or PETUNE_REJECTED for a bad S_hat or v_hat (treated as lost). */
+petune_status_t petune_controller_receive_a(petune_controller_t *c, const petune_broadcast_t *msg);
 /* Followers that hear the leader: the leader state measured at c->t (the
- * controller integrates v' = S v in between; optional). */
-void petune_controller_set_leader(petune_controller_t *c, const double *v);
+ * controller integrates v' = S v in between; optional). PETUNE_OK (also
+ * when the follower does not hear the leader: v is not read), or
+ * PETUNE_REJECTED for a bad v (the copy is kept). */
+petune_status_t petune_controller_set_leader(petune_controller_t *c, const double *v);
 /* Integrates the controller from c->t to t_next, the next instant of the
  * merged grid, by classical RK4 in equal sub-steps of at most max_step (the
  * simulator's scheme). When u_stages is not NULL it receives the input u_i
@@ -129,21 +174,38 @@ const double *petune_controller_vbar(const petune_controller_t *c);
 /* The input u_i applied now: omega_i(t), or the held value with PETM-C. */
 const double *petune_controller_input(const petune_controller_t *c);
 /* A PETM-B message of the sensor (psi_i, or y_mi with petm_b_signal
- * "output": the controller then forms psi_i with its v_bar_i). */
-void petune_controller_receive_b(petune_controller_t *c, const double *msg);
+ * "output": the controller then forms psi_i with its v_bar_i). PETUNE_OK, or
+ * PETUNE_REJECTED for a bad message (psi_i(tau_q) is kept). */
+petune_status_t petune_controller_receive_b(petune_controller_t *c, const double *msg);
 /* At a sensor instant t (= c->t), after PETM-B: the observer correction of
  * eq:11 and, with PETM-C, its decision (eq:26-1-1-1). Returns 1 and fills
  * omega_msg (m values) when omega_i is sent to the actuator. */
 int petune_controller_sample(petune_controller_t *c, double t, double *omega_msg);
 
-/* The sensor: t = 0 (always transmits) and its instants p Ts_i (eq:26-1-1).
+/* The fault bits (PETUNE_FAULT_*) and the number of inputs rejected since
+ * init or the last clear; the clear resets both. */
+unsigned petune_controller_faults(const petune_controller_t *c);
+unsigned long petune_controller_rejected(const petune_controller_t *c);
+void petune_controller_clear_faults(petune_controller_t *c);
+
+/* The sensor: t = 0 (transmits) and its instants p Ts_i (eq:26-1-1).
  * y_m is the measurement y_mi(t); v_bar is petune_controller_vbar() (NULL
  * with petm_b_signal "output"). Returns 1 and fills msg (ny values) when it
- * transmits. */
+ * transmits. A bad y_m (or v_bar) is rejected: 0, msg untouched, the
+ * sensor's fault bits and counts record it, the last sent value is kept; a
+ * rejected t = 0 sample sends nothing and the next good sample is sent
+ * whatever the threshold. So call receive_b only when they return 1. */
 int petune_sensor_init(petune_sensor_t *s, int i, const double *y_m, const double *v_bar,
                        double *msg);
 int petune_sensor_step(petune_sensor_t *s, double t, const double *y_m, const double *v_bar,
                        double *msg);
+/* The fault bits, the samples rejected since init or the last clear (the
+ * clear resets these two), and the samples rejected since the last good one
+ * (not reset by the clear: a sensor stuck at NaN keeps counting). */
+unsigned petune_sensor_faults(const petune_sensor_t *s);
+unsigned long petune_sensor_rejected(const petune_sensor_t *s);
+unsigned long petune_sensor_rejected_in_a_row(const petune_sensor_t *s);
+void petune_sensor_clear_faults(petune_sensor_t *s);
 
 #endif /* PETUNE_CONTROLLER_H */
 )C";

@@ -2,7 +2,7 @@
 // controller_text.hpp). The arithmetic mirrors core/src/kernels/follower_kernel_impl.hpp
 // and core/src/simulator/simulate.cpp term by term (the same formulas in the same
 // order of additions) so that the generated code reproduces the simulator's
-// trigger instants; tests/tuning/test_export_c.cpp checks it.
+// trigger instants; tests/codegen/test_export_c.cpp checks it.
 #include "controller_text.hpp"
 
 namespace petune::codegen::internal {
@@ -11,6 +11,21 @@ const char kControllerSourceBody[] = R"C(
 #define NV PETUNE_NV
 
 static double petune_fabs(double x) { return x < 0.0 ? -x : x; }
+
+/* 1 when x[0..size) are all within [-PETUNE_INPUT_LIMIT, PETUNE_INPUT_LIMIT]:
+ * false for NaN (every comparison with NaN is false) and for +-Inf. */
+static int petune_good(const double *x, int size) {
+  int r;
+  for (r = 0; r < size; ++r)
+    if (!(x[r] >= -PETUNE_INPUT_LIMIT && x[r] <= PETUNE_INPUT_LIMIT)) return 0;
+  return 1;
+}
+
+static petune_status_t petune_reject(petune_controller_t *c, unsigned fault) {
+  c->faults |= fault;
+  ++c->rejected;
+  return PETUNE_REJECTED;
+}
 
 /* Sub-steps of an interval: max(1, ceil(dt / max_step - 1e-9)). */
 static long petune_steps(double dt) {
@@ -193,14 +208,18 @@ static void petune_slopes(petune_controller_t *c) {
   }
 }
 
-void petune_controller_init(petune_controller_t *c, int i, const double *v0,
-                            petune_broadcast_t *msg) {
+petune_status_t petune_controller_init(petune_controller_t *c, int i, const double *v0,
+                                       petune_broadcast_t *msg) {
   const petune_follower_config_t *f = &petune_followers[i];
   const int n = f->n, m = f->m;
+  /* a rejected v0: the leader copy starts at v_hat_i(0) (no leader coupling) */
+  const int good_v0 = !f->hears_leader || petune_good(v0, NV);
   int r, q, col;
   c->index = i;
   c->cfg = f;
   c->t = 0.0;
+  c->faults = 0u;
+  c->rejected = 0ul;
   c->o_vh = n;
   c->o_vb = n + NV;
   c->o_Z = n + 2 * NV;
@@ -213,7 +232,7 @@ void petune_controller_init(petune_controller_t *c, int i, const double *v0,
   for (r = 0; r < NV; ++r) {
     c->y[c->o_vh + r] = f->v_hat0[r];
     c->y[c->o_vb + r] = f->v_hat0[r]; /* v_bar_i(0) = v_hat_i(0) */
-    if (f->hears_leader) c->y[c->o_v + r] = v0[r];
+    if (f->hears_leader) c->y[c->o_v + r] = good_v0 ? v0[r] : f->v_hat0[r];
     for (col = 0; col < NV; ++col) {
       c->y[c->o_Sh + r * NV + col] = f->S_hat0[r][col];
       c->S_b[r][col] = f->S_hat0[r][col];
@@ -245,25 +264,32 @@ void petune_controller_init(petune_controller_t *c, int i, const double *v0,
     msg->v_hat[r] = c->y[c->o_vh + r];
     for (col = 0; col < NV; ++col) msg->S_hat[r][col] = c->S_b[r][col];
   }
+  return good_v0 ? PETUNE_OK : petune_reject(c, PETUNE_FAULT_LEADER);
 }
 
-int petune_controller_receive_a(petune_controller_t *c, const petune_broadcast_t *msg) {
+petune_status_t petune_controller_receive_a(petune_controller_t *c, const petune_broadcast_t *msg) {
   int q, r, col;
   for (q = 0; q < c->cfg->n_in; ++q) {
     if (c->cfg->in[q] != msg->from) continue;
+    /* a rejected message is a lost one: S_hat_j(t_j), v_bar_j are kept */
+    if (!petune_good(msg->v_hat, NV) || !petune_good(&msg->S_hat[0][0], NV * NV))
+      return petune_reject(c, PETUNE_FAULT_BROADCAST);
     for (r = 0; r < NV; ++r) {
       c->y[c->o_nb + q * NV + r] = msg->v_hat[r]; /* v_bar_j(t_j) = v_hat_j(t_j) */
       for (col = 0; col < NV; ++col) c->nb_S[q][r][col] = msg->S_hat[r][col];
     }
-    return 0;
+    return PETUNE_OK;
   }
-  return -1;
+  return PETUNE_NOT_IN_NEIGHBOUR;
 }
 
-void petune_controller_set_leader(petune_controller_t *c, const double *v) {
+petune_status_t petune_controller_set_leader(petune_controller_t *c, const double *v) {
   int r;
-  if (!c->cfg->hears_leader) return;
+  if (!c->cfg->hears_leader) return PETUNE_OK;
+  /* a rejected v: the controller goes on with its own copy (v' = S v) */
+  if (!petune_good(v, NV)) return petune_reject(c, PETUNE_FAULT_LEADER);
   for (r = 0; r < NV; ++r) c->y[c->o_v + r] = v[r];
+  return PETUNE_OK;
 }
 
 int petune_controller_advance(petune_controller_t *c, double t_next,
@@ -330,13 +356,23 @@ const double *petune_controller_input(const petune_controller_t *c) {
   return PETUNE_PETM_C ? c->u_held : c->omega;
 }
 
-void petune_controller_receive_b(petune_controller_t *c, const double *msg) {
+petune_status_t petune_controller_receive_b(petune_controller_t *c, const double *msg) {
   int r;
+  /* a rejected message is a lost one: psi_i(tau_q) is kept */
+  if (!petune_good(msg, c->cfg->ny)) return petune_reject(c, PETUNE_FAULT_PETM_B);
   if (PETUNE_PETM_B_OUTPUT) {
     petune_psi(c->cfg, msg, c->y + c->o_vb, c->psi_held); /* eq:17-2-2 */
   } else {
     for (r = 0; r < c->cfg->ny; ++r) c->psi_held[r] = msg[r];
   }
+  return PETUNE_OK;
+}
+
+unsigned petune_controller_faults(const petune_controller_t *c) { return c->faults; }
+unsigned long petune_controller_rejected(const petune_controller_t *c) { return c->rejected; }
+void petune_controller_clear_faults(petune_controller_t *c) {
+  c->faults = 0u;
+  c->rejected = 0ul;
 }
 
 /* The held correction of eq:11 at a sensor instant:
@@ -386,11 +422,34 @@ int petune_controller_sample(petune_controller_t *c, double t, double *omega_msg
   return 1;
 }
 
+/* A sample the sensor cannot use: y_m, or v_bar for psi_i (PETM-B on psi). */
+static int petune_sensor_reject(petune_sensor_t *s, const double *y_m, const double *v_bar) {
+  unsigned fault = 0u;
+  if (!petune_good(y_m, s->cfg->ny)) fault |= PETUNE_FAULT_MEASUREMENT;
+  if (!PETUNE_PETM_B_OUTPUT && !petune_good(v_bar, NV)) fault |= PETUNE_FAULT_VBAR;
+  if (fault == 0u) {
+    s->in_a_row = 0ul;
+    return 0;
+  }
+  s->faults |= fault;
+  ++s->rejected;
+  ++s->in_a_row;
+  return 1;
+}
+
 int petune_sensor_init(petune_sensor_t *s, int i, const double *y_m, const double *v_bar,
                        double *msg) {
   int r;
   s->index = i;
   s->cfg = &petune_followers[i];
+  s->faults = 0u;
+  s->rejected = s->in_a_row = 0ul;
+  s->resync = 0;
+  for (r = 0; r < PETUNE_NY_MAX; ++r) s->held[r] = 0.0;
+  if (petune_sensor_reject(s, y_m, v_bar)) { /* nothing sent; the next good sample is */
+    s->resync = 1;
+    return 0;
+  }
   if (PETUNE_PETM_B_OUTPUT) {
     for (r = 0; r < s->cfg->ny; ++r) s->held[r] = y_m[r];
   } else {
@@ -406,14 +465,24 @@ int petune_sensor_step(petune_sensor_t *s, double t, const double *y_m, const do
   const double thr = f->iota_psi * exp(-f->gamma_psi * t) + f->iota_psi_bar;
   double value[PETUNE_NY_MAX];
   int r;
+  if (petune_sensor_reject(s, y_m, v_bar)) return 0; /* held, as if not sampled */
   if (PETUNE_PETM_B_OUTPUT) { /* eq:17-2-2 */
     for (r = 0; r < f->ny; ++r) value[r] = y_m[r];
   } else { /* eq:17-2, eq:17-2-1 */
     petune_psi(f, y_m, v_bar, value);
   }
-  if (!(petune_distance(value, s->held, f->ny) > thr)) return 0;
+  if (!(s->resync || petune_distance(value, s->held, f->ny) > thr)) return 0;
+  s->resync = 0;
   for (r = 0; r < f->ny; ++r) msg[r] = s->held[r] = value[r];
   return 1;
+}
+
+unsigned petune_sensor_faults(const petune_sensor_t *s) { return s->faults; }
+unsigned long petune_sensor_rejected(const petune_sensor_t *s) { return s->rejected; }
+unsigned long petune_sensor_rejected_in_a_row(const petune_sensor_t *s) { return s->in_a_row; }
+void petune_sensor_clear_faults(petune_sensor_t *s) {
+  s->faults = 0u;
+  s->rejected = 0ul;
 }
 )C";
 

@@ -3,7 +3,9 @@
 // are built with `cc -std=c99 -Wall -Wextra -Werror -pedantic`, the closed
 // loop is run, and every trigger instant of every channel and follower must
 // equal the simulator's, and the errors e_i at every instant of the merged
-// grid must agree within 1e-9.
+// grid must agree within 1e-9. Bad input (NaN, Inf, huge values) is fed into
+// the example's closed loop through hooks and must be rejected, held and
+// reported (issue 31, item 6).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -19,10 +21,10 @@
 #include <string>
 #include <vector>
 
+#include "petune/codegen/c_export.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/codegen/c_export.hpp"
 #include "petune/io/run_outputs.hpp"
 
 namespace petune::codegen {
@@ -85,6 +87,175 @@ CRun Parse(const std::string& text, int N) {
     }
   }
   return r;
+}
+
+// Bad input (issue 31, item 6; docs/deploy.md "Bad input"). The example
+// program is built with its calls of the controller's input functions
+// renamed to the hooks below (-D on its compile line only), which pass them
+// on, corrupted or skipped as the environment variable PETUNE_HOOK says:
+// "KIND FOLLOWER T0 T1 VALUE" acts on FOLLOWER (1-based) at the instants in
+// [T0, T1]. KIND: none; y (y_mi[0] := VALUE at the sensor), vbar (v_bar[0]
+// at the sensor), skip_sensor (the sensor is not called: the sample never
+// happened); b (the PETM-B message), skip_b (not delivered); a (v_hat[0] of
+// the PETM-A messages FOLLOWER receives), a_S (S_hat[0][0]), skip_a (not
+// delivered); leader (set_leader's v[0]), skip_leader (not called);
+// init_leader (init's v0[0], then skip_leader in the window),
+// init_fallback (init's v0 := v_hat_i(0), the documented fallback, then
+// skip_leader). Each corrupted call prints "status KIND FOLLOWER T RETURN";
+// at exit every follower prints "faults FOLLOWER CTRL_BITS CTRL_REJECTED
+// SENSOR_BITS SENSOR_REJECTED SENSOR_IN_A_ROW" read through the API.
+const char kHooks[] = R"C(#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "petune_controller.h"
+
+static char kind[32] = "none";
+static int who = 0;
+static double t0 = 0.0, t1 = -1.0, bad = 0.0;
+static int configured = 0;
+static petune_controller_t *ctrls[PETUNE_N_FOLLOWERS];
+static petune_sensor_t *sensors[PETUNE_N_FOLLOWERS];
+
+static void report(void) {
+  int i;
+  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i)
+    printf("faults %d %u %lu %u %lu %lu\n", i + 1, petune_controller_faults(ctrls[i]),
+           petune_controller_rejected(ctrls[i]), petune_sensor_faults(sensors[i]),
+           petune_sensor_rejected(sensors[i]), petune_sensor_rejected_in_a_row(sensors[i]));
+}
+
+static void configure(void) {
+  const char *spec = getenv("PETUNE_HOOK");
+  char value[64];
+  if (configured) return;
+  configured = 1;
+  if (spec != NULL && sscanf(spec, "%31s %d %lf %lf %63s", kind, &who, &t0, &t1, value) == 5)
+    bad = strtod(value, NULL);
+  atexit(report);
+}
+
+static int is(const char *k) { return strcmp(kind, k) == 0; }
+static int on(int i, double t) { return i + 1 == who && t >= t0 - 1e-9 && t <= t1 + 1e-9; }
+
+petune_status_t hook_init(petune_controller_t *c, int i, const double *v0,
+                          petune_broadcast_t *msg) {
+  double v[PETUNE_NV];
+  petune_status_t st;
+  int r;
+  configure();
+  ctrls[i] = c;
+  for (r = 0; r < PETUNE_NV; ++r) v[r] = v0[r];
+  if (i + 1 == who && is("init_fallback"))
+    for (r = 0; r < PETUNE_NV; ++r) v[r] = petune_followers[i].v_hat0[r];
+  if (i + 1 == who && is("init_leader")) v[0] = bad;
+  st = petune_controller_init(c, i, v, msg);
+  if (i + 1 == who && is("init_leader")) printf("status %s %d 0 %d\n", kind, i + 1, (int)st);
+  return st;
+}
+
+petune_status_t hook_set_leader(petune_controller_t *c, const double *v) {
+  double w[PETUNE_NV];
+  petune_status_t st;
+  int r;
+  if (!on(c->index, c->t)) return petune_controller_set_leader(c, v);
+  if (is("skip_leader") || is("init_leader") || is("init_fallback")) return PETUNE_OK;
+  if (!is("leader")) return petune_controller_set_leader(c, v);
+  for (r = 0; r < PETUNE_NV; ++r) w[r] = v[r];
+  w[0] = bad;
+  st = petune_controller_set_leader(c, w);
+  printf("status %s %d %.17g %d\n", kind, c->index + 1, c->t, (int)st);
+  return st;
+}
+
+petune_status_t hook_receive_a(petune_controller_t *c, const petune_broadcast_t *msg) {
+  petune_broadcast_t m = *msg;
+  petune_status_t st;
+  if (!on(c->index, c->t) || !(is("a") || is("a_S") || is("skip_a")))
+    return petune_controller_receive_a(c, msg);
+  if (is("skip_a")) return PETUNE_OK;
+  if (is("a")) m.v_hat[0] = bad;
+  else m.S_hat[0][0] = bad;
+  st = petune_controller_receive_a(c, &m);
+  printf("status %s %d %.17g %d\n", kind, c->index + 1, c->t, (int)st);
+  return st;
+}
+
+petune_status_t hook_receive_b(petune_controller_t *c, const double *msg) {
+  double m[PETUNE_NY_MAX];
+  petune_status_t st;
+  int r;
+  if (!on(c->index, c->t) || !(is("b") || is("skip_b"))) return petune_controller_receive_b(c, msg);
+  if (is("skip_b")) return PETUNE_OK;
+  for (r = 0; r < petune_followers[c->index].ny; ++r) m[r] = msg[r];
+  m[0] = bad;
+  st = petune_controller_receive_b(c, m);
+  printf("status %s %d %.17g %d\n", kind, c->index + 1, c->t, (int)st);
+  return st;
+}
+
+static int sensor_call(petune_sensor_t *s, int i, double t, const double *y_m, const double *v_bar,
+                       double *msg, int init) {
+  double y[PETUNE_NY_MAX], vb[PETUNE_NV];
+  int r, st;
+  if (!on(i, t) || !(is("y") || is("vbar") || is("skip_sensor")))
+    return init ? petune_sensor_init(s, i, y_m, v_bar, msg)
+                : petune_sensor_step(s, t, y_m, v_bar, msg);
+  if (is("skip_sensor")) return 0;
+  for (r = 0; r < petune_followers[i].ny; ++r) y[r] = y_m[r];
+  if (v_bar != NULL)
+    for (r = 0; r < PETUNE_NV; ++r) vb[r] = v_bar[r];
+  if (is("y")) y[0] = bad;
+  else vb[0] = bad;
+  st = init ? petune_sensor_init(s, i, y, v_bar ? vb : NULL, msg)
+            : petune_sensor_step(s, t, y, v_bar ? vb : NULL, msg);
+  printf("status %s %d %.17g %d\n", kind, i + 1, t, st);
+  return st;
+}
+
+int hook_sensor_init(petune_sensor_t *s, int i, const double *y_m, const double *v_bar,
+                     double *msg) {
+  sensors[i] = s;
+  return sensor_call(s, i, 0.0, y_m, v_bar, msg, 1);
+}
+
+int hook_sensor_step(petune_sensor_t *s, double t, const double *y_m, const double *v_bar,
+                     double *msg) {
+  return sensor_call(s, s->index, t, y_m, v_bar, msg, 0);
+}
+)C";
+
+// One run of the hooked example: the closed loop's lines (A|B|C triggers, e
+// at every instant), the hooks' status lines, the faults read at the end.
+struct HookedRun {
+  int status = -1;
+  std::string loop;
+  std::vector<std::string> statuses;  // "KIND FOLLOWER T RETURN"
+  struct Faults {
+    unsigned controller = 0, sensor = 0;
+    unsigned long controller_rejected = 0, sensor_rejected = 0, in_a_row = 0;
+  };
+  std::map<int, Faults> faults;  // by follower (1-based)
+  std::string text;
+};
+
+// Whether the loop's output holds a non-finite number ("nan", "inf").
+bool NonFinite(const std::string& loop) {
+  return loop.find("nan") != std::string::npos || loop.find("inf") != std::string::npos;
+}
+
+// The trigger instants of follower i (1-based) on channel 'A', 'B' or 'C'.
+std::vector<double> Triggers(const std::string& loop, char channel, int i) {
+  std::vector<double> out;
+  std::istringstream in(loop);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream l(line);
+    std::string tag;
+    int f = 0;
+    double t = 0;
+    if (l >> tag >> f >> t && tag.size() == 1 && tag[0] == channel && f == i) out.push_back(t);
+  }
+  return out;
 }
 
 class ExportC : public ::testing::Test {
@@ -194,6 +365,59 @@ class ExportC : public ::testing::Test {
         name.c_str(), r.triggers, r.channels_differing == 0 ? "yes" : "NO", r.worst, r.matched);
   }
 
+  // Exports `problem` and builds the example with the bad-input hooks
+  // (kHooks); the executable.
+  std::string BuildHooked(const Problem& problem, const std::string& name) {
+    const fs::path d = dir_ / name;
+    fs::create_directories(d);
+    const ControllerSources c = ControllerC(problem, json{{"source", "test " + name}});
+    std::ofstream(d / "petune_controller.h") << c.header;
+    std::ofstream(d / "petune_controller.c") << c.source;
+    std::ofstream(d / "petune_example.c") << c.example;
+    std::ofstream(d / "hooks.c") << kHooks;
+    const std::string cc = "cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -c ";
+    std::string rename;
+    for (const char* f : {"init", "set_leader", "receive_a", "receive_b"})
+      rename += std::string(" -Dpetune_controller_") + f + "=hook_" + f;
+    for (const char* f : {"init", "step"})
+      rename += std::string(" -Dpetune_sensor_") + f + "=hook_sensor_" + f;
+    const Shell build = RunShell("cd " + d.string() + " && " + cc + "petune_controller.c && " + cc +
+                                 "hooks.c && " + cc + rename + " petune_example.c && cc " +
+                                 "petune_controller.o hooks.o petune_example.o -lm -o loop");
+    EXPECT_EQ(build.status, 0) << build.out;
+    return build.status == 0 ? (d / "loop").string() : "";
+  }
+
+  static HookedRun RunHooked(const std::string& exe, const std::string& spec, int N = 4) {
+    HookedRun r;
+    if (exe.empty()) return r;
+    const Shell run = RunShell("PETUNE_HOOK='" + spec + "' " + exe);
+    r.status = run.status;
+    r.text = run.out;
+    std::istringstream in(run.out);
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream l(line);
+      std::string tag;
+      l >> tag;
+      if (tag == "A" || tag == "B" || tag == "C" || tag == "e") {
+        r.loop += line + "\n";
+      } else if (tag == "status") {
+        r.statuses.push_back(line.substr(7));
+      } else if (tag == "faults") {
+        int i = 0;
+        HookedRun::Faults f;
+        l >> i >> f.controller >> f.controller_rejected >> f.sensor >> f.sensor_rejected >>
+            f.in_a_row;
+        r.faults[i] = f;
+      }
+    }
+    EXPECT_FALSE(r.loop.empty()) << spec << ":\n" << run.out.substr(0, 2000);
+    EXPECT_EQ(r.faults.size(), static_cast<std::size_t>(N))
+        << spec << ":\n"
+        << run.out.substr(run.out.size() > 2000 ? run.out.size() - 2000 : 0);
+    return r;
+  }
+
   fs::path dir_;
 };
 
@@ -245,6 +469,195 @@ TEST_F(ExportC, FeedthroughAndLeaderTermsMatchSimulator) {
   io::ApplyOverride(doc, "petm_c=true");
   io::ApplyOverride(doc, "iota_omega_bar=0.001");
   Check("feedthrough_petm_c", io::ParseProblem(doc));
+}
+
+// Bad input (issue 31, item 6). A measurement that is NaN, +-Inf, 1e308 or
+// beyond PETUNE_INPUT_LIMIT is rejected: the run is, bit for bit, the run in
+// which that sample was never taken (the hooks skip the sensor call), on
+// PETM-B on psi_i and on y_mi (with PETM-C); the outputs stay finite, the
+// sensor's fault bit and count read set, the next good samples go on (the
+// reference has PETM-B events after the bad instant), and nothing else is
+// flagged. The same for a bad v_bar given to the sensor and for a bad PETM-B
+// message at the controller (the reference: not delivered).
+TEST_F(ExportC, NonFiniteMeasurementIsRejectedAndHeld) {
+  for (const std::string& variant : {std::string("psi"), std::string("output")}) {
+    SCOPED_TRACE(variant);
+    const Problem problem =
+        variant == "psi" ? Load(kPaper, {}) : Load(kPaper, {"petm_b_signal=output", "petm_c=true"});
+    const std::string exe = BuildHooked(problem, "bad_y_" + variant);
+    if (exe.empty()) return;
+    HookedRun clean = RunHooked(exe, "none 0 0 -1 0");
+    EXPECT_FALSE(NonFinite(clean.loop));
+    // An instant at which follower 2's sensor transmits in the clean run, so
+    // that skipping the sample changes the run.
+    const std::vector<double> b2 = Triggers(clean.loop, 'B', 2);
+    double t_bad = -1;
+    for (double t : b2)
+      if (t >= 0.5) {
+        t_bad = t;
+        break;
+      }
+    ASSERT_GT(t_bad, 0) << "follower 2 has no PETM-B event after 0.5 s";
+    char window[64];
+    std::snprintf(window, sizeof window, " 2 %.17g %.17g ", t_bad, t_bad);
+    HookedRun skipped = RunHooked(exe, "skip_sensor" + std::string(window) + "0");
+    EXPECT_NE(skipped.loop, clean.loop) << "skipping the sample changes nothing: a weak test";
+    EXPECT_FALSE(NonFinite(skipped.loop));
+    const std::vector<double> b2_skipped = Triggers(skipped.loop, 'B', 2);
+    EXPECT_TRUE(!b2_skipped.empty() && b2_skipped.back() > t_bad + 0.1);
+    std::vector<std::string> kinds = {"y"};
+    if (variant == "psi") kinds.push_back("vbar");
+    for (const std::string& kind : kinds) {
+      for (const char* value : {"nan", "inf", "-inf", "1e308", "-1e308", "2e8"}) {
+        SCOPED_TRACE(kind + " = " + value);
+        HookedRun bad = RunHooked(exe, kind + window + value);
+        EXPECT_EQ(bad.loop, skipped.loop);
+        EXPECT_FALSE(NonFinite(bad.loop));
+        ASSERT_EQ(bad.statuses.size(), 1u);
+        EXPECT_EQ(bad.statuses[0].substr(bad.statuses[0].rfind(' ')), " 0");  // nothing sent
+        EXPECT_EQ(bad.status, 2) << "the example reports the fault";
+        EXPECT_NE(bad.text.find("fault 2 controller 0x0 0 sensor"), std::string::npos);
+        for (const auto& [i, f] : bad.faults) {
+          EXPECT_EQ(f.controller, 0u) << i;
+          EXPECT_EQ(f.controller_rejected, 0u) << i;
+          EXPECT_EQ(f.sensor, i == 2 ? (kind == "y" ? 0x8u : 0x10u) : 0u) << i;
+          EXPECT_EQ(f.sensor_rejected, i == 2 ? 1u : 0u) << i;
+          EXPECT_EQ(f.in_a_row, 0u) << i << ": the later good samples were accepted";
+        }
+      }
+    }
+    // Within the limit a value is a measurement like any other: sent, no fault.
+    HookedRun large = RunHooked(exe, "y" + std::string(window) + "5e7");
+    ASSERT_EQ(large.statuses.size(), 1u);
+    EXPECT_EQ(large.statuses[0].substr(large.statuses[0].rfind(' ')), " 1");
+    EXPECT_EQ(large.faults[2].sensor, 0u);
+    EXPECT_EQ(large.faults[2].sensor_rejected, 0u);
+    // A bad PETM-B message at the controller: as if it had not arrived.
+    HookedRun lost = RunHooked(exe, "skip_b" + std::string(window) + "0");
+    EXPECT_FALSE(NonFinite(lost.loop));
+    for (const char* value : {"nan", "inf", "1e308"}) {
+      SCOPED_TRACE(std::string("b = ") + value);
+      HookedRun bad = RunHooked(exe, "b" + std::string(window) + value);
+      EXPECT_EQ(bad.loop, lost.loop);
+      EXPECT_FALSE(NonFinite(bad.loop));
+      ASSERT_EQ(bad.statuses.size(), 1u);
+      EXPECT_EQ(bad.statuses[0].substr(bad.statuses[0].rfind(' ')), " -2");  // PETUNE_REJECTED
+      EXPECT_EQ(bad.faults[2].controller, 0x4u);
+      EXPECT_EQ(bad.faults[2].controller_rejected, 1u);
+      EXPECT_EQ(bad.faults[2].sensor, 0u);
+    }
+  }
+}
+
+// A sensor stuck at NaN: every sample is rejected and counted, never
+// silently. Stuck over [1, 3] s the run equals the one without those
+// samples, the fault bit reads set, the count equals the corrupted calls the
+// hooks made, and the first good sample after the window continues (in a row
+// back to 0). Stuck to the end, the in-a-row count equals every sample since
+// 1 s. Stuck from t = 0: the initial sample is not sent, and the first good
+// one is, whatever the threshold.
+TEST_F(ExportC, StuckNaNSensorRaisesTheFault) {
+  const Problem problem = Load(kPaper, {});
+  const std::string exe = BuildHooked(problem, "stuck");
+  if (exe.empty()) return;
+  HookedRun clean = RunHooked(exe, "none 0 0 -1 0");
+  std::size_t silenced = 0;
+  for (double t : Triggers(clean.loop, 'B', 2)) silenced += (t >= 1 && t <= 3) ? 1 : 0;
+  EXPECT_GT(silenced, 0u) << "follower 2's PETM-B is silent over [1, 3] anyway: a weak test";
+
+  HookedRun skipped = RunHooked(exe, "skip_sensor 2 1 3 0");
+  HookedRun stuck = RunHooked(exe, "y 2 1 3 nan");
+  EXPECT_EQ(stuck.loop, skipped.loop);
+  EXPECT_FALSE(NonFinite(stuck.loop));
+  EXPECT_GT(stuck.statuses.size(), 100u);   // Ts = 0.01 s over 2 s
+  EXPECT_EQ(stuck.faults[2].sensor, 0x8u);  // PETUNE_FAULT_MEASUREMENT
+  EXPECT_EQ(stuck.faults[2].sensor_rejected, stuck.statuses.size());
+  EXPECT_EQ(stuck.faults[2].in_a_row, 0u);
+  const std::vector<double> after = Triggers(stuck.loop, 'B', 2);
+  EXPECT_TRUE(!after.empty() && after.back() > 3) << "PETM-B after the sensor recovered";
+
+  HookedRun forever = RunHooked(exe, "y 2 1 1e9 nan");
+  EXPECT_FALSE(NonFinite(forever.loop));
+  EXPECT_EQ(forever.faults[2].sensor, 0x8u);
+  EXPECT_GT(forever.statuses.size(), stuck.statuses.size());
+  EXPECT_EQ(forever.faults[2].sensor_rejected, forever.statuses.size());
+  EXPECT_EQ(forever.faults[2].in_a_row, forever.statuses.size());
+  for (double t : Triggers(forever.loop, 'B', 2)) EXPECT_LT(t, 1) << "sent while stuck";
+
+  HookedRun from_start = RunHooked(exe, "y 2 0 0.5 nan");
+  EXPECT_FALSE(NonFinite(from_start.loop));
+  ASSERT_FALSE(from_start.statuses.empty());
+  EXPECT_EQ(from_start.statuses[0], "y 2 0 0");  // sensor_init: rejected, nothing sent
+  EXPECT_EQ(from_start.faults[2].sensor, 0x8u);
+  EXPECT_EQ(from_start.faults[2].sensor_rejected, from_start.statuses.size());
+  const std::vector<double> first = Triggers(from_start.loop, 'B', 2);
+  ASSERT_FALSE(first.empty());
+  EXPECT_NEAR(first[0], 0.51, 1e-9) << "the first good sample is sent";
+}
+
+// A bad leader state (NaN, Inf, 1e308) is rejected at set_leader, where the
+// controller goes on with its own copy of v: the run equals the one in which
+// set_leader was not called over the window. At init, a bad v0 starts the
+// copy at v_hat_i(0): the run equals the one initialised with v_hat_i(0)
+// (and differs from the clean run: the copy matters for 0.5 s). The status
+// is PETUNE_REJECTED and PETUNE_FAULT_LEADER reads set.
+TEST_F(ExportC, NaNLeaderStateIsRejected) {
+  const Problem problem = Load(kPaper, {});
+  const std::string exe = BuildHooked(problem, "leader");
+  if (exe.empty()) return;
+  HookedRun clean = RunHooked(exe, "none 0 0 -1 0");
+  HookedRun skipped = RunHooked(exe, "skip_leader 1 2 2.5 0");
+  EXPECT_FALSE(NonFinite(skipped.loop));
+  for (const char* value : {"nan", "inf", "-1e308"}) {
+    SCOPED_TRACE(value);
+    HookedRun bad = RunHooked(exe, std::string("leader 1 2 2.5 ") + value);
+    EXPECT_EQ(bad.loop, skipped.loop);
+    EXPECT_FALSE(NonFinite(bad.loop));
+    EXPECT_GT(bad.statuses.size(), 40u);
+    for (const std::string& st : bad.statuses) EXPECT_EQ(st.substr(st.rfind(' ')), " -2") << st;
+    EXPECT_EQ(bad.faults[1].controller, 0x1u);  // PETUNE_FAULT_LEADER
+    EXPECT_EQ(bad.faults[1].controller_rejected, bad.statuses.size());
+    for (int i = 2; i <= 4; ++i) EXPECT_EQ(bad.faults[i].controller, 0u) << i;
+  }
+  HookedRun fallback = RunHooked(exe, "init_fallback 1 0 0.5 0");
+  EXPECT_NE(fallback.loop, clean.loop);
+  for (const char* value : {"nan", "inf", "1e308"}) {
+    SCOPED_TRACE(std::string("init ") + value);
+    HookedRun bad = RunHooked(exe, std::string("init_leader 1 0 0.5 ") + value);
+    EXPECT_EQ(bad.loop, fallback.loop);
+    EXPECT_FALSE(NonFinite(bad.loop));
+    ASSERT_EQ(bad.statuses.size(), 1u);
+    EXPECT_EQ(bad.statuses[0], "init_leader 1 0 -2");
+    EXPECT_EQ(bad.faults[1].controller, 0x1u);
+    EXPECT_EQ(bad.faults[1].controller_rejected, 1u);
+  }
+}
+
+// A bad PETM-A message (v_hat_j or S_hat_j non-finite or huge) is a lost
+// message: the run equals the one in which it was not delivered, the NaN does
+// not spread to the receiver's out-neighbours, and only the receiver's
+// PETUNE_FAULT_BROADCAST reads set.
+TEST_F(ExportC, NonFiniteBroadcastIsRejectedLikeALostMessage) {
+  const Problem problem = Load(kPaper, {});
+  const std::string exe = BuildHooked(problem, "broadcast");
+  if (exe.empty()) return;
+  HookedRun clean = RunHooked(exe, "none 0 0 -1 0");
+  HookedRun lost = RunHooked(exe, "skip_a 2 0.5 2 0");
+  EXPECT_NE(lost.loop, clean.loop) << "no message to follower 2 in [0.5, 2] s: a weak test";
+  EXPECT_FALSE(NonFinite(lost.loop));
+  for (const std::string& kind : {std::string("a"), std::string("a_S")}) {
+    for (const char* value : {"nan", "-inf", "1e308"}) {
+      SCOPED_TRACE(kind + " = " + value);
+      HookedRun bad = RunHooked(exe, kind + " 2 0.5 2 " + value);
+      EXPECT_EQ(bad.loop, lost.loop);
+      EXPECT_FALSE(NonFinite(bad.loop));
+      ASSERT_FALSE(bad.statuses.empty());
+      for (const std::string& st : bad.statuses) EXPECT_EQ(st.substr(st.rfind(' ')), " -2") << st;
+      EXPECT_EQ(bad.faults[2].controller, 0x2u);  // PETUNE_FAULT_BROADCAST
+      EXPECT_EQ(bad.faults[2].controller_rejected, bad.statuses.size());
+      for (int i : {1, 3, 4}) EXPECT_EQ(bad.faults[i].controller, 0u) << i;
+    }
+  }
 }
 
 // The same code under AddressSanitizer and UndefinedBehaviorSanitizer, when

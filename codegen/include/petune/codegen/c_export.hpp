@@ -19,7 +19,8 @@ namespace petune::codegen {
 std::string DesignCHeader(const Problem& problem, const nlohmann::json& provenance);
 
 // The deployable controller (docs/deploy.md): petune_controller.h and
-// petune_controller.c (C99, no malloc, only exp and sqrt from libm), and
+// petune_controller.c (C99, no malloc, only exp and sqrt from libm; NaN,
+// Inf and out-of-range inputs are rejected, held and reported), and
 // petune_example.c, a program that closes the loop on a C model of the
 // plants, the leader and the network with the simulator's merged sampling
 // grid and event ordering, printing the trigger instants and the errors e_i.
