@@ -8,6 +8,8 @@ petune.InputError (a ValueError; ``.path`` names the field, e.g.
 """
 
 import json as _json
+import math as _math
+import operator as _operator
 import os as _os
 import types as _types
 
@@ -17,7 +19,7 @@ from . import _petune
 __all__ = [
     "Error", "InputError", "NumericalError", "Problem", "SimulationResult", "TuneResult",
     "ParetoResult", "CHANNELS", "unit", "examples", "problem", "load", "from_state_space",
-    "check", "simulate", "tune", "pareto", "export", "robustness", "design",
+    "check", "simulate", "tune", "pareto", "export", "robustness", "design", "MAX_THREADS",
 ]
 
 # The channels' names in the channel table's order (core/channels.hpp).
@@ -37,8 +39,69 @@ def _plain(value):
     raise TypeError(f"{type(value).__name__} is not a number, list or matrix")
 
 
-def _dumps(document):
+def _input_error(path, message):
+    """petune.InputError as the C++ core raises it: "PATH: message", .path."""
+    error = InputError(f"{path}: {message}" if path else message)
+    error.path = path
+    return error
+
+
+def _check_finite(value, path):
+    """JSON has no NaN or infinity: the first one met is an InputError naming
+    its field (``system.leader.S[0][1]``), where json.dumps named none."""
+    if isinstance(value, float):
+        if value != value or value in (_math.inf, -_math.inf):
+            name = "NaN" if value != value else ("inf" if value > 0 else "-inf")
+            raise _input_error(path, f"{name} is not a number JSON can hold")
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            _check_finite(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, (list, tuple)):
+        for k, item in enumerate(value):
+            _check_finite(item, f"{path}[{k}]")
+    elif hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        _check_finite(value.tolist(), path)  # numpy arrays and scalars
+
+
+def _dumps(document, path=""):
+    """JSON text of a document (numpy values as lists and numbers); ``path``:
+    the document's own field path, for the messages."""
+    _check_finite(document, path)
     return _json.dumps(document, default=_plain, allow_nan=False)
+
+
+def _integer(name, value, lower=None, upper=None, meaning=""):
+    """An integer argument (numpy integers too; no floats, no bools), in
+    [lower, upper] when given (else the core checks its range), or an
+    InputError naming it, as the CLI refuses ``--threads -1``."""
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        number = _operator.index(value)
+    except TypeError:
+        number = None
+    if lower is None:
+        if number is None or not -2**63 <= number < 2**63:
+            raise _input_error(name, f"must be an integer, got {value!r}")
+    elif number is None or not lower <= number <= upper:
+        raise _input_error(name, f"must be an integer in [{lower}, {upper}]{meaning}, "
+                                 f"got {value!r}")
+    return number
+
+
+_INT64_MAX = 2**63 - 1
+
+
+def _threads(threads):
+    return _integer("threads", threads, 0, _petune.MAX_THREADS, " (0: all cores)")
+
+
+def _seed(seed):
+    return None if seed is None else _integer("seed", seed, 0, _INT64_MAX)
+
+
+def _budget(budget):
+    return None if budget is None else _integer("budget", budget, 1, _INT64_MAX)
 
 
 def _problem_dict(p):
@@ -48,7 +111,7 @@ def _problem_dict(p):
 def _problem_set(p, *assignments, **values):
     """A copy with parameters changed by name, as ``--set``:
     ``p.set("sigma.3=0.5", horizon=20)``."""
-    items = list(assignments) + [f"{k}={_dumps(v)}" for k, v in values.items()]
+    items = list(assignments) + [f"{k}={_dumps(v, k)}" for k, v in values.items()]
     return _petune.apply_overrides(p, items)
 
 
@@ -209,6 +272,26 @@ def _spec_text(spec):
     return _dumps(spec)
 
 
+class _journal_note:
+    """Adds to a KeyboardInterrupt (Ctrl-C) leaving a run where its journal is."""
+
+    def __init__(self, journal):
+        self.journal = journal
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, error, traceback):
+        if (self.journal and isinstance(error, KeyboardInterrupt)
+                and hasattr(error, "add_note")):
+            error.add_note(f"petune: the journal {self.journal} holds the evaluations done; "
+                           "resume=True goes on with it")
+        return False
+
+
+MAX_THREADS = _petune.MAX_THREADS
+
+
 class TuneResult:
     """A tuning run: ``summary`` (summary.json of ``petune tune``), ``best``
     (the tuned Problem), ``report`` (report.md)."""
@@ -231,10 +314,17 @@ def tune(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=No
     problem's design. ``journal``: the SQLite run journal (``resume`` goes
     on with it); ``progress(dict)`` is called after each evaluation (done,
     budget, best_objective, ...); an exception raised in it stops the run
-    and is raised here."""
-    return TuneResult(_petune.tune(problem(p), _spec_text(spec), int(threads),
-                                   "" if journal is None else _os.fspath(journal), bool(resume),
-                                   seed, budget, progress))
+    and is raised here, as is Ctrl-C's KeyboardInterrupt (the simulations in
+    flight stop; the journal keeps every evaluation recorded, and
+    ``resume=True`` goes on). ``threads``: 0 (all cores) to MAX_THREADS. The
+    journal's directory is locked for the run (``DIR/.petune-lock``, as
+    ``petune tune --out DIR``): a second run there is refused."""
+    p, spec, threads = problem(p), _spec_text(spec), _threads(threads)
+    seed, budget = _seed(seed), _budget(budget)
+    journal = "" if journal is None else _os.fspath(journal)
+    with _journal_note(journal):
+        return TuneResult(_petune.tune(p, spec, threads, journal, bool(resume), seed, budget,
+                                       progress))
 
 
 class ParetoResult:
@@ -260,12 +350,25 @@ class ParetoResult:
 def pareto(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=None,
            reference=None, prune=True, progress=None):
     """Runs a multi-objective spec (docs/pareto.md). ``progress(dict)`` is
-    called after each generation (done, budget, front_size, hypervolume, ...)."""
-    return ParetoResult(_petune.pareto(problem(p), _spec_text(spec), int(threads),
-                                       "" if journal is None else _os.fspath(journal),
-                                       bool(resume), seed, budget,
-                                       [] if reference is None else [float(r) for r in reference],
-                                       bool(prune), progress))
+    called after each generation (done, budget, front_size, hypervolume, ...).
+    ``reference``: one finite number per objective. Ctrl-C, ``threads``,
+    the journal's lock: as tune()."""
+    p, spec, threads = problem(p), _spec_text(spec), _threads(threads)
+    seed, budget = _seed(seed), _budget(budget)
+    journal = "" if journal is None else _os.fspath(journal)
+    if reference is None:
+        reference = []
+    else:
+        if hasattr(reference, "tolist"):
+            reference = reference.tolist()
+        try:
+            reference = [float(r) for r in reference]
+        except (TypeError, ValueError):
+            raise _input_error("reference", "expected a list of numbers, one per objective, "
+                                            f"got {reference!r}") from None
+    with _journal_note(journal):
+        return ParetoResult(_petune.pareto(p, spec, threads, journal, bool(resume), seed, budget,
+                                           reference, bool(prune), progress))
 
 
 def export(source, *, pick=None, format="json"):
@@ -314,8 +417,9 @@ def robustness(source, scenarios, *, pick=None, count=None, seed=None, threads=0
     batch of scenarios."""
     text, what, path = _export_source(source, pick)
     return _petune.robustness(text, what, path, _spec_text(scenarios),
-                              None if count is None else int(count),
-                              None if seed is None else int(seed), int(threads), progress)
+                              None if count is None else _integer("count", count),
+                              None if seed is None else _integer("seed", seed),
+                              _threads(threads), progress)
 
 
 def design(p, spec=None, **settings):

@@ -2,18 +2,29 @@
 // is the public face (docs/library.md). Problems cross the boundary as JSON
 // text (the problem file format), results as objects with numpy arrays or as
 // the dictionaries of the CLI's JSON outputs. The GIL is released while C++
-// simulates or searches; callbacks take it back.
+// simulates or searches; callbacks take it back. Called from Python's main
+// thread, the long calls run their C++ work on a second thread while the
+// caller looks at Python's signals (Ctrl-C) and runs the progress callbacks
+// (Watch).
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstdint>
 #include <exception>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "petune/codegen/c_export.hpp"
@@ -21,6 +32,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
+#include "petune/core/thread_pool.hpp"
 #include "petune/design/design.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/io/run_outputs.hpp"
@@ -28,6 +40,7 @@
 #include "petune/objectives/robustness.hpp"
 #include "petune/objectives/scenario_spec.hpp"
 #include "petune/objectives/units.hpp"
+#include "petune/search/internal/run_lock.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/spec.hpp"
@@ -42,6 +55,9 @@ namespace {
 constexpr const char* kVersion = PETUNE_VERSION;
 
 py::object ToPython(const json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+// "nan", "inf" or "-inf" (as Python prints them).
+std::string NonFinite(double x) { return std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf"; }
 
 // JSON has no inf / NaN: non-finite numbers become null.
 json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
@@ -60,6 +76,168 @@ py::array_t<double> Array(const Eigen::VectorXd& v) {
   return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
 }
 
+// A long C++ call made from Python: Ctrl-C and the progress callback.
+//
+// Python runs signal handlers only in its main thread, and only when that
+// thread looks (PyErr_CheckSignals); a C++ call that holds it for minutes
+// would never see Ctrl-C. So, called from the main thread, Run() puts the
+// work on a second thread and the caller waits with the GIL released,
+// waking every kSignalPoll to run the signal handlers. When one raises
+// (KeyboardInterrupt, or whatever a handler of the user's raises), the run
+// is cancelled (cancel(): the simulations in flight stop within a fraction
+// of a second, a tune or pareto run stops as the CLI's does on Ctrl-C,
+// its journal holding every evaluation it recorded) and, once the work has
+// ended, that exception is raised. The progress callback runs in the
+// caller's thread too, where it ran before: the work's threads hand it
+// over and wait; an exception raised in it stops the run (stopped()) and is
+// raised afterwards. From any other thread (no signals to see there) the
+// work runs in place with the GIL released and the callback takes it back.
+class Watch {
+ public:
+  static constexpr std::chrono::milliseconds kSignalPoll{50};
+
+  explicit Watch(py::object progress = py::none()) : progress_(std::move(progress)) {}
+  Watch(const Watch&) = delete;
+  Watch& operator=(const Watch&) = delete;
+  ~Watch() {
+    if (error_) {  // normally raised by Run; an exception_ptr may hold a Python object
+      py::gil_scoped_acquire acquire;
+      error_ = nullptr;
+    }
+  }
+
+  // For RunOptions / TuneOptions / ParetoOptions / RobustnessOptions::cancel.
+  const std::atomic<bool>* cancel() const { return &cancel_; }
+  void Cancel() { cancel_ = true; }
+  // A callback or a signal handler raised: the run should stop.
+  bool stopped() const { return stopped_.load(); }
+
+  // From the work's threads: progress(dict) in the caller's thread.
+  void Progress(const json& progress) {
+    if (progress_.is_none() || stopped()) return;
+    Call([&] { progress_(ToPython(progress)); });
+  }
+
+  // Runs work() (GIL released) and returns its result; raises the first
+  // exception of a callback or a signal handler, else the work's own.
+  template <class F>
+  auto Run(F work) -> decltype(work()) {
+    using R = decltype(work());
+    std::optional<R> out;
+    std::exception_ptr work_error;
+    if (!InMainThread()) {
+      py::gil_scoped_release release;
+      try {
+        out.emplace(work());
+      } catch (...) {
+        work_error = std::current_exception();
+      }
+    } else {
+      py::gil_scoped_release release;
+      handing_over_ = true;
+      std::thread worker([&] {
+        try {
+          out.emplace(work());
+        } catch (...) {
+          work_error = std::current_exception();
+        }
+        const std::lock_guard<std::mutex> lock(mutex_);
+        done_ = true;
+        changed_.notify_all();
+      });
+      Serve();
+      worker.join();
+      handing_over_ = false;
+    }
+    RaiseIfFailed();
+    if (work_error) std::rethrow_exception(work_error);
+    return std::move(*out);
+  }
+
+ private:
+  static bool InMainThread() {
+    const py::module_ threading = py::module_::import("threading");
+    return threading.attr("current_thread")().is(threading.attr("main_thread")());
+  }
+
+  // Under the GIL: the first error is kept, the run stops.
+  void Fail(std::exception_ptr error, bool cancel) {
+    if (!error_) error_ = std::move(error);
+    stopped_ = true;
+    if (cancel) cancel_ = true;
+  }
+  void RaiseIfFailed() {
+    if (!error_) return;
+    std::exception_ptr error = std::move(error_);
+    error_ = nullptr;
+    std::rethrow_exception(error);
+  }
+
+  // f() under the GIL in the caller's thread; a Python exception stops the run.
+  void Call(const std::function<void()>& f) {
+    const auto guarded = [&] {
+      if (stopped()) return;
+      try {
+        f();
+      } catch (...) {
+        Fail(std::current_exception(), false);
+      }
+    };
+    if (!handing_over_) {
+      py::gil_scoped_acquire acquire;
+      guarded();
+      return;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return task_ == nullptr; });  // one at a time
+    const std::function<void()> task = guarded;
+    task_ = &task;
+    const std::uint64_t ticket = ++posted_;
+    changed_.notify_all();
+    changed_.wait(lock, [&] { return served_ >= ticket; });
+  }
+
+  // The caller's loop (GIL released) until the work is done: the handed-over
+  // callbacks and, every kSignalPoll, Python's signal handlers.
+  void Serve() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!done_) {
+      changed_.wait_for(lock, kSignalPoll, [&] { return done_ || task_ != nullptr; });
+      if (done_) break;  // a signal now is the interpreter's, as after any call
+      const std::function<void()>* task = task_;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire acquire;
+        if (task) (*task)();
+        if (!error_ && PyErr_CheckSignals() != 0) {
+          try {
+            throw py::error_already_set();
+          } catch (...) {
+            Fail(std::current_exception(), true);
+          }
+        }
+      }
+      lock.lock();
+      if (task) {
+        task_ = nullptr;
+        ++served_;
+        changed_.notify_all();
+      }
+    }
+  }
+
+  py::object progress_;
+  std::atomic<bool> cancel_{false};
+  std::atomic<bool> stopped_{false};
+  std::exception_ptr error_;  // under the GIL
+  std::atomic<bool> handing_over_{false};
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool done_ = false;                            // under mutex_
+  const std::function<void()>* task_ = nullptr;  // under mutex_
+  std::uint64_t posted_ = 0, served_ = 0;        // under mutex_
+};
+
 // A simulation and its problem (for ResultToJson).
 struct Simulation {
   Problem problem;
@@ -67,10 +245,11 @@ struct Simulation {
 };
 
 Simulation Simulate(const Problem& problem, bool trajectories) {
+  Watch watch;
   RunOptions options;
   options.record_trajectories = trajectories;
-  py::gil_scoped_release release;
-  return {problem, petune::Simulate(problem, options)};
+  options.cancel = watch.cancel();  // Ctrl-C stops the integration loop
+  return {problem, watch.Run([&] { return petune::Simulate(problem, options); })};
 }
 
 // The certificate as `petune check --json` prints it (one writer for both).
@@ -84,77 +263,55 @@ json CertifyJson(const Problem& problem, const std::string& reading, const std::
   return objectives::CertificateToJson(problem, report, file);
 }
 
-// A Python progress callback called from C++ threads: the GIL is taken for
-// the call; a Python exception stops the run and is raised afterwards.
-class Callback {
- public:
-  explicit Callback(py::object function) : function_(std::move(function)) {}
-  void Call(const json& progress) {
-    if (function_.is_none()) return;
-    py::gil_scoped_acquire acquire;
-    if (error_) return;
-    try {
-      function_(ToPython(progress));
-    } catch (py::error_already_set& e) {
-      error_ = std::make_unique<py::error_already_set>(std::move(e));
-      failed_ = true;
-    }
-  }
-  bool failed() const { return failed_.load(); }  // polled without the GIL
-  void RaiseIfFailed() {
-    if (error_) throw std::move(*error_);
-  }
-  ~Callback() {
-    if (error_) {
-      py::gil_scoped_acquire acquire;
-      error_.reset();
-    }
-  }
-
- private:
-  py::object function_;
-  std::unique_ptr<py::error_already_set> error_;  // under the GIL
-  std::atomic<bool> failed_{false};
-};
-
 struct TuneResult {
   json summary;  // summary.json of `petune tune`
   json best;     // best.json: the tuned problem file
   std::string report;
 };
 
+// One writer per journal directory, as `petune tune --out DIR` takes it
+// (DIR/.petune-lock): a second run on a journal there, from this process or
+// another, is refused at once instead of interleaving its rows with the
+// first's. Held until the run has ended.
+std::unique_ptr<tuning::RunDirectoryLock> LockJournalDirectory(const std::string& journal) {
+  if (journal.empty()) return nullptr;
+  std::filesystem::path dir = std::filesystem::path(journal).parent_path();
+  if (dir.empty()) dir = ".";
+  return std::make_unique<tuning::RunDirectoryLock>(dir.string(), "journal");
+}
+
 TuneResult Tune(const Problem& problem, const std::string& spec_text, int threads,
                 const std::string& journal, bool resume, std::optional<std::uint64_t> seed,
                 std::optional<std::int64_t> budget, py::object progress) {
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(json::parse(spec_text), problem);
+  const std::unique_ptr<tuning::RunDirectoryLock> lock = LockJournalDirectory(journal);
   tuning::TuneOptions options;
   options.threads = threads;
   options.journal_path = journal;
   options.resume = resume;
   options.seed = seed;
   options.budget = budget;
-  Callback callback(std::move(progress));
-  options.stop = [&] { return callback.failed(); };
+  Watch watch(std::move(progress));
+  options.stop = [&] { return watch.stopped(); };
+  options.cancel = watch.cancel();  // Ctrl-C reaches inside the simulations in flight
   options.on_progress = [&](const tuning::Progress& p) {
-    callback.Call({{"done", p.done},
-                   {"budget", p.budget},
-                   {"replayed", p.replayed},
-                   {"best_objective", p.has_best ? Number(p.best_objective) : json(nullptr)},
-                   {"best_feasible", p.best_feasible},
-                   {"elapsed", p.elapsed},
-                   {"eta", p.eta}});
+    watch.Progress({{"done", p.done},
+                    {"budget", p.budget},
+                    {"replayed", p.replayed},
+                    {"best_objective", p.has_best ? Number(p.best_objective) : json(nullptr)},
+                    {"best_feasible", p.best_feasible},
+                    {"elapsed", p.elapsed},
+                    {"eta", p.eta}});
   };
-  TuneResult out;
-  {
-    py::gil_scoped_release release;
+  return watch.Run([&] {
     const tuning::TuneSummary s = tuning::Tune(problem, spec, options);
+    TuneResult out;
     out.summary = tuning::TuneSummaryJson(s, spec);
     out.summary["petune_version"] = kVersion;
     out.best = tuning::BestProblemJson(s);
     out.report = tuning::ReportMarkdown(s, spec);
-  }
-  callback.RaiseIfFailed();
-  return out;
+    return out;
+  });
 }
 
 struct ParetoResult {
@@ -168,6 +325,19 @@ ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int th
                     std::optional<std::int64_t> budget, std::vector<double> reference, bool prune,
                     py::object progress) {
   const tuning::TuningSpec spec = tuning::ParseTuningSpec(json::parse(spec_text), problem);
+  // The reference point, checked here to name the keyword (the library's
+  // check names the CLI's --reference): one finite number per objective (a
+  // NaN made every point fail the comparison and the front empty).
+  const std::size_t objectives = spec.objective.objectives.size();
+  if (!reference.empty() && objectives > 0 && reference.size() != objectives)
+    throw InputError("reference", "expected " + std::to_string(objectives) +
+                                      " numbers (one per objective), got " +
+                                      std::to_string(reference.size()));
+  for (std::size_t k = 0; k < reference.size(); ++k)
+    if (!std::isfinite(reference[k]))
+      throw InputError("reference[" + std::to_string(k) + "]",
+                       "must be a finite number, got " + NonFinite(reference[k]));
+  const std::unique_ptr<tuning::RunDirectoryLock> lock = LockJournalDirectory(journal);
   tuning::ParetoOptions options;
   options.threads = threads;
   options.journal_path = journal;
@@ -176,29 +346,28 @@ ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int th
   options.budget = budget;
   options.reference = std::move(reference);
   options.prune = prune;
-  Callback callback(std::move(progress));
-  options.stop = [&] { return callback.failed(); };
+  Watch watch(std::move(progress));
+  options.stop = [&] { return watch.stopped(); };
+  options.cancel = watch.cancel();
   options.on_generation = [&](const tuning::ParetoProgress& p) {
-    callback.Call({{"generation", p.generation},
-                   {"done", p.done},
-                   {"budget", p.budget},
-                   {"replayed", p.replayed},
-                   {"front_size", p.front_size},
-                   {"hypervolume", Number(p.hypervolume)},
-                   {"elapsed", p.elapsed},
-                   {"eta", p.eta}});
+    watch.Progress({{"generation", p.generation},
+                    {"done", p.done},
+                    {"budget", p.budget},
+                    {"replayed", p.replayed},
+                    {"front_size", p.front_size},
+                    {"hypervolume", Number(p.hypervolume)},
+                    {"elapsed", p.elapsed},
+                    {"eta", p.eta}});
   };
-  ParetoResult out;
-  {
-    py::gil_scoped_release release;
+  return watch.Run([&] {
     const tuning::ParetoSummary s = tuning::RunPareto(problem, spec, options);
+    ParetoResult out;
     out.front = tuning::FrontJson(s, spec);
     out.summary = tuning::ParetoSummaryJson(s);
     out.summary["petune_version"] = kVersion;
     out.report = tuning::ParetoReportMarkdown(s, spec);
-  }
-  callback.RaiseIfFailed();
-  return out;
+    return out;
+  });
 }
 
 // `petune robustness`: the design (a problem file's JSON, as the export
@@ -217,25 +386,19 @@ json RobustnessJson(const std::string& problem_text, const std::string& what, co
   file.seed_path = "seed";
   const objectives::ScenarioOptions scenarios =
       objectives::ReadScenarioFile(json::parse(scenarios_text), design, file);
-  Callback callback(std::move(progress));
-  // Stops the study when the callback raised (its exception is raised below).
-  std::atomic<bool> cancel{false};
+  Watch watch(std::move(progress));
   objectives::RobustnessOptions options;
   options.threads = threads;
-  options.cancel = &cancel;
+  options.cancel = watch.cancel();  // on Ctrl-C, and when the callback raised
   options.progress = [&](std::int64_t done, std::int64_t total) {
-    callback.Call({{"done", done}, {"total", total}});
-    if (callback.failed()) cancel = true;
+    watch.Progress({{"done", done}, {"total", total}});
+    if (watch.stopped()) watch.Cancel();
   };
-  json out;
-  try {
-    py::gil_scoped_release release;
-    out = objectives::RobustnessToJson(objectives::StudyRobustness(design, scenarios, options));
-  } catch (const Cancelled&) {
-    callback.RaiseIfFailed();
-    throw;
-  }
-  callback.RaiseIfFailed();
+  // A cancelled study throws Cancelled: Run raises the callback's or the
+  // signal handler's exception instead.
+  json out = watch.Run([&] {
+    return objectives::RobustnessToJson(objectives::StudyRobustness(design, scenarios, options));
+  });
   out["design"] = what;
   out["source"] = source;
   out["scenario_seed"] = scenarios.seed;
@@ -291,6 +454,7 @@ PYBIND11_MODULE(_petune, m) {
   for (int k = 0; k < kChannelCount; ++k)
     channels[k] = std::string(Channels()[static_cast<std::size_t>(k)].name);
   m.attr("CHANNELS") = channels;
+  m.attr("MAX_THREADS") = ThreadPool::kMaxThreads;  // threads: 0 (all cores) to this
 
   // petune.Error (a RuntimeError); InputError is both a petune.Error and a
   // ValueError, with the attribute `path` (the field, "" when none).

@@ -8,6 +8,7 @@ import math
 import os
 import pathlib
 import re
+import sys
 import threading
 
 import numpy as np
@@ -347,3 +348,251 @@ def test_cli_output_directories_name_every_unit(tmp_path):
     assert sim["metrics"]["convergence_time"] == "s"
     tune = json.loads((tmp_path / "tune" / "units.json").read_text())
     assert tune["files"]["history.csv"]["K_poles.1[0]"] == "1/s"
+
+
+# Ctrl-C while C++ works (issue 31, item 7): a child process inside a long
+# call, sent SIGINT, ends with KeyboardInterrupt within seconds, where it
+# went on to the call's end (minutes). Every step is bounded by a timeout.
+# Uninterrupted, each call takes many minutes (simulate: ~450 s).
+INTERRUPTED_CALLS = {
+    "simulate": ("petune.simulate(petune.examples.paper().set(horizon=1e7, step_limit=1e10), "
+                 "trajectories=False)"),
+    "tune": "petune.tune(petune.examples.paper(), TUNE, threads=1, journal=JOURNAL)",
+    "pareto": "petune.pareto(petune.examples.paper(), PARETO, threads=1, journal=JOURNAL)",
+    "robustness": ("petune.robustness(petune.examples.paper().set(horizon=1000), "
+                   "{'scenarios': {'count': 100000, 'x0_spread': 0.5}}, threads=1)"),
+}
+INTERRUPTED_CHILD = """
+import json, signal, sys
+import petune
+signal.signal(signal.SIGINT, signal.default_int_handler)  # whatever the parent ignores
+TUNE = json.load(open(sys.argv[1])); TUNE["budget"] = 10**6
+PARETO = json.load(open(sys.argv[2])); PARETO["budget"] = 10**6
+JOURNAL = sys.argv[3]
+print("calling", flush=True)
+{call}
+print("returned", flush=True)
+"""
+
+
+def interrupt_child(tmp_path, call, delay=1.5, limit=30):
+    import signal
+    import subprocess
+    import time
+
+    script = INTERRUPTED_CHILD.format(call=INTERRUPTED_CALLS[call])
+    child = subprocess.Popen(
+        [sys.executable, "-c", script, str(EXAMPLES / "paper" / "tune.json"),
+         str(EXAMPLES / "paper" / "pareto.json"), str(tmp_path / "run.sqlite")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    watchdog = threading.Timer(limit + 30, child.kill)  # a child that never prints
+    watchdog.start()
+    try:
+        assert child.stdout.readline() == "calling\n", child.stderr.read()
+        time.sleep(delay)  # inside the C++ call by now
+        assert child.poll() is None, child.stderr.read()
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        try:
+            out, err = child.communicate(timeout=limit)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.communicate()
+            pytest.fail(f"petune.{call} still running {limit} s after SIGINT")
+        return child.returncode, out, err, time.monotonic() - sent
+    finally:
+        watchdog.cancel()
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+
+
+@pytest.mark.parametrize("call", sorted(INTERRUPTED_CALLS))
+def test_ctrl_c_interrupts_long_calls(tmp_path, call):
+    code, out, err, seconds = interrupt_child(tmp_path, call)
+    assert "returned" not in out and "KeyboardInterrupt" in err, err
+    assert code != 0
+    assert seconds < 5, f"{call} took {seconds:.1f} s to stop"
+    if call in ("tune", "pareto"):
+        # Nothing journalled is lost: the journal holds the evaluations done
+        # and resume goes on from them.
+        import sqlite3
+
+        if sys.version_info >= (3, 11):  # exception notes
+            assert f"the journal {tmp_path / 'run.sqlite'} holds the evaluations done" in err
+        with sqlite3.connect(tmp_path / "run.sqlite") as db:
+            rows = db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+        assert rows > 0
+        if call == "tune":
+            resumed = petune.tune(petune.examples.paper(), tune_spec(10**6), threads=1,
+                                  journal=tmp_path / "run.sqlite", resume=True, budget=rows + 2)
+            assert resumed.summary["replayed"] == rows and resumed.evaluations == rows + 2
+
+
+def test_progress_runs_in_the_calling_thread():
+    # The work runs on a second thread while the caller watches for Ctrl-C;
+    # the callbacks still run in the caller's thread, as before.
+    threads = set()
+    petune.tune(petune.examples.paper(), tune_spec(6), threads=2,
+                progress=lambda p: threads.add(threading.get_ident()))
+    petune.robustness(petune.examples.paper(), {"scenarios": {"count": 3}}, threads=2,
+                      progress=lambda p: threads.add(threading.get_ident()))
+    assert threads == {threading.get_ident()}
+
+
+# Python validation (issue 31, item 16).
+def test_non_finite_numbers_name_their_field():
+    document = json.loads(PAPER.read_text())
+    document["system"]["leader"]["S"][0][1] = float("nan")
+    with pytest.raises(petune.InputError) as info:
+        petune.problem(document)
+    assert info.value.path == "system.leader.S[0][1]"
+    assert str(info.value) == "system.leader.S[0][1]: NaN is not a number JSON can hold"
+
+    document = json.loads(PAPER.read_text())
+    document["system"]["followers"][1]["A"] = np.array([[0.0, 1.0], [-np.inf, 0.0]])
+    with pytest.raises(petune.InputError) as info:
+        petune.simulate(document)
+    assert str(info.value) == "system.followers[1].A[1][0]: -inf is not a number JSON can hold"
+
+    with pytest.raises(petune.InputError) as info:
+        petune.problem(system=json.loads(PAPER.read_text())["system"],
+                       simulation={"horizon": np.float64("inf")})
+    assert info.value.path == "simulation.horizon" and isinstance(info.value, ValueError)
+
+    with pytest.raises(petune.InputError) as info:
+        petune.examples.paper().set(T=float("nan"))
+    assert info.value.path == "T"
+
+    spec = tune_spec(5)
+    spec["parameters"][0]["upper"] = float("inf")
+    with pytest.raises(petune.InputError) as info:
+        petune.tune(petune.examples.paper(), spec)
+    assert info.value.path == "parameters[0].upper"
+    with pytest.raises(petune.InputError) as info:
+        petune.design(petune.examples.paper(), decay_rate=float("nan"))
+    assert info.value.path == "decay_rate"
+
+
+def test_pareto_reference_must_be_finite_and_one_per_objective():
+    spec = json.loads((EXAMPLES / "paper" / "pareto.json").read_text())
+    spec["budget"] = 40
+    for reference, path, message in (
+            ([float("nan"), 1], "reference[0]", "must be a finite number, got nan"),
+            ([400, float("inf")], "reference[1]", "must be a finite number, got inf"),
+            ([400, 10, 1], "reference", "expected 2 numbers (one per objective), got 3"),
+            ([400], "reference", "expected 2 numbers (one per objective), got 1"),
+            (["many", 10], "reference", "expected a list of numbers")):
+        with pytest.raises(petune.InputError) as info:
+            petune.pareto(petune.examples.paper(), spec, threads=1, reference=reference)
+        assert info.value.path == path and message in str(info.value), reference
+    r = petune.pareto(petune.examples.paper(), spec, threads=1, reference=np.array([400.0, 10.0]))
+    assert r.front["reference"] == [400, 10] and r.points
+
+
+def test_counts_are_refused_naming_the_argument():
+    p = petune.examples.paper()
+    spec = tune_spec(5)
+    pareto_spec = json.loads((EXAMPLES / "paper" / "pareto.json").read_text())
+    scenarios = {"scenarios": {"count": 1}}
+    calls = {
+        "tune": lambda **kw: petune.tune(p, spec, **kw),
+        "pareto": lambda **kw: petune.pareto(p, pareto_spec, **kw),
+        "robustness": lambda **kw: petune.robustness(p, scenarios, **kw),
+    }
+    for name, call in calls.items():
+        for threads in (-1, 1.5, True, petune.MAX_THREADS + 1, 2**64):
+            with pytest.raises(petune.InputError) as info:
+                call(threads=threads)
+            assert info.value.path == "threads", (name, threads)
+        assert str(info.value).startswith(
+            f"threads: must be an integer in [0, {petune.MAX_THREADS}] (0: all cores), got")
+    for kw, path in (({"budget": 0}, "budget"), ({"budget": 2.5}, "budget"),
+                     ({"seed": -1}, "seed"), ({"seed": 2**63}, "seed")):
+        for name in ("tune", "pareto"):
+            with pytest.raises(petune.InputError) as info:
+                calls[name](threads=1, **kw)
+            assert info.value.path == path, (name, kw)
+    with pytest.raises(petune.InputError) as info:
+        petune.robustness(p, scenarios, count=2.5)
+    assert info.value.path == "count"
+    with pytest.raises(petune.InputError) as info:
+        petune.robustness(p, scenarios, seed=-1)
+    assert info.value.path == "seed"
+    # 0 is all cores, as the CLI's --threads 0; numpy integers are integers.
+    assert petune.tune(p, spec, threads=0).evaluations == 5
+    assert petune.tune(p, spec, threads=np.int64(1), seed=np.uint8(3)).evaluations == 5
+
+
+# One writer per journal directory (issue 31, item 14).
+def test_a_second_run_on_a_journal_directory_is_refused(tmp_path):
+    journal = tmp_path / "run.sqlite"
+    inside, finish = threading.Event(), threading.Event()
+    first = {}
+
+    def progress(p):
+        inside.set()
+        assert finish.wait(60)
+
+    def run():
+        try:
+            first["result"] = petune.tune(petune.examples.paper(), tune_spec(20), threads=1,
+                                          journal=journal, progress=progress)
+        except BaseException as error:  # reported below
+            first["error"] = error
+            inside.set()
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    try:
+        assert inside.wait(60) and "error" not in first, first
+        for call in (
+                lambda: petune.tune(petune.examples.paper(), tune_spec(20), threads=1,
+                                    journal=journal, resume=True),
+                lambda: petune.tune(petune.examples.paper(), tune_spec(20), threads=1,
+                                    journal=tmp_path / "other.sqlite"),
+                lambda: petune.pareto(petune.examples.paper(),
+                                      json.loads((EXAMPLES / "paper" / "pareto.json").read_text()),
+                                      threads=1, journal=journal)):
+            with pytest.raises(petune.InputError) as info:
+                call()
+            assert info.value.path == "journal"
+            assert str(info.value) == (
+                f"journal: {tmp_path} is in use by another petune run (pid {os.getpid()}); "
+                "wait for it to end or choose another directory")
+    finally:
+        finish.set()
+        worker.join(120)
+    assert "error" not in first, first
+    assert first["result"].evaluations == 20
+    # The first run's journal is whole: a resume replays all of it.
+    resumed = petune.tune(petune.examples.paper(), tune_spec(20), threads=1, journal=journal,
+                          resume=True)
+    assert resumed.summary["replayed"] == 20
+
+
+@pytest.mark.skipif("PETUNE_EXE" not in os.environ, reason="needs the petune executable")
+def test_the_cli_and_python_share_the_lock(tmp_path):
+    import subprocess
+
+    inside, finish = threading.Event(), threading.Event()
+
+    def progress(p):
+        inside.set()
+        assert finish.wait(60)
+
+    worker = threading.Thread(target=lambda: petune.tune(
+        petune.examples.paper(), tune_spec(5), threads=1, journal=tmp_path / "run.sqlite",
+        progress=progress))
+    worker.start()
+    try:
+        assert inside.wait(60)
+        done = subprocess.run([os.environ["PETUNE_EXE"], "tune", str(PAPER), "--spec",
+                               str(EXAMPLES / "paper" / "tune.json"), "--budget", "5",
+                               "--out", str(tmp_path)], capture_output=True, text=True,
+                              timeout=60)
+    finally:
+        finish.set()
+        worker.join(120)
+    assert done.returncode == 2
+    assert f"is in use by another petune run (pid {os.getpid()})" in done.stderr
