@@ -22,9 +22,20 @@ using Eigen::VectorXd;
 
 static_assert(sizeof(Index) == sizeof(std::int64_t));  // StepsPerInterval counts steps
 
+
+// x rounded down to two significant digits (a suggested setting that is on
+// the safe side of the bound it comes from).
+double FloorTwoDigits(double x) {
+  const double scale = std::pow(10.0, std::floor(std::log10(x)) - 1.0);
+  const double floored = std::floor(x / scale) * scale;
+  return floored > 0 ? floored : x;
+}
+
+}  // namespace
+
 // A count for a message: exact below a million, else 3 digits ("1.5e+301");
 // an overflowed ratio is "more than 1.8e+308".
-std::string Count(double count) {
+std::string FormatWorkCount(double count) {
   std::ostringstream os;
   os << std::setprecision(3);
   if (count < 1e6) {
@@ -36,16 +47,6 @@ std::string Count(double count) {
   }
   return os.str();
 }
-
-// x rounded down to two significant digits (a suggested setting that is on
-// the safe side of the bound it comes from).
-double FloorTwoDigits(double x) {
-  const double scale = std::pow(10.0, std::floor(std::log10(x)) - 1.0);
-  const double floored = std::floor(x / scale) * scale;
-  return floored > 0 ? floored : x;
-}
-
-}  // namespace
 
 namespace internal {
 
@@ -117,10 +118,10 @@ void CheckWorkLimit(const Problem& problem) {
   const double horizon = problem.simulation.horizon;
   const bool steps_only = finest.name == "max_step";
   std::ostringstream os;
-  os << std::setprecision(3) << "the run needs " << Count(work.rk4_steps)
+  os << std::setprecision(3) << "the run needs " << FormatWorkCount(work.rk4_steps)
      << (steps_only ? " RK4 steps" : " sampling instants and as many RK4 steps") << " (horizon "
      << horizon << " s / " << finest.name << " " << finest.value
-     << " s), more than simulation.step_limit = " << Count(limit) << "; ";
+     << " s), more than simulation.step_limit = " << FormatWorkCount(limit) << "; ";
   std::string path;
   // Too many steps even on the coarsest grid: the horizon is what is too long.
   if (horizon / coarsest.value > limit) {

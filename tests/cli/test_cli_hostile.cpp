@@ -292,4 +292,25 @@ TEST_F(Hostile, ANewRunRemovesAKilledRunsTemporaries) {
   EXPECT_TRUE(fs::exists(out / "notes.tmp-mine"));
 }
 
+// Item 13: `tune --set T=1e-300` (horizon=1e300, max_step=1e-12) was
+// refused blaming scenarios.count, with "-9223372036854775808 RK4 steps".
+// Now the field at fault is named, as `simulate` names it.
+TEST_F(Hostile, AnEndlessRunBlamesItsOwnField) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"T=1e-300", "design.T: "},
+      {"horizon=1e300", "simulation.horizon: "},
+      {"max_step=1e-12", "simulation.max_step: "}};
+  for (const auto& [set, field] : cases) {
+    for (const std::string& command : {std::string("tune"), std::string("pareto")}) {
+      const std::string spec = command == "tune" ? kTuneSpec : kParetoSpec;
+      const Output r = Petune(command + " " + kProblem + " --spec " + spec + " --out " +
+                              (dir_ / "run").string() + " --set " + set);
+      EXPECT_EQ(r.status, 2) << r.out;
+      EXPECT_EQ(r.out.rfind("petune: " + field, 0), 0u) << set << ": " << r.out;
+      EXPECT_EQ(r.out.find("scenarios.count"), std::string::npos) << r.out;
+      EXPECT_EQ(r.out.find("-9223372036854775808"), std::string::npos) << r.out;
+    }
+  }
+}
+
 }  // namespace

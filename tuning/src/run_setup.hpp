@@ -99,10 +99,14 @@ inline objectives::Evaluation EvaluateStart(const Problem& problem, const Tuning
                                             const std::atomic<bool>* cancel) {
   std::string error;
   if (!spec.IsValid(&error)) throw InputError("spec", error);
+  // One simulation's own limit first: a horizon of 1e300 or T = 1e-300 is
+  // that field's fault, named as `simulate` names it (issue 31, item 13: it
+  // blamed scenarios.count, with a count overflowed to -2^63).
+  CheckWorkLimit(problem);
   const double simulations = std::max(1.0, static_cast<double>(spec.scenarios.count) +
                                                (spec.scenarios.include_nominal ? 1.0 : 0.0));
   const double per_simulation = EstimateWork(problem).rk4_steps;
-  const auto count = [](double x) { return std::to_string(static_cast<long long>(x)); };
+  const auto count = [](double x) { return FormatWorkCount(x); };
   if (per_simulation * simulations > problem.simulation.step_limit)
     throw WorkLimitError(
         "scenarios.count",

@@ -181,6 +181,9 @@ SimulationWork EstimateWork(const Problem& problem);
 // steps, else the finest of them), the count, and the settings that lower
 // the count or raise the limit. Simulator's constructor calls it.
 void CheckWorkLimit(const Problem& problem);
+// A work count for a message: exact below a million, else 3 digits
+// ("1.5e+301"); an overflowed ratio is "more than 1.8e+308".
+std::string FormatWorkCount(double count);
 
 // The number of equal RK4 steps, none longer than max_step, that cover an
 // interval of length dt > 0: ceil(dt / max_step) (less a 1e-9 round-off
