@@ -94,10 +94,14 @@ void RegisterGenerateCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--T", o.T, "PETM-A period T in s (design.T, eq:10-1; default 0.005)");
   cmd->add_option("--Ts", o.Ts, "Sensor period in s of every follower (eq:16-1; default: T)");
   cmd->add_option("--cross-edges", o.cross_edges,
-                  "tree: extra edges, each to a follower of in-degree 1 (default N/16)");
-  cmd->add_option("--columns", o.grid_columns, "grid: columns (default ceil(sqrt(N)))");
+                  "tree: extra edges, each to a follower of in-degree 1 (default N/16)")
+      ->check(IntegerIn(0, 100000000, "INT"));
+  cmd->add_option("--columns", o.grid_columns, "grid: columns, 1 to N (default ceil(sqrt(N)))")
+      ->check(IntegerIn(1, 100000000, "INT"));
   cmd->add_option("--k", o.small_world_k,
-                  "small-world: each follower hears its k ring predecessors (default 2)");
+                  "small-world: each follower hears its k ring predecessors, 1 to N - 1 "
+                  "(default 2, or N - 1 if less)")
+      ->check(IntegerIn(1, 100000000, "INT"));
   cmd->add_option("--rewire", o.rewire_probability,
                   "small-world: probability of redirecting an edge other than i-1 -> i "
                   "(default 0.2)");

@@ -19,6 +19,7 @@
 #include "common.hpp"
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/internal/spec_values.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/io/run_outputs.hpp"
 #include "petune/search/internal/run_lock.hpp"
@@ -29,28 +30,22 @@ namespace {
 
 struct ParetoArgs : SearchArgs {
   std::vector<std::string> initial;  // --initial FILE...
-  std::string reference;             // --reference 400,10
+  std::optional<std::string> reference;  // --reference 400,10 (given empty: an error)
   bool no_prune = false;
   bool json = false;
 };
 
-// "400,10" -> {400, 10}.
+// "400,10" -> {400, 10}; every item a finite decimal number (5e-324 too).
 std::vector<double> ParseReference(const std::string& text) {
   std::vector<double> out;
   std::size_t pos = 0;
   while (pos <= text.size()) {
     const std::size_t comma = std::min(text.find(',', pos), text.size());
-    const std::string item = text.substr(pos, comma - pos);
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw InputError("--reference", "expected numbers separated by commas, e.g. 400,10");
-    out.push_back(v);
+    const std::optional<double> v = io::spec_json::ParseDecimal(text.substr(pos, comma - pos));
+    if (!v)
+      throw InputError("--reference", "expected finite numbers separated by commas, e.g. 400,10" +
+                                          std::string(text.empty() ? " (got an empty value)" : ""));
+    out.push_back(*v);
     pos = comma + 1;
   }
   return out;
@@ -72,7 +67,7 @@ void ShowProgress(ProgressLine& line, const tuning::ParetoProgress& p) {
 int RunPareto(const ParetoArgs& args) {
   // First: a worker rank that fails on its input must still tell rank 0.
   std::vector<std::string> inputs = args.initial;
-  inputs.push_back(args.reference);
+  inputs.push_back(args.reference ? "reference " + *args.reference : "no reference");
   inputs.push_back(args.no_prune ? "no-prune" : "prune");
   const MpiRun mpi("pareto", args, inputs);
   const Problem problem = LoadProblem(args.problem);
@@ -92,7 +87,7 @@ int RunPareto(const ParetoArgs& args) {
   options.resume = args.resume && !worker;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.budget > 0) options.budget = args.budget;
-  if (!args.reference.empty()) options.reference = ParseReference(args.reference);
+  if (args.reference) options.reference = ParseReference(*args.reference);
   options.prune = !args.no_prune;
   options.stop = [] { return SigintScope::Interrupted(); };
   options.cancel = SigintScope::Flag();  // Ctrl-C reaches inside a simulation

@@ -99,6 +99,25 @@ void AddProblemArgs(CLI::App* command, ProblemArgs* args) {
       ->allow_extra_args(false);
 }
 
+CLI::Validator IntegerIn(long long lo, long long hi, const std::string& name) {
+  return CLI::Validator(
+      [lo, hi](const std::string& text) -> std::string {
+        // Checked as text: CLI11 would saturate a value above 2^63 - 1
+        // silently, and take 1e3 or 0x10.
+        const std::string digits = !text.empty() && text[0] == '-' ? text.substr(1) : text;
+        const bool integer =
+            !digits.empty() && digits.size() <= 19 &&
+            std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+        errno = 0;
+        const long long value = integer ? std::strtoll(text.c_str(), nullptr, 10) : 0;
+        if (!integer || errno == ERANGE || value < lo || value > hi)
+          return "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                 "], got " + text;
+        return "";
+      },
+      name);
+}
+
 void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_help) {
   AddProblemArgs(command, &args->problem);
   args->problem.gains_spec = &args->spec;  // the spec may free K / L
@@ -106,24 +125,15 @@ void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_
   command->add_option("--out", args->out, "Output directory")->required();
   command->add_option("--threads", args->threads, "Worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
-  // Checked as text: CLI11 would saturate a value above 2^63 - 1 silently.
   command->add_option("--seed", args->seed, "Override the spec's seed (0 to 2^63 - 1)")
-      ->check(CLI::Validator(
-          [](const std::string& text) -> std::string {
-            const bool digits =
-                !text.empty() && text.size() <= 19 &&
-                std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-            if (!digits || (text.size() == 19 && text > "9223372036854775807"))
-              return "must be an integer in [0, 9223372036854775807], got " + text;
-            return "";
-          },
-          "SEED"));
+      ->check(IntegerIn(0, std::numeric_limits<long long>::max(), "SEED"));
   command->add_flag("--resume", args->resume, "Continue the journal DIR/run.sqlite");
   command
       ->add_option("--budget", args->budget,
                    "Override the spec's budget (evaluations); with --resume a finished run "
-                   "is extended to this budget and ends where an uninterrupted run would")
-      ->check(CLI::PositiveNumber);
+                   "is extended to this budget and ends where an uninterrupted run would "
+                   "(1 to 100000000, as in the spec)")
+      ->check(IntegerIn(1, kMaxBudget, "N"));
 }
 
 std::filesystem::path CreateOutputDirectory(const std::string& dir, const std::string& option) {

@@ -54,6 +54,12 @@ int RunGuarded(const std::function<int()>& body);
 Problem WithSpecStartingGains(Problem problem, const std::string& spec_file);
 
 // The arguments of the search commands (tune, pareto): PROBLEM [--set ...]
+// A CLI11 check: an integer in [lo, hi] written in decimal digits (no 1e3,
+// no 0x10, nothing saturated), its error naming the range and the text.
+CLI::Validator IntegerIn(long long lo, long long hi, const std::string& name);
+// The largest budget a spec or --budget may ask for (tuning::kMaxBudget).
+inline constexpr long long kMaxBudget = 100000000;
+
 // --spec SPEC --out DIR [--threads N] [--seed S] [--resume].
 struct SearchArgs {
   ProblemArgs problem;

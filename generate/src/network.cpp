@@ -113,7 +113,7 @@ Graph Grid(const NetworkOptions& o) {
 
 Graph SmallWorld(const NetworkOptions& o, Draw& draw) {
   const int N = o.followers;
-  const int k = std::min(o.small_world_k, N - 1);
+  const int k = o.small_world_k > 0 ? o.small_world_k : std::min(2, N - 1);
   Graph g;
   std::vector<std::vector<int>> senders(static_cast<std::size_t>(N) + 1);
   for (int i = 1; i <= N; ++i) {
@@ -216,7 +216,15 @@ Graph GenerateGraph(const NetworkOptions& o) {
   Require(o.followers >= 1, "followers", "must be at least 1");
   Require(o.cross_edges >= -1, "cross_edges", "must be >= 0 (or -1: N / 16)");
   Require(o.grid_columns >= 0, "grid_columns", "must be >= 0 (0: ceil(sqrt(N)))");
-  Require(o.small_world_k >= 1, "small_world_k", "must be at least 1");
+  Require(o.small_world_k >= 0, "small_world_k", "must be >= 1 (or 0: 2, or N - 1 if less)");
+  // A value the family cannot use is an error, not silently clamped.
+  if (o.family == Family::kSmallWorld)
+    Require(o.small_world_k <= std::max(1, o.followers - 1), "small_world_k",
+            "must be at most N - 1 = " + std::to_string(std::max(1, o.followers - 1)) +
+                " (each follower hears k distinct predecessors)");
+  if (o.family == Family::kGrid)
+    Require(o.grid_columns <= o.followers, "grid_columns",
+            "must be at most N = " + std::to_string(o.followers));
   Require(o.rewire_probability >= 0.0 && o.rewire_probability <= 1.0, "rewire_probability",
           "must lie in [0, 1]");
   Draw draw(o.seed);

@@ -1,7 +1,10 @@
 #include "petune/io/internal/spec_values.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <regex>
 #include <span>
 
 #include "petune/core/errors.hpp"
@@ -43,6 +46,18 @@ std::int64_t Integer(const json& j, const std::string& path, std::int64_t lo, st
 std::string String(const json& j, const std::string& path) {
   if (!j.is_string()) throw InputError(path, "expected a string");
   return j.get<std::string>();
+}
+
+std::optional<double> ParseDecimal(const std::string& text) {
+  static const std::regex kDecimal(R"(^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$)");
+  if (!std::regex_match(text, kDecimal)) return std::nullopt;
+  // strtod, not stod: an underflow (ERANGE with a subnormal or zero result)
+  // is the nearest double, as JSON's readers take it; only an overflow fails.
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
 }
 
 }  // namespace petune::io::spec_json

@@ -313,4 +313,43 @@ TEST_F(Hostile, AnEndlessRunBlamesItsOwnField) {
   }
 }
 
+// Item 19: values accepted or replaced silently (--budget above the spec's
+// 1e8 cap or past 2^63 saturated, --reference '' taken as none,
+// generate --columns 0, a --k beyond the ring), and the other way, 5e-324
+// refused as "not a number".
+TEST_F(Hostile, NumbersOutOfRangeAreRefusedNotReplaced) {
+  const std::string out = (dir_ / "run").string();
+  const std::string tune = "tune " + kProblem + " --spec " + kTuneSpec + " --out " + out;
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {tune + " --budget 100000001", "--budget: must be an integer in [1, 100000000]"},
+      {tune + " --budget 9223372036854775808", "--budget: must be an integer"},
+      {tune + " --budget 1e3", "--budget: must be an integer"},
+      {"pareto " + kProblem + " --spec " + kParetoSpec + " --out " + out + " --reference ''",
+       "--reference: expected finite numbers"},
+      {"generate grid -N 4 --columns 0", "--columns: must be an integer in [1, "},
+      {"generate grid -N 4 --columns 5", "--columns: must be at most N = 4"},
+      {"generate small-world -N 4 --k 4", "--k: must be at most N - 1 = 3"},
+      {"generate small-world -N 4 --k 99999999999", "--k: must be an integer"}};
+  for (const auto& [args, message] : refused) {
+    const Output r = Petune(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(message), std::string::npos) << args << ": " << r.out;
+    EXPECT_FALSE(fs::exists(dir_ / "run" / "run.sqlite")) << args;
+  }
+  // A subnormal is a number.
+  const Output tiny = Petune("pareto " + kProblem + " --spec " + kParetoSpec + " --out " + out +
+                             " --budget 4 --threads 1 --reference 5e-324,1e-310");
+  EXPECT_EQ(tiny.status, 1) << tiny.out;  // read; nothing lies inside so small a box
+  EXPECT_NE(tiny.out.find("reference point (--reference): 4.94066e-324 1e-310"), std::string::npos)
+      << tiny.out;
+  json spec = json::parse(Read(kTuneSpec));
+  spec["objective"]["constraints"] = {"convergence_time <= 5e-324"};
+  spec["budget"] = 2;
+  std::ofstream(dir_ / "tiny.json") << spec.dump();
+  const Output limit = Petune("tune " + kProblem + " --spec " + (dir_ / "tiny.json").string() +
+                              " --out " + out + " --threads 1");
+  EXPECT_EQ(limit.out.find("right side must be a number"), std::string::npos) << limit.out;
+  EXPECT_EQ(limit.status, 1) << limit.out;  // read, and nothing meets it
+}
+
 }  // namespace

@@ -182,20 +182,12 @@ Constraint ParseConstraintText(const std::string& text, const std::string& path)
   if (rhs == "baseline") {
     c.baseline = true;
   } else {
-    // A decimal number as JSON writes it (std::stod alone would also take
-    // 0x5, inf, nan).
-    static const std::regex kDecimal(R"(^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$)");
-    std::size_t used = 0;
-    if (std::regex_match(rhs, kDecimal)) {
-      try {
-        c.limit = std::stod(rhs, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-    }
-    if (used == 0 || used != rhs.size() || !std::isfinite(c.limit))
+    // A decimal number as JSON writes it (not 0x5, inf, nan).
+    const std::optional<double> limit = io::spec_json::ParseDecimal(rhs);
+    if (!limit)
       throw InputError(path,
                        "the right side must be a number or \"baseline\", got \"" + rhs + "\"");
+    c.limit = *limit;
   }
   return c;
 }

@@ -45,12 +45,13 @@ struct NetworkOptions {
   // Tree: extra edges j → i, each to a follower of in-degree 1 (so in-degree
   // ≤ 2); −1: N / 16. Fewer are added when the graph has no room left.
   int cross_edges = -1;
-  // Grid: columns (0: ⌈√N⌉); the last row may be partial.
+  // Grid: columns (0: ⌈√N⌉; at most N); the last row may be partial.
   int grid_columns = 0;
   // Small world: each follower receives from its k predecessors on the ring,
   // each edge but i−1 → i redirected to a uniform random sender with this
-  // probability.
-  int small_world_k = 2;
+  // probability (0: k = 2, or N − 1 when that is less; an explicit k above
+  // N − 1 is an error).
+  int small_world_k = 0;
   double rewire_probability = 0.2;
   // Design. T = PETM-A period (eq:10-1), Ts = sensor period 𝒯^i (eq:16-1;
   // 0: equal to T); μ1, μ2, κ and the thresholds keep the paper's defaults.
