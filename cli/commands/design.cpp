@@ -5,6 +5,8 @@
 // design succeeds. The problem file may leave out K and L (the design sets
 // them). Exit status: 0 designed and certified; 1 the design failed (why, on
 // stderr; FILE not written); 2 bad input.
+#include "petune/design/design.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,7 +16,6 @@
 #include "common.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/design/design.hpp"
 
 namespace petune::cli {
 namespace {
@@ -49,7 +50,7 @@ int RunDesign(const DesignArgs& args) {
       std::printf("  follower %zu: Ts_max %s -> %.5g s, Ts = %.5g s\n", i + 1, start, s.Ts_max[i],
                   s.problem.design.followers[i].Ts);
     }
-    if (!args.out.empty()) std::cout << "wrote " << args.out << "\n";
+    if (!args.out.empty()) std::cout << "wrote " << Printable(args.out) << "\n";
   }
   if (!s.success) {
     std::cerr << "petune: design failed: " << InputError::OneLine(s.reason)

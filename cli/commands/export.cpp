@@ -18,9 +18,9 @@
 #include <string>
 
 #include "common.hpp"
+#include "petune/codegen/c_export.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/io/problem_io.hpp"
-#include "petune/codegen/c_export.hpp"
 #include "petune/io/run_outputs.hpp"
 
 namespace petune::cli {
@@ -44,7 +44,7 @@ int RunExport(const ExportArgs& args) {
     WriteTextFile(dir / "petune_controller.h", c.header);
     WriteTextFile(dir / "petune_controller.c", c.source);
     WriteTextFile(dir / "petune_example.c", c.example);
-    std::cerr << "petune export: " << source.what << " -> " << args.out
+    std::cerr << "petune export: " << Printable(source.what) << " -> " << Printable(args.out)
               << "/{petune_controller.h, petune_controller.c, petune_example.c}\n";
     return kExitOk;
   }
@@ -60,7 +60,8 @@ int RunExport(const ExportArgs& args) {
     WriteTextFile(args.out, text);
     if (args.format == "json")
       WriteTextFile(args.out + ".provenance.json", io::ReadableJson(source.provenance));
-    std::cerr << "petune export: " << source.what << " -> " << args.out << "\n";
+    std::cerr << "petune export: " << Printable(source.what) << " -> " << Printable(args.out)
+              << "\n";
   }
   return kExitOk;
 }

@@ -29,7 +29,7 @@ namespace petune::cli {
 namespace {
 
 struct ParetoArgs : SearchArgs {
-  std::vector<std::string> initial;  // --initial FILE...
+  std::vector<std::string> initial;      // --initial FILE...
   std::optional<std::string> reference;  // --reference 400,10 (given empty: an error)
   bool no_prune = false;
   bool json = false;
@@ -202,7 +202,7 @@ int RunPareto(const ParetoArgs& args) {
       std::printf("\n");
     }
   }
-  std::cout << "wrote " << (dir / "front.csv").string()
+  std::cout << "wrote " << Printable((dir / "front.csv").string())
             << ", front.json, hypervolume.csv, report.md, run.sqlite\n";
   if (s.status == tuning::ParetoStatus::kStopped) {
     if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";

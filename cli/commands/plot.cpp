@@ -251,7 +251,7 @@ int RunPlot(const PlotArgs& args) {
     const bool plain = figdir.find_first_not_of(
                            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789/._-+") ==
                        std::string::npos;
-    for (const Job& job : jobs) std::cout << job.what << "\n";
+    for (const Job& job : jobs) std::cout << Printable(job.what) << "\n";
     std::cerr << "petune: gnuplot not found: wrote the scripts and data to " << figdir
               << (designs.empty() ? "" : " (and its subdirectories)")
               << "; install gnuplot-nox and, in that directory, run gnuplot on each *.gp (cd "
@@ -266,8 +266,8 @@ int RunPlot(const PlotArgs& args) {
   for (const Job& job : jobs) {
     const std::string figures = Render(*gnuplot, job.set, job.fig_dir, extension, &failures);
     scripts += job.set.scripts.size();
-    std::cout << job.what << "\nwrote " << job.fig_dir.string() << "/{" << figures
-              << "} (scripts: *.gp)\n";
+    std::cout << Printable(job.what) << "\nwrote " << Printable(job.fig_dir.string()) << "/{"
+              << figures << "} (scripts: *.gp)\n";
   }
   if (failures > 0) {
     throw Error(std::to_string(failures) + " of " + std::to_string(scripts) +

@@ -115,7 +115,7 @@ int RunRobustness(const RobustnessArgs& args) {
     std::cout << "\n";
     PrintTable(std::cout, summary);
     if (!dir.empty())
-      std::cout << "\nwrote " << args.out
+      std::cout << "\nwrote " << Printable(args.out)
                 << "/{robustness.json, scenarios.csv, design.json, units.json}\n";
   }
   return kExitOk;

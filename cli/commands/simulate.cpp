@@ -204,7 +204,7 @@ int RunSimulate(const SimulateArgs& args) {
   } else {
     PrintSummary(std::cout, problem, result);
     if (!args.out_dir.empty()) {
-      std::cout << "\nwrote " << args.out_dir
+      std::cout << "\nwrote " << Printable(args.out_dir)
                 << "/{trajectories.csv, events.csv, summary.json, problem.json}\n";
     }
   }

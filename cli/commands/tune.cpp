@@ -108,13 +108,16 @@ int RunTune(const TuneArgs& args) {
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << s.BriefReport() << "\n";
-    std::printf(
-        "start: messages %g, convergence_time %g s;  best: messages %g, convergence_time %g s\n",
-        metric(s.baseline.metrics, MetricKey(MetricId::kMessages)),
-        metric(s.baseline.metrics, MetricKey(MetricId::kConvergenceTime)),
-        metric(s.best.metrics, MetricKey(MetricId::kMessages)),
-        metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
-    std::cout << "wrote " << (dir / "best.json").string()
+    std::printf("start: messages %g, convergence_time %g s;  ",
+                metric(s.baseline.metrics, MetricKey(MetricId::kMessages)),
+                metric(s.baseline.metrics, MetricKey(MetricId::kConvergenceTime)));
+    if (s.optimize.best_index < 0)
+      std::printf("best: none yet (no evaluation was journalled)\n");
+    else
+      std::printf("best: messages %g, convergence_time %g s\n",
+                  metric(s.best.metrics, MetricKey(MetricId::kMessages)),
+                  metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
+    std::cout << "wrote " << Printable((dir / "best.json").string())
               << ", history.csv, summary.json, report.md, run.sqlite\n";
   }
   if (s.status == tuning::TuneStatus::kStopped) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "petune/core/errors.hpp"
 #include "petune/core/model.hpp"
 
 namespace petune::cli {
@@ -54,6 +55,10 @@ int RunGuarded(const std::function<int()>& body);
 Problem WithSpecStartingGains(Problem problem, const std::string& spec_file);
 
 // The arguments of the search commands (tune, pareto): PROBLEM [--set ...]
+// A path or other user text as printed: control characters escaped ("\x1b",
+// "\n"), so a file name cannot rewrite the terminal or split a line.
+inline std::string Printable(const std::string& text) { return InputError::OneLine(text); }
+
 // A CLI11 check: an integer in [lo, hi] written in decimal digits (no 1e3,
 // no 0x10, nothing saturated), its error naming the range and the text.
 CLI::Validator IntegerIn(long long lo, long long hi, const std::string& name);

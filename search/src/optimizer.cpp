@@ -157,12 +157,16 @@ const char* OptimizeStatusName(OptimizeStatus status) {
 
 std::string OptimizeSummary::BriefReport() const {
   char b[256];
-  std::snprintf(b, sizeof b, "%s: %s after %lld evaluations (%lld replayed), best #%lld f = %.6g%s",
-                method.c_str(), OptimizeStatusName(status), static_cast<long long>(evaluations),
-                static_cast<long long>(replayed), static_cast<long long>(best_index),
-                best_fitness.empty() ? 0.0 : best_fitness[0],
-                best_feasible ? " (feasible)" : (best_fitness.empty() ? "" : " (infeasible)"));
-  return b;
+  const int n =
+      std::snprintf(b, sizeof b, "%s: %s after %lld evaluations (%lld replayed), ", method.c_str(),
+                    OptimizeStatusName(status), static_cast<long long>(evaluations),
+                    static_cast<long long>(replayed));
+  std::string report(b, static_cast<std::size_t>(std::max(0, std::min(n, int{sizeof b} - 1))));
+  // Nothing evaluated has no best (it read "best #-1 f = 0").
+  if (best_index < 0 || best_fitness.empty()) return report + "no best design yet";
+  std::snprintf(b, sizeof b, "best #%lld f = %.6g%s", static_cast<long long>(best_index),
+                best_fitness[0], best_feasible ? " (feasible)" : " (infeasible)");
+  return report + b;
 }
 
 const std::vector<std::string>& LocalMethodNames() {

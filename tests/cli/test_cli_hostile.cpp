@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -350,6 +351,43 @@ TEST_F(Hostile, NumbersOutOfRangeAreRefusedNotReplaced) {
                               " --out " + out + " --threads 1");
   EXPECT_EQ(limit.out.find("right side must be a number"), std::string::npos) << limit.out;
   EXPECT_EQ(limit.status, 1) << limit.out;  // read, and nothing meets it
+}
+
+// Item 20: raw control characters of a path echoed on stdout; a 60 MB
+// unknown key echoed into one line of stderr; "best #-1 f = 0" when
+// nothing was evaluated.
+TEST_F(Hostile, MessagesStayPrintableAndBounded) {
+  const fs::path out = dir_ / "a\x1b[31mb";
+  const Output r =
+      Capture(std::string(PETUNE_EXE) + " " + Tune(out, "--budget 2") + " 2>/dev/null");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a\\x1b[31mb/best.json"), std::string::npos) << r.out;
+  // A 4 MB unknown key: one line of at most a few kB, naming its size.
+  json problem = json::parse(Read(kProblem));
+  problem["system"][std::string(4 << 20, 'k')] = 1;
+  std::ofstream(dir_ / "big.json") << problem.dump();
+  const Output big = Petune("check " + (dir_ / "big.json").string());
+  EXPECT_EQ(big.status, 2);
+  EXPECT_LT(big.out.size(), 8192u);
+  EXPECT_EQ(std::count(big.out.begin(), big.out.end(), '\n'), 1) << big.out.substr(0, 300);
+  EXPECT_NE(big.out.find(" bytes]"), std::string::npos) << big.out.substr(0, 300);
+  EXPECT_NE(big.out.find("unknown key"), std::string::npos) << big.out.substr(0, 300);
+  // Interrupted before its first evaluation was journalled: no "#-1".
+  const fs::path slow = dir_ / "slow";
+  const pid_t child = Start({"tune", kProblem, "--spec", kTuneSpec, "--out", slow.string(),
+                             "--threads", "1", "--set", "horizon=300"},
+                            dir_ / "log.txt");
+  for (int k = 0; k < 400 && !fs::exists(slow / "run.sqlite"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(child, SIGINT);
+  ASSERT_NE(WaitFor(child, std::chrono::seconds(20)), -1);
+  const std::string said = Read(dir_ / "log.txt");
+  EXPECT_EQ(said.find("#-1"), std::string::npos) << said;
+  if (said.find("after 0 evaluations") != std::string::npos) {  // the case itself
+    EXPECT_NE(said.find("no best design yet"), std::string::npos) << said;
+    EXPECT_EQ(said.find("messages nan"), std::string::npos) << said;
+  }
 }
 
 }  // namespace

@@ -79,6 +79,20 @@ const std::vector<Case> kCases = {
 
 // Every registered method has a case below (adding a method: its entry in
 // search/src/methods/registry.cpp and a case here).
+// A summary with nothing evaluated has no best (issue 31, item 20: it read
+// "best #-1 f = 0"); with one, the best's index and fitness.
+TEST(Summary, BriefReportWithoutEvaluationsNamesNoBest) {
+  OptimizeSummary s;
+  s.method = "sbplx";
+  EXPECT_NE(s.BriefReport().find("no best design yet"), std::string::npos) << s.BriefReport();
+  EXPECT_EQ(s.BriefReport().find("#-1"), std::string::npos) << s.BriefReport();
+  s.best_index = 3;
+  s.best_fitness = {2.5};
+  s.best_feasible = true;
+  EXPECT_NE(s.BriefReport().find("best #3 f = 2.5 (feasible)"), std::string::npos)
+      << s.BriefReport();
+}
+
 TEST(Harness, EveryRegisteredMethodHasACase) {
   std::set<std::string> covered;
   for (const Case& c : kCases) covered.insert(c.method);

@@ -452,8 +452,7 @@ TuningSpec ParseTuningSpec(const json& document, const Problem& problem) {
     if (!spec.metrics.IsValid(&error)) throw InputError("metrics", error);
   }
   if (document.contains("evaluation_time_limit")) {
-    spec.evaluation_time_limit =
-        Number(document["evaluation_time_limit"], "evaluation_time_limit");
+    spec.evaluation_time_limit = Number(document["evaluation_time_limit"], "evaluation_time_limit");
     if (!(spec.evaluation_time_limit >= 0) || !std::isfinite(spec.evaluation_time_limit))
       throw InputError("evaluation_time_limit", "must be a number of seconds >= 0 (0: none)");
   }

@@ -2,6 +2,7 @@
 // messages and exit codes (InputError -> 2).
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -22,8 +23,20 @@ class Error : public std::runtime_error {
 class InputError : public Error {
  public:
   InputError(const std::string& path, const std::string& message)
-      : InputError(OneLine(path), OneLine(message), 0) {}
+      : InputError(Bounded(OneLine(path), kMaxPathBytes),
+                   Bounded(OneLine(message), kMaxMessageBytes), 0) {}
   const std::string& path() const { return path_; }
+
+  // A path or message longer than these is cut in the middle ("…[N bytes]…"):
+  // a 60 MB key must not become a 60 MB line of stderr.
+  static constexpr std::size_t kMaxPathBytes = 1024;
+  static constexpr std::size_t kMaxMessageBytes = 4096;
+  static std::string Bounded(std::string text, std::size_t limit) {
+    if (text.size() <= limit) return text;
+    const std::size_t head = limit * 3 / 4, tail = limit / 8;
+    return text.substr(0, head) + "...[" + std::to_string(text.size() - head - tail) +
+           " bytes]..." + text.substr(text.size() - tail);
+  }
 
   // `text` with its control characters escaped: \n, \r, \t, else \xNN.
   static std::string OneLine(const std::string& text) {
