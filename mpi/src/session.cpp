@@ -1,12 +1,19 @@
 #include "petune/mpi/session.hpp"
 
 #include <mpi.h>
+#include <poll.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
+#include <functional>
 #include <thread>
 #include <utility>
 
@@ -49,15 +56,31 @@ void Send(const Bytes& data, int to, int tag) {
            MPI_COMM_WORLD);
 }
 
+// Sleeps between two looks for a message or a completion: first 10 us, then
+// twice the pause each time up to `poll` s (a fast answer is seen at once, a
+// long wait wakes rarely).
+class Backoff {
+ public:
+  explicit Backoff(double poll) : most_(std::max(poll, 1e-6)), pause_(std::min(1e-5, most_)) {}
+  void Wait() {
+    std::this_thread::sleep_for(std::chrono::duration<double>(pause_));
+    pause_ = std::min(2 * pause_, most_);
+  }
+
+ private:
+  double most_, pause_;
+};
+
 // Waits for a message from `source` (or MPI_ANY_SOURCE) with `tag` (or
-// MPI_ANY_TAG), looking first after 10 us, then at twice the pause each
-// time up to `poll` s (a fast answer is seen at once, a long wait wakes
-// rarely); false when *cancel became true or `deadline` passed first.
-bool Receive(int source, int tag, double poll, const std::atomic<bool>* cancel,
+// MPI_ANY_TAG); false when `stop` returned true or `deadline` passed first.
+bool Receive(int source, int tag, double poll, const std::function<bool()>& stop,
              Clock::time_point deadline, Bytes* data, MPI_Status* status) {
-  const double most = std::max(poll, 1e-6);
-  double pause = std::min(1e-5, most);
+  Backoff backoff(poll);
   for (;;) {
+    // Before any MPI call: over TCP, Open MPI's progress engine stops inside
+    // MPI_Iprobe (printing its own message) once it sees a dead peer's
+    // socket closed, and rank 0 would never come back to write its outputs.
+    if (stop && stop()) return false;
     int flag = 0;
     MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, status);
     if (flag) {
@@ -68,11 +91,28 @@ bool Receive(int source, int tag, double poll, const std::atomic<bool>* cancel,
                MPI_STATUS_IGNORE);
       return true;
     }
-    if (cancel != nullptr && cancel->load()) return false;
     if (Clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::duration<double>(pause));
-    pause = std::min(2 * pause, most);
+    backoff.Wait();
   }
+}
+
+// Only the cancel flag stops the wait.
+std::function<bool()> Flag(const std::atomic<bool>* cancel) {
+  if (cancel == nullptr) return {};
+  return [cancel] { return cancel->load(); };
+}
+
+// This process's kernel and PID namespace: two ranks with the same identity
+// see each other's process ids (the same node, the same container), so
+// rank 0 can watch such a worker's process.
+std::string ProcessSpace() {
+  std::ifstream boot("/proc/sys/kernel/random/boot_id");
+  std::string id;
+  std::getline(boot, id);
+  char ns[128] = {};
+  const ssize_t n = readlink("/proc/self/ns/pid", ns, sizeof ns - 1);
+  if (id.empty() || n <= 0) return "";
+  return id + "/" + std::string(ns, static_cast<std::size_t>(n));
 }
 
 constexpr Clock::time_point kNever = Clock::time_point::max();
@@ -104,6 +144,9 @@ Session::Session(SessionOptions options) : options_(std::move(options)) {
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
   busy_.assign(static_cast<std::size_t>(size_), 0);
   sent_at_.assign(static_cast<std::size_t>(size_), Clock::time_point{});
+  pid_.assign(static_cast<std::size_t>(size_), 0);
+  pidfd_.assign(static_cast<std::size_t>(size_), -1);
+  lost_.assign(static_cast<std::size_t>(size_), 0);
 }
 
 Session::~Session() {
@@ -112,25 +155,98 @@ Session::~Session() {
   } catch (...) {
     // A destructor must not throw; MPI's own errors abort the job anyway.
   }
+  for (const int fd : pidfd_)
+    if (fd >= 0) close(fd);
   PMPI_Finalize();
+}
+
+Bytes Session::Hello(std::uint64_t kind) const {
+  // The worker's process id and process space: rank 0 watches the process
+  // of a worker it can see (LostWorker).
+  Bytes hello;
+  PutU64(kind, &hello);
+  PutU64(Fingerprint(options_.fingerprint), &hello);
+  PutU64(static_cast<std::uint64_t>(getpid()), &hello);
+  PutString(ProcessSpace(), &hello);
+  return hello;
+}
+
+void Session::Watch(int rank, std::uint64_t pid, const std::string& space) {
+  const auto r = static_cast<std::size_t>(rank);
+  if (space.empty() || space != ProcessSpace() || pid == 0 || pidfd_[r] >= 0) return;
+  pid_[r] = static_cast<pid_t>(pid);
+#ifdef SYS_pidfd_open
+  // A pidfd cannot name another process once this one has ended (a pid can
+  // be reused); kernels before 5.3 fall back to kill(pid, 0).
+  pidfd_[r] = static_cast<int>(syscall(SYS_pidfd_open, pid_[r], 0));
+#endif
+}
+
+bool Session::Gone(int rank) {
+  const auto i = static_cast<std::size_t>(rank);
+  if (lost_[i]) return true;
+  if (pid_[i] == 0) return false;  // not watched
+  bool gone = false;
+  if (pidfd_[i] >= 0) {
+    pollfd p{pidfd_[i], POLLIN, 0};
+    gone = poll(&p, 1, 0) > 0;  // readable once the process has ended
+  } else {
+    gone = kill(pid_[i], 0) != 0 && errno == ESRCH;
+  }
+  if (gone) lost_[i] = 1;
+  return gone;
+}
+
+int Session::LostWorker() {
+  for (int r = 1; r < size_; ++r)
+    if (Gone(r)) return r;
+  return 0;
+}
+
+bool Session::SendToWorker(const Bytes& data, int to, int tag, TimePoint deadline,
+                           const std::function<bool()>& stop) {
+  // Not MPI_Send: a blocking send to a worker that died never returns (seen
+  // with shared memory), and rank 0 would neither write its outputs nor see
+  // Ctrl-C. `stop` and Gone(to) are asked before every MPI call (Receive
+  // says why). The buffer of a send given up on stays allocated (MPI may
+  // still read it) until the job ends.
+  const auto give_up = [&] { return Gone(to) || (stop && stop()) || Clock::now() > deadline; };
+  if (give_up()) return false;
+  auto buffer = std::make_unique<Bytes>(data);
+  MPI_Request request;
+  MPI_Isend(buffer->data(), static_cast<int>(buffer->size()), MPI_BYTE, to, tag, MPI_COMM_WORLD,
+            &request);
+  Backoff backoff(options_.poll_interval);
+  for (;;) {
+    int done = 0;
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return true;
+    if (give_up()) {
+      MPI_Request_free(&request);
+      abandoned_.push_back(std::move(buffer));
+      return false;
+    }
+    backoff.Wait();
+  }
+}
+
+void Session::NoteLost(int rank) {
+  failure_ = "MPI rank " + std::to_string(rank) + " (pid " +
+             std::to_string(static_cast<long long>(pid_[static_cast<std::size_t>(rank)])) +
+             ") has ended during the run (killed or crashed); the run stops";
 }
 
 void Session::Shutdown() {
   if (rank_ != 0) {
-    if (!attached_) {
-      // This worker failed before the run started (its own message says
-      // why): rank 0 must not wait for it.
-      Bytes hello;
-      PutU64(kFailed, &hello);
-      PutU64(Fingerprint(options_.fingerprint), &hello);
-      Send(hello, 0, kTagHello);
-    }
+    // This worker failed before the run started (its own message says
+    // why): rank 0 must not wait for it.
+    if (!attached_) Send(Hello(kFailed), 0, kTagHello);
     return;
   }
   if (stopped_) return;
   stopped_ = true;
-  // A hung worker never answers nor sees a stop, and MPI_Finalize would
-  // wait for it: end the job (the outputs are written by now).
+  // A hung or lost worker never answers nor sees a stop, and MPI_Finalize
+  // would wait for it: end the job (the outputs are written by now).
   if (!failure_.empty()) MPI_Abort(MPI_COMM_WORLD, 1);
   // Results still in flight (a batch interrupted by a signal) are received
   // and dropped: a worker blocked sending a large one would never see stop.
@@ -140,23 +256,22 @@ void Session::Shutdown() {
     while (busy_[static_cast<std::size_t>(r)]) {
       Bytes msg;
       MPI_Status status;
-      if (!Receive(r, kTagResult, options_.poll_interval, nullptr, deadline, &msg, &status))
+      const auto gone = [this, r] { return Gone(r); };
+      if (!Receive(r, kTagResult, options_.poll_interval, gone, deadline, &msg, &status))
         MPI_Abort(MPI_COMM_WORLD, 1);  // a worker that never answers: end the job
       busy_[static_cast<std::size_t>(r)] = 0;
     }
   }
   const Bytes none;
-  for (int r = 1; r < size_; ++r) Send(none, r, kTagStop);
+  for (int r = 1; r < size_; ++r)
+    if (!SendToWorker(none, r, kTagStop, deadline, {})) MPI_Abort(MPI_COMM_WORLD, 1);
 }
 
 bool Session::Attach(const tuning::TuningProblem& problem) {
   problem_ = &problem;
   const std::uint64_t fingerprint = Fingerprint(options_.fingerprint);
   if (rank_ != 0) {
-    Bytes hello;
-    PutU64(kOk, &hello);
-    PutU64(fingerprint, &hello);
-    Send(hello, 0, kTagHello);
+    Send(Hello(kOk), 0, kTagHello);
     attached_ = true;
     Serve(problem);
     return false;
@@ -166,13 +281,15 @@ bool Session::Attach(const tuning::TuningProblem& problem) {
   for (int k = 1; k < size_; ++k) {
     Bytes msg;
     MPI_Status status;
-    if (!Receive(MPI_ANY_SOURCE, kTagHello, options_.poll_interval, options_.cancel, kNever, &msg,
-                 &status))
+    if (!Receive(MPI_ANY_SOURCE, kTagHello, options_.poll_interval, Flag(options_.cancel), kNever,
+                 &msg, &status))
       // Nothing was evaluated or journalled yet: a plain error, no resume.
       throw Error("interrupted while waiting for the MPI workers");
     std::size_t pos = 0;
     const std::uint64_t kind = GetU64(msg, &pos);
     const std::uint64_t theirs = GetU64(msg, &pos);
+    const std::uint64_t pid = GetU64(msg, &pos);
+    Watch(status.MPI_SOURCE, pid, GetString(msg, &pos));
     const std::string rank = "MPI rank " + std::to_string(status.MPI_SOURCE);
     if (!error.empty()) continue;
     if (kind != kOk)
@@ -189,7 +306,7 @@ void Session::Serve(const tuning::TuningProblem& problem) {
   for (;;) {
     Bytes msg;
     MPI_Status status;
-    Receive(0, MPI_ANY_TAG, options_.poll_interval, nullptr, kNever, &msg, &status);
+    Receive(0, MPI_ANY_TAG, options_.poll_interval, {}, kNever, &msg, &status);
     if (status.MPI_TAG == kTagStop) return;
     if (status.MPI_TAG != kTagWork) continue;
     std::size_t pos = 0;
@@ -238,12 +355,22 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
   // is thrown once the batch is complete, as ThreadPool::ParallelFor does.
   std::vector<std::pair<std::uint64_t, std::string>> errors(n, {kOk, ""});
   std::size_t next = 0, done = 0;
+  // A worker that has ended (LostWorker) stops the run as Ctrl-C does: the
+  // batch is not journalled, the outputs are written, failure() names it.
+  auto stop = [this] {
+    const int lost = LostWorker();
+    if (lost != 0) NoteLost(lost);
+    return lost != 0 || (options_.cancel != nullptr && options_.cancel->load());
+  };
   auto dispatch = [&](int r) {
     Bytes work;
     PutU64(next, &work);
     PutU64(xs[next].size(), &work);
     for (double v : xs[next]) PutDouble(v, &work);
-    Send(work, r, kTagWork);
+    if (!SendToWorker(work, r, kTagWork, kNever, stop)) {
+      if (Gone(r) && failure_.empty()) NoteLost(r);
+      throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
+    }
     busy_[static_cast<std::size_t>(r)] = 1;
     sent_at_[static_cast<std::size_t>(r)] = Clock::now();
     stats_.bytes_sent += static_cast<std::int64_t>(work.size());
@@ -267,9 +394,9 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
         }
     Bytes msg;
     MPI_Status status;
-    if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, options_.cancel, deadline,
-                 &msg, &status)) {
-      if (options_.cancel == nullptr || !options_.cancel->load()) {
+    if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, stop, deadline, &msg,
+                 &status)) {
+      if (failure_.empty() && (options_.cancel == nullptr || !options_.cancel->load())) {
         char text[200];
         std::snprintf(text, sizeof text,
                       "MPI rank %d has not answered an evaluation for %.3g s (hung? the limit is "

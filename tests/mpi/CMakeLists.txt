@@ -3,7 +3,7 @@
 petune_add_test(test_mpi_codec test_mpi_codec.cpp)
 target_link_libraries(test_mpi_codec PRIVATE petune::mpi)
 
-foreach(case matches faults)
+foreach(case matches faults lost)
   add_test(NAME MpiRuns.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_runs.sh $<TARGET_FILE:petune>
                    ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/runs

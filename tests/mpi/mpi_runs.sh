@@ -12,8 +12,13 @@
 #             MPI completes the same run; a worker stopped (SIGSTOP) is
 #             taken as hung after 2 x evaluation_time_limit + 5 s: rank 0
 #             writes the outputs, names the rank, the job ends, --resume
-#             completes.
-# Usage: mpi_runs.sh PETUNE MPIEXEC SOURCE_DIR WORK_DIR matches|faults
+#             completes;
+#   lost      a worker killed (SIGKILL) during the paper example's sbplx run
+#             (issue 31, item 21: rank 0 blocked for ever sending it work and
+#             was killed without outputs): rank 0 names the lost rank, writes
+#             the outputs of what was journalled and ends the job at once;
+#             --resume under MPI and then without it completes the same run.
+# Usage: mpi_runs.sh PETUNE MPIEXEC SOURCE_DIR WORK_DIR matches|faults|lost
 set -euo pipefail
 PETUNE=$1 MPIEXEC=$2 SRC=$3 WORK=$4 CASE=$5
 # CI runs as root (Open MPI refuses root without these); --oversubscribe:
@@ -51,6 +56,16 @@ JSON
 TUNE=(tune "$PROBLEM" --spec random.json)
 PARETO=(pareto "$PROBLEM" --spec "$SRC/examples/paper/pareto.json" --budget 48 --seed 2)
 
+rank_pid() {  # the pid of MPI rank $1 of the run writing to --out $2 (no procps needed)
+  local d
+  for d in /proc/[0-9]*; do
+    grep -qzx -- "$2" "$d/cmdline" 2>/dev/null || continue
+    if grep -qzx "OMPI_COMM_WORLD_RANK=$1" "$d/environ" 2>/dev/null; then
+      echo "${d#/proc/}"; return
+    fi
+  done
+}
+
 case $CASE in
 matches)
   "$PETUNE" "${TUNE[@]}" --out tune_threads --threads 2 >/dev/null
@@ -79,15 +94,6 @@ faults)
   sed 's/"budget": 24/"budget": 2000, "scenarios": {"count": 8}/' random.json > long.json
   LONG=(tune "$PROBLEM" --spec long.json)
   "$PETUNE" "${LONG[@]}" --budget 80 --out uninterrupted --threads 2 >/dev/null 2>&1
-  rank_pid() {  # the pid of MPI rank $1 of the run writing to --out $2 (no procps needed)
-    local d
-    for d in /proc/[0-9]*; do
-      grep -qzx -- "$2" "$d/cmdline" 2>/dev/null || continue
-      if grep -qzx "OMPI_COMM_WORLD_RANK=$1" "$d/environ" 2>/dev/null; then
-        echo "${d#/proc/}"; return
-      fi
-    done
-  }
   start_mpi() {  # OUT: the run in the background (pid $MPIRUN) once its journal has rows
     timeout -k 5 120 "$MPIEXEC" --oversubscribe -n 3 "$PETUNE" "${LONG[@]}" \
       --out "$1" >"$1.out" 2>"$1.err" &
@@ -134,6 +140,45 @@ faults)
   [ -s hung/best.json ] && [ -s hung/history.csv ] || fail "no outputs after a hung worker"
   mpi "${LONG[@]}" --budget 80 --resume --out hung >/dev/null 2>&1 || fail "resume after a hung worker"
   same_tune uninterrupted hung
+  ;;
+lost)
+  # The issue's command: sbplx hands every evaluation to rank 1 (the first
+  # idle worker), about 250 a second; a budget of 3000 is never reached.
+  SBPLX=(tune "$PROBLEM" --spec "$SRC/examples/paper/tune.json")
+  timeout -k 5 120 "$MPIEXEC" --oversubscribe -n 3 "$PETUNE" "${SBPLX[@]}" --budget 3000 \
+    --out lost >lost.out 2>lost.err &
+  MPIRUN=$!
+  for _ in $(seq 200); do [ -s lost/run.sqlite ] && break; sleep 0.05; done
+  sleep 1
+  for _ in $(seq 100); do [ -n "$(rank_pid 1 lost)" ] && break; sleep 0.05; done
+  [ -n "$(rank_pid 1 lost)" ] || fail "no MPI rank 1 for lost"
+  kill -KILL "$(rank_pid 1 lost)"
+  start=$(date +%s)
+  set +e; wait "$MPIRUN"; status=$?; set -e
+  # Open MPI ends the job and exits with the killed rank's status (137): the
+  # first rank to fail decides, whatever rank 0 returns (docs/cluster.md).
+  [ "$status" -ne 0 ] || { cat lost.err; fail "a killed worker went unnoticed"; }
+  [ "$status" -ne 124 ] || { cat lost.err; fail "mpirun hung after a worker died"; }
+  [ $(($(date +%s) - start)) -le 10 ] || { cat lost.err; fail "the job took more than 10 s to end"; }
+  grep -q "petune: MPI rank 1 (pid [0-9]*) has ended during the run (killed or crashed); the run stops" \
+    lost.err || { cat lost.err; fail "no message naming the lost rank"; }
+  n=$(sed -n 's/^petune: interrupted after \([0-9]*\) evaluations; continue with --resume$/\1/p' lost.err)
+  [ -n "$n" ] || { cat lost.err; fail "no resume hint"; }
+  for f in best.json history.csv summary.json report.md; do
+    [ -s "lost/$f" ] || { cat lost.err; fail "no lost/$f after a lost worker"; }
+  done
+  # The outputs are those of what was journalled: n evaluations.
+  grep -q "^  \"evaluations\": $n,\$" lost/summary.json || fail "summary.json does not say $n evaluations"
+  [ "$(($(wc -l <lost/history.csv) - 1))" -eq "$n" ] || fail "history.csv does not hold $n evaluations"
+  [ "$(grep -c '"status": "stopped"' lost/summary.json)" -eq 1 ] || fail "summary.json status is not stopped"
+  # --resume under MPI, then without it: the uninterrupted run of n + 40.
+  mpi "${SBPLX[@]}" --budget $((n + 20)) --resume --out lost >/dev/null 2>resume.err ||
+    { cat resume.err; fail "mpirun --resume after a lost worker"; }
+  grep -q "^  \"evaluations\": $((n + 20)),\$" lost/summary.json || fail "the MPI resume did not continue"
+  "$PETUNE" "${SBPLX[@]}" --budget $((n + 40)) --resume --out lost --threads 2 >/dev/null 2>&1 ||
+    fail "threaded --resume after a lost worker"
+  "$PETUNE" "${SBPLX[@]}" --budget $((n + 40)) --out uninterrupted --threads 2 >/dev/null 2>&1
+  same_tune uninterrupted lost
   ;;
 *) fail "unknown case $CASE" ;;
 esac

@@ -9,12 +9,17 @@
 // evaluates the batch in order.
 #pragma once
 
+#include <sys/types.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "petune/mpi/codec.hpp"
 #include "petune/search/evaluator.hpp"
 
 namespace petune::mpi {
@@ -82,19 +87,43 @@ class Session final : public tuning::BatchBackend {
   bool Attach(const tuning::TuningProblem& problem) override;
   std::vector<tuning::EvaluationDetail> Evaluate(const std::vector<tuning::Vector>& xs) override;
   const SessionStats& stats() const { return stats_; }
-  // Why rank 0 stopped waiting for a worker ("" unless one was taken as hung).
+  // Why rank 0 stopped waiting for a worker ("" unless one was taken as hung
+  // or has ended).
   const std::string& failure() const { return failure_; }
 
  private:
+  using TimePoint = std::chrono::steady_clock::time_point;
   void Serve(const tuning::TuningProblem& problem);
   void Shutdown();
   double ResultTimeout() const;
+  // A worker's hello: kind, fingerprint, process id, process space.
+  Bytes Hello(std::uint64_t kind) const;
+  // Rank 0: watch the process of worker `rank` when it is in rank 0's own
+  // process space (the same node and PID namespace).
+  void Watch(int rank, std::uint64_t pid, const std::string& space);
+  // Rank 0: whether worker `rank`'s process has ended (marked lost; false
+  // when it is not watched).
+  bool Gone(int rank);
+  // Rank 0: the first watched worker whose process has ended, or 0. Open MPI ends the job about 2 s
+  // after a rank dies (SIGTERM after 1 s, SIGKILL after 2 s), and a message to a dead rank may wait
+  // for ever: rank 0 must notice at once.
+  int LostWorker();
+  void NoteLost(int rank);
+  // Rank 0: sends without blocking for ever; false when `to` has ended,
+  // when `stop` returns true (another worker has ended, Ctrl-C) or after
+  // `deadline`.
+  bool SendToWorker(const Bytes& data, int to, int tag, TimePoint deadline,
+                    const std::function<bool()>& stop);
   SessionOptions options_;
   int rank_ = 0, size_ = 1;
   bool attached_ = false, stopped_ = false;
   const tuning::TuningProblem* problem_ = nullptr;
   std::vector<int> busy_;                                       // per rank: 1 while a result is due
   std::vector<std::chrono::steady_clock::time_point> sent_at_;  // per rank: its work's dispatch
+  std::vector<pid_t> pid_;                                      // per rank: its pid if watched
+  std::vector<int> pidfd_;                                      // per rank: a pidfd of it, or -1
+  std::vector<int> lost_;                                       // per rank: 1 once it has ended
+  std::vector<std::unique_ptr<Bytes>> abandoned_;               // sends given up on
   std::string failure_;
   std::chrono::steady_clock::time_point attached_at_;
   SessionStats stats_;
