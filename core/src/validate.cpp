@@ -244,6 +244,10 @@ void CheckSimulation(const Problem& problem, Checker& check) {
     check.Add("simulation.step_limit",
               "must be >= 1 (RK4 steps per run), got " + FormatNumber(simulation.step_limit));
   }
+  if (!(simulation.memory_limit >= 1.0)) {
+    check.Add("simulation.memory_limit",
+              "must be >= 1 (bytes per run), got " + FormatNumber(simulation.memory_limit));
+  }
   check.NonNegative("simulation.measurement_noise", simulation.measurement_noise);
   for (const auto& [name, p] : {std::pair{"simulation.loss_a", simulation.loss_a},
                                 std::pair{"simulation.loss_b", simulation.loss_b},

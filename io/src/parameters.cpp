@@ -14,7 +14,7 @@ using Scope = ParameterScope;
 using Kind = ParameterKind;
 
 // The single table. Order: docs/design.md §5's list, then the extras.
-const std::array<Parameter, 45> kParameters = {{
+const std::array<Parameter, 46> kParameters = {{
     {.name = "mu1",
      .scope = Scope::kDesignShared,
      .kind = Kind::kNumber,
@@ -175,6 +175,11 @@ const std::array<Parameter, 45> kParameters = {{
      .kind = Kind::kNumber,
      .description = "most RK4 steps a run may take (refused before it starts), >= 1",
      .simulation_number = &SimulationOptions::step_limit},
+    {.name = "memory_limit",
+     .scope = Scope::kSimulation,
+     .kind = Kind::kNumber,
+     .description = "most bytes a run may need (estimated, refused before it starts), >= 1",
+     .simulation_number = &SimulationOptions::memory_limit},
     {.name = "measurement_noise",
      .scope = Scope::kSimulation,
      .kind = Kind::kNumber,

@@ -53,6 +53,11 @@ target_link_libraries(test_cli_hostile PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_hostile PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_cli_hostile petune)
 
+# The memory limit end to end (issue 31, item 2): large delays and horizons.
+petune_add_test(test_cli_memory test_cli_memory.cpp)
+target_compile_definitions(test_cli_memory PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_memory petune)
+
 # After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
 

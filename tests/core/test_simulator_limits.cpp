@@ -1,21 +1,38 @@
 // The simulator's limits (issue 16): the work limit checked before a run,
+// the memory limit (issue 31, item 2),
 // the step count of an interval, cancellation inside a run, and the hint
 // of a divergence caused by a step too large for the fastest mode.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <thread>
+#include <vector>
 
-#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
+
+// Sanitizers reserve huge address ranges and keep freed memory: resident
+// sizes measure them, not the simulator.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define PETUNE_TEST_UNDER_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define PETUNE_TEST_UNDER_SANITIZER 1
+#endif
+#endif
 
 namespace petune {
 namespace {
@@ -263,6 +280,215 @@ TEST(DivergenceHint, NoneWhenTheDesignItselfDiverges) {
   ASSERT_EQ(r.status, SimulationStatus::kDiverged);
   EXPECT_EQ(r.message.find("max_step"), std::string::npos) << r.message;
 }
+
+// ---------------------------------------------------------------------------
+// The memory limit (issue 31, item 2): delays used to have no bound (the
+// pools of messages in flight held ceil(delay / period) + 1 slots per link,
+// so `--set delay_a=1e6` on the paper's example asked for 24 GB and was
+// killed); now a pool holds at most the messages the horizon sends, and a
+// run whose estimate exceeds simulation.memory_limit is refused before it
+// starts, naming the parameter to blame.
+
+// Builds a Simulator for `p` and runs it with `options`; expects a
+// WorkLimitError at `path` (from either) and returns its message.
+std::string ExpectMemoryLimit(const Problem& p, const std::string& path,
+                              const RunOptions& options = {}) {
+  try {
+    const Simulator simulator(p);
+    simulator.Simulate(options);
+  } catch (const WorkLimitError& error) {
+    EXPECT_EQ(error.path(), path) << error.what();
+    EXPECT_NE(std::string(error.what()).find("--set memory_limit=N"), std::string::npos)
+        << error.what();
+    return error.what();
+  }
+  ADD_FAILURE() << "expected a WorkLimitError at " << path;
+  return "";
+}
+
+RunOptions RecordsNothing() {
+  RunOptions options;
+  options.record_trajectories = false;
+  options.record_event_times = false;
+  return options;
+}
+
+// A delay longer than the horizon: no message arrives, whatever the delay.
+// The pool is as small as for any such delay, and the run is the same.
+TEST(MemoryLimit, DelayLongerThanTheHorizonNeedsNoMoreThanTheHorizonSends) {
+  Problem p = PaperExampleProblem();
+  p.simulation.delay_a = 20;  // > the horizon (15 s)
+  const SimulationResult reference = Simulate(p);
+  const double reference_bytes = EstimateMemory(p, RecordsNothing()).total();
+  for (const double delay : {1e4, 1e6, 1e300}) {
+    p.simulation.delay_a = delay;
+    const SimulationMemory memory = EstimateMemory(p, RecordsNothing());
+    EXPECT_EQ(memory.slots[0], 1502.0) << delay;  // 1500 instants + 1, + 1
+    EXPECT_EQ(memory.total(), reference_bytes) << delay;
+    EXPECT_LT(memory.total(), 5e6) << delay;
+    const SimulationResult r = Simulate(p);
+    ASSERT_EQ(r.status, SimulationStatus::kCompleted) << delay;
+    for (int c = 0; c < kChannelCount; ++c)
+      EXPECT_EQ(r.events[c].times, reference.events[c].times) << delay;
+    EXPECT_EQ(r.iae, reference.iae) << delay;
+    EXPECT_EQ(r.final_error, reference.final_error) << delay;
+  }
+}
+
+// Delays that do not fit: refused at once, naming the channel's delay (or
+// the horizon when the delay is longer, so that every message stays in
+// flight), the bytes and the settings.
+TEST(MemoryLimit, RefusesMessagesInFlightNamingTheDelay) {
+  Problem p = PaperExampleProblem();
+  p.simulation.horizon = 1e6;  // 1e8 RK4 steps: within step_limit
+  p.simulation.delay_a = 1e5;
+  const auto start = std::chrono::steady_clock::now();
+  std::string what = ExpectMemoryLimit(p, "simulation.delay_a", RecordsNothing());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+  EXPECT_NE(what.find("PETM-A messages in flight"), std::string::npos) << what;
+  EXPECT_NE(what.find("slots per link, delay_a 1e+05 s / T 0.01 s"), std::string::npos) << what;
+  EXPECT_NE(what.find("use a smaller delay_a"), std::string::npos) << what;
+  EXPECT_NE(what.find("4294967296 bytes"), std::string::npos) << what;
+
+  p.simulation.delay_a = 1e7;
+  what = ExpectMemoryLimit(p, "simulation.horizon", RecordsNothing());
+  EXPECT_NE(what.find("longer than the horizon"), std::string::npos) << what;
+
+  p.simulation.delay_a = 0;
+  p.simulation.delay_b = 1e5;
+  what = ExpectMemoryLimit(p, "simulation.delay_b", RecordsNothing());
+  EXPECT_NE(what.find("PETM-B messages in flight"), std::string::npos) << what;
+  EXPECT_NE(what.find("a larger Ts"), std::string::npos) << what;
+
+  p.simulation.delay_b = 0;
+  p.design.petm_c = true;
+  p.simulation.delay_c = 1e5;
+  ExpectMemoryLimit(p, "simulation.delay_c", RecordsNothing());
+
+  // More slots than an int counts, whatever the limit.
+  p = PaperExampleProblem();
+  p.simulation.horizon = 1e6;
+  p.simulation.step_limit = 1e12;
+  p.design.T = 1e-4;
+  p.simulation.delay_a = 5e5;
+  p.simulation.memory_limit = 1e300;
+  what = ExpectMemoryLimit(p, "simulation.delay_a", RecordsNothing());
+  EXPECT_NE(what.find("more than a pool holds"), std::string::npos) << what;
+}
+
+// What a run records counts too: the trajectories of a long horizon are
+// refused by Simulate (the constructor checks a run that records nothing).
+TEST(MemoryLimit, RefusesTrajectoriesAndEventRecordsNamingTheHorizon) {
+  Problem p = PaperExampleProblem();
+  p.simulation.horizon = 1e6;    // 1e8 samples of 23 numbers: 18 GB
+  const Simulator simulator(p);  // records nothing: fits
+  RunOptions options;
+  options.record_event_times = false;
+  std::string what = ExpectMemoryLimit(p, "simulation.horizon", options);
+  EXPECT_NE(what.find("the trajectories take 18.4 GB"), std::string::npos) << what;
+  options.record_trajectories = false;
+  options.record_event_times = true;
+  p.simulation.horizon = 5e6;  // 3 channels x 4 followers x 5e8 instants
+  p.simulation.step_limit = 1e9;
+  what = ExpectMemoryLimit(p, "simulation.horizon", options);
+  EXPECT_NE(what.find("event records take 48 GB"), std::string::npos) << what;
+}
+
+// The limit is the estimate: a limit of exactly the estimate runs, one byte
+// less is refused; the default is 4 GiB.
+TEST(MemoryLimit, BoundaryIsTheEstimate) {
+  Problem p = PaperExampleProblem();
+  EXPECT_EQ(p.simulation.memory_limit, 4294967296.0);
+  p.simulation.delay_a = 5;  // 4 links x 501 slots: the largest part
+  const RunOptions options = RecordsNothing();
+  const double bytes = EstimateMemory(p, options).total();
+  p.simulation.memory_limit = bytes;
+  EXPECT_EQ(Simulator(p).Simulate(options).status, SimulationStatus::kCompleted);
+  p.simulation.memory_limit = bytes - 1;
+  ExpectMemoryLimit(p, "simulation.delay_a", options);
+}
+
+TEST(Validation, MemoryLimitMustBeAtLeastOne) {
+  Problem p = PaperExampleProblem();
+  p.simulation.memory_limit = 0.5;
+  try {
+    const Simulator simulator(p);
+    ADD_FAILURE() << "memory_limit 0.5 accepted";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.path(), "simulation.memory_limit") << error.what();
+  }
+}
+
+#if !defined(PETUNE_TEST_UNDER_SANITIZER)
+// The peak resident memory a simulator, its context and a run of `p` add,
+// measured in a child process (getrusage's ru_maxrss, before and after), in
+// bytes; -1 on failure.
+double MeasuredPeakBytes(const Problem& p, const RunOptions& options) {
+  int fds[2];
+  if (pipe(fds) != 0) return -1;
+  const pid_t child = fork();
+  if (child == 0) {
+    close(fds[0]);
+    rusage before{}, after{};
+    getrusage(RUSAGE_SELF, &before);
+    {
+      const Simulator simulator(p);
+      auto context = simulator.CreateContext();
+      const SimulationResult r = simulator.Simulate(*context, options);
+      getrusage(RUSAGE_SELF, &after);
+    }
+    const double bytes = 1024.0 * static_cast<double>(after.ru_maxrss - before.ru_maxrss);
+    const ssize_t written = write(fds[1], &bytes, sizeof bytes);
+    _exit(written == sizeof bytes ? 0 : 1);
+  }
+  close(fds[1]);
+  double bytes = -1;
+  if (read(fds[0], &bytes, sizeof bytes) != sizeof bytes) bytes = -1;
+  close(fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  return bytes;
+}
+
+// The estimate is an upper bound of what a run really takes, and not a
+// loose one, where the pools or the trajectories dominate.
+TEST(MemoryLimit, EstimateBoundsTheMeasuredPeak) {
+  struct Case {
+    const char* name;
+    Problem problem;
+    RunOptions options;
+  };
+  std::vector<Case> cases;
+  {
+    // PETM-A pools of 100 001 slots on each of 4 links (run cancelled at the
+    // start: the pools are all allocated by then).
+    Problem p = PaperExampleProblem();
+    p.design.T = 1e-5;
+    p.simulation.delay_a = 1;
+    cases.push_back({"delay_a", p, RecordsNothing()});
+    p = PaperExampleProblem();
+    for (FollowerDesign& f : p.design.followers) f.Ts = 1e-5;
+    p.simulation.delay_b = 1;
+    cases.push_back({"delay_b", p, RecordsNothing()});
+  }
+  {
+    // 300 000 trajectory samples (and the event records).
+    Problem p = PaperExampleProblem();
+    p.simulation.horizon = 3000;
+    cases.push_back({"trajectories", p, RunOptions{}});
+  }
+  const std::atomic<bool> cancel{true};
+  for (Case& c : cases) {
+    if (c.options.record_trajectories == false) c.options.cancel = &cancel;
+    const double estimate = EstimateMemory(c.problem, c.options).total();
+    const double measured = MeasuredPeakBytes(c.problem, c.options);
+    ASSERT_GT(measured, 2e7) << c.name;  // large enough to measure
+    EXPECT_GE(estimate, measured) << c.name;
+    EXPECT_LE(estimate, 2.5 * measured) << c.name;
+    std::printf("%s: estimate %.0f bytes, measured %.0f\n", c.name, estimate, measured);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace petune

@@ -94,6 +94,7 @@ inline std::vector<std::string> Differences(const Problem& a, const Problem& b) 
   number(s.convergence_tol, t.convergence_tol, "convergence_tol");
   number(s.final_window, t.final_window, "final_window");
   number(s.step_limit, t.step_limit, "step_limit");
+  number(s.memory_limit, t.memory_limit, "memory_limit");
   equal(s.initial.size() == t.initial.size(), "initial_estimates count");
   for (std::size_t i = 0; i < s.initial.size() && i < t.initial.size(); ++i) {
     const std::string f = "initial " + std::to_string(i + 1) + " ";

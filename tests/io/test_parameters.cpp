@@ -50,6 +50,7 @@ TEST(Parameters, HasEveryNameOfTheDesign) {
                          "convergence_tol",
                          "final_window",
                          "step_limit",
+                         "memory_limit",
                          "measurement_noise",
                          "noise_distribution",
                          "noise_seed",
@@ -128,8 +129,8 @@ TEST(Parameters, OverrideReachesTheFieldTheTableNames) {
     json document = LoadExampleJson("paper");
     // Valid for every number parameter (a step limit is at least one step,
     // a seed an integer).
-    const bool integer = p.name == "step_limit" || p.name == "noise_seed" ||
-                         p.name == "loss_seed" || p.name == "delay_seed";
+    const bool integer = p.name == "step_limit" || p.name == "memory_limit" ||
+                         p.name == "noise_seed" || p.name == "loss_seed" || p.name == "delay_seed";
     const double value = p.name == "rho" ? 0.0 : integer ? 375.0 : 0.375;
     const std::string target =
         p.scope == ParameterScope::kPerFollower ? std::string(p.name) + ".2" : std::string(p.name);

@@ -355,7 +355,7 @@ def test_cli_output_directories_name_every_unit(tmp_path):
 # went on to the call's end (minutes). Every step is bounded by a timeout.
 # Uninterrupted, each call takes many minutes (simulate: ~450 s).
 INTERRUPTED_CALLS = {
-    "simulate": ("petune.simulate(petune.examples.paper().set(horizon=1e7, step_limit=1e10), "
+    "simulate": ("petune.simulate(petune.examples.paper().set(horizon=1e7, step_limit=1e10, memory_limit=1e12), "
                  "trajectories=False)"),
     "tune": "petune.tune(petune.examples.paper(), TUNE, threads=1, journal=JOURNAL)",
     "pareto": "petune.pareto(petune.examples.paper(), PARETO, threads=1, journal=JOURNAL)",

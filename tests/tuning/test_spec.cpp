@@ -428,5 +428,29 @@ TEST(SpecIsValid, TuneAndParetoRefuseAnInvalidSpec) {
   }
 }
 
+// A candidate whose run would not fit in simulation.memory_limit is an
+// invalid design, as one beyond the step limit (issue 31, item 2); a start
+// that would not fit is refused before the baseline, naming the delay.
+TEST(Spec, ACandidateBeyondTheMemoryLimitIsInvalid) {
+  const Problem p = PaperExampleProblem();
+  const TuningSpec spec = ParseTuningSpec(Minimal(), p);
+  Problem candidate = p;
+  candidate.simulation.delay_a = 5;
+  candidate.simulation.memory_limit = 1e5;
+  const objectives::Evaluation e =
+      SimulationProblem(p, spec, EvaluateBaseline(p, spec).metrics).EvaluateProblem(candidate);
+  EXPECT_EQ(e.status, objectives::EvaluationStatus::kInvalid) << e.reason;
+  EXPECT_NE(e.reason.find("memory_limit"), std::string::npos) << e.reason;
+  TuneOptions o;
+  o.threads = 1;
+  o.budget = 2;
+  try {
+    Tune(candidate, ParseTuningSpec(Minimal(), candidate), o);
+    ADD_FAILURE() << "expected a WorkLimitError";
+  } catch (const WorkLimitError& error) {
+    EXPECT_EQ(error.path(), "simulation.delay_a") << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace petune::tuning

@@ -103,6 +103,12 @@ inline objectives::Evaluation EvaluateStart(const Problem& problem, const Tuning
   // that field's fault, named as `simulate` names it (issue 31, item 13: it
   // blamed scenarios.count, with a count overflowed to -2^63).
   CheckWorkLimit(problem);
+  // And its memory (a run that records nothing: what every evaluation
+  // needs; an evaluation's simulations run one after the other).
+  RunOptions records_nothing;
+  records_nothing.record_trajectories = false;
+  records_nothing.record_event_times = false;
+  CheckMemoryLimit(problem, records_nothing);
   const double simulations = std::max(1.0, static_cast<double>(spec.scenarios.count) +
                                                (spec.scenarios.include_nominal ? 1.0 : 0.0));
   const double per_simulation = EstimateWork(problem).rk4_steps;

@@ -364,6 +364,10 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
         "Simulator::Simulate: the context was created by another Simulator (use this one's "
         "CreateContext)");
   }
+  // What this run records must fit too (the constructor checked a run that
+  // records nothing).
+  if (options.record_trajectories || options.record_event_times)
+    CheckMemoryLimit(s.problem, options);
   SimulationResult r;
   const internal::SamplingGrid grid0(s.problem);
   internal::SizeResult(s, options, grid0, r);

@@ -233,6 +233,10 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
   const std::vector<ValidationIssue> issues = Validate(problem);
   if (!issues.empty()) throw InputError(issues.front().path, issues.front().message);
   CheckWorkLimit(problem);
+  RunOptions records_nothing;
+  records_nothing.record_trajectories = false;
+  records_nothing.record_event_times = false;
+  CheckMemoryLimit(problem, records_nothing);
   Impl& s = *impl_;
   s.problem = std::move(problem);
   const System& sys = s.problem.system;
@@ -286,10 +290,12 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
     offset = s.followers[i].layout.end;
   }
   // Message losses and delays (docs/robustness.md): the slots in flight per
-  // link, ceil(bound / period) + 1, and PETM-A's per-link copies.
+  // link (InFlightSlots: ceil(bound / period) + 1, at most the messages the
+  // horizon sends + 1; CheckMemoryLimit made sure an int counts them), and
+  // PETM-A's per-link copies.
   const SimulationOptions& so = s.problem.simulation;
-  const auto capacity = [](double bound, double period) {
-    return bound > 0.0 ? static_cast<int>(std::ceil(bound / period)) + 1 : 0;
+  const auto capacity = [&so](double bound, double period) {
+    return static_cast<int>(internal::InFlightSlots(bound, period, so.horizon));
   };
   double smallest_period = s.problem.design.T;
   for (int i = 0; i < N; ++i) {

@@ -136,7 +136,7 @@ struct Simulator::Impl {
   // the sender's own Ŝ_j(t̄_j) and v̄_j (the paper's model, bit for bit).
   bool links_a = false;
   std::vector<internal::Link> links;
-  // Slots in flight per link: ceil(bound / period) + 1 (0: no delay).
+  // Slots in flight per link: InFlightSlots (0: no delay).
   int capacity_a = 0;
   std::vector<int> capacity_b, capacity_c;  // per follower
   // Two instants closer than this are one (SamplingGrid); a message arrived
@@ -205,6 +205,14 @@ inline double Threshold(double iota, double decay, double floor) { return iota *
 // Ŝ_i' on the next interval from the broadcasts held (eq:5-1-1), of every
 // follower.
 void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& c);
+
+// The slots of a pool of messages in flight (work_limits.cpp) on a channel
+// of delay bound `bound` sampled every `period`: 0 without a delay, else
+// min(ceil(bound / period), the instants in (0, horizon] + 1) + 1. At an
+// instant, before its deliveries, the messages in flight were sent at most
+// ceil(bound / period) instants earlier, one per instant at most: a delay
+// longer than the horizon needs no more slots than the horizon sends.
+double InFlightSlots(double bound, double period, double horizon);
 
 // The divergence hint for RK4 step h (work_limits.cpp): "" unless h is
 // outside RK4's stability region for the problem's fastest mode.

@@ -31,8 +31,9 @@ inline double Delay(const Simulator::Impl& s, Channel ch, int index, InFlight& q
 }
 
 // A free slot of q for a message sent at t arriving at t + d. The pool holds
-// ceil(bound / period) + 1 slots: at an instant, before its deliveries, the
-// messages in flight were sent at most ceil(bound / period) instants earlier.
+// InFlightSlots: at an instant, before its deliveries, the messages in
+// flight were sent at most ceil(bound / period) instants earlier, and no
+// more than the horizon's instants were sent.
 inline int Push(InFlight& q, double t, double d) {
   for (int k = 0; k < q.capacity; ++k) {
     if (q.active[k]) continue;

@@ -122,6 +122,13 @@ struct SimulationOptions {
   // example (1.9 µs per step, Release); the bundled examples need 1500 and
   // the tests at most ~2e4.
   double step_limit = 1e8;
+  // Memory limit in bytes (4 GiB): a run whose estimate (EstimateMemory in
+  // simulator.hpp: messages in flight, trajectories, event records, the
+  // model) exceeds it is refused before it starts (WorkLimitError). Fixed,
+  // not the machine's memory, so that a problem (and a tuning run's
+  // invalid designs) does not depend on where it runs. The bundled
+  // examples need about 1 MB, with trajectories.
+  double memory_limit = 4294967296.0;
   // Robustness (docs/robustness.md), all off by default: a run with them
   // off is the paper's. The paper's theory covers none of them.
   // Additive noise n on y_mi at follower i's sensor instants (t = 0

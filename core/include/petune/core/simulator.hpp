@@ -181,6 +181,36 @@ SimulationWork EstimateWork(const Problem& problem);
 // steps, else the finest of them), the count, and the settings that lower
 // the count or raise the limit. Simulator's constructor calls it.
 void CheckWorkLimit(const Problem& problem);
+// The memory a run of `problem` needs, in bytes, known before it starts:
+// upper bounds of what the Simulator, one SimulationContext and the run's
+// result allocate, part by part (docs/design.md §1). The pools of messages
+// in flight hold, per link, min(ceil(delay / period), messages sent within
+// the horizon) + 1 slots; the records are sized for the worst case (an
+// event at every instant, a sample at every RK4 step), as the run reserves
+// them before the loop (nothing is allocated inside it).
+struct SimulationMemory {
+  double model = 0;  // the stacked state's four buffers, held values, kernels, links
+  // The messages in flight per channel (delay_a, delay_b, delay_c): the
+  // pools' bytes (PETM-A's with the slots' states in the four buffers),
+  // and the slots of its largest pool (0: the channel has no delay).
+  std::array<double, kChannelCount> in_flight{};
+  std::array<double, kChannelCount> slots{};
+  double trajectories = 0;  // RunOptions::record_trajectories
+  double event_times = 0;   // RunOptions::record_event_times
+  double total() const;
+};
+// `options` says what the run records; the Simulator's constructor checks a
+// run that records nothing (the least any run needs), Simulate its own.
+SimulationMemory EstimateMemory(const Problem& problem, const RunOptions& options);
+
+// Throws WorkLimitError when EstimateMemory(problem, options).total()
+// exceeds problem.simulation.memory_limit (or a pool would need more slots
+// than an int counts). The message names the parameter to blame (the delay
+// of the channel whose messages in flight take the most, or the horizon
+// when the delay is longer than the horizon or the records take the most),
+// the bytes, and the settings that lower them or raise the limit.
+void CheckMemoryLimit(const Problem& problem, const RunOptions& options);
+
 // A work count for a message: exact below a million, else 3 digits
 // ("1.5e+301"); an overflowed ratio is "more than 1.8e+308".
 std::string FormatWorkCount(double count);
@@ -253,8 +283,9 @@ struct KernelInfo {
 class Simulator {
  public:
   // Validates the problem (throws InputError naming the first issue),
-  // checks its work limit (CheckWorkLimit, WorkLimitError) and precomputes
-  // everything that does not change during a run.
+  // checks its work and memory limits (CheckWorkLimit, CheckMemoryLimit of
+  // a run that records nothing; WorkLimitError) and precomputes everything
+  // that does not change during a run.
   explicit Simulator(Problem problem) : Simulator(std::move(problem), KernelPath::kFastest) {}
   // Testing and benchmarking hook: the arithmetic to use (KernelPath).
   Simulator(Problem problem, KernelPath kernels);
@@ -270,7 +301,9 @@ class Simulator {
 
   // Runs one simulation from the problem's initial state. `context` must
   // come from this simulator's CreateContext (std::invalid_argument if not:
-  // it holds pointers into the simulator that made it).
+  // it holds pointers into the simulator that made it). Throws
+  // WorkLimitError before it starts when what `options` records would not
+  // fit in simulation.memory_limit (CheckMemoryLimit).
   SimulationResult Simulate(SimulationContext& context, const RunOptions& options = {}) const;
   SimulationResult Simulate(const RunOptions& options = {}) const;
 
