@@ -201,7 +201,8 @@ std::unique_ptr<Journal> Journal::Open(const std::string& path) {
 }
 
 std::unique_ptr<Journal> Journal::ForRun(const std::string& path, bool resume, const json& meta,
-                                         std::vector<EvaluationRecord>* replay) {
+                                         std::vector<EvaluationRecord>* replay,
+                                         const MetaNormaliser& normalise) {
   if (!resume) return Create(path, meta);
   std::unique_ptr<Journal> journal;
   json stored;
@@ -225,7 +226,7 @@ std::unique_ptr<Journal> Journal::ForRun(const std::string& path, bool resume, c
                                      PlainReason(e.what()) + ")");
   }
   for (const auto& [key, value] : meta.items())
-    if (!stored.contains(key) || stored[key] != value)
+    if (!stored.contains(key) || (normalise ? normalise(key, stored[key]) : stored[key]) != value)
       throw InputError("--resume", "the journal's " + key +
                                        " differs from this run's; resume needs the same "
                                        "problem, spec and seed");

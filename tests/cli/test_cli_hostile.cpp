@@ -390,4 +390,28 @@ TEST_F(Hostile, MessagesStayPrintableAndBounded) {
   }
 }
 
+// A journal written before simulation.memory_limit existed (its problem has
+// no such key) resumes: the stored problem is read in this version's form,
+// where the missing value is the default.
+TEST_F(Hostile, AJournalFromBeforeANewParameterResumes) {
+  const fs::path out = dir_ / "run";
+  ASSERT_EQ(Petune(Tune(out, "--budget 6")).status, 0);
+  const std::string edit =
+      "python3 -c \"import sqlite3, json, sys; db = sqlite3.connect(sys.argv[1]); "
+      "v = json.loads(db.execute(\\\"select value from meta where "
+      "key='problem'\\\").fetchone()[0]); "
+      "del v['simulation']['memory_limit']; "
+      "db.execute('update meta set value=? where key=\\'problem\\'', (json.dumps(v),)); "
+      "db.commit()\" " +
+      (out / "run.sqlite").string();
+  ASSERT_EQ(Capture(edit + " 2>&1").status, 0) << edit;
+  const Output resumed = Petune(Tune(out, "--budget 10 --resume --json"));
+  EXPECT_EQ(resumed.status, 0) << resumed.out;
+  EXPECT_EQ(resumed.out.find("differs"), std::string::npos) << resumed.out;
+  // A real difference is still one.
+  const Output other = Petune(Tune(out, "--budget 12 --resume --set memory_limit=1e9"));
+  EXPECT_EQ(other.status, 2) << other.out;
+  EXPECT_NE(other.out.find("the journal's problem differs"), std::string::npos) << other.out;
+}
+
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
+#include "petune/io/problem_io.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/search/evaluator.hpp"
 #include "petune/search/internal/journal.hpp"
@@ -51,6 +52,19 @@ inline TuningSpec WithBudget(TuningSpec spec, const std::optional<std::int64_t>&
   return spec;
 }
 
+// A journal's stored problem in this version's complete form: a journal
+// written before a parameter existed (simulation.memory_limit, ...) holds
+// no value for it, which means the default it has now. Anything that does
+// not parse stays as stored (and so differs).
+inline nlohmann::json NormaliseStoredMeta(const std::string& key, const nlohmann::json& stored) {
+  if (key != "problem") return stored;
+  try {
+    return io::ProblemToJson(io::ParseProblem(stored));
+  } catch (const std::exception&) {
+    return stored;
+  }
+}
+
 // What every search run shares after its problem is built: the journal
 // (created, or opened to resume with its replay), the thread pool and the
 // evaluation log's options. The journal's identity (`meta`) holds the spec
@@ -66,7 +80,7 @@ struct RunResources {
     if (!journal_path.empty() && !resume) Journal::RequireJournalPath(journal_path);
     if (on_start) on_start();
     if (!journal_path.empty())
-      journal = Journal::ForRun(journal_path, resume, meta, &options.replay);
+      journal = Journal::ForRun(journal_path, resume, meta, &options.replay, NormaliseStoredMeta);
     options.budget = spec.budget;
     options.seed = spec.seed;
     options.pool = &pool;

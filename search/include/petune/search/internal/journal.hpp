@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -34,9 +35,15 @@ class Journal {
   // A run's journal: created with `meta`, or with `resume` opened, checked
   // to hold the same value for every key of `meta` (InputError naming the
   // first that differs) and its evaluations loaded into *replay.
+  // `normalise` (optional) maps a stored value to this version's form
+  // before the comparison (a problem written before a parameter existed
+  // holds no value for it: the default it had then).
+  using MetaNormaliser =
+      std::function<nlohmann::json(const std::string& key, const nlohmann::json& stored)>;
   static std::unique_ptr<Journal> ForRun(const std::string& path, bool resume,
                                          const nlohmann::json& meta,
-                                         std::vector<EvaluationRecord>* replay);
+                                         std::vector<EvaluationRecord>* replay,
+                                         const MetaNormaliser& normalise = {});
   ~Journal();
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
