@@ -68,6 +68,25 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[RobustnessStudy.SameStudyOnOneThreadAndTwo]=]
   [=[RobustnessStudy.WorstMarginNamesItsScenario]=]
   [=[RobustnessCli.WritesTheStudyAndItsScenarios]=]
+  # Issue 31's end-to-end cases (whole runs through the executable).
+  [=[CliMemory.DelayBeyondTheHorizonRunsAtOnce]=]
+  [=[CliMemory.DelayThatDoesNotFitIsRefusedNamingIt]=]
+  [=[CliMemory.TrajectoriesThatDoNotFitAreRefusedNamingTheHorizon]=]
+  [=[Hostile.SignalDuringTheFirstSimulationStopsAtOnce]=]
+  [=[Hostile.LinksInTheRunDirectoryAreNotFollowed]=]
+  [=[Hostile.TuneIntoAParetoDirectoryExportsTheTunedDesign]=]
+  [=[Hostile.OutputsStoppedHalfWayAreNotReadAsASet]=]
+  [=[Hostile.FileSizeLimitIsReportedNotAKill]=]
+  [=[Hostile.DiskFullOnResumeIsNotADamagedJournal]=]
+  [=[Hostile.DeletingTheLockFileDoesNotLetASecondRunIn]=]
+  [=[Hostile.JournalThatIsADirectoryIsRefusedFirst]=]
+  [=[Hostile.ANewRunRemovesAKilledRunsTemporaries]=]
+  [=[Hostile.AnEndlessRunBlamesItsOwnField]=]
+  [=[Hostile.NumbersOutOfRangeAreRefusedNotReplaced]=]
+  [=[Hostile.MessagesStayPrintableAndBounded]=]
+  [=[Hostile.AJournalFromBeforeANewParameterResumes]=]
+  [=[Hostile.LargeNetworksReadBackWhatTheyWrite]=]
+  [=[Hostile.OutOfMemoryWhileReadingIsAnErrorNotACrash]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

@@ -13,6 +13,7 @@
 #include "common.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/generate/network.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/io/run_outputs.hpp"
 
@@ -55,6 +56,7 @@ int RunGenerate(GenerateArgs& args) {
   const nlohmann::json document = io::ProblemToJson(problem);
   io::ParseProblem(document);
   const std::string text = io::ReadableJson(document);
+  io::CheckJsonSize(args.out.empty() ? "the problem file" : "'" + args.out + "'", text.size());
   const std::string what = std::string(generate::ToString(args.options.family)) + ", " +
                            std::to_string(problem.system.N()) + " " +
                            generate::ToString(args.options.plant) + " followers, " +

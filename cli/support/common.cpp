@@ -10,6 +10,7 @@
 #include <exception>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <utility>
 
 #include "petune/core/errors.hpp"
@@ -170,6 +171,11 @@ int RunGuarded(const std::function<int()>& body) {
     return kExitBadInput;
   } catch (const Error& e) {
     std::cerr << "petune: " << InputError::OneLine(e.what()) << "\n";
+    return kExitFailed;
+  } catch (const std::bad_alloc&) {
+    // What was journalled is kept (each evaluation is its own transaction).
+    std::cerr << "petune: out of memory: the system refused an allocation (a memory limit, "
+                 "ulimit -v, or the machine's memory); nothing journalled was lost\n";
     return kExitFailed;
   } catch (const Cancelled& e) {
     // Only a signal before a run's first journalled evaluation gets here (a

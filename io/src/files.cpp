@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "petune/core/errors.hpp"
+#include "petune/io/problem_io.hpp"
 
 namespace petune::io {
 
@@ -35,7 +36,16 @@ mode_t FileMode() {
 
 }  // namespace
 
+void CheckJsonSize(const std::string& what, std::size_t bytes) {
+  if (bytes <= kMaxJsonFileBytes) return;
+  throw Error("cannot write " + what + ": " + std::to_string(bytes / 1000000) +
+              " MB of JSON, above the " + std::to_string(kMaxJsonFileBytes >> 20) +
+              " MiB that petune reads (what petune writes it must read back); use fewer followers");
+}
+
 void WriteFileAtomically(const std::string& path, std::string_view contents) {
+  if (path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0)
+    CheckJsonSize("'" + path + "'", contents.size());
   // A new file of an unpredictable name (mkstemp: O_CREAT | O_EXCL), so a
   // symbolic link planted at a guessable temporary name is never followed;
   // the rename replaces a link at `path` itself, not what it points to.

@@ -2,12 +2,14 @@
 // bounded size, strict JSON (no repeated keys), every error an InputError
 // with the file's line and column.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <set>
 #include <string>
@@ -102,6 +104,32 @@ std::string ReadTextFile(const std::string& file) {
   return text;
 }
 
+// A parsed JSON document takes about this many times its text in memory
+// (measured: 61 MB of problem file, 420 MB peak).
+constexpr double kJsonMemoryPerByte = 8.0;
+
+// Under an address-space limit (ulimit -v) a document too large to parse
+// is refused before parsing: running out of memory inside the parser ends
+// in std::terminate (nlohmann's destructor allocates while it unwinds).
+void CheckRoomToParse(const std::string& file, std::size_t bytes) {
+  struct rlimit limit {};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return;
+  unsigned long long pages = 0;
+  if (FILE* statm = std::fopen("/proc/self/statm", "re")) {
+    if (std::fscanf(statm, "%llu", &pages) != 1) pages = 0;
+    std::fclose(statm);
+  }
+  const double used = static_cast<double>(pages) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  const double room = static_cast<double>(limit.rlim_cur) - used;
+  const double need = kJsonMemoryPerByte * static_cast<double>(bytes);
+  if (need <= room) return;
+  const auto mb = [](double b) { return std::to_string(static_cast<long long>(b / 1e6)) + " MB"; };
+  throw Error("cannot read " + Quoted(file) + " (" + mb(static_cast<double>(bytes)) +
+              "): parsing it needs about " + mb(need) + " of memory and this process may use " +
+              mb(std::max(0.0, room)) +
+              " more (its address-space limit, ulimit -v); raise the limit or use a smaller file");
+}
+
 // Thrown by DuplicateKeyCheck (inside nlohmann's parser), turned into an
 // InputError by ReadJsonFile.
 struct DuplicateKey {
@@ -168,6 +196,7 @@ class DuplicateKeyCheck {
 
 nlohmann::json ReadJsonFile(const std::string& file) {
   const std::string text = ReadTextFile(file);
+  CheckRoomToParse(file, text.size());
   try {
     return json::parse(text, DuplicateKeyCheck());
   } catch (const json::parse_error& error) {

@@ -414,4 +414,40 @@ TEST_F(Hostile, AJournalFromBeforeANewParameterResumes) {
   EXPECT_NE(other.out.find("the journal's problem differs"), std::string::npos) << other.out;
 }
 
+// Item 17: `generate ring -N 100000` wrote a 101 MB file that every command
+// refused (the read cap was 64 MiB). What petune writes, it reads back.
+TEST_F(Hostile, LargeNetworksReadBackWhatTheyWrite) {
+  const fs::path ring = dir_ / "ring.json";
+  const Output generated = Petune("generate ring -N 70000 -o " + ring.string());
+  ASSERT_EQ(generated.status, 0) << generated.out;
+  ASSERT_GT(fs::file_size(ring), std::uintmax_t{64} << 20);  // above the old cap
+  const Output check = Petune("check " + ring.string());
+  EXPECT_NE(check.status, 2) << check.out.substr(0, 400);  // read (the verdict is its own)
+  EXPECT_EQ(check.out.find("larger than"), std::string::npos) << check.out.substr(0, 400);
+  EXPECT_NE(check.out.find("Verdict"), std::string::npos) << check.out.substr(0, 400);
+}
+
+// Item 12: out of memory while reading a large file aborted (SIGABRT under
+// ulimit -v, from inside the JSON library). Now, at any limit, the file is
+// read or refused in words (exit 1, what ran out), never a crash.
+TEST_F(Hostile, OutOfMemoryWhileReadingIsAnErrorNotACrash) {
+  const fs::path ring = dir_ / "ring.json";
+  ASSERT_EQ(Petune("generate ring -N 20000 -o " + ring.string()).status, 0);
+  int refused = 0;
+  for (const int kilobytes : {200000, 260000, 320000, 400000, 600000}) {
+    const Output r = Capture("ulimit -v " + std::to_string(kilobytes) + "; " +
+                             std::string(PETUNE_EXE) + " check " + ring.string() + " 2>&1");
+    ASSERT_NE(r.status, -1) << kilobytes << " kB: killed by a signal: " << r.out.substr(0, 300);
+    EXPECT_NE(r.status, 134) << kilobytes << " kB: " << r.out.substr(0, 300);
+    EXPECT_EQ(r.out.find("terminate called"), std::string::npos) << r.out.substr(0, 300);
+    if (r.status == 1 && r.out.find("Verdict") == std::string::npos) {
+      ++refused;
+      EXPECT_TRUE(r.out.find("ulimit -v") != std::string::npos ||
+                  r.out.find("out of memory") != std::string::npos)
+          << kilobytes << " kB: " << r.out.substr(0, 300);
+    }
+  }
+  EXPECT_GT(refused, 0) << "no limit was tight enough to test the refusal";
+}
+
 }  // namespace

@@ -648,14 +648,15 @@ TEST(ReadJsonFile, RefusesADirectory) {
                    "Is a directory");
 }
 
-// A sparse file one byte over the cap is refused without being read; one
-// exactly at the cap is read (and then fails as JSON, at its end).
+// A sparse file one byte over the cap is refused without being read; one of
+// 101 MB (what `generate ring -N 100000` writes, refused by the old 64 MiB
+// cap: issue 31, item 17) is read (and then fails as JSON: it is zeros).
 TEST(ReadJsonFile, RefusesFilesOverTheSizeCap) {
   TempFile over("");
   std::filesystem::resize_file(over.path(), kMaxJsonFileBytes + 1);
-  ExpectInputError([&] { (void)ReadJsonFile(over.path()); }, "", "larger than 64 MiB");
+  ExpectInputError([&] { (void)ReadJsonFile(over.path()); }, "", "larger than 1024 MiB");
   TempFile at("", "_at");
-  std::filesystem::resize_file(at.path(), kMaxJsonFileBytes);
+  std::filesystem::resize_file(at.path(), 101'000'000);
   const std::string what = ExpectInputError([&] { (void)ReadJsonFile(at.path()); }, "");
   EXPECT_EQ(what.find("larger than"), std::string::npos) << what;
 }

@@ -56,9 +56,12 @@ void RequireGains(const Problem& problem);
 // (follower 1): ..."). For checks made beyond the parser (the tuning layer).
 [[noreturn]] void ThrowProblemError(const std::string& path, const std::string& message);
 
-// The largest JSON file ReadJsonFile reads (64 MiB; the bundled files are a
-// few KiB, a journal's meta is stored elsewhere).
-inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{64} << 20;
+// The largest JSON file ReadJsonFile reads (1 GiB: about 650 000 followers
+// of the paper's plant; the bundled files are a few KiB). petune's own
+// writers refuse to write a larger JSON file, so what petune writes, it
+// reads back (issue 31, item 17: the cap was 64 MiB, below the 101 MB of
+// `generate ring -N 100000`).
+inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{1} << 30;
 
 // The deepest nesting of arrays and objects ReadJsonFile and ApplyOverride
 // accept. petune's own files nest at most 6 levels; copying or destroying a

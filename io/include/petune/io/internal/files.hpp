@@ -16,6 +16,11 @@ namespace petune::io {
 // (a killed run's leftovers are recognised by it: RemoveStaleTemporaries).
 inline constexpr const char* kTemporarySuffix = ".tmp-";
 
+// Throws petune::Error naming `what` when `bytes` of JSON exceed
+// kMaxJsonFileBytes (what petune writes, it reads back). WriteFileAtomically
+// checks every *.json file it writes.
+void CheckJsonSize(const std::string& what, std::size_t bytes);
+
 // Throws petune::Error naming the file and the system's reason.
 void WriteFileAtomically(const std::string& path, std::string_view contents);
 
