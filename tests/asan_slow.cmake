@@ -87,6 +87,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[Hostile.AJournalFromBeforeANewParameterResumes]=]
   [=[Hostile.LargeNetworksReadBackWhatTheyWrite]=]
   [=[Hostile.OutOfMemoryWhileReadingIsAnErrorNotACrash]=]
+  [=[Hostile.SignalWhileWritingFinishesTheOutputsFirst]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

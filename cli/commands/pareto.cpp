@@ -112,7 +112,9 @@ int RunPareto(const ParetoArgs& args) {
   if (const std::string line = mpi.Summary(); !line.empty())
     std::cerr << "petune: " << line << "\n";
 
-  // One set: outputs.json says "incomplete" until the last file is in place.
+  // One set: outputs.json says "incomplete" until the last file is in place;
+  // a signal meanwhile waits for the set to be complete.
+  const SigintScope writing;
   io::BeginRunOutputs(dir.string(), "pareto");
   nlohmann::json front = tuning::FrontJson(s, spec);
   front["petune_version"] = PETUNE_VERSION;
@@ -123,13 +125,16 @@ int RunPareto(const ParetoArgs& args) {
   WriteUnitsFile(dir);
   io::FinishRunOutputs(dir.string(), "pareto",
                        {"front.json", "front.csv", "hypervolume.csv", "report.md", "units.json"});
+  if (SigintScope::Interrupted())
+    std::cerr << "petune: interrupted while the outputs were written; they were completed first\n";
+  const bool interrupted_writing = SigintScope::Interrupted();
   if (args.json) {
     nlohmann::json j = tuning::ParetoSummaryJson(s);
     j["petune_version"] = PETUNE_VERSION;
     j["output_directory"] = dir.string();
     std::cout << j.dump(2) << "\n";
     for (const std::string& note : s.notes) std::cerr << "petune: note: " << note << "\n";
-    if (s.status == tuning::ParetoStatus::kStopped) return kExitFailed;
+    if (s.status == tuning::ParetoStatus::kStopped || interrupted_writing) return kExitFailed;
     return s.front.empty() ? kExitFailed : kExitOk;
   }
 
@@ -210,6 +215,7 @@ int RunPareto(const ParetoArgs& args) {
               << " evaluations; continue with --resume\n";
     return kExitFailed;
   }
+  if (interrupted_writing) return kExitFailed;
   return s.front.empty() ? kExitFailed : kExitOk;
 }
 

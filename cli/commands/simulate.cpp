@@ -194,8 +194,16 @@ int RunSimulate(const SimulateArgs& args) {
     std::cerr << "petune: warning: " << w.Message() << "\n";
   }
   if (!args.out_dir.empty()) {
+    // A signal now waits for the outputs: each is written atomically, and a
+    // set half old, half new would be worse than a finished one.
+    const SigintScope writing;
     io::WriteSimulationDirectory(args.out_dir, problem, result);
     WriteUnitsFile(args.out_dir);
+    if (SigintScope::Interrupted()) {
+      std::cerr << "petune: interrupted while the outputs were written; they were completed first ("
+                << Printable(args.out_dir) << ")\n";
+      return kExitFailed;
+    }
   }
   if (args.json) {
     nlohmann::json out = io::ResultToJson(problem, result);

@@ -84,7 +84,9 @@ int RunTune(const TuneArgs& args) {
 
   if (const std::string line = mpi.Summary(); !line.empty())
     std::cerr << "petune: " << line << "\n";
-  // One set: outputs.json says "incomplete" until the last file is in place.
+  // One set: outputs.json says "incomplete" until the last file is in place;
+  // a signal meanwhile waits for the set to be complete.
+  const SigintScope writing;
   io::BeginRunOutputs(dir.string(), "tune");
   WriteTextFile(dir / "best.json", tuning::BestProblemJson(s).dump(2) + "\n");
   tuning::WriteHistoryCsv((dir / "history.csv").string(), s, spec);
@@ -95,6 +97,9 @@ int RunTune(const TuneArgs& args) {
   WriteUnitsFile(dir);
   io::FinishRunOutputs(dir.string(), "tune",
                        {"best.json", "history.csv", "report.md", "summary.json", "units.json"});
+  if (SigintScope::Interrupted())
+    std::cerr << "petune: interrupted while the outputs were written; they were completed first\n";
+  const bool interrupted_writing = SigintScope::Interrupted();
 
   auto metric = [](const objectives::MetricValues& m, const std::string& k) {
     const auto it = m.find(k);
@@ -126,6 +131,7 @@ int RunTune(const TuneArgs& args) {
               << " evaluations; continue with --resume\n";
     return kExitFailed;
   }
+  if (interrupted_writing) return kExitFailed;
   return s.best_feasible ? kExitOk : kExitFailed;
 }
 

@@ -450,4 +450,38 @@ TEST_F(Hostile, OutOfMemoryWhileReadingIsAnErrorNotACrash) {
   EXPECT_GT(refused, 0) << "no limit was tight enough to test the refusal";
 }
 
+// Item 22: SIGINT while `simulate --out` wrote its outputs killed petune
+// (exit 130, no message). Now the outputs are finished first, identical to
+// an uninterrupted run's, and petune says so (exit 1).
+TEST_F(Hostile, SignalWhileWritingFinishesTheOutputsFirst) {
+  const fs::path whole = dir_ / "whole";
+  ASSERT_EQ(Capture(std::string(PETUNE_EXE) + " simulate " + kProblem +
+                    " --set horizon=1000 --out " + whole.string() + " >/dev/null 2>&1")
+                .status,
+            0);
+  const fs::path out = dir_ / "out";
+  const pid_t child =
+      Start({"simulate", kProblem, "--set", "horizon=1000", "--out", out.string()}, dir_ / "log");
+  bool writing = false;
+  for (int k = 0; k < 5000 && !writing; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    std::error_code ec;
+    for (const fs::directory_entry& e : fs::directory_iterator(out, ec))
+      writing = writing || e.path().filename().string().find(".tmp-") != std::string::npos;
+  }
+  ASSERT_TRUE(writing) << "the outputs were never seen being written";
+  kill(child, SIGINT);
+  const int status = WaitFor(child, std::chrono::seconds(30));
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal";
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string said = Read(dir_ / "log");
+  EXPECT_NE(said.find("interrupted while the outputs were written; they were completed first"),
+            std::string::npos)
+      << said.substr(said.size() > 400 ? said.size() - 400 : 0);
+  for (const char* file : {"trajectories.csv", "events.csv", "summary.json", "problem.json"})
+    EXPECT_EQ(Read(out / file), Read(whole / file)) << file;
+  for (const fs::directory_entry& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
 }  // namespace
