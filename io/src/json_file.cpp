@@ -197,6 +197,10 @@ class DuplicateKeyCheck {
 nlohmann::json ReadJsonFile(const std::string& file) {
   const std::string text = ReadTextFile(file);
   CheckRoomToParse(file, text.size());
+  return ParseJsonText(text, file);
+}
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& file) {
   try {
     return json::parse(text, DuplicateKeyCheck());
   } catch (const json::parse_error& error) {

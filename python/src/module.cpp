@@ -283,7 +283,8 @@ std::unique_ptr<tuning::RunDirectoryLock> LockJournalDirectory(const std::string
 TuneResult Tune(const Problem& problem, const std::string& spec_text, int threads,
                 const std::string& journal, bool resume, std::optional<std::uint64_t> seed,
                 std::optional<std::int64_t> budget, py::object progress) {
-  const tuning::TuningSpec spec = tuning::ParseTuningSpec(json::parse(spec_text), problem);
+  const tuning::TuningSpec spec =
+      tuning::ParseTuningSpec(io::ParseJsonText(spec_text, "spec"), problem);
   const std::unique_ptr<tuning::RunDirectoryLock> lock = LockJournalDirectory(journal);
   tuning::TuneOptions options;
   options.threads = threads;
@@ -324,7 +325,8 @@ ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int th
                     const std::string& journal, bool resume, std::optional<std::uint64_t> seed,
                     std::optional<std::int64_t> budget, std::vector<double> reference, bool prune,
                     py::object progress) {
-  const tuning::TuningSpec spec = tuning::ParseTuningSpec(json::parse(spec_text), problem);
+  const tuning::TuningSpec spec =
+      tuning::ParseTuningSpec(io::ParseJsonText(spec_text, "spec"), problem);
   // The reference point, checked here to name the keyword (the library's
   // check names the CLI's --reference): one finite number per objective (a
   // NaN made every point fail the comparison and the front empty).
@@ -377,7 +379,7 @@ ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int th
 json RobustnessJson(const std::string& problem_text, const std::string& what, const json& source,
                     const std::string& scenarios_text, std::optional<long long> count,
                     std::optional<long long> seed, int threads, py::object progress) {
-  const Problem design = io::ParseProblem(json::parse(problem_text));
+  const Problem design = io::ParseProblem(io::ParseJsonText(problem_text, "problem"));
   objectives::ScenarioFileOptions file;
   file.count = count;
   file.seed = seed;
@@ -385,7 +387,7 @@ json RobustnessJson(const std::string& problem_text, const std::string& what, co
   file.count_path = "count";
   file.seed_path = "seed";
   const objectives::ScenarioOptions scenarios =
-      objectives::ReadScenarioFile(json::parse(scenarios_text), design, file);
+      objectives::ReadScenarioFile(io::ParseJsonText(scenarios_text, "scenarios"), design, file);
   Watch watch(std::move(progress));
   objectives::RobustnessOptions options;
   options.threads = threads;
@@ -410,9 +412,10 @@ json RobustnessJson(const std::string& problem_text, const std::string& what, co
 json DesignJson(const std::string& problem_text, const std::string& spec_text) {
   io::ParseOptions parse;
   parse.allow_missing_gains = true;
-  const Problem problem = io::ParseProblem(json::parse(problem_text), parse);
+  const Problem problem = io::ParseProblem(io::ParseJsonText(problem_text, "problem"), parse);
   const design::DesignOptions options =
-      spec_text.empty() ? design::DesignOptions{} : design::ParseDesignSpec(json::parse(spec_text));
+      spec_text.empty() ? design::DesignOptions{}
+                        : design::ParseDesignSpec(io::ParseJsonText(spec_text, "spec"));
   design::DesignSummary s;
   {
     py::gil_scoped_release release;
@@ -475,8 +478,9 @@ PYBIND11_MODULE(_petune, m) {
                              [](const Problem& p) { return p.system.followers.size(); })
       .def("to_json", [](const Problem& p) { return io::ProblemToJson(p).dump(); });
 
-  m.def("parse_problem",
-        [](const std::string& text) { return io::ParseProblem(json::parse(text)); });
+  m.def("parse_problem", [](const std::string& text) {
+    return io::ParseProblem(io::ParseJsonText(text, "problem"));
+  });
   m.def("load_problem", &io::LoadProblemFile, py::arg("path"));
   m.def("paper_example", &PaperExampleProblem);
   m.def("apply_overrides", [](const Problem& p, const std::vector<std::string>& assignments) {

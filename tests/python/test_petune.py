@@ -440,6 +440,26 @@ def test_progress_runs_in_the_calling_thread():
     assert threads == {threading.get_ident()}
 
 
+# Issue 31, item 1, in Python: files and JSON texts go through the CLI's
+# reader, so a value nested 130 000 levels deep is refused naming where (it
+# would overflow the stack when copied) and a repeated key is an error.
+def test_json_texts_are_read_like_files(tmp_path):
+    deep = PAPER.read_text().replace('"horizon": 15', '"horizon": ' + "[" * 130000 + "]" * 130000)
+    assert deep != PAPER.read_text()
+    path = tmp_path / "deep.json"
+    path.write_text(deep)
+    with pytest.raises(petune.InputError) as info:
+        petune.problem(str(path))
+    assert "nested deeper than 256" in str(info.value)
+    assert info.value.path.startswith("simulation.horizon[0][0]")
+    text = PAPER.read_text().replace('"horizon": 15', '"horizon": 15, "horizon": 20')
+    assert text != PAPER.read_text()
+    path.write_text(text)
+    with pytest.raises(petune.InputError) as info:
+        petune.problem(str(path))
+    assert info.value.path == "simulation.horizon" and "duplicate key" in str(info.value)
+
+
 # Python validation (issue 31, item 16).
 def test_non_finite_numbers_name_their_field():
     document = json.loads(PAPER.read_text())

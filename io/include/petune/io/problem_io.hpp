@@ -76,6 +76,9 @@ inline constexpr std::size_t kMaxJsonDepth = 256;
 // kMaxJsonFileBytes, a key repeated within one object (path: the key's,
 // e.g. "design.followers[1].sigma") and nesting deeper than kMaxJsonDepth.
 nlohmann::json ReadJsonFile(const std::string& file);
+// The same checks on JSON text already in memory (the Python module's
+// problem and spec texts); `file` names it in the messages.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& file);
 Problem LoadProblemFile(const std::string& file);
 
 // A complete problem file (every section, every per-follower value explicit)
