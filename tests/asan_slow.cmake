@@ -88,6 +88,10 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[Hostile.LargeNetworksReadBackWhatTheyWrite]=]
   [=[Hostile.OutOfMemoryWhileReadingIsAnErrorNotACrash]=]
   [=[Hostile.SignalWhileWritingFinishesTheOutputsFirst]=]
+  # Issue 27's end-to-end cases.
+  [=[NewUser.SimulateTableKeepsLargeCountsApart]=]
+  [=[NewUser.WroteLineNamesEveryFileWritten]=]
+  [=[NewUser.MessagesWriteNumbersAndRulesPlainly]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

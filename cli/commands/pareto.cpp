@@ -208,7 +208,7 @@ int RunPareto(const ParetoArgs& args) {
     }
   }
   std::cout << "wrote " << Printable((dir / "front.csv").string())
-            << ", front.json, hypervolume.csv, report.md, run.sqlite\n";
+            << ", front.json, hypervolume.csv, report.md, units.json, outputs.json, run.sqlite\n";
   if (s.status == tuning::ParetoStatus::kStopped) {
     if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";
     std::cerr << "petune: interrupted after " << s.evaluations

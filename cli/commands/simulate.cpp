@@ -35,22 +35,43 @@ std::string Seconds(double t) {
   return os.str();
 }
 
+// The widths of the per-follower columns and of the total: at least 7 and
+// 9, wider when a count needs it (a long horizon: 823093 broadcasts ran
+// into the next column, issue 27 item 6), the same for every row.
+struct CountWidths {
+  int column = 7;
+  int total = 9;
+};
+CountWidths WidthsFor(const SimulationResult& r) {
+  CountWidths w;
+  const auto digits = [](long long x) { return static_cast<int>(std::to_string(x).size()); };
+  for (const ChannelInfo& info : Channels()) {
+    long long total = 0;
+    for (int c : r.channel(info.channel).counts) {
+      w.column = std::max(w.column, digits(c) + 1);
+      total += c;
+    }
+    w.total = std::max(w.total, digits(total) + 2);
+  }
+  return w;
+}
+
 void PrintCountsRow(std::ostream& os, const std::string& label, const std::vector<int>& counts,
-                    bool enabled) {
+                    bool enabled, const CountWidths& w) {
   os << std::left << std::setw(18) << label << std::right;
-  int total = 0;
+  long long total = 0;
   for (int c : counts) {
     if (enabled) {
-      os << std::setw(7) << c;
+      os << std::setw(w.column) << c;
     } else {
-      os << std::setw(7) << "-";
+      os << std::setw(w.column) << "-";
     }
     total += c;
   }
   if (enabled) {
-    os << std::setw(9) << total << "\n";
+    os << std::setw(w.total) << total << "\n";
   } else {
-    os << std::setw(9) << "off"
+    os << std::setw(w.total) << "off"
        << "\n";
   }
 }
@@ -61,21 +82,21 @@ void PrintCountsRow(std::ostream& os, const std::string& label, const std::vecto
 constexpr int kMaxFollowerColumns = 12;
 
 void PrintSpreadRow(std::ostream& os, const std::string& label, const std::vector<int>& counts,
-                    bool enabled) {
+                    bool enabled, const CountWidths& w) {
   os << std::left << std::setw(18) << label << std::right;
   if (!enabled || counts.empty()) {
-    os << std::setw(7) << "-" << std::setw(7) << "-" << std::setw(7) << "-" << std::setw(12) << "-"
-       << std::setw(9) << "off\n";
+    os << std::setw(w.column) << "-" << std::setw(w.column) << "-" << std::setw(w.column) << "-"
+       << std::setw(12) << "-" << std::setw(w.total) << "off\n";
     return;
   }
   std::vector<int> sorted = counts;
   std::sort(sorted.begin(), sorted.end());
   const auto busiest = std::max_element(counts.begin(), counts.end());
-  int total = 0;
+  long long total = 0;
   for (int c : counts) total += c;
-  os << std::setw(7) << sorted.front() << std::setw(7) << sorted[sorted.size() / 2] << std::setw(7)
-     << *busiest << std::setw(12) << ("#" + std::to_string(busiest - counts.begin() + 1))
-     << std::setw(9) << total << "\n";
+  os << std::setw(w.column) << sorted.front() << std::setw(w.column) << sorted[sorted.size() / 2]
+     << std::setw(w.column) << *busiest << std::setw(12)
+     << ("#" + std::to_string(busiest - counts.begin() + 1)) << std::setw(w.total) << total << "\n";
 }
 
 void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r) {
@@ -89,17 +110,18 @@ void PrintSummary(std::ostream& os, const Problem& p, const SimulationResult& r)
   os << "\n\n";
   os << std::left << std::setw(18) << "triggers (t > 0)" << std::right;
   const bool per_follower = N <= kMaxFollowerColumns;
+  const CountWidths w = WidthsFor(r);
   if (per_follower) {
-    for (int i = 1; i <= N; ++i) os << std::setw(7) << ("#" + std::to_string(i));
+    for (int i = 1; i <= N; ++i) os << std::setw(w.column) << ("#" + std::to_string(i));
   } else {
-    os << std::setw(7) << "min" << std::setw(7) << "median" << std::setw(7) << "max"
-       << std::setw(12) << "busiest";
+    os << std::setw(w.column) << "min" << std::setw(w.column) << "median" << std::setw(w.column)
+       << "max" << std::setw(12) << "busiest";
   }
-  os << std::setw(9) << "total"
+  os << std::setw(w.total) << "total"
      << "\n";
   for (const ChannelInfo& info : Channels())
     (per_follower ? PrintCountsRow : PrintSpreadRow)(
-        os, std::string(info.row_label), r.channel(info.channel).counts, info.active(p.design));
+        os, std::string(info.row_label), r.channel(info.channel).counts, info.active(p.design), w);
   const int a_messages =
       r.messages - r.channel(Channel::kB).total() - r.channel(Channel::kC).total();
   os << "\nmessages          " << r.messages << "  (" << ChannelName(Channel::kA) << " "
@@ -213,7 +235,7 @@ int RunSimulate(const SimulateArgs& args) {
     PrintSummary(std::cout, problem, result);
     if (!args.out_dir.empty()) {
       std::cout << "\nwrote " << Printable(args.out_dir)
-                << "/{trajectories.csv, events.csv, summary.json, problem.json}\n";
+                << "/{trajectories.csv, events.csv, summary.json, problem.json, units.json}\n";
     }
   }
   return kExitOk;

@@ -123,7 +123,7 @@ int RunTune(const TuneArgs& args) {
                   metric(s.best.metrics, MetricKey(MetricId::kMessages)),
                   metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
     std::cout << "wrote " << Printable((dir / "best.json").string())
-              << ", history.csv, summary.json, report.md, run.sqlite\n";
+              << ", history.csv, summary.json, report.md, units.json, outputs.json, run.sqlite\n";
   }
   if (s.status == tuning::TuneStatus::kStopped) {
     if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";

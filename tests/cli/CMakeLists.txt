@@ -58,6 +58,12 @@ petune_add_test(test_cli_memory test_cli_memory.cpp)
 target_compile_definitions(test_cli_memory PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
 add_dependencies(test_cli_memory petune)
 
+# What a new user hits (issue 27): output that reads right end to end.
+petune_add_test(test_cli_new_user test_cli_new_user.cpp)
+target_link_libraries(test_cli_new_user PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_new_user PRIVATE PETUNE_EXE="$<TARGET_FILE:petune>")
+add_dependencies(test_cli_new_user petune)
+
 # After gtest_discover_tests: the asan_slow label (tests/asan_slow.cmake says why).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/asan_slow.cmake)
 

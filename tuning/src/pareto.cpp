@@ -365,7 +365,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   bool have_reference = !settings.reference.empty();
   if (have_reference) {
     s.reference = settings.reference;
-    s.reference_rule = options.reference.empty() ? "spec (pareto.reference)" : "--reference";
+    s.reference_rule = options.reference.empty() ? "pareto.reference in the spec" : "--reference";
     if (settings.scope) {
       for (double r : s.reference)
         scope.objective_limits.push_back(r >= 0 ? r * settings.scope_factor

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <iterator>
 #include <limits>
 #include <stdexcept>
@@ -24,6 +25,14 @@
 namespace petune {
 namespace internal {
 namespace {
+
+// A number for a message as people write it: "1e+08", "3.14" (std::to_string
+// gave "100000000.000000", issue 27 item 6).
+std::string Decimal(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return text;
+}
 
 using Eigen::Map;
 using Eigen::VectorXd;
@@ -221,7 +230,7 @@ class CancelWatch {
     r.status = cancelled ? SimulationStatus::kCancelled : SimulationStatus::kTimeLimit;
     r.end_time = t + static_cast<double>(k) * h;
     r.message = std::string(cancelled ? "cancelled" : "time limit reached") +
-                " at t = " + std::to_string(r.end_time) + " s";
+                " at t = " + Decimal(r.end_time) + " s";
     return true;
   }
 
@@ -274,8 +283,8 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
       r.status = SimulationStatus::kDiverged;
       r.end_time = t_step;
       // Off the hot path: the run is over.
-      r.message = "state exceeded " + std::to_string(options.divergence_limit) +
-                  " (or became non-finite) at t = " + std::to_string(t_step) + " s" +
+      r.message = "state exceeded " + Decimal(options.divergence_limit) +
+                  " (or became non-finite) at t = " + Decimal(t_step) + " s" +
                   StepHint(s.problem, h_step);
       break;
     }

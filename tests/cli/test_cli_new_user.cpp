@@ -1,0 +1,123 @@
+// What a new user hits (issue 27), end to end: output that reads right on
+// the cases the issue names. Each test names its item of the issue.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "capture.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+const std::string kProblem = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/problem.json";
+
+// The words of the first line of `text` that starts with `label`.
+std::vector<std::string> RowWords(const std::string& text, const std::string& label) {
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.rfind(label, 0) != 0) continue;
+    std::istringstream words(line.substr(label.size()));
+    std::vector<std::string> out;
+    for (std::string w; words >> w;) out.push_back(w);
+    return out;
+  }
+  return {};
+}
+
+// Item 6: with counts of seven digits (horizon 20 000 s) the table's columns
+// ran together ("PETM-A broadcasts 823093142857814285781307931"). Every
+// count must stand alone and equal the JSON's.
+TEST(NewUser, SimulateTableKeepsLargeCountsApart) {
+  const std::string args = " simulate " + kProblem + " --set horizon=20000";
+  const Output table = Capture(std::string(PETUNE_EXE) + args + " 2>/dev/null");
+  const Output as_json = Capture(std::string(PETUNE_EXE) + args + " --json 2>/dev/null");
+  ASSERT_EQ(table.status, 0) << table.out;
+  ASSERT_EQ(as_json.status, 0);
+  const json events = json::parse(as_json.out)["events"];
+  const std::vector<std::pair<std::string, std::string>> rows = {{"PETM-A broadcasts", "petm_a"},
+                                                                 {"PETM-B (sensor)", "petm_b"}};
+  for (const auto& [label, key] : rows) {
+    const std::vector<std::string> words = RowWords(table.out, label);
+    ASSERT_EQ(words.size(), events[key].size() + 1) << label << " in:\n" << table.out;
+    long long total = 0;
+    for (std::size_t i = 0; i < events[key].size(); ++i) {
+      EXPECT_EQ(words[i], std::to_string(events[key][i].get<long long>())) << label;
+      total += events[key][i].get<long long>();
+    }
+    EXPECT_EQ(words.back(), std::to_string(total)) << label;
+  }
+  // At least one count needs the wider columns (the case itself).
+  EXPECT_GE(events["petm_a"][1].get<long long>(), 1000000);
+}
+
+// Item 6: "wrote {...}" left out units.json (and outputs.json): the line
+// names exactly the files the command leaves in its directory.
+TEST(NewUser, WroteLineNamesEveryFileWritten) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("petune_new_user_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string spec = std::string(PETUNE_SOURCE_DIR) + "/examples/paper/";
+  const std::vector<std::pair<std::string, std::string>> commands = {
+      {"simulate", "simulate " + kProblem + " --out " + (dir / "simulate").string()},
+      {"tune", "tune " + kProblem + " --spec " + spec + "tune.json --budget 3 --threads 1 --out " +
+                   (dir / "tune").string()},
+      {"pareto", "pareto " + kProblem + " --spec " + spec +
+                     "pareto.json --budget 8 --threads 1 --out " + (dir / "pareto").string()}};
+  for (const auto& [name, args] : commands) {
+    const Output r = Capture(std::string(PETUNE_EXE) + " " + args + " 2>/dev/null");
+    ASSERT_NE(r.status, 2) << r.out;
+    const std::size_t at = r.out.find("wrote ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    std::string line = r.out.substr(at + 6, r.out.find('\n', at) - at - 6);
+    // "D/{a, b}" or "D/a, b, c": the names after the directory.
+    const std::string prefix = (dir / name).string() + "/";
+    ASSERT_EQ(line.rfind(prefix, 0), 0u) << line;
+    line = line.substr(prefix.size());
+    std::set<std::string> named;
+    for (char& c : line)
+      if (c == '{' || c == '}' || c == ',') c = ' ';
+    std::istringstream words(line);
+    for (std::string w; words >> w;) named.insert(w);
+    std::set<std::string> present;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir / name)) {
+      const std::string file = e.path().filename().string();
+      if (file[0] == '.' || file == "run.sqlite-wal" || file == "run.sqlite-shm") continue;
+      present.insert(file);
+    }
+    EXPECT_EQ(named, present) << name << ": " << r.out;
+  }
+  fs::remove_all(dir);
+}
+
+// Item 6: numbers in messages as people write them ("state exceeded
+// 100000000.000000 … at t = 1.000000 s" before), and the reference rule of
+// a spec's reference said in words ("reference point (spec
+// (pareto.reference))" before).
+TEST(NewUser, MessagesWriteNumbersAndRulesPlainly) {
+  const Output diverged = Capture(std::string(PETUNE_EXE) + " simulate " + kProblem +
+                                  " --set max_step=0.5 --set T=1 --set Ts=1 2>&1");
+  EXPECT_NE(diverged.out.find("state exceeded 1e+08 (or became non-finite) at t = 1 s"),
+            std::string::npos)
+      << diverged.out;
+  EXPECT_EQ(diverged.out.find(".000000"), std::string::npos) << diverged.out;
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("petune_new_user_ref_" + std::to_string(getpid())))
+          .string();
+  const Output pareto = Capture(std::string(PETUNE_EXE) + " pareto " + kProblem + " --spec " +
+                                PETUNE_SOURCE_DIR + "/examples/paper/pareto.json --budget 8 " +
+                                "--threads 1 --out " + dir + " 2>/dev/null");
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(pareto.out.find("reference point (pareto.reference in the spec): 400 10"),
+            std::string::npos)
+      << pareto.out;
+}
+
+}  // namespace
