@@ -92,6 +92,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.SimulateTableKeepsLargeCountsApart]=]
   [=[NewUser.WroteLineNamesEveryFileWritten]=]
   [=[NewUser.MessagesWriteNumbersAndRulesPlainly]=]
+  [=[NewUser.CheckWarnsOfAStepSimulateWouldDivergeAt]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

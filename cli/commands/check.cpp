@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/objectives/certificate.hpp"
 #include "petune/theory/theory.hpp"
 
@@ -88,6 +89,12 @@ void PrintReport(std::ostream& os, const std::string& file, const Problem& probl
     for (const theory::Check* c : notes) os << "  " << c->message << "\n";
   }
   const std::vector<theory::Check> failures = r.Failures();
+  // The theory's verdict is the paper's; the simulator's step is numerics,
+  // but a design `simulate` will report diverged must not pass unwarned
+  // (issue 27, item 4).
+  if (const std::string step = StepSizeWarning(problem); !step.empty())
+    os << "\nNumerics\n  warning: " << step
+       << "; `petune simulate` would diverge numerically at this step\n";
   if (r.certified) {
     os << "\nVerdict: certified\n";
   } else {
@@ -125,8 +132,10 @@ void RegisterCheckCommand(CLI::App& app, int* exit_code) {
       const theory::CertificationReport report =
           theory::Certify(problem, objectives::ParsePhiReading(args->reading, "--phi-reading"));
       if (args->json) {
-        std::cout << objectives::CertificateToJson(problem, report, args->problem.file).dump(2)
-                  << "\n";
+        nlohmann::json j = objectives::CertificateToJson(problem, report, args->problem.file);
+        const std::string step = StepSizeWarning(problem);
+        j["step_warning"] = step.empty() ? nlohmann::json() : nlohmann::json(step);
+        std::cout << j.dump(2) << "\n";
       } else {
         PrintReport(std::cout, args->problem.file, problem, report);
       }

@@ -24,7 +24,6 @@ using Eigen::VectorXd;
 
 static_assert(sizeof(Index) == sizeof(std::int64_t));  // StepsPerInterval counts steps
 
-
 // x rounded down to two significant digits (a suggested setting that is on
 // the safe side of the bound it comes from).
 double FloorTwoDigits(double x) {
@@ -105,6 +104,13 @@ std::string StepHint(const Problem& problem, double h) {
 }
 
 }  // namespace internal
+
+std::string StepSizeWarning(const Problem& problem) {
+  double h = std::min(problem.simulation.max_step, problem.design.T);
+  for (const FollowerDesign& follower : problem.design.followers) h = std::min(h, follower.Ts);
+  const std::string hint = internal::StepHint(problem, h);
+  return hint.rfind("; ", 0) == 0 ? hint.substr(2) : hint;
+}
 
 std::int64_t StepsPerInterval(double dt, double max_step) {
   const double q = dt / max_step - 1e-9;

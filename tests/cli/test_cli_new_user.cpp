@@ -120,4 +120,32 @@ TEST(NewUser, MessagesWriteNumbersAndRulesPlainly) {
       << pareto.out;
 }
 
+// Item 4: `check` certified designs that `simulate` then reported diverged
+// (an RK4 step too large for the fastest mode). `check` now warns with the
+// step simulate would need, and that step makes the simulation complete.
+TEST(NewUser, CheckWarnsOfAStepSimulateWouldDivergeAt) {
+  const std::string stiff = kProblem + " --set kappa=300";
+  const Output check = Capture(std::string(PETUNE_EXE) + " check " + stiff + " 2>&1");
+  const Output check_json = Capture(std::string(PETUNE_EXE) + " check " + stiff + " --json");
+  const Output simulate =
+      Capture(std::string(PETUNE_EXE) + " simulate " + stiff + " --json 2>/dev/null");
+  ASSERT_EQ(json::parse(simulate.out)["status"], "diverged") << simulate.out;
+  EXPECT_NE(check.out.find("Numerics\n  warning: the RK4 step 0.01 s is too large"),
+            std::string::npos)
+      << check.out;
+  const json warning = json::parse(check_json.out)["step_warning"];
+  ASSERT_TRUE(warning.is_string()) << check_json.out;
+  // The suggestion it makes is one simulate completes with.
+  const std::string text = warning.get<std::string>();
+  const std::size_t at = text.find("--set max_step=");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::string step = text.substr(at + 15, text.find(')', at) - at - 15);
+  const Output fixed = Capture(std::string(PETUNE_EXE) + " simulate " + stiff +
+                               " --set max_step=" + step + " --json 2>/dev/null");
+  EXPECT_NE(json::parse(fixed.out)["status"], "diverged") << step;
+  // The paper's own design: no warning.
+  const Output paper = Capture(std::string(PETUNE_EXE) + " check " + kProblem + " --json");
+  EXPECT_TRUE(json::parse(paper.out)["step_warning"].is_null());
+}
+
 }  // namespace

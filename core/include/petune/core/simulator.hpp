@@ -239,6 +239,13 @@ FastestMode FindFastestMode(const Problem& problem);
 inline constexpr double kRK4StableRadius = 2.6;
 inline constexpr double kRK4SafeRadius = 2.5;
 
+// What `simulate` would say only after diverging, said before any run (for
+// `check`): when the largest RK4 step the run takes (max_step, or a
+// sampling period when that is shorter) is too large for the fastest mode
+// (h |λ| > kRK4StableRadius), "the RK4 step … s is too large for the fastest
+// mode (…): set max_step <= … s (--set max_step=…)"; empty when it is not.
+std::string StepSizeWarning(const Problem& problem);
+
 // Per-run state and buffers of one Simulator (opaque). Create it with
 // Simulator::CreateContext(); one context per thread.
 class SimulationContext {
