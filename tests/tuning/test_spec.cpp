@@ -388,6 +388,17 @@ TEST(SpecIsValid, HandBuiltSpecsBreakingAnInvariant) {
   EXPECT_TRUE(starts(r, "objective.minimize[1]: duplicate objective")) << r;
   r = reason([](TuningSpec& s) { s.objective.constraints[0].metric = "convergence_tim"; });
   EXPECT_TRUE(starts(r, "objective.constraints[0]: unknown metric")) << r;
+  // Every metric is listed, so the user sees what can be constrained.
+  for (const std::string_view metric : objectives::MetricNames())
+    EXPECT_NE(r.find(metric), std::string::npos) << metric << " not in: " << r;
+  // A design quantity is named as one, with where it is bounded (issue 27,
+  // item 5: "unknown metric 'T'" said neither).
+  // (assign: GCC 12 reports a false -Wrestrict on `= "T"`)
+  r = reason([](TuningSpec& s) { s.objective.constraints[0].metric.assign(1, 'T'); });
+  EXPECT_NE(r.find("'T' is a design parameter, not a metric: bound it by the lower and upper"),
+            std::string::npos)
+      << r;
+  EXPECT_EQ(r.find("did you mean"), std::string::npos) << r;
   r = reason([](TuningSpec& s) { s.method.name = "ceres"; });
   EXPECT_TRUE(starts(r, "objective.constraints: the ceres method")) << r;
   r = reason([](TuningSpec& s) { s.budget = 0; });

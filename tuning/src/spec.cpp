@@ -192,13 +192,33 @@ Constraint ParseConstraintText(const std::string& text, const std::string& path)
   return c;
 }
 
-void CheckMetric(const std::string& name, const std::string& path, const Problem& problem) {
-  if (objectives::IsMetricName(name, problem.system.N())) return;
+namespace {
+
+// "unknown metric 'X'", with the closest names or, for a design quantity
+// (T, Ts, mu1, …, bounded where it is freed), where to bound it, and the
+// list of metrics (issue 27, item 5: "unknown metric 'T'" said neither).
+std::string UnknownMetricMessage(const std::string& name) {
   std::vector<std::string_view> names(objectives::MetricNames().begin(),
                                       objectives::MetricNames().end());
-  const auto close = io::ClosestNames(name, names);
-  throw InputError(path, "unknown metric '" + name + "'" +
-                             (close.empty() ? "" : "; did you mean " + io::JoinNames(close) + "?"));
+  const std::string parameter = name.substr(0, name.find('.'));
+  std::string message = "unknown metric '" + name + "'";
+  if (io::FindParameter(parameter) != nullptr) {
+    message += "; '" + parameter +
+               "' is a design parameter, not a metric: bound it by the lower and upper of its "
+               "entry in parameters (or fix it in the problem file)";
+  } else if (const auto close = io::ClosestNames(name, names); !close.empty()) {
+    message += "; did you mean " + io::JoinNames(close) + "?";
+  }
+  return message +
+         "; the metrics: " + io::JoinNames(std::vector<std::string>(names.begin(), names.end())) +
+         " (per follower: NAME.i, e.g. events_a.2)";
+}
+
+}  // namespace
+
+void CheckMetric(const std::string& name, const std::string& path, const Problem& problem) {
+  if (objectives::IsMetricName(name, problem.system.N())) return;
+  throw InputError(path, UnknownMetricMessage(name));
 }
 
 ObjectiveSpec ParseObjective(const json& j, const Problem& problem) {
@@ -358,7 +378,7 @@ std::string ParameterError(const FreeParameter& p, const std::string& path) {
 }
 
 std::string MetricError(const std::string& name, const std::string& path) {
-  return objectives::IsMetricName(name, -1) ? "" : path + ": unknown metric '" + name + "'";
+  return objectives::IsMetricName(name, -1) ? "" : path + ": " + UnknownMetricMessage(name);
 }
 
 }  // namespace
