@@ -20,6 +20,7 @@ function(petune_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main petune_warnings)
   target_compile_definitions(${name} PRIVATE ${PETUNE_SOURCE_DIR_DEFINE})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # shared test headers
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   if(PETUNE_PCH)
     if(name STREQUAL PETUNE_TEST_PCH_OWNER)

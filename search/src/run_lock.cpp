@@ -36,6 +36,15 @@ InputError InUse(const std::string& option, const std::string& dir, const std::s
                                 "; wait for it to end or choose another directory");
 }
 
+// flock without waiting: 0, or the error after closing `fd` (set to -1).
+int LockOrClose(int& fd) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return 0;
+  const int e = errno;
+  ::close(fd);
+  fd = -1;
+  return e;
+}
+
 }  // namespace
 
 RunDirectoryLock::RunDirectoryLock(const std::string& dir, const std::string& option) {
@@ -45,13 +54,8 @@ RunDirectoryLock::RunDirectoryLock(const std::string& dir, const std::string& op
   fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd_ < 0) throw InputError(option, "cannot write in " + dir + ": " + std::strerror(errno));
   const std::string path = (std::filesystem::path(dir) / kFileName).string();
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int e = errno;
-    ::close(fd_);
-    fd_ = -1;
-    if (e == EWOULDBLOCK) {
-      throw InUse(option, dir, path);
-    }
+  if (const int e = LockOrClose(fd_); e != 0) {
+    if (e == EWOULDBLOCK) throw InUse(option, dir, path);
     if (e != EBADF && e != ENOLCK && e != EINVAL && e != EOPNOTSUPP)
       throw InputError(option, "cannot lock " + dir + ": " + std::strerror(e));
     LockTheFile(path, dir, option);  // a file system that locks no directories (NFS)
@@ -85,13 +89,8 @@ void RunDirectoryLock::LockTheFile(const std::string& path, const std::string& d
     throw InputError(option, path + " is a symbolic link; petune does not follow links in a " +
                                  "run directory (remove it)");
   if (fd_ < 0) throw InputError(option, "cannot write in " + dir + ": " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int e = errno;
-    ::close(fd_);
-    fd_ = -1;
-    if (e == EWOULDBLOCK) {
-      throw InUse(option, dir, path);
-    }
+  if (const int e = LockOrClose(fd_); e != 0) {
+    if (e == EWOULDBLOCK) throw InUse(option, dir, path);
     throw InputError(option, "cannot lock " + path + ": " + std::strerror(e));
   }
   const std::string me = std::to_string(::getpid()) + "\n";

@@ -22,17 +22,7 @@
 #include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/core/simulator.hpp"
-
-// Sanitizers reserve huge address ranges and keep freed memory: resident
-// sizes measure them, not the simulator.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define PETUNE_TEST_UNDER_SANITIZER 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define PETUNE_TEST_UNDER_SANITIZER 1
-#endif
-#endif
+#include "sanitizer_build.hpp"  // PETUNE_TEST_UNDER_SANITIZER
 
 namespace petune {
 namespace {

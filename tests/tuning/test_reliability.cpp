@@ -15,6 +15,7 @@
 #include "petune/search/evaluator.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/tuner.hpp"
+#include "sanitizer_build.hpp"  // PETUNE_TEST_UNDER_SANITIZER
 
 namespace petune::tuning {
 namespace {
@@ -259,17 +260,6 @@ TEST(ThreadPoolLimits, TooManyThreadsIsAnInputError) {
   EXPECT_THROW(ThreadPool(ThreadPool::kMaxThreads + 1), InputError);
 }
 
-// Sanitizers reserve huge address ranges (shadow memory): an address-space
-// limit breaks them, not the pool. GCC says so with __SANITIZE_*__, clang 14
-// only through __has_feature.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define PETUNE_TEST_UNDER_SANITIZER 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define PETUNE_TEST_UNDER_SANITIZER 1
-#endif
-#endif
 #if !defined(PETUNE_TEST_UNDER_SANITIZER)
 // Under an address-space limit the system refuses new thread stacks: the pool
 // must throw (and leave no joinable thread behind, which would terminate the
