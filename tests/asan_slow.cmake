@@ -23,6 +23,8 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[DecayFit.MetricsOfAPetmCRunSitNextToPhi8]=]
   [=[CeresTuning.ReducesIseOnThePaperExample]=]
   [=[Design.LargerGuaranteedPeriodsAtTheRequiredDecayRate]=]
+  [=[CliEdges.DesignsGeneratedThirdOrderChainsAndTrees]=]
+  [=[CliEdges.DesignPrintsTheMessagesOfTheStartAndOfTheDesign]=]
   [=[ParetoRun.IdenticalFrontsWithOneAndTwoThreads]=]
   [=[ParetoRun.OtherAlgorithmsRun]=]
   [=[ParetoRun.ResumeEqualsUninterruptedRun]=]

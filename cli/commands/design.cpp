@@ -3,8 +3,11 @@
 // guaranteed inter-event times at a required decay rate. FILE is a complete
 // problem file, a starting point for `petune tune`, written only when the
 // design succeeds. The problem file may leave out K and L (the design sets
-// them). Exit status: 0 designed and certified; 1 the design failed (why, on
-// stderr; FILE not written); 2 bad input.
+// them). After a design it simulates the starting and the designed problem
+// once each and prints their messages and convergence times side by side
+// (the start only when it has its gains). Exit status: 0 designed and
+// certified; 1 the design failed (why, on stderr; FILE not written); 2 bad
+// input.
 #include "petune/design/design.hpp"
 
 #include <cmath>
@@ -32,12 +35,15 @@ int RunDesign(const DesignArgs& args) {
   const design::DesignOptions options = args.spec.empty()
                                             ? design::DesignOptions{}
                                             : design::ParseDesignSpec(io::ReadJsonFile(args.spec));
-  const design::DesignSummary s = design::DesignFromTheory(problem, options);
+  design::DesignSummary s = design::DesignFromTheory(problem, options);
   const nlohmann::json designed = io::ProblemToJson(s.problem);
   // A failed design is no starting point: FILE is written only on success.
   if (!args.out.empty() && s.success) {
     WriteTextFile(args.out, designed.dump(2) + "\n");
   }
+  // What the design does to communication and convergence: one simulation of
+  // the start (when the file gives its gains) and one of the result.
+  design::SimulateStartAndDesign(problem, &s);
   if (args.json) {
     std::cout << design::DesignToJson(s).dump(2) << "\n";
   } else if (s.success) {
@@ -50,6 +56,7 @@ int RunDesign(const DesignArgs& args) {
       std::printf("  follower %zu: Ts_max %s -> %.5g s, Ts = %.5g s\n", i + 1, start, s.Ts_max[i],
                   s.problem.design.followers[i].Ts);
     }
+    std::cout << "start: " << s.start_run.Describe() << ";  designed: " << s.run.Describe() << "\n";
     if (!args.out.empty()) std::cout << "wrote " << Printable(args.out) << "\n";
   }
   if (!s.success) {

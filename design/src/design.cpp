@@ -8,6 +8,7 @@
 #include <string>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
 
 namespace petune::design {
@@ -19,7 +20,51 @@ double Number_(const nlohmann::json& j, const std::string& key) {
   return j.get<double>();
 }
 
+SimulationOutcome SimulateOnce(const Problem& problem) {
+  SimulationOutcome o;
+  try {
+    const Simulator simulator(problem);
+    const SimulationResult result = simulator.Simulate(RunOptions{});
+    const nlohmann::json j = io::ResultToJson(problem, result);
+    o.messages = j["metrics"]["messages"];
+    o.convergence_time = j["metrics"]["convergence_time"];
+    o.status = SimulationStatusName(result.status);
+    o.not_simulated.clear();
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. over the work limit: the design still stands
+    o.not_simulated = "not simulated: " + InputError::OneLine(e.what());
+  }
+  return o;
+}
+
 }  // namespace
+
+std::string SimulationOutcome::Describe() const {
+  if (!not_simulated.empty()) return not_simulated;
+  const std::string m = messages.is_number() ? messages.dump() : "none";
+  char b[160];
+  if (convergence_time.is_number()) {
+    std::snprintf(b, sizeof b, "messages %s, convergence_time %g s", m.c_str(),
+                  convergence_time.get<double>());
+  } else {
+    std::snprintf(b, sizeof b, "messages %s, convergence_time none (not converged)", m.c_str());
+  }
+  std::string out = b;
+  if (status != "completed") out += " (simulation " + status + ")";
+  return out;
+}
+
+void SimulateStartAndDesign(const Problem& start, DesignSummary* s) {
+  if (!s->success) {
+    s->start_run.not_simulated = s->run.not_simulated = "not simulated (the design failed)";
+    return;
+  }
+  s->start_run = SimulationOutcome{};
+  s->start_run.not_simulated = "no gains (not simulated)";
+  if (io::MissingGains(start).empty()) s->start_run = SimulateOnce(start);
+  s->run = SimulateOnce(s->problem);
+}
 
 bool DesignOptions::IsValid(std::string* error) const {
   if (!(decay_rate > 0 && std::isfinite(decay_rate)))
@@ -76,6 +121,9 @@ std::string DesignSummary::BriefReport() const {
 }
 
 nlohmann::json DesignToJson(const DesignSummary& s) {
+  nlohmann::json not_simulated = nlohmann::json::object();
+  if (!s.start_run.not_simulated.empty()) not_simulated["start"] = s.start_run.not_simulated;
+  if (!s.run.not_simulated.empty()) not_simulated["designed"] = s.run.not_simulated;
   return {{"status", s.status},
           {"success", s.success},
           {"reason", s.reason},
@@ -86,6 +134,13 @@ nlohmann::json DesignToJson(const DesignSummary& s) {
           {"Ts_max", s.Ts_max},
           {"Ts_max_start", s.Ts_max_start},
           {"T", s.problem.design.T},
+          {"K_poles", s.K_poles},
+          {"L_poles", s.L_poles},
+          {"messages", s.run.messages},
+          {"convergence_time", s.run.convergence_time},
+          {"messages_start", s.start_run.messages},
+          {"convergence_time_start", s.start_run.convergence_time},
+          {"not_simulated", not_simulated},
           {"problem", io::ProblemToJson(s.problem)}};
 }
 

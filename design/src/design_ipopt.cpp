@@ -119,6 +119,10 @@ class DesignNlp final : public Ipopt::TNLP {
 
   // −objective (Ipopt minimises). log T_max = −log μ + const.
   bool Objective(const Number* x, double* f) const {
+    // Ipopt's first evaluation is at its starting point (the start, pushed
+    // off the bounds): a failure there is "at the starting poles".
+    if (first_x_.empty()) first_x_.assign(x, x + n_);
+    at_ = std::equal(first_x_.begin(), first_x_.end(), x);
     try {
       if (!graph_t_max_) {
         Remember(graph_t_max_error_);
@@ -144,11 +148,15 @@ class DesignNlp final : public Ipopt::TNLP {
     }
   }
 
-  // The first reason an evaluation failed, for DesignSummary::reason.
+  // The first reason an evaluation failed, for DesignSummary::reason, and
+  // whether it was at the starting point (or a later point of the search).
   void Remember(const std::string& what) const {
-    if (first_error_.empty()) first_error_ = what;
+    if (!first_error_.empty()) return;
+    first_error_ = what;
+    first_error_at_start_ = at_;
   }
   const std::string& first_error() const { return first_error_; }
+  bool first_error_at_start() const { return first_error_at_start_; }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
@@ -175,6 +183,7 @@ class DesignNlp final : public Ipopt::TNLP {
   }
   bool eval_f(Index, const Number* x, bool, Number& obj) override { return Objective(x, &obj); }
   bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    at_ = !first_x_.empty() && std::equal(first_x_.begin(), first_x_.end(), x);
     std::vector<double> xp(x, x + n);
     grad[0] = options_.weight_T;  // −d(w_T log T_max)/d log μ = w_T, exactly
     // Each follower's term depends on its own block only: central differences there.
@@ -232,6 +241,9 @@ class DesignNlp final : public Ipopt::TNLP {
   std::optional<theory::TMaxDetails> graph_t_max_;  // eq:10-1's ‖H‖, ‖P H‖
   std::string graph_t_max_error_;                   // why there is none
   mutable std::string first_error_;                 // Ipopt calls the evaluations on one thread
+  mutable bool first_error_at_start_ = false;
+  mutable std::vector<double> first_x_;  // the first point evaluated
+  mutable bool at_ = false;              // the current evaluation is at first_x_
   Index n_ = 0;
   std::vector<double> best_;
   double objective_ = 0.0;
@@ -376,7 +388,10 @@ DesignSummary DesignFromTheory(const Problem& problem_in, const DesignOptions& o
       s.reason = std::string(
                      "the objective (log T_max + sum of log Ts_max,i) cannot be "
                      "evaluated ") +
-                 (s.iterations == 0 ? "at the starting poles" : "during the search") + ": " + e;
+                 (nlp->first_error_at_start()
+                      ? "at the starting poles"
+                      : "during the search (iteration " + std::to_string(s.iterations) + ")") +
+                 ": " + e;
     } else {
       s.reason = "Ipopt stopped without a solution" + (e.empty() ? "" : ": " + e);
     }
@@ -394,6 +409,12 @@ DesignSummary DesignFromTheory(const Problem& problem_in, const DesignOptions& o
     if (s.reason.empty()) s.reason = std::string("the design cannot be built: ") + e.what() + where;
     s.problem = problem_in;
     return s;
+  }
+  Index k = 1;
+  for (const FollowerModel& f : s.problem.system.followers) {
+    s.K_poles.emplace_back(x.begin() + k, x.begin() + k + f.n());
+    s.L_poles.emplace_back(x.begin() + k + f.n(), x.begin() + k + 2 * f.n());
+    k += 2 * static_cast<Index>(f.n());
   }
   s.objective = nlp->objective();
   s.mu = s.problem.design.mu1;

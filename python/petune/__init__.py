@@ -425,8 +425,12 @@ def robustness(source, scenarios, *, pick=None, count=None, seed=None, threads=0
 def design(p, spec=None, **settings):
     """A certified design from the theory alone (Ipopt), as ``petune design
     --json``: {"status", "success", "reason", "iterations", "mu", "T_max",
-    "T_max_start", "Ts_max", "Ts_max_start", "T", "problem"} where
-    "problem" is the designed problem file (``petune.problem(d["problem"])``).
+    "T_max_start", "Ts_max", "Ts_max_start", "T", "K_poles", "L_poles",
+    "messages", "convergence_time", "messages_start",
+    "convergence_time_start", "not_simulated", "problem"} where "problem"
+    is the designed problem file (``petune.problem(d["problem"])``) and
+    messages / convergence_time are one simulation of it (``_start``: of
+    ``p``; null when not simulated, see "not_simulated").
     ``p`` may leave out K and L (a path or dict); ``spec``: a design spec
     (dict, JSON text or file; docs/tuning.md), ``settings`` its keys
     (decay_rate=1.0, ...) on top."""

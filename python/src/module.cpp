@@ -420,6 +420,7 @@ json DesignJson(const std::string& problem_text, const std::string& spec_text) {
   {
     py::gil_scoped_release release;
     s = design::DesignFromTheory(problem, options);
+    design::SimulateStartAndDesign(problem, &s);
   }
   return design::DesignToJson(s);
 }

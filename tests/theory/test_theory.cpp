@@ -15,8 +15,8 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
-#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/theory/internal/lambert_w.hpp"
 #include "petune/theory/internal/lyapunov.hpp"
@@ -661,6 +661,58 @@ TEST(Parameterisation, PaperGainsFromPoles) {
           .eigenvalues();
   const MatrixXd K = GainFromPoles(A, p.system.followers[0].B, {poles(0), poles(1)});
   EXPECT_LT((K - p.design.followers[0].K).norm(), 1e-9) << K;
+}
+
+// Issue 27: a nearly (or exactly) repeated pole of a single-input plant is
+// a Jordan-like block whose eigenvalues no solver computes to better than
+// about (ε‖A + BK‖)^(1/3): `petune design` on a generated third-order plant
+// heads for a triple observer pole, and its placement was refused at
+// ~1e-5 from the request. The gain is right (its characteristic polynomial
+// is exact to rounding): it is accepted, and a placement that is truly
+// ill-conditioned is still refused.
+TEST(Parameterisation, NearlyRepeatedPolesOfAThirdOrderPlant) {
+  // Follower 1 of `petune generate chain -N 2 --plant third-order`.
+  const MatrixXd A = M(3, 3, {0, 1, 0, 0, 0, 1, -0.094, -1.759, -0.314});
+  const MatrixXd B = M(3, 1, {0, 0, 1}), Cm = M(1, 3, {1, 0, 0});
+  const std::vector<std::vector<double>> requests = {
+      // its observer poles in the design (a triple, to 1e-7)
+      {-0.9246691183338782, -0.9246690949582711, -0.9246690962511867},
+      {-2, -2, -2},      // exactly repeated
+      {-20, -20, -20}};  // at the design's pole_limit
+  for (const std::vector<double>& poles : requests) {
+    const std::vector<std::complex<double>> p(poles.begin(), poles.end());
+    for (const bool observer : {false, true}) {
+      const MatrixXd closed = observer ? MatrixXd(A + ObserverGainFromPoles(A, Cm, p) * Cm)
+                                       : MatrixXd(A + B * GainFromPoles(A, B, p));
+      // Independently: s³ + c2 s² + c1 s + c0 from the trace and the minors
+      // of the closed loop, against (s − p1)(s − p2)(s − p3).
+      const double c2 = -closed.trace();
+      double c1 = 0;
+      for (int i = 0; i < 3; ++i)
+        for (int j = i + 1; j < 3; ++j)
+          c1 += closed(i, i) * closed(j, j) - closed(i, j) * closed(j, i);
+      const double c0 = -closed.determinant();
+      const double s = std::max(1.0, std::abs(poles[0]));
+      EXPECT_NEAR(c2 / s, -(poles[0] + poles[1] + poles[2]) / s, 1e-10);
+      EXPECT_NEAR(c1 / (s * s),
+                  (poles[0] * poles[1] + poles[0] * poles[2] + poles[1] * poles[2]) / (s * s),
+                  1e-10);
+      EXPECT_NEAR(c0 / (s * s * s), -(poles[0] * poles[1] * poles[2]) / (s * s * s), 1e-10);
+      const Eigen::VectorXcd ev = Eigen::EigenSolver<MatrixXd>(closed, false).eigenvalues();
+      for (Eigen::Index k = 0; k < 3; ++k) {
+        EXPECT_LT(ev[k].real(), 0.0);
+        EXPECT_LT(std::abs(ev[k] - poles[0]), 1e-3 * s) << ev[k];  // the cluster's spread
+      }
+    }
+  }
+  // Six poles at −20 on a chain of six integrators: K ~ 6.4e7, and the
+  // polynomial itself is lost to rounding (1e-8). Still refused.
+  MatrixXd A6 = MatrixXd::Zero(6, 6);
+  for (int k = 0; k < 5; ++k) A6(k, k + 1) = 1;
+  MatrixXd B6 = MatrixXd::Zero(6, 1);
+  B6(5, 0) = 1;
+  EXPECT_THROW(GainFromPoles(A6, B6, std::vector<std::complex<double>>(6, -20.0)), NumericalError);
+  EXPECT_NO_THROW(GainFromPoles(A6, B6, std::vector<std::complex<double>>(6, -1.0)));
 }
 
 TEST(Parameterisation, LqrDoubleIntegrator) {

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "internal.hpp"
-#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/internal/lyapunov.hpp"
 #include "petune/theory/theory.hpp"
@@ -80,6 +80,36 @@ double SpectrumDistance(const Eigen::VectorXcd& got,
   return worst;
 }
 
+// The largest difference between the monic polynomials ∏(s/ρ − got_k) and
+// ∏(s/ρ − want_l), coefficient by coefficient, each over its binomial bound
+// C(n, j) (the roots over ρ lie in the unit disc). Symmetric functions of a
+// cluster of eigenvalues are well-conditioned where the eigenvalues are not:
+// a nearly repeated pole of a non-derogatory A + BF (a single input always
+// gives one) is a Jordan-like block whose computed eigenvalues scatter by
+// (ε‖A + BF‖)^(1/m) for a cluster of m, while its polynomial is exact to a
+// few ε.
+double PolynomialDistance(const Eigen::VectorXcd& got,
+                          const std::vector<std::complex<double>>& want, double rho) {
+  const auto monic = [rho](auto&& roots, std::size_t n) {
+    std::vector<std::complex<double>> c(n + 1, 0.0);
+    c[0] = 1.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::complex<double> r = roots(k) / rho;
+      for (std::size_t j = k + 1; j > 0; --j) c[j] -= r * c[j - 1];
+    }
+    return c;
+  };
+  const std::size_t n = want.size();
+  const auto g = monic([&](std::size_t k) { return got(static_cast<Eigen::Index>(k)); }, n);
+  const auto w = monic([&](std::size_t k) { return want[k]; }, n);
+  double worst = 0.0, binomial = 1.0;
+  for (std::size_t j = 1; j <= n; ++j) {
+    binomial = binomial * static_cast<double>(n - j + 1) / static_cast<double>(j);
+    worst = std::max(worst, std::abs(g[j] - w[j]) / binomial);
+  }
+  return worst;
+}
+
 void ExpectSymmetric(const Eigen::MatrixXd& M, const std::string& what) {
   if (!M.allFinite()) throw InputError(what, "non-finite entry");
   if ((M - M.transpose()).norm() > 1e-12 * std::max(1.0, M.norm())) {
@@ -127,14 +157,36 @@ Eigen::MatrixXd GainFromPoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
                          std::to_string(n) + " poles assigned; (A, B) has " + std::to_string(nup) +
                          " uncontrollable mode(s)");
   }
+  // Independent check of F: the eigenvalues of A + BF against the request,
+  // to 1e-5 of the poles' size; for a cluster of nearly repeated poles
+  // (whose eigenvalues no solver computes that well) the characteristic
+  // polynomial instead, to 1e-10 of its coefficients' bound. A gain that
+  // passes neither is refused, never returned.
   const Eigen::VectorXcd placed =
       Eigen::EigenSolver<Eigen::MatrixXd>(A + B * F, false).eigenvalues();
   double scale = 1.0;
   for (const auto& p : poles) scale = std::max(scale, std::abs(p));
   const double distance = SpectrumDistance(placed, poles);
   if (distance > 1e-5 * scale) {
-    throw NumericalError("pole placement: placed eigenvalues miss the requested poles by " +
-                         Fmt(distance) + " (ill-conditioned placement)");
+    double rho = scale;
+    for (Eigen::Index k = 0; k < placed.size(); ++k) rho = std::max(rho, std::abs(placed(k)));
+    const double polynomial = PolynomialDistance(placed, poles, rho);
+    if (!(polynomial <= 1e-10)) {
+      throw NumericalError("pole placement: placed eigenvalues miss the requested poles by " +
+                           Fmt(distance) + " and the characteristic polynomial by " +
+                           Fmt(polynomial) + " (relative; ill-conditioned placement)");
+    }
+  }
+  // A Hurwitz request gives a Hurwitz A + BF, whatever the tolerances allow.
+  const bool hurwitz_request =
+      std::all_of(poles.begin(), poles.end(), [](const auto& p) { return p.real() < 0.0; });
+  double abscissa = -kInf;
+  for (Eigen::Index k = 0; k < placed.size(); ++k) abscissa = std::max(abscissa, placed(k).real());
+  if (hurwitz_request && !(abscissa < 0.0)) {
+    throw NumericalError(
+        "pole placement: the requested poles are stable but the closed loop "
+        "has an eigenvalue at Re " +
+        Fmt(abscissa) + " (ill-conditioned placement)");
   }
   return F;
 }

@@ -37,6 +37,18 @@ struct DesignOptions {
 // keys and bad values are InputError naming the field.
 DesignOptions ParseDesignSpec(const nlohmann::json& document);
 
+// One simulation's messages and convergence time, as `petune simulate
+// --json` reports them (its "metrics": integer messages, convergence_time
+// null when not converged), or why there is none.
+struct SimulationOutcome {
+  std::string not_simulated = "not simulated";  // why; "" when simulated
+  nlohmann::json messages = nullptr, convergence_time = nullptr;
+  std::string status;  // the run's status ("completed", "diverged", ...)
+  // "messages 173, convergence_time 4.58246 s" (the house style of `petune
+  // tune`'s start/best line), or the reason it was not simulated.
+  std::string Describe() const;
+};
+
 struct DesignSummary {
   std::string status = "not run";  // Ipopt's return status, e.g. "Solve_Succeeded"
   bool success = false;
@@ -48,7 +60,12 @@ struct DesignSummary {
   double mu = 0.0;
   double T_max = 0.0, T_max_start = 0.0;
   std::vector<double> Ts_max, Ts_max_start;  // per follower
-  Problem problem;                           // the designed problem (complete)
+  // Per follower, the real poles placed: eig(A_i + B_i K_i), eig(A_i + L_i C_mi).
+  std::vector<std::vector<double>> K_poles, L_poles;
+  Problem problem;  // the designed problem (complete)
+  // What the design does to communication and convergence (it optimises
+  // neither): SimulateStartAndDesign's runs of the start and of `problem`.
+  SimulationOutcome start_run, run;
   std::string BriefReport() const;
 };
 
@@ -57,9 +74,20 @@ struct DesignSummary {
 // the design sets them all, starting from the middle of the pole box.
 DesignSummary DesignFromTheory(const Problem& problem, const DesignOptions& options);
 
+// Simulates, after a successful design, the starting problem (unless it
+// lacks gains: "no gains (not simulated)") and the designed one, once each,
+// into summary->start_run and run. A run that cannot be made (e.g. over the
+// work limit) is "not simulated: <why>", not an error; nothing is simulated
+// for a failed design.
+void SimulateStartAndDesign(const Problem& start, DesignSummary* summary);
+
 // The object `petune design --json` prints (and petune.design() returns):
 // status, success, reason, iterations, mu, T_max, T_max_start, Ts_max,
-// Ts_max_start, T and the designed "problem" (a complete problem file).
+// Ts_max_start, T, K_poles, L_poles (per follower, the poles placed),
+// messages, convergence_time, messages_start, convergence_time_start (the
+// runs; null when not simulated), not_simulated ({"start", "designed"}: why,
+// for each run not made) and the designed "problem" (a complete problem
+// file).
 nlohmann::json DesignToJson(const DesignSummary& summary);
 
 }  // namespace petune::design

@@ -22,7 +22,11 @@ struct TMaxDetails;  // graph_algebra.hpp
 // non-real ones come in conjugate pairs (any order: they are paired here).
 // Throws InputError for a wrong count or an unpaired complex pole, and
 // NumericalError when SB01BD cannot assign them all (uncontrollable modes)
-// or the placed eigenvalues miss the request.
+// or the placed eigenvalues miss the request: to 1e-5 of the poles' size or,
+// for nearly repeated poles (whose eigenvalues are ill-conditioned, so no
+// solver computes them that well), the characteristic polynomial to 1e-10
+// of its coefficients' bound; and when stable poles give a closed loop that
+// is not Hurwitz. A repeated pole is accepted (its polynomial is exact).
 Eigen::MatrixXd GainFromPoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                               const std::vector<std::complex<double>>& poles);
 
