@@ -43,6 +43,7 @@
 #include "petune/search/internal/run_lock.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/pareto.hpp"
+#include "petune/tuning/space.hpp"
 #include "petune/tuning/spec.hpp"
 #include "petune/tuning/tuner.hpp"
 
@@ -238,18 +239,117 @@ class Watch {
   std::uint64_t posted_ = 0, served_ = 0;        // under mutex_
 };
 
-// A simulation and its problem (for ResultToJson).
+// A simulation and its problem (for ResultToJson), with the design's
+// certificate as `petune simulate` checks it (a warning, not a failure).
 struct Simulation {
   Problem problem;
   SimulationResult result;
+  bool checked = false;  // certify was asked for
+  bool certified = false;
+  std::string certificate;  // CertificationReport::BriefReport(), or why it could not be checked
 };
 
-Simulation Simulate(const Problem& problem, bool trajectories) {
+Simulation Simulate(const Problem& problem, bool trajectories, bool certify) {
   Watch watch;
   RunOptions options;
   options.record_trajectories = trajectories;
   options.cancel = watch.cancel();  // Ctrl-C stops the integration loop
-  return {problem, watch.Run([&] { return petune::Simulate(problem, options); })};
+  return watch.Run([&] {
+    Simulation out;
+    out.problem = problem;
+    out.result = petune::Simulate(problem, options);
+    if (certify && out.result.status != SimulationStatus::kCancelled) {
+      out.checked = true;
+      try {
+        const theory::CertificationReport report = theory::Certify(problem);
+        out.certified = report.certified;
+        out.certificate = report.BriefReport();
+      } catch (const Error& e) {  // the theory does not apply: not certified
+        out.certificate = e.what();
+      }
+    }
+    return out;
+  });
+}
+
+// One evaluation of a tune or pareto run, as history.csv holds it.
+struct HistoryRow {
+  std::int64_t index = 0;
+  std::string status, reason;
+  tuning::Vector fitness;      // objectives, then constraints g_k
+  std::vector<double> params;  // the free parameters in their units
+  objectives::MetricValues metrics;
+  bool feasible = false;
+  double wall_time = 0.0;
+};
+
+struct History {
+  std::vector<std::string> names;       // the free parameters
+  std::vector<std::string> objectives;  // the objectives' names (fitness' first entries)
+  std::size_t constraints = 0;
+  std::vector<HistoryRow> rows;
+};
+
+History MakeHistory(const std::vector<tuning::EvaluationRecord>& records,
+                    const tuning::ParameterSpace& space, std::vector<std::string> objective_names,
+                    std::size_t constraints, double tolerance) {
+  History h;
+  h.names = space.names();
+  h.objectives = std::move(objective_names);
+  h.constraints = constraints;
+  for (const tuning::EvaluationRecord& r : records) {
+    HistoryRow row;
+    row.index = r.index;
+    row.status = objectives::EvaluationStatusName(r.detail.evaluation.status);
+    row.reason = r.detail.evaluation.reason;
+    row.fitness = r.detail.fitness;
+    row.params = space.External(r.x);
+    row.metrics = r.detail.evaluation.metrics;
+    row.feasible = tuning::Feasible(r.detail, h.objectives.size(), tolerance);
+    row.wall_time = r.wall_time;
+    h.rows.push_back(std::move(row));
+  }
+  return h;
+}
+
+py::dict Params(const std::vector<std::string>& names, const std::vector<double>& values) {
+  py::dict out;
+  for (std::size_t k = 0; k < names.size() && k < values.size(); ++k)
+    out[py::str(names[k])] = values[k];
+  return out;
+}
+
+// [{"index", "status", "feasible", "objective" | "objectives", "constraints",
+//   "params", "metrics", "wall_time", "reason"}, ...] (NaN stays NaN).
+py::list HistoryList(const History& h, bool single) {
+  py::list out;
+  for (const HistoryRow& row : h.rows) {
+    py::dict d;
+    d["index"] = row.index;
+    d["status"] = row.status;
+    d["feasible"] = row.feasible;
+    const std::size_t nobj = h.objectives.size();
+    if (single) {
+      d["objective"] = row.fitness.empty() ? std::nan("") : row.fitness[0];
+    } else {
+      py::dict objectives;
+      for (std::size_t k = 0; k < nobj; ++k)
+        objectives[py::str(h.objectives[k])] =
+            k < row.fitness.size() ? row.fitness[k] : std::nan("");
+      d["objectives"] = objectives;
+    }
+    py::list g;
+    for (std::size_t k = nobj; k < row.fitness.size(); ++k) g.append(row.fitness[k]);
+    d["constraints"] = g;
+    d["params"] = Params(h.names, row.params);
+    py::dict metrics;
+    for (const auto& [name, value] : row.metrics) metrics[py::str(name)] = value;
+    d["metrics"] = metrics;
+    d["wall_time"] = row.wall_time;
+    d["reason"] = row.reason;
+    out.append(d);
+  }
+  return out;
 }
 
 // The certificate as `petune check --json` prints it (one writer for both).
@@ -267,6 +367,8 @@ struct TuneResult {
   json summary;  // summary.json of `petune tune`
   json best;     // best.json: the tuned problem file
   std::string report;
+  History history;
+  std::vector<double> best_params;  // empty: no evaluation
 };
 
 // One writer per journal directory, as `petune tune --out DIR` takes it
@@ -295,14 +397,37 @@ TuneResult Tune(const Problem& problem, const std::string& spec_text, int thread
   Watch watch(std::move(progress));
   options.stop = [&] { return watch.stopped(); };
   options.cancel = watch.cancel();  // Ctrl-C reaches inside the simulations in flight
-  options.on_progress = [&](const tuning::Progress& p) {
-    watch.Progress({{"done", p.done},
-                    {"budget", p.budget},
-                    {"replayed", p.replayed},
-                    {"best_objective", p.has_best ? Number(p.best_objective) : json(nullptr)},
-                    {"best_feasible", p.best_feasible},
-                    {"elapsed", p.elapsed},
-                    {"eta", p.eta}});
+  // The progress dict names the latest evaluation's parameters and the best
+  // one's: the space decodes x (internal coordinates) to the parameters' units.
+  const tuning::ParameterSpace space(problem, spec.parameters);
+  std::vector<std::vector<double>> seen;  // by evaluation index
+  options.on_evaluation = [&](const tuning::EvaluationRecord& r, const tuning::Progress& p) {
+    const auto index = static_cast<std::size_t>(r.index);
+    if (seen.size() <= index) seen.resize(index + 1);
+    seen[index] = space.External(r.x);
+    json params = json::object(), best_params = nullptr;
+    for (std::size_t k = 0; k < space.names().size(); ++k)
+      params[space.names()[k]] = Number(seen[index][k]);
+    if (p.has_best && p.best_index >= 0 && static_cast<std::size_t>(p.best_index) < seen.size()) {
+      best_params = json::object();
+      const std::vector<double>& b = seen[static_cast<std::size_t>(p.best_index)];
+      for (std::size_t k = 0; k < space.names().size() && k < b.size(); ++k)
+        best_params[space.names()[k]] = Number(b[k]);
+    }
+    watch.Progress(
+        {{"done", p.done},
+         {"budget", p.budget},
+         {"replayed", p.replayed},
+         {"best_objective", p.has_best ? Number(p.best_objective) : json(nullptr)},
+         {"best_feasible", p.best_feasible},
+         {"elapsed", p.elapsed},
+         {"eta", p.eta},
+         {"index", r.index},
+         {"status", objectives::EvaluationStatusName(r.detail.evaluation.status)},
+         {"objective", r.detail.fitness.empty() ? json(nullptr) : Number(r.detail.fitness[0])},
+         {"params", params},
+         {"best_index", p.has_best ? json(p.best_index) : json(nullptr)},
+         {"best_params", best_params}});
   };
   return watch.Run([&] {
     const tuning::TuneSummary s = tuning::Tune(problem, spec, options);
@@ -311,6 +436,9 @@ TuneResult Tune(const Problem& problem, const std::string& spec_text, int thread
     out.summary["petune_version"] = kVersion;
     out.best = tuning::BestProblemJson(s);
     out.report = tuning::ReportMarkdown(s, spec);
+    out.history = MakeHistory(s.optimize.history, space, {"objective"},
+                              spec.objective.constraints.size(), options.constraint_tolerance);
+    out.best_params = s.best_external;
     return out;
   });
 }
@@ -319,6 +447,7 @@ struct ParetoResult {
   json front;    // front.json of `petune pareto`
   json summary;  // summary.json
   std::string report;
+  History history;
 };
 
 ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int threads,
@@ -368,6 +497,9 @@ ParetoResult Pareto(const Problem& problem, const std::string& spec_text, int th
     out.summary = tuning::ParetoSummaryJson(s);
     out.summary["petune_version"] = kVersion;
     out.report = tuning::ParetoReportMarkdown(s, spec);
+    out.history = MakeHistory(s.history, tuning::ParameterSpace(s.start_problem, spec.parameters),
+                              s.objective_names, spec.objective.constraints.size(),
+                              options.constraint_tolerance);
     return out;
   });
 }
@@ -461,42 +593,70 @@ PYBIND11_MODULE(_petune, m) {
 
   // petune.Error (a RuntimeError); InputError is both a petune.Error and a
   // ValueError, with the attribute `path` (the field, "" when none).
-  const py::object error = py::reinterpret_steal<py::object>(
-      PyErr_NewException("petune.Error", PyExc_RuntimeError, nullptr));
+  const py::object error = py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
+      "petune.Error", "Base of petune's errors (a RuntimeError).", PyExc_RuntimeError, nullptr));
   const py::tuple input_bases = py::make_tuple(error, py::handle(PyExc_ValueError));
-  const py::object input_error = py::reinterpret_steal<py::object>(
-      PyErr_NewException("petune.InputError", input_bases.ptr(), nullptr));
+  const py::object input_error = py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
+      "petune.InputError",
+      "Invalid input (problem, spec, argument): a petune.Error and a ValueError; .path names "
+      "the field (e.g. system.followers[2].A), \"\" when none.",
+      input_bases.ptr(), nullptr));
   input_error.attr("path") = "";
   m.attr("Error") = error;
   m.attr("InputError") = input_error;
-  m.attr("NumericalError") = py::reinterpret_steal<py::object>(
-      PyErr_NewException("petune.NumericalError", error.ptr(), nullptr));
+  m.attr("NumericalError") = py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
+      "petune.NumericalError",
+      "A numerical routine failed (singular Lyapunov equation, SLICOT error, ...).", error.ptr(),
+      nullptr));
   py::register_exception_translator(&TranslateErrors);
 
-  py::class_<Problem>(m, "Problem")
-      .def_property_readonly("followers",
-                             [](const Problem& p) { return p.system.followers.size(); })
-      .def("to_json", [](const Problem& p) { return io::ProblemToJson(p).dump(); });
+  py::class_<Problem>(m, "Problem",
+                      R"(A validated problem: a leader, N followers, their graph and design.
 
-  m.def("parse_problem", [](const std::string& text) {
-    return io::ParseProblem(io::ParseJsonText(text, "problem"));
-  });
-  m.def("load_problem", &io::LoadProblemFile, py::arg("path"));
-  m.def("paper_example", &PaperExampleProblem);
-  m.def("apply_overrides", [](const Problem& p, const std::vector<std::string>& assignments) {
-    json document = io::ProblemToJson(p);
-    for (const std::string& a : assignments) io::ApplyOverride(document, a);
-    return io::ParseProblem(document);
-  });
-  m.def("unit_of", [](const std::string& name) { return objectives::UnitOf(name); });
+Made by petune.problem(source) (a path, a dict, keyword sections),
+petune.from_state_space(...) or petune.examples.paper(); immutable:
+p.set("NAME=VALUE", NAME=value) returns a changed copy.
+
+Read it with len(p) / p.n_followers (N), p.follower(i) (follower i's
+plant A, B, C, D, E, F, Cm, Dm, Fm, x0 and design K, L, sigma, ... as numpy
+arrays and numbers; i from 0, as the JSON indices), iter(p) (the followers),
+p.S, p.v0, p.nv (the leader), p.leader_to and p.edges (the graph, followers
+numbered from 1 as in the file), p.T, p.horizon and p.to_dict() (the
+complete problem file).)")
+      .def_property_readonly(
+          "followers", [](const Problem& p) { return p.system.followers.size(); },
+          "The number of followers N (an int; p.follower(i) is follower i).")
+      .def(
+          "to_json", [](const Problem& p) { return io::ProblemToJson(p).dump(); },
+          "to_json() -> str: the complete problem file as JSON text.");
+
+  m.def(
+      "parse_problem",
+      [](const std::string& text) { return io::ParseProblem(io::ParseJsonText(text, "problem")); },
+      py::arg("text"), "A Problem from a problem file's JSON text.");
+  m.def("load_problem", &io::LoadProblemFile, py::arg("path"), "A Problem from a problem file.");
+  m.def("paper_example", &PaperExampleProblem, "The paper's Section 4 example.");
+  m.def(
+      "apply_overrides",
+      [](const Problem& p, const std::vector<std::string>& assignments) {
+        json document = io::ProblemToJson(p);
+        for (const std::string& a : assignments) io::ApplyOverride(document, a);
+        return io::ParseProblem(document);
+      },
+      py::arg("problem"), py::arg("assignments"),
+      "A copy of the problem with --set assignments (\"NAME=VALUE\") applied.");
+  m.def(
+      "unit_of", [](const std::string& name) { return objectives::UnitOf(name); }, py::arg("name"),
+      "The unit of a metric, column or parameter (\"\" when unknown).");
   m.def(
       "certify",
       [](const Problem& p, const std::string& reading, const std::string& file) {
         return ToPython(CertifyJson(p, reading, file));
       },
-      py::arg("problem"), py::arg("phi_reading"), py::arg("file"));
+      py::arg("problem"), py::arg("phi_reading"), py::arg("file"),
+      "The certificate of `petune check --json` as a dict.");
 
-  py::class_<Simulation>(m, "Simulation")
+  py::class_<Simulation>(m, "Simulation", "One simulation (petune.SimulationResult wraps it).")
       .def_property_readonly(
           "status",
           [](const Simulation& s) { return std::string(SimulationStatusName(s.result.status)); })
@@ -544,25 +704,53 @@ PYBIND11_MODULE(_petune, m) {
            })
       .def("to_dict",
            [](const Simulation& s) { return ToPython(io::ResultToJson(s.problem, s.result)); })
-      .def_property_readonly("problem", [](const Simulation& s) { return s.problem; });
-  m.def("simulate", &petune::python::Simulate, py::arg("problem"), py::arg("trajectories") = true);
+      .def_property_readonly("problem", [](const Simulation& s) { return s.problem; })
+      .def_property_readonly("round_off_warnings",
+                             [](const Simulation& s) {
+                               std::vector<std::string> out;
+                               for (const RoundOffWarning& w : s.result.warnings)
+                                 out.push_back(w.Message());
+                               return out;
+                             })
+      .def_property_readonly("certified",
+                             [](const Simulation& s) -> py::object {
+                               if (!s.checked) return py::none();
+                               return py::bool_(s.certified);
+                             })
+      .def_property_readonly("certificate", [](const Simulation& s) { return s.certificate; });
+  m.def("simulate", &petune::python::Simulate, py::arg("problem"), py::arg("trajectories") = true,
+        py::arg("certify") = true,
+        "Simulates a Problem; certify: check the design as `petune simulate` does.");
 
-  py::class_<TuneResult>(m, "TuneResult")
+  py::class_<TuneResult>(m, "TuneResult", "A tuning run (petune.TuneResult wraps it).")
       .def_property_readonly("summary", [](const TuneResult& r) { return ToPython(r.summary); })
       .def_property_readonly("best_problem_json", [](const TuneResult& r) { return r.best.dump(); })
-      .def_property_readonly("report", [](const TuneResult& r) { return r.report; });
+      .def_property_readonly("report", [](const TuneResult& r) { return r.report; })
+      .def_property_readonly("history",
+                             [](const TuneResult& r) { return HistoryList(r.history, true); })
+      .def_property_readonly("param_names", [](const TuneResult& r) { return r.history.names; })
+      .def_property_readonly("best_params", [](const TuneResult& r) -> py::object {
+        if (r.best_params.empty() && !r.history.names.empty()) return py::none();
+        return Params(r.history.names, r.best_params);
+      });
   m.def("tune", &petune::python::Tune, py::arg("problem"), py::arg("spec"), py::arg("threads"),
         py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
-        py::arg("progress"));
+        py::arg("progress"), "Runs a tuning spec (JSON text); petune.tune is the public face.");
 
-  py::class_<ParetoResult>(m, "ParetoResult")
+  py::class_<ParetoResult>(m, "ParetoResult", "A Pareto run (petune.ParetoResult wraps it).")
       .def_property_readonly("front", [](const ParetoResult& r) { return ToPython(r.front); })
       .def_property_readonly("front_json", [](const ParetoResult& r) { return r.front.dump(); })
       .def_property_readonly("summary", [](const ParetoResult& r) { return ToPython(r.summary); })
-      .def_property_readonly("report", [](const ParetoResult& r) { return r.report; });
+      .def_property_readonly("report", [](const ParetoResult& r) { return r.report; })
+      .def_property_readonly("history",
+                             [](const ParetoResult& r) { return HistoryList(r.history, false); })
+      .def_property_readonly("param_names", [](const ParetoResult& r) { return r.history.names; })
+      .def_property_readonly("objective_names",
+                             [](const ParetoResult& r) { return r.history.objectives; });
   m.def("pareto", &petune::python::Pareto, py::arg("problem"), py::arg("spec"), py::arg("threads"),
         py::arg("journal"), py::arg("resume"), py::arg("seed"), py::arg("budget"),
-        py::arg("reference"), py::arg("prune"), py::arg("progress"));
+        py::arg("reference"), py::arg("prune"), py::arg("progress"),
+        "Runs a multi-objective spec (JSON text); petune.pareto is the public face.");
 
   m.def(
       "robustness",
@@ -575,42 +763,52 @@ PYBIND11_MODULE(_petune, m) {
                                        threads, std::move(progress)));
       },
       py::arg("problem"), py::arg("what"), py::arg("source"), py::arg("scenarios"),
-      py::arg("count"), py::arg("seed"), py::arg("threads"), py::arg("progress"));
+      py::arg("count"), py::arg("seed"), py::arg("threads"), py::arg("progress"),
+      "robustness.json of `petune robustness --json` as a dict.");
   m.def(
       "design",
       [](const std::string& problem_text, const std::string& spec_text) {
         return ToPython(DesignJson(problem_text, spec_text));
       },
-      py::arg("problem"), py::arg("spec"));
+      py::arg("problem"), py::arg("spec"), "The object of `petune design --json` as a dict.");
 
-  m.def("pick_front_point", [](const std::string& front_text, const std::string& pick) {
-    const json front = json::parse(front_text);
-    const json& point = io::PickFrontPoint(front, pick);
-    return py::make_tuple(io::PointProblemJson(front, point).dump(),
-                          io::PointProvenance(front, point, kVersion).dump());
-  });
-  m.def("load_export_source", [](const std::string& path, std::optional<std::string> pick) {
-    const io::ExportSource s = io::LoadExportSource(path, pick, kVersion);
-    return py::make_tuple(s.problem.dump(), s.provenance.dump(), s.what);
-  });
-  m.def("export_text",
-        [](const std::string& problem_text, const std::string& provenance_text,
-           const std::string& format) -> py::object {
-          const json problem = json::parse(problem_text);
-          const json provenance = json::parse(provenance_text);
-          if (format == "json") return py::str(io::ReadableJson(problem));
-          if (format == "c-header")
-            return py::str(codegen::DesignCHeader(io::ParseProblem(problem), provenance));
-          if (format == "c") {
-            const codegen::ControllerSources c =
-                codegen::ControllerC(io::ParseProblem(problem), provenance);
-            py::dict files;
-            files["petune_controller.h"] = c.header;
-            files["petune_controller.c"] = c.source;
-            files["petune_example.c"] = c.example;
-            return files;
-          }
-          throw InputError("format",
-                           "must be \"json\", \"c-header\" or \"c\", not \"" + format + "\"");
-        });
+  m.def(
+      "pick_front_point",
+      [](const std::string& front_text, const std::string& pick) {
+        const json front = json::parse(front_text);
+        const json& point = io::PickFrontPoint(front, pick);
+        return py::make_tuple(io::PointProblemJson(front, point).dump(),
+                              io::PointProvenance(front, point, kVersion).dump());
+      },
+      py::arg("front"), py::arg("pick"), "(problem JSON, provenance JSON) of a front point.");
+  m.def(
+      "load_export_source",
+      [](const std::string& path, std::optional<std::string> pick) {
+        const io::ExportSource s = io::LoadExportSource(path, pick, kVersion);
+        return py::make_tuple(s.problem.dump(), s.provenance.dump(), s.what);
+      },
+      py::arg("path"), py::arg("pick"), "(problem JSON, provenance JSON, what) of a design file.");
+  m.def(
+      "export_text",
+      [](const std::string& problem_text, const std::string& provenance_text,
+         const std::string& format) -> py::object {
+        const json problem = json::parse(problem_text);
+        const json provenance = json::parse(provenance_text);
+        if (format == "json") return py::str(io::ReadableJson(problem));
+        if (format == "c-header")
+          return py::str(codegen::DesignCHeader(io::ParseProblem(problem), provenance));
+        if (format == "c") {
+          const codegen::ControllerSources c =
+              codegen::ControllerC(io::ParseProblem(problem), provenance);
+          py::dict files;
+          files["petune_controller.h"] = c.header;
+          files["petune_controller.c"] = c.source;
+          files["petune_example.c"] = c.example;
+          return files;
+        }
+        throw InputError("format",
+                         "must be \"json\", \"c-header\" or \"c\", not \"" + format + "\"");
+      },
+      py::arg("problem"), py::arg("provenance"), py::arg("format"),
+      "A design as text (json, c-header) or {file name: text} (c).");
 }

@@ -67,6 +67,7 @@ Progress EvaluationLog::progress() const {
   p.replayed = replayed_;
   if (const EvaluationRecord* b = best()) {
     p.has_best = true;
+    p.best_index = b->index;
     p.best_objective = b->detail.fitness[0];
     p.best_feasible = Feasible(*b);
   }

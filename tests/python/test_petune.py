@@ -616,3 +616,209 @@ def test_the_cli_and_python_share_the_lock(tmp_path):
         worker.join(120)
     assert done.returncode == 2
     assert f"is in use by another petune run (pid {os.getpid()})" in done.stderr
+
+
+# Issue 27, item 7: Python that feels like Python.
+
+def paper_plants():
+    doc = json.loads(PAPER.read_text())["system"]
+    return doc, [scipy.signal.StateSpace(np.array(f["A"]), np.array(f["B"]), np.array(f["C"]),
+                                         np.zeros((1, 1))) for f in doc["followers"]]
+
+
+def test_state_space_with_two_measured_outputs_and_Dm():
+    # Cm with two rows: Dm defaults to zeros(2, 1) (the problem file's
+    # default), where it was D (1 x 1) and refused: "expected 2x1, got 1x1".
+    doc, plants = paper_plants()
+    gains = {"followers": {"K": [[-5.0, -5.0]], "L": [[-5.0, 0.0], [0.0, -5.0]], "rho": 0.0}}
+    kwargs = dict(S=doc["leader"]["S"], v0=doc["leader"]["v0"], F=[[-1.0, 0.0]],
+                  x0=[np.array(f["x0"]) for f in doc["followers"]], graph=doc["graph"],
+                  design=gains)
+    p = petune.from_state_space(plants, Cm=np.eye(2), **kwargs)
+    f = p.follower(0)
+    assert f.ny == 2 and np.array_equal(f.Cm, np.eye(2)) and np.array_equal(f.Dm, np.zeros((2, 1)))
+    assert petune.simulate(p, trajectories=False).status == "completed"
+    q = petune.from_state_space(plants, Cm=np.eye(2), Dm=[[0.0], [0.5]], **kwargs)
+    assert np.array_equal(q.follower(3).Dm, [[0.0], [0.5]])
+    # Without Cm the measurement is the plant's output: Cm = C, Dm = D.
+    plant = scipy.signal.StateSpace(plants[0].A, plants[0].B, plants[0].C, [[0.25]])
+    r = petune.from_state_space([plant] * 4, **dict(kwargs, design=None))
+    assert np.array_equal(r.follower(0).Dm, [[0.25]]) and np.array_equal(r.follower(0).D, [[0.25]])
+
+
+def test_state_space_from_transfer_functions(monkeypatch):
+    doc, plants = paper_plants()
+    kwargs = dict(S=doc["leader"]["S"], v0=doc["leader"]["v0"], F=[[-1.0, 0.0]],
+                  x0=[0.0, 0.0], graph=doc["graph"],
+                  design={"followers": {"K": [[-1.0, -1.0]], "L": [[-1.0], [-1.0]]}})
+    # scipy.signal.TransferFunction (an lti): converted by to_ss().
+    tf = scipy.signal.TransferFunction([1.0], [1.0, 0.3, 0.0])
+    p = petune.from_state_space([tf] * 4, **kwargs)
+    ss = tf.to_ss()
+    assert np.allclose(p.follower(2).A, ss.A) and np.allclose(p.follower(2).C, ss.C)
+    # Anything else without A, B, C, D: a TypeError saying how to convert,
+    # where it was a bare AttributeError.
+    with pytest.raises(TypeError, match=r"plants\[0\]: .*control\.tf2ss.*scipy\.signal\.tf2ss"):
+        petune.from_state_space([object()] * 4, **kwargs)
+
+    # python-control's TransferFunction: converted by control.ss when
+    # python-control is importable (a stand-in module here).
+    class TransferFunction:
+        pass
+    TransferFunction.__module__ = "control.xferfcn"
+    with pytest.raises(TypeError, match="control.tf2ss"):
+        petune.from_state_space([TransferFunction()] * 4, **kwargs)  # no python-control
+    import types
+    control = types.ModuleType("control")
+    control.ss = lambda sys: ss
+    monkeypatch.setitem(sys.modules, "control", control)
+    q = petune.from_state_space([TransferFunction()] * 4, **kwargs)
+    assert np.allclose(q.follower(0).A, ss.A)
+
+
+def test_a_missing_file_is_file_not_found(tmp_path):
+    missing = tmp_path / "nothing.json"
+    for call in (petune.problem, petune.load, petune.simulate, petune.check, petune.export,
+                 lambda f: petune.tune(f, tune_spec(1)), lambda f: petune.design(f),
+                 lambda f: petune.robustness(f, {"scenarios": {"count": 1}})):
+        with pytest.raises(FileNotFoundError) as info:
+            call(missing)
+        assert info.value.filename == str(missing) and isinstance(info.value, OSError)
+        assert isinstance(info.value, petune.InputError)  # as before: except InputError holds
+        assert str(info.value) == f"[Errno 2] No such file or directory: '{missing}'"
+    with pytest.raises(FileNotFoundError):
+        petune.tune(PAPER, tmp_path / "no-spec.json")
+    # Bad content stays an InputError.
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    with pytest.raises(petune.InputError):
+        petune.problem(bad)
+
+
+def test_warnings_are_warnings_and_kept_on_the_result():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the paper's design: no warning at all
+        r = petune.simulate(petune.examples.paper())
+    assert r.warnings == [] and r.certified is True and r.to_dict()["certified"] is True
+    # T above T_max: not certified; simulated all the same, with a warning.
+    with pytest.warns(petune.PetuneWarning, match="design is not certified") as caught:
+        r = petune.simulate(petune.examples.paper().set(T=0.1), trajectories=False)
+    assert r.certified is False and r.warnings[0].startswith("design is not certified: ")
+    assert issubclass(petune.PetuneWarning, UserWarning)
+    assert caught[0].filename == __file__  # stacklevel: the caller's line
+    # Table 1's third row: PETM-A thresholds fall below round-off near 13 s.
+    low = petune.examples.paper().set(iota_S=0.5, iota_v=0.5, gamma_S=2.5, gamma_v=2.5)
+    with pytest.warns(petune.PetuneWarning, match="PETM-A"):
+        r = petune.simulate(low, trajectories=False)
+    assert any("PETM-A" in w for w in r.warnings)
+    assert [w for w in r.warnings if "PETM-A" in w] == r.to_dict()["warnings"]
+    # certify=False: no certificate, no certificate warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = petune.simulate(petune.examples.paper().set(T=0.1), certify=False)
+    assert r.certified is None and r.warnings == []
+
+
+def shared_spec(budget):
+    # Two parameters shared by every follower (docs/library.md's spec).
+    return {"parameters": [{"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log"},
+                           {"name": "gamma_psi", "lower": 0.1, "upper": 3}],
+            "objective": {"minimize": "messages", "constraints": ["convergence_time <= baseline"]},
+            "method": {"name": "sbplx"}, "budget": budget}
+
+
+def test_tune_history_best_params_and_dataframe(monkeypatch):
+    spec = shared_spec(25)
+    names = [q["name"] for q in spec["parameters"]]
+    t = petune.tune(petune.examples.paper(), spec, threads=1)
+    h = t.history
+    assert [row["index"] for row in h] == list(range(25))
+    assert set(t.best_params) == set(names) == set(t.param_names)
+    best = h[t.summary["best_index"]]
+    assert best["params"] == t.best_params
+    assert best["metrics"]["messages"] == t.summary["best_metrics"]["messages"]
+    assert best["feasible"] == t.summary["best_feasible"]
+    assert best["objective"] == pytest.approx(t.summary["best_objective"], rel=1e-12)
+    for row in h:
+        for q in spec["parameters"]:
+            assert q["lower"] - 1e-9 <= row["params"][q["name"]] <= q["upper"] + 1e-9
+        assert row["status"] in ("ok", "not_converged", "uncertified", "diverged", "invalid",
+                                 "out_of_scope")
+    # The best design simulates to its parameters' metrics.
+    assert petune.simulate(t.best, trajectories=False).messages == best["metrics"]["messages"]
+    # pandas, when present: one row per evaluation, history.csv's columns.
+    pandas = pytest.importorskip("pandas")
+    df = t.trials_dataframe()
+    assert isinstance(df, pandas.DataFrame) and len(df) == 25
+    assert {"index", "status", "feasible", "objective", "messages", *names} <= set(df.columns)
+    assert df.loc[t.summary["best_index"], names[0]] == t.best_params[names[0]]
+    assert t.to_pandas().equals(df)
+    monkeypatch.setitem(sys.modules, "pandas", None)  # pandas absent
+    with pytest.raises(ImportError, match="python3-pandas"):
+        t.to_pandas()
+
+
+def test_pareto_history():
+    spec = json.loads((EXAMPLES / "paper" / "pareto.json").read_text())
+    spec["budget"] = 120
+    r = petune.pareto(petune.examples.paper(), spec, threads=2)
+    h = r.history
+    assert len(h) == r.summary["evaluations"] and r.objective_names == r.front["objectives"]
+    assert [row["index"] for row in h] == list(range(len(h)))
+    for point in r.points:  # a front point is an evaluation of the history
+        row = h[point["id"]]
+        assert row["feasible"]
+        for name in r.objective_names:
+            assert row["objectives"][name] == pytest.approx(point["objectives"][name])
+    pytest.importorskip("pandas")
+    df = r.to_pandas()
+    assert len(df) == len(h) and set(r.objective_names) <= set(df.columns)
+
+
+def test_progress_gets_the_parameters():
+    calls = []
+    spec = shared_spec(12)
+    names = {q["name"] for q in spec["parameters"]}
+    t = petune.tune(petune.examples.paper(), spec, threads=1, progress=calls.append)
+    for c in calls:  # the old keys stay
+        assert {"done", "budget", "replayed", "best_objective", "best_feasible", "elapsed",
+                "eta"} <= set(c)
+        assert set(c["params"]) == names and c["status"]
+    assert [c["index"] for c in calls] == list(range(12))
+    assert [c["params"] for c in calls] == [row["params"] for row in t.history]
+    assert calls[-1]["best_params"] == t.best_params
+    assert calls[-1]["best_index"] == t.summary["best_index"]
+
+
+def test_problem_accessors_repr_and_docstrings():
+    import inspect
+    import pydoc
+    p = petune.examples.paper()
+    doc = json.loads(PAPER.read_text())
+    assert repr(p) == "Problem(4 followers, nv=2, T=0.01, horizon=15)"
+    assert len(p) == p.n_followers == p.followers == 4
+    f = p.follower(1)
+    assert isinstance(f, petune.Follower) and f.index == 1 and f.number == 2
+    assert np.array_equal(f.A, doc["system"]["followers"][1]["A"])
+    assert f.B.shape == (2, 1) and f.D.shape == (1, 1) and f.E.shape == (2, 2)
+    assert f.design["K"].shape == (1, 2) and f.design["L"].shape == (2, 1)
+    assert p.follower(-1).number == 4 and [g.number for g in p] == [1, 2, 3, 4]
+    with pytest.raises(IndexError):
+        p.follower(4)
+    assert np.array_equal(p.S, [[0, 1], [-1, 0]]) and p.nv == 2
+    assert np.allclose(p.v0, doc["system"]["leader"]["v0"])
+    assert p.leader_to == [1] and p.edges == [(1, 2), (1, 3), (2, 4), (3, 4)]
+    assert p.T == 0.01 and p.horizon == 15
+    assert p.set(T=0.02).T == 0.02
+    # Every public name has a docstring of its own; help() shows the arguments.
+    for name in petune.__all__:
+        obj = getattr(petune, name)
+        if callable(obj):
+            assert obj.__doc__ and len(obj.__doc__.strip()) > 20, name
+    assert "progress" in inspect.signature(petune.tune).parameters
+    assert "Dm" in inspect.signature(petune.from_state_space).parameters
+    text = pydoc.render_doc(petune.Problem)
+    for word in ("follower(", "n_followers", "leader_to", "set(", "to_dict("):
+        assert word in text, word
+    assert "leader" in petune.Problem.__doc__

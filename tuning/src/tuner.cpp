@@ -89,8 +89,11 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
                              options.backend);
   OptimizeOptions& oo = run.options;
   oo.planned_budget = spec_in.budget;  // --budget extends; it does not re-plan
-  if (options.on_progress)
-    oo.on_evaluation = [&](const EvaluationRecord&, const Progress& p) { options.on_progress(p); };
+  if (options.on_progress || options.on_evaluation)
+    oo.on_evaluation = [&](const EvaluationRecord& r, const Progress& p) {
+      if (options.on_progress) options.on_progress(p);
+      if (options.on_evaluation) options.on_evaluation(r, p);
+    };
   s.optimize = Optimize(sp, spec.method, sp.space().Initial(), oo);
 
   if (s.optimize.best_index >= 0) {

@@ -30,9 +30,10 @@ struct Progress {
   double best_objective = 0.0;  // fitness[0] of the best point
   bool best_feasible = false;
   bool has_best = false;
-  double elapsed = 0.0;     // s since the start of this process's run
-  double per_second = 0.0;  // fresh evaluations per second
-  double eta = 0.0;         // s to the budget at the current rate
+  std::int64_t best_index = -1;  // EvaluationRecord::index of the best point (-1: none)
+  double elapsed = 0.0;          // s since the start of this process's run
+  double per_second = 0.0;       // fresh evaluations per second
+  double eta = 0.0;              // s to the budget at the current rate
 };
 
 struct OptimizeOptions {

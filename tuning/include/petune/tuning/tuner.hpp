@@ -17,13 +17,16 @@
 namespace petune::tuning {
 
 struct TuneOptions {
-  int threads = 0;                                   // <= 0: all cores
-  std::string journal_path;                          // "" = no journal (resume impossible)
-  bool resume = false;                               // continue the journal at journal_path
-  std::optional<std::uint64_t> seed;                 // overrides the spec's seed
-  std::optional<std::int64_t> budget;                // overrides the spec's budget (extends on resume)
-  std::function<bool()> stop;                        // polled before each evaluation batch
+  int threads = 0;                     // <= 0: all cores
+  std::string journal_path;            // "" = no journal (resume impossible)
+  bool resume = false;                 // continue the journal at journal_path
+  std::optional<std::uint64_t> seed;   // overrides the spec's seed
+  std::optional<std::int64_t> budget;  // overrides the spec's budget (extends on resume)
+  std::function<bool()> stop;          // polled before each evaluation batch
   std::function<void(const Progress&)> on_progress;  // after each evaluation
+  // After each evaluation too (after on_progress), with the evaluation
+  // itself (x in the space's internal coordinates; ParameterSpace::External).
+  std::function<void(const EvaluationRecord&, const Progress&)> on_evaluation;
   // Called once the run is fully validated, just before its journal is
   // created or opened: nothing of a previous run may be removed before that
   // (petune tune clears a previous run's outputs here).
