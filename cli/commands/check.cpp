@@ -132,10 +132,8 @@ void RegisterCheckCommand(CLI::App& app, int* exit_code) {
       const theory::CertificationReport report =
           theory::Certify(problem, objectives::ParsePhiReading(args->reading, "--phi-reading"));
       if (args->json) {
-        nlohmann::json j = objectives::CertificateToJson(problem, report, args->problem.file);
-        const std::string step = StepSizeWarning(problem);
-        j["step_warning"] = step.empty() ? nlohmann::json() : nlohmann::json(step);
-        std::cout << j.dump(2) << "\n";
+        std::cout << objectives::CertificateToJson(problem, report, args->problem.file).dump(2)
+                  << "\n";
       } else {
         PrintReport(std::cout, args->problem.file, problem, report);
       }

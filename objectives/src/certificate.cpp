@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "petune/core/errors.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/objectives/internal/format.hpp"
 
 namespace petune::objectives {
@@ -98,6 +99,10 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
     out["phi8_max"] = NumberOrNull(b.phi8_max);
     out["ultimate_bound"] = ultimate;
   }
+  // Numerics beside the theory: the RK4 step simulate would diverge at
+  // (core::StepSizeWarning; null when the step fits).
+  const std::string step = StepSizeWarning(problem);
+  out["step_warning"] = step.empty() ? json() : json(step);
   return out;
 }
 

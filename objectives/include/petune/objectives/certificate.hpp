@@ -18,7 +18,9 @@ namespace petune::objectives {
 // settings, the "assumptions" and "bounds" checks (name, follower, passed,
 // required, value, limit, label, message; bounds also margin_percent), the
 // failed checks' messages ("failures") and, with PETM-C, "phi8",
-// "phi8_max" and the "ultimate_bound" terms. Non-finite numbers are null.
+// "phi8_max" and the "ultimate_bound" terms; "step_warning", the RK4 step
+// `simulate` would diverge at (StepSizeWarning; null when it fits).
+// Non-finite numbers are null.
 nlohmann::json CertificateToJson(const Problem& problem, const theory::CertificationReport& report,
                                  const std::string& problem_file = "");
 
