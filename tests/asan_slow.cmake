@@ -95,6 +95,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.WroteLineNamesEveryFileWritten]=]
   [=[NewUser.MessagesWriteNumbersAndRulesPlainly]=]
   [=[NewUser.CheckWarnsOfAStepSimulateWouldDivergeAt]=]
+  [=[NewUser.DesignWithoutStartingGainsSaysSo]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

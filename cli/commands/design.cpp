@@ -51,10 +51,14 @@ int RunDesign(const DesignArgs& args) {
     std::printf("decay rate >= %g 1/s, periods at %g of their bounds: T = %.5g s\n",
                 options.decay_rate, options.period_fraction, s.problem.design.T);
     for (std::size_t i = 0; i < s.Ts_max.size(); ++i) {
-      char start[32] = "-";  // no starting gains (left out of the file)
-      if (i < s.Ts_max_start.size()) std::snprintf(start, sizeof start, "%.5g", s.Ts_max_start[i]);
-      std::printf("  follower %zu: Ts_max %s -> %.5g s, Ts = %.5g s\n", i + 1, start, s.Ts_max[i],
-                  s.problem.design.followers[i].Ts);
+      // Without starting gains (left out of the file) there is no starting
+      // bound: said in words ("Ts_max - ->" before, issue 27 item 6).
+      if (i < s.Ts_max_start.size())
+        std::printf("  follower %zu: Ts_max %.5g -> %.5g s, Ts = %.5g s\n", i + 1,
+                    s.Ts_max_start[i], s.Ts_max[i], s.problem.design.followers[i].Ts);
+      else
+        std::printf("  follower %zu: Ts_max %.5g s (no starting gains to compare), Ts = %.5g s\n",
+                    i + 1, s.Ts_max[i], s.problem.design.followers[i].Ts);
     }
     std::cout << "start: " << s.start_run.Describe() << ";  designed: " << s.run.Describe() << "\n";
     if (!args.out.empty()) std::cout << "wrote " << Printable(args.out) << "\n";

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -146,6 +147,31 @@ TEST(NewUser, CheckWarnsOfAStepSimulateWouldDivergeAt) {
   // The paper's own design: no warning.
   const Output paper = Capture(std::string(PETUNE_EXE) + " check " + kProblem + " --json");
   EXPECT_TRUE(json::parse(paper.out)["step_warning"].is_null());
+}
+
+// Item 6: `design` on a file without gains printed "Ts_max - -> 0.23 s".
+TEST(NewUser, DesignWithoutStartingGainsSaysSo) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("petune_new_user_gains_" + std::to_string(getpid())))
+                              .string();
+  std::filesystem::create_directories(dir);
+  const Output generated = Capture(std::string(PETUNE_EXE) + " generate chain -N 2 --plant " +
+                                   "third-order 2>/dev/null");
+  ASSERT_EQ(generated.status, 0);
+  json problem = json::parse(generated.out);
+  for (json& follower : problem["design"]["followers"]) {
+    follower.erase("K");
+    follower.erase("L");
+  }
+  const std::string file = dir + "/nogains.json";
+  std::ofstream(file) << problem.dump();
+  const Output design = Capture(std::string(PETUNE_EXE) + " design " + file + " 2>&1");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(design.status, 0) << design.out;
+  EXPECT_EQ(design.out.find("Ts_max - "), std::string::npos) << design.out;
+  EXPECT_NE(design.out.find("follower 1: Ts_max "), std::string::npos) << design.out;
+  EXPECT_NE(design.out.find("s (no starting gains to compare), Ts = "), std::string::npos)
+      << design.out;
 }
 
 }  // namespace
