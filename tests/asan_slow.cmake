@@ -96,6 +96,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.MessagesWriteNumbersAndRulesPlainly]=]
   [=[NewUser.CheckWarnsOfAStepSimulateWouldDivergeAt]=]
   [=[NewUser.DesignWithoutStartingGainsSaysSo]=]
+  [=[NewUser.RobustnessSummaryCountsOfHowMany]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

@@ -169,8 +169,14 @@ std::string RobustnessSummary::BriefReport() const {
     return kNoValue;
   };
   const std::size_t n = scenarios.size();
-  std::string out = std::to_string(n) + " scenarios: " + FourDigits(100.0 * converged_share) +
-                    " % converged, " + std::to_string(certified) + " certified on their own plant";
+  // Counts "of n" (issue 27, item 6: "2.439 % converged, 41 certified" left
+  // open of how many, and what "certified" meant).
+  const auto converged =
+      static_cast<long long>(std::llround(converged_share * static_cast<double>(n)));
+  std::string out = std::to_string(n) + " scenarios: " + std::to_string(converged) + " of " +
+                    std::to_string(n) + " converged (" + FourDigits(100.0 * converged_share) +
+                    " %), " + std::to_string(certified) + " of " + std::to_string(n) +
+                    " certified (the paper's bounds hold for the scenario's own plant)";
   out += "; messages median " + FourDigits(quantile(MetricKey(MetricId::kMessages), 0.5)) +
          ", 95 % " + FourDigits(quantile(MetricKey(MetricId::kMessages), 0.95)) +
          "; convergence_time median " +

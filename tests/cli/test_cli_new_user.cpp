@@ -174,4 +174,37 @@ TEST(NewUser, DesignWithoutStartingGainsSaysSo) {
       << design.out;
 }
 
+// Item 6: the robustness summary read "2.439 % converged, 41 certified":
+// now "K of N converged (…%), C of N certified (…)", K counted here from
+// scenarios.csv's own status column.
+TEST(NewUser, RobustnessSummaryCountsOfHowMany) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("petune_new_user_rob_" + std::to_string(getpid())))
+          .string();
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/sc.json") << R"({"scenarios": {"count": 10, "seed": 1, "x0_spread": 0.5}})";
+  // A 5 s horizon: some scenarios converge in it, some do not.
+  const Output r =
+      Capture(std::string(PETUNE_EXE) + " robustness " + kProblem + " --scenarios " + dir +
+              "/sc.json --threads 1 --set horizon=5 --out " + dir + "/out 2>/dev/null");
+  std::ifstream csv(dir + "/out/scenarios.csv");
+  std::string line;
+  std::getline(csv, line);
+  int rows = 0, ok = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const std::size_t first = line.find(',');
+    ok += line.compare(first + 1, 3, "ok,") == 0 ? 1 : 0;
+  }
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(rows, 11) << r.out;  // 10 and the nominal one
+  ASSERT_GT(ok, 0);
+  ASSERT_LT(ok, rows) << "every scenario converged: a weak test";
+  const std::string expected = "11 scenarios: " + std::to_string(ok) + " of 11 converged (";
+  EXPECT_NE(r.out.find(expected), std::string::npos) << expected << " not in:\n" << r.out;
+  EXPECT_NE(r.out.find(" of 11 certified (the paper's bounds hold for the scenario's own plant)"),
+            std::string::npos)
+      << r.out;
+}
+
 }  // namespace
