@@ -10,6 +10,7 @@ design) go through ``warnings.warn`` as petune.PetuneWarning and are kept
 in the results' ``.warnings``.
 """
 
+import functools as _functools
 import json as _json
 import math as _math
 import operator as _operator
@@ -512,19 +513,16 @@ class TuneResult:
         self.best_params = result.best_params
         self.param_names = list(result.param_names)
         self._result = result
-        self._history = None
 
     status = property(lambda self: self.summary["status"])
     evaluations = property(lambda self: self.summary["evaluations"])
     best_value = property(lambda self: self.summary["best_objective"],
                           doc="The best evaluation's objective (None: undefined).")
 
-    @property
+    @_functools.cached_property
     def history(self):
         """Every evaluation of the run (replayed ones included), in order."""
-        if self._history is None:
-            self._history = self._result.history
-        return self._history
+        return self._result.history
 
     def trials_dataframe(self):
         """The history as a pandas.DataFrame, one row per evaluation (as
@@ -574,19 +572,16 @@ class ParetoResult:
         self.param_names = list(result.param_names)
         self.objective_names = list(result.objective_names)
         self._result = result
-        self._history = None
 
     @property
     def points(self):
         """The front's points (front.json's "points")."""
         return self.front["points"]
 
-    @property
+    @_functools.cached_property
     def history(self):
         """Every evaluation of the run, in order."""
-        if self._history is None:
-            self._history = self._result.history
-        return self._history
+        return self._result.history
 
     def trials_dataframe(self):
         """The history as a pandas.DataFrame, one row per evaluation; needs pandas."""
