@@ -12,6 +12,9 @@
 # ASan, slower but still checked.
 set(PETUNE_ASAN_SLOW_TESTS
   [=[Run.DeterministicAcrossThreadCounts]=]
+  [=[TuneFront.AnswerIsTheBestFeasibleEvaluationAndTheStagesTileTheRun]=]
+  [=[TuneFront.SameOnAnyThreadCountAndAfterAResume]=]
+  [=[TuneFront.NeedsAConstraintToTradeAgainst]=]
   [=[Run.NloptDeterministicAcrossThreadCounts]=]
   [=[Run.StopAndResumeEqualsUninterrupted]=]
   [=[Run.KillAndResumeEqualsUninterrupted]=]

@@ -6,6 +6,7 @@ add_library(petune_tuning
   src/space.cpp
   src/simulation_problem.cpp
   src/tuner.cpp
+  src/tune_front.cpp
   src/pareto.cpp
   src/pareto_output.cpp
   src/pareto_random.cpp

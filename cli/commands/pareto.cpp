@@ -155,11 +155,7 @@ int RunPareto(const ParetoArgs& args) {
         static_cast<long long>(s.out_of_scope), static_cast<long long>(s.pruned),
         s.pruned_simulated_time_saved, s.pruned_wall_time_saved);
   if (s.stages.size() > 1) {
-    std::printf("\nstages (evaluations):");
-    for (std::size_t k = 0; k < s.stages.size(); ++k)
-      std::printf("%s %s %lld-%lld", k > 0 ? ";" : "", s.stages[k].name.c_str(),
-                  static_cast<long long>(s.stages[k].first),
-                  static_cast<long long>(s.stages[k].end));
+    std::printf("\nstages (evaluations): %s", tuning::StagesText(s.stages, "-").c_str());
   }
   std::printf("\nstarting design:");
   for (std::size_t k = 0; k < s.objective_names.size(); ++k)

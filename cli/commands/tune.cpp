@@ -113,6 +113,8 @@ int RunTune(const TuneArgs& args) {
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << s.BriefReport() << "\n";
+    if (!s.stages.empty())
+      std::printf("stages (evaluations): %s\n", tuning::StagesText(s.stages, "-").c_str());
     std::printf("start: messages %g, convergence_time %g s;  ",
                 metric(s.baseline.metrics, MetricKey(MetricId::kMessages)),
                 metric(s.baseline.metrics, MetricKey(MetricId::kConvergenceTime)));

@@ -40,7 +40,7 @@ MethodSpec ParseMethodSpec(json j) {
   }
   CheckKeys(j, "method",
             {"name", "local", "initial_step", "xtol_rel", "ftol_rel", "population", "local_budget",
-             "batch", "start_at_initial", "residuals", "chains", "segment", "penalty"});
+             "batch", "start_at_initial", "residuals", "chains", "segment", "penalty", "pareto"});
   if (!j.contains("name")) throw InputError("method.name", "missing");
   m.name = String(j["name"], "method.name");
   if (internal::FindMethod(m.name) == nullptr) {
@@ -89,6 +89,13 @@ MethodSpec ParseMethodSpec(json j) {
     if (!j["start_at_initial"].is_boolean())
       throw InputError("method.start_at_initial", "expected a boolean");
     m.start_at_initial = j["start_at_initial"].get<bool>();
+  }
+  if (j.contains("pareto")) {
+    if (m.name != "front")
+      throw InputError("method.pareto", "only the front method drives a Pareto run");
+    if (!j["pareto"].is_object())
+      throw InputError("method.pareto", "expected an object of petune pareto's settings");
+    m.pareto = j["pareto"];
   }
   if (j.contains("residuals")) {
     m.residuals = String(j["residuals"], "method.residuals");

@@ -47,17 +47,7 @@ bool EvaluationLog::Feasible(const EvaluationRecord& r) const {
 }
 
 bool EvaluationLog::Better(const EvaluationRecord& a, const EvaluationRecord& b) const {
-  const bool fa = Feasible(a), fb = Feasible(b);
-  if (fa != fb) return fa;
-  if (fa) return a.detail.fitness[0] < b.detail.fitness[0];
-  const bool oka = a.detail.evaluation.status == objectives::EvaluationStatus::kOk;
-  const bool okb = b.detail.evaluation.status == objectives::EvaluationStatus::kOk;
-  if (oka != okb) return oka;
-  const std::size_t nobj = problem().get_nobj();
-  const double va = ConstraintViolation(a.detail.fitness, nobj);
-  const double vb = ConstraintViolation(b.detail.fitness, nobj);
-  if (va != vb) return va < vb;
-  return a.detail.fitness[0] < b.detail.fitness[0];
+  return BetterEvaluation(a.detail, b.detail, problem().get_nobj(), options_.constraint_tolerance);
 }
 
 Progress EvaluationLog::progress() const {

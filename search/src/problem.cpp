@@ -31,6 +31,20 @@ bool Feasible(EvaluationStatus status, const Vector& fitness, std::size_t nobj, 
   return true;
 }
 
+bool BetterEvaluation(const EvaluationDetail& a, const EvaluationDetail& b, std::size_t nobj,
+                      double tolerance) {
+  const bool fa = Feasible(a, nobj, tolerance), fb = Feasible(b, nobj, tolerance);
+  if (fa != fb) return fa;
+  if (fa) return a.fitness[0] < b.fitness[0];
+  const bool oka = a.evaluation.status == EvaluationStatus::kOk;
+  const bool okb = b.evaluation.status == EvaluationStatus::kOk;
+  if (oka != okb) return oka;
+  const double va = ConstraintViolation(a.fitness, nobj);
+  const double vb = ConstraintViolation(b.fitness, nobj);
+  if (va != vb) return va < vb;
+  return a.fitness[0] < b.fitness[0];
+}
+
 double ConstraintViolation(const Vector& fitness, std::size_t nobj) {
   double v = 0.0;
   for (std::size_t k = nobj; k < fitness.size(); ++k) v += std::max(0.0, fitness[k]);

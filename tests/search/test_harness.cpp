@@ -93,10 +93,34 @@ TEST(Summary, BriefReportWithoutEvaluationsNamesNoBest) {
       << s.BriefReport();
 }
 
+// Methods that petune::tuning::Tune runs itself (the Pareto engine), tested
+// in tests/tuning/test_tune_front.cpp.
+const std::set<std::string> kRunByTune = {"front"};
+
 TEST(Harness, EveryRegisteredMethodHasACase) {
-  std::set<std::string> covered;
+  std::set<std::string> covered = kRunByTune;
   for (const Case& c : kCases) covered.insert(c.method);
   for (const std::string& name : MethodNames()) EXPECT_TRUE(covered.count(name)) << name;
+}
+
+// Optimize refuses them with an error naming the method (not a crash, not a
+// silent run of something else).
+TEST(Harness, MethodsRunByTuneAreRefusedByOptimize) {
+  ShiftedSphere sphere;
+  ThreadPool pool(1);
+  OptimizeOptions o;
+  o.budget = 10;
+  o.pool = &pool;
+  for (const std::string& name : kRunByTune) {
+    MethodSpec m;
+    m.name = name;
+    try {
+      (void)Optimize(sphere, m, {1.5, 1.2}, o);
+      ADD_FAILURE() << name << " ran";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("runs in petune tune"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The local solvers are the registry's local methods: accepted as mlsl's

@@ -7,6 +7,7 @@ petune_add_test(test_tuning
   test_pareto.cpp
   test_reliability.cpp
   test_starting_gains.cpp
+  test_tune_front.cpp
 )
 petune_unity(test_tuning)
 target_link_libraries(test_tuning PRIVATE petune::tuning petune::design petune::codegen)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -518,6 +519,23 @@ TEST(ParetoSpec, RejectsBadSettings) {
   EXPECT_THROW(ParseParetoSettings(json{{"refine_step", 0.0}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"algorithm", "epsilon"}, {"refine_fraction", 0.2}}, 2),
                InputError);
+  // The target stage: one limit per objective (null: none), a limit on one
+  // besides the first, and its share within what the other stages leave.
+  const ParetoSettings t = ParseParetoSettings(
+      json{{"target_fraction", 0.2}, {"target", {nullptr, 4.5}}, {"target_points", 3}}, 2);
+  EXPECT_TRUE(std::isnan(t.target[0]));
+  EXPECT_EQ(t.target[1], 4.5);
+  EXPECT_EQ(t.target_points, 3);
+  EXPECT_THROW(ParseParetoSettings(json{{"target_fraction", 0.2}, {"target", {4.5, nullptr}}}, 2),
+               InputError);  // only the minimised objective limited
+  EXPECT_THROW(ParseParetoSettings(json{{"target_fraction", 0.2}}, 2), InputError);  // no target
+  EXPECT_THROW(ParseParetoSettings(json{{"target", {nullptr, 4.5, 1.0}}}, 2), InputError);
+  EXPECT_THROW(ParseParetoSettings(json{{"target", {nullptr, "4.5"}}}, 2), InputError);
+  EXPECT_THROW(
+      ParseParetoSettings(
+          json{{"target_fraction", 0.3}, {"refine_fraction", 0.3}, {"target", {nullptr, 4.5}}}, 2),
+      InputError);  // + 0.4 tied: nothing left for the search
+  EXPECT_THROW(ParseParetoSettings(json{{"target_rounds", 0}}, 2), InputError);
   EXPECT_EQ(ParseParetoSettings(json{{"tied_fraction", 0}}, 2).tied_fraction, 0.0);
   EXPECT_THROW(ParseParetoSettings(json{{"population", 10}}, 2), InputError);
   EXPECT_THROW(ParseParetoSettings(json{{"reference", {1.0}}}, 2), InputError);

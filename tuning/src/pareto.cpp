@@ -109,6 +109,14 @@ const std::vector<std::string>& ParetoAlgorithmNames() {
   return names;
 }
 
+std::string StagesText(const std::vector<ParetoStage>& stages, std::string_view dash) {
+  std::string text;
+  for (const ParetoStage& st : stages)
+    text += (text.empty() ? "" : "; ") + st.name + " " + std::to_string(st.first) +
+            std::string(dash) + std::to_string(st.end);
+  return text;
+}
+
 bool ParetoSettings::IsValid(std::string* error) const {
   ParetoAlgorithm kind{};
   if (!StringToParetoAlgorithm(algorithm, &kind)) {
@@ -161,8 +169,37 @@ bool ParetoSettings::IsValid(std::string* error) const {
         "refine_fraction: the epsilon sweep uses the whole budget (its solves are local already)";
     return false;
   }
-  if (!(tied_fraction + refine_fraction < 1)) {
-    *error = "tied_fraction + refine_fraction: must be below 1";
+  if (!(target_fraction >= 0 && target_fraction < 1)) {
+    *error = "target_fraction: must be in [0, 1)";
+    return false;
+  }
+  if (target_fraction > 0 && algorithm == "epsilon") {
+    *error = "target_fraction: the epsilon sweep uses the whole budget";
+    return false;
+  }
+  if (!(tied_fraction + refine_fraction + target_fraction < 1)) {
+    *error = "tied_fraction + refine_fraction + target_fraction: must be below 1";
+    return false;
+  }
+  if (target_fraction > 0) {
+    bool limited = false;
+    for (std::size_t k = 1; k < target.size(); ++k) limited = limited || !std::isnan(target[k]);
+    if (!limited) {
+      *error = "target: a limit (a number) for at least one objective but the first";
+      return false;
+    }
+  }
+  for (double t : target)
+    if (std::isinf(t)) {
+      *error = "target: limits must be finite (null: no limit)";
+      return false;
+    }
+  if (target_points < 1 || target_points > 10000) {
+    *error = "target_points: must be in [1, 10000]";
+    return false;
+  }
+  if (target_rounds < 1 || target_rounds > 1000) {
+    *error = "target_rounds: must be in [1, 1000]";
     return false;
   }
   if (refine_rounds < 1 || refine_rounds > 1000) {
@@ -272,6 +309,22 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       s.scope = boolean(v, path);
     } else if (k == "prune") {
       s.prune = boolean(v, path);
+    } else if (k == "target_fraction") {
+      s.target_fraction = number(v, path);
+    } else if (k == "target_points") {
+      s.target_points = integer(v, path);
+    } else if (k == "target_rounds") {
+      s.target_rounds = integer(v, path);
+    } else if (k == "target") {
+      if (!v.is_array() || v.size() != nobj)
+        throw InputError(path, "expected " + std::to_string(nobj) +
+                                   " limits (one per objective; null: none, the first is "
+                                   "minimised)");
+      for (const json& t : v) {
+        if (!t.is_null() && !t.is_number()) throw InputError(path, "expected numbers or null");
+        s.target.push_back(t.is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                       : t.get<double>());
+      }
     } else if (k == "reference") {
       if (!v.is_array() || v.size() != nobj)
         throw InputError(path, "expected " + std::to_string(nobj) + " numbers (one per objective)");
@@ -287,7 +340,7 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
           "initial_samples, initial_spread, crossover, eta_c, "
           "eta_m, epsilon_steps, "
           "epsilon_method, refine_fraction, refine_points, refine_rounds, refine_method, "
-          "refine_step)");
+          "refine_step, target, target_fraction, target_points, target_rounds)");
     }
   }
   std::string error;
@@ -425,6 +478,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
                              options.stop, options.constraint_tolerance, options.on_start,
                              options.backend);
+  if (options.on_evaluation) run.options.on_evaluation = options.on_evaluation;
   const BatchEvaluator evaluator(sp, run.pool, run.options.backend);
   EvaluationLog log(evaluator, run.options);
 
@@ -492,17 +546,31 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
       std::llround(settings.refine_fraction * static_cast<double>(spec_in.budget));
   // Planned from the spec's budget like the tied stage, so that --resume
   // --budget replays a run and extends it (the extension refines further).
-  context.search_until = spec_in.budget - refine_evaluations;
+  const std::int64_t target_evaluations =
+      std::llround(settings.target_fraction * static_cast<double>(spec_in.budget));
+  context.search_until = spec_in.budget - refine_evaluations - target_evaluations;
+  context.refine_until = spec_in.budget - target_evaluations;
   const internal::ParetoAlgorithmEntry& entry = *internal::FindParetoAlgorithm(settings.algorithm);
   context.algorithm = entry.algorithm;
   context.stages = &s.stages;
   entry.run(context);
-  s.stages.push_back({"search", s.stages.empty() ? 0 : s.stages.back().end, log.size()});
+  // A stage that evaluated nothing (a run stopped or out of budget before
+  // it) is not listed.
+  const auto add_stage = [&](const char* name, std::int64_t first) {
+    if (log.size() > first) s.stages.push_back({name, first, log.size()});
+  };
+  add_stage("search", s.stages.empty() ? 0 : s.stages.back().end);
   if (refine_evaluations > 0 && !log.StopRequested() && !log.Exhausted()) {
     s.refine_started = log.size();
     internal::RunRefineStage(context);
     harvest();
-    s.stages.push_back({"refine", s.refine_started, log.size()});
+    add_stage("refine", s.refine_started);
+  }
+  if (target_evaluations > 0 && !log.StopRequested() && !log.Exhausted()) {
+    const std::int64_t first = log.size();
+    internal::RunTargetStage(context);
+    harvest();
+    add_stage("target", first);
   }
 
   s.history.assign(log.records().begin(), log.records().end());

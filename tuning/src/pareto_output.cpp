@@ -223,11 +223,7 @@ std::string ParetoReportMarkdown(const ParetoSummary& s, const TuningSpec& spec)
        << " s of simulated time, about " << Fmt(s.pruned_wall_time_saved, "%.1f")
        << " s of computing saved)\n";
   if (s.stages.size() > 1) {
-    os << "- stages (evaluations):";
-    for (std::size_t k = 0; k < s.stages.size(); ++k)
-      os << (k > 0 ? ";" : "") << " " << s.stages[k].name << " " << s.stages[k].first << "–"
-         << s.stages[k].end;
-    os << "\n";
+    os << "- stages (evaluations): " << StagesText(s.stages) << "\n";
   }
   std::size_t dominating = 0;
   for (const ParetoPoint& p : s.front)

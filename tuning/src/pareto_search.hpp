@@ -51,6 +51,9 @@ struct ParetoSearchContext {
   // The search stage ends at this many evaluations (the refinement stage
   // takes the rest of the budget).
   std::int64_t search_until = 0;
+  // The refinement stage ends here when a target stage follows (0: at
+  // planned_budget).
+  std::int64_t refine_until = 0;
   // The evaluations of `starts` (in order), as soon as they are known.
   std::function<void(const std::vector<const EvaluationRecord*>&)> on_starts;
   std::function<void()> after_generation;  // harvest the log into the archive
@@ -70,5 +73,9 @@ void RunEpsilonSweep(ParetoSearchContext& context);
 
 // The memetic refinement of the front after any search (pareto_refine.cpp).
 void RunRefineStage(ParetoSearchContext& context);
+
+// The target stage after it (ParetoSettings::target_fraction): local solves
+// of the first objective under the target's limits (pareto_refine.cpp).
+void RunTargetStage(ParetoSearchContext& context);
 
 }  // namespace petune::tuning::internal

@@ -17,6 +17,7 @@
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
 #include "run_setup.hpp"
+#include "tune_front.hpp"
 
 namespace petune::tuning {
 namespace {
@@ -55,47 +56,11 @@ std::string TuneSummary::BriefReport() const {
   return os.str();
 }
 
-TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("options", error);
-  if (!spec_in.objective.objectives.empty())
-    throw InputError("objective.minimize",
-                     "a list of objectives is multi-objective: use petune pareto");
-  const TuningSpec spec =
-      internal::WithBudget(internal::WithSeed(spec_in, options.seed), options.budget);
-  TuneSummary s;
-  s.seed = spec.seed;
-  s.budget = spec.budget;
-  s.start_problem = problem;
-  s.baseline = internal::EvaluateStart(problem, spec, options.cancel);
-  SimulationProblem sp(problem, spec, s.baseline.metrics);
-  sp.set_cancel(options.cancel);
-  s.limits = sp.limits();
-  s.baseline_fitness = sp.Fitness(s.baseline);
-  s.variable_names = sp.space().names();
+namespace {
 
-  const json meta = {{"spec", internal::JournalSpec(spec)},
-                     {"problem", io::ProblemToJson(problem)},
-                     {"seed", spec.seed},
-                     {"format", "petune-journal-2"}};
-  // A worker process (an MPI rank but 0) evaluates here until the run ends
-  // and never touches the journal or the outputs.
-  if (options.backend != nullptr && !options.backend->Attach(sp)) {
-    s.served = true;
-    return s;
-  }
-  internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
-                             options.stop, options.constraint_tolerance, options.on_start,
-                             options.backend);
-  OptimizeOptions& oo = run.options;
-  oo.planned_budget = spec_in.budget;  // --budget extends; it does not re-plan
-  if (options.on_progress || options.on_evaluation)
-    oo.on_evaluation = [&](const EvaluationRecord& r, const Progress& p) {
-      if (options.on_progress) options.on_progress(p);
-      if (options.on_evaluation) options.on_evaluation(r, p);
-    };
-  s.optimize = Optimize(sp, spec.method, sp.space().Initial(), oo);
-
+// The best design and the status from s.optimize.
+void FinishSummary(TuneSummary& s, const Problem& problem, const SimulationProblem& sp,
+                   const TuneOptions& options) {
   if (s.optimize.best_index >= 0) {
     const EvaluationRecord& best = s.optimize.history[s.optimize.best_index];
     s.best = best.detail.evaluation;
@@ -117,6 +82,57 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
   } else {
     s.status = TuneStatus::kNoImprovement;
   }
+}
+
+}  // namespace
+
+TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("options", error);
+  if (!spec_in.objective.objectives.empty())
+    throw InputError("objective.minimize",
+                     "a list of objectives is multi-objective: use petune pareto");
+  const TuningSpec spec =
+      internal::WithBudget(internal::WithSeed(spec_in, options.seed), options.budget);
+  TuneSummary s;
+  s.seed = spec.seed;
+  s.budget = spec.budget;
+  s.start_problem = problem;
+  s.baseline = internal::EvaluateStart(problem, spec, options.cancel);
+  SimulationProblem sp(problem, spec, s.baseline.metrics);
+  sp.set_cancel(options.cancel);
+  s.limits = sp.limits();
+  s.baseline_fitness = sp.Fitness(s.baseline);
+  s.variable_names = sp.space().names();
+
+  if (spec.method.name == "front") {
+    // Not Optimize: the Pareto engine, whose journal and resume it uses.
+    TuneSummary front = internal::TuneThroughFront(problem, spec_in, options, sp, std::move(s));
+    if (!front.served) FinishSummary(front, problem, sp, options);
+    return front;
+  }
+  const json meta = {{"spec", internal::JournalSpec(spec)},
+                     {"problem", io::ProblemToJson(problem)},
+                     {"seed", spec.seed},
+                     {"format", "petune-journal-2"}};
+  // A worker process (an MPI rank but 0) evaluates here until the run ends
+  // and never touches the journal or the outputs.
+  if (options.backend != nullptr && !options.backend->Attach(sp)) {
+    s.served = true;
+    return s;
+  }
+  internal::RunResources run(options.journal_path, options.resume, meta, options.threads, spec,
+                             options.stop, options.constraint_tolerance, options.on_start,
+                             options.backend);
+  OptimizeOptions& oo = run.options;
+  oo.planned_budget = spec_in.budget;  // --budget extends; it does not re-plan
+  if (options.on_progress || options.on_evaluation)
+    oo.on_evaluation = [&](const EvaluationRecord& r, const Progress& p) {
+      if (options.on_progress) options.on_progress(p);
+      if (options.on_evaluation) options.on_evaluation(r, p);
+    };
+  s.optimize = Optimize(sp, spec.method, sp.space().Initial(), oo);
+  FinishSummary(s, problem, sp, options);
   return s;
 }
 
@@ -191,6 +207,12 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
         {{"text", spec.objective.constraints[k].text},
          {"limit", k < s.limits.size() ? internal::NumberOrNull(s.limits[k]) : nlohmann::json()}});
   j["constraints"] = constraints;
+  if (!s.stages.empty()) {
+    nlohmann::json stages = nlohmann::json::array();
+    for (const ParetoStage& st : s.stages)
+      stages.push_back({{"name", st.name}, {"first", st.first}, {"end", st.end}});
+    j["stages"] = stages;
+  }
   j["best_index"] = s.optimize.best_index;
   j["best_objective"] =
       s.best_fitness.empty() ? nlohmann::json() : internal::NumberOrNull(s.best_fitness[0]);
@@ -210,6 +232,7 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   os << "Status: **" << TuneStatusName(s.status) << "** — " << s.optimize.BriefReport() << "\n\n";
   os << "Method `" << spec.method.name << "`, budget " << s.budget << ", seed " << s.seed
      << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
+  if (!s.stages.empty()) os << "Stages (evaluations): " << StagesText(s.stages) << ".\n\n";
   os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";
   for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
     os << "- subject to `" << spec.objective.constraints[k].text << "` (limit " << Fmt(s.limits[k])

@@ -1,6 +1,9 @@
 #include "registry.hpp"
 
 #include <array>
+#include <string>
+
+#include "petune/core/errors.hpp"
 
 namespace petune::tuning::internal {
 namespace {
@@ -9,7 +12,7 @@ constexpr MethodFamily kNlopt = MethodFamily::kNlopt;
 constexpr MethodFamily kPagmo = MethodFamily::kPagmo;
 
 // The one table of tune's methods (registry.hpp).
-constexpr std::array<MethodEntry, 15> kMethods{{
+constexpr std::array<MethodEntry, 16> kMethods{{
     {"cobyla",
      kNlopt,
      "COBYLA: linear approximations, constraints natively (local)",
@@ -53,6 +56,10 @@ constexpr std::array<MethodEntry, 15> kMethods{{
     {"memetic", MethodFamily::kMemetic,
      "parallel local solves (Subplex) restarted along coordinate groups, in batches (global)",
      RunMemeticMethod},
+    {"front", MethodFamily::kTuning,
+     "the Pareto engine on (objective, constrained metric), then local solves at the "
+     "constraint (global, both cores; petune tune only)",
+     RunTuningMethod},
     {"random", MethodFamily::kRandom, "uniform random search in batches (the baseline)",
      RunUniformSearch},
     {"ceres", MethodFamily::kCeres, "Ceres least squares on residuals (ISE)", RunCeresMethod},
@@ -83,6 +90,12 @@ constexpr std::array<MethodEntry, 15> kMethods{{
 }};
 
 }  // namespace
+
+std::string RunTuningMethod(MethodRun& run) {
+  throw InputError("method.name", "'" + std::string(run.entry.name) +
+                                      "' runs in petune tune (petune::tuning::Tune), which "
+                                      "drives the Pareto engine; Optimize cannot run it");
+}
 
 std::span<const MethodEntry> Methods() { return kMethods; }
 

@@ -33,7 +33,9 @@ struct MethodRun {
   double constraint_tolerance;  // g <= this holds
 };
 
-enum class MethodFamily { kNlopt, kRandom, kCeres, kPagmo, kMemetic };
+// kTuning: run by petune::tuning::Tune itself (the Pareto engine), not by
+// Optimize.
+enum class MethodFamily { kNlopt, kRandom, kCeres, kPagmo, kMemetic, kTuning };
 
 // What an NLopt method is to NLopt.
 struct NloptTraits {
@@ -65,6 +67,7 @@ std::string RunUniformSearch(MethodRun& run);  // random.cpp
 std::string RunCeresMethod(MethodRun& run);    // ceres.cpp
 std::string RunPagmoMethod(MethodRun& run);    // pagmo.cpp
 std::string RunMemeticMethod(MethodRun& run);  // memetic.cpp
+std::string RunTuningMethod(MethodRun& run);   // registry.cpp: throws (Tune runs it)
 // NLopt's local methods by name (mlsl's and the ε-sweep's subsidiaries).
 bool IsNloptLocal(std::string_view name);
 

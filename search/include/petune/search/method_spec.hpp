@@ -31,6 +31,9 @@ struct MethodSpec {
   // memetic: > 0 minimises objective + penalty × constraint violation (the
   // normalised constraints) in each local solve instead of AUGLAG's.
   double penalty = 0.0;
+  // front: keys of the Pareto run it drives (docs/tuning.md, "front"), over
+  // its defaults, e.g. {"refine_rounds": 4}; null: the defaults.
+  nlohmann::json pareto;
 };
 
 // Parses a spec's "method" section (a name or an object). Throws InputError

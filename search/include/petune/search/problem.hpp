@@ -73,4 +73,10 @@ inline bool Feasible(const EvaluationDetail& d, std::size_t nobj, double toleran
   return Feasible(d.evaluation.status, d.fitness, nobj, tolerance);
 }
 
+// The one order of tune's best: feasible before infeasible, then the first
+// objective; among infeasible ones, succeeded before failed, then the
+// constraint violation, then the first objective.
+bool BetterEvaluation(const EvaluationDetail& a, const EvaluationDetail& b, std::size_t nobj,
+                      double tolerance);
+
 }  // namespace petune::tuning

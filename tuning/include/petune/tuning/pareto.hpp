@@ -27,11 +27,16 @@
 namespace petune::tuning {
 
 // One stage of a run: "tied" (the tied space), "search" (the algorithm in
-// the full space), "refine" (the refinement stage), evaluations [first, end).
+// the full space), "refine" (the refinement stage), "target" (the target
+// stage), evaluations [first, end).
 struct ParetoStage {
   std::string name;
   std::int64_t first = 0, end = 0;
 };
+
+// "tied 0–6400; search 6400–11200; refine 11200–16000": the stages with
+// their evaluations, `dash` between the bounds.
+std::string StagesText(const std::vector<ParetoStage>& stages, std::string_view dash = "–");
 
 // The "pareto" section of a spec.
 struct ParetoSettings {
@@ -80,6 +85,16 @@ struct ParetoSettings {
   int refine_rounds = 1;  // each from the front the previous one left
   std::string refine_method = "cobyla";
   double refine_step = 0.05;
+  // The share of the budget spent last on one target (docs/pareto.md,
+  // "Target"): local solves minimising the first objective with every other
+  // objective k at most target[k] (NaN: free), from the `target_points`
+  // front points nearest those limits, `target_rounds` rounds each from the
+  // points the previous one left (refine_method, refine_step). petune tune's
+  // `front` method is this stage at its constraint. 0: off.
+  double target_fraction = 0.0;
+  Vector target;
+  int target_points = 8;
+  int target_rounds = 2;
   bool IsValid(std::string* error) const;
 };
 
@@ -122,6 +137,8 @@ struct ParetoOptions {
   std::optional<std::uint64_t> seed;                         // overrides the spec's seed
   std::function<bool()> stop;                                // polled before each batch
   std::function<void(const ParetoProgress&)> on_generation;  // after each generation
+  // Optional: after each evaluation (Progress as the run's log keeps it).
+  std::function<void(const EvaluationRecord&, const Progress&)> on_evaluation;
   // Called once the run is fully validated, just before its journal is
   // created or opened (petune pareto clears a previous run's outputs here).
   std::function<void()> on_start;

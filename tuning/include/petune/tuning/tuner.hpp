@@ -12,6 +12,7 @@
 #include "petune/core/model.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/search/optimizer.hpp"
+#include "petune/tuning/pareto.hpp"
 #include "petune/tuning/spec.hpp"
 
 namespace petune::tuning {
@@ -70,6 +71,9 @@ struct TuneSummary {
   std::vector<std::string> variable_names;
   Vector best_external;        // best x in the parameters' units
   std::vector<double> limits;  // resolved constraint limits
+  // The stages of a run that has them (method front: its Pareto run's,
+  // "tied", "search", "refine", "target"); empty otherwise.
+  std::vector<ParetoStage> stages;
   std::string BriefReport() const;
 };
 
