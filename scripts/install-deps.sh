@@ -11,6 +11,9 @@ packages=(
   libsqlite3-dev libgtest-dev libbenchmark-dev gnuplot-nox
   # MPI evaluation (PETUNE_WITH_MPI, docs/cluster.md) and its mpirun tests.
   libopenmpi-dev openmpi-bin
+  # The single-node Slurm cluster of the slurm tests (tests/slurm, docs/cluster.md):
+  # slurmctld, slurmd and the client commands, and munge for their credentials.
+  slurm-wlm munge
   # tests/cli/test_cli_usage.cpp: the generated man page through groff and man.
   groff-base man-db
   # The Python module (python/) and its tests (tests/python).
@@ -34,5 +37,17 @@ fi
 echo "petune: installing ${missing[*]}" >&2
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+# Daemon packages (munge, slurmctld, slurmd) start their services when
+# installed; the tests start their own and nothing may run afterwards. Where
+# no policy-rc.d forbids it (Docker images have one), one is put in place for
+# the installation and removed after it: invoke-rc.d then starts nothing, with
+# or without systemd.
+POLICY=/usr/sbin/policy-rc.d
+if [ ! -e "$POLICY" ]; then
+  trap '$SUDO rm -f "$POLICY"' EXIT
+  printf '#!/bin/sh\n# petune: scripts/install-deps.sh, removed after the installation\nexit 101\n' |
+    $SUDO tee "$POLICY" >/dev/null
+  $SUDO chmod 755 "$POLICY"
+fi
 $SUDO apt-get update -qq
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

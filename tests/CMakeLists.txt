@@ -53,6 +53,7 @@ if(PETUNE_BUILD_TUNING)
   add_subdirectory(tuning)
   if(PETUNE_WITH_MPI)
     add_subdirectory(mpi)
+    add_subdirectory(slurm)
   endif()
   # Not in the sanitizer build (scripts/sanitize.sh builds three test
   # targets only and runs every test that is not *_NOT_BUILT).
