@@ -14,6 +14,8 @@ packages=(
   # The single-node Slurm cluster of the slurm tests (tests/slurm, docs/cluster.md):
   # slurmctld, slurmd and the client commands, and munge for their credentials.
   slurm-wlm munge
+  # The slurm tests read the journals (run.sqlite) with the sqlite3 shell.
+  sqlite3
   # tests/cli/test_cli_usage.cpp: the generated man page through groff and man.
   groff-base man-db
   # The Python module (python/) and its tests (tests/python).

@@ -185,6 +185,7 @@ $NODE_LINE NodeAddr=127.0.0.1 State=UNKNOWN
 PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF
 
+say "starting a single-node cluster in $DIR"
 # munged: a new key; up when a credential round-trips through its socket.
 timeout 20 mungekey --create --keyfile="$DIR/munge/munge.key" ||
   fail_start "mungekey could not create a key"

@@ -27,6 +27,7 @@ if [ -z "${PETUNE_SLURM_DIR:-}" ]; then
   exec bash "$SRC/scripts/slurm-local.sh" bash "$0" "$@"
 fi
 fail() { echo "FAIL: $*" >&2; exit 1; }
+command -v sqlite3 >/dev/null || fail "no sqlite3 shell (scripts/install-deps.sh installs it)"
 rm -rf "${WORK:?}/$CASE" && mkdir -p "$WORK/$CASE" && cd "$WORK/$CASE"
 # The jobs find petune on PATH (sbatch hands the environment on).
 PATH=$(dirname "$PETUNE"):$PATH
@@ -72,30 +73,20 @@ wait_jobs() {  # SECONDS JOBID...: until none is pending or running
     sleep 0.2
   done
 }
-journal_dump() {  # DIR: every journalled evaluation but its wall_time, in order
-  python3 - "$1/run.sqlite" <<'PY'
-import sqlite3, sys
-db = sqlite3.connect(f"file:{sys.argv[1]}?mode=ro", uri=True, timeout=5)
-for row in db.execute("SELECT id, x, parameters, metrics, fitness, residuals, status, reason, seed"
-                      " FROM evaluations ORDER BY id"):
-    print(repr(row))
-PY
-}
 job_log() {  # FILE: print it (on a failure)
   echo "---- $1" >&2
   cat "$1" >&2 || true
 }
 journal_rows() {  # DIR: evaluations journalled so far (0 before the journal exists)
-  python3 - "$1/run.sqlite" <<'PY'
-import os, sqlite3, sys
-if not os.path.exists(sys.argv[1]):
-    print(0); sys.exit()
-try:
-    db = sqlite3.connect(f"file:{sys.argv[1]}?mode=ro", uri=True, timeout=5)
-    print(db.execute("SELECT count(*) FROM evaluations").fetchone()[0])
-except sqlite3.Error:
-    print(0)
-PY
+  local n=""
+  [ -e "$1/run.sqlite" ] &&
+    n=$(timeout 10 sqlite3 -readonly "$1/run.sqlite" "SELECT count(*) FROM evaluations" 2>/dev/null)
+  echo "${n:-0}"
+}
+journal_dump() {  # DIR: every journalled evaluation but its wall_time, in order
+  timeout 10 sqlite3 -readonly -quote "$1/run.sqlite" \
+    "SELECT id, x, parameters, metrics, fitness, residuals, status, reason, seed
+     FROM evaluations ORDER BY id"
 }
 
 # Random search, as tests/mpi: batches, so the hand-out is exercised.

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# scripts/slurm-local.sh's own promises, each on a cluster of its own:
+#   1. a command's exit status is passed on (3 here), and the daemons it
+#      started are gone afterwards;
+#   2. a process a job leaves behind (setsid: out of its slurmstepd's
+#      tracking) is found, named and killed, and the run fails;
+#   3. a daemon that does not come up (a slurmd that exits at once without
+#      starting) fails the run within the bounded wait (PETUNE_SLURM_WAIT=3),
+#      with the reason and the logs, and munged and slurmctld, already
+#      started, are stopped;
+#   4. without the packages (a PATH without them) it skips: exit 77, a
+#      "SKIP:" line.
+# "Gone" is checked here, independently of slurm-local.sh's own check: no
+# process on this host carries the cluster's directory in its environment.
+# Usage: slurm_local.sh SOURCE_DIR WORK_DIR
+set -euo pipefail
+SRC=$1 WORK=$2
+LOCAL=$SRC/scripts/slurm-local.sh
+fail() { echo "FAIL: $*" >&2; exit 1; }
+rm -rf "${WORK:?}/local" && mkdir -p "$WORK/local" && cd "$WORK/local"
+for tool in slurmctld slurmd munged sbatch; do
+  command -v "$tool" >/dev/null 2>&1 || { echo "SKIP: no $tool (scripts/install-deps.sh)"; exit 77; }
+done
+[ "$(id -u)" -eq 0 ] || { echo "SKIP: not root"; exit 77; }
+
+cluster_dir() {  # LOG: the directory slurm-local.sh started its cluster in
+  sed -n 's/^slurm-local: \[[0-9]* s\] starting a single-node cluster in \(.*\)$/\1/p' "$1"
+}
+none_left() {  # LOG: no process of that cluster is running
+  local dir
+  dir=$(cluster_dir "$1")
+  [ -n "$dir" ] || { cat "$1" >&2; fail "$1 does not name the cluster's directory"; }
+  if grep -lz -- "$dir" /proc/[0-9]*/environ 2>/dev/null | grep -q .; then
+    grep -lz -- "$dir" /proc/[0-9]*/environ 2>/dev/null >&2 || true
+    fail "processes of the cluster in $dir are still running"
+  fi
+  [ ! -e "$dir" ] || fail "$dir was not removed"
+}
+
+# 1. The command's status, and nothing left behind.
+set +e
+timeout -k 5 120 bash "$LOCAL" bash -c 'srun -n 1 true && exit 3' 2>status.log
+status=$?
+set -e
+[ "$status" -eq 3 ] || { cat status.log >&2; fail "exit $status, not the command's 3"; }
+none_left status.log
+
+# 2. A process left behind by a job: named, killed, the run fails.
+set +e
+timeout -k 5 120 bash "$LOCAL" bash -c '
+  sbatch -o /dev/null --wrap "setsid sleep 600 </dev/null >/dev/null 2>&1 & sleep 1" >/dev/null &&
+  for _ in $(seq 100); do [ -z "$(squeue -h -o %i)" ] && exit 0; sleep 0.2; done; exit 5' 2>left.log
+status=$?
+set -e
+[ "$status" -eq 1 ] || { cat left.log >&2; fail "exit $status with a process left behind, not 1"; }
+grep -q "FAIL: processes of this cluster were left behind" left.log || { cat left.log >&2; fail "no left-behind message"; }
+grep -q "^[0-9]* sleep 600" left.log || { cat left.log >&2; fail "the left-behind process is not named"; }
+none_left left.log
+
+# 3. slurmd that does not come up: a bounded failure, the other daemons stopped.
+mkdir -p stub
+cat > stub/slurmd <<EOF
+#!/bin/sh
+# slurmd -C (the node's description) from the real one; otherwise start nothing.
+[ "\$1" = -C ] && exec $(command -v slurmd) -C
+exit 0
+EOF
+chmod +x stub/slurmd
+set +e
+PETUNE_SLURM_WAIT=3 PATH=$PWD/stub:$PATH timeout -k 5 120 bash "$LOCAL" true 2>nodaemon.log
+status=$?
+set -e
+# 124: still waiting when timeout ended it (a hang).
+[ "$status" -eq 1 ] || { cat nodaemon.log >&2; fail "exit $status without slurmd, not 1"; }
+grep -q "FAIL: node $(hostname -s) is not idle within 3 s of starting slurmd" nodaemon.log ||
+  { cat nodaemon.log >&2; fail "no message for the slurmd that did not come up"; }
+grep -q -- "---- .*slurmctld.log (last 20 lines)" nodaemon.log || { cat nodaemon.log >&2; fail "no logs shown"; }
+none_left nodaemon.log
+
+# 4. No packages: skipped, said so.
+mkdir -p bare
+for t in bash env python3 mktemp id dirname; do ln -sf "$(command -v "$t")" "bare/$t"; done
+set +e
+PATH=$PWD/bare "$(command -v bash)" "$LOCAL" true >skip.out 2>&1
+status=$?
+set -e
+[ "$status" -eq 77 ] || { cat skip.out >&2; fail "exit $status without the packages, not 77"; }
+grep -q "^SKIP: no munged: the slurm tests need Debian's slurm-wlm and munge" skip.out ||
+  { cat skip.out >&2; fail "no SKIP line"; }
+echo "ok: slurm-local"
