@@ -1,27 +1,48 @@
 #!/usr/bin/env bash
-# docs/cluster.md's scaling table: evaluations per second of `mpirun -n K
-# petune tune` for K = 1..4 on this machine, on the paper example and on the
-# 256-follower tree of bench/large (`petune generate tree -N 256 --seed 3`),
-# both with random search (batches of 32 evaluations: the hand-out's case).
-# K = 1 is the threaded path with --threads 1 (one process, no workers); with
-# K >= 2, K - 1 ranks evaluate and rank 0 hands out. Prints one line per run:
-# wall time, evaluations per second (whole run and inside batches) and rank
-# 0's MPI line (bytes and seconds per evaluation).
+# docs/cluster.md's measured scaling: evaluations per second of `petune tune`
+# with K = 1..4 threads (--threads K, one process), K MPI ranks under mpirun
+# (`mpirun -n K`: rank 0 hands out, K - 1 ranks evaluate) and, inside a
+# Slurm cluster, K tasks under `srun --mpi=pmix`, on the paper example and
+# on the 256-follower tree of bench/large (`petune generate tree -N 256
+# --seed 3`), both with random search (batches of 32 evaluations: the
+# hand-out's case). MPI and srun with K = 1 are one rank: the threaded path
+# with --threads 1. Each run is repeated REPEAT times in turn (K = 1..4, then
+# again) and the table gives the median and the range of eval/s (budget /
+# wall time of the whole command, petune's start and the starting design's
+# evaluation included), and for MPI the median of rank 0's "eval/s in
+# batches". Every best.json and history.csv (but wall_time) must equal the
+# first run's (threads, K = 1): a line says so otherwise.
 #
-#   bash bench/mpi/scaling.sh        # OUT=runs/mpi PAPER_BUDGET=320 LARGE_BUDGET=32 RANKS="1 2 3 4"
+#   bash bench/mpi/scaling.sh
+#   bash scripts/slurm-local.sh env MODES="threads mpi srun" bash bench/mpi/scaling.sh
 #
-# Needs build/cli/petune built with PETUNE_WITH_MPI (scripts/build.sh) and
-# python3. As root: OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1.
+# Settings (environment): OUT=runs/mpi PAPER_BUDGET=320 LARGE_BUDGET=32
+# RANKS="1 2 3 4" MODES="threads mpi" (srun: needs SLURM_CONF, e.g. under
+# scripts/slurm-local.sh) REPEAT=3 LARGE_REPEAT=1 NETWORKS="paper large"
+# PETUNE=build/cli/petune. Needs petune built with PETUNE_WITH_MPI
+# (scripts/build.sh) and python3. As root it sets OMPI_ALLOW_RUN_AS_ROOT.
+# The machine's load is printed before and after: other work on the cores
+# lowers every rate.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=${OUT:-runs/mpi}
 PAPER_BUDGET=${PAPER_BUDGET:-320}
 LARGE_BUDGET=${LARGE_BUDGET:-32}
 RANKS=${RANKS:-1 2 3 4}
-PETUNE=$PWD/build/cli/petune
+MODES=${MODES:-threads mpi}
+REPEAT=${REPEAT:-3}
+LARGE_REPEAT=${LARGE_REPEAT:-1}
+NETWORKS=${NETWORKS:-paper large}
+PETUNE=$(realpath "${PETUNE:-build/cli/petune}")
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# One node: shared memory and loopback (as tests/mpi and tests/slurm).
+export OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=none
+case " $MODES " in
+  *" srun "*) [ -n "${SLURM_CONF:-}" ] || { echo "MODES has srun: run under scripts/slurm-local.sh" >&2; exit 2; } ;;
+esac
 rm -rf "$OUT"
 mkdir -p "$OUT"
-"$PETUNE" generate tree -N 256 --seed 3 -o "$OUT/tree256.json" >/dev/null
+"$PETUNE" generate tree -N 256 --seed 3 -o "$OUT/tree256.json" >/dev/null 2>&1
 # The specs with random search (batches) instead of their method.
 python3 - "$OUT" <<'PY'
 import json, sys
@@ -31,22 +52,78 @@ for name, src in [("paper", "examples/paper/tune.json"), ("large", "bench/large/
     spec["method"] = {"name": "random"}
     json.dump(spec, open(f"{out}/{name}.json", "w"), indent=1)
 PY
-run() {  # NAME PROBLEM BUDGET K
-  local name=$1 problem=$2 budget=$3 k=$4 start end
-  local dir="$OUT/$name-$k"
-  start=$(date +%s.%N)
-  if [ "$k" = 1 ]; then
-    "$PETUNE" tune "$problem" --spec "$OUT/$name.json" --budget "$budget" --out "$dir" \
-      --threads 1 >"$dir.log" 2>&1 || true
-  else
-    mpirun --oversubscribe -n "$k" "$PETUNE" tune "$problem" --spec "$OUT/$name.json" \
-      --budget "$budget" --out "$dir" >"$dir.log" 2>&1 || true
-  fi
-  end=$(date +%s.%N)
-  python3 -c 'import sys; w = float(sys.argv[3]) - float(sys.argv[2]); print(f"{sys.argv[1]} K={sys.argv[4]}: {w:.2f} s wall, {int(sys.argv[5]) / w:.1f} eval/s")' \
-    "$name" "$start" "$end" "$k" "$budget"
-  grep "MPI:" "$dir.log" || true
-  cmp -s "$OUT/$name-1/best.json" "$dir/best.json" || echo "  best.json differs from K=1"
+strip_time() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time") c = i }
+           { out = ""; for (i = 1; i <= NF; i++) if (i != c) out = out (out == "" && i == 1 ? "" : ",") $i; print out }' "$1"
 }
-for k in $RANKS; do run paper examples/paper/problem.json "$PAPER_BUDGET" "$k"; done
-for k in $RANKS; do run large "$OUT/tree256.json" "$LARGE_BUDGET" "$k"; done
+echo "load before: $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores; $(mpirun --version | head -n 1)"
+RESULTS=$OUT/results.tsv
+: >"$RESULTS"
+run() {  # NAME PROBLEM BUDGET MODE K REP
+  local name=$1 problem=$2 budget=$3 mode=$4 k=$5 rep=$6 start end batches
+  local dir="$OUT/$name-$mode-$k-$rep"
+  local args=(tune "$problem" --spec "$OUT/$name.json" --budget "$budget" --out "$dir")
+  start=$(date +%s.%N)
+  case $mode-$k in
+    threads-*) "$PETUNE" "${args[@]}" --threads "$k" >"$dir.log" 2>&1 || true ;;
+    mpi-1) "$PETUNE" "${args[@]}" --threads 1 >"$dir.log" 2>&1 || true ;;
+    mpi-*) timeout 900 mpirun --oversubscribe -n "$k" "$PETUNE" "${args[@]}" >"$dir.log" 2>&1 || true ;;
+    srun-*) timeout 900 srun --mpi=pmix --overcommit -n "$k" "$PETUNE" "${args[@]}" --threads 1 \
+              >"$dir.log" 2>&1 || true ;;
+  esac
+  end=$(date +%s.%N)
+  batches=$(sed -n 's/.*, \([0-9.]*\) eval\/s in batches.*/\1/p' "$dir.log")
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$mode" "$k" "$rep" "$start" "$end" "${batches:--}" >>"$RESULTS"
+  # The network's first run is the reference (threads, K = 1 by default).
+  local ref_var=REF_$name
+  [ -n "${!ref_var:-}" ] || printf -v "$ref_var" '%s' "$dir"
+  local ref=${!ref_var}
+  if [ "$dir" != "$ref" ]; then
+    if ! cmp -s "$ref/best.json" "$dir/best.json" ||
+       ! cmp -s <(strip_time "$ref/history.csv") <(strip_time "$dir/history.csv"); then
+      echo "  $name $mode K=$k run $rep: best.json or history.csv differs from $ref ($dir.log)"
+    fi
+  fi
+}
+for name in $NETWORKS; do
+  if [ "$name" = paper ]; then problem=examples/paper/problem.json budget=$PAPER_BUDGET reps=$REPEAT
+  else problem=$OUT/tree256.json budget=$LARGE_BUDGET reps=$LARGE_REPEAT; fi
+  for rep in $(seq "$reps"); do
+    for mode in $MODES; do
+      for k in $RANKS; do
+        run "$name" "$problem" "$budget" "$mode" "$k" "$rep"
+      done
+    done
+  done
+done
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+python3 - "$RESULTS" "$PAPER_BUDGET" "$LARGE_BUDGET" <<'PY'
+import collections, statistics, sys
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
+budget = {"paper": int(sys.argv[2]), "large": int(sys.argv[3])}
+runs = collections.defaultdict(list)
+for name, mode, k, rep, start, end, batches in rows:
+    runs[(name, mode, int(k))].append((budget[name] / (float(end) - float(start)),
+                                       None if batches == "-" else float(batches)))
+label = {"threads": "threads (--threads K)", "mpi": "mpirun -n K", "srun": "srun --mpi=pmix -n K"}
+for name in dict.fromkeys(r[0] for r in rows):
+    modes = list(dict.fromkeys(r[1] for r in rows if r[0] == name))
+    ks = sorted({int(r[2]) for r in rows if r[0] == name})
+    n = len(runs[(name, modes[0], ks[0])])
+    print(f"\n{name} (budget {budget[name]}, median of {n} run{'s' if n > 1 else ''}: eval/s [min-max]; MPI: in batches)")
+    print("| K | " + " | ".join(label[m] for m in modes) + " |")
+    print("|---|" + "---|" * len(modes))
+    for k in ks:
+        cells = []
+        for m in modes:
+            r = runs.get((name, m, k), [])
+            if not r:
+                cells.append("-"); continue
+            rate = [x[0] for x in r]
+            cell = f"{statistics.median(rate):.1f}"
+            if len(rate) > 1: cell += f" [{min(rate):.1f}-{max(rate):.1f}]"
+            inb = [x[1] for x in r if x[1] is not None]
+            if inb: cell += f"; {statistics.median(inb):.1f} in batches"
+            cells.append(cell)
+        print(f"| {k} | " + " | ".join(cells) + " |")
+PY
