@@ -47,6 +47,7 @@ std::string Fingerprint(const std::string& command, const SearchArgs& args,
 
 MpiRun::MpiRun(const std::string& command, const SearchArgs& args,
                const std::vector<std::string>& files) {
+  RefuseSrunTasksWithoutMpi(command, true);
   if (!mpi::LaunchedByMpi()) return;
   mpi::SessionOptions options;
   options.fingerprint = Fingerprint(command, args, files);

@@ -6,6 +6,7 @@
 // launcher started the process, it does nothing.
 #pragma once
 
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +19,32 @@ class Session;
 }
 
 namespace petune::cli {
+
+// srun started this process as one of several tasks of a step but through no
+// MPI plugin (`srun --mpi=none`, the MpiDefault of many clusters; Debian's
+// Open MPI has no PMI-2, so `--mpi=pmi2` fails in MPI_Init instead): the
+// tasks would be independent copies of the whole run, all but one refused
+// --out's lock, or racing for it on a filesystem without locks. Refused
+// before anything is read (exit 2), by every task. `mpi_built`: whether this
+// petune has MPI (PETUNE_WITH_MPI).
+inline void RefuseSrunTasksWithoutMpi(const std::string& command, bool mpi_built) {
+  const char* tasks = std::getenv("SLURM_STEP_NUM_TASKS");
+  if (tasks == nullptr || std::atol(tasks) < 2) return;
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(name) != nullptr) return;
+  const char* rank = std::getenv("SLURM_PROCID");
+  const std::string which = "task " + std::string(rank != nullptr ? rank : "?") + " of " +
+                            std::string(tasks) + " of a Slurm step";
+  if (!mpi_built)
+    throw InputError("srun", which + ", but this petune is built without MPI "
+                                     "(PETUNE_WITH_MPI=OFF): each task would run the whole " +
+                                 command + " alone; run one task (srun -n 1 ... --threads N)");
+  throw InputError("srun", which + ", but not started through MPI (no PMIx or PMI in the "
+                                   "environment: srun --mpi=none?): each task would run the "
+                                   "whole " + command + " alone; start the tasks with "
+                                   "srun --mpi=pmix (docs/cluster.md) or run one task "
+                                   "(srun -n 1 ... --threads N)");
+}
 
 class MpiRun {
  public:

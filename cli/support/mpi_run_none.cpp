@@ -7,7 +7,9 @@ class Session {};  // never made: the unique_ptr's deleter needs a complete type
 }  // namespace petune::mpi
 namespace petune::cli {
 
-MpiRun::MpiRun(const std::string&, const SearchArgs&, const std::vector<std::string>&) {}
+MpiRun::MpiRun(const std::string& command, const SearchArgs&, const std::vector<std::string>&) {
+  RefuseSrunTasksWithoutMpi(command, false);
+}
 MpiRun::~MpiRun() = default;
 tuning::BatchBackend* MpiRun::backend() const { return nullptr; }
 std::string MpiRun::Summary() const { return ""; }

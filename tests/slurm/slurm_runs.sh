@@ -10,6 +10,8 @@
 #            spec (sbplx, budget 12) and random search (batches, budget 24)
 #            equal the threaded runs byte for byte (best.json, history.csv
 #            without its wall_time column), rank 0 says 3 ranks, 2 evaluating;
+#            srun --mpi=none: every task refuses (3 copies of the run), and
+#            --mpi=pmi2 fails in Open MPI's MPI_Init: pmix is the plugin;
 #   seeds    seeds.sbatch as an array --array=1-3 (pareto, budget 48): one
 #            journal per seed, each equal to the threaded run's with that
 #            seed (every evaluation but its wall_time), as are front.csv and
@@ -122,6 +124,23 @@ tune)
     { job_log "petune-tune-$j2.log"; fail "job $j2 did not run 3 MPI ranks"; }
   same_tune sbplx_threads sbplx_slurm
   same_tune random_threads random_slurm
+  # srun without PMIx: --mpi=none (many clusters' MpiDefault) starts 3
+  # copies of the whole run, which every task refuses before reading
+  # anything; --mpi=pmi2 fails in Open MPI's MPI_Init (Debian's has no PMI-2).
+  for m in none pmi2; do
+    set +e
+    timeout -k 5 60 srun --mpi=$m --overcommit -n 3 petune tune "$PROBLEM" --spec random.json \
+      --out "mpi_$m" >"mpi_$m.out" 2>"mpi_$m.err"
+    status=$?
+    set -e
+    [ "$status" -ne 0 ] && [ "$status" -ne 124 ] ||
+      { cat "mpi_$m.err" >&2; fail "srun --mpi=$m: exit $status"; }
+    [ ! -e "mpi_$m" ] || fail "srun --mpi=$m wrote mpi_$m"
+  done
+  [ "$(grep -c "^petune: srun: task [0-2] of 3 of a Slurm step, but not started through MPI" mpi_none.err)" = 3 ] ||
+    { cat mpi_none.err >&2; fail "srun --mpi=none: not every task refused"; }
+  grep -q "OMPI was not built with SLURM's PMI support" mpi_pmi2.err ||
+    { cat mpi_pmi2.err >&2; fail "srun --mpi=pmi2 did not fail in Open MPI's MPI_Init"; }
   ;;
 seeds)
   doc_block seeds.sbatch
