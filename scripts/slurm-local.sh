@@ -18,7 +18,9 @@
 # packages are missing or not run as root; 1 when a daemon does not come up
 # (within PETUNE_SLURM_WAIT seconds each, 30 by default: its log is printed) or when a process was left behind
 # (it is killed). Every wait is bounded; nothing here can hang.
-# PETUNE_SLURM_KEEP=1 keeps the directory (logs, slurm.conf) for a look.
+# PETUNE_SLURM_KEEP=1 keeps the directory (logs, slurm.conf) for a look. A
+# cluster whose slurm-local.sh was killed (no trap: SIGKILL) is stopped by
+# the next slurm-local.sh.
 set -euo pipefail
 
 if [ $# -eq 0 ]; then
@@ -36,7 +38,34 @@ if [ "$(id -u)" -ne 0 ]; then
   exit 77
 fi
 
+say() { echo "slurm-local: [$SECONDS s] $*" >&2; }
+# A cluster whose slurm-local.sh was killed (SIGKILL: no trap ran, as when a
+# test's timeout kills it) has daemons and jobs without an owner: they are
+# stopped here, before a new cluster starts. A cluster is owned by the
+# slurm-local.sh whose pid its directory's owner.pid holds (written before
+# any of its daemons starts), so another one running beside this one is left
+# alone.
+reap_orphans() {
+  local f dir owner pids
+  for f in $(grep -lz '^PETUNE_SLURM_CLUSTER=' /proc/[0-9]*/environ 2>/dev/null); do
+    dir=$( { tr '\0' '\n' <"$f"; } 2>/dev/null | sed -n 's/^PETUNE_SLURM_CLUSTER=//p' | head -n 1 || true)
+    [ -n "$dir" ] || continue
+    owner=$(cat "$dir/owner.pid" 2>/dev/null || true)
+    [ -n "$owner" ] && kill -0 "$owner" 2>/dev/null && continue
+    pids=$( { grep -lzx -- "PETUNE_SLURM_CLUSTER=$dir" /proc/[0-9]*/environ || true
+              grep -lzx -- "SLURM_CONF=$dir/slurm.conf" /proc/[0-9]*/environ || true; } 2>/dev/null |
+            sed 's|^/proc/\([0-9]*\)/environ$|\1|' | sort -u | tr '\n' ' ')
+    [ -n "$pids" ] || continue
+    say "stopping the processes of an orphaned cluster ($dir, its slurm-local.sh is gone): $pids"
+    # shellcheck disable=SC2086
+    kill -KILL $pids 2>/dev/null || true
+    case $dir in */petune-slurm.*) rm -rf "$dir" ;; esac
+  done
+}
+reap_orphans
+
 DIR=$(mktemp -d "${TMPDIR:-/tmp}/petune-slurm.XXXXXX")
+echo $$ >"$DIR/owner.pid"
 # munged refuses a socket in a directory not searchable by all.
 chmod 755 "$DIR"
 mkdir -m 700 "$DIR/munge"
@@ -50,7 +79,6 @@ NODE=$(hostname -s)
 WAIT=${PETUNE_SLURM_WAIT:-30}
 export SLURM_CONF=$DIR/slurm.conf PETUNE_SLURM_DIR=$DIR
 
-say() { echo "slurm-local: [$SECONDS s] $*" >&2; }
 cluster_pids() {  # the processes of this cluster, one "pid command" a line
   local f pid
   { grep -lzx -- "$MARK" /proc/[0-9]*/environ 2>/dev/null || true
@@ -201,7 +229,7 @@ wait_until "$WAIT" munge_up ||
 
 # slurmctld: up when scontrol ping says so.
 timeout 20 env "$MARK" slurmctld || fail_start "slurmctld did not start"
-ctld_up() { timeout 5 scontrol ping 2>/dev/null | grep -q "is UP"; }
+ctld_up() { timeout 5 scontrol ping 2>/dev/null | grep "is UP" >/dev/null; }
 wait_until "$WAIT" ctld_up || fail_start "slurmctld did not answer scontrol ping within $WAIT s"
 
 # slurmd: up when the node is idle.

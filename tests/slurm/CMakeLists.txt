@@ -12,6 +12,9 @@ add_test(NAME SlurmLocal.lifecycle
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_local.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/runs)
 # 3 ranks per job on the 2 cores, and one cluster at a time: not beside
-# other tests. 77: Slurm or munge missing, or not root.
+# other tests. 77: Slurm or munge missing, or not root. The scripts bound
+# every wait themselves, well inside ctest's timeout: a timeout's SIGKILL
+# would leave the cluster's daemons running (the next slurm-local.sh stops
+# them).
 set_tests_properties(SlurmRuns.tune SlurmRuns.seeds SlurmRuns.resume SlurmLocal.lifecycle
-                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slurm SKIP_RETURN_CODE 77)
+                     PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE LABELS slurm SKIP_RETURN_CODE 77)

@@ -8,7 +8,9 @@
 #      starting) fails the run within the bounded wait (PETUNE_SLURM_WAIT=3),
 #      with the reason and the logs, and munged and slurmctld, already
 #      started, are stopped;
-#   4. without the packages (a PATH without them) it skips: exit 77, a
+#   4. a slurm-local.sh killed with SIGKILL (its trap cannot run) leaves its
+#      daemons; the next slurm-local.sh stops them (and names the cluster);
+#   5. without the packages (a PATH without them) it skips: exit 77, a
 #      "SKIP:" line.
 # "Gone" is checked here, independently of slurm-local.sh's own check: no
 # process on this host carries the cluster's directory in its environment.
@@ -26,12 +28,15 @@ done
 cluster_dir() {  # LOG: the directory slurm-local.sh started its cluster in
   sed -n 's/^slurm-local: \[[0-9]* s\] starting a single-node cluster in \(.*\)$/\1/p' "$1"
 }
+procs_of() {  # DIR: the processes with DIR in their environment (grep fails on some /proc files)
+  grep -lz -- "$1" /proc/[0-9]*/environ 2>/dev/null || true
+}
 none_left() {  # LOG: no process of that cluster is running
   local dir
   dir=$(cluster_dir "$1")
   [ -n "$dir" ] || { cat "$1" >&2; fail "$1 does not name the cluster's directory"; }
-  if grep -lz -- "$dir" /proc/[0-9]*/environ 2>/dev/null | grep -q .; then
-    grep -lz -- "$dir" /proc/[0-9]*/environ 2>/dev/null >&2 || true
+  if [ -n "$(procs_of "$dir")" ]; then
+    procs_of "$dir" >&2
     fail "processes of the cluster in $dir are still running"
   fi
   [ ! -e "$dir" ] || fail "$dir was not removed"
@@ -77,7 +82,29 @@ grep -q "FAIL: node $(hostname -s) is not idle within 3 s of starting slurmd" no
 grep -q -- "---- .*slurmctld.log (last 20 lines)" nodaemon.log || { cat nodaemon.log >&2; fail "no logs shown"; }
 none_left nodaemon.log
 
-# 4. No packages: skipped, said so.
+# 4. slurm-local.sh killed (SIGKILL: no trap runs): the next one stops the
+# orphaned cluster's daemons, and only those.
+bash "$LOCAL" bash -c 'echo $$ >command.pid; exec sleep 100' 2>orphan.log &  # no timeout: $! is slurm-local.sh
+owner=$!
+for _ in $(seq 300); do [ -s command.pid ] && break; sleep 0.2; done
+[ -s command.pid ] || { kill -KILL "$owner"; cat orphan.log >&2; fail "no cluster for the orphan case"; }
+dir=$(cluster_dir orphan.log)
+kill -KILL "$owner"
+wait "$owner" 2>/dev/null || true
+# Its command (not a process of the cluster) ends here.
+kill -KILL "$(cat command.pid)" 2>/dev/null || true
+[ -n "$(procs_of "$dir")" ] || fail "the killed cluster's daemons are already gone"
+set +e
+timeout -k 5 120 bash "$LOCAL" true 2>reap.log
+status=$?
+set -e
+[ "$status" -eq 0 ] || { cat reap.log >&2; fail "exit $status after an orphaned cluster, not 0"; }
+grep -q "stopping the processes of an orphaned cluster ($dir, its slurm-local.sh is gone)" reap.log ||
+  { cat reap.log >&2; fail "the orphaned cluster was not reported"; }
+none_left orphan.log
+none_left reap.log
+
+# 5. No packages: skipped, said so.
 mkdir -p bare
 for t in bash env python3 mktemp id dirname; do ln -sf "$(command -v "$t")" "bare/$t"; done
 set +e

@@ -109,9 +109,9 @@ tune)
     timeout 30 sbatch --parsable --ntasks=3 --overcommit tune.sbatch)
   j2=$(PROBLEM=$PROBLEM SPEC=$PWD/random.json OUT=$PWD/random_slurm \
     timeout 30 sbatch --parsable --ntasks=3 --overcommit tune.sbatch)
-  "$PETUNE" tune "$PROBLEM" --spec "$SRC/examples/paper/tune.json" --budget 12 \
+  timeout -k 5 300 "$PETUNE" tune "$PROBLEM" --spec "$SRC/examples/paper/tune.json" --budget 12 \
     --out sbplx_threads --threads 1 >/dev/null 2>&1
-  "$PETUNE" tune "$PROBLEM" --spec random.json --out random_threads --threads 2 >/dev/null 2>&1
+  timeout -k 5 300 "$PETUNE" tune "$PROBLEM" --spec random.json --out random_threads --threads 2 >/dev/null 2>&1
   wait_jobs 90 "$j1" "$j2"
   for j in "$j1" "$j2"; do
     [ "$(job_field "$j" JobState)" = COMPLETED ] ||
@@ -147,7 +147,7 @@ seeds)
   a=$(PROBLEM=$PROBLEM SPEC=$SRC/examples/paper/pareto.json RUNS=$PWD/runs BUDGET=48 \
     timeout 30 sbatch --parsable --array=1-3 --ntasks=3 --overcommit seeds.sbatch)
   for s in 1 2 3; do
-    "$PETUNE" pareto "$PROBLEM" --spec "$SRC/examples/paper/pareto.json" --budget 48 --seed "$s" \
+    timeout -k 5 300 "$PETUNE" pareto "$PROBLEM" --spec "$SRC/examples/paper/pareto.json" --budget 48 --seed "$s" \
       --out "threads-seed-$s" --threads 2 >/dev/null 2>&1
   done
   wait_jobs 120 "$a"
@@ -199,7 +199,7 @@ resume)
     sleep 0.1
   done
   timeout 10 scancel --signal=TERM "$first"
-  "$PETUNE" tune "$PROBLEM" --spec long.json --out uninterrupted --threads 2 >/dev/null 2>&1
+  timeout -k 5 300 "$PETUNE" tune "$PROBLEM" --spec long.json --out uninterrupted --threads 2 >/dev/null 2>&1
   wait_jobs 120 "${jobs[@]}"
   log=petune-tune-$first.log
   [ "$(job_field "$first" JobState)" = FAILED ] ||
