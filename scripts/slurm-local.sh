@@ -16,8 +16,10 @@
 #
 # Exit status: COMMAND's; 77 (skipped, with a "SKIP:" line) where the
 # packages are missing or not run as root; 1 when a daemon does not come up
-# (within PETUNE_SLURM_WAIT seconds each, 30 by default: its log is printed) or when a process was left behind
-# (it is killed). Every wait is bounded; nothing here can hang.
+# (within PETUNE_SLURM_WAIT seconds each, 30 by default: its log is
+# printed), when a process was left behind (it is killed) or on SIGINT,
+# SIGTERM or SIGHUP (the command gets SIGTERM, then the cluster is stopped).
+# Every wait of its own is bounded (the command's time is the command's).
 # PETUNE_SLURM_KEEP=1 keeps the directory (logs, slurm.conf) for a look. A
 # cluster whose slurm-local.sh was killed (no trap: SIGKILL) is stopped by
 # the next slurm-local.sh.
@@ -153,7 +155,19 @@ cleanup() {
   exit "$STATUS"
 }
 trap cleanup EXIT
-trap 'say "interrupted"; STATUS=1; exit 1' INT TERM HUP
+COMMAND_PID=""
+on_signal() {  # SIGNAL
+  say "$1: stopping the command and the cluster"
+  if [ -n "$COMMAND_PID" ]; then
+    kill -TERM "$COMMAND_PID" 2>/dev/null || true
+    wait_until 10 gone "$COMMAND_PID" || kill -KILL "$COMMAND_PID" 2>/dev/null || true
+  fi
+  STATUS=1
+  exit 1
+}
+trap 'on_signal SIGINT' INT
+trap 'on_signal SIGTERM' TERM
+trap 'on_signal SIGHUP' HUP
 
 fail_start() {  # WHAT: a daemon that did not come up
   say "FAIL: $1"
@@ -243,8 +257,14 @@ wait_until "$WAIT" node_idle ||
   fail_start "node $NODE is not idle within $WAIT s of starting slurmd (state: ${STATE:-none})"
 say "cluster up in $DIR: node $NODE idle (${NODE_LINE#* }), slurmctld :$CTLD_PORT, slurmd :$SLURMD_PORT"
 
+# In the background, so that a SIGTERM or SIGINT to this script is handled
+# at once (bash runs traps only between commands): the command is ended,
+# then the cluster stopped.
 set +e
-"$@"
+"$@" <&0 &
+COMMAND_PID=$!
+wait "$COMMAND_PID"
 STATUS=$?
+COMMAND_PID=""
 set -e
 exit "$STATUS"

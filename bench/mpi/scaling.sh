@@ -10,7 +10,9 @@
 # again) and the table gives the median and the range of eval/s (budget /
 # wall time of the whole command, petune's start and the starting design's
 # evaluation included), and for MPI the median of rank 0's "eval/s in
-# batches". Every best.json and history.csv (but wall_time) must equal the
+# batches", and the CPU time per evaluation of all the run's processes
+# (threads and mpirun: a measure of overhead that other load on the cores
+# changes much less than the rates). Every best.json and history.csv (but wall_time) must equal the
 # first run's (threads, K = 1): a line says so otherwise.
 #
 #   bash bench/mpi/scaling.sh
@@ -59,21 +61,32 @@ strip_time() {
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores; $(mpirun --version | head -n 1)"
 RESULTS=$OUT/results.tsv
 : >"$RESULTS"
+launch() {  # MODE K ARGS...: the run, its output in $LOG
+  local mode=$1 k=$2
+  shift 2
+  case $mode-$k in
+    threads-*) "$PETUNE" "$@" --threads "$k" >"$LOG" 2>&1 || true ;;
+    mpi-1) "$PETUNE" "$@" --threads 1 >"$LOG" 2>&1 || true ;;
+    mpi-*) timeout 900 mpirun --oversubscribe -n "$k" "$PETUNE" "$@" >"$LOG" 2>&1 || true ;;
+    srun-*) timeout 900 srun --mpi=pmix --overcommit -n "$k" "$PETUNE" "$@" --threads 1 \
+              >"$LOG" 2>&1 || true ;;
+  esac
+}
 run() {  # NAME PROBLEM BUDGET MODE K REP
-  local name=$1 problem=$2 budget=$3 mode=$4 k=$5 rep=$6 start end batches
+  local name=$1 problem=$2 budget=$3 mode=$4 k=$5 rep=$6 batches load cpu
   local dir="$OUT/$name-$mode-$k-$rep"
   local args=(tune "$problem" --spec "$OUT/$name.json" --budget "$budget" --out "$dir")
-  start=$(date +%s.%N)
-  case $mode-$k in
-    threads-*) "$PETUNE" "${args[@]}" --threads "$k" >"$dir.log" 2>&1 || true ;;
-    mpi-1) "$PETUNE" "${args[@]}" --threads 1 >"$dir.log" 2>&1 || true ;;
-    mpi-*) timeout 900 mpirun --oversubscribe -n "$k" "$PETUNE" "${args[@]}" >"$dir.log" 2>&1 || true ;;
-    srun-*) timeout 900 srun --mpi=pmix --overcommit -n "$k" "$PETUNE" "${args[@]}" --threads 1 \
-              >"$dir.log" 2>&1 || true ;;
-  esac
-  end=$(date +%s.%N)
-  batches=$(sed -n 's/.*, \([0-9.]*\) eval\/s in batches.*/\1/p' "$dir.log")
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$mode" "$k" "$rep" "$start" "$end" "${batches:--}" >>"$RESULTS"
+  LOG=$dir.log
+  load=$(cut -d' ' -f1 /proc/loadavg)
+  # Wall time and the CPU time of every process the run waited for (threads;
+  # mpirun's ranks are its children; srun's tasks are slurmstepd's, not
+  # counted: "-").
+  cpu=$( { TIMEFORMAT='%R %U %S'; time launch "$mode" "$k" "${args[@]}"; } 2>&1 )
+  batches=$(sed -n 's/.*, \([0-9.]*\) eval\/s in batches.*/\1/p' "$LOG")
+  read -r wall user sys <<<"$cpu"
+  [ "$mode" != srun ] || { user=-; sys=-; }
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$mode" "$k" "$rep" "$wall" "$user" "$sys" \
+    "${batches:--}" "$load" >>"$RESULTS"
   # The network's first run is the reference (threads, K = 1 by default).
   local ref_var=REF_$name
   [ -n "${!ref_var:-}" ] || printf -v "$ref_var" '%s' "$dir"
@@ -102,15 +115,20 @@ import collections, statistics, sys
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
 budget = {"paper": int(sys.argv[2]), "large": int(sys.argv[3])}
 runs = collections.defaultdict(list)
-for name, mode, k, rep, start, end, batches in rows:
-    runs[(name, mode, int(k))].append((budget[name] / (float(end) - float(start)),
-                                       None if batches == "-" else float(batches)))
+for name, mode, k, rep, wall, user, sys_, batches, load in rows:
+    cpu = None if user == "-" else (float(user) + float(sys_)) / budget[name]
+    runs[(name, mode, int(k))].append((budget[name] / float(wall), cpu,
+                                       None if batches == "-" else float(batches), float(load)))
 label = {"threads": "threads (--threads K)", "mpi": "mpirun -n K", "srun": "srun --mpi=pmix -n K"}
+med = statistics.median
 for name in dict.fromkeys(r[0] for r in rows):
     modes = list(dict.fromkeys(r[1] for r in rows if r[0] == name))
     ks = sorted({int(r[2]) for r in rows if r[0] == name})
     n = len(runs[(name, modes[0], ks[0])])
-    print(f"\n{name} (budget {budget[name]}, median of {n} run{'s' if n > 1 else ''}: eval/s [min-max]; MPI: in batches)")
+    loads = [x[3] for key, r in runs.items() if key[0] == name for x in r]
+    print(f"\n{name} (budget {budget[name]}, median of {n} run{'s' if n > 1 else ''}; load "
+          f"{min(loads):.1f}-{max(loads):.1f}, median {med(loads):.1f}): eval/s [min-max]; "
+          "CPU ms per evaluation (all processes); MPI: eval/s in batches")
     print("| K | " + " | ".join(label[m] for m in modes) + " |")
     print("|---|" + "---|" * len(modes))
     for k in ks:
@@ -120,10 +138,12 @@ for name in dict.fromkeys(r[0] for r in rows):
             if not r:
                 cells.append("-"); continue
             rate = [x[0] for x in r]
-            cell = f"{statistics.median(rate):.1f}"
+            cell = f"{med(rate):.1f}"
             if len(rate) > 1: cell += f" [{min(rate):.1f}-{max(rate):.1f}]"
-            inb = [x[1] for x in r if x[1] is not None]
-            if inb: cell += f"; {statistics.median(inb):.1f} in batches"
+            cpu = [x[1] for x in r if x[1] is not None]
+            if cpu: cell += f"; {1000 * med(cpu):.0f} ms CPU"
+            inb = [x[2] for x in r if x[2] is not None]
+            if inb: cell += f"; {med(inb):.1f} in batches"
             cells.append(cell)
         print(f"| {k} | " + " | ".join(cells) + " |")
 PY

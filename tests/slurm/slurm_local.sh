@@ -10,7 +10,9 @@
 #      started, are stopped;
 #   4. a slurm-local.sh killed with SIGKILL (its trap cannot run) leaves its
 #      daemons; the next slurm-local.sh stops them (and names the cluster);
-#   5. without the packages (a PATH without them) it skips: exit 77, a
+#   5. SIGTERM to slurm-local.sh during its command: the command is ended
+#      at once (its sleep 600 does not run out), the cluster stopped, exit 1;
+#   6. without the packages (a PATH without them) it skips: exit 77, a
 #      "SKIP:" line.
 # "Gone" is checked here, independently of slurm-local.sh's own check: no
 # process on this host carries the cluster's directory in its environment.
@@ -104,7 +106,31 @@ grep -q "stopping the processes of an orphaned cluster ($dir, its slurm-local.sh
 none_left orphan.log
 none_left reap.log
 
-# 5. No packages: skipped, said so.
+# 5. SIGTERM to slurm-local.sh while its command runs: handled at once (not
+# after the command), the command ended, the cluster stopped, exit 1.
+rm -f command.pid
+bash "$LOCAL" bash -c 'echo $$ >command.pid; exec sleep 600' 2>term.log &
+owner=$!
+for _ in $(seq 300); do [ -s command.pid ] && break; sleep 0.2; done
+[ -s command.pid ] || { kill -KILL "$owner"; cat term.log >&2; fail "no cluster for the SIGTERM case"; }
+kill -TERM "$owner"
+# Bounded: a SIGTERM handled only after the command would wait 600 s.
+for _ in $(seq 300); do kill -0 "$owner" 2>/dev/null || break; sleep 0.2; done
+if kill -0 "$owner" 2>/dev/null; then
+  kill -KILL "$owner" "$(cat command.pid)" 2>/dev/null || true
+  cat term.log >&2
+  fail "slurm-local.sh still running 60 s after SIGTERM (waiting for its command?)"
+fi
+set +e
+wait "$owner"
+status=$?
+set -e
+[ "$status" -eq 1 ] || { cat term.log >&2; fail "exit $status after SIGTERM, not 1"; }
+grep -q "SIGTERM: stopping the command and the cluster" term.log || { cat term.log >&2; fail "no SIGTERM message"; }
+! kill -0 "$(cat command.pid)" 2>/dev/null || fail "the command outlived slurm-local.sh"
+none_left term.log
+
+# 6. No packages: skipped, said so.
 mkdir -p bare
 for t in bash env python3 mktemp id dirname; do ln -sf "$(command -v "$t")" "bare/$t"; done
 set +e
