@@ -234,4 +234,29 @@ TEST_F(RunDirectory, StrictNumbers) {
   EXPECT_NE(population.out.find("pareto.population"), std::string::npos) << population.out;
 }
 
+// Several srun tasks without MPI (`srun --mpi=none`): each would run the
+// whole search alone; every one is refused before anything is read or
+// written, with or without PETUNE_WITH_MPI (Slurm's variables set by hand:
+// tests/slurm runs the real srun).
+TEST_F(RunDirectory, SrunTasksWithoutMpiAreRefused) {
+  const fs::path out = dir_ / "run";
+  for (const char* command : {"tune", "pareto"}) {
+    const Output r = Capture("env SLURM_STEP_NUM_TASKS=3 SLURM_PROCID=1 " + std::string(PETUNE_EXE) +
+                             " " + command + " " + kProblem + " --spec " + kTuneSpec +
+                             " --out " + out.string() + " --budget 2 2>&1");
+    EXPECT_EQ(r.status, 2) << command << ": " << r.out;
+    EXPECT_NE(r.out.find("petune: srun: task 1 of 3 of a Slurm step, but "), std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find(std::string("each task would run the whole ") + command + " alone"),
+              std::string::npos)
+        << r.out;
+    EXPECT_FALSE(fs::exists(out)) << command;
+  }
+  // One task of a step is a threaded run.
+  const Output one = Capture("env SLURM_STEP_NUM_TASKS=1 SLURM_PROCID=0 " +
+                             std::string(PETUNE_EXE) + " tune " + kProblem + " --spec " +
+                             kTuneSpec + " --out " + out.string() + " --budget 2 --threads 1 2>&1");
+  EXPECT_EQ(one.status, 0) << one.out;
+}
+
 }  // namespace
