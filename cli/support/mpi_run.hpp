@@ -35,15 +35,17 @@ inline void RefuseSrunTasksWithoutMpi(const std::string& command, bool mpi_built
   const char* rank = std::getenv("SLURM_PROCID");
   const std::string which = "task " + std::string(rank != nullptr ? rank : "?") + " of " +
                             std::string(tasks) + " of a Slurm step";
+  const std::string alone = ": each task would run the whole " + command + " alone; ";
   if (!mpi_built)
-    throw InputError("srun", which + ", but this petune is built without MPI "
-                                     "(PETUNE_WITH_MPI=OFF): each task would run the whole " +
-                                 command + " alone; run one task (srun -n 1 ... --threads N)");
-  throw InputError("srun", which + ", but not started through MPI (no PMIx or PMI in the "
-                                   "environment: srun --mpi=none?): each task would run the "
-                                   "whole " + command + " alone; start the tasks with "
-                                   "srun --mpi=pmix (docs/cluster.md) or run one task "
-                                   "(srun -n 1 ... --threads N)");
+    throw InputError("srun", which +
+                                 ", but this petune is built without MPI (PETUNE_WITH_MPI=OFF)" +
+                                 alone + "run one task (srun -n 1 ... --threads N)");
+  throw InputError("srun", which +
+                               ", but not started through MPI (no PMIx or PMI in the environment: "
+                               "srun --mpi=none?)" +
+                               alone +
+                               "start the tasks with srun --mpi=pmix (docs/cluster.md) or run one "
+                               "task (srun -n 1 ... --threads N)");
 }
 
 class MpiRun {

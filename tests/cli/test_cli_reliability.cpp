@@ -241,9 +241,9 @@ TEST_F(RunDirectory, StrictNumbers) {
 TEST_F(RunDirectory, SrunTasksWithoutMpiAreRefused) {
   const fs::path out = dir_ / "run";
   for (const char* command : {"tune", "pareto"}) {
-    const Output r = Capture("env SLURM_STEP_NUM_TASKS=3 SLURM_PROCID=1 " + std::string(PETUNE_EXE) +
-                             " " + command + " " + kProblem + " --spec " + kTuneSpec +
-                             " --out " + out.string() + " --budget 2 2>&1");
+    const Output r = Capture("env SLURM_STEP_NUM_TASKS=3 SLURM_PROCID=1 " +
+                             std::string(PETUNE_EXE) + " " + command + " " + kProblem + " --spec " +
+                             kTuneSpec + " --out " + out.string() + " --budget 2 2>&1");
     EXPECT_EQ(r.status, 2) << command << ": " << r.out;
     EXPECT_NE(r.out.find("petune: srun: task 1 of 3 of a Slurm step, but "), std::string::npos)
         << r.out;

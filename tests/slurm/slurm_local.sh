@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
 # scripts/slurm-local.sh's own promises, each on a cluster of its own:
-#   1. a command's exit status is passed on (3 here), and the daemons it
-#      started are gone afterwards;
-#   2. a process a job leaves behind (setsid: out of its slurmstepd's
+#   1. a process a job leaves behind (setsid: out of its slurmstepd's
 #      tracking) is found, named and killed, and the run fails;
-#   3. a daemon that does not come up (a slurmd that exits at once without
+#   2. a daemon that does not come up (a slurmd that exits at once without
 #      starting) fails the run within the bounded wait (PETUNE_SLURM_WAIT=3),
 #      with the reason and the logs, and munged and slurmctld, already
 #      started, are stopped;
-#   4. a slurm-local.sh killed with SIGKILL (its trap cannot run) leaves its
-#      daemons; the next slurm-local.sh stops them (and names the cluster);
-#   5. SIGTERM to slurm-local.sh during its command: the command is ended
+#   3. a slurm-local.sh killed with SIGKILL (its trap cannot run) leaves its
+#      daemons; the next slurm-local.sh stops them (and names the cluster),
+#      runs its own command (a job step, then exit 3) and exits with its
+#      status;
+#   4. SIGTERM to slurm-local.sh during its command: the command is ended
 #      at once (its sleep 600 does not run out), the cluster stopped, exit 1;
-#   6. without the packages (a PATH without them) it skips: exit 77, a
+#   5. without the packages (a PATH without them) it skips: exit 77, a
 #      "SKIP:" line.
 # "Gone" is checked here, independently of slurm-local.sh's own check: no
 # process on this host carries the cluster's directory in its environment.
@@ -44,15 +44,7 @@ none_left() {  # LOG: no process of that cluster is running
   [ ! -e "$dir" ] || fail "$dir was not removed"
 }
 
-# 1. The command's status, and nothing left behind.
-set +e
-timeout -k 5 120 bash "$LOCAL" bash -c 'srun -n 1 true && exit 3' 2>status.log
-status=$?
-set -e
-[ "$status" -eq 3 ] || { cat status.log >&2; fail "exit $status, not the command's 3"; }
-none_left status.log
-
-# 2. A process left behind by a job: named, killed, the run fails.
+# 1. A process left behind by a job: named, killed, the run fails.
 set +e
 timeout -k 5 120 bash "$LOCAL" bash -c '
   sbatch -o /dev/null --wrap "setsid sleep 600 </dev/null >/dev/null 2>&1 & sleep 1" >/dev/null &&
@@ -64,7 +56,7 @@ grep -q "FAIL: processes of this cluster were left behind" left.log || { cat lef
 grep -q "^[0-9]* sleep 600" left.log || { cat left.log >&2; fail "the left-behind process is not named"; }
 none_left left.log
 
-# 3. slurmd that does not come up: a bounded failure, the other daemons stopped.
+# 2. slurmd that does not come up: a bounded failure, the other daemons stopped.
 mkdir -p stub
 cat > stub/slurmd <<EOF
 #!/bin/sh
@@ -84,7 +76,7 @@ grep -q "FAIL: node $(hostname -s) is not idle within 3 s of starting slurmd" no
 grep -q -- "---- .*slurmctld.log (last 20 lines)" nodaemon.log || { cat nodaemon.log >&2; fail "no logs shown"; }
 none_left nodaemon.log
 
-# 4. slurm-local.sh killed (SIGKILL: no trap runs): the next one stops the
+# 3. slurm-local.sh killed (SIGKILL: no trap runs): the next one stops the
 # orphaned cluster's daemons, and only those.
 bash "$LOCAL" bash -c 'echo $$ >command.pid; exec sleep 100' 2>orphan.log &  # no timeout: $! is slurm-local.sh
 owner=$!
@@ -96,17 +88,18 @@ wait "$owner" 2>/dev/null || true
 # Its command (not a process of the cluster) ends here.
 kill -KILL "$(cat command.pid)" 2>/dev/null || true
 [ -n "$(procs_of "$dir")" ] || fail "the killed cluster's daemons are already gone"
+# This one's command ends with a job step and exit 3: its status is passed on.
 set +e
-timeout -k 5 120 bash "$LOCAL" true 2>reap.log
+timeout -k 5 120 bash "$LOCAL" bash -c 'srun -n 1 true && exit 3' 2>reap.log
 status=$?
 set -e
-[ "$status" -eq 0 ] || { cat reap.log >&2; fail "exit $status after an orphaned cluster, not 0"; }
+[ "$status" -eq 3 ] || { cat reap.log >&2; fail "exit $status, not the command's 3"; }
 grep -q "stopping the processes of an orphaned cluster ($dir, its slurm-local.sh is gone)" reap.log ||
   { cat reap.log >&2; fail "the orphaned cluster was not reported"; }
 none_left orphan.log
 none_left reap.log
 
-# 5. SIGTERM to slurm-local.sh while its command runs: handled at once (not
+# 4. SIGTERM to slurm-local.sh while its command runs: handled at once (not
 # after the command), the command ended, the cluster stopped, exit 1.
 rm -f command.pid
 bash "$LOCAL" bash -c 'echo $$ >command.pid; exec sleep 600' 2>term.log &
@@ -130,7 +123,7 @@ grep -q "SIGTERM: stopping the command and the cluster" term.log || { cat term.l
 ! kill -0 "$(cat command.pid)" 2>/dev/null || fail "the command outlived slurm-local.sh"
 none_left term.log
 
-# 6. No packages: skipped, said so.
+# 5. No packages: skipped, said so.
 mkdir -p bare
 for t in bash env python3 mktemp id dirname; do ln -sf "$(command -v "$t")" "bare/$t"; done
 set +e
