@@ -440,11 +440,56 @@ TEST(ParetoRun, PruningChangesNeitherTheSearchNorTheFront) {
   }
 }
 
-// --resume with a larger budget continues a finished run; the result is the
-// uninterrupted run with that budget.
-// With the refinement stage too: the extension replays the first run (its
-// rounds are planned from the spec's budget), refines further, and ends as
-// an uninterrupted run with that budget does.
+// A run started (journal `name` in `dir`) with `spec`'s budget on `threads`
+// threads, then resumed with --budget `more`: the finished run and its
+// extension.
+std::pair<ParetoSummary, ParetoSummary> RunThenExtend(const TuningSpec& spec, int threads,
+                                                      const std::filesystem::path& dir,
+                                                      const std::string& name, std::int64_t more) {
+  ParetoOptions first;
+  first.threads = threads;
+  first.journal_path = (dir / name).string();
+  ParetoSummary short_run = RunPareto(PaperExampleProblem(), spec, first);
+  ParetoOptions again = first;
+  again.resume = true;
+  again.budget = more;
+  return {std::move(short_run), RunPareto(PaperExampleProblem(), spec, again)};
+}
+
+// --resume with a larger budget continues a finished run: it replays it (its
+// stages keep the plan it was started with, kept in the journal) and goes on
+// past it, the same on any thread count. A fresh run of that budget plans
+// its stages for it instead (--budget scales them).
+TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRun) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("petune_extend_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const TuningSpec spec = SmallSpec(48);
+  const auto [short_run, extended] = RunThenExtend(spec, 2, dir, "two.sqlite", 96);
+  ASSERT_EQ(short_run.evaluations, 48);
+  EXPECT_EQ(extended.replayed, 48);
+  EXPECT_EQ(extended.evaluations, 96);
+  for (std::size_t k = 0; k < 48; ++k)
+    EXPECT_EQ(extended.history[k].x, short_run.history[k].x) << k;
+  ASSERT_FALSE(extended.stages.empty());
+  EXPECT_EQ(extended.stages.front().name, "tied");
+  EXPECT_EQ(extended.stages.front().end, short_run.stages.front().end);
+  const auto [short_one, extended_one] = RunThenExtend(spec, 1, dir, "one.sqlite", 96);
+  EXPECT_EQ(Ids(extended_one), Ids(extended));
+  EXPECT_EQ(extended_one.hypervolume.back().hypervolume, extended.hypervolume.back().hypervolume);
+  // Fresh with --budget 96: its tied stage is planned for 96, twice as long.
+  ParetoOptions whole;
+  whole.threads = 2;
+  whole.budget = 96;
+  const ParetoSummary fresh = RunPareto(PaperExampleProblem(), spec, whole);
+  ASSERT_FALSE(fresh.stages.empty());
+  EXPECT_EQ(fresh.stages.front().name, "tied");
+  EXPECT_GT(fresh.stages.front().end, short_run.stages.front().end + 8);
+  std::filesystem::remove_all(dir);
+}
+
+// With the refinement stage too: the extension replays the first run,
+// whose refinement starts where it did, and refines further.
 TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRefinement) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("petune_refine_" + std::to_string(::getpid()));
@@ -453,49 +498,13 @@ TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRefinement) {
   spec.pareto["refine_fraction"] = 0.4;
   spec.pareto["refine_points"] = 3;
   spec.pareto["refine_rounds"] = 2;
-  ParetoOptions first;
-  first.threads = 2;
-  first.journal_path = (dir / "run.sqlite").string();
-  const ParetoSummary short_run = RunPareto(PaperExampleProblem(), spec, first);
+  const auto [short_run, extended] = RunThenExtend(spec, 2, dir, "two.sqlite", 200);
   ASSERT_GE(short_run.refine_started, 0);
-  ParetoOptions more = first;
-  more.resume = true;
-  more.budget = 200;
-  const ParetoSummary extended = RunPareto(PaperExampleProblem(), spec, more);
   EXPECT_EQ(extended.replayed, short_run.evaluations);
   EXPECT_GT(extended.evaluations, short_run.evaluations);
-  ParetoOptions whole;
-  whole.threads = 1;
-  whole.budget = 200;
-  const ParetoSummary uninterrupted = RunPareto(PaperExampleProblem(), spec, whole);
-  EXPECT_EQ(extended.evaluations, uninterrupted.evaluations);
-  EXPECT_EQ(Ids(extended), Ids(uninterrupted));
   EXPECT_EQ(extended.refine_started, short_run.refine_started);
-  std::filesystem::remove_all(dir);
-}
-
-TEST(ParetoRun, ResumeWithALargerBudgetExtendsTheRun) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("petune_extend_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const TuningSpec spec = SmallSpec(48);
-  ParetoOptions first;
-  first.threads = 2;
-  first.journal_path = (dir / "run.sqlite").string();
-  const ParetoSummary short_run = RunPareto(PaperExampleProblem(), spec, first);
-  ASSERT_EQ(short_run.evaluations, 48);
-  ParetoOptions more = first;
-  more.resume = true;
-  more.budget = 96;
-  const ParetoSummary extended = RunPareto(PaperExampleProblem(), spec, more);
-  EXPECT_EQ(extended.replayed, 48);
-  ParetoOptions whole;
-  whole.threads = 1;
-  whole.budget = 96;
-  const ParetoSummary uninterrupted = RunPareto(PaperExampleProblem(), spec, whole);
-  EXPECT_EQ(extended.evaluations, uninterrupted.evaluations);
-  EXPECT_EQ(Ids(extended), Ids(uninterrupted));
-  EXPECT_EQ(extended.hypervolume.back().hypervolume, uninterrupted.hypervolume.back().hypervolume);
+  const auto [short_one, extended_one] = RunThenExtend(spec, 1, dir, "one.sqlite", 200);
+  EXPECT_EQ(Ids(extended_one), Ids(extended));
   std::filesystem::remove_all(dir);
 }
 

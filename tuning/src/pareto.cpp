@@ -532,9 +532,10 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   for (const Vector& x : initial_x) context.starts.push_back(x);
   context.baseline_objectives = s.baseline_objectives;
   context.tolerance = options.constraint_tolerance;
-  context.planned_budget = spec_in.budget;
-  context.tied_evaluations =
-      std::llround(settings.tied_fraction * static_cast<double>(spec_in.budget));
+  const std::int64_t planned =
+      internal::PlannedBudget(run.journal.get(), options.resume, spec.budget, spec_in.budget);
+  context.planned_budget = planned;
+  context.tied_evaluations = std::llround(settings.tied_fraction * static_cast<double>(planned));
   // The evaluations of the initial designs are starts[1], starts[2], ...
   context.on_starts = [&](const std::vector<const EvaluationRecord*>& first) {
     for (std::size_t k = 1; k < first.size() && k <= options.initial_designs.size(); ++k)
@@ -543,13 +544,17 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   context.after_generation = harvest;
   context.notes = &s.notes;
   const std::int64_t refine_evaluations =
-      std::llround(settings.refine_fraction * static_cast<double>(spec_in.budget));
-  // Planned from the spec's budget like the tied stage, so that --resume
-  // --budget replays a run and extends it (the extension refines further).
+      std::llround(settings.refine_fraction * static_cast<double>(planned));
+  // Planned like the tied stage (PlannedBudget), so that --resume --budget
+  // replays a run and extends it (the extension refines further).
   const std::int64_t target_evaluations =
-      std::llround(settings.target_fraction * static_cast<double>(spec_in.budget));
-  context.search_until = spec_in.budget - refine_evaluations - target_evaluations;
-  context.refine_until = spec_in.budget - target_evaluations;
+      std::llround(settings.target_fraction * static_cast<double>(planned));
+  // Without a later stage the search takes an extension (--resume
+  // --budget) itself.
+  context.search_until = refine_evaluations + target_evaluations == 0
+                             ? std::max(planned, spec.budget)
+                             : planned - refine_evaluations - target_evaluations;
+  context.refine_until = planned - target_evaluations;
   const internal::ParetoAlgorithmEntry& entry = *internal::FindParetoAlgorithm(settings.algorithm);
   context.algorithm = entry.algorithm;
   context.stages = &s.stages;

@@ -44,7 +44,7 @@ struct ParetoSearchContext {
   Vector baseline_objectives;  // the starting design's (the ε levels)
   double tolerance = 0.0;      // spec constraints
   // Evaluations of the tied stage (RunPagmoSearch) and the budget the
-  // ε-sweep divides: from the spec's own budget, so that --resume with a
+  // ε-sweep divides: from the run's planned budget (PlannedBudget), so that --resume with a
   // larger budget replays the run and extends it.
   std::int64_t tied_evaluations = 0;
   std::int64_t planned_budget = 0;

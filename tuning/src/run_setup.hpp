@@ -94,6 +94,27 @@ struct RunResources {
   OptimizeOptions options;
 };
 
+// The budget a run's stages are planned for (the tied stage, the
+// refinement, AUGLAG's local budget, ...): the one it was started with
+// (--budget, else the spec's), kept in its journal, so that --resume
+// --budget N extends a run without re-planning what it already did, while a
+// fresh run of --budget N plans for N. A journal written before the key
+// existed planned for the spec's budget (`legacy`).
+inline std::int64_t PlannedBudget(Journal* journal, bool resume, std::int64_t fresh,
+                                  std::int64_t legacy) {
+  constexpr const char* kKey = "planned_budget";
+  if (journal == nullptr) return fresh;
+  if (!resume) {
+    journal->SetMeta(kKey, fresh);
+    return fresh;
+  }
+  const nlohmann::json meta = journal->meta();
+  const auto it = meta.find(kKey);
+  return it != meta.end() && it->is_number_integer() && it->get<std::int64_t>() > 0
+             ? it->get<std::int64_t>()
+             : legacy;
+}
+
 // The starting design's evaluation, the first step of every search run:
 // the spec's own invariants first (a hand-built spec has not been through
 // ParseTuningSpec), then the two checks that need the start:

@@ -125,7 +125,8 @@ TuneSummary Tune(const Problem& problem, const TuningSpec& spec_in, const TuneOp
                              options.stop, options.constraint_tolerance, options.on_start,
                              options.backend);
   OptimizeOptions& oo = run.options;
-  oo.planned_budget = spec_in.budget;  // --budget extends; it does not re-plan
+  oo.planned_budget =
+      internal::PlannedBudget(run.journal.get(), options.resume, spec.budget, spec_in.budget);
   if (options.on_progress || options.on_evaluation)
     oo.on_evaluation = [&](const EvaluationRecord& r, const Progress& p) {
       if (options.on_progress) options.on_progress(p);
