@@ -106,6 +106,7 @@ endif()
 # One folder, one target; dependencies flow downwards only (docs/design.md §4):
 #   cli -> tuning -> search -> objectives -> io, theory -> core
 #   cli -> design, codegen, generate -> core (+ theory, io)
+#   cli -> report -> io -> core
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(theory)
@@ -113,6 +114,7 @@ add_subdirectory(generate)
 add_subdirectory(objectives)
 add_subdirectory(codegen)
 add_subdirectory(design)
+add_subdirectory(report)
 if(PETUNE_BUILD_TUNING)
   add_subdirectory(search)
   add_subdirectory(tuning)

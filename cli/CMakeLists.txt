@@ -14,12 +14,14 @@ add_executable(petune
   commands/design.cpp
   commands/generate.cpp
   commands/plot.cpp
+  commands/report.cpp
   support/common.cpp
+  support/run_report.cpp
   support/usage.cpp
   support/shell_docs.cpp
 )
 target_include_directories(petune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(petune PRIVATE petune_plot petune::design petune::codegen petune::objectives
+target_link_libraries(petune PRIVATE petune_plot petune::report petune::design petune::codegen petune::objectives
                       petune::io petune::generate petune::theory petune::core CLI11::CLI11
                       petune_warnings)
 # The tuning wing, or tune and pareto's unavailable answer.

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   petune::cli::RegisterExportCommand(app, &exit_code);
   petune::cli::RegisterRobustnessCommand(app, &exit_code);
   petune::cli::RegisterPlotCommand(app, &exit_code);
+  petune::cli::RegisterReportCommand(app, &exit_code);
   petune::cli::RegisterGenerateCommand(app, &exit_code);
   // After the commands, which would inherit it.
   app.footer("petune help COMMAND (or petune COMMAND --help) shows a command's arguments.");

@@ -19,6 +19,7 @@ BELOW = {
     "objectives": {"objectives", "io", "theory", "core"},
     "codegen": {"codegen", "io", "core"},
     "design": {"design", "theory", "io", "core"},
+    "report": {"report", "io", "core"},
     "search": {"search", "objectives", "io", "theory", "core"},
     "tuning": {"tuning", "search", "objectives", "io", "theory", "core"},
     "mpi": {"mpi", "tuning", "search", "objectives", "io", "theory", "core"},

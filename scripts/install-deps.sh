@@ -17,6 +17,8 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy
   # TuneResult.to_pandas() (optional at run time; its tests need it).
   python3-pandas
+  # tests/report: report.html opened in headless Chromium, driven by Selenium.
+  chromium chromium-driver python3-selenium
   # scripts/sanitize.sh: clang with libFuzzer and the sanitizer runtimes
   # (libclang-rt-14-dev is only recommended by clang-14), llvm-symbolizer.
   clang-14 libclang-rt-14-dev llvm-14

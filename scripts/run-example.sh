@@ -3,7 +3,8 @@
 # design against the theory, simulate and plot it, tune it for fewer
 # messages at no slower convergence, then the Pareto front of messages
 # against convergence time with its figures and the exported knee design.
-# Results in ${OUT:-runs/paper}/.
+# Results in ${OUT:-runs/paper}/; each run directory has its interactive
+# report.html (docs/report.md), the Pareto front's printed last.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh >/dev/null
@@ -37,3 +38,6 @@ cc -std=c99 -O2 "$OUT/pareto/knee_c/petune_controller.c" "$OUT/pareto/knee_c/pet
   END { printf "C controller (knee_c/loop): PETM-A %d, PETM-B %d, PETM-C %d triggers\n", n["A"], n["B"], n["C"] }'
 echo
 "$PETUNE" simulate "$OUT/pareto/knee.json"
+echo
+echo "interactive report of the Pareto front (open it in a browser): $OUT/pareto/report.html"
+echo "  and of the other runs: $OUT/tune/report.html, $OUT/simulate/report.html"

@@ -65,6 +65,9 @@ T0=$SECONDS
 (
   export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:${ASAN_OPTIONS:-}"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+  # The runs' report.html without simulating their designs again (docs/report.md):
+  # seconds per simulation here, for pages the Release tests check.
+  export PETUNE_REPORT_SIMULATIONS=0
   ctest --test-dir "$BUILD_DIR" -LE asan_slow --output-on-failure --parallel "$(nproc)" \
     --timeout 600
 )

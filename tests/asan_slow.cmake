@@ -70,6 +70,10 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[RobustnessStudy.SameStudyOnOneThreadAndTwo]=]
   [=[RobustnessStudy.WorstMarginNamesItsScenario]=]
   [=[RobustnessCli.WritesTheStudyAndItsScenarios]=]
+  # report.html end to end (tests/report): whole runs and their pages.
+  [=[ReportCli.SimulateReportEscapesAHostileDirectoryAndHoldsTheRunsCounts]=]
+  [=[ReportCli.ParetoReportIsPartOfTheOutputSetAndHoldsTheFront]=]
+  [=[ReportCli.TuneReportHasTheHistoryAndBothDesigns]=]
   # Issue 31's end-to-end cases (whole runs through the executable).
   [=[CliMemory.DelayBeyondTheHorizonRunsAtOnce]=]
   [=[CliMemory.DelayThatDoesNotFitIsRefusedNamingIt]=]

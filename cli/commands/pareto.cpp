@@ -24,6 +24,7 @@
 #include "petune/io/run_outputs.hpp"
 #include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/simulation_problem.hpp"
+#include "run_report.hpp"
 
 namespace petune::cli {
 namespace {
@@ -118,13 +119,18 @@ int RunPareto(const ParetoArgs& args) {
   io::BeginRunOutputs(dir.string(), "pareto");
   nlohmann::json front = tuning::FrontJson(s, spec);
   front["petune_version"] = PETUNE_VERSION;
+  front["command_line"] = ProcessCommandLine();  // for the report written again later
   WriteTextFile(dir / "front.json", front.dump(2) + "\n");
   tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
   WriteTextFile(dir / "report.md", tuning::ParetoReportMarkdown(s, spec));
   WriteUnitsFile(dir);
-  io::FinishRunOutputs(dir.string(), "pareto",
-                       {"front.json", "front.csv", "hypervolume.csv", "report.md", "units.json"});
+  std::vector<std::string> outputs = {"front.json", "front.csv", "hypervolume.csv", "report.md",
+                                      "units.json"};
+  const std::optional<WrittenReport> page =
+      TryWriteRunReport(dir, args.out, report::RunKind::kPareto);
+  if (page) outputs.push_back(report::kReportFile);
+  io::FinishRunOutputs(dir.string(), "pareto", outputs);
   if (SigintScope::Interrupted())
     std::cerr << "petune: interrupted while the outputs were written; they were completed first\n";
   const bool interrupted_writing = SigintScope::Interrupted();
@@ -209,6 +215,9 @@ int RunPareto(const ParetoArgs& args) {
   }
   std::cout << "wrote " << Printable((dir / "front.csv").string())
             << ", front.json, hypervolume.csv, report.md, units.json, outputs.json, run.sqlite\n";
+  if (page)
+    std::cout << "report: " << Printable(page->file.string()) << " (" << DescribeReport(*page)
+              << ")\n";
   if (s.status == tuning::ParetoStatus::kStopped) {
     if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";
     std::cerr << "petune: interrupted after " << s.evaluations

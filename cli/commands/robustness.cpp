@@ -24,6 +24,7 @@
 #include "petune/io/run_outputs.hpp"
 #include "petune/objectives/scenario_spec.hpp"
 #include "petune/objectives/units.hpp"
+#include "run_report.hpp"
 
 namespace petune::cli {
 namespace {
@@ -97,11 +98,14 @@ int RunRobustness(const RobustnessArgs& args) {
   j["design"] = source.what;
   j["source"] = args.source;
   j["scenario_seed"] = scenarios.seed;
+  std::optional<WrittenReport> page;
   if (!dir.empty()) {
+    j["command_line"] = ProcessCommandLine();  // for the report written again later
     WriteTextFile(dir / "robustness.json", j.dump(2) + "\n");
     WriteTextFile(dir / "scenarios.csv", objectives::ScenariosCsv(summary));
     WriteTextFile(dir / "design.json", io::ReadableJson(source.problem));
     WriteUnitsFile(dir);
+    page = TryWriteRunReport(dir, args.out, report::RunKind::kRobustness);
   }
   if (args.json) {
     std::cout << j.dump(2) << "\n";
@@ -116,7 +120,8 @@ int RunRobustness(const RobustnessArgs& args) {
     PrintTable(std::cout, summary);
     if (!dir.empty())
       std::cout << "\nwrote " << Printable(args.out)
-                << "/{robustness.json, scenarios.csv, design.json, units.json}\n";
+                << "/{robustness.json, scenarios.csv, design.json, units.json"
+                << (page ? ", report.html" : "") << "}\n";
   }
   return kExitOk;
 }

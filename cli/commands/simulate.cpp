@@ -16,6 +16,7 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/io/result_files.hpp"
 #include "petune/theory/theory.hpp"
+#include "run_report.hpp"
 
 namespace petune::cli {
 
@@ -215,12 +216,14 @@ int RunSimulate(const SimulateArgs& args) {
   for (const RoundOffWarning& w : result.warnings) {
     std::cerr << "petune: warning: " << w.Message() << "\n";
   }
+  std::optional<WrittenReport> page;
   if (!args.out_dir.empty()) {
     // A signal now waits for the outputs: each is written atomically, and a
     // set half old, half new would be worse than a finished one.
     const SigintScope writing;
     io::WriteSimulationDirectory(args.out_dir, problem, result);
     WriteUnitsFile(args.out_dir);
+    page = TryWriteRunReport(args.out_dir, args.out_dir, report::RunKind::kSimulate);
     if (SigintScope::Interrupted()) {
       std::cerr << "petune: interrupted while the outputs were written; they were completed first ("
                 << Printable(args.out_dir) << ")\n";
@@ -235,7 +238,8 @@ int RunSimulate(const SimulateArgs& args) {
     PrintSummary(std::cout, problem, result);
     if (!args.out_dir.empty()) {
       std::cout << "\nwrote " << Printable(args.out_dir)
-                << "/{trajectories.csv, events.csv, summary.json, problem.json, units.json}\n";
+                << "/{trajectories.csv, events.csv, summary.json, problem.json, units.json"
+                << (page ? ", report.html" : "") << "}\n";
     }
   }
   return kExitOk;

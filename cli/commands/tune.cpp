@@ -21,6 +21,7 @@
 #include "petune/io/run_outputs.hpp"
 #include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/tuner.hpp"
+#include "run_report.hpp"
 
 namespace petune::cli {
 namespace {
@@ -93,10 +94,15 @@ int RunTune(const TuneArgs& args) {
   WriteTextFile(dir / "report.md", tuning::ReportMarkdown(s, spec));
   nlohmann::json summary = tuning::TuneSummaryJson(s, spec);
   summary["petune_version"] = PETUNE_VERSION;
+  summary["command_line"] = ProcessCommandLine();  // for the report written again later
   WriteTextFile(dir / "summary.json", summary.dump(2) + "\n");
   WriteUnitsFile(dir);
-  io::FinishRunOutputs(dir.string(), "tune",
-                       {"best.json", "history.csv", "report.md", "summary.json", "units.json"});
+  std::vector<std::string> outputs = {"best.json", "history.csv", "report.md", "summary.json",
+                                      "units.json"};
+  const std::optional<WrittenReport> page =
+      TryWriteRunReport(dir, args.out, report::RunKind::kTune);
+  if (page) outputs.push_back(report::kReportFile);
+  io::FinishRunOutputs(dir.string(), "tune", outputs);
   if (SigintScope::Interrupted())
     std::cerr << "petune: interrupted while the outputs were written; they were completed first\n";
   const bool interrupted_writing = SigintScope::Interrupted();
@@ -124,6 +130,9 @@ int RunTune(const TuneArgs& args) {
                   metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
     std::cout << "wrote " << Printable((dir / "best.json").string())
               << ", history.csv, summary.json, report.md, units.json, outputs.json, run.sqlite\n";
+    if (page)
+      std::cout << "report: " << Printable(page->file.string()) << " (" << DescribeReport(*page)
+                << ")\n";
   }
   if (s.status == tuning::TuneStatus::kStopped) {
     if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";

@@ -145,6 +145,7 @@ void RegisterReproduceCommand(CLI::App& app, int* exit_code);
 void RegisterTuneCommand(CLI::App& app, int* exit_code);
 void RegisterDesignCommand(CLI::App& app, int* exit_code);
 void RegisterPlotCommand(CLI::App& app, int* exit_code);
+void RegisterReportCommand(CLI::App& app, int* exit_code);
 void RegisterParetoCommand(CLI::App& app, int* exit_code);
 void RegisterExportCommand(CLI::App& app, int* exit_code);
 void RegisterRobustnessCommand(CLI::App& app, int* exit_code);

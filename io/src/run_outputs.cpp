@@ -85,9 +85,9 @@ std::string FileHash(const fs::path& file, std::uintmax_t* bytes) {
 }  // namespace
 
 const std::vector<std::string>& RunOutputFiles() {
-  static const std::vector<std::string> files = {kOutputManifest, "best.json",       "history.csv",
-                                                 "summary.json",  "report.md",       "front.json",
-                                                 "front.csv",     "hypervolume.csv", "units.json"};
+  static const std::vector<std::string> files = {
+      kOutputManifest, "best.json", "history.csv",     "summary.json", "report.md",
+      "front.json",    "front.csv", "hypervolume.csv", "units.json",   "report.html"};
   return files;
 }
 
@@ -143,7 +143,7 @@ void FinishRunOutputs(const std::string& dir, const std::string& command,
   WriteFileAtomically((fs::path(dir) / kOutputManifest).string(), manifest.dump(2) + "\n");
 }
 
-std::string CheckRunOutputs(const std::string& dir) {
+std::string CheckRunOutputs(const std::string& dir, const std::string& except) {
   const fs::path manifest_path = fs::path(dir) / kOutputManifest;
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(manifest_path, ec))) return "";
@@ -165,6 +165,7 @@ std::string CheckRunOutputs(const std::string& dir) {
   if (!files.is_object())
     throw InputError(dir, std::string(kOutputManifest) + " is not a petune output record");
   for (const auto& [name, record] : files.items()) {
+    if (name == except) continue;
     const fs::path file = fs::path(dir) / name;
     std::uintmax_t bytes = 0;
     const bool present = fs::is_regular_file(file, ec);
@@ -176,6 +177,15 @@ std::string CheckRunOutputs(const std::string& dir) {
                                 " records its outputs)" + again(command));
   }
   return command;
+}
+
+std::vector<std::string> RunOutputSet(const std::string& dir, const std::string& except) {
+  if (CheckRunOutputs(dir, except).empty()) return {};
+  const json manifest = ReadJsonFile((fs::path(dir) / kOutputManifest).string());
+  std::vector<std::string> names;
+  const json& files = manifest.at("files");  // checked: an object
+  for (auto it = files.begin(); it != files.end(); ++it) names.push_back(it.key());
+  return names;
 }
 
 std::string ReadableJson(const json& document) {

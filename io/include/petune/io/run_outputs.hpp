@@ -44,8 +44,12 @@ void FinishRunOutputs(const std::string& dir, const std::string& command,
                       const std::vector<std::string>& files);
 // The command whose complete outputs `dir` holds ("tune", "pareto"); "" when
 // it has no manifest (not a run directory, or written before petune kept
-// one). Throws InputError(dir) when the set is incomplete or a file differs.
-std::string CheckRunOutputs(const std::string& dir);
+// one). Throws InputError(dir) when the set is incomplete or a file differs;
+// a file named `except` may differ (the page `petune report` writes again).
+std::string CheckRunOutputs(const std::string& dir, const std::string& except = "");
+// The files of `dir`'s complete set (checked as CheckRunOutputs does; none
+// without a manifest), e.g. to record the set again with one file replaced.
+std::vector<std::string> RunOutputSet(const std::string& dir, const std::string& except = "");
 
 // JSON with two-space indentation where arrays of numbers stay on one line:
 // a matrix is one row per line.
