@@ -19,6 +19,7 @@
 #include "common.hpp"
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/internal/spec_values.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/io/run_outputs.hpp"
@@ -50,6 +51,33 @@ std::vector<double> ParseReference(const std::string& text) {
     pos = comma + 1;
   }
   return out;
+}
+
+// evaluations.csv: every evaluation's status, feasibility (status ok and
+// every constraint met) and objectives, for the report's view of every
+// evaluated point (the journal holds them too, but only the search reads it).
+void WriteEvaluationsCsv(const std::filesystem::path& file, const tuning::ParetoSummary& s) {
+  const std::size_t nobj = s.objective_names.size();
+  io::WriteFileAtomically(file.string(), [&](std::ostream& out) {
+    out << "index,status,feasible";
+    for (const std::string& name : s.objective_names) out << "," << name;
+    out << "\n";
+    char number[32];
+    for (const auto& r : s.history) {
+      const auto& fitness = r.detail.fitness;
+      bool feasible = r.detail.evaluation.status == objectives::EvaluationStatus::kOk;
+      for (std::size_t k = nobj; k < static_cast<std::size_t>(fitness.size()); ++k)
+        feasible = feasible && fitness[k] <= 0;
+      out << r.index << "," << objectives::EvaluationStatusName(r.detail.evaluation.status) << ","
+          << (feasible ? 1 : 0);
+      for (std::size_t k = 0; k < nobj; ++k) {
+        std::snprintf(number, sizeof number, "%.9g",
+                      k < static_cast<std::size_t>(fitness.size()) ? fitness[k] : std::nan(""));
+        out << "," << number;
+      }
+      out << "\n";
+    }
+  });
 }
 
 // pareto's progress: generation, front size, hypervolume and the ETA.
@@ -123,10 +151,11 @@ int RunPareto(const ParetoArgs& args) {
   WriteTextFile(dir / "front.json", front.dump(2) + "\n");
   tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
+  WriteEvaluationsCsv(dir / "evaluations.csv", s);
   WriteTextFile(dir / "report.md", tuning::ParetoReportMarkdown(s, spec));
   WriteUnitsFile(dir);
-  std::vector<std::string> outputs = {"front.json", "front.csv", "hypervolume.csv", "report.md",
-                                      "units.json"};
+  std::vector<std::string> outputs = {"front.json",      "front.csv", "hypervolume.csv",
+                                      "evaluations.csv", "report.md", "units.json"};
   const std::optional<WrittenReport> page =
       TryWriteRunReport(dir, args.out, report::RunKind::kPareto);
   if (page) outputs.push_back(report::kReportFile);
@@ -213,8 +242,11 @@ int RunPareto(const ParetoArgs& args) {
       std::printf("\n");
     }
   }
-  std::cout << "wrote " << Printable((dir / "front.csv").string())
-            << ", front.json, hypervolume.csv, report.md, units.json, outputs.json, run.sqlite\n";
+  std::cout
+      << "wrote " << Printable((dir / "front.csv").string())
+      << ", front.json, hypervolume.csv, evaluations.csv, report.md, units.json, outputs.json, "
+         "run.sqlite"
+      << (page ? ", report.html" : "") << "\n";
   if (page)
     std::cout << "report: " << Printable(page->file.string()) << " (" << DescribeReport(*page)
               << ")\n";

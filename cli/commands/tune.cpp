@@ -129,7 +129,8 @@ int RunTune(const TuneArgs& args) {
                   metric(s.best.metrics, MetricKey(MetricId::kMessages)),
                   metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
     std::cout << "wrote " << Printable((dir / "best.json").string())
-              << ", history.csv, summary.json, report.md, units.json, outputs.json, run.sqlite\n";
+              << ", history.csv, summary.json, report.md, units.json, outputs.json, run.sqlite"
+              << (page ? ", report.html" : "") << "\n";
     if (page)
       std::cout << "report: " << Printable(page->file.string()) << " (" << DescribeReport(*page)
                 << ")\n";

@@ -85,9 +85,10 @@ std::string FileHash(const fs::path& file, std::uintmax_t* bytes) {
 }  // namespace
 
 const std::vector<std::string>& RunOutputFiles() {
-  static const std::vector<std::string> files = {
-      kOutputManifest, "best.json", "history.csv",     "summary.json", "report.md",
-      "front.json",    "front.csv", "hypervolume.csv", "units.json",   "report.html"};
+  static const std::vector<std::string> files = {kOutputManifest, "best.json",       "history.csv",
+                                                 "summary.json",  "report.md",       "front.json",
+                                                 "front.csv",     "hypervolume.csv", "units.json",
+                                                 "report.html",   "evaluations.csv"};
   return files;
 }
 

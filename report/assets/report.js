@@ -276,6 +276,7 @@
       ys.push(oy(P.start.objectives));
       P.initial.forEach(function (i) { xs.push(ox(i.objectives)); ys.push(oy(i.objectives)); });
       if (ref) { xs.push(ref[0]); ys.push(ref[1]); }
+      if (showEvaluated && P.evaluated) P.evaluated.ok.forEach(function (e) { xs.push(e[0]); ys.push(e[1]); });
       var x = extent(xs), y = extent(ys);
       var px = (x[1] - x[0]) * 0.05, py = (y[1] - y[0]) * 0.05;
       return [[x[0] - px, x[1] + px], [y[0] - py, y[1] + py]];
@@ -291,6 +292,18 @@
       return 'hsl(' + Math.round(240 - 240 * Math.max(0, Math.min(1, f))) + ',70%,45%)';
     }
     var selected = null;
+    var showEvaluated = false;
+    // Every evaluation that ended ok, as dots (one path per kind: thousands
+    // of points stay cheap to draw).
+    function drawEvaluated(g) {
+      var d = ['', ''];
+      P.evaluated.ok.forEach(function (e) {
+        if (e[0] === null || e[1] === null) return;
+        d[e[2]] += 'M' + plot.X(e[0]).toFixed(1) + ',' + plot.Y(e[1]).toFixed(1) + 'h0';
+      });
+      g.appendChild(sv('path', {d: d[0], 'class': 'evaluated infeasible', 'data-role': 'evaluated'}));
+      g.appendChild(sv('path', {d: d[1], 'class': 'evaluated feasible', 'data-role': 'evaluated'}));
+    }
     function drawFront() {
       var g = plot.area;
       while (g.firstChild) g.removeChild(g.firstChild);
@@ -301,6 +314,7 @@
                                   height: Math.max(0, plot.Y(Math.min(plot.y[0], 0)) - plot.Y(ref[1])),
                                   'class': 'refbox', 'data-role': 'reference'}));
       }
+      if (showEvaluated && P.evaluated) drawEvaluated(g);
       var sorted = P.points.slice().sort(function (a, b) { return ox(a.objectives) - ox(b.objectives); });
       if (!third && sorted.length > 1) {
         var d = '';
@@ -370,6 +384,17 @@
       plot.setDomain(b[0], b[1]);
       drawFront();
     });
+    var controls = [zoomRef, zoomAll];
+    if (P.evaluated) {
+      var box = el('input', {type: 'checkbox', id: 'show-evaluated'});
+      box.addEventListener('change', function () { showEvaluated = box.checked; drawFront(); });
+      var statuses = Object.keys(P.evaluated.statuses).map(function (k) {
+        return P.evaluated.statuses[k] + ' ' + k;
+      }).join(', ');
+      controls.push(el('label', {'for': 'show-evaluated', title: statuses}, [box,
+          ' every evaluated point (' + P.evaluated.ok.length + ' of ' + P.evaluated.count +
+          ' evaluations ended ok: grey infeasible, light blue feasible)']));
+    }
     var keys = [['front (' + P.points.length + ' points)', COLOURS[0]], ['knee', '#d62728'],
                 [P.start.label, '#000000']];
     if (ref) keys.push(['reference box (' + fmt(ref[0]) + ', ' + fmt(ref[1]) + ')', '#bbbbbb']);
@@ -378,7 +403,7 @@
                                       (third ? ' (colour: ' + third + ')' : ''), [
       el('p', {'class': 'hint', text: 'Hover a point for its objectives, constraints and parameters; ' +
                                      'click it for its trigger counts, trajectories and export command.'}),
-      el('div', {'class': 'controls'}, [zoomRef, zoomAll]),
+      el('div', {'class': 'controls'}, controls),
       el('div', {'class': 'figure'}, [plot.svg, legend(keys)])
     ]));
     if (P.points.length === 0)
@@ -615,7 +640,10 @@
   function showTooltip(ev, title, groups) {
     while (tooltip.firstChild) tooltip.removeChild(tooltip.firstChild);
     tooltip.appendChild(el('strong', {text: title}));
-    groups.forEach(function (rows) { if (rows.length) tooltip.appendChild(kvTable(rows, 'kv')); });
+    // Long groups (a design's parameters) in three columns.
+    groups.forEach(function (rows) {
+      if (rows.length) tooltip.appendChild(kvTable(rows, rows.length > 8 ? 'kv wide' : 'kv'));
+    });
     tooltip.hidden = false;
     var x = ev.clientX + 16, y = ev.clientY + 12;
     tooltip.style.left = Math.min(x, window.innerWidth - tooltip.offsetWidth - 8) + window.scrollX + 'px';

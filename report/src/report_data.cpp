@@ -187,6 +187,22 @@ PageData ParetoData(const fs::path& dir, const ReportOptions& options) {
                            {"sim", std::move(sim)}});
   }
 
+  // Every evaluation (evaluations.csv; a run of before it existed has none):
+  // [x, y, feasible] of those that ended ok, and the count of each status.
+  if (std::error_code ec; fs::is_regular_file(dir / "evaluations.csv", ec)) {
+    const SimpleCsv evaluations = ReadSimpleCsv(dir / "evaluations.csv");
+    if (evaluations.header.size() >= 3 + objectives.size() && objectives.size() >= 2) {
+      json points = json::array(), statuses = json::object();
+      for (const std::vector<std::string>& row : evaluations.rows) {
+        statuses[row[1]] = statuses.value(row[1], 0) + 1;
+        if (row[1] != "ok") continue;
+        points.push_back(
+            {Rounded(CsvNumber(row[3]), 6), Rounded(CsvNumber(row[4]), 6), row[2] == "1" ? 1 : 0});
+      }
+      p["evaluated"] = {{"count", evaluations.rows.size()}, {"statuses", statuses}, {"ok", points}};
+    }
+  }
+
   const SimpleCsv hv = ReadSimpleCsv(dir / "hypervolume.csv");
   const auto column = [&](const char* wanted) -> std::size_t {
     const auto it = std::find(hv.header.begin(), hv.header.end(), wanted);

@@ -148,6 +148,18 @@ TEST_F(ReportCli, ParetoReportIsPartOfTheOutputSetAndHoldsTheFront) {
   for (std::string line; std::getline(hv, line);) rows += !line.empty();
   EXPECT_EQ(data["pareto"]["hypervolume"].size(), rows - 1);
 
+  // Every evaluation, for the view of all of them: evaluations.csv's.
+  std::ifstream evaluations(run / "evaluations.csv");
+  std::size_t ok = 0;
+  rows = 0;
+  for (std::string line; std::getline(evaluations, line);) {
+    rows += !line.empty();
+    ok += line.find(",ok,") != std::string::npos;
+  }
+  EXPECT_EQ(rows - 1, front["evaluations"].get<std::size_t>());
+  EXPECT_EQ(data["pareto"]["evaluated"]["count"], front["evaluations"]);
+  EXPECT_EQ(data["pareto"]["evaluated"]["ok"].size(), ok);
+
   // A page that is not the one the run wrote is caught like any other output.
   { std::ofstream(run / "report.html", std::ios::app) << " "; }
   o = Petune("export " + run.string() + " --pick knee -o " + (dir_ / "knee.json").string());

@@ -216,6 +216,19 @@ def pareto_page(d, run_dir, shots):
     d.execute_script("arguments[0].scrollIntoView()", compare)
     d.save_screenshot(str(shots / "pareto-pinned.png"))
 
+    # Every evaluated point: as many dots as evaluations.csv has rows that
+    # ended ok, the feasible ones apart.
+    with open(run_dir / "evaluations.csv", newline="") as f:
+        evaluations = list(csv.DictReader(f))
+    check(len(evaluations) == front["evaluations"], "evaluations.csv has every evaluation")
+    d.find_element(By.ID, "show-evaluated").click()
+    dots = {p.get_attribute("class"): p.get_attribute("d").count("M")
+            for p in d.find_elements(By.CSS_SELECTOR, "#front-plot path[data-role=evaluated]")}
+    ok = [r for r in evaluations if r["status"] == "ok"]
+    check(dots.get("evaluated feasible") == sum(r["feasible"] == "1" for r in ok) and
+          dots.get("evaluated infeasible") == sum(r["feasible"] == "0" for r in ok),
+          f"evaluated points drawn {dots}, evaluations.csv has {len(ok)} ok")
+
     # Zoom out to every point and back to the reference box.
     d.find_element(By.ID, "zoom-all").click()
     d.find_element(By.ID, "zoom-reference").click()
