@@ -13,7 +13,7 @@ using Entry = std::pair<std::string_view, std::string_view>;
 
 // Exact names: design numbers, parameterisations, file columns (metrics are
 // the metric table's).
-constexpr std::array<Entry, 39> kUnits{{
+constexpr std::array<Entry, 40> kUnits{{
     {"min_inter_event", "s"},  // the family of min_inter_event_<channel>
     // Design numbers (eq:5, eq:9, eq:17-2, eq:26-1-1-1) and periods.
     {"mu1", "1"},
@@ -55,6 +55,7 @@ constexpr std::array<Entry, 39> kUnits{{
     {"objective", "1"},
     {"wall_time", "s"},
     {"knee", "1"},
+    {"feasible", "1"},  // evaluations.csv: 1 when ok and within every constraint
 }};
 // hypervolume.csv's columns: the hypervolume's unit is the product of the
 // objectives' units, which the file does not know.

@@ -188,9 +188,13 @@
       p.area.appendChild(sv('path', {d: d, 'class': 'series', stroke: COLOURS[i % COLOURS.length],
                                      'data-follower': i + 1}));
     });
+    var drawnNote = sim.followers > sim.e_norm.length
+        ? el('p', {'class': 'hint', text: 'The first ' + sim.e_norm.length + ' of ' + sim.followers +
+                                          ' followers (their trajectories, events and counts).'})
+        : null;
     return el('div', {'class': 'figure'}, [p.svg, legend(sim.e_norm.map(function (s, i) {
       return ['follower ' + (i + 1), COLOURS[i % COLOURS.length]];
-    }))]);
+    })), drawnNote]);
   }
   // The event raster: one row per channel and follower, a tick per trigger.
   function rasterPlot(sim, id) {

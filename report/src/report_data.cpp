@@ -26,7 +26,7 @@ json Simulated(const json& problem, const ReportOptions& options, const std::str
                PageData* page) {
   if (!options.simulate_designs) return json();
   ++page->designs_simulated;
-  return SimulatedDesign(problem, options.max_samples, what, &page->warnings);
+  return SimulatedDesign(problem, options, what, &page->warnings);
 }
 
 json Value(const json& object, const char* key) {
@@ -154,7 +154,7 @@ PageData ParetoData(const fs::path& dir, const ReportOptions& options) {
   p["start"] = {{"label", paper ? "the paper's design (start)" : "starting design"},
                 {"objectives", ObjectivesByName(Value(baseline, "objectives"), objectives)},
                 {"metrics", Value(baseline, "metrics")},
-                {"counts", FollowerCounts(Value(baseline, "metrics"))}};
+                {"counts", FollowerCounts(Value(baseline, "metrics"), options.max_followers)}};
   if (const json initial = Value(front, "initial_designs"); initial.is_array())
     for (const json& i : initial)
       if (Value(i, "status") == "ok")
@@ -177,14 +177,15 @@ PageData ParetoData(const fs::path& dir, const ReportOptions& options) {
       warnings.push_back(what + " simulated again gives " + sim["messages"].dump() +
                          " messages; front.json records " + recorded.dump());
     CertificateWarning(Value(point, "metrics"), what, &warnings);
-    p["points"].push_back({{"id", id},
-                           {"objectives", ObjectivesByName(Value(point, "objectives"), objectives)},
-                           {"parameters", parameters.is_object() ? parameters : json::object()},
-                           {"constraints", constraint_values},
-                           {"margins", Value(point, "margins")},
-                           {"counts", FollowerCounts(Value(point, "metrics"))},
-                           {"export", ExportCommand(name, id)},
-                           {"sim", std::move(sim)}});
+    p["points"].push_back(
+        {{"id", id},
+         {"objectives", ObjectivesByName(Value(point, "objectives"), objectives)},
+         {"parameters", parameters.is_object() ? parameters : json::object()},
+         {"constraints", constraint_values},
+         {"margins", Value(point, "margins")},
+         {"counts", FollowerCounts(Value(point, "metrics"), options.max_followers)},
+         {"export", ExportCommand(name, id)},
+         {"sim", std::move(sim)}});
   }
 
   // Every evaluation (evaluations.csv; a run of before it existed has none):
@@ -298,13 +299,13 @@ PageData TuneData(const fs::path& dir, const ReportOptions& options) {
       {"objective", Value(summary, "baseline_objective")},
       {"metrics", start_metrics},
       {"parameters", start_parameters},
-      {"counts", FollowerCounts(start_metrics)},
+      {"counts", FollowerCounts(start_metrics, options.max_followers)},
       {"sim", Simulated(Value(summary, "problem"), options, "the starting design", &page)}};
   t["best"] = {{"label", "tuned design (best.json)"},
                {"objective", Value(summary, "best_objective")},
                {"metrics", best_metrics},
                {"parameters", best_parameters},
-               {"counts", FollowerCounts(best_metrics)},
+               {"counts", FollowerCounts(best_metrics, options.max_followers)},
                {"export", "petune export " + ShellWord(name) + " -o best-export.json"},
                {"sim", Simulated(best_problem, options, "the tuned design", &page)}};
   if (Value(summary, "best_feasible") != true)
@@ -323,14 +324,21 @@ PageData SimulateData(const fs::path& dir, const ReportOptions& options) {
   d["title"] = "petune simulate: " + DirectoryName(dir, options);
   d["provenance"] = Provenance(summary, dir, options);
   const json metrics = Value(summary, "metrics");
-  json s = {{"metrics", metrics},
-            {"counts", json::object()},
-            {"sim", RecordedDesign(dir, options.max_samples)}};
+  const json end_time = Value(summary, "end_time");
+  json s = {
+      {"metrics", metrics},
+      {"counts", json::object()},
+      {"sim", RecordedDesign(dir, end_time.is_number() ? end_time.get<double>() : 1.0, options)}};
   // summary.json's events: {"petm_a": [per follower], ...}
   if (const json events = Value(summary, "events"); events.is_object())
     for (const ChannelInfo& info : Channels())
-      if (const json c = Value(events, std::string(info.file_key).c_str()); c.is_array())
-        s["counts"][std::string(info.name)] = c;
+      if (const json c = Value(events, std::string(info.file_key).c_str()); c.is_array()) {
+        json drawn = json::array();
+        for (std::size_t i = 0; i < c.size() && i < static_cast<std::size_t>(options.max_followers);
+             ++i)
+          drawn.push_back(c[i]);
+        s["counts"][std::string(info.name)] = std::move(drawn);
+      }
   if (const json w = Value(summary, "warnings"); w.is_array())
     for (const json& item : w)
       page.warnings.push_back(Text(Value(item, "message")).empty() ? Text(item)

@@ -60,16 +60,26 @@ json Times(const std::vector<double>& times) {
 
 }  // namespace
 
-json SimulatedDesign(const json& problem_json, std::size_t max_samples, const std::string& what,
-                     std::vector<std::string>* warnings) {
+json SimulatedDesign(const json& problem_json, const ReportOptions& options,
+                     const std::string& what, std::vector<std::string>* warnings) {
   const Problem problem = io::ParseProblem(problem_json);
-  RunOptions options;
-  options.record_trajectories = true;
-  options.record_event_times = true;
-  const SimulationResult result = Simulator(problem).Simulate(options);
+  if (problem.system.N() > options.max_simulated_followers) {
+    warnings->push_back(
+        Joined({what, ": not simulated for the page (", std::to_string(problem.system.N()),
+                " followers, more than ", std::to_string(options.max_simulated_followers), ")"}));
+    return nullptr;
+  }
+  RunOptions run;
+  run.record_trajectories = true;
+  run.record_event_times = true;
+  const SimulationResult result = Simulator(problem).Simulate(run);
+  const std::size_t drawn =
+      std::min<std::size_t>(static_cast<std::size_t>(problem.system.N()),
+                            static_cast<std::size_t>(std::max(0, options.max_followers)));
   json out = {{"status", SimulationStatusName(result.status)},
               {"message", result.message},
               {"messages", result.messages},
+              {"followers", problem.system.N()},
               {"t", json::array()},
               {"e_norm", json::array()},
               {"events", json::array()}};
@@ -79,9 +89,10 @@ json SimulatedDesign(const json& problem_json, std::size_t max_samples, const st
     warnings->push_back(Joined({what, ": the simulation diverged: ", result.message}));
   if (result.has_trajectories) {
     const Trajectories& tr = result.trajectories;
-    const std::vector<std::size_t> keep = SampleIndices(tr.t.size(), max_samples);
+    const std::vector<std::size_t> keep = SampleIndices(tr.t.size(), options.max_samples);
     for (std::size_t k : keep) out["t"].push_back(Rounded(tr.t[k], 6));
-    for (const Eigen::VectorXd& e : tr.e_norm) {
+    for (std::size_t i = 0; i < drawn && i < tr.e_norm.size(); ++i) {
+      const Eigen::VectorXd& e = tr.e_norm[i];
       json series = json::array();
       for (std::size_t k : keep)
         series.push_back(k < static_cast<std::size_t>(e.size()) ? Rounded(e[k], 4) : json());
@@ -90,7 +101,8 @@ json SimulatedDesign(const json& problem_json, std::size_t max_samples, const st
   }
   for (int c = 0; c < kChannelCount; ++c) {
     json channel = json::array();
-    for (const std::vector<double>& times : result.events[c].times) channel.push_back(Times(times));
+    for (std::size_t i = 0; i < drawn && i < result.events[c].times.size(); ++i)
+      channel.push_back(Times(result.events[c].times[i]));
     out["events"].push_back(std::move(channel));
   }
   return out;
@@ -139,29 +151,77 @@ double CsvNumber(const std::string& field) {
   return end == field.c_str() + field.size() ? value : std::nan("");
 }
 
-json RecordedDesign(const fs::path& dir, std::size_t max_samples) {
-  const SimpleCsv trajectories = ReadSimpleCsv(dir / "trajectories.csv");
-  if (trajectories.header.empty() || trajectories.header[0] != "t")
-    throw InputError((dir / "trajectories.csv").string(), "expected the first column to be 't'");
-  // e<i>_norm columns, in follower order.
+json RecordedDesign(const fs::path& dir, double t_end, const ReportOptions& options) {
+  const fs::path file = dir / "trajectories.csv";
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string(), "cannot read it");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::size_t pos = 0;;) {
+    const std::size_t comma = line.find(',', pos);
+    header.push_back(line.substr(pos, comma == std::string::npos ? comma : comma - pos));
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  if (header.empty() || header[0] != "t")
+    throw InputError(file.string(), "expected the first column to be 't'");
+  // e<i>_norm columns of the followers drawn, in follower order.
   std::vector<std::size_t> norm_columns;
-  for (int i = 1;; ++i) {
-    const auto it = std::find(trajectories.header.begin(), trajectories.header.end(),
-                              Joined({"e", std::to_string(i), "_norm"}));
-    if (it == trajectories.header.end()) break;
-    norm_columns.push_back(static_cast<std::size_t>(it - trajectories.header.begin()));
+  int followers = 0;
+  for (std::size_t c = 0; c < header.size(); ++c)
+    if (header[c].size() > 6 && header[c][0] == 'e' &&
+        header[c].compare(header[c].size() - 5, 5, "_norm") == 0)
+      ++followers;
+  for (int i = 1; i <= std::min(followers, options.max_followers); ++i) {
+    const auto it =
+        std::find(header.begin(), header.end(), Joined({"e", std::to_string(i), "_norm"}));
+    if (it == header.end()) break;
+    norm_columns.push_back(static_cast<std::size_t>(it - header.begin()));
   }
-  if (norm_columns.empty())
-    throw InputError((dir / "trajectories.csv").string(), "no e1_norm column");
-  json out = {{"t", json::array()}, {"e_norm", json::array()}, {"events", json::array()}};
-  const std::vector<std::size_t> keep = SampleIndices(trajectories.rows.size(), max_samples);
-  for (std::size_t k : keep) out["t"].push_back(Rounded(CsvNumber(trajectories.rows[k][0]), 6));
-  for (std::size_t column : norm_columns) {
-    json series = json::array();
-    for (std::size_t k : keep)
-      series.push_back(Rounded(CsvNumber(trajectories.rows[k][column]), 4));
-    out["e_norm"].push_back(std::move(series));
+  if (norm_columns.empty()) throw InputError(file.string(), "no e1_norm column");
+  json out = {{"followers", followers},
+              {"t", json::array()},
+              {"e_norm", json::array()},
+              {"events", json::array()}};
+  std::vector<json> series(norm_columns.size(), json::array());
+  // One row per sampling interval of t_end / max_samples, the last row too.
+  const double interval =
+      t_end / static_cast<double>(std::max<std::size_t>(1, options.max_samples - 1));
+  double next = 0.0;
+  std::vector<double> fields;
+  std::string last;
+  const auto keep = [&](const std::string& row) {
+    fields.clear();
+    std::size_t pos = 0;
+    const std::size_t wanted = norm_columns.back() + 1;
+    while (fields.size() < wanted) {
+      const std::size_t comma = row.find(',', pos);
+      fields.push_back(
+          CsvNumber(row.substr(pos, comma == std::string::npos ? comma : comma - pos)));
+      if (comma == std::string::npos) break;
+      pos = comma + 1;
+    }
+    if (fields.size() < wanted) throw InputError(file.string(), "a row has too few fields");
+    out["t"].push_back(Rounded(fields[0], 6));
+    for (std::size_t k = 0; k < norm_columns.size(); ++k)
+      series[k].push_back(Rounded(fields[norm_columns[k]], 4));
+  };
+  bool last_kept = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const double t = CsvNumber(line.substr(0, line.find(',')));
+    last_kept = t >= next;
+    if (last_kept) {
+      keep(line);
+      next = t + interval * 0.999;
+    }
+    last = line;
   }
+  if (!last.empty() && !last_kept) keep(last);
+  for (json& s : series) out["e_norm"].push_back(std::move(s));
+
   const std::size_t n = norm_columns.size();
   std::vector<std::vector<std::vector<double>>> events(kChannelCount,
                                                        std::vector<std::vector<double>>(n));
@@ -172,9 +232,10 @@ json RecordedDesign(const fs::path& dir, std::size_t max_samples) {
     const auto it = std::find_if(Channels().begin(), Channels().end(),
                                  [&](const ChannelInfo& info) { return info.name == row[0]; });
     const double follower = CsvNumber(row[1]);
-    if (it == Channels().end() || !(follower >= 1 && follower <= static_cast<double>(n)))
+    if (it == Channels().end() || !(follower >= 1 && follower <= static_cast<double>(followers)))
       throw InputError((dir / "events.csv").string(),
                        Joined({"unknown channel or follower: ", row[0], ",", row[1]}));
+    if (follower > static_cast<double>(n)) continue;  // not drawn
     events[static_cast<std::size_t>(it - Channels().begin())]
           [static_cast<std::size_t>(follower) - 1]
               .push_back(CsvNumber(row[2]));
@@ -190,12 +251,12 @@ json RecordedDesign(const fs::path& dir, std::size_t max_samples) {
   return out;
 }
 
-json FollowerCounts(const json& metrics) {
+json FollowerCounts(const json& metrics, int max_followers) {
   json out = json::object();
   if (!metrics.is_object()) return out;
   for (const ChannelInfo& info : Channels()) {
     json counts = json::array();
-    for (int i = 1;; ++i) {
+    for (int i = 1; i <= max_followers; ++i) {
       const std::string key = Joined({"events_", info.key, ".", std::to_string(i)});
       const auto it = metrics.find(key);
       if (it == metrics.end()) break;

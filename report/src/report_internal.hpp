@@ -31,15 +31,21 @@ PageData RobustnessData(const std::filesystem::path& dir, const ReportOptions& o
 // [[...] per follower], "events": [[[t...] per follower] per channel],
 // "messages", "status", "message"}, at most `max_samples` samples. Round-off
 // warnings of the run are appended to `warnings` prefixed by `what`.
-nlohmann::json SimulatedDesign(const nlohmann::json& problem, std::size_t max_samples,
+// Only the first options.max_followers followers; null when the design has
+// more than options.max_simulated_followers (a warning says so).
+nlohmann::json SimulatedDesign(const nlohmann::json& problem, const ReportOptions& options,
                                const std::string& what, std::vector<std::string>* warnings);
 
-// The same from a simulate directory's trajectories.csv and events.csv.
-nlohmann::json RecordedDesign(const std::filesystem::path& dir, std::size_t max_samples);
+// The same from a simulate directory's trajectories.csv and events.csv
+// (read as a stream: a large network's files are not held in memory);
+// `t_end` the run's end time.
+nlohmann::json RecordedDesign(const std::filesystem::path& dir, double t_end,
+                              const ReportOptions& options);
 
 // Per-follower trigger counts from a metrics object (events_a.1, ...):
-// {"PETM-A": [n1, n2, ...], ...}; channels without per-follower counts left out.
-nlohmann::json FollowerCounts(const nlohmann::json& metrics);
+// {"PETM-A": [n1, n2, ...], ...} for the first `max_followers`; channels
+// without per-follower counts left out.
+nlohmann::json FollowerCounts(const nlohmann::json& metrics, int max_followers = 32);
 
 // A number with `digits` significant digits (short JSON); non-finite: null.
 nlohmann::json Rounded(double value, int digits = 5);

@@ -106,7 +106,12 @@ TEST_F(ReportCli, SimulateReportEscapesAHostileDirectoryAndHoldsTheRunsCounts) {
   std::size_t rows = 0;
   for (std::string line; std::getline(csv, line);) rows += !line.empty();
   EXPECT_EQ(events, rows - 1);
-  EXPECT_LE(data["simulate"]["sim"]["t"].size(), 400u);
+  // 1501 samples downsampled to at most 400, from t = 0 to the end.
+  const json& t = data["simulate"]["sim"]["t"];
+  EXPECT_LE(t.size(), 400u);
+  EXPECT_GE(t.size(), 350u);
+  EXPECT_EQ(t.front(), 0.0);
+  EXPECT_EQ(t.back(), summary["end_time"]);
   EXPECT_EQ(data["simulate"]["sim"]["e_norm"].size(), summary["events"]["petm_a"].size());
 }
 

@@ -38,6 +38,12 @@ struct ReportOptions {
   // Samples kept per trajectory (the rest is dropped evenly; the events are
   // all kept).
   std::size_t max_samples = 400;
+  // The page draws the trajectories and events of the first `max_followers`
+  // followers and lists their counts (a 10 000-follower network's would be
+  // gigabytes); a tune or pareto directory's designs with more followers
+  // than `max_simulated_followers` are not simulated for the page at all.
+  int max_followers = 32;
+  int max_simulated_followers = 64;
   // false: the designs of a tune or pareto directory are not simulated (the
   // page then has no trajectories or events for them): for test jobs whose
   // every simulation is slow (sanitizers).
