@@ -621,7 +621,7 @@
     var levels = Object.keys(metrics).length ? Object.keys(metrics[Object.keys(metrics)[0]].quantiles || {}) : [];
     var t = el('table', {id: 'quantiles', 'class': 'compare'});
     t.appendChild(el('tr', null, [el('th', {text: 'metric'})].concat(levels.map(function (q) {
-      return el('th', {text: q});
+      return el('th', {text: 'q' + q});
     })).concat([el('th', {text: 'mean'}), el('th', {text: 'undefined'})])));
     Object.keys(metrics).forEach(function (name) {
       var m = metrics[name];

@@ -266,6 +266,29 @@ def tune_page(d, run_dir, shots):
     d.save_screenshot(str(shots / "tune.png"))
 
 
+def robustness_page(d, run_dir, shots):
+    study = json.loads((run_dir / "robustness.json").read_text())
+    with open(run_dir / "scenarios.csv", newline="") as f:
+        scenarios = list(csv.DictReader(f))
+    open_page(d, run_dir / "report.html")
+    # The histogram counts every scenario with a value, each once.
+    bars = d.find_elements(By.CSS_SELECTOR, "#hist-messages rect.bar")
+    defined = [r for r in scenarios if r["messages"] not in ("nan", "")]
+    check(sum(int(b.get_attribute("data-count")) for b in bars) == len(defined),
+          "the messages histogram does not count every scenario once")
+    rows = d.find_elements(By.CSS_SELECTOR, "#quantiles tr[data-key]")
+    check(sorted(r.get_attribute("data-key") for r in rows) == sorted(study["metrics"]),
+          "the quantile table's metrics are not robustness.json's")
+    median = text(d, "#quantiles tr[data-key='messages'] td[data-level='0.5']")
+    want = study["metrics"]["messages"]["quantiles"]["0.5"]
+    check(close(median, want), f"median messages {median} != robustness.json's {want}")
+    failing = d.find_elements(By.CSS_SELECTOR, "#failing li")
+    want = [r["scenario"] for r in scenarios if r["status"] != "ok"]
+    check([f.get_attribute("data-scenario") for f in failing] == want,
+          f"failing scenarios listed {len(failing)}, scenarios.csv has {len(want)}")
+    d.save_screenshot(str(shots / "robustness.png"))
+
+
 def hostile_page(d, run_dir, shots):
     open_page(d, run_dir / "report.html")
     try:
@@ -301,10 +324,15 @@ def main():
         tune = out / "tune"
         run([args.petune, "tune", str(example / "problem.json"), "--spec",
              str(example / "tune.json"), "--budget", "60", "--out", str(tune)])
+        robust = out / "robustness"
+        run([args.petune, "robustness", str(example / "problem.json"), "--scenarios",
+             str(example / "robust.json"), "--count", "24", "--set", "loss_b=0.3",
+             "--threads", "2", "--out", str(robust)])
         hostile = out / "sim <img src=x onerror=alert(1)> '&\""
         run([args.petune, "simulate", str(example / "problem.json"), "--out", str(hostile)])
         pareto_page(d, pareto, out)
         tune_page(d, tune, out)
+        robustness_page(d, robust, out)
         hostile_page(d, hostile, out)
     finally:
         d.quit()
