@@ -72,6 +72,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[RobustnessCli.WritesTheStudyAndItsScenarios]=]
   # report.html end to end (tests/report): whole runs and their pages.
   [=[ReportCli.SimulateReportEscapesAHostileDirectoryAndHoldsTheRunsCounts]=]
+  [=[ReportCli.SimulateReportListsTheRunsRoundOffWarnings]=]
   [=[ReportCli.ParetoReportIsPartOfTheOutputSetAndHoldsTheFront]=]
   [=[ReportCli.TuneReportHasTheHistoryAndBothDesigns]=]
   # Issue 31's end-to-end cases (whole runs through the executable).

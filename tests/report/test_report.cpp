@@ -115,6 +115,27 @@ TEST_F(ReportCli, SimulateReportEscapesAHostileDirectoryAndHoldsTheRunsCounts) {
   EXPECT_EQ(data["simulate"]["sim"]["e_norm"].size(), summary["events"]["petm_a"].size());
 }
 
+// The paper's Table 1, third row: thresholds below round-off near 13 s.
+TEST_F(ReportCli, SimulateReportListsTheRunsRoundOffWarnings) {
+  const fs::path run = dir_ / "table1";
+  Output o =
+      Petune("simulate " + kExample +
+             " --set iota_S=0.5 --set iota_v=0.5 --set gamma_S=2.5 --set gamma_v=2.5 --out " +
+             run.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const json warnings = ReadJson(run / "summary.json")["warnings"];
+  ASSERT_FALSE(warnings.empty());
+  const std::string html = ReadText(run / "report.html");
+  EXPECT_EQ(PageData(html)["warnings"], warnings);
+  // Each in the page's static list, readable without the script.
+  const std::string list =
+      html.substr(html.find("<section id=\"warnings\">"),
+                  html.find("</section>") - html.find("<section id=\"warnings\">"));
+  EXPECT_EQ(Count(list, "<li>"), warnings.size());
+  for (const json& w : warnings)
+    EXPECT_NE(list.find(petune::report::EscapeHtml(w.get<std::string>())), std::string::npos) << w;
+}
+
 TEST_F(ReportCli, ParetoReportIsPartOfTheOutputSetAndHoldsTheFront) {
   const fs::path run = dir_ / "pareto";
   Output o = Petune("pareto " + kExample + " --spec " + std::string(PETUNE_SOURCE_DIR) +
