@@ -547,9 +547,15 @@
       var v = r[1];
       if (v === null) return;
       var clipped = Math.max(plot.y[0], Math.min(plot.y[1], v));
-      plot.area.appendChild(sv('circle', {cx: plot.X(r[0]).toFixed(1), cy: plot.Y(clipped).toFixed(1),
-                                          r: 2.2, 'class': r[2] ? 'eval feasible' : 'eval infeasible',
-                                          'data-index': r[0]}));
+      var dot = sv('circle', {cx: plot.X(r[0]).toFixed(1), cy: plot.Y(clipped).toFixed(1),
+                              r: 2.2, 'class': r[2] ? 'eval feasible' : 'eval infeasible',
+                              'data-index': r[0]});
+      dot.addEventListener('mouseenter', function (ev) {
+        showTooltip(ev, 'evaluation ' + r[0] + (r[0] === T.best_index ? ' (the tuned design)' : ''),
+                    [[['objective', v], ['status', r[3]], ['feasible', r[2] ? 'yes' : 'no']]]);
+      });
+      dot.addEventListener('mouseleave', hideTooltip);
+      plot.area.appendChild(dot);
       if (r[2] && v < best) {
         best = v;
         d += (d ? 'H' + plot.X(r[0]).toFixed(1) + 'V' : 'M' + plot.X(r[0]).toFixed(1) + ',') + plot.Y(v).toFixed(1);

@@ -237,6 +237,8 @@ def pareto_page(d, run_dir, shots):
           float(svg.get_attribute("data-y-max")) == ref[1], "zoom back to the reference box")
     d.execute_script("window.scrollTo(0, 0)")
     d.save_screenshot(str(shots / "pareto.png"))
+    errors = [e for e in d.get_log("browser") if e.get("level") == "SEVERE"]
+    check(not errors, f"console errors after hovering, clicking, pinning, zooming: {errors}")
     check(text(d, "#provenance tr[data-key='seed'] td") == str(front["seed"]), "provenance: seed")
     check(text(d, "#provenance tr[data-key='spec hash'] td") == front["spec_hash"],
           "provenance: spec hash")
@@ -263,6 +265,25 @@ def tune_page(d, run_dir, shots):
         for i in range(1, 5):
             cell = text(d, f"#{side} table.counts td[data-channel='PETM-B'][data-follower='{i}']")
             check(float(cell) == metrics[f"events_b.{i}"], f"{side}: PETM-B {i} {cell}")
+    # Hovering an evaluation shows its objective and status (history.csv's).
+    hoverable = d.execute_script("""
+      // Inside the frame (a clipped value sits on its edge), on top.
+      const f = document.querySelector('#progress-plot rect.frame').getBoundingClientRect();
+      return Array.from(document.querySelectorAll('#progress-plot circle.eval')).filter(c => {
+        const r = c.getBoundingClientRect(), x = r.x + r.width / 2, y = r.y + r.height / 2;
+        return x > f.left + 4 && x < f.right - 4 && y > f.top + 4 && y < f.bottom - 4 &&
+               document.elementFromPoint(x, y) === c;
+      }).map(c => c.dataset.index);""")
+    check(len(hoverable) > 0, "no evaluation can be hovered")
+    last = next(r for r in history if r["index"] == hoverable[-1])
+    dot = d.find_element(By.CSS_SELECTOR, f"#progress-plot circle[data-index='{last['index']}']")
+    d.execute_script("arguments[0].scrollIntoView({block: 'center'})", dot)
+    ActionChains(d).move_to_element(dot).perform()
+    tip = d.find_element(By.ID, "tooltip")
+    WebDriverWait(d, 5).until(lambda drv: tip.get_attribute("hidden") is None)
+    values = kv_rows(tip)
+    check(values.get("status") == last["status"] and close(values["objective"], last["objective"]),
+          f"tooltip of evaluation {last['index']}: {values}")
     d.save_screenshot(str(shots / "tune.png"))
 
 
