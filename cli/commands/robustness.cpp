@@ -158,7 +158,8 @@ void RegisterRobustnessCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", args->out,
-                  "Write robustness.json, scenarios.csv, design.json and units.json here");
+                  "Write robustness.json, scenarios.csv, design.json, units.json and report.html "
+                  "(the interactive page, docs/report.md) here");
   cmd->add_flag("--json", args->json, "Print robustness.json on stdout instead of the table");
   cmd->callback(
       [args, exit_code] { *exit_code = RunGuarded([&] { return RunRobustness(*args); }); });

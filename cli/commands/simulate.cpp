@@ -259,8 +259,9 @@ void RegisterSimulateCommand(CLI::App& app, int* exit_code) {
                   "0.02)");
   cmd->add_flag("--json", args->json, "Print one JSON object on stdout instead of the table");
   cmd->add_option("--out", args->out_dir,
-                  "Write trajectories.csv, events.csv, summary.json, problem.json to this "
-                  "directory (created if needed)");
+                  "Write trajectories.csv, events.csv, summary.json, problem.json, units.json "
+                  "and report.html (the interactive page, docs/report.md) to this directory "
+                  "(created if needed)");
   cmd->callback([args, exit_code] { *exit_code = RunGuarded([&] { return RunSimulate(*args); }); });
 }
 

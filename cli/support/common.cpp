@@ -123,7 +123,11 @@ void AddSearchArgs(CLI::App* command, SearchArgs* args, const std::string& spec_
   AddProblemArgs(command, &args->problem);
   args->problem.gains_spec = &args->spec;  // the spec may free K / L
   command->add_option("--spec", args->spec, spec_help)->required();
-  command->add_option("--out", args->out, "Output directory")->required();
+  command
+      ->add_option("--out", args->out,
+                   "Output directory (the journal, the outputs and report.html, the "
+                   "interactive page: docs/report.md)")
+      ->required();
   command->add_option("--threads", args->threads, "Worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   command->add_option("--seed", args->seed, "Override the spec's seed (0 to 2^63 - 1)")
