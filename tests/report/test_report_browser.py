@@ -113,12 +113,23 @@ def text(d, css, within=None):
 
 
 def kv_rows(node):
-    """data-key -> value text of the key/value tables inside `node`."""
-    out = {}
-    for row in node.find_elements(By.CSS_SELECTOR, "tr[data-key]"):
-        out[row.get_attribute("data-key")] = row.find_element(
-            By.CSS_SELECTOR, "td").get_attribute("textContent")
-    return out
+    """data-key -> value text of the key/value tables inside `node` (one
+    round trip: the page is read as it stands)."""
+    return node.parent.execute_script("""
+      const out = {};
+      for (const row of arguments[0].querySelectorAll('tr[data-key]'))
+        out[row.dataset.key] = row.querySelector('td').textContent;
+      return out;""", node)
+
+
+def cells(d, css):
+    """(data-channel, data-follower) -> text of the cells `css` selects, and
+    the same of the raster paths' data-count."""
+    return d.execute_script("""
+      const out = {};
+      for (const c of document.querySelectorAll(arguments[0]))
+        out[c.dataset.channel + ' ' + c.dataset.follower] = c.textContent || c.dataset.count;
+      return out;""", css)
 
 
 def pareto_page(d, run_dir, shots):
@@ -235,6 +246,7 @@ def pareto_page(d, run_dir, shots):
     svg = d.find_element(By.ID, "front-plot")
     check(float(svg.get_attribute("data-x-max")) == ref[0] and
           float(svg.get_attribute("data-y-max")) == ref[1], "zoom back to the reference box")
+    every_detail_panel(d, run_dir)
     d.execute_script("window.scrollTo(0, 0)")
     d.save_screenshot(str(shots / "pareto.png"))
     errors = [e for e in d.get_log("browser") if e.get("level") == "SEVERE"]
@@ -242,6 +254,38 @@ def pareto_page(d, run_dir, shots):
     check(text(d, "#provenance tr[data-key='seed'] td") == str(front["seed"]), "provenance: seed")
     check(text(d, "#provenance tr[data-key='spec hash'] td") == front["spec_hash"],
           "provenance: spec hash")
+
+
+def every_detail_panel(d, run_dir):
+    """Every front point's detail panel: its export command, trigger counts
+    (front.json's) and rasters. Clicked by an event on the point itself: a
+    neighbour drawn over it would take a real click."""
+    front = json.loads((run_dir / "front.json").read_text())
+    for point in front["points"]:
+        pid = point["id"]
+        circle = d.find_element(By.CSS_SELECTOR, f"#front-plot circle[data-id='{pid}']")
+        d.execute_script("arguments[0].dispatchEvent(new MouseEvent('click', {bubbles: true}))",
+                         circle)
+        detail = d.find_element(By.ID, "detail")
+        check(detail.get_attribute("data-id") == str(pid), f"no detail panel for #{pid}")
+        check(text(d, "#export-command") == f"petune export {run_dir} --pick {pid}",
+              f"#{pid}: export command")
+        followers = len([k for k in point["metrics"] if k.startswith("events_a.")])
+        counts = cells(d, "#detail table.counts td[data-channel]")
+        rasters = cells(d, "#detail-events path[data-channel]")
+        for i in range(1, followers + 1):
+            for channel, key in (("PETM-A", "a"), ("PETM-B", "b"), ("PETM-C", "c")):
+                want = point["metrics"][f"events_{key}.{i}"]
+                cell = counts.get(f"{channel} {i}")
+                check(cell is not None and float(cell) == want,
+                      f"#{pid} {channel} follower {i}: {cell} != {want}")
+                if want > 0:
+                    drawn = rasters.get(f"{channel} {i}")
+                    check(drawn is not None and int(drawn) == want,
+                          f"#{pid}: {channel} raster of follower {i}: {drawn} != {want}")
+        check(len(d.find_elements(By.CSS_SELECTOR, "#detail-errors path.series")) == followers,
+              f"#{pid}: an error trajectory per follower")
+    return len(front["points"])
 
 
 def tune_page(d, run_dir, shots):
@@ -329,12 +373,24 @@ def main():
     a.add_argument("--petune", required=True)
     a.add_argument("--source", required=True)
     a.add_argument("--out", required=True)
+    a.add_argument("--pareto", help="check only this pareto directory's report (e.g. the main job's)")
     args = a.parse_args()
+    if args.pareto:
+        d = browser()
+        try:
+            open_page(d, pathlib.Path(args.pareto) / "report.html")
+            print(f"{every_detail_panel(d, pathlib.Path(args.pareto).resolve())} detail panels checked")
+        finally:
+            d.quit()
+        print("report_browser: ok" if not FAILURES else f"report_browser: {len(FAILURES)} failures")
+        return 1 if FAILURES else 0
     out = pathlib.Path(args.out).resolve()
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
     example = pathlib.Path(args.source) / "examples" / "paper"
+    t0 = time.monotonic()
     d = browser()
+    print(f"chromium started: {time.monotonic() - t0:.1f} s")
     try:
         pareto = out / "pareto"
         log, seconds = run([args.petune, "pareto", str(example / "problem.json"), "--spec",
@@ -351,10 +407,12 @@ def main():
              "--threads", "2", "--out", str(robust)])
         hostile = out / "sim <img src=x onerror=alert(1)> '&\""
         run([args.petune, "simulate", str(example / "problem.json"), "--out", str(hostile)])
-        pareto_page(d, pareto, out)
-        tune_page(d, tune, out)
-        robustness_page(d, robust, out)
-        hostile_page(d, hostile, out)
+        t0 = time.monotonic()
+        for page, run_dir in ((pareto_page, pareto), (tune_page, tune),
+                              (robustness_page, robust), (hostile_page, hostile)):
+            page(d, run_dir, out)
+            print(f"{page.__name__}: {time.monotonic() - t0:.1f} s")
+            t0 = time.monotonic()
     finally:
         d.quit()
     print(f"screenshots: {out}/*.png")
