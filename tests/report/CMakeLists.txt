@@ -16,6 +16,8 @@ if(Python3_Interpreter_FOUND AND NOT PETUNE_SANITIZE AND NOT PETUNE_FUZZ)
                    --petune $<TARGET_FILE:petune> --source ${PROJECT_SOURCE_DIR}
                    --out ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
   # 77: chromium, chromium-driver or selenium missing (the test says which).
-  set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240
+  # Alone (RUN_SERIAL): Chromium beside them would slow the suites that time
+  # how fast a signal stops a run (tests/python's Ctrl-C cases, 5 s).
+  set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 RUN_SERIAL TRUE
                        LABELS "asan_slow;browser" ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
