@@ -19,11 +19,13 @@
 #include "common.hpp"
 #include "mpi_run.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/io/internal/files.hpp"
 #include "petune/io/internal/spec_values.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/io/run_outputs.hpp"
 #include "petune/search/internal/run_lock.hpp"
 #include "petune/tuning/simulation_problem.hpp"
+#include "run_report.hpp"
 
 namespace petune::cli {
 namespace {
@@ -49,6 +51,33 @@ std::vector<double> ParseReference(const std::string& text) {
     pos = comma + 1;
   }
   return out;
+}
+
+// evaluations.csv: every evaluation's status, feasibility (status ok and
+// every constraint met) and objectives, for the report's view of every
+// evaluated point (the journal holds them too, but only the search reads it).
+void WriteEvaluationsCsv(const std::filesystem::path& file, const tuning::ParetoSummary& s) {
+  const std::size_t nobj = s.objective_names.size();
+  io::WriteFileAtomically(file.string(), [&](std::ostream& out) {
+    out << "index,status,feasible";
+    for (const std::string& name : s.objective_names) out << "," << name;
+    out << "\n";
+    char number[32];
+    for (const auto& r : s.history) {
+      const auto& fitness = r.detail.fitness;
+      bool feasible = r.detail.evaluation.status == objectives::EvaluationStatus::kOk;
+      for (std::size_t k = nobj; k < static_cast<std::size_t>(fitness.size()); ++k)
+        feasible = feasible && fitness[k] <= 0;
+      out << r.index << "," << objectives::EvaluationStatusName(r.detail.evaluation.status) << ","
+          << (feasible ? 1 : 0);
+      for (std::size_t k = 0; k < nobj; ++k) {
+        std::snprintf(number, sizeof number, "%.9g",
+                      k < static_cast<std::size_t>(fitness.size()) ? fitness[k] : std::nan(""));
+        out << "," << number;
+      }
+      out << "\n";
+    }
+  });
 }
 
 // pareto's progress: generation, front size, hypervolume and the ETA.
@@ -118,13 +147,19 @@ int RunPareto(const ParetoArgs& args) {
   io::BeginRunOutputs(dir.string(), "pareto");
   nlohmann::json front = tuning::FrontJson(s, spec);
   front["petune_version"] = PETUNE_VERSION;
+  front["command_line"] = ProcessCommandLine();  // for the report written again later
   WriteTextFile(dir / "front.json", front.dump(2) + "\n");
   tuning::WriteFrontCsv((dir / "front.csv").string(), s, spec);
   tuning::WriteHypervolumeCsv((dir / "hypervolume.csv").string(), s);
+  WriteEvaluationsCsv(dir / "evaluations.csv", s);
   WriteTextFile(dir / "report.md", tuning::ParetoReportMarkdown(s, spec));
   WriteUnitsFile(dir);
-  io::FinishRunOutputs(dir.string(), "pareto",
-                       {"front.json", "front.csv", "hypervolume.csv", "report.md", "units.json"});
+  std::vector<std::string> outputs = {"front.json",      "front.csv", "hypervolume.csv",
+                                      "evaluations.csv", "report.md", "units.json"};
+  const std::optional<WrittenReport> page =
+      TryWriteRunReport(dir, args.out, report::RunKind::kPareto);
+  if (page) outputs.push_back(report::kReportFile);
+  io::FinishRunOutputs(dir.string(), "pareto", outputs);
   if (SigintScope::Interrupted())
     std::cerr << "petune: interrupted while the outputs were written; they were completed first\n";
   const bool interrupted_writing = SigintScope::Interrupted();
@@ -203,8 +238,14 @@ int RunPareto(const ParetoArgs& args) {
       std::printf("\n");
     }
   }
-  std::cout << "wrote " << Printable((dir / "front.csv").string())
-            << ", front.json, hypervolume.csv, report.md, units.json, outputs.json, run.sqlite\n";
+  std::cout
+      << "wrote " << Printable((dir / "front.csv").string())
+      << ", front.json, hypervolume.csv, evaluations.csv, report.md, units.json, outputs.json, "
+         "run.sqlite"
+      << (page ? ", report.html" : "") << "\n";
+  if (page)
+    std::cout << "report: " << Printable(page->file.string()) << " (" << DescribeReport(*page)
+              << ")\n";
   if (s.status == tuning::ParetoStatus::kStopped) {
     if (const std::string why = mpi.Failure(); !why.empty()) std::cerr << "petune: " << why << "\n";
     std::cerr << "petune: interrupted after " << s.evaluations
