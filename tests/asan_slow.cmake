@@ -1,6 +1,6 @@
 # The tests left out of the ASan + UBSan job (scripts/sanitize.sh): ctest
 # label `asan_slow`, set after gtest_discover_tests by the directories'
-# TEST_INCLUDE_FILES (tests/tuning, tests/cli). They run whole tuning and
+# TEST_INCLUDE_FILES (tests/tuning, tests/cli, tests/theory). They run whole tuning and
 # Pareto searches, the exported C controller against the simulator, or many
 # full simulations through the petune executable: one paper-example
 # simulation takes ~5 s in that build (-O1, the Eigen::Dynamic kernel,
@@ -70,6 +70,8 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[RobustnessStudy.SameStudyOnOneThreadAndTwo]=]
   [=[RobustnessStudy.WorstMarginNamesItsScenario]=]
   [=[RobustnessCli.WritesTheStudyAndItsScenarios]=]
+  # Issue 32: the dense O(N³) truth of networks of 512 and 1024 followers (tests/theory).
+  [=[SparseLyapunov.SoundAndWithin1e6OfTheDenseTruthUpTo1024]=]
   # Issue 31's end-to-end cases (whole runs through the executable).
   [=[CliMemory.DelayBeyondTheHorizonRunsAtOnce]=]
   [=[CliMemory.DelayThatDoesNotFitIsRefusedNamingIt]=]

@@ -72,6 +72,7 @@ void PrintReport(std::ostream& os, const std::string& file, const Problem& probl
   PrintRows(os, r.assumptions.checks, false);
   os << "\nBounds\n";
   PrintRows(os, b.checks, true);
+  if (!b.T_method.empty()) os << "  T_max: " << b.T_method << "\n";
   if (b.petm_c) {
     os << "\nUltimate bound (eq:phi8, " << theory::ToString(b.reading)
        << " reading; epsilon = " << Fmt(problem.theory.epsilon)

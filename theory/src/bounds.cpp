@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "internal.hpp"
-#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/core/internal/eigen_solvers.hpp"
 #include "petune/theory/graph_algebra.hpp"
 #include "petune/theory/internal/lambert_w.hpp"
 #include "petune/theory/internal/lyapunov.hpp"
@@ -218,6 +218,9 @@ BoundsReport ComputeBounds(const Problem& problem, PhiReading reading,
     report.norm_H = d.norm_H;
     report.norm_PH = d.norm_PH;
     report.P = d.P;
+    report.T_method = d.Method();
+    report.T_path = d.path;
+    report.T_lyapunov_residual = d.lyapunov_residual;
   } catch (const NumericalError& e) {
     report.T_error = e.what();
   }

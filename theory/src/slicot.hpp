@@ -41,4 +41,18 @@ void sb02od_(const char* dico, const char* jobb, const char* fact, const char* u
              std::size_t dico_len, std::size_t jobb_len, std::size_t fact_len, std::size_t uplo_len,
              std::size_t jobl_len, std::size_t sort_len);
 
+// LAPACK: solves op(A) X + isgn X op(B) = scale·C for A, B upper
+// quasi-triangular (real Schur form); X overwrites C. INFO = 1: A and −isgn B
+// have (nearly) common eigenvalues (perturbed values used).
+void dtrsyl_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n,
+             const double* a, const int* lda, const double* b, const int* ldb, double* c,
+             const int* ldc, double* scale, int* info, std::size_t trana_len,
+             std::size_t tranb_len);
+
+// LAPACK: real Schur form A = Z T Zᵀ (JOBVS = 'V': Z too), eigenvalues WR + j·WI.
+void dgees_(const char* jobvs, const char* sort, int (*select)(const double*, const double*),
+            const int* n, double* a, const int* lda, int* sdim, double* wr, double* wi, double* vs,
+            const int* ldvs, double* work, const int* lwork, int* bwork, int* info,
+            std::size_t jobvs_len, std::size_t sort_len);
+
 }  // extern "C"

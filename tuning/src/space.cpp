@@ -191,6 +191,7 @@ ParameterSpace::ParameterSpace(const Problem& base, std::vector<FreeParameter> p
     try {
       theory::TMaxDetails graph = theory::ComputeTMax(base_.system, 1.0);
       graph.P.resize(0, 0);  // N × N, not needed for TMaxAt
+      graph.P_sparse = {};
       graph_t_max_ = std::make_shared<const theory::TMaxDetails>(std::move(graph));
     } catch (const NumericalError& e) {
       graph_t_max_error_ = e.what();

@@ -269,8 +269,13 @@ struct BoundsReport {
   double mu_max = kNaN;  // max(μ1, μ2)
   double T_max = kNaN;   // eq:10-1
   double norm_H = kNaN, norm_PH = kNaN;
-  Eigen::MatrixXd P;    // P H + Hᵀ P = 2I
+  Eigen::MatrixXd P;    // P H + Hᵀ P = 2I: dense path only (empty on the structured path)
   std::string T_error;  // why T_max has no value ("" when it has)
+  // How T_max was computed: the path, the method and its tolerance
+  // (TMaxDetails::Method; "" when T_max has no value).
+  std::string T_method;
+  AlgebraPath T_path = AlgebraPath::kAuto;  // kDense or kStructured once computed
+  double T_lyapunov_residual = kNaN;        // TMaxDetails::lyapunov_residual
   bool petm_c = false;
   double zeta2 = kNaN;  // the ζ2 used (given or derived)
   PhiReading reading = PhiReading::kPaper;
