@@ -48,6 +48,25 @@ TEST_F(CliGenerate, WritesAProblemThatCheckCertifiesAndSimulateRuns) {
   EXPECT_EQ(Petune("check " + third).status, 0);
 }
 
+// check says which path computed T_max and with what tolerance (issue 32):
+// the structured path above 16 followers, the dense one below.
+TEST_F(CliGenerate, CheckSaysWhichPathAndToleranceComputedTMax) {
+  const std::string file = (dir_ / "tree40.json").string();
+  ASSERT_EQ(Petune("generate tree -N 40 --T 0.002 -o " + file).status, 0);
+  const Output c = Petune("check " + file);
+  EXPECT_NE(c.out.find("  T_max: structured path: sparse P ("), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("by Lanczos (tolerance 1e-12)"), std::string::npos) << c.out;
+  const Output j = Capture(std::string(PETUNE_EXE) + " check --json " + file);
+  const nlohmann::json report = nlohmann::json::parse(j.out);
+  EXPECT_EQ(report["T_max_path"], "structured");
+  EXPECT_LT(report["T_max_lyapunov_residual"].get<double>(), 1e-8);
+  EXPECT_GT(report["T_max"].get<double>(), 0.0);
+  const std::string small = (dir_ / "tree8.json").string();
+  ASSERT_EQ(Petune("generate tree -N 8 -o " + small).status, 0);
+  const Output d = Capture(std::string(PETUNE_EXE) + " check --json " + small);
+  EXPECT_EQ(nlohmann::json::parse(d.out)["T_max_path"], "dense");
+}
+
 TEST_F(CliGenerate, SameSeedSameFileOnStdout) {
   const Output a = Capture(std::string(PETUNE_EXE) + " generate small-world -N 20 --seed 8");
   const Output b = Capture(std::string(PETUNE_EXE) + " generate small-world -N 20 --seed 8");

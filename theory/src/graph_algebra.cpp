@@ -355,6 +355,18 @@ class BlockRecurrence {
 
   SparseLyapunov Solve() {
     const int nb = blocks_.blocks();
+    // A path of L followers (through the blocks) makes all L(L + 1)/2 of
+    // their pairs nonzero (the path's end hears them all): refuse at once
+    // what must exceed the limit (a chain) instead of after minutes.
+    std::vector<std::int64_t> longest(static_cast<std::size_t>(nb), 0);
+    std::int64_t path = 0;
+    for (int I = nb - 1; I >= 0; --I) {  // senders come later: their paths are known
+      std::int64_t before = 0;
+      for (const Link& parent : parents_[I]) before = std::max(before, longest[parent.block]);
+      longest[I] = before + size_[I];
+      path = std::max(path, longest[I]);
+    }
+    if (path * (path + 1) / 2 > options_.max_lyapunov_nonzeros) TooManyNonzeros();
     rows_.resize(static_cast<std::size_t>(nb));
     lower_.resize(static_cast<std::size_t>(nb));
     slot_.assign(static_cast<std::size_t>(nb), -1);
@@ -368,12 +380,7 @@ class BlockRecurrence {
                            : static_cast<std::int64_t>(size_[I]) * size_[J];
         if (J != I) lower_[J].push_back({I, static_cast<int>(e)});
       }
-      if (nonzeros > options_.max_lyapunov_nonzeros) {
-        throw NumericalError("not computed: P (P H + H^T P = 2I) has more than " +
-                             std::to_string(options_.max_lyapunov_nonzeros) +
-                             " nonzeros on and above the diagonal (P_ij is nonzero where "
-                             "followers i and j have a common follower downstream)");
-      }
+      if (nonzeros > options_.max_lyapunov_nonzeros) TooManyNonzeros();
     }
     SparseLyapunov result;
     result.nonzeros = nonzeros;
@@ -391,6 +398,13 @@ class BlockRecurrence {
     std::vector<std::size_t> offs;  // into vals: the s_I × s_J block, column-major
     std::vector<double> vals;
   };
+
+  [[noreturn]] void TooManyNonzeros() const {
+    throw NumericalError("not computed: P (P H + H^T P = 2I) has more than " +
+                         std::to_string(options_.max_lyapunov_nonzeros) +
+                         " nonzeros on and above the diagonal (P_ij is nonzero where "
+                         "followers i and j have a common follower downstream)");
+  }
 
   using Map = Eigen::Map<Eigen::MatrixXd>;
   using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
