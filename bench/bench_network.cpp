@@ -1,6 +1,8 @@
 // Generated networks (petune::generate): one full simulation and one
 // certification of a random tree (in-degree ≤ 2, N/16 cross edges) of the
-// paper's second-order followers, N = 4 … 1024. Report medians:
+// paper's second-order followers, N = 4 … 1024, and the large networks of
+// issue 32 (N = 1024 … 100 000: T_max on the structured path, Certify,
+// one simulation). Report medians:
 //   petune_bench --benchmark_filter=Network --benchmark_repetitions=5
 //                --benchmark_report_aggregates_only=true
 // The smoke run of scripts/test.sh bounds N to 64 (PETUNE_BENCH_MAX_N).
@@ -71,5 +73,46 @@ void Sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_SimulateNetwork)->Apply(Sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CheckNetwork)->Apply(Sizes)->Unit(benchmark::kMillisecond);
+
+// The large networks, N = 1024, 4096, 10 000, 100 000 (up to
+// PETUNE_BENCH_MAX_N). Generating the 100 000-follower problem takes ≈ 20 s
+// (pole placement per follower), outside the timing; one iteration each.
+void LargeSizes(benchmark::internal::Benchmark* b) {
+  const char* limit = std::getenv("PETUNE_BENCH_MAX_N");
+  const long max_n = limit != nullptr ? std::atol(limit) : 100000;
+  bool any = false;
+  for (long n : {1024L, 4096L, 10000L, 100000L}) {
+    if (n > max_n) continue;
+    b->Arg(n);
+    any = true;
+  }
+  if (!any) b->Arg(max_n);  // the smoke run's size
+  b->Iterations(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+}
+
+// T_max (eq:10-1) with its error bound: the sparse P, its residual, three Lanczos norms.
+void BM_TMaxLarge(benchmark::State& state) {
+  const petune::Problem problem = Network(static_cast<int>(state.range(0)), 0.002);
+  petune::theory::TMaxDetails d;
+  for (auto _ : state) {
+    d = petune::theory::ComputeTMax(problem.system, 3.0);
+    benchmark::DoNotOptimize(d.T_max);
+  }
+  state.counters["P_nonzeros"] = static_cast<double>(d.P_nonzeros);
+  state.counters["margin"] = d.RelativeMargin();
+}
+// theory::Certify, as `petune check`.
+void BM_CheckLarge(benchmark::State& state) {
+  const petune::Problem problem = Network(static_cast<int>(state.range(0)), 0.002);
+  for (auto _ : state) {
+    const petune::theory::CertificationReport r = petune::theory::Certify(problem);
+    benchmark::DoNotOptimize(r.certified);
+  }
+}
+// One 15 s simulation at T = 𝒯 = 0.002 s, summary mode (BM_SimulateNetwork's).
+void BM_SimulateLarge(benchmark::State& state) { BM_SimulateNetwork(state); }
+BENCHMARK(BM_TMaxLarge)->Apply(LargeSizes);
+BENCHMARK(BM_CheckLarge)->Apply(LargeSizes);
+BENCHMARK(BM_SimulateLarge)->Apply(LargeSizes);
 
 }  // namespace
