@@ -44,8 +44,9 @@ struct GraphAlgebraOptions {
   int max_lyapunov_followers = 4096;
   // Structured path: P_ij ≠ 0 only where followers i and j have a common
   // follower downstream (few pairs on trees, all on chains and grids); above
-  // this many stored entries (i ≤ j, ≈ 60 bytes each while it is solved and
-  // checked) T_max is not computed: 4e7 ≈ 2.4 GB.
+  // this many stored entries (i ≤ j; ≈ 110 bytes each at the peak, P and
+  // its residual's products: measured 0.98 GB for a 4096-follower grid's
+  // 8.4e6) T_max is not computed: 4e7 ≈ 4.4 GB, within 8 GiB.
   std::int64_t max_lyapunov_nonzeros = 40'000'000;
   // Relative tolerance of the Lanczos iteration on λmax(MᵀM) (Spectra).
   double lanczos_tolerance = 1e-12;
