@@ -197,6 +197,8 @@ void CheckFollowerDesign(const FollowerDesign& d, const FollowerModel& f, const 
   check.NonNegative(path + ".gamma_S", d.gamma_S);
   check.NonNegative(path + ".iota_v", d.iota_v);
   check.NonNegative(path + ".gamma_v", d.gamma_v);
+  check.NonNegative(path + ".iota_S_bar", d.iota_S_bar);
+  check.NonNegative(path + ".iota_v_bar", d.iota_v_bar);
   check.NonNegative(path + ".iota_psi", d.iota_psi);
   check.NonNegative(path + ".gamma_psi", d.gamma_psi);
   check.NonNegative(path + ".iota_psi_bar", d.iota_psi_bar);

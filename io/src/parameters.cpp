@@ -14,7 +14,7 @@ using Scope = ParameterScope;
 using Kind = ParameterKind;
 
 // The single table. Order: docs/design.md §5's list, then the extras.
-const std::array<Parameter, 46> kParameters = {{
+const std::array<Parameter, 48> kParameters = {{
     {.name = "mu1",
      .scope = Scope::kDesignShared,
      .kind = Kind::kNumber,
@@ -50,6 +50,16 @@ const std::array<Parameter, 46> kParameters = {{
      .kind = Kind::kNumber,
      .description = "PETM-A decay rate for v_hat (eq:10-3), >= 0",
      .follower_number = &FollowerDesign::gamma_v},
+    {.name = "iota_S_bar",
+     .scope = Scope::kPerFollower,
+     .kind = Kind::kNumber,
+     .description = "PETM-A threshold floor for S_hat (eq:9 + floor, as eq:17-2-1), >= 0",
+     .follower_number = &FollowerDesign::iota_S_bar},
+    {.name = "iota_v_bar",
+     .scope = Scope::kPerFollower,
+     .kind = Kind::kNumber,
+     .description = "PETM-A threshold floor for v_hat (eq:10-3 + floor, as eq:17-2-1), >= 0",
+     .follower_number = &FollowerDesign::iota_v_bar},
     {.name = "iota_psi",
      .scope = Scope::kPerFollower,
      .kind = Kind::kNumber,

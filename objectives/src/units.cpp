@@ -13,7 +13,7 @@ using Entry = std::pair<std::string_view, std::string_view>;
 
 // Exact names: design numbers, parameterisations, file columns (metrics are
 // the metric table's).
-constexpr std::array<Entry, 39> kUnits{{
+constexpr std::array<Entry, 41> kUnits{{
     {"min_inter_event", "s"},  // the family of min_inter_event_<channel>
     // Design numbers (eq:5, eq:9, eq:17-2, eq:26-1-1-1) and periods.
     {"mu1", "1"},
@@ -21,8 +21,10 @@ constexpr std::array<Entry, 39> kUnits{{
     {"kappa", "1"},
     {"iota_S", "1/s"},  // on ‖S_hat − S‖, whose entries are rates
     {"gamma_S", "1/s"},
+    {"iota_S_bar", "1/s"},
     {"iota_v", "state"},
     {"gamma_v", "1/s"},
+    {"iota_v_bar", "state"},
     {"iota_psi", "output"},
     {"gamma_psi", "1/s"},
     {"iota_psi_bar", "output"},

@@ -77,6 +77,8 @@ inline std::vector<std::string> Differences(const Problem& a, const Problem& b) 
     number(x.gamma_S, y.gamma_S, f + "gamma_S");
     number(x.iota_v, y.iota_v, f + "iota_v");
     number(x.gamma_v, y.gamma_v, f + "gamma_v");
+    number(x.iota_S_bar, y.iota_S_bar, f + "iota_S_bar");
+    number(x.iota_v_bar, y.iota_v_bar, f + "iota_v_bar");
     number(x.iota_psi, y.iota_psi, f + "iota_psi");
     number(x.gamma_psi, y.gamma_psi, f + "gamma_psi");
     number(x.iota_psi_bar, y.iota_psi_bar, f + "iota_psi_bar");

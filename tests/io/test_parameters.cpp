@@ -25,6 +25,8 @@ TEST(Parameters, HasEveryNameOfTheDesign) {
                          "gamma_S",
                          "iota_v",
                          "gamma_v",
+                         "iota_S_bar",
+                         "iota_v_bar",
                          "iota_psi",
                          "gamma_psi",
                          "iota_psi_bar",

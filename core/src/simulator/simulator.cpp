@@ -330,8 +330,8 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
   for (int i = 0; i < N; ++i) {
     const FollowerData& f = s.followers[i];
     s.triggers.push_back({f.design.iota_S, f.design.iota_v, f.design.iota_psi,
-                          f.design.iota_psi_bar, f.decay_S, f.decay_v, f.decay_psi,
-                          s.capacity_b[i] > 0});
+                          f.design.iota_psi_bar, f.design.iota_S_bar, f.design.iota_v_bar,
+                          f.decay_S, f.decay_v, f.decay_psi, s.capacity_b[i] > 0});
   }
   std::vector<internal::KernelInputs> inputs;
   for (int i = 0; i < N; ++i) {

@@ -54,6 +54,7 @@ struct FollowerData {
 // through one array instead of every follower's FollowerData.
 struct TriggerParams {
   double iota_S = 0, iota_v = 0, iota_psi = 0, iota_psi_bar = 0;
+  double iota_S_bar = 0, iota_v_bar = 0;  // PETM-A floors (0: the paper's eq:9, eq:10-3)
   int decay_S = 0, decay_v = 0, decay_psi = 0;
   bool delayed_b = false;  // PETM-B messages in flight (SimulationOptions::delay_b)
 };

@@ -119,8 +119,9 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   bool any = false;
   for (int i = 0; i < N; ++i) {
     const TriggerParams& q = s.triggers[i];
-    const double thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), 0.0);
-    const double thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), 0.0);
+    // eq:9, eq:10-3, with the floors ῑ_S, ῑ_v (0 unless set: x + 0.0 == x)
+    const double thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), q.iota_S_bar);
+    const double thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), q.iota_v_bar);
     const double dS = c.distance_S[i], dv = c.distance_v[i];
     const bool fire_S = dS > thr_S;
     const bool fire_v = dv > thr_v;

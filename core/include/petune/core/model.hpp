@@ -60,9 +60,11 @@ struct FollowerDesign {
   double sigma = 1.0;  // eq:11, eq:12
   double rho = 1.0;    // eq:11, eq:12
   double Ts = 0.01;    // sensor / actuator sampling period 𝒯^i (eq:16-1)
-  // PETM-A (eq:9, eq:10-3)
-  double iota_S = 2.0, gamma_S = 1.0;
-  double iota_v = 2.0, gamma_v = 1.0;
+  // PETM-A (eq:9, eq:10-3); the floors ῑ_S, ῑ_v are added to the thresholds
+  // as ῑ_ψ is to PETM-B's (eq:17-2-1), so that a long run's thresholds stay
+  // above round-off. 0 is the paper's mechanism.
+  double iota_S = 2.0, gamma_S = 1.0, iota_S_bar = 0.0;
+  double iota_v = 2.0, gamma_v = 1.0, iota_v_bar = 0.0;
   // PETM-B (eq:17-2, eq:17-2-1)
   double iota_psi = 2.0, gamma_psi = 1.0, iota_psi_bar = 0.0;
   // PETM-C (eq:26-1-1-1-1)
