@@ -6,6 +6,7 @@ add_library(petune_codegen
   src/controller_header_text.cpp
   src/controller_runtime_text.cpp
   src/controller_example_text.cpp
+  src/controller_units_text.cpp
   src/design_header.cpp
 )
 petune_unity(petune_codegen)

@@ -11,35 +11,35 @@ namespace petune::codegen::internal {
 const char kExampleBody[] = R"C(
 static petune_controller_t ctrl[PETUNE_N_FOLLOWERS];
 static petune_sensor_t sensor[PETUNE_N_FOLLOWERS];
-static double x[PETUNE_N_FOLLOWERS][PETUNE_N_MAX], v[PETUNE_NV];
-static double u_stages[PETUNE_N_FOLLOWERS][4 * PETUNE_MAX_SUBSTEPS][PETUNE_M_MAX];
+static petune_real_t x[PETUNE_N_FOLLOWERS][PETUNE_N_MAX], v[PETUNE_NV];
+static petune_real_t u_stages[PETUNE_N_FOLLOWERS][4 * PETUNE_MAX_SUBSTEPS][PETUNE_M_MAX];
 /* The actuators: with PETM-C, the last omega_i received (eq:10-2). */
-static double actuator[PETUNE_N_FOLLOWERS][PETUNE_M_MAX];
+static petune_real_t actuator[PETUNE_N_FOLLOWERS][PETUNE_M_MAX];
 
 /* The input plant i receives now: the actuator's held value with PETM-C,
  * else omega_i(t) (eq:10). */
-static const double *applied(int i) {
+static const petune_real_t *applied(int i) {
   return PETUNE_PETM_C ? actuator[i] : petune_controller_input(&ctrl[i]);
 }
 
 /* The stage input of plant i at stage r of sub-step s. */
-static const double *stage_input(int i, long s, int r) {
+static const petune_real_t *stage_input(int i, long s, int r) {
   return PETUNE_PETM_C ? actuator[i] : u_stages[i][4 * s + r];
 }
 
 /* e_i = C x + D u + F v and y_mi = Cm x + Dm u + Fm v (eq:2, eq:2-2). */
-static void outputs(int i, const double *u, double *e, double *ym) {
+static void outputs(int i, const petune_real_t *u, petune_real_t *e, petune_real_t *ym) {
   const plant_t *p = &plant[i];
   int r, q;
   for (r = 0; r < p->ne; ++r) {
-    double a = 0.0, b = 0.0, c = 0.0;
+    petune_real_t a = 0.0, b = 0.0, c = 0.0;
     for (q = 0; q < p->n; ++q) a += p->C[r][q] * x[i][q];
     for (q = 0; q < p->m; ++q) b += p->D[r][q] * u[q];
     for (q = 0; q < PETUNE_NV; ++q) c += p->F[r][q] * v[q];
     e[r] = (a + b) + c;
   }
   for (r = 0; r < p->ny; ++r) {
-    double a = 0.0, b = 0.0, c = 0.0;
+    petune_real_t a = 0.0, b = 0.0, c = 0.0;
     for (q = 0; q < p->n; ++q) a += p->Cm[r][q] * x[i][q];
     for (q = 0; q < p->m; ++q) b += p->Dm[r][q] * u[q];
     for (q = 0; q < PETUNE_NV; ++q) c += p->Fm[r][q] * v[q];
@@ -48,11 +48,11 @@ static void outputs(int i, const double *u, double *e, double *ym) {
 }
 
 /* x' = A x + B u + E v (eq:2-1). */
-static void plant_rhs(int i, const double *xs, const double *u, const double *vs, double *k) {
+static void plant_rhs(int i, const petune_real_t *xs, const petune_real_t *u, const petune_real_t *vs, petune_real_t *k) {
   const plant_t *p = &plant[i];
   int r, q;
   for (r = 0; r < p->n; ++r) {
-    double a = 0.0, b = 0.0, c = 0.0;
+    petune_real_t a = 0.0, b = 0.0, c = 0.0;
     for (q = 0; q < p->n; ++q) a += p->A[r][q] * xs[q];
     for (q = 0; q < p->m; ++q) b += p->B[r][q] * u[q];
     for (q = 0; q < PETUNE_NV; ++q) c += p->E[r][q] * vs[q];
@@ -61,10 +61,10 @@ static void plant_rhs(int i, const double *xs, const double *u, const double *vs
 }
 
 /* v' = S v (eq:1). */
-static void leader_rhs(const double *vs, double *k) {
+static void leader_rhs(const petune_real_t *vs, petune_real_t *k) {
   int r, q;
   for (r = 0; r < PETUNE_NV; ++r) {
-    double s = 0.0;
+    petune_real_t s = 0.0;
     for (q = 0; q < PETUNE_NV; ++q) s += leader_S[r][q] * vs[q];
     k[r] = s;
   }
@@ -79,11 +79,11 @@ static void deliver(const petune_broadcast_t *msg) {
 
 /* One RK4 sub-step of the leader and the plants, with the controllers'
  * inputs at the 4 stages of sub-step s (the simulator's stacked RK4). */
-static void plant_step(long s, double h) {
-  static double kv[PETUNE_NV], av[PETUNE_NV], pv[PETUNE_NV], qv[PETUNE_NV];
-  static double kx[PETUNE_N_MAX], ax[PETUNE_N_FOLLOWERS][PETUNE_N_MAX];
-  static double px[PETUNE_N_FOLLOWERS][PETUNE_N_MAX], qx[PETUNE_N_FOLLOWERS][PETUNE_N_MAX];
-  const double a = 0.5 * h, h6 = h / 6.0;
+static void plant_step(long s, petune_real_t h) {
+  static petune_real_t kv[PETUNE_NV], av[PETUNE_NV], pv[PETUNE_NV], qv[PETUNE_NV];
+  static petune_real_t kx[PETUNE_N_MAX], ax[PETUNE_N_FOLLOWERS][PETUNE_N_MAX];
+  static petune_real_t px[PETUNE_N_FOLLOWERS][PETUNE_N_MAX], qx[PETUNE_N_FOLLOWERS][PETUNE_N_MAX];
+  const petune_real_t a = 0.5 * h, h6 = h / 6.0;
   int i, r;
   /* k1 at y */
   leader_rhs(v, kv);
@@ -115,13 +115,13 @@ static void plant_step(long s, double h) {
   for (r = 0; r < PETUNE_NV; ++r) v[r] = v[r] + h6 * (av[r] + kv[r]);
 }
 
-static void print_errors(double t) {
-  double e[PETUNE_NE_MAX], ym[PETUNE_NY_MAX];
+static void print_errors(petune_real_t t) {
+  petune_real_t e[PETUNE_NE_MAX], ym[PETUNE_NY_MAX];
   int i, r;
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
     outputs(i, applied(i), e, ym);
-    printf("e %.17g %d", t, i + 1);
-    for (r = 0; r < plant[i].ne; ++r) printf(" %.17g", e[r]);
+    printf("e %.17g %d", (double)t, i + 1);
+    for (r = 0; r < plant[i].ne; ++r) printf(" %.17g", (double)e[r]);
     printf("\n");
   }
 }
@@ -131,10 +131,10 @@ static void print_errors(double t) {
  * end a "fault" line for every follower that rejected an input. */
 int main(void) {
   petune_broadcast_t msg[PETUNE_N_FOLLOWERS];
-  double e[PETUNE_NE_MAX], ym[PETUNE_NY_MAX], psi[PETUNE_NY_MAX], omega[PETUNE_M_MAX];
+  petune_real_t e[PETUNE_NE_MAX], ym[PETUNE_NY_MAX], psi[PETUNE_NY_MAX], omega[PETUNE_M_MAX];
   int fire[PETUNE_N_FOLLOWERS];
   petune_grid_t grid;
-  double t = 0.0;
+  petune_real_t t = 0.0;
   int i, r;
   for (r = 0; r < PETUNE_NV; ++r) v[r] = leader_v0[r];
   for (i = 0; i < PETUNE_N_FOLLOWERS; ++i)
@@ -154,7 +154,7 @@ int main(void) {
   print_errors(0.0);
   petune_grid_init(&grid);
   for (;;) {
-    const double t_next = petune_grid_next(&grid);
+    const petune_real_t t_next = petune_grid_next(&grid);
     long steps = 0, s;
     if (t_next > PETUNE_HORIZON + grid.tol) break;
     /* between the instants: the controllers, then the plants and the leader */
@@ -163,7 +163,7 @@ int main(void) {
       steps = petune_controller_advance(&ctrl[i], t_next, u_stages[i]);
       if (steps < 1) return 1;
     }
-    for (s = 0; s < steps; ++s) plant_step(s, (t_next - t) / (double)steps);
+    for (s = 0; s < steps; ++s) plant_step(s, (t_next - t) / (petune_real_t)steps);
     t = t_next;
     /* 1) PETM-A: decisions of all agents, then the broadcasts */
     if (grid.on_a) {
@@ -172,7 +172,7 @@ int main(void) {
       for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
         if (!fire[i]) continue;
         deliver(&msg[i]);
-        printf("A %d %.17g\n", i + 1, t);
+        printf("A %d %.17g\n", i + 1, (double)t);
       }
     }
     /* 2) sensor sampling and PETM-B, then PETM-C, follower by follower */
@@ -182,11 +182,11 @@ int main(void) {
       if (petune_sensor_step(&sensor[i], t, ym,
                              PETUNE_PETM_B_OUTPUT ? NULL : petune_controller_vbar(&ctrl[i]), psi)) {
         petune_controller_receive_b(&ctrl[i], psi);
-        printf("B %d %.17g\n", i + 1, t);
+        printf("B %d %.17g\n", i + 1, (double)t);
       }
       if (petune_controller_sample(&ctrl[i], t, omega)) { /* PETM-C: to the actuator */
         for (r = 0; r < plant[i].m; ++r) actuator[i][r] = omega[r];
-        printf("C %d %.17g\n", i + 1, t);
+        printf("C %d %.17g\n", i + 1, (double)t);
       }
     }
     print_errors(t);

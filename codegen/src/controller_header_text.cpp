@@ -11,37 +11,39 @@ const char kControllerHeaderBody[] = R"C(
 
 /* Design-wide constants. */
 typedef struct {
-  double mu1, mu2, kappa; /* eq:5-1-1, eq:6-1, eq:5 */
-  double T;               /* PETM-A sampling period [s] (eq:10-1) */
-  double max_step;        /* largest RK4 sub-step [s] (simulation.max_step) */
-  double S[PETUNE_NV][PETUNE_NV]; /* leader v' = S v (eq:1); S_0 = S in eq:5-1-1 */
+  petune_real_t mu1, mu2, kappa; /* eq:5-1-1, eq:6-1, eq:5 */
+  petune_real_t T;               /* PETM-A sampling period [s] (eq:10-1) */
+  petune_real_t max_step;        /* largest RK4 sub-step [s] (simulation.max_step) */
+  petune_real_t S[PETUNE_NV][PETUNE_NV]; /* leader v' = S v (eq:1); S_0 = S in eq:5-1-1 */
 } petune_shared_config_t;
 
 /* Everything that runs on follower i (constants). */
 typedef struct {
+  int id;                            /* follower number in the network, 0-based (msg.from) */
   int n, m, ne, ny;                  /* dim x_i, u_i, e_i, y_mi */
   int hears_leader;                  /* a_i0 = 1 */
-  int n_in, in[PETUNE_IN_MAX];       /* in-neighbours j (a_ij = 1), 0-based, ascending */
-  int n_out, out[PETUNE_N_FOLLOWERS];/* receivers of i's PETM-A broadcasts */
-  double degree;                     /* sum_j a_ij + a_i0 */
+  int n_in, in[PETUNE_IN_MAX];       /* in-neighbours j (a_ij = 1): ids, ascending */
+  int n_out, out[PETUNE_OUT_MAX];    /* receivers of i's PETM-A broadcasts: ids */
+  petune_real_t degree;                     /* sum_j a_ij + a_i0 */
   /* model (eq:2-1, eq:2, eq:2-2), used by eq:5 and eq:11 */
-  double A[PETUNE_N_MAX][PETUNE_N_MAX], B[PETUNE_N_MAX][PETUNE_M_MAX];
-  double C[PETUNE_NE_MAX][PETUNE_N_MAX], D[PETUNE_NE_MAX][PETUNE_M_MAX];
-  double E[PETUNE_N_MAX][PETUNE_NV], F[PETUNE_NE_MAX][PETUNE_NV];
-  double Cm[PETUNE_NY_MAX][PETUNE_N_MAX], Dm[PETUNE_NY_MAX][PETUNE_M_MAX];
-  double Fm[PETUNE_NY_MAX][PETUNE_NV];
+  petune_real_t A[PETUNE_N_MAX][PETUNE_N_MAX], B[PETUNE_N_MAX][PETUNE_M_MAX];
+  petune_real_t C[PETUNE_NE_MAX][PETUNE_N_MAX], D[PETUNE_NE_MAX][PETUNE_M_MAX];
+  petune_real_t E[PETUNE_N_MAX][PETUNE_NV], F[PETUNE_NE_MAX][PETUNE_NV];
+  petune_real_t Cm[PETUNE_NY_MAX][PETUNE_N_MAX], Dm[PETUNE_NY_MAX][PETUNE_M_MAX];
+  petune_real_t Fm[PETUNE_NY_MAX][PETUNE_NV];
   /* design */
-  double K[PETUNE_M_MAX][PETUNE_N_MAX];  /* eq:12-2 */
-  double L[PETUNE_N_MAX][PETUNE_NY_MAX]; /* eq:11 */
-  double sigma, rho;                     /* eq:11, eq:12 */
-  double Ts;                             /* sensor / actuator period [s] (eq:16-1) */
-  double iota_S, gamma_S, iota_v, gamma_v;      /* PETM-A (eq:26) */
-  double iota_psi, gamma_psi, iota_psi_bar;     /* PETM-B (eq:17-2, eq:17-2-1) */
-  double iota_omega, gamma_omega, iota_omega_bar; /* PETM-C (eq:26-1-1-1-1) */
+  petune_real_t K[PETUNE_M_MAX][PETUNE_N_MAX];  /* eq:12-2 */
+  petune_real_t L[PETUNE_N_MAX][PETUNE_NY_MAX]; /* eq:11 */
+  petune_real_t sigma, rho;                     /* eq:11, eq:12 */
+  petune_real_t Ts;                             /* sensor / actuator period [s] (eq:16-1) */
+  petune_real_t iota_S, gamma_S, iota_v, gamma_v;      /* PETM-A (eq:26, eq:9, eq:10-3) */
+  petune_real_t iota_S_bar, iota_v_bar;                /* PETM-A floors (0: the paper's) */
+  petune_real_t iota_psi, gamma_psi, iota_psi_bar;     /* PETM-B (eq:17-2, eq:17-2-1) */
+  petune_real_t iota_omega, gamma_omega, iota_omega_bar; /* PETM-C (eq:26-1-1-1-1) */
   /* initial estimates (simulation.initial_estimates) */
-  double S_hat0[PETUNE_NV][PETUNE_NV], v_hat0[PETUNE_NV];
-  double X_hat0[PETUNE_N_MAX][PETUNE_NV], U_hat0[PETUNE_M_MAX][PETUNE_NV];
-  double x_hat0[PETUNE_N_MAX];
+  petune_real_t S_hat0[PETUNE_NV][PETUNE_NV], v_hat0[PETUNE_NV];
+  petune_real_t X_hat0[PETUNE_N_MAX][PETUNE_NV], U_hat0[PETUNE_M_MAX][PETUNE_NV];
+  petune_real_t x_hat0[PETUNE_N_MAX];
 } petune_follower_config_t;
 
 /* Bad input (docs/deploy.md, "Bad input"). Every value that enters from
@@ -69,7 +71,8 @@ typedef struct {
 typedef enum {
   PETUNE_OK = 0,                /* the input was used */
   PETUNE_NOT_IN_NEIGHBOUR = -1, /* receive_a: msg->from is not an in-neighbour (ignored) */
-  PETUNE_REJECTED = -2          /* bad input: ignored, the last good value held */
+  PETUNE_REJECTED = -2,         /* bad input: ignored, the last good value held */
+  PETUNE_MALFORMED = -3         /* unpack: not a message of this kind, size or real type */
 } petune_status_t;
 
 /* Fault bits: which input was rejected. */
@@ -80,13 +83,17 @@ typedef enum {
 #define PETUNE_FAULT_VBAR 0x10u       /* v_bar at the sensor (PETM-B on psi_i) */
 
 extern const petune_shared_config_t petune_shared;
-extern const petune_follower_config_t petune_followers[PETUNE_N_FOLLOWERS];
+/* The followers this library runs: all of them (PETUNE_N_LOCAL =
+ * PETUNE_N_FOLLOWERS, entry l is follower l + 1), or one agent's (export
+ * --follower: PETUNE_N_LOCAL = 1, entry 0 is follower PETUNE_AGENT_ID + 1).
+ * The `i` of petune_controller_init and petune_sensor_init is an entry. */
+extern const petune_follower_config_t petune_followers[PETUNE_N_LOCAL];
 
 /* PETM-A message of follower `from`: S_hat_j(t_j), v_hat_j(t_j) (eq:26). */
 typedef struct {
   int from;
-  double S_hat[PETUNE_NV][PETUNE_NV];
-  double v_hat[PETUNE_NV];
+  petune_real_t S_hat[PETUNE_NV][PETUNE_NV];
+  petune_real_t v_hat[PETUNE_NV];
 } petune_broadcast_t;
 
 /* The controller of one follower: its continuous states in y (x_hat,
@@ -96,19 +103,19 @@ typedef struct {
 typedef struct {
   int index;
   const petune_follower_config_t *cfg;
-  double t; /* time of the states */
-  double y[PETUNE_STATE_MAX];
+  petune_real_t t; /* time of the states */
+  petune_real_t y[PETUNE_STATE_MAX];
   int o_vh, o_vb, o_Z, o_Sh, o_nb, o_v, size; /* offsets into y (x_hat at 0) */
-  double S_b[PETUNE_NV][PETUNE_NV];  /* own last broadcast S_hat_i(t_i) */
-  double dS[PETUNE_NV][PETUNE_NV];   /* S_hat_i' between events (eq:5-1-1) */
-  double nb_S[PETUNE_IN_MAX][PETUNE_NV][PETUNE_NV]; /* S_hat_j(t_j) received */
-  double corr[PETUNE_N_MAX];         /* observer correction held since tau_p (eq:11) */
-  double psi_held[PETUNE_NY_MAX];    /* psi_i(tau_q) (PETM-B) */
-  double u_held[PETUNE_M_MAX];       /* omega_i(s_m) (PETM-C, eq:10-2) */
-  double omega[PETUNE_M_MAX];        /* omega_i(t) (eq:12-2) */
-  double M[PETUNE_R_MAX][PETUNE_Z_MAX], W[PETUNE_R_MAX][PETUNE_NV]; /* eq:5 */
-  double k[PETUNE_STATE_MAX], acc[PETUNE_STATE_MAX]; /* RK4 work */
-  double pa[PETUNE_STATE_MAX], pb[PETUNE_STATE_MAX];
+  petune_real_t S_b[PETUNE_NV][PETUNE_NV];  /* own last broadcast S_hat_i(t_i) */
+  petune_real_t dS[PETUNE_NV][PETUNE_NV];   /* S_hat_i' between events (eq:5-1-1) */
+  petune_real_t nb_S[PETUNE_IN_MAX][PETUNE_NV][PETUNE_NV]; /* S_hat_j(t_j) received */
+  petune_real_t corr[PETUNE_N_MAX];         /* observer correction held since tau_p (eq:11) */
+  petune_real_t psi_held[PETUNE_NY_MAX];    /* psi_i(tau_q) (PETM-B) */
+  petune_real_t u_held[PETUNE_M_MAX];       /* omega_i(s_m) (PETM-C, eq:10-2) */
+  petune_real_t omega[PETUNE_M_MAX];        /* omega_i(t) (eq:12-2) */
+  petune_real_t M[PETUNE_R_MAX][PETUNE_Z_MAX], W[PETUNE_R_MAX][PETUNE_NV]; /* eq:5 */
+  petune_real_t k[PETUNE_STATE_MAX], acc[PETUNE_STATE_MAX]; /* RK4 work */
+  petune_real_t pa[PETUNE_STATE_MAX], pb[PETUNE_STATE_MAX];
   unsigned faults;        /* PETUNE_FAULT_* rejected since the last clear */
   unsigned long rejected; /* inputs rejected since the last clear */
 } petune_controller_t;
@@ -117,23 +124,24 @@ typedef struct {
 typedef struct {
   int index;
   const petune_follower_config_t *cfg;
-  double held[PETUNE_NY_MAX];
+  petune_real_t held[PETUNE_NY_MAX];
   unsigned faults;                  /* PETUNE_FAULT_* rejected since the last clear */
   unsigned long rejected, in_a_row; /* samples rejected since the clear / since a good one */
   int resync; /* the t = 0 sample was rejected: the next good one is sent */
 } petune_sensor_t;
 
-/* The merged grid of all sampling instants: k T (PETM-A) and p Ts_i (the
- * sensors); instants within 1e-9 times the smallest period merge. */
+/* The grid of the library's sampling instants: k T (PETM-A) and p Ts_i of
+ * the sensors of its followers (an agent library: its own instants only);
+ * instants within PETUNE_TIME_TOL times the smallest period merge. */
 typedef struct {
-  long k, p[PETUNE_N_FOLLOWERS];
-  double now, tol;
+  long k, p[PETUNE_N_LOCAL];
+  petune_real_t now, tol;
   int on_a; /* the current instant is a PETM-A instant */
 } petune_grid_t;
 
 void petune_grid_init(petune_grid_t *g);
 /* Advances to the next instant and returns it (no end). */
-double petune_grid_next(petune_grid_t *g);
+petune_real_t petune_grid_next(petune_grid_t *g);
 /* Whether the current instant is one of follower i's sensor instants. */
 int petune_grid_on_sensor(const petune_grid_t *g, int i);
 
@@ -146,7 +154,7 @@ int petune_grid_on_sensor(const petune_grid_t *g, int i);
  * petune_controller_start. Clears the faults. Returns PETUNE_OK, or
  * PETUNE_REJECTED for a bad v0: the leader copy then starts at v_hat_i(0)
  * until a good petune_controller_set_leader (msg is filled either way). */
-petune_status_t petune_controller_init(petune_controller_t *c, int i, const double *v0,
+petune_status_t petune_controller_init(petune_controller_t *c, int i, const petune_real_t *v0,
                                        petune_broadcast_t *msg);
 void petune_controller_start(petune_controller_t *c);
 /* A PETM-A message of an in-neighbour. Returns PETUNE_OK (0),
@@ -157,30 +165,30 @@ petune_status_t petune_controller_receive_a(petune_controller_t *c, const petune
  * controller integrates v' = S v in between; optional). PETUNE_OK (also
  * when the follower does not hear the leader: v is not read), or
  * PETUNE_REJECTED for a bad v (the copy is kept). */
-petune_status_t petune_controller_set_leader(petune_controller_t *c, const double *v);
+petune_status_t petune_controller_set_leader(petune_controller_t *c, const petune_real_t *v);
 /* Integrates the controller from c->t to t_next, the next instant of the
  * merged grid, by classical RK4 in equal sub-steps of at most max_step (the
  * simulator's scheme). When u_stages is not NULL it receives the input u_i
  * at the 4 stages of every sub-step (row 4 s + r: stage r of sub-step s),
  * which is what the plant receives when PETM-C is off. Returns the number
  * of sub-steps, -1 when t_next <= c->t or more than PETUNE_MAX_SUBSTEPS. */
-int petune_controller_advance(petune_controller_t *c, double t_next,
-                              double (*u_stages)[PETUNE_M_MAX]);
+int petune_controller_advance(petune_controller_t *c, petune_real_t t_next,
+                              petune_real_t (*u_stages)[PETUNE_M_MAX]);
 /* At a PETM-A instant t (= c->t), before the sensors: returns 1 and fills
  * msg when follower i broadcasts (eq:26). */
-int petune_controller_petm_a(petune_controller_t *c, double t, petune_broadcast_t *msg);
+int petune_controller_petm_a(petune_controller_t *c, petune_real_t t, petune_broadcast_t *msg);
 /* v_bar_i(t) (eq:7-2-1): what the sensor needs for psi_i (eq:12). */
-const double *petune_controller_vbar(const petune_controller_t *c);
+const petune_real_t *petune_controller_vbar(const petune_controller_t *c);
 /* The input u_i applied now: omega_i(t), or the held value with PETM-C. */
-const double *petune_controller_input(const petune_controller_t *c);
+const petune_real_t *petune_controller_input(const petune_controller_t *c);
 /* A PETM-B message of the sensor (psi_i, or y_mi with petm_b_signal
  * "output": the controller then forms psi_i with its v_bar_i). PETUNE_OK, or
  * PETUNE_REJECTED for a bad message (psi_i(tau_q) is kept). */
-petune_status_t petune_controller_receive_b(petune_controller_t *c, const double *msg);
+petune_status_t petune_controller_receive_b(petune_controller_t *c, const petune_real_t *msg);
 /* At a sensor instant t (= c->t), after PETM-B: the observer correction of
  * eq:11 and, with PETM-C, its decision (eq:26-1-1-1). Returns 1 and fills
  * omega_msg (m values) when omega_i is sent to the actuator. */
-int petune_controller_sample(petune_controller_t *c, double t, double *omega_msg);
+int petune_controller_sample(petune_controller_t *c, petune_real_t t, petune_real_t *omega_msg);
 
 /* The fault bits (PETUNE_FAULT_*) and the number of inputs rejected since
  * init or the last clear; the clear resets both. */
@@ -195,10 +203,10 @@ void petune_controller_clear_faults(petune_controller_t *c);
  * sensor's fault bits and counts record it, the last sent value is kept; a
  * rejected t = 0 sample sends nothing and the next good sample is sent
  * whatever the threshold. So call receive_b only when they return 1. */
-int petune_sensor_init(petune_sensor_t *s, int i, const double *y_m, const double *v_bar,
-                       double *msg);
-int petune_sensor_step(petune_sensor_t *s, double t, const double *y_m, const double *v_bar,
-                       double *msg);
+int petune_sensor_init(petune_sensor_t *s, int i, const petune_real_t *y_m, const petune_real_t *v_bar,
+                       petune_real_t *msg);
+int petune_sensor_step(petune_sensor_t *s, petune_real_t t, const petune_real_t *y_m, const petune_real_t *v_bar,
+                       petune_real_t *msg);
 /* The fault bits, the samples rejected since init or the last clear (the
  * clear resets these two), and the samples rejected since the last good one
  * (not reset by the clear: a sensor stuck at NaN keeps counting). */
@@ -206,6 +214,45 @@ unsigned petune_sensor_faults(const petune_sensor_t *s);
 unsigned long petune_sensor_rejected(const petune_sensor_t *s);
 unsigned long petune_sensor_rejected_in_a_row(const petune_sensor_t *s);
 void petune_sensor_clear_faults(petune_sensor_t *s);
+
+/* Messages on the wire (docs/deploy.md, "Messages on the wire"). Every
+ * message is PETUNE_WIRE_HEADER bytes and then its values, little-endian,
+ * whatever the host's byte order:
+ *   byte 0     kind: PETUNE_KIND_BROADCAST (PETM-A), _SAMPLE (PETM-B), _INPUT (PETM-C)
+ *   byte 1     bytes per value, PETUNE_REAL_BYTES (8: IEEE 754 binary64, 4: binary32)
+ *   bytes 2-3  sender: follower id, 0-based (uint16)
+ *   bytes 4-7  sequence number (uint32; the sender's count of the kind, wraps)
+ *   bytes 8-   values, each an IEEE 754 number: broadcast S_hat_i row-major
+ *              (NV * NV) then v_hat_i (NV); sample psi_i, or y_mi with
+ *              petm_b_signal "output" (ny); input omega_i (m).
+ * pack returns the bytes written (buf must hold them: the _BYTES macros).
+ * unpack checks the kind, the value size and the length (`len` must be the
+ * message's size exactly) and returns PETUNE_MALFORMED, changing nothing,
+ * when one differs; values are copied bit for bit (a NaN is passed on, for
+ * receive_a / receive_b to reject). */
+#define PETUNE_WIRE_HEADER 8
+#define PETUNE_KIND_BROADCAST 1
+#define PETUNE_KIND_SAMPLE 2
+#define PETUNE_KIND_INPUT 3
+#define PETUNE_BROADCAST_BYTES (PETUNE_WIRE_HEADER + (PETUNE_NV * PETUNE_NV + PETUNE_NV) * PETUNE_REAL_BYTES)
+#define PETUNE_SAMPLE_BYTES(ny) (PETUNE_WIRE_HEADER + (ny) * PETUNE_REAL_BYTES)
+#define PETUNE_INPUT_BYTES(m) (PETUNE_WIRE_HEADER + (m) * PETUNE_REAL_BYTES)
+#define PETUNE_SAMPLE_BYTES_MAX PETUNE_SAMPLE_BYTES(PETUNE_NY_MAX)
+#define PETUNE_INPUT_BYTES_MAX PETUNE_INPUT_BYTES(PETUNE_M_MAX)
+
+size_t petune_pack_broadcast(const petune_broadcast_t *msg, unsigned long seq, unsigned char *buf);
+petune_status_t petune_unpack_broadcast(const unsigned char *buf, size_t len,
+                                        petune_broadcast_t *msg, unsigned long *seq);
+/* PETM-B: ny values of the sensor of follower `from`. */
+size_t petune_pack_sample(int from, unsigned long seq, const petune_real_t *values, int ny,
+                          unsigned char *buf);
+petune_status_t petune_unpack_sample(const unsigned char *buf, size_t len, int ny, int *from,
+                                     unsigned long *seq, petune_real_t *values);
+/* PETM-C: m values omega_i of the controller of follower `from`. */
+size_t petune_pack_input(int from, unsigned long seq, const petune_real_t *omega, int m,
+                         unsigned char *buf);
+petune_status_t petune_unpack_input(const unsigned char *buf, size_t len, int m, int *from,
+                                    unsigned long *seq, petune_real_t *omega);
 
 #endif /* PETUNE_CONTROLLER_H */
 )C";

@@ -10,11 +10,11 @@ namespace petune::codegen::internal {
 const char kControllerSourceBody[] = R"C(
 #define NV PETUNE_NV
 
-static double petune_fabs(double x) { return x < 0.0 ? -x : x; }
+static petune_real_t petune_fabs(petune_real_t x) { return x < 0.0 ? -x : x; }
 
 /* 1 when x[0..size) are all within [-PETUNE_INPUT_LIMIT, PETUNE_INPUT_LIMIT]:
  * false for NaN (every comparison with NaN is false) and for +-Inf. */
-static int petune_good(const double *x, int size) {
+static int petune_good(const petune_real_t *x, int size) {
   int r;
   for (r = 0; r < size; ++r)
     if (!(x[r] >= -PETUNE_INPUT_LIMIT && x[r] <= PETUNE_INPUT_LIMIT)) return 0;
@@ -27,57 +27,57 @@ static petune_status_t petune_reject(petune_controller_t *c, unsigned fault) {
   return PETUNE_REJECTED;
 }
 
-/* Sub-steps of an interval: max(1, ceil(dt / max_step - 1e-9)). */
-static long petune_steps(double dt) {
-  const double q = dt / petune_shared.max_step - 1e-9;
+/* Sub-steps of an interval: max(1, ceil(dt / max_step - PETUNE_TIME_TOL)). */
+static long petune_steps(petune_real_t dt) {
+  const petune_real_t q = dt / petune_shared.max_step - PETUNE_TIME_TOL;
   long s = (long)q;
-  if ((double)s < q) ++s;
+  if ((petune_real_t)s < q) ++s;
   return s < 1 ? 1 : s;
 }
 
 void petune_grid_init(petune_grid_t *g) {
-  double smallest = petune_shared.T;
+  petune_real_t smallest = petune_shared.T;
   int i;
-  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
+  for (i = 0; i < PETUNE_N_LOCAL; ++i) {
     if (petune_followers[i].Ts < smallest) smallest = petune_followers[i].Ts;
     g->p[i] = 0;
   }
   g->k = 0;
   g->now = 0.0;
   g->on_a = 1;
-  g->tol = 1e-9 * smallest;
+  g->tol = PETUNE_TIME_TOL * smallest;
 }
 
-double petune_grid_next(petune_grid_t *g) {
-  double next = (double)(g->k + 1) * petune_shared.T;
+petune_real_t petune_grid_next(petune_grid_t *g) {
+  petune_real_t next = (petune_real_t)(g->k + 1) * petune_shared.T;
   int i;
-  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    const double ti = (double)(g->p[i] + 1) * petune_followers[i].Ts;
+  for (i = 0; i < PETUNE_N_LOCAL; ++i) {
+    const petune_real_t ti = (petune_real_t)(g->p[i] + 1) * petune_followers[i].Ts;
     if (ti < next) next = ti;
   }
-  g->on_a = petune_fabs((double)(g->k + 1) * petune_shared.T - next) <= g->tol;
+  g->on_a = petune_fabs((petune_real_t)(g->k + 1) * petune_shared.T - next) <= g->tol;
   if (g->on_a) ++g->k;
-  for (i = 0; i < PETUNE_N_FOLLOWERS; ++i) {
-    if (petune_fabs((double)(g->p[i] + 1) * petune_followers[i].Ts - next) <= g->tol) ++g->p[i];
+  for (i = 0; i < PETUNE_N_LOCAL; ++i) {
+    if (petune_fabs((petune_real_t)(g->p[i] + 1) * petune_followers[i].Ts - next) <= g->tol) ++g->p[i];
   }
   g->now = next;
   return next;
 }
 
 int petune_grid_on_sensor(const petune_grid_t *g, int i) {
-  return petune_fabs((double)g->p[i] * petune_followers[i].Ts - g->now) <= g->tol;
+  return petune_fabs((petune_real_t)g->p[i] * petune_followers[i].Ts - g->now) <= g->tol;
 }
 
 /* omega = K x_hat + (U_hat - K X_hat) v_hat (eq:12-2); Z row-major
  * (n + m) x nv. */
-static void petune_omega(const petune_follower_config_t *f, const double *xh, const double *vh,
-                         const double *Z, double *omega) {
+static void petune_omega(const petune_follower_config_t *f, const petune_real_t *xh, const petune_real_t *vh,
+                         const petune_real_t *Z, petune_real_t *omega) {
   int r, q, col;
   for (r = 0; r < f->m; ++r) {
-    double a = 0.0, b = 0.0;
+    petune_real_t a = 0.0, b = 0.0;
     for (q = 0; q < f->n; ++q) a += f->K[r][q] * xh[q];
     for (col = 0; col < NV; ++col) {
-      double g = 0.0;
+      petune_real_t g = 0.0;
       for (q = 0; q < f->n; ++q) g += f->K[r][q] * Z[q * NV + col];
       g = Z[(f->n + r) * NV + col] - g;
       b += g * vh[col];
@@ -87,18 +87,18 @@ static void petune_omega(const petune_follower_config_t *f, const double *xh, co
 }
 
 /* psi = sigma Fm v_bar - rho F v_bar - y_m (eq:12). */
-static void petune_psi(const petune_follower_config_t *f, const double *y_m, const double *vb,
-                       double *psi) {
+static void petune_psi(const petune_follower_config_t *f, const petune_real_t *y_m, const petune_real_t *vb,
+                       petune_real_t *psi) {
   int r, j;
   for (r = 0; r < f->ny; ++r) {
-    double p = -y_m[r];
+    petune_real_t p = -y_m[r];
     if (f->sigma != 0.0) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (j = 0; j < NV; ++j) s += f->Fm[r][j] * vb[j];
       p += f->sigma * s;
     }
     if (f->rho != 0.0) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (j = 0; j < NV; ++j) s += f->F[r][j] * vb[j];
       p -= f->rho * s;
     }
@@ -106,8 +106,8 @@ static void petune_psi(const petune_follower_config_t *f, const double *y_m, con
   }
 }
 
-static double petune_distance(const double *a, const double *b, int size) {
-  double s = 0.0;
+static petune_real_t petune_distance(const petune_real_t *a, const petune_real_t *b, int size) {
+  petune_real_t s = 0.0;
   int r;
   for (r = 0; r < size; ++r) s += (a[r] - b[r]) * (a[r] - b[r]);
   return sqrt(s);
@@ -115,16 +115,17 @@ static double petune_distance(const double *a, const double *b, int size) {
 
 /* The derivative k of the controller's states at the stage point `in`;
  * u_out (may be NULL) receives the input u_i at that point. */
-static void petune_rhs(const petune_controller_t *c, const double *in, double *k, double *u_out) {
+static void petune_rhs(const petune_controller_t *c, const petune_real_t *in, petune_real_t *k, petune_real_t *u_out) {
   const petune_follower_config_t *f = c->cfg;
   const int n = f->n, m = f->m, nr = f->n + f->ne, nz = f->n + f->m;
-  const double *xh = in, *vh = in + c->o_vh, *vb = in + c->o_vb, *Z = in + c->o_Z;
-  const double *Sh = in + c->o_Sh, *nb = in + c->o_nb, *v = in + c->o_v;
-  double R[PETUNE_R_MAX][NV], omega[PETUNE_M_MAX];
-  const double *u, *u_obs;
+  const petune_real_t *xh = in, *vh = in + c->o_vh, *vb = in + c->o_vb, *Z = in + c->o_Z;
+  const petune_real_t *Sh = in + c->o_Sh, *nb = in + c->o_nb, *v = in + c->o_v;
+  /* R zeroed: -O3 cannot see that the rows read (r < n) are the rows set */
+  petune_real_t R[PETUNE_R_MAX][NV] = {{0.0}}, omega[PETUNE_M_MAX];
+  const petune_real_t *u, *u_obs;
   int r, j, q, col;
   for (r = 0; r < NV; ++r) {
-    double s = 0.0, w = 0.0, coupling = (-f->degree) * vb[r];
+    petune_real_t s = 0.0, w = 0.0, coupling = (-f->degree) * vb[r];
     for (j = 0; j < NV; ++j) s += c->S_b[r][j] * vb[j];
     k[c->o_vb + r] = s; /* eq:7-2-1: v_bar_i' = S_hat_i(t_i) v_bar_i */
     if (f->hears_leader) coupling += v[r];
@@ -135,14 +136,14 @@ static void petune_rhs(const petune_controller_t *c, const double *in, double *k
   }
   for (q = 0; q < f->n_in; ++q) { /* the in-neighbours' v_bar_j' = S_hat_j(t_j) v_bar_j */
     for (r = 0; r < NV; ++r) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (j = 0; j < NV; ++j) s += c->nb_S[q][r][j] * nb[q * NV + j];
       k[c->o_nb + q * NV + r] = s;
     }
   }
   if (f->hears_leader) { /* eq:1: the leader copy */
     for (r = 0; r < NV; ++r) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (j = 0; j < NV; ++j) s += petune_shared.S[r][j] * v[j];
       k[c->o_v + r] = s;
     }
@@ -152,11 +153,11 @@ static void petune_rhs(const petune_controller_t *c, const double *in, double *k
    * W = [E; F] (eq:6: Z = col(X_hat, U_hat)). */
   for (r = 0; r < nr; ++r) {
     for (col = 0; col < NV; ++col) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (q = 0; q < nz; ++q) s += c->M[r][q] * Z[q * NV + col];
       R[r][col] = -s;
       if (r < n) {
-        double t = 0.0;
+        petune_real_t t = 0.0;
         for (j = 0; j < NV; ++j) t += Z[r * NV + j] * Sh[j * NV + col];
         R[r][col] += t;
       }
@@ -165,10 +166,10 @@ static void petune_rhs(const petune_controller_t *c, const double *in, double *k
   }
   for (r = 0; r < nz; ++r) {
     for (col = 0; col < NV; ++col) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (q = 0; q < nr; ++q) s += c->M[q][r] * R[q][col];
       if (r < n) {
-        double t = 0.0;
+        petune_real_t t = 0.0;
         for (j = 0; j < NV; ++j) t += R[r][j] * Sh[col * NV + j];
         s -= t;
       }
@@ -181,7 +182,7 @@ static void petune_rhs(const petune_controller_t *c, const double *in, double *k
   u_obs = (PETUNE_PETM_C && PETUNE_OBSERVER_OMEGA) ? omega : u;
   /* eq:11: x_hat' = A x_hat + B u + E v_hat + (correction held since tau_p) */
   for (r = 0; r < n; ++r) {
-    double a = 0.0, b = 0.0, e = 0.0;
+    petune_real_t a = 0.0, b = 0.0, e = 0.0;
     for (q = 0; q < n; ++q) a += f->A[r][q] * xh[q];
     for (q = 0; q < m; ++q) b += f->B[r][q] * u_obs[q];
     for (j = 0; j < NV; ++j) e += f->E[r][j] * vh[j];
@@ -200,7 +201,7 @@ static void petune_slopes(petune_controller_t *c) {
   int r, col, q;
   for (r = 0; r < NV; ++r) {
     for (col = 0; col < NV; ++col) {
-      double s = (-f->degree) * c->S_b[r][col];
+      petune_real_t s = (-f->degree) * c->S_b[r][col];
       if (f->hears_leader) s += petune_shared.S[r][col];
       for (q = 0; q < f->n_in; ++q) s += c->nb_S[q][r][col];
       c->dS[r][col] = s * petune_shared.mu1;
@@ -208,7 +209,7 @@ static void petune_slopes(petune_controller_t *c) {
   }
 }
 
-petune_status_t petune_controller_init(petune_controller_t *c, int i, const double *v0,
+petune_status_t petune_controller_init(petune_controller_t *c, int i, const petune_real_t *v0,
                                        petune_broadcast_t *msg) {
   const petune_follower_config_t *f = &petune_followers[i];
   const int n = f->n, m = f->m;
@@ -239,27 +240,31 @@ petune_status_t petune_controller_init(petune_controller_t *c, int i, const doub
       for (q = 0; q < PETUNE_IN_MAX; ++q) c->nb_S[q][r][col] = 0.0;
     }
   }
-  for (r = 0; r < n + m; ++r)
-    for (col = 0; col < NV; ++col)
-      c->y[c->o_Z + r * NV + col] = r < n ? f->X_hat0[r][col] : f->U_hat0[r - n][col];
+  /* block by block: the compiler then sees every index in range (-O3 -Warray-bounds) */
+  for (col = 0; col < NV; ++col) {
+    for (r = 0; r < n; ++r) c->y[c->o_Z + r * NV + col] = f->X_hat0[r][col];
+    for (r = 0; r < m; ++r) c->y[c->o_Z + (n + r) * NV + col] = f->U_hat0[r][col];
+  }
   for (r = 0; r < PETUNE_R_MAX; ++r) {
-    for (q = 0; q < PETUNE_Z_MAX; ++q) {
-      double value = 0.0;
-      if (r < n && q < n) value = f->A[r][q];
-      else if (r < n && q < n + m) value = f->B[r][q - n];
-      else if (r < n + f->ne && q < n) value = f->C[r - n][q];
-      else if (r < n + f->ne && q < n + m) value = f->D[r - n][q - n];
-      c->M[r][q] = value;
-    }
-    for (col = 0; col < NV; ++col)
-      c->W[r][col] = r < n ? f->E[r][col] : (r < n + f->ne ? f->F[r - n][col] : 0.0);
+    for (q = 0; q < PETUNE_Z_MAX; ++q) c->M[r][q] = 0.0;
+    for (col = 0; col < NV; ++col) c->W[r][col] = 0.0;
+  }
+  for (r = 0; r < n; ++r) { /* M = [A B; C D], W = [E; F] (eq:5) */
+    for (q = 0; q < n; ++q) c->M[r][q] = f->A[r][q];
+    for (q = 0; q < m; ++q) c->M[r][n + q] = f->B[r][q];
+    for (col = 0; col < NV; ++col) c->W[r][col] = f->E[r][col];
+  }
+  for (r = 0; r < f->ne; ++r) {
+    for (q = 0; q < n; ++q) c->M[n + r][q] = f->C[r][q];
+    for (q = 0; q < m; ++q) c->M[n + r][n + q] = f->D[r][q];
+    for (col = 0; col < NV; ++col) c->W[n + r][col] = f->F[r][col];
   }
   for (r = 0; r < PETUNE_N_MAX; ++r) c->corr[r] = 0.0;
   for (r = 0; r < PETUNE_NY_MAX; ++r) c->psi_held[r] = 0.0;
   for (r = 0; r < PETUNE_M_MAX; ++r) c->omega[r] = c->u_held[r] = 0.0;
   petune_omega(f, c->y, c->y + c->o_vh, c->y + c->o_Z, c->omega);
   for (r = 0; r < m; ++r) c->u_held[r] = c->omega[r]; /* PETM-C event at 0 */
-  msg->from = i;
+  msg->from = f->id;
   for (r = 0; r < NV; ++r) {
     msg->v_hat[r] = c->y[c->o_vh + r];
     for (col = 0; col < NV; ++col) msg->S_hat[r][col] = c->S_b[r][col];
@@ -283,7 +288,7 @@ petune_status_t petune_controller_receive_a(petune_controller_t *c, const petune
   return PETUNE_NOT_IN_NEIGHBOUR;
 }
 
-petune_status_t petune_controller_set_leader(petune_controller_t *c, const double *v) {
+petune_status_t petune_controller_set_leader(petune_controller_t *c, const petune_real_t *v) {
   int r;
   if (!c->cfg->hears_leader) return PETUNE_OK;
   /* a rejected v: the controller goes on with its own copy (v' = S v) */
@@ -292,16 +297,16 @@ petune_status_t petune_controller_set_leader(petune_controller_t *c, const doubl
   return PETUNE_OK;
 }
 
-int petune_controller_advance(petune_controller_t *c, double t_next,
-                              double (*u_stages)[PETUNE_M_MAX]) {
-  const double dt = t_next - c->t;
+int petune_controller_advance(petune_controller_t *c, petune_real_t t_next,
+                              petune_real_t (*u_stages)[PETUNE_M_MAX]) {
+  const petune_real_t dt = t_next - c->t;
   long steps, s;
-  double h, a, h6;
+  petune_real_t h, a, h6;
   int q;
   if (!(dt > 0.0)) return -1;
   steps = petune_steps(dt);
   if (steps > PETUNE_MAX_SUBSTEPS) return -1;
-  h = dt / (double)steps;
+  h = dt / (petune_real_t)steps;
   a = 0.5 * h;
   h6 = h / 6.0;
   petune_slopes(c);
@@ -331,17 +336,18 @@ int petune_controller_advance(petune_controller_t *c, double t_next,
   return (int)steps;
 }
 
-int petune_controller_petm_a(petune_controller_t *c, double t, petune_broadcast_t *msg) {
+int petune_controller_petm_a(petune_controller_t *c, petune_real_t t, petune_broadcast_t *msg) {
   const petune_follower_config_t *f = c->cfg;
-  double *Sh = c->y + c->o_Sh, *vh = c->y + c->o_vh, *vb = c->y + c->o_vb;
-  const double dS = petune_distance(Sh, &c->S_b[0][0], NV * NV); /* Frobenius */
-  const double dv = petune_distance(vh, vb, NV);
-  const double thr_S = f->iota_S * exp(-f->gamma_S * t);
-  const double thr_v = f->iota_v * exp(-f->gamma_v * t);
+  petune_real_t *Sh = c->y + c->o_Sh, *vh = c->y + c->o_vh, *vb = c->y + c->o_vb;
+  const petune_real_t dS = petune_distance(Sh, &c->S_b[0][0], NV * NV); /* Frobenius */
+  const petune_real_t dv = petune_distance(vh, vb, NV);
+  /* eq:9, eq:10-3 with the floors iota_S_bar, iota_v_bar (0: the paper's) */
+  const petune_real_t thr_S = f->iota_S * exp(-f->gamma_S * t) + f->iota_S_bar;
+  const petune_real_t thr_v = f->iota_v * exp(-f->gamma_v * t) + f->iota_v_bar;
   const int fire_S = dS > thr_S, fire_v = dv > thr_v;
   int r, col;
   if (!(PETUNE_TRIGGER_AND ? (fire_S && fire_v) : (fire_S || fire_v))) return 0;
-  msg->from = c->index;
+  msg->from = f->id;
   for (r = 0; r < NV; ++r) {
     vb[r] = vh[r];
     msg->v_hat[r] = vh[r];
@@ -350,13 +356,13 @@ int petune_controller_petm_a(petune_controller_t *c, double t, petune_broadcast_
   return 1;
 }
 
-const double *petune_controller_vbar(const petune_controller_t *c) { return c->y + c->o_vb; }
+const petune_real_t *petune_controller_vbar(const petune_controller_t *c) { return c->y + c->o_vb; }
 
-const double *petune_controller_input(const petune_controller_t *c) {
+const petune_real_t *petune_controller_input(const petune_controller_t *c) {
   return PETUNE_PETM_C ? c->u_held : c->omega;
 }
 
-petune_status_t petune_controller_receive_b(petune_controller_t *c, const double *msg) {
+petune_status_t petune_controller_receive_b(petune_controller_t *c, const petune_real_t *msg) {
   int r;
   /* a rejected message is a lost one: psi_i(tau_q) is kept */
   if (!petune_good(msg, c->cfg->ny)) return petune_reject(c, PETUNE_FAULT_PETM_B);
@@ -377,30 +383,32 @@ void petune_controller_clear_faults(petune_controller_t *c) {
 
 /* The held correction of eq:11 at a sensor instant:
  * L (Cm x_hat + Dm u_obs + rho F v_bar + (1 - sigma) Fm v_bar + psi(tau_q)). */
-static void petune_correction(petune_controller_t *c, const double *u_obs) {
+static void petune_correction(petune_controller_t *c, const petune_real_t *u_obs) {
   const petune_follower_config_t *f = c->cfg;
-  const double *xh = c->y, *vb = c->y + c->o_vb;
-  double innovation[PETUNE_NY_MAX];
+  const petune_real_t *xh = c->y, *vb = c->y + c->o_vb;
+  /* zeroed: the compiler cannot see that f->ny <= PETUNE_NY_MAX, and -Os
+   * then warns "may be used uninitialized" */
+  petune_real_t innovation[PETUNE_NY_MAX] = {0.0};
   int r, q;
   for (r = 0; r < f->ny; ++r) {
-    double a = 0.0, b = 0.0, value;
+    petune_real_t a = 0.0, b = 0.0, value;
     for (q = 0; q < f->n; ++q) a += f->Cm[r][q] * xh[q];
     for (q = 0; q < f->m; ++q) b += f->Dm[r][q] * u_obs[q];
     value = a + b;
     if (f->rho != 0.0) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (q = 0; q < NV; ++q) s += f->F[r][q] * vb[q];
       value += f->rho * s;
     }
     if (f->sigma != 1.0) {
-      double s = 0.0;
+      petune_real_t s = 0.0;
       for (q = 0; q < NV; ++q) s += f->Fm[r][q] * vb[q];
       value += (1.0 - f->sigma) * s;
     }
     innovation[r] = value + c->psi_held[r];
   }
   for (r = 0; r < f->n; ++r) {
-    double s = 0.0;
+    petune_real_t s = 0.0;
     for (q = 0; q < f->ny; ++q) s += f->L[r][q] * innovation[q];
     c->corr[r] = s;
   }
@@ -408,9 +416,9 @@ static void petune_correction(petune_controller_t *c, const double *u_obs) {
 
 void petune_controller_start(petune_controller_t *c) { petune_correction(c, c->omega); }
 
-int petune_controller_sample(petune_controller_t *c, double t, double *omega_msg) {
+int petune_controller_sample(petune_controller_t *c, petune_real_t t, petune_real_t *omega_msg) {
   const petune_follower_config_t *f = c->cfg;
-  const double *u = PETUNE_PETM_C ? c->u_held : c->omega; /* left limit */
+  const petune_real_t *u = PETUNE_PETM_C ? c->u_held : c->omega; /* left limit */
   int r;
   petune_correction(c, (PETUNE_PETM_C && PETUNE_OBSERVER_OMEGA) ? c->omega : u);
   if (!PETUNE_PETM_C) return 0;
@@ -423,7 +431,7 @@ int petune_controller_sample(petune_controller_t *c, double t, double *omega_msg
 }
 
 /* A sample the sensor cannot use: y_m, or v_bar for psi_i (PETM-B on psi). */
-static int petune_sensor_reject(petune_sensor_t *s, const double *y_m, const double *v_bar) {
+static int petune_sensor_reject(petune_sensor_t *s, const petune_real_t *y_m, const petune_real_t *v_bar) {
   unsigned fault = 0u;
   if (!petune_good(y_m, s->cfg->ny)) fault |= PETUNE_FAULT_MEASUREMENT;
   if (!PETUNE_PETM_B_OUTPUT && !petune_good(v_bar, NV)) fault |= PETUNE_FAULT_VBAR;
@@ -437,8 +445,8 @@ static int petune_sensor_reject(petune_sensor_t *s, const double *y_m, const dou
   return 1;
 }
 
-int petune_sensor_init(petune_sensor_t *s, int i, const double *y_m, const double *v_bar,
-                       double *msg) {
+int petune_sensor_init(petune_sensor_t *s, int i, const petune_real_t *y_m, const petune_real_t *v_bar,
+                       petune_real_t *msg) {
   int r;
   s->index = i;
   s->cfg = &petune_followers[i];
@@ -459,21 +467,23 @@ int petune_sensor_init(petune_sensor_t *s, int i, const double *y_m, const doubl
   return 1;
 }
 
-int petune_sensor_step(petune_sensor_t *s, double t, const double *y_m, const double *v_bar,
-                       double *msg) {
+int petune_sensor_step(petune_sensor_t *s, petune_real_t t, const petune_real_t *y_m, const petune_real_t *v_bar,
+                       petune_real_t *msg) {
   const petune_follower_config_t *f = s->cfg;
-  const double thr = f->iota_psi * exp(-f->gamma_psi * t) + f->iota_psi_bar;
-  double value[PETUNE_NY_MAX];
+  const petune_real_t thr = f->iota_psi * exp(-f->gamma_psi * t) + f->iota_psi_bar;
+  /* ny bounded where the compiler sees it (gcc -O3 warns of value[ny..] otherwise) */
+  const int ny = f->ny < PETUNE_NY_MAX ? f->ny : PETUNE_NY_MAX;
+  petune_real_t value[PETUNE_NY_MAX] = {0.0}; /* zeroed: as innovation */
   int r;
   if (petune_sensor_reject(s, y_m, v_bar)) return 0; /* held, as if not sampled */
   if (PETUNE_PETM_B_OUTPUT) { /* eq:17-2-2 */
-    for (r = 0; r < f->ny; ++r) value[r] = y_m[r];
+    for (r = 0; r < ny; ++r) value[r] = y_m[r];
   } else { /* eq:17-2, eq:17-2-1 */
     petune_psi(f, y_m, v_bar, value);
   }
-  if (!(s->resync || petune_distance(value, s->held, f->ny) > thr)) return 0;
+  if (!(s->resync || petune_distance(value, s->held, ny) > thr)) return 0;
   s->resync = 0;
-  for (r = 0; r < f->ny; ++r) msg[r] = s->held[r] = value[r];
+  for (r = 0; r < ny; ++r) msg[r] = s->held[r] = value[r];
   return 1;
 }
 
@@ -483,6 +493,102 @@ unsigned long petune_sensor_rejected_in_a_row(const petune_sensor_t *s) { return
 void petune_sensor_clear_faults(petune_sensor_t *s) {
   s->faults = 0u;
   s->rejected = 0ul;
+}
+
+/* The wire format (petune_controller.h, "Messages on the wire"). */
+static void petune_put_real(unsigned char *p, petune_real_t x) {
+  PETUNE_UINT_REAL u;
+  unsigned b;
+  memcpy(&u, &x, sizeof u); /* the IEEE 754 bits; the bytes least significant first */
+  for (b = 0; b < sizeof u; ++b) p[b] = (unsigned char)(u >> (8u * b));
+}
+
+static petune_real_t petune_get_real(const unsigned char *p) {
+  PETUNE_UINT_REAL u = 0;
+  petune_real_t x;
+  unsigned b;
+  for (b = 0; b < sizeof u; ++b) u |= (PETUNE_UINT_REAL)p[b] << (8u * b);
+  memcpy(&x, &u, sizeof x);
+  return x;
+}
+
+static size_t petune_pack(int kind, int from, unsigned long seq, const petune_real_t *a, int na,
+                          const petune_real_t *b, int nb, unsigned char *buf) {
+  const uint32_t s = (uint32_t)(seq & 0xFFFFFFFFul);
+  int r;
+  buf[0] = (unsigned char)kind;
+  buf[1] = (unsigned char)PETUNE_REAL_BYTES;
+  buf[2] = (unsigned char)((unsigned)from & 0xFFu);
+  buf[3] = (unsigned char)(((unsigned)from >> 8u) & 0xFFu);
+  buf[4] = (unsigned char)(s & 0xFFu);
+  buf[5] = (unsigned char)((s >> 8u) & 0xFFu);
+  buf[6] = (unsigned char)((s >> 16u) & 0xFFu);
+  buf[7] = (unsigned char)((s >> 24u) & 0xFFu);
+  for (r = 0; r < na; ++r) petune_put_real(buf + PETUNE_WIRE_HEADER + (size_t)r * PETUNE_REAL_BYTES, a[r]);
+  for (r = 0; r < nb; ++r)
+    petune_put_real(buf + PETUNE_WIRE_HEADER + (size_t)(na + r) * PETUNE_REAL_BYTES, b[r]);
+  return PETUNE_WIRE_HEADER + (size_t)(na + nb) * PETUNE_REAL_BYTES;
+}
+
+/* The header of a message of `kind` with `count` values, or -1. */
+static int petune_unpack_header(const unsigned char *buf, size_t len, int kind, int count,
+                                int *from, unsigned long *seq) {
+  if (buf == NULL || count < 0 ||
+      len != PETUNE_WIRE_HEADER + (size_t)count * PETUNE_REAL_BYTES || buf[0] != kind ||
+      buf[1] != PETUNE_REAL_BYTES)
+    return -1;
+  *from = (int)((unsigned)buf[2] | ((unsigned)buf[3] << 8u));
+  if (seq != NULL)
+    *seq = (unsigned long)buf[4] | ((unsigned long)buf[5] << 8u) | ((unsigned long)buf[6] << 16u) |
+           ((unsigned long)buf[7] << 24u);
+  return 0;
+}
+
+size_t petune_pack_broadcast(const petune_broadcast_t *msg, unsigned long seq, unsigned char *buf) {
+  return petune_pack(PETUNE_KIND_BROADCAST, msg->from, seq, &msg->S_hat[0][0], NV * NV, msg->v_hat,
+                     NV, buf);
+}
+
+petune_status_t petune_unpack_broadcast(const unsigned char *buf, size_t len,
+                                        petune_broadcast_t *msg, unsigned long *seq) {
+  int from, r;
+  if (petune_unpack_header(buf, len, PETUNE_KIND_BROADCAST, NV * NV + NV, &from, seq) != 0)
+    return PETUNE_MALFORMED;
+  msg->from = from;
+  for (r = 0; r < NV * NV; ++r)
+    msg->S_hat[r / NV][r % NV] = petune_get_real(buf + PETUNE_WIRE_HEADER + (size_t)r * PETUNE_REAL_BYTES);
+  for (r = 0; r < NV; ++r)
+    msg->v_hat[r] = petune_get_real(buf + PETUNE_WIRE_HEADER + (size_t)(NV * NV + r) * PETUNE_REAL_BYTES);
+  return PETUNE_OK;
+}
+
+static petune_status_t petune_unpack_values(const unsigned char *buf, size_t len, int kind, int count,
+                                            int *from, unsigned long *seq, petune_real_t *values) {
+  int r;
+  if (petune_unpack_header(buf, len, kind, count, from, seq) != 0) return PETUNE_MALFORMED;
+  for (r = 0; r < count; ++r)
+    values[r] = petune_get_real(buf + PETUNE_WIRE_HEADER + (size_t)r * PETUNE_REAL_BYTES);
+  return PETUNE_OK;
+}
+
+size_t petune_pack_sample(int from, unsigned long seq, const petune_real_t *values, int ny,
+                          unsigned char *buf) {
+  return petune_pack(PETUNE_KIND_SAMPLE, from, seq, values, ny, NULL, 0, buf);
+}
+
+petune_status_t petune_unpack_sample(const unsigned char *buf, size_t len, int ny, int *from,
+                                     unsigned long *seq, petune_real_t *values) {
+  return petune_unpack_values(buf, len, PETUNE_KIND_SAMPLE, ny, from, seq, values);
+}
+
+size_t petune_pack_input(int from, unsigned long seq, const petune_real_t *omega, int m,
+                         unsigned char *buf) {
+  return petune_pack(PETUNE_KIND_INPUT, from, seq, omega, m, NULL, 0, buf);
+}
+
+petune_status_t petune_unpack_input(const unsigned char *buf, size_t len, int m, int *from,
+                                    unsigned long *seq, petune_real_t *omega) {
+  return petune_unpack_values(buf, len, PETUNE_KIND_INPUT, m, from, seq, omega);
 }
 )C";
 

@@ -86,13 +86,14 @@ std::string DesignCHeader(const Problem& problem, const json& provenance) {
        << "thresholds. */\n"
        << "typedef struct {\n  double K[" << f.K.rows() << "][" << f.K.cols() << "];\n"
        << "  double L[" << f.L.rows() << "][" << f.L.cols() << "];\n"
-       << "  double sigma, rho, Ts;\n  double iota_S, gamma_S, iota_v, gamma_v;\n"
+       << "  double sigma, rho, Ts;\n  double iota_S, gamma_S, iota_v, gamma_v, iota_S_bar, iota_v_bar;\n"
        << "  double iota_psi, gamma_psi, iota_psi_bar;\n"
        << "  double iota_omega, gamma_omega, iota_omega_bar;\n} " << t << ";\n"
        << "static const " << t << " petune_follower" << i + 1 << " = {" << CMatrix(f.K) << ", "
        << CMatrix(f.L) << ", " << CNumber(f.sigma) << ", " << CNumber(f.rho) << ", "
        << CNumber(f.Ts) << ", " << CNumber(f.iota_S) << ", " << CNumber(f.gamma_S) << ", "
-       << CNumber(f.iota_v) << ", " << CNumber(f.gamma_v) << ", " << CNumber(f.iota_psi) << ", "
+       << CNumber(f.iota_v) << ", " << CNumber(f.gamma_v) << ", " << CNumber(f.iota_S_bar) << ", "
+       << CNumber(f.iota_v_bar) << ", " << CNumber(f.iota_psi) << ", "
        << CNumber(f.gamma_psi) << ", " << CNumber(f.iota_psi_bar) << ", " << CNumber(f.iota_omega)
        << ", " << CNumber(f.gamma_omega) << ", " << CNumber(f.iota_omega_bar) << "};\n";
     if (i < sys.followers.size()) {

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "petune/core/model.hpp"
 
@@ -27,9 +28,40 @@ std::string DesignCHeader(const Problem& problem, const nlohmann::json& provenan
 struct ControllerSources {
   std::string header;   // petune_controller.h
   std::string source;   // petune_controller.c
-  std::string example;  // petune_example.c
+  std::string example;  // petune_example.c (empty for one agent's library)
 };
-// Throws InputError naming the field when the problem is not valid.
-ControllerSources ControllerC(const Problem& problem, const nlohmann::json& provenance);
+
+// The arithmetic of the generated code (export --real): double reproduces
+// the simulator bit for bit; float is for single-precision FPUs (float
+// constants, expf, sqrtf; no double-precision operation in the library).
+enum class CRealType { kDouble, kFloat };
+
+// Throws InputError naming the field when the problem is not valid, and
+// ("--real") when a constant is out of float's range with kFloat.
+ControllerSources ControllerC(const Problem& problem, const nlohmann::json& provenance,
+                              CRealType real = CRealType::kDouble);
+
+// One agent's firmware (export --follower I; `follower` 0-based): the same
+// library with follower I's constants alone (petune_followers[0],
+// PETUNE_AGENT_ID), sized by its own dimensions and in-degree, stepping on
+// its own instants k T and p Ts_i only (docs/deploy.md, "One agent").
+// Throws InputError("--follower") when there is no such follower.
+ControllerSources AgentC(const Problem& problem, const nlohmann::json& provenance, int follower,
+                         CRealType real = CRealType::kDouble);
+
+// Every agent as a separate unit (export --follower all): agent_K/ holds
+// AgentC(K - 1); unit_K.c compiles that agent's library under the symbol
+// prefix agentK_ with a C model of its plant and its own copy of the
+// leader, integrated on the agent's own instants; petune_network.c closes
+// the loop, the units exchanging only packed messages
+// (cc -std=c99 unit_*.c petune_network.c -lm).
+struct NetworkSources {
+  std::vector<ControllerSources> agents;  // header and source per agent
+  std::vector<std::string> units;         // unit_K.c
+  std::string units_header;               // petune_units.h
+  std::string network;                    // petune_network.c
+};
+NetworkSources AgentsC(const Problem& problem, const nlohmann::json& provenance,
+                       CRealType real = CRealType::kDouble);
 
 }  // namespace petune::codegen
