@@ -20,6 +20,9 @@ packages=(
   # scripts/sanitize.sh: clang with libFuzzer and the sanitizer runtimes
   # (libclang-rt-14-dev is only recommended by clang-14), llvm-symbolizer.
   clang-14 libclang-rt-14-dev llvm-14
+  # The exported controller cross-compiled for a Cortex-M4F and run on QEMU's
+  # mps2-an386 (tests/codegen/test_export_c.cpp, scripts/cortex-m4-sizes.sh).
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 )
 
 missing=()

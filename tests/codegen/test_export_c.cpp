@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -258,6 +260,42 @@ std::vector<double> Triggers(const std::string& loop, char channel, int i) {
   return out;
 }
 
+// Issue 29: one agent's firmware, messages on the wire, single precision,
+// warning-free builds and an emulated Cortex-M4F.
+
+// The files of `--follower all` under d; the closed loop of the units built
+// with `cc FLAGS` to d/loop.
+std::string WriteUnits(const NetworkSources& n, const fs::path& d) {
+  fs::create_directories(d);
+  for (std::size_t k = 0; k < n.agents.size(); ++k) {
+    const fs::path a = d / ("agent_" + std::to_string(k + 1));
+    fs::create_directories(a);
+    std::ofstream(a / "petune_controller.h") << n.agents[k].header;
+    std::ofstream(a / "petune_controller.c") << n.agents[k].source;
+    std::ofstream(d / ("unit_" + std::to_string(k + 1) + ".c")) << n.units[k];
+  }
+  std::ofstream(d / "petune_units.h") << n.units_header;
+  std::ofstream(d / "petune_network.c") << n.network;
+  return d.string();
+}
+
+void WriteLibrary(const ControllerSources& c, const fs::path& d) {
+  fs::create_directories(d);
+  std::ofstream(d / "petune_controller.h") << c.header;
+  std::ofstream(d / "petune_controller.c") << c.source;
+  if (!c.example.empty()) std::ofstream(d / "petune_example.c") << c.example;
+}
+
+const char kStrict[] =
+    "-std=c99 -Wall -Wextra -Werror -pedantic -Wdouble-promotion -Wconversion ";
+
+// clang as Debian's clang-14 installs it, or as `clang`; "" when neither.
+std::string Clang() {
+  for (const char* c : {"clang-14", "clang"})
+    if (RunShell(std::string("command -v ") + c).status == 0) return c;
+  return "";
+}
+
 class ExportC : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -303,7 +341,10 @@ class ExportC : public ::testing::Test {
   };
 
   // The C program's output against the simulator on `problem`.
-  static Comparison Compare(const Problem& problem, const std::string& output) {
+  // own_instants: the agent units print e_i only at their own instants, so
+  // a follower without a row at an instant is not a difference.
+  static Comparison Compare(const Problem& problem, const std::string& output,
+                            bool own_instants = false) {
     const SimulationResult sim = Simulator(problem).Simulate();
     EXPECT_EQ(sim.status, SimulationStatus::kCompleted);
     const int N = problem.system.N();
@@ -334,6 +375,7 @@ class ExportC : public ::testing::Test {
       for (int i = 0; i < N; ++i) {
         const auto& e = it->second[static_cast<std::size_t>(i)];
         const Eigen::MatrixXd& want = tr.e[static_cast<std::size_t>(i)];
+        if (own_instants && e.empty()) continue;
         if (static_cast<Eigen::Index>(e.size()) != want.rows()) {
           r.worst = std::numeric_limits<double>::infinity();
           continue;
@@ -693,26 +735,26 @@ TEST_F(ExportC, ComparisonDetectsADifferentController) {
 // docs/deploy.md's one-agent skeleton compiles against an export, with
 // PETM-C off and on (the platform's functions declared as stubs).
 TEST_F(ExportC, DeployDocSkeletonCompiles) {
+  // The one-agent wiring of docs/deploy.md against an agent's library, with
+  // the platform's functions of tests/codegen/cortex_m4/agent_stubs.h.
   std::ifstream doc(std::string(PETUNE_SOURCE_DIR) + "/docs/deploy.md");
   const std::string text((std::istreambuf_iterator<char>(doc)), {});
   const std::size_t begin = text.find("static petune_controller_t ctrl;");
   ASSERT_NE(begin, std::string::npos);
   const std::string code = text.substr(begin, text.find("```", begin) - begin);
-  const std::string stubs =
-      "#include \"petune_controller.h\"\n#define ME 1\n"
-      "void measure_leader(double *); void radio_broadcast(const petune_broadcast_t *);\n"
-      "void radio_wait_initial_broadcasts(petune_controller_t *); void actuate(const double *);\n"
-      "void measure_output(double *); void radio_deliver_pending(petune_controller_t *);\n"
-      "void start(void); void on_grid_instant(void);\n";
+  const std::string board = std::string(PETUNE_SOURCE_DIR) + "/tests/codegen/cortex_m4";
   for (const char* petm_c : {"false", "true"}) {
-    const fs::path d = dir_ / (std::string("skeleton_") + petm_c);
-    fs::create_directories(d);
-    std::ofstream(d / "petune_controller.h")
-        << ControllerC(Load(kPaper, {std::string("petm_c=") + petm_c}), json::object()).header;
-    std::ofstream(d / "agent.c") << stubs << code;
-    const Shell cc = RunShell("cc -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only " +
-                              (d / "agent.c").string());
-    EXPECT_EQ(cc.status, 0) << cc.out;
+    for (const CRealType real : {CRealType::kDouble, CRealType::kFloat}) {
+      const fs::path d = dir_ / (std::string("skeleton_") + petm_c +
+                                 (real == CRealType::kFloat ? "_float" : "_double"));
+      WriteLibrary(
+          AgentC(Load(kPaper, {std::string("petm_c=") + petm_c}), json::object(), 1, real), d);
+      std::ofstream(d / "agent.c") << "#include \"agent_stubs.h\"\n" << code;
+      const Shell cc = RunShell("cd " + d.string() + " && cc " + kStrict + "-O2 -I. -I" + board +
+                                " petune_controller.c agent.c " + board +
+                                "/agent_stubs.c -lm -o agent && ./agent");
+      EXPECT_EQ(cc.status, 0) << cc.out;
+    }
   }
 }
 
@@ -765,6 +807,338 @@ TEST_F(ExportC, ExportSources) {
         RunShell("cc -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only -x c " + h.string());
     EXPECT_EQ(cc.status, 0) << cc.out;
   }
+}
+
+
+// The trigger count of every channel and follower of a C run.
+int Triggers(const CRun& r) {
+  int n = 0;
+  for (const auto& channel : r.times)
+    for (const auto& follower : channel) n += static_cast<int>(follower.size());
+  return n;
+}
+
+TEST_F(ExportC, WarningFreeAtEveryOptimisationLevel) {
+  // Every kind of generated file (the network, float, one agent, the units
+  // and their loop), with PETM-C, on followers of different dimensions.
+  const Problem p = Load(kHetero, {"petm_c=true"});
+  WriteLibrary(ControllerC(p, json::object()), dir_ / "net");
+  WriteLibrary(ControllerC(p, json::object(), CRealType::kFloat), dir_ / "netf");
+  WriteUnits(AgentsC(p, json::object(), CRealType::kFloat), dir_ / "unitsf");
+  // unit_1.c includes agent 1's float library; the network's double library
+  // and the float example cover the rest of the text.
+  const std::string files =
+      "net/petune_controller.c netf/petune_example.c unitsf/unit_1.c unitsf/petune_network.c";
+  std::vector<std::string> compilers = {"gcc"};
+  const std::string clang = Clang();
+  if (!clang.empty()) compilers.push_back(clang);
+  else std::printf("[ warnings ] no clang: gcc only (scripts/install-deps.sh installs clang-14)\n");
+  // Every (compiler, level, file), two at a time; a failure prints its command.
+  std::string jobs;
+  for (const std::string& cc : compilers)
+    for (const char* level : {"-O0", "-O2", "-Os", "-O3"})
+      for (std::istringstream in(files); in;) {
+        std::string f;
+        if (in >> f) jobs += cc + " " + kStrict + level + " -c " + f + " -o /dev/null\n";
+      }
+  std::ofstream(dir_ / "jobs.txt") << jobs;
+  const Shell build = RunShell("cd " + dir_.string() +
+                               " && xargs -P 2 -I CMD sh -c 'CMD || { echo FAILED: CMD; exit 255; }'"
+                               " < jobs.txt");
+  EXPECT_EQ(build.status, 0) << build.out.substr(0, 3000);
+  EXPECT_EQ(build.out.find("FAILED"), std::string::npos) << build.out.substr(0, 3000);
+}
+
+TEST_F(ExportC, PetmAFloorsMatchSimulator) {
+  // iota_S_bar, iota_v_bar in the exported thresholds, as in the simulator's.
+  const Problem floored = Load(kPaper, {"iota_S_bar=1e-4", "iota_v_bar=2e-4"});
+  Check("floors", floored);
+  const SimulationResult bare = Simulator(Load(kPaper, {})).Simulate();
+  EXPECT_LT(Simulator(floored).Simulate().channel(Channel::kA).total(),
+            bare.channel(Channel::kA).total());
+}
+
+// The wire format against an independent encoding: the bytes a C program
+// packs must be exactly these, and unpack must give back every bit.
+std::string LittleEndianHex(std::uint64_t bits, int bytes) {
+  std::string out;
+  char b[3];
+  for (int k = 0; k < bytes; ++k) {
+    std::snprintf(b, sizeof b, "%02x", static_cast<unsigned>((bits >> (8 * k)) & 0xFFu));
+    out += b;
+  }
+  return out;
+}
+
+const char kWireTest[] = R"C(#include <stdio.h>
+#include <string.h>
+#include "petune_controller.h"
+
+static void hex(const char *what, const unsigned char *b, size_t n) {
+  size_t k;
+  printf("%s ", what);
+  for (k = 0; k < n; ++k) printf("%02x", b[k]);
+  printf("\n");
+}
+
+/* value k: (k + 1) / 4 with alternating sign, exact in float and double */
+static petune_real_t value(int k) {
+  const petune_real_t x = (petune_real_t)(k + 1) * (petune_real_t)0.25;
+  return k % 2 ? -x : x;
+}
+
+int main(void) {
+  petune_broadcast_t m, back;
+  unsigned char buf[PETUNE_BROADCAST_BYTES], small[PETUNE_SAMPLE_BYTES_MAX];
+  petune_real_t vals[PETUNE_NY_MAX], got[PETUNE_NY_MAX];
+  unsigned long seq = 0;
+  size_t n;
+  int r, c, from = -1, same;
+  m.from = 3;
+  for (r = 0; r < PETUNE_NV; ++r) {
+    for (c = 0; c < PETUNE_NV; ++c) m.S_hat[r][c] = value(r * PETUNE_NV + c);
+    m.v_hat[r] = value(PETUNE_NV * PETUNE_NV + r);
+  }
+  n = petune_pack_broadcast(&m, 0x01020304ul, buf);
+  printf("size %u %d\n", (unsigned)n, (int)PETUNE_BROADCAST_BYTES);
+  hex("broadcast", buf, n);
+  r = petune_unpack_broadcast(buf, n, &back, &seq);
+  same = memcmp(&back.S_hat, &m.S_hat, sizeof m.S_hat) == 0 &&
+         memcmp(&back.v_hat, &m.v_hat, sizeof m.v_hat) == 0;
+  printf("unpack %d %d %lu %d\n", r, back.from, seq, same);
+  printf("short %d\n", petune_unpack_broadcast(buf, n - 1, &back, &seq));
+  printf("long %d\n", petune_unpack_broadcast(buf, n + 1, &back, &seq));
+  buf[0] = PETUNE_KIND_SAMPLE;
+  printf("kind %d\n", petune_unpack_broadcast(buf, n, &back, &seq));
+  buf[0] = PETUNE_KIND_BROADCAST;
+  buf[1] = (unsigned char)(12 - PETUNE_REAL_BYTES);
+  printf("width %d\n", petune_unpack_broadcast(buf, n, &back, &seq));
+  for (r = 0; r < PETUNE_NY_MAX; ++r) vals[r] = value(10 + r);
+  n = petune_pack_sample(258, 7ul, vals, PETUNE_NY_MAX, small);
+  hex("sample", small, n);
+  r = petune_unpack_sample(small, n, PETUNE_NY_MAX, &from, &seq, got);
+  printf("sample_unpack %d %d %lu %d\n", r, from, seq, memcmp(got, vals, sizeof got) == 0);
+  printf("as_input %d\n", petune_unpack_input(small, n, PETUNE_NY_MAX, &from, &seq, got));
+  n = petune_pack_input(1, 0xFFFFFFFFul, vals, 1, small);
+  hex("input", small, n);
+  return 0;
+}
+)C";
+
+TEST_F(ExportC, PackUnpackRoundTripsBitForBit) {
+  const Problem p = Load(kHetero, {});  // nv = 2, ny = 1 .. 2
+  for (const bool single : {false, true}) {
+    const fs::path d = dir_ / (single ? "wire_float" : "wire_double");
+    WriteLibrary(ControllerC(p, json::object(), single ? CRealType::kFloat : CRealType::kDouble),
+                 d);
+    std::ofstream(d / "wire.c") << kWireTest;
+    const Shell build = RunShell("cd " + d.string() + " && cc " + kStrict +
+                                 "-O2 petune_controller.c wire.c -lm -o wire && ./wire");
+    ASSERT_EQ(build.status, 0) << build.out;
+    const int width = single ? 4 : 8;
+    const auto bits = [&](int k) -> std::uint64_t {
+      const double x = (k + 1) * 0.25 * (k % 2 ? -1 : 1);
+      return single ? std::bit_cast<std::uint32_t>(static_cast<float>(x))
+                    : std::bit_cast<std::uint64_t>(x);
+    };
+    const int nv = 2, ny = 2;
+    std::string broadcast = "01" + LittleEndianHex(static_cast<std::uint64_t>(width), 1) +
+                            "0300" + "04030201";
+    for (int k = 0; k < nv * nv + nv; ++k) broadcast += LittleEndianHex(bits(k), width);
+    std::string sample = "02" + LittleEndianHex(static_cast<std::uint64_t>(width), 1) + "0201" +
+                         "07000000";
+    for (int k = 0; k < ny; ++k) sample += LittleEndianHex(bits(10 + k), width);
+    const std::string input = "03" + LittleEndianHex(static_cast<std::uint64_t>(width), 1) +
+                              "0100" + "ffffffff" + LittleEndianHex(bits(10), width);
+    const std::string size = std::to_string(8 + (nv * nv + nv) * width);
+    const std::string want = "size " + size + " " + size + "\nbroadcast " + broadcast +
+                             "\nunpack 0 3 16909060 1\nshort -3\nlong -3\nkind -3\nwidth -3\n"
+                             "sample " + sample + "\nsample_unpack 0 258 7 1\nas_input -3\n"
+                             "input " + input + "\n";
+    EXPECT_EQ(build.out, want) << (single ? "float" : "double");
+  }
+}
+
+TEST_F(ExportC, AgentLibraryHoldsOnlyItsOwnTables) {
+  const Problem p = Load(kPaper, {});
+  const ControllerSources a = AgentC(p, json::object(), 3);  // follower 4: in-neighbours 2, 3
+  EXPECT_TRUE(a.example.empty());
+  EXPECT_NE(a.header.find("#define PETUNE_N_LOCAL 1 "), std::string::npos);
+  EXPECT_NE(a.header.find("#define PETUNE_AGENT_ID 3 "), std::string::npos);
+  EXPECT_NE(a.header.find("#define PETUNE_IN_MAX 2 "), std::string::npos);
+  std::size_t entries = 0;
+  for (std::size_t at = a.source.find("{/* follower "); at != std::string::npos;
+       at = a.source.find("{/* follower ", at + 1))
+    ++entries;
+  EXPECT_EQ(entries, 1u);
+  EXPECT_NE(a.source.find(".id = 3, "), std::string::npos);
+  EXPECT_NE(a.source.find(".in = {1, 2}"), std::string::npos);
+  // Follower 1's damping (-0.3) is not in follower 4's firmware; its own (-0.4) is.
+  EXPECT_EQ(a.source.find("-0.3}"), std::string::npos);
+  EXPECT_NE(a.source.find("-0.4}"), std::string::npos);
+  for (const int bad : {-1, 4}) {
+    try {
+      AgentC(p, json::object(), bad);
+      ADD_FAILURE() << "no error for follower index " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.path(), "--follower");
+    }
+  }
+}
+
+TEST_F(ExportC, AgentUnitsOverPackedMessagesMatchSimulator) {
+  // N separately compiled agent units that exchange only packed bytes, each
+  // stepping on its own instants: with T = Ts_i (both examples) the merged
+  // grid, so bit for bit the simulator's.
+  struct Case {
+    std::string name;
+    Problem problem;
+    bool own;  // periods differ: the agents' own instants are not the merged grid
+  };
+  std::vector<Case> cases = {{"units_paper", Load(kPaper, {}), false},
+                             {"units_hetero_petm_c", Load(kHetero, {"petm_c=true"}), false}};
+  // Periods of 10, 5, 2.5 and 6.67 ms: each agent integrates its own
+  // intervals, the merged-grid simulator splits them at the others'
+  // instants; the trigger instants stay identical (measured: e_i within 8e-8).
+  Problem mixed = Load(kPaper, {});
+  const double periods[] = {0.01, 0.005, 0.0025, 0.02 / 3};
+  for (int i = 0; i < 4; ++i) mixed.design.followers[static_cast<std::size_t>(i)].Ts = periods[i];
+  cases.push_back({"units_own_instants", mixed, true});
+  for (const Case& c : cases) {
+    const std::string d = WriteUnits(AgentsC(c.problem, json::object()), dir_ / c.name);
+    const Shell run = RunShell("cd " + d + " && cc " + kStrict +
+                               "-O2 unit_*.c petune_network.c -lm -o loop && ./loop");
+    ASSERT_EQ(run.status, 0) << run.out.substr(0, 2000);
+    const Comparison r = Compare(c.problem, run.out, c.own);
+    EXPECT_EQ(r.channels_differing, 0) << c.name << ": " << r.first_difference;
+    EXPECT_GT(r.triggers, 0);
+    EXPECT_EQ(r.matched, r.instants) << c.name << ": instants the simulator does not have";
+    EXPECT_LT(r.worst, c.own ? 1e-6 : 1e-9) << c.name;
+    std::printf("[ %s ] %d trigger instants identical: %s; max |e_C - e_simulator| = %.3g\n",
+                c.name.c_str(), r.triggers, r.channels_differing == 0 ? "yes" : "NO", r.worst);
+  }
+}
+
+// The float closed loop against the double simulation: the documented
+// tolerance (docs/deploy.md, "Single precision") on the trigger count and
+// on e_i. Without floors, the thresholds 2 e^-t fall to the level of
+// float's accumulated round-off after about 10 s and the float run
+// triggers a few times more there.
+constexpr double kFloatCountTolerance = 0.06;  // |count_float / count_double - 1|
+constexpr double kFloatErrorTolerance = 1e-3;  // max |e_float - e_double|
+
+struct FloatDeviation {
+  int count_double = 0, count_float = 0;
+  double worst = 0;
+};
+
+FloatDeviation FloatAgainstDouble(const Problem& problem, const std::string& output) {
+  const SimulationResult sim = Simulator(problem).Simulate();
+  FloatDeviation d;
+  for (const Channel ch : {Channel::kA, Channel::kB, Channel::kC})
+    d.count_double += sim.channel(ch).total();
+  const CRun c = Parse(output, problem.system.N());
+  d.count_float = Triggers(c);
+  const Trajectories& tr = sim.trajectories;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    // Float instants are float multiples of T: match to the nearest grid time.
+    const auto it = c.errors.lower_bound(tr.t[k] - 1e-5);
+    if (it == c.errors.end() || std::abs(it->first - tr.t[k]) > 1e-5) continue;
+    for (std::size_t i = 0; i < it->second.size(); ++i)
+      for (std::size_t q = 0; q < it->second[i].size(); ++q)
+        d.worst = std::max(d.worst, std::abs(it->second[i][q] -
+                                             tr.e[i](static_cast<Eigen::Index>(q),
+                                                     static_cast<Eigen::Index>(k))));
+  }
+  return d;
+}
+
+void ExpectWithinFloatTolerance(const std::string& name, const Problem& problem,
+                                const std::string& output) {
+  const FloatDeviation d = FloatAgainstDouble(problem, output);
+  const double relative = d.count_float / static_cast<double>(d.count_double) - 1.0;
+  EXPECT_LE(std::abs(relative), kFloatCountTolerance)
+      << name << ": " << d.count_float << " float triggers, " << d.count_double << " double";
+  EXPECT_LT(d.worst, kFloatErrorTolerance) << name;
+  std::printf("[ %s ] triggers float %d, double %d (%+.1f %%); max |e_float - e_double| = %.3g\n",
+              name.c_str(), d.count_float, d.count_double, 100.0 * relative, d.worst);
+}
+
+TEST_F(ExportC, FloatClosedLoopStaysNearTheDoubleSimulation) {
+  for (const auto& [name, problem] :
+       std::vector<std::pair<std::string, Problem>>{{"float_paper", Load(kPaper, {})},
+                                                    {"float_hetero", Load(kHetero, {})}}) {
+    const fs::path d = dir_ / name;
+    WriteLibrary(ControllerC(problem, json::object(), CRealType::kFloat), d);
+    const Shell run = RunShell("cd " + d.string() + " && cc " + kStrict +
+                               "-O2 petune_controller.c petune_example.c -lm -o loop && ./loop");
+    ASSERT_EQ(run.status, 0) << run.out.substr(0, 2000);
+    ExpectWithinFloatTolerance(name, problem, run.out);
+  }
+  // Constants beyond float's range are refused, naming the option.
+  Problem huge = Load(kPaper, {});
+  huge.design.followers[0].iota_psi = 1e39;
+  EXPECT_THROW(ControllerC(huge, json::object(), CRealType::kFloat), InputError);
+}
+
+// The closed loop on an emulated Cortex-M4F (QEMU mps2-an386, output by
+// semihosting), cross-compiled as firmware is: -Os, hard float.
+TEST_F(ExportC, CortexM4FRunsTheAgentUnitsOnQemu) {
+  for (const char* tool : {"arm-none-eabi-gcc", "arm-none-eabi-nm", "qemu-system-arm"})
+    if (RunShell(std::string("command -v ") + tool).status != 0)
+      GTEST_SKIP() << tool << " not found: scripts/install-deps.sh installs gcc-arm-none-eabi, "
+                              "libnewlib-arm-none-eabi and qemu-system-arm";
+  const std::string board = std::string(PETUNE_SOURCE_DIR) + "/tests/codegen/cortex_m4";
+  const std::string arm = "arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 "
+                          "-mfloat-abi=hard -Os -std=c99 -Wall -Wextra -Werror ";
+  const std::string link = board + "/startup.c -T " + board +
+                           "/mps2_an386.ld --specs=rdimon.specs -nostartfiles -lm -o loop.elf";
+  // Bounded: a run that does not finish is killed (the loop takes < 3 s).
+  const std::string qemu =
+      "timeout 60 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none "
+      "-semihosting-config enable=on,target=native -kernel loop.elf";
+  struct Case {
+    std::string name;
+    Problem problem;
+    CRealType real;
+  };
+  const std::vector<Case> cases = {{"m4_paper_double", Load(kPaper, {}), CRealType::kDouble},
+                                   {"m4_paper_float", Load(kPaper, {}), CRealType::kFloat},
+                                   {"m4_hetero_float", Load(kHetero, {}), CRealType::kFloat}};
+  for (const Case& c : cases) {
+    const std::string d = WriteUnits(AgentsC(c.problem, json::object(), c.real), dir_ / c.name);
+    const Shell build = RunShell("cd " + d + " && " + arm + "unit_*.c petune_network.c " + link);
+    ASSERT_EQ(build.status, 0) << c.name << ":\n" << build.out.substr(0, 3000);
+    const Shell run = RunShell("cd " + d + " && " + qemu);
+    ASSERT_EQ(run.status, 0) << c.name << ":\n" << run.out.substr(0, 2000);
+    ASSERT_NE(run.out.find("exit 0\n"), std::string::npos) << run.out.substr(0, 2000);
+    if (c.real == CRealType::kDouble) {
+      const Comparison r = Compare(c.problem, run.out);
+      EXPECT_EQ(r.channels_differing, 0) << c.name << ": " << r.first_difference;
+      EXPECT_LT(r.worst, 1e-9) << c.name;
+      std::printf("[ %s ] %d trigger instants identical to the simulator's: %s\n",
+                  c.name.c_str(), r.triggers, r.channels_differing == 0 ? "yes" : "NO");
+    } else {
+      ExpectWithinFloatTolerance(c.name, c.problem, run.out);
+    }
+  }
+  // One agent's float firmware (the wiring of docs/deploy.md with stub
+  // peripherals) links no double-precision routine.
+  std::ifstream doc(std::string(PETUNE_SOURCE_DIR) + "/docs/deploy.md");
+  const std::string text((std::istreambuf_iterator<char>(doc)), {});
+  const std::size_t begin = text.find("static petune_controller_t ctrl;");
+  ASSERT_NE(begin, std::string::npos);
+  const fs::path fw = dir_ / "m4_firmware";
+  WriteLibrary(AgentC(Load(kPaper, {}), json::object(), 3, CRealType::kFloat), fw);
+  std::ofstream(fw / "agent.c") << "#include \"agent_stubs.h\"\n"
+                                << text.substr(begin, text.find("```", begin) - begin);
+  const Shell firmware = RunShell(
+      "cd " + fw.string() + " && " + arm + "-I. -I" + board +
+      " -ffunction-sections -fdata-sections -Wl,--gc-sections petune_controller.c agent.c " +
+      board + "/agent_stubs.c --specs=nano.specs --specs=nosys.specs -lm -o fw.elf && " +
+      "arm-none-eabi-nm fw.elf > symbols.txt && grep -c ' __aeabi_d' symbols.txt || true");
+  ASSERT_FALSE(firmware.out.empty());
+  EXPECT_EQ(firmware.out, "0\n") << "double-precision routines linked:\n" << firmware.out;
 }
 
 }  // namespace

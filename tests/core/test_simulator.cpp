@@ -301,6 +301,29 @@ TEST(RoundOff, TinyThresholdsAreReported) {
   EXPECT_TRUE(Simulate(PaperExampleProblem()).warnings.empty());
 }
 
+TEST(RoundOff, PetmAFloorsSilenceTheWarningAndBoundTheTriggers) {
+  // Table 1's third row again, with the floors the warning now suggests.
+  Problem p = PaperExampleProblem();
+  for (auto& f : p.design.followers) {
+    f.iota_S = f.iota_v = 0.5;
+    f.gamma_S = f.gamma_v = 2.5;
+  }
+  const SimulationResult bare = Simulate(p);
+  bool names_the_floor = false;
+  for (const RoundOffWarning& w : bare.warnings)
+    if (w.channel == Channel::kA) names_the_floor = w.Message().find("iota_S_bar") != std::string::npos;
+  EXPECT_TRUE(names_the_floor);
+  for (auto& f : p.design.followers) f.iota_S_bar = f.iota_v_bar = 1e-6;
+  const SimulationResult floored = Simulate(p);
+  for (const RoundOffWarning& w : floored.warnings) EXPECT_NE(w.channel, Channel::kA) << w.Message();
+  EXPECT_LT(floored.channel(Channel::kA).total(), bare.channel(Channel::kA).total());
+  // A floor above every distance: no broadcast after t = 0; a zero floor: the paper's run.
+  for (auto& f : p.design.followers) f.iota_S_bar = f.iota_v_bar = 1e6;
+  EXPECT_EQ(Simulate(p).channel(Channel::kA).total(), 0);
+  for (auto& f : p.design.followers) f.iota_S_bar = f.iota_v_bar = 0.0;
+  EXPECT_EQ(Simulate(p).channel(Channel::kA).times, bare.channel(Channel::kA).times);
+}
+
 TEST(Architecture, OneSimulatorManyThreads) {
   Problem p = PaperExampleProblem();
   p.design.petm_c = true;

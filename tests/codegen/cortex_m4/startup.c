@@ -10,6 +10,11 @@ extern void initialise_monitor_handles(void);
 extern unsigned long __bss_start__, __bss_end__, __stack;
 
 void Reset_Handler(void);
+/* -nostartfiles: newlib's exit runs the (empty) init/fini hooks */
+void _init(void);
+void _fini(void);
+void _init(void) {}
+void _fini(void) {}
 static void Fault_Handler(void) {
   printf("cortex-m4: fault\n");
   exit(99);
