@@ -53,6 +53,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[ExportC.AgentUnitsOverPackedMessagesMatchSimulator]=]
   [=[ExportC.FloatClosedLoopStaysNearTheDoubleSimulation]=]
   [=[ExportC.CortexM4FRunsTheAgentUnitsOnQemu]=]
+  [=[ExportC.FloatAdviceNamesTheFloorsAThresholdNeeds]=]
   [=[Cli.ExportSimulateDirectoryAndDesignResult]=]
   [=[Cli.ReproduceConfirmsEveryTrendOfThePaper]=]
   [=[Cli.ParetoReferenceJsonAndReport]=]

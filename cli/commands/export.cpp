@@ -68,6 +68,9 @@ int RunExport(const ExportArgs& args) {
         args.real == "float" ? codegen::CRealType::kFloat : codegen::CRealType::kDouble;
     const int follower =
         args.follower.empty() ? -2 : FollowerArgument(args.follower, problem.system.N());
+    if (real == codegen::CRealType::kFloat)
+      for (const std::string& advice : codegen::FloatAdvice(problem))
+        std::cerr << "petune export: warning: --real float: " << advice << "\n";
     // Generated before the directory is made: a bad problem leaves nothing behind.
     if (follower == -2) {
       const codegen::ControllerSources c = codegen::ControllerC(problem, source.provenance, real);

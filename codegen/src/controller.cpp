@@ -3,6 +3,7 @@
 // docs/deploy.md. The design-independent C text is in export_c_*.cpp.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <regex>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "c_format.hpp"
 #include "controller_text.hpp"
 #include "petune/codegen/c_export.hpp"
+#include "petune/core/channels.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/choices.hpp"
@@ -350,6 +352,68 @@ ControllerSources ControllerC(const Problem& p, const json& provenance, CRealTyp
     << PlantTable(p, scope.members, scope.single, "plant")
     << ForReal(internal::kExampleBody, scope.single);
   out.example = e.str();
+  return out;
+}
+
+// Two significant digits, for a message.
+std::string Brief(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2g", v);
+  return buffer;
+}
+
+std::vector<std::string> FloatAdvice(const Problem& p) {
+  std::vector<std::string> out;
+  const double H = p.simulation.horizon;
+  const double level = kFloatNoiseLevel * std::max(1.0, p.system.leader.v0.norm());
+  struct Threshold {
+    Channel channel;
+    const char* floor;
+    double FollowerDesign::*iota;
+    double FollowerDesign::*gamma;
+    double FollowerDesign::*bar;
+  };
+  const Threshold thresholds[] = {
+      {Channel::kA, "iota_S_bar", &FollowerDesign::iota_S, &FollowerDesign::gamma_S,
+       &FollowerDesign::iota_S_bar},
+      {Channel::kA, "iota_v_bar", &FollowerDesign::iota_v, &FollowerDesign::gamma_v,
+       &FollowerDesign::iota_v_bar},
+      {Channel::kB, "iota_psi_bar", &FollowerDesign::iota_psi, &FollowerDesign::gamma_psi,
+       &FollowerDesign::iota_psi_bar},
+      {Channel::kC, "iota_omega_bar", &FollowerDesign::iota_omega, &FollowerDesign::gamma_omega,
+       &FollowerDesign::iota_omega_bar}};
+  for (const Threshold& th : thresholds) {
+    if (!Info(th.channel).active(p.design)) continue;
+    double first = H + 1.0;
+    std::vector<int> who;
+    for (std::size_t i = 0; i < p.design.followers.size(); ++i) {
+      const FollowerDesign& f = p.design.followers[i];
+      const double bar = f.*th.bar, iota = f.*th.iota, gamma = f.*th.gamma;
+      if (bar >= level) continue;
+      // iota e^{-gamma t} + bar < level from t on (eq:9, eq:10-3, eq:17-2, eq:26-1-1-1-1)
+      double t = iota + bar < level ? 0.0 : (gamma > 0.0 ? std::log(iota / (level - bar)) / gamma : H + 1.0);
+      if (t >= H) continue;
+      who.push_back(static_cast<int>(i) + 1);
+      first = std::min(first, t);
+    }
+    if (who.empty()) continue;
+    std::ostringstream os;
+    os << ChannelName(th.channel) << " (" << th.floor << "): the threshold of follower"
+       << (who.size() > 1 ? "s " : " ");
+    for (std::size_t k = 0; k < who.size(); ++k) os << (k ? ", " : "") << who[k];
+    os << " falls below float's accumulated round-off (" << Brief(level) << ") from t = "
+       << CNumber(std::round(first * 100.0) / 100.0) << " s of the " << CNumber(H)
+       << " s horizon: a float run then triggers on round-off; set " << th.floor << " to about "
+       << Brief(level) << " or more, or export double";
+    out.push_back(os.str());
+  }
+  double smallest = p.design.T;
+  for (const FollowerDesign& f : p.design.followers) smallest = std::min(smallest, f.Ts);
+  const double resolution = H * static_cast<double>(std::numeric_limits<float>::epsilon());
+  if (resolution > 1e-3 * smallest)
+    out.push_back("time: float resolves t = " + CNumber(H) + " s only to " + Brief(resolution) +
+                  " s, more than 1e-3 of the smallest period (" + CNumber(smallest) +
+                  " s): the instants k T and p Ts_i blur; shorten the horizon or export double");
   return out;
 }
 

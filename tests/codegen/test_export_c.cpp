@@ -1081,6 +1081,31 @@ TEST_F(ExportC, FloatClosedLoopStaysNearTheDoubleSimulation) {
   EXPECT_THROW(ControllerC(huge, json::object(), CRealType::kFloat), InputError);
 }
 
+TEST_F(ExportC, FloatAdviceNamesTheFloorsAThresholdNeeds) {
+  // The paper's thresholds 2 e^-t reach 1e-4 x |v0| (1.03e-4) at t = ln(2 / 1.03e-4) = 9.87 s.
+  const std::vector<std::string> bare = FloatAdvice(Load(kPaper, {}));
+  ASSERT_EQ(bare.size(), 3u);  // PETM-A S and v, PETM-B; PETM-C is off
+  EXPECT_NE(bare[0].find("iota_S_bar"), std::string::npos) << bare[0];
+  EXPECT_NE(bare[0].find("t = 9.87 s"), std::string::npos) << bare[0];
+  EXPECT_NE(bare[2].find("iota_psi_bar"), std::string::npos) << bare[2];
+  // Floors above the level, or a horizon before the crossing: nothing to say.
+  EXPECT_TRUE(FloatAdvice(Load(kPaper, {"iota_S_bar=2e-4", "iota_v_bar=2e-4", "iota_psi_bar=2e-4"}))
+                  .empty());
+  EXPECT_TRUE(FloatAdvice(Load(kPaper, {"horizon=9.8"})).empty());
+  // One follower without its floor is named alone; PETM-C counts when on.
+  const std::vector<std::string> one =
+      FloatAdvice(Load(kPaper, {"iota_S_bar=2e-4", "iota_v_bar=2e-4", "iota_psi_bar=2e-4",
+                                "iota_psi_bar.3=0", "petm_c=true"}));
+  ASSERT_EQ(one.size(), 2u);
+  EXPECT_NE(one[0].find("follower 3 "), std::string::npos) << one[0];
+  EXPECT_NE(one[1].find("PETM-C"), std::string::npos) << one[1];
+  // float's resolution of t at a long horizon.
+  const std::vector<std::string> long_run =
+      FloatAdvice(Load(kPaper, {"iota_S_bar=1", "iota_v_bar=1", "iota_psi_bar=1", "horizon=2000"}));
+  ASSERT_EQ(long_run.size(), 1u);
+  EXPECT_NE(long_run[0].find("time: float resolves"), std::string::npos) << long_run[0];
+}
+
 // The closed loop on an emulated Cortex-M4F (QEMU mps2-an386, output by
 // semihosting), cross-compiled as firmware is: -Os, hard float.
 TEST_F(ExportC, CortexM4FRunsTheAgentUnitsOnQemu) {

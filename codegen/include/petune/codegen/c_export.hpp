@@ -41,6 +41,16 @@ enum class CRealType { kDouble, kFloat };
 ControllerSources ControllerC(const Problem& problem, const nlohmann::json& provenance,
                               CRealType real = CRealType::kDouble);
 
+// Whether a design is safe to run in float (export --real float prints
+// these; docs/deploy.md, "Single precision"): one sentence per channel whose
+// threshold iota e^{-gamma t} + iota_bar falls, within the horizon, below
+// kFloatNoiseLevel x max(1, |v0|) (the round-off a float run accumulates on
+// unit-size signals; measured on the paper example), and one when float's
+// resolution of the time at the horizon is coarse against the periods.
+// Empty: nothing to say.
+inline constexpr double kFloatNoiseLevel = 1e-4;
+std::vector<std::string> FloatAdvice(const Problem& problem);
+
 // One agent's firmware (export --follower I; `follower` 0-based): the same
 // library with follower I's constants alone (petune_followers[0],
 // PETUNE_AGENT_ID), sized by its own dimensions and in-degree, stepping on
