@@ -115,6 +115,9 @@ typedef struct {
   petune_real_t omega[PETUNE_M_MAX];        /* omega_i(t) (eq:12-2) */
   petune_real_t M[PETUNE_R_MAX][PETUNE_Z_MAX], W[PETUNE_R_MAX][PETUNE_NV]; /* eq:5 */
   petune_real_t k[PETUNE_STATE_MAX], acc[PETUNE_STATE_MAX]; /* RK4 work */
+#if PETUNE_REAL_BYTES == 4
+  petune_real_t comp[PETUNE_STATE_MAX]; /* float: the RK4 update's lost low bits (Kahan) */
+#endif
   petune_real_t pa[PETUNE_STATE_MAX], pb[PETUNE_STATE_MAX];
   unsigned faults;        /* PETUNE_FAULT_* rejected since the last clear */
   unsigned long rejected; /* inputs rejected since the last clear */

@@ -27,6 +27,19 @@ static petune_status_t petune_reject(petune_controller_t *c, unsigned fault) {
   return PETUNE_REJECTED;
 }
 
+/* A state set from outside (a broadcast, the leader, a PETM-A event): its
+ * Kahan compensation (float) starts again; nothing in double. */
+static void petune_restart(petune_controller_t *c, int offset, int count) {
+#if PETUNE_REAL_BYTES == 4
+  int r;
+  for (r = 0; r < count; ++r) c->comp[offset + r] = 0.0;
+#else
+  (void)c;
+  (void)offset;
+  (void)count;
+#endif
+}
+
 /* Sub-steps of an interval: max(1, ceil(dt / max_step - PETUNE_TIME_TOL)). */
 static long petune_steps(petune_real_t dt) {
   const petune_real_t q = dt / petune_shared.max_step - PETUNE_TIME_TOL;
@@ -229,6 +242,9 @@ petune_status_t petune_controller_init(petune_controller_t *c, int i, const petu
   c->o_v = c->o_nb + f->n_in * NV;
   c->size = c->o_v + (f->hears_leader ? NV : 0);
   for (r = 0; r < PETUNE_STATE_MAX; ++r) c->y[r] = c->k[r] = c->acc[r] = c->pa[r] = c->pb[r] = 0.0;
+#if PETUNE_REAL_BYTES == 4
+  for (r = 0; r < PETUNE_STATE_MAX; ++r) c->comp[r] = 0.0;
+#endif
   for (r = 0; r < n; ++r) c->y[r] = f->x_hat0[r];
   for (r = 0; r < NV; ++r) {
     c->y[c->o_vh + r] = f->v_hat0[r];
@@ -283,6 +299,7 @@ petune_status_t petune_controller_receive_a(petune_controller_t *c, const petune
       c->y[c->o_nb + q * NV + r] = msg->v_hat[r]; /* v_bar_j(t_j) = v_hat_j(t_j) */
       for (col = 0; col < NV; ++col) c->nb_S[q][r][col] = msg->S_hat[r][col];
     }
+    petune_restart(c, c->o_nb + q * NV, NV);
     return PETUNE_OK;
   }
   return PETUNE_NOT_IN_NEIGHBOUR;
@@ -294,6 +311,7 @@ petune_status_t petune_controller_set_leader(petune_controller_t *c, const petun
   /* a rejected v: the controller goes on with its own copy (v' = S v) */
   if (!petune_good(v, NV)) return petune_reject(c, PETUNE_FAULT_LEADER);
   for (r = 0; r < NV; ++r) c->y[c->o_v + r] = v[r];
+  petune_restart(c, c->o_v, NV);
   return PETUNE_OK;
 }
 
@@ -329,7 +347,19 @@ int petune_controller_advance(petune_controller_t *c, petune_real_t t_next,
       c->pa[q] = c->y[q] + h * c->k[q];
     }
     petune_rhs(c, c->pa, c->k, u_stages ? u_stages[4 * s + 3] : NULL);
+#if PETUNE_REAL_BYTES == 4
+    /* float: compensated (Kahan) summation of y + increment, so that the
+     * states do not drift by a rounding per sub-step (docs/deploy.md,
+     * "Single precision"); double adds as the simulator does */
+    for (q = 0; q < c->size; ++q) {
+      const petune_real_t inc = h6 * (c->acc[q] + c->k[q]) - c->comp[q];
+      const petune_real_t sum = c->y[q] + inc;
+      c->comp[q] = (sum - c->y[q]) - inc;
+      c->y[q] = sum;
+    }
+#else
     for (q = 0; q < c->size; ++q) c->y[q] = c->y[q] + h6 * (c->acc[q] + c->k[q]);
+#endif
   }
   c->t = t_next;
   petune_omega(c->cfg, c->y, c->y + c->o_vh, c->y + c->o_Z, c->omega);
@@ -353,6 +383,7 @@ int petune_controller_petm_a(petune_controller_t *c, petune_real_t t, petune_bro
     msg->v_hat[r] = vh[r];
     for (col = 0; col < NV; ++col) msg->S_hat[r][col] = c->S_b[r][col] = Sh[r * NV + col];
   }
+  petune_restart(c, c->o_vb, NV);
   return 1;
 }
 

@@ -1021,11 +1021,11 @@ TEST_F(ExportC, AgentUnitsOverPackedMessagesMatchSimulator) {
 
 // The float closed loop against the double simulation: the documented
 // tolerance (docs/deploy.md, "Single precision") on the trigger count and
-// on e_i. Without floors, the thresholds 2 e^-t fall to the level of
-// float's accumulated round-off after about 10 s and the float run
-// triggers a few times more there.
+// on e_i. Without floors, the thresholds 2 e^-t come within float's
+// round-off after 10 to 12 s, and from then on the float run's decisions
+// part from the double one's (a few more or fewer triggers).
 constexpr double kFloatCountTolerance = 0.06;  // |count_float / count_double - 1|
-constexpr double kFloatErrorTolerance = 1e-3;  // max |e_float - e_double|
+constexpr double kFloatErrorTolerance = 1e-4;  // max |e_float - e_double| (measured 3e-6)
 
 struct FloatDeviation {
   int count_double = 0, count_float = 0;

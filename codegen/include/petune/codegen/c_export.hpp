@@ -44,8 +44,10 @@ ControllerSources ControllerC(const Problem& problem, const nlohmann::json& prov
 // Whether a design is safe to run in float (export --real float prints
 // these; docs/deploy.md, "Single precision"): one sentence per channel whose
 // threshold iota e^{-gamma t} + iota_bar falls, within the horizon, below
-// kFloatNoiseLevel x max(1, |v0|) (the round-off a float run accumulates on
-// unit-size signals; measured on the paper example), and one when float's
+// kFloatNoiseLevel x max(1, |v0|) (where a float run's decisions part from
+// the double one's on unit-size signals: measured on the paper example and
+// the main job's knee, whose float triggers equal the double ones until
+// their thresholds come within 1e-4 .. 1e-5), and one when float's
 // resolution of the time at the horizon is coarse against the periods.
 // Empty: nothing to say.
 inline constexpr double kFloatNoiseLevel = 1e-4;
