@@ -177,7 +177,13 @@ lost)
   grep -q "^  \"evaluations\": $((n + 20)),\$" lost/summary.json || fail "the MPI resume did not continue"
   "$PETUNE" "${SBPLX[@]}" --budget $((n + 40)) --resume --out lost --threads 2 >/dev/null 2>&1 ||
     fail "threaded --resume after a lost worker"
-  "$PETUNE" "${SBPLX[@]}" --budget $((n + 40)) --out uninterrupted --threads 2 >/dev/null 2>&1
+  # The uninterrupted run of the same plan (a run's stages and AUGLAG's local
+  # budget are planned for the budget it started with, 3000): run whole,
+  # then read back to n + 40 by a resume with that budget.
+  "$PETUNE" "${SBPLX[@]}" --budget 3000 --out uninterrupted --threads 2 >/dev/null 2>&1 ||
+    fail "threaded run of 3000"
+  "$PETUNE" "${SBPLX[@]}" --budget $((n + 40)) --resume --out uninterrupted --threads 2 \
+    >/dev/null 2>&1 || fail "threaded --resume --budget $((n + 40))"
   same_tune uninterrupted lost
   ;;
 *) fail "unknown case $CASE" ;;
