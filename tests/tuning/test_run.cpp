@@ -18,11 +18,13 @@
 #include "petune/search/internal/journal.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/tuner.hpp"
+#include "same_run.hpp"
 
 namespace petune::tuning {
 namespace {
 
 using nlohmann::json;
+using testing::ExpectSameRun;
 
 TuningSpec Spec(const std::string& method, int budget, int scenarios) {
   json j = json::parse(R"({
@@ -47,17 +49,6 @@ std::string TempPath(const std::string& name) {
       std::filesystem::temp_directory_path() / ("petune_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
-}
-
-void ExpectSameRun(const TuneSummary& a, const TuneSummary& b) {
-  ASSERT_EQ(a.optimize.history.size(), b.optimize.history.size());
-  for (std::size_t k = 0; k < a.optimize.history.size(); ++k) {
-    EXPECT_EQ(a.optimize.history[k].x, b.optimize.history[k].x) << k;
-    EXPECT_EQ(a.optimize.history[k].detail.fitness, b.optimize.history[k].detail.fitness) << k;
-  }
-  EXPECT_EQ(a.optimize.best_index, b.optimize.best_index);
-  EXPECT_EQ(a.best_fitness, b.best_fitness);
-  EXPECT_EQ(a.status, b.status);
 }
 
 TEST(Run, DeterministicAcrossThreadCounts) {

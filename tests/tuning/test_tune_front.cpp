@@ -14,11 +14,13 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/tuning/tuner.hpp"
+#include "same_run.hpp"
 
 namespace petune::tuning {
 namespace {
 
 using nlohmann::json;
+using testing::ExpectSameRun;
 
 json FrontSpecJson() {
   return json::parse(R"({
@@ -103,23 +105,13 @@ TEST(TuneFront, AnswerIsTheBestFeasibleEvaluationAndTheStagesTileTheRun) {
       << report.substr(0, 600);
 }
 
-void ExpectSameFrontRun(const TuneSummary& a, const TuneSummary& b) {
-  ASSERT_EQ(a.optimize.history.size(), b.optimize.history.size());
-  for (std::size_t k = 0; k < a.optimize.history.size(); ++k) {
-    EXPECT_EQ(a.optimize.history[k].x, b.optimize.history[k].x) << k;
-    EXPECT_EQ(a.optimize.history[k].detail.fitness, b.optimize.history[k].detail.fitness) << k;
-  }
-  EXPECT_EQ(a.optimize.best_index, b.optimize.best_index);
-  EXPECT_EQ(a.status, b.status);
-}
-
 TEST(TuneFront, SameOnAnyThreadCountAndAfterAResume) {
   const TuningSpec spec = ParseTuningSpec(FrontSpecJson(), PaperExampleProblem());
   TuneOptions one, two;
   one.threads = 1;
   two.threads = 2;
   const TuneSummary full = Tune(PaperExampleProblem(), spec, two);
-  ExpectSameFrontRun(full, Tune(PaperExampleProblem(), spec, one));
+  ExpectSameRun(full, Tune(PaperExampleProblem(), spec, one));
   // Stopped in its target stage (the last), then resumed on one thread: the
   // run goes on where it stopped and ends as the uninterrupted one.
   const std::string path = FrontTempPath("front.sqlite");
@@ -138,7 +130,7 @@ TEST(TuneFront, SameOnAnyThreadCountAndAfterAResume) {
   again.resume = true;
   const TuneSummary resumed = Tune(PaperExampleProblem(), spec, again);
   EXPECT_EQ(resumed.optimize.replayed, part.optimize.evaluations);
-  ExpectSameFrontRun(full, resumed);
+  ExpectSameRun(full, resumed);
 }
 
 TEST(TuneFront, NeedsAConstraintToTradeAgainst) {

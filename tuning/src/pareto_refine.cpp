@@ -15,6 +15,17 @@ namespace petune::tuning::internal {
 
 namespace {
 
+// A round's solves with the stage's local method and step, four at a time as
+// one batch, then the log harvested into the archive.
+void RunStageSolves(ParetoSearchContext& c, const std::vector<LocalSolve>& solves) {
+  LocalSolveOptions options;
+  options.method = c.settings.refine_method;
+  options.initial_step = c.settings.refine_step;
+  options.parallel = 4;
+  RunLocalSolves(c.log, solves, options);
+  c.after_generation();
+}
+
 // One round: solves from points spread along the current front, sharing
 // `budget` evaluations.
 void RefineRound(ParetoSearchContext& c, std::int64_t budget) {
@@ -63,12 +74,7 @@ void RefineRound(ParetoSearchContext& c, std::int64_t budget) {
       solves.push_back(std::move(s));
     }
   }
-  LocalSolveOptions options;
-  options.method = c.settings.refine_method;
-  options.initial_step = c.settings.refine_step;
-  options.parallel = 4;
-  RunLocalSolves(c.log, solves, options);
-  c.after_generation();
+  RunStageSolves(c, solves);
 }
 
 // One round of the target stage: solves from the front points nearest the
@@ -123,12 +129,7 @@ std::size_t TargetRound(ParetoSearchContext& c, std::int64_t budget,
     };
     solves.push_back(std::move(s));
   }
-  LocalSolveOptions options;
-  options.method = c.settings.refine_method;
-  options.initial_step = c.settings.refine_step;
-  options.parallel = 4;
-  RunLocalSolves(c.log, solves, options);
-  c.after_generation();
+  RunStageSolves(c, solves);
   return solves.size();
 }
 
