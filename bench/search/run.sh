@@ -10,7 +10,9 @@
 #
 # Methods: petune (the problem's spec as it is), nsga2-before (the same spec
 # as petune's NSGA-II ran before the scope and the tied stage: no tied stage,
-# no scope, nothing pruned), random (uniform batches, the same scope).
+# no scope, nothing pruned), random (uniform batches, the same scope),
+# steady (the spec with `evaluation: steady-state`: asynchronous evaluation,
+# docs/pareto.md; LAG=N sets its lag).
 # BUDGET=N replaces every spec's budget (equal for all methods; the tied
 # stage stays its share of it).
 # Needs build/cli/petune (scripts/build.sh) and python3. Results in
@@ -33,7 +35,7 @@ for problem in $PROBLEMS; do
   for method in $METHODS; do
     spec="$OUT/$tag-$method.json"
     python3 - "$pdir/pareto.json" "$method" "$spec" "${BUDGET:-}" <<'PY'
-import json, sys
+import json, os, sys
 src, method, dst, budget = sys.argv[1:]
 spec = json.load(open(src))
 if budget:
@@ -45,6 +47,10 @@ if method == "nsga2-before":
     p["initial_spread"] = 0
 elif method == "random":
     p["algorithm"] = "random"
+elif method == "steady":
+    p["evaluation"] = "steady-state"
+    if os.environ.get("LAG"):
+        p["lag"] = int(os.environ["LAG"])
 json.dump(spec, open(dst, "w"), indent=1)
 PY
     for seed in $SEEDS; do

@@ -339,6 +339,66 @@ double Session::ResultTimeout() const {
   return limit > 0 ? 2 * limit + 5 : 0.0;
 }
 
+bool Session::StopNow() {
+  // A worker that has ended (LostWorker) stops the run as Ctrl-C does: the
+  // work in flight is not journalled, the outputs are written, failure()
+  // names it.
+  const int lost = LostWorker();
+  if (lost != 0) NoteLost(lost);
+  return lost != 0 || (options_.cancel != nullptr && options_.cancel->load());
+}
+
+void Session::Dispatch(int to, std::uint64_t index, const tuning::Vector& x) {
+  Bytes work;
+  PutU64(index, &work);
+  PutU64(x.size(), &work);
+  for (double v : x) PutDouble(v, &work);
+  if (!SendToWorker(work, to, kTagWork, kNever, [this] { return StopNow(); })) {
+    if (Gone(to) && failure_.empty()) NoteLost(to);
+    throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
+  }
+  busy_[static_cast<std::size_t>(to)] = 1;
+  sent_at_[static_cast<std::size_t>(to)] = Clock::now();
+  stats_.bytes_sent += static_cast<std::int64_t>(work.size());
+  ++stats_.evaluations;
+}
+
+void Session::ReceiveResult(Bytes* msg, std::size_t* pos, std::uint64_t* index,
+                            std::uint64_t* kind) {
+  // Until the oldest work in flight is overdue.
+  const double timeout = ResultTimeout();
+  const auto timeout_duration =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  Clock::time_point deadline = kNever;
+  int oldest = 0;
+  if (timeout > 0)
+    for (int r = 1; r < size_; ++r)
+      if (busy_[static_cast<std::size_t>(r)] &&
+          sent_at_[static_cast<std::size_t>(r)] + timeout_duration < deadline) {
+        deadline = sent_at_[static_cast<std::size_t>(r)] + timeout_duration;
+        oldest = r;
+      }
+  MPI_Status status;
+  if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, [this] { return StopNow(); },
+               deadline, msg, &status)) {
+    if (failure_.empty() && (options_.cancel == nullptr || !options_.cancel->load())) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "MPI rank %d has not answered an evaluation for %.3g s (hung? the limit is "
+                    "2 x the spec's evaluation_time_limit + 5 s); the run stops",
+                    oldest, timeout);
+      failure_ = text;
+    }
+    throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
+  }
+  busy_[static_cast<std::size_t>(status.MPI_SOURCE)] = 0;
+  stats_.bytes_received += static_cast<std::int64_t>(msg->size());
+  *pos = 0;
+  *index = GetU64(*msg, pos);
+  *kind = GetU64(*msg, pos);
+  last_source_ = status.MPI_SOURCE;
+}
+
 std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning::Vector>& xs) {
   if (problem_ == nullptr || rank_ != 0) throw Error("MPI: Evaluate before Attach, or on a worker");
   const auto start = Clock::now();
@@ -355,62 +415,12 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
   // is thrown once the batch is complete, as ThreadPool::ParallelFor does.
   std::vector<std::pair<std::uint64_t, std::string>> errors(n, {kOk, ""});
   std::size_t next = 0, done = 0;
-  // A worker that has ended (LostWorker) stops the run as Ctrl-C does: the
-  // batch is not journalled, the outputs are written, failure() names it.
-  auto stop = [this] {
-    const int lost = LostWorker();
-    if (lost != 0) NoteLost(lost);
-    return lost != 0 || (options_.cancel != nullptr && options_.cancel->load());
-  };
-  auto dispatch = [&](int r) {
-    Bytes work;
-    PutU64(next, &work);
-    PutU64(xs[next].size(), &work);
-    for (double v : xs[next]) PutDouble(v, &work);
-    if (!SendToWorker(work, r, kTagWork, kNever, stop)) {
-      if (Gone(r) && failure_.empty()) NoteLost(r);
-      throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
-    }
-    busy_[static_cast<std::size_t>(r)] = 1;
-    sent_at_[static_cast<std::size_t>(r)] = Clock::now();
-    stats_.bytes_sent += static_cast<std::int64_t>(work.size());
-    ++stats_.evaluations;
-    ++next;
-  };
-  for (int r = 1; r < size_ && next < n; ++r) dispatch(r);
-  const double timeout = ResultTimeout();
-  const auto timeout_duration =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  for (int r = 1; r < size_ && next < n; ++r, ++next) Dispatch(r, next, xs[next]);
   while (done < n) {
-    // Until the oldest work in flight is overdue.
-    Clock::time_point deadline = kNever;
-    int oldest = 0;
-    if (timeout > 0)
-      for (int r = 1; r < size_; ++r)
-        if (busy_[static_cast<std::size_t>(r)] &&
-            sent_at_[static_cast<std::size_t>(r)] + timeout_duration < deadline) {
-          deadline = sent_at_[static_cast<std::size_t>(r)] + timeout_duration;
-          oldest = r;
-        }
     Bytes msg;
-    MPI_Status status;
-    if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, stop, deadline, &msg,
-                 &status)) {
-      if (failure_.empty() && (options_.cancel == nullptr || !options_.cancel->load())) {
-        char text[200];
-        std::snprintf(text, sizeof text,
-                      "MPI rank %d has not answered an evaluation for %.3g s (hung? the limit is "
-                      "2 x the spec's evaluation_time_limit + 5 s); the run stops",
-                      oldest, timeout);
-        failure_ = text;
-      }
-      throw Cancelled("interrupted");  // the results in flight are dropped at Shutdown
-    }
-    busy_[static_cast<std::size_t>(status.MPI_SOURCE)] = 0;
-    stats_.bytes_received += static_cast<std::int64_t>(msg.size());
     std::size_t pos = 0;
-    const std::uint64_t index = GetU64(msg, &pos);
-    const std::uint64_t kind = GetU64(msg, &pos);
+    std::uint64_t index = 0, kind = 0;
+    ReceiveResult(&msg, &pos, &index, &kind);
     if (index >= n) throw Error("MPI: a result for no evaluation of the batch");
     if (kind == kOk) {
       out[index] = DecodeDetail(msg, &pos);
@@ -419,7 +429,10 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
       errors[index] = {kind, GetString(msg, &pos)};
     }
     ++done;
-    if (next < n) dispatch(status.MPI_SOURCE);
+    if (next < n) {
+      Dispatch(last_source_, next, xs[next]);
+      ++next;
+    }
   }
   stats_.batch_time += Since(start);
   stats_.run_time = Since(attached_at_);
@@ -428,6 +441,53 @@ std::vector<tuning::EvaluationDetail> Session::Evaluate(const std::vector<tuning
     if (kind == kFailed) throw Error(message);
   }
   return out;
+}
+
+void Session::Submit(const tuning::StreamWork& work) {
+  if (problem_ == nullptr || rank_ != 0) throw Error("MPI: Submit before Attach, or on a worker");
+  if (size_ == 1) {
+    tuning::StreamResult r;
+    r.ticket = work.ticket;
+    try {
+      r.detail = EvaluateTimed(*problem_, work.x);
+    } catch (...) {
+      r.error = std::current_exception();
+    }
+    ++stats_.evaluations;
+    inline_results_.push_back(std::move(r));
+    return;
+  }
+  for (int r = 1; r < size_; ++r)
+    if (!busy_[static_cast<std::size_t>(r)]) {
+      Dispatch(r, static_cast<std::uint64_t>(work.ticket), work.x);
+      return;
+    }
+  throw Error("MPI: Submit with every worker busy");
+}
+
+tuning::StreamResult Session::Wait() {
+  tuning::StreamResult r;
+  if (!inline_results_.empty()) {
+    r = std::move(inline_results_.front());
+    inline_results_.erase(inline_results_.begin());
+    stats_.run_time = Since(attached_at_);
+    return r;
+  }
+  Bytes msg;
+  std::size_t pos = 0;
+  std::uint64_t index = 0, kind = 0;
+  ReceiveResult(&msg, &pos, &index, &kind);
+  r.ticket = static_cast<std::int64_t>(index);
+  if (kind == kOk) {
+    r.detail = DecodeDetail(msg, &pos);
+    stats_.busy_time += r.detail.wall_time;
+  } else if (kind == kCancelled) {
+    r.error = std::make_exception_ptr(Cancelled(GetString(msg, &pos)));
+  } else {
+    r.error = std::make_exception_ptr(Error(GetString(msg, &pos)));
+  }
+  stats_.run_time = Since(attached_at_);
+  return r;
 }
 
 }  // namespace petune::mpi

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <limits>
 #include <random>
@@ -68,6 +69,35 @@ Progress EvaluationLog::progress() const {
   return p;
 }
 
+void EvaluationLog::CheckReplay(std::int64_t index, const Vector& x) const {
+  const EvaluationRecord& stored = options_.replay[static_cast<std::size_t>(index)];
+  if (stored.detail.fitness.size() != problem().get_nobj() + problem().get_nic())
+    throw InputError("--resume", "evaluation " + std::to_string(index) +
+                                     " of the journal is damaged (" +
+                                     std::to_string(stored.detail.fitness.size()) +
+                                     " fitness values, expected " +
+                                     std::to_string(problem().get_nobj() + problem().get_nic()) +
+                                     ")");
+  if (stored.x != x)
+    throw Error("resume: evaluation " + std::to_string(index) +
+                " differs from the journal (the spec, the problem or petune changed)");
+}
+
+const EvaluationRecord& EvaluationLog::Record(EvaluationRecord r, bool fresh) {
+  if (fresh) {
+    r.wall_time = r.detail.wall_time;
+    r.seed = options_.seed;
+    if (options_.journal != nullptr) options_.journal->Append(r);
+  } else {
+    ++replayed_;
+  }
+  records_.push_back(std::move(r));
+  const EvaluationRecord& rec = records_.back();
+  if (best_ < 0 || Better(rec, records_[static_cast<std::size_t>(best_)])) best_ = rec.index;
+  if (options_.on_evaluation) options_.on_evaluation(rec, progress());
+  return rec;
+}
+
 std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<Vector>& xs) {
   std::vector<const EvaluationRecord*> out;
   if (Exhausted()) return out;
@@ -83,16 +113,7 @@ std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<V
   for (std::size_t k = 0; k < n; ++k) {
     const std::int64_t index = first + static_cast<std::int64_t>(k);
     if (index < static_cast<std::int64_t>(options_.replay.size())) {
-      const EvaluationRecord& stored = options_.replay[index];
-      if (stored.detail.fitness.size() != problem().get_nobj() + problem().get_nic())
-        throw InputError("--resume",
-                         "evaluation " + std::to_string(index) + " of the journal is damaged (" +
-                             std::to_string(stored.detail.fitness.size()) +
-                             " fitness values, expected " +
-                             std::to_string(problem().get_nobj() + problem().get_nic()) + ")");
-      if (stored.x != xs[k])
-        throw Error("resume: evaluation " + std::to_string(index) +
-                    " differs from the journal (the spec, the problem or petune changed)");
+      CheckReplay(index, xs[k]);
     } else {
       fresh.push_back(xs[k]);
       fresh_at.push_back(k);
@@ -110,26 +131,110 @@ std::vector<const EvaluationRecord*> EvaluationLog::Evaluate(const std::vector<V
   std::size_t next = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const std::int64_t index = first + static_cast<std::int64_t>(k);
-    EvaluationRecord r;
     if (next < fresh_at.size() && fresh_at[next] == k) {
+      EvaluationRecord r;
       r.index = index;
       r.x = xs[k];
       r.detail = std::move(computed[next]);
-      r.wall_time = r.detail.wall_time;
-      r.seed = options_.seed;
       ++next;
-      if (options_.journal != nullptr) options_.journal->Append(r);
+      out.push_back(&Record(std::move(r), true));
     } else {
-      r = options_.replay[index];
-      ++replayed_;
+      out.push_back(&Record(options_.replay[static_cast<std::size_t>(index)], false));
     }
-    records_.push_back(std::move(r));
-    const EvaluationRecord& rec = records_.back();
-    if (best_ < 0 || Better(rec, records_[best_])) best_ = index;
-    if (options_.on_evaluation) options_.on_evaluation(rec, progress());
-    out.push_back(&rec);
   }
   return out;
+}
+
+std::int64_t EvaluationLog::EvaluateSteady(
+    std::int64_t count, std::int64_t lag, const std::function<Vector(std::int64_t)>& propose,
+    const std::function<void(const EvaluationRecord&)>& accept) {
+  if (lag < 1) throw InputError("lag", "must be >= 1");
+  if (Exhausted() || count <= 0) return 0;
+  if (options_.stop && options_.stop()) {
+    stopped_ = true;
+    return 0;
+  }
+  const std::int64_t n = std::min(count, options_.budget - size());
+  const std::int64_t first = size();
+  const auto replayed_until = static_cast<std::int64_t>(options_.replay.size());
+  // Points proposed and not yet accepted (k from `accepted` on), with their
+  // results once known.
+  struct Slot {
+    Vector x;
+    bool done = false;
+    EvaluationDetail detail;
+    std::exception_ptr error;
+  };
+  std::deque<Slot> window;
+  std::int64_t proposed = 0, accepted = 0;
+  std::exception_ptr failure;
+  bool go = true;
+  // The fixed order: a proposal as soon as fewer than `lag` are outstanding,
+  // then the oldest outstanding result when it is known.
+  auto advance = [&](std::vector<StreamWork>& hand_out) {
+    for (;;) {
+      while (proposed < n && proposed - accepted < lag) {
+        Slot slot;
+        slot.x = propose(proposed);
+        const std::int64_t index = first + proposed;
+        if (index < replayed_until) {
+          CheckReplay(index, slot.x);
+          slot.done = true;
+        } else {
+          hand_out.push_back({proposed, slot.x});
+        }
+        window.push_back(std::move(slot));
+        ++proposed;
+      }
+      if (window.empty() || !window.front().done) return;
+      Slot& slot = window.front();
+      if (slot.error) {
+        try {
+          std::rethrow_exception(slot.error);
+        } catch (const Cancelled&) {
+          stopped_ = true;  // Ctrl-C inside a simulation: nothing more is journalled
+        } catch (...) {
+          failure = slot.error;
+        }
+        go = false;
+        return;
+      }
+      const std::int64_t index = first + accepted;
+      const EvaluationRecord* rec = nullptr;
+      if (index < replayed_until) {
+        rec = &Record(options_.replay[static_cast<std::size_t>(index)], false);
+      } else {
+        EvaluationRecord r;
+        r.index = index;
+        r.x = std::move(slot.x);
+        r.detail = std::move(slot.detail);
+        rec = &Record(std::move(r), true);
+      }
+      window.pop_front();
+      ++accepted;
+      accept(*rec);
+    }
+  };
+  try {
+    evaluator_.Stream([&](std::vector<StreamResult>& arrived, std::vector<StreamWork>& hand_out) {
+      for (StreamResult& r : arrived) {
+        Slot& slot = window[static_cast<std::size_t>(r.ticket - accepted)];
+        slot.done = true;
+        slot.detail = std::move(r.detail);
+        slot.error = r.error;
+      }
+      if (go && options_.stop && options_.stop()) {
+        stopped_ = true;
+        go = false;
+      }
+      if (go) advance(hand_out);
+      return go && accepted < n;
+    });
+  } catch (const Cancelled&) {
+    stopped_ = true;  // the backend was interrupted: what was in flight is lost
+  }
+  if (failure) std::rethrow_exception(failure);
+  return accepted;
 }
 
 const char* OptimizeStatusName(OptimizeStatus status) {

@@ -2,7 +2,9 @@
 # MPI runs of petune tune and pareto (docs/cluster.md) against threaded ones:
 #   matches   mpirun -n 3 tune and pareto on the paper example equal the
 #             threaded runs byte for byte (best.json, history.csv without its
-#             wall_time column; front.csv, hypervolume.csv), and a tune run
+#             wall_time column; front.csv, hypervolume.csv), pareto's
+#             asynchronous mode (evaluation "steady-state": points streamed
+#             to whichever rank is free) equals its threaded run, and a tune run
 #             stopped by its budget and continued with --resume under MPI
 #             equals an uninterrupted one;
 #   faults    a worker killed (SIGKILL) mid-run: the job ends, the journal
@@ -81,6 +83,13 @@ matches)
   "$PETUNE" "${PARETO[@]}" --out pareto_threads --threads 2 >/dev/null
   mpi "${PARETO[@]}" --out pareto_mpi >/dev/null 2>&1 || fail "mpirun pareto"
   same_pareto pareto_threads pareto_mpi
+  sed 's/"algorithm": "nsga2",/"algorithm": "nsga2", "evaluation": "steady-state", "lag": 12,/' \
+    "$SRC/examples/paper/pareto.json" > steady.json
+  grep -q steady-state steady.json || fail "steady.json"
+  STEADY=(pareto "$PROBLEM" --spec steady.json --budget 160 --seed 3)
+  "$PETUNE" "${STEADY[@]}" --out steady_threads --threads 2 >/dev/null
+  mpi "${STEADY[@]}" --out steady_mpi >/dev/null 2>&1 || fail "mpirun pareto steady-state"
+  same_pareto steady_threads steady_mpi
   # Stopped by its budget, continued under MPI: the uninterrupted run.
   mpi "${TUNE[@]}" --budget 10 --out tune_resumed >/dev/null 2>&1 || fail "mpirun tune --budget 10"
   mpi "${TUNE[@]}" --resume --out tune_resumed >/dev/null 2>&1 || fail "mpirun tune --resume"

@@ -412,7 +412,10 @@ def test_ctrl_c_interrupts_long_calls(tmp_path, call):
     code, out, err, seconds = interrupt_child(tmp_path, call)
     assert "returned" not in out and "KeyboardInterrupt" in err, err
     assert code != 0
-    assert seconds < 5, f"{call} took {seconds:.1f} s to stop"
+    # Seconds, not minutes: uninterrupted the call runs for minutes, and on a
+    # loaded 2-core machine (load 9) stopping took up to 11 s (a scenario
+    # in flight sees the cancel flag at its next check).
+    assert seconds < 20, f"{call} took {seconds:.1f} s to stop"
     if call in ("tune", "pareto"):
         # Nothing journalled is lost: the journal holds the evaluations done
         # and resume goes on from them.

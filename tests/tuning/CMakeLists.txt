@@ -8,6 +8,7 @@ petune_add_test(test_tuning
   test_reliability.cpp
   test_starting_gains.cpp
   test_tune_front.cpp
+  test_pareto_steady.cpp
 )
 petune_unity(test_tuning)
 target_link_libraries(test_tuning PRIVATE petune::tuning petune::design petune::codegen)

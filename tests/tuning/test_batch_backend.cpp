@@ -15,7 +15,9 @@
 namespace petune::tuning {
 namespace {
 
-// Evaluates in this process, counting, like a worker pool of one.
+// Evaluates in this process, counting, like a worker pool of one; streamed
+// points run on `slots` pretend workers whose results come back newest
+// first (the order least like hand-out order).
 class CountingBackend final : public BatchBackend {
  public:
   explicit CountingBackend(bool runs_method) : runs_method_(runs_method) {}
@@ -31,9 +33,24 @@ class CountingBackend final : public BatchBackend {
     evaluations += static_cast<int>(xs.size());
     return out;
   }
-  int attached = 0, batches = 0, evaluations = 0;
+  int Slots() const override { return slots; }
+  void Submit(const StreamWork& work) override {
+    ASSERT_LT(static_cast<int>(in_flight_.size()), slots) << "more in flight than slots";
+    in_flight_.push_back(work);
+    ++streamed;
+  }
+  StreamResult Wait() override {
+    StreamResult r;
+    r.ticket = in_flight_.back().ticket;
+    r.detail = problem_->Evaluate(in_flight_.back().x);
+    in_flight_.pop_back();
+    ++evaluations;
+    return r;
+  }
+  int attached = 0, batches = 0, evaluations = 0, streamed = 0, slots = 3;
 
  private:
+  std::vector<StreamWork> in_flight_;
   bool runs_method_;
   const TuningProblem* problem_ = nullptr;
 };
@@ -110,6 +127,41 @@ TEST(BatchBackend, ParetoSendsEveryBatch) {
   ASSERT_EQ(a.front.size(), b.front.size());
   for (std::size_t i = 0; i < a.front.size(); ++i)
     EXPECT_EQ(a.front[i].objectives, b.front[i].objectives) << i;
+}
+
+// Asynchronous evaluation (pareto.evaluation "steady-state") streams its
+// points through the backend's slots (Submit/Wait), answered newest first
+// here, and still gives the threaded run's evaluations exactly.
+TEST(BatchBackend, ParetoSteadyStateStreamsThroughTheSlots) {
+  const Problem p = PaperExampleProblem();
+  nlohmann::json j = {{"parameters",
+                       {{{"name", "iota_psi"}, {"lower", 0.1}, {"upper", 10}, {"scale", "log"},
+                         {"per_follower", true}},
+                        {{"name", "T_fraction"}, {"lower", 0.2}, {"upper", 0.95}}}},
+                      {"objective", {{"minimize", {"messages", "convergence_time"}}}},
+                      {"pareto",
+                       {{"algorithm", "nsga2"},
+                        {"population", 8},
+                        {"evaluation", "steady-state"},
+                        {"lag", 5}}},
+                      {"budget", 60},
+                      {"seed", 2}};
+  const TuningSpec spec = ParseTuningSpec(j, p);
+  ParetoOptions threaded;
+  threaded.threads = 2;
+  const ParetoSummary a = RunPareto(p, spec, threaded);
+  CountingBackend backend(true);
+  ParetoOptions o;
+  o.threads = 1;
+  o.backend = &backend;
+  const ParetoSummary b = RunPareto(p, spec, o);
+  EXPECT_EQ(backend.evaluations, 60);
+  EXPECT_GT(backend.streamed, 30);  // the steady stages; the first populations are batches
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t k = 0; k < a.history.size(); ++k) {
+    EXPECT_EQ(a.history[k].x, b.history[k].x) << k;
+    EXPECT_EQ(a.history[k].detail.fitness, b.history[k].detail.fitness) << k;
+  }
 }
 
 }  // namespace

@@ -133,6 +133,27 @@ TEST(TuneFront, SameOnAnyThreadCountAndAfterAResume) {
   ExpectSameRun(full, resumed);
 }
 
+// tune's parallel asynchronous mode: the front's NSGA-II stages streamed
+// (pareto.evaluation "steady-state"), the same run on 1 and 3 threads, and
+// not the generational run.
+TEST(TuneFront, AsynchronousIsTheSameOnAnyThreadCount) {
+  json j = FrontSpecJson();
+  j["method"]["pareto"]["evaluation"] = "steady-state";
+  j["method"]["pareto"]["lag"] = 5;
+  const TuningSpec spec = ParseTuningSpec(j, PaperExampleProblem());
+  TuneOptions one, three;
+  one.threads = 1;
+  three.threads = 3;
+  const TuneSummary a = Tune(PaperExampleProblem(), spec, three);
+  ExpectSameRun(a, Tune(PaperExampleProblem(), spec, one));
+  const TuneSummary g =
+      Tune(PaperExampleProblem(), ParseTuningSpec(FrontSpecJson(), PaperExampleProblem()), one);
+  bool differs = false;
+  for (std::size_t k = 0; k < a.optimize.history.size() && k < g.optimize.history.size(); ++k)
+    differs = differs || a.optimize.history[k].x != g.optimize.history[k].x;
+  EXPECT_TRUE(differs);
+}
+
 TEST(TuneFront, NeedsAConstraintToTradeAgainst) {
   json j = FrontSpecJson();
   j["objective"].erase("constraints");

@@ -194,6 +194,18 @@ bool ParetoSettings::IsValid(std::string* error) const {
       *error = "target: limits must be finite (null: no limit)";
       return false;
     }
+  if (evaluation != "generational" && evaluation != "steady-state") {
+    *error = "evaluation: unknown '" + evaluation + "' (generational, steady-state)";
+    return false;
+  }
+  if (evaluation == "steady-state" && kind != ParetoAlgorithm::kNsga2) {
+    *error = "evaluation: steady-state is an nsga2 mode (algorithm is '" + algorithm + "')";
+    return false;
+  }
+  if (lag < 0 || lag > 1000000) {
+    *error = "lag: must be in [0, 1000000] (0: the population)";
+    return false;
+  }
   if (target_points < 1 || target_points > 10000) {
     *error = "target_points: must be in [1, 10000]";
     return false;
@@ -309,6 +321,11 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
       s.scope = boolean(v, path);
     } else if (k == "prune") {
       s.prune = boolean(v, path);
+    } else if (k == "evaluation") {
+      if (!v.is_string()) throw InputError(path, "expected a string");
+      s.evaluation = v.get<std::string>();
+    } else if (k == "lag") {
+      s.lag = integer(v, path);
     } else if (k == "target_fraction") {
       s.target_fraction = number(v, path);
     } else if (k == "target_points") {
@@ -340,7 +357,8 @@ ParetoSettings ParseParetoSettings(const json& section, std::size_t nobj) {
           "initial_samples, initial_spread, crossover, eta_c, "
           "eta_m, epsilon_steps, "
           "epsilon_method, refine_fraction, refine_points, refine_rounds, refine_method, "
-          "refine_step, target, target_fraction, target_points, target_rounds)");
+          "refine_step, target, target_fraction, target_points, target_rounds, evaluation, "
+          "lag)");
     }
   }
   std::string error;
@@ -399,6 +417,9 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
 
   ParetoSummary s;
   s.algorithm = settings.algorithm;
+  s.evaluation = settings.evaluation;
+  if (settings.evaluation == "steady-state")
+    s.lag = settings.lag > 0 ? settings.lag : settings.population;
   s.seed = spec.seed;
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;

@@ -33,6 +33,8 @@ json RunJson(const ParetoSummary& s) {
   json j;
   j["status"] = ParetoStatusName(s.status);
   j["algorithm"] = s.algorithm;
+  j["evaluation"] = s.evaluation;
+  if (s.lag > 0) j["lag"] = s.lag;
   j["seed"] = s.seed;
   j["objectives"] = s.objective_names;
   j["evaluations"] = s.evaluations;
@@ -225,6 +227,10 @@ std::string ParetoReportMarkdown(const ParetoSummary& s, const TuningSpec& spec)
   if (s.stages.size() > 1) {
     os << "- stages (evaluations): " << StagesText(s.stages) << "\n";
   }
+  if (s.lag > 0)
+    os << "- evaluation: asynchronous (steady-state, lag " << s.lag
+       << "): each point bred from the population as it stood " << s.lag
+       << " points earlier, the same run on any thread or rank count\n";
   std::size_t dominating = 0;
   for (const ParetoPoint& p : s.front)
     if (Dominates(p.objectives, s.baseline_objectives)) ++dominating;

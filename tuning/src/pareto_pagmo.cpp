@@ -6,6 +6,8 @@
 // large: the low-communication end of the front); the rest searches the full
 // space from a population seeded with the front found so far.
 #include <algorithm>
+#include <deque>
+#include <limits>
 #include <memory>
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
@@ -15,6 +17,7 @@
 #include <pagmo/bfe.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
+#include <pagmo/utils/genetic_operators.hpp>
 #include <pagmo/utils/multi_objective.hpp>
 #include <random>
 
@@ -63,6 +66,108 @@ void MigrateRing(std::vector<pagmo::population>& islands, std::size_t pop_size) 
     for (std::size_t k = 0; k < m; ++k)
       islands[i].set_xf(order[i][pop_size - 1 - k], from.get_x()[best[k]], from.get_f()[best[k]]);
   }
+}
+
+// Non-dominated rank and crowding of each member: binary tournaments
+// prefer the lower rank, then the larger crowding (as pagmo2's NSGA-II).
+struct Ranking {
+  std::vector<pagmo::pop_size_t> rank;
+  std::vector<double> crowding;
+};
+
+Ranking RankPopulation(const pagmo::population& pop) {
+  Ranking r;
+  const auto [fronts, dom_list, dom_count, rank] = pagmo::fast_non_dominated_sorting(pop.get_f());
+  r.rank = rank;
+  r.crowding.assign(pop.size(), 0.0);
+  for (const auto& front : fronts) {
+    if (front.size() < 2) {
+      for (auto i : front) r.crowding[i] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    std::vector<pagmo::vector_double> points;
+    for (auto i : front) points.push_back(pop.get_f()[i]);
+    const pagmo::vector_double d = pagmo::crowding_distance(points);
+    for (std::size_t k = 0; k < front.size(); ++k) r.crowding[front[k]] = d[k];
+  }
+  return r;
+}
+
+// Steady-state NSGA-II on islands (ParetoSettings::evaluation
+// "steady-state"): point k is island k mod I's offspring, bred from the
+// island as it stood when the point was proposed (EvaluationLog::
+// EvaluateSteady: `lag` points earlier), and joins it in hand-out order
+// ((μ + 1) replacement: the member ranked last by non-dominated sorting and
+// crowding leaves, possibly the offspring itself). A round is `population`
+// points per island: the harvest (hypervolume) follows each, migration
+// every `migration_interval` of them, as in the generational loop.
+void EvolveSteady(ParetoSearchContext& c, const LogUdp& udp, std::vector<pagmo::population>& islands,
+                  std::int64_t count, unsigned seed, std::int64_t* generation) {
+  const ParetoSettings& settings = c.settings;
+  const std::size_t pop_size = static_cast<std::size_t>(settings.population);
+  const std::size_t n_islands = islands.size();
+  const std::size_t dim = udp.lower.size();
+  const std::pair<pagmo::vector_double, pagmo::vector_double> bounds{udp.lower, udp.upper};
+  const std::int64_t lag = settings.lag > 0 ? settings.lag : settings.population;
+  const auto round = static_cast<std::int64_t>(pop_size * n_islands);
+  pagmo::detail::random_engine_type engine(seed);
+  std::vector<Ranking> rankings;
+  for (const pagmo::population& p : islands) rankings.push_back(RankPopulation(p));
+  std::deque<pagmo::vector_double> proposed;  // searched-space points not yet accepted
+
+  auto tournament = [&](std::size_t island) {
+    const Ranking& r = rankings[island];
+    std::uniform_int_distribution<std::size_t> pick(0, islands[island].size() - 1);
+    const std::size_t a = pick(engine), b = pick(engine);
+    if (r.rank[a] != r.rank[b]) return r.rank[a] < r.rank[b] ? a : b;
+    return r.crowding[a] >= r.crowding[b] ? a : b;
+  };
+  auto propose = [&](std::int64_t k) {
+    const std::size_t island = static_cast<std::size_t>(k) % n_islands;
+    const pagmo::population& pop = islands[island];
+    const std::size_t a = tournament(island), b = tournament(island);
+    auto children = pagmo::sbx_crossover(pop.get_x()[a], pop.get_x()[b], bounds, 0,
+                                         settings.crossover, settings.eta_c, engine);
+    pagmo::vector_double child =
+        std::uniform_int_distribution<int>(0, 1)(engine) == 0 ? children.first : children.second;
+    pagmo::polynomial_mutation(child, bounds, 0, 1.0 / static_cast<double>(dim), settings.eta_m,
+                               engine);
+    proposed.push_back(child);
+    return udp.ToFull(child);
+  };
+  std::int64_t accepted = 0;
+  auto accept = [&](const EvaluationRecord& record) {
+    const std::size_t island = static_cast<std::size_t>(accepted) % n_islands;
+    pagmo::population& pop = islands[island];
+    const pagmo::vector_double f = udp.rule.Objectives(&record);
+    std::vector<pagmo::vector_double> fs = pop.get_f();
+    fs.push_back(f);
+    // The member that leaves: the one select_best_N_mo does not keep (the
+    // offspring itself when it is ranked last).
+    const std::vector<pagmo::vector_double::size_type> kept =
+        pagmo::select_best_N_mo(fs, pop.size());
+    std::vector<char> keep(fs.size(), 0);
+    for (auto i : kept) keep[i] = 1;
+    for (std::size_t i = 0; i < pop.size(); ++i)
+      if (!keep[i]) {
+        pop.set_xf(i, proposed.front(), f);
+        break;
+      }
+    rankings[island] = RankPopulation(pop);
+    proposed.pop_front();
+    ++accepted;
+    if (accepted % round == 0) {
+      ++*generation;
+      c.after_generation();
+      if (n_islands > 1 && settings.migration_interval > 0 &&
+          (accepted / round) % settings.migration_interval == 0) {
+        MigrateRing(islands, pop_size);
+        for (std::size_t i = 0; i < n_islands; ++i) rankings[i] = RankPopulation(islands[i]);
+      }
+    }
+  };
+  c.log.EvaluateSteady(count, lag, propose, accept);
+  if (accepted % round != 0) c.after_generation();
 }
 
 }  // namespace
@@ -160,9 +265,19 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   // pagmo2's archipelago in lock-step on the one thread pool) until
   // `until` evaluations, migrating between islands.
   std::int64_t generation = 0;
+  const bool steady = settings.evaluation == "steady-state";
+  // Steady-state: `udp` is the stage's space, `stage_seed` its breeding
+  // engine's seed.
   auto evolve = [&](std::vector<pagmo::algorithm>& algos, std::vector<pagmo::population>& islands,
-                    std::int64_t until) {
+                    std::int64_t until, const LogUdp& udp, unsigned stage_seed) {
     const auto batch = static_cast<std::int64_t>(pop_size * islands.size());
+    if (steady) {
+      std::int64_t count = std::min(until, c.spec.budget) - log.size();
+      if (settings.generations > 0)
+        count = std::min(count, (settings.generations - generation) * batch);
+      EvolveSteady(c, udp, islands, count, stage_seed, &generation);
+      return;
+    }
     for (std::int64_t round = 1;
          !log.StopRequested() && log.size() < until && c.spec.budget - log.size() >= batch &&
          (settings.generations == 0 || generation < settings.generations);
@@ -202,7 +317,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
       algos.push_back(MakeAlgorithm(c.algorithm, settings, tied_map.tied_dimension(), nobj,
                                     seed32 + 7919u * i));
     }
-    evolve(algos, islands, c.tied_evaluations);
+    evolve(algos, islands, c.tied_evaluations, tied, seed32 + 104729u);
     if (c.stages != nullptr) c.stages->push_back({"tied", 0, log.size()});
     // The islands' members together: the tied stage's population.
     pop = std::move(islands.front());
@@ -247,7 +362,7 @@ void RunPagmoSearch(ParetoSearchContext& c) {
   std::vector<pagmo::algorithm> algos{
       MakeAlgorithm(c.algorithm, settings, full.lower.size(), nobj, seed32)};
   std::vector<pagmo::population> islands{std::move(pop)};
-  evolve(algos, islands, c.search_until);
+  evolve(algos, islands, c.search_until, full, seed32 + 2u * 104729u);
 }
 
 }  // namespace petune::tuning::internal

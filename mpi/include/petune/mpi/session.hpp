@@ -86,6 +86,11 @@ class Session final : public tuning::BatchBackend {
   // Worker: serves evaluations until rank 0 stops it, returns false.
   bool Attach(const tuning::TuningProblem& problem) override;
   std::vector<tuning::EvaluationDetail> Evaluate(const std::vector<tuning::Vector>& xs) override;
+  // Asynchronous evaluation: one slot per worker rank (one, evaluated on
+  // rank 0 itself, without workers). Faults stop the run as in Evaluate.
+  int Slots() const override { return size_ > 1 ? size_ - 1 : 1; }
+  void Submit(const tuning::StreamWork& work) override;
+  tuning::StreamResult Wait() override;
   const SessionStats& stats() const { return stats_; }
   // Why rank 0 stopped waiting for a worker ("" unless one was taken as hung
   // or has ended).
@@ -109,6 +114,14 @@ class Session final : public tuning::BatchBackend {
   // for ever: rank 0 must notice at once.
   int LostWorker();
   void NoteLost(int rank);
+  // Rank 0: whether the run must stop (a worker has ended: noted; Ctrl-C).
+  bool StopNow();
+  // Rank 0: hands (index, x) to idle worker `to`; Cancelled when it cannot.
+  void Dispatch(int to, std::uint64_t index, const tuning::Vector& x);
+  // Rank 0: the next result from any worker (index, kind, then the detail
+  // or message in `msg` from `pos`); Cancelled when the run must stop or
+  // the oldest work is overdue (failure() says which).
+  void ReceiveResult(Bytes* msg, std::size_t* pos, std::uint64_t* index, std::uint64_t* kind);
   // Rank 0: sends without blocking for ever; false when `to` has ended,
   // when `stop` returns true (another worker has ended, Ctrl-C) or after
   // `deadline`.
@@ -125,6 +138,8 @@ class Session final : public tuning::BatchBackend {
   std::vector<int> lost_;                                       // per rank: 1 once it has ended
   std::vector<std::unique_ptr<Bytes>> abandoned_;               // sends given up on
   std::string failure_;
+  std::vector<tuning::StreamResult> inline_results_;
+  int last_source_ = 0;  // the worker of the last result received  // Submit without workers
   std::chrono::steady_clock::time_point attached_at_;
   SessionStats stats_;
 };

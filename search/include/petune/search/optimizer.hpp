@@ -65,6 +65,23 @@ class EvaluationLog {
   // Evaluates (or replays) the points in order; returns fewer than asked
   // (possibly none) when the budget is exhausted or a stop is requested.
   std::vector<const EvaluationRecord*> Evaluate(const std::vector<Vector>& xs);
+  // Asynchronous (steady-state) evaluation of `count` more points, handed to
+  // whichever worker is free (BatchEvaluator::Stream). The calls come in one
+  // fixed order: propose(0), ..., propose(lag - 1), then accept(record 0),
+  // propose(lag), accept(record 1), propose(lag + 1), ... (k counts from
+  // this call's first point; proposals stop at `count`). So point k is made
+  // from the results of points < k - lag + 1 alone, whatever the number of
+  // workers and the order their results arrive in: a run is the same on any
+  // thread or rank count, and a resume replays it (records are journalled
+  // in k order). Up to `lag` points are in flight. Returns how many points
+  // were accepted: fewer than `count` when the budget ends, a stop is
+  // requested or Ctrl-C interrupts (what was in flight is not journalled).
+  // Rethrows the error of an evaluation when its record's turn comes.
+  std::int64_t EvaluateSteady(std::int64_t count, std::int64_t lag,
+                              const std::function<Vector(std::int64_t k)>& propose,
+                              const std::function<void(const EvaluationRecord&)>& accept);
+  // The evaluations that run at once under EvaluateSteady.
+  int slots() const { return evaluator_.slots(); }
   bool Exhausted() const;
   bool StopRequested() const { return stopped_; }
   std::int64_t size() const { return static_cast<std::int64_t>(records_.size()); }
@@ -85,6 +102,10 @@ class EvaluationLog {
   const BatchEvaluator& evaluator_;
   const OptimizeOptions& options_;
   std::deque<EvaluationRecord> records_;
+  // Checks a journalled record against x (replay); throws when it differs.
+  void CheckReplay(std::int64_t index, const Vector& x) const;
+  // Appends a record (journalled when fresh), updates the best, reports it.
+  const EvaluationRecord& Record(EvaluationRecord r, bool fresh);
   std::int64_t best_ = -1;
   std::int64_t replayed_ = 0;
   bool stopped_ = false;

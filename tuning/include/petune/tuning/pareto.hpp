@@ -95,6 +95,17 @@ struct ParetoSettings {
   Vector target;
   int target_points = 8;
   int target_rounds = 2;
+  // nsga2: how the tied and search stages evaluate (docs/pareto.md,
+  // "Asynchronous evaluation"). "generational": a generation of
+  // `population` points at a time, each waiting for its slowest evaluation
+  // (pagmo2's NSGA-II). "steady-state": a worker that is free takes the next
+  // point at once; each point is one offspring bred (binary tournament, SBX,
+  // polynomial mutation) from the population as it stood `lag` points
+  // before it, and joins it in hand-out order, the population's worst
+  // member leaving. The run depends on the seed and `lag` alone, not on the
+  // thread or rank count; up to `lag` evaluations run at once.
+  std::string evaluation = "generational";
+  int lag = 0;  // steady-state: 0 means `population`
   bool IsValid(std::string* error) const;
 };
 
@@ -168,6 +179,10 @@ struct ParetoSummary {
   ParetoStatus status = ParetoStatus::kNotRun;
   bool served = false;  // as TuneSummary::served
   std::string algorithm;
+  // nsga2's evaluation (ParetoSettings::evaluation) and, when it is
+  // "steady-state", its lag (0 otherwise).
+  std::string evaluation = "generational";
+  int lag = 0;
   std::uint64_t seed = 0;
   std::vector<std::string> objective_names;
   std::vector<std::string> variable_names;
