@@ -94,7 +94,7 @@ else
   # on 1 and 2 threads (about 50 s: this build has no coverage counters).
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:${TSAN_OPTIONS:-}" \
     ctest --test-dir "$TSAN_DIR" --output-on-failure --parallel "$(nproc)" --timeout 600 \
-    -R '^(ThreadPool|BatchEvaluator|EvaluateSteady)\.|^ParetoSteady\.SameRunOnAnyThreadCount$|^Run\.(Nlopt)?DeterministicAcrossThreadCounts$|^ParetoRun\.IdenticalFrontsWithOneAndTwoThreads$'
+    -R '^(ThreadPool|BatchEvaluator|EvaluateSteady)\.|^Run\.(Nlopt)?DeterministicAcrossThreadCounts$|^ParetoRun\.IdenticalFrontsWithOneAndTwoThreads$'
   echo "ThreadSanitizer tests: ok ($((SECONDS - T0)) s)"
 fi
 

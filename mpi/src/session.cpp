@@ -379,8 +379,9 @@ void Session::ReceiveResult(Bytes* msg, std::size_t* pos, std::uint64_t* index,
         oldest = r;
       }
   MPI_Status status;
-  if (!Receive(MPI_ANY_SOURCE, kTagResult, options_.poll_interval, [this] { return StopNow(); },
-               deadline, msg, &status)) {
+  if (!Receive(
+          MPI_ANY_SOURCE, kTagResult, options_.poll_interval, [this] { return StopNow(); },
+          deadline, msg, &status)) {
     if (failure_.empty() && (options_.cancel == nullptr || !options_.cancel->load())) {
       char text[200];
       std::snprintf(text, sizeof text,

@@ -89,6 +89,17 @@ void BatchEvaluator::Stream(const StreamControl& control) const {
   // ParallelFor task is never moved between threads, and the caller always
   // runs one of them: each worker thread holds one task until the stream
   // closes, and there are as many tasks as threads).
+  // Takes the oldest pending point and evaluates it outside the lock.
+  auto evaluate_next = [&](std::unique_lock<std::mutex>& lock) {
+    StreamWork w = std::move(q.pending.front());
+    q.pending.pop_front();
+    ++q.running;
+    lock.unlock();
+    StreamResult r = EvaluateWork(problem_, w);
+    lock.lock();
+    q.arrived.push_back(std::move(r));
+    --q.running;
+  };
   auto worker = [&] {
     std::unique_lock<std::mutex> lock(q.mutex);
     for (;;) {
@@ -96,14 +107,7 @@ void BatchEvaluator::Stream(const StreamControl& control) const {
       q.work_ready.wait(lock, [&] { return q.closing || !q.pending.empty(); });
       --q.idle;
       if (q.closing) return;
-      StreamWork w = std::move(q.pending.front());
-      q.pending.pop_front();
-      ++q.running;
-      lock.unlock();
-      StreamResult r = EvaluateWork(problem_, w);
-      lock.lock();
-      q.arrived.push_back(std::move(r));
-      --q.running;
+      evaluate_next(lock);
       q.result_ready.notify_one();
     }
   };
@@ -139,14 +143,7 @@ void BatchEvaluator::Stream(const StreamControl& control) const {
         // A point no idle worker will take: the caller evaluates it (the
         // oldest: results are used in hand-out order).
         if (static_cast<int>(q.pending.size()) > q.idle) {
-          StreamWork w = std::move(q.pending.front());
-          q.pending.pop_front();
-          ++q.running;
-          lock.unlock();
-          StreamResult r = EvaluateWork(problem_, w);
-          lock.lock();
-          q.arrived.push_back(std::move(r));
-          --q.running;
+          evaluate_next(lock);
           continue;
         }
         if (q.running == 0 && q.pending.empty()) break;  // nothing more to wait for

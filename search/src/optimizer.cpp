@@ -72,12 +72,11 @@ Progress EvaluationLog::progress() const {
 void EvaluationLog::CheckReplay(std::int64_t index, const Vector& x) const {
   const EvaluationRecord& stored = options_.replay[static_cast<std::size_t>(index)];
   if (stored.detail.fitness.size() != problem().get_nobj() + problem().get_nic())
-    throw InputError("--resume", "evaluation " + std::to_string(index) +
-                                     " of the journal is damaged (" +
-                                     std::to_string(stored.detail.fitness.size()) +
-                                     " fitness values, expected " +
-                                     std::to_string(problem().get_nobj() + problem().get_nic()) +
-                                     ")");
+    throw InputError("--resume",
+                     "evaluation " + std::to_string(index) + " of the journal is damaged (" +
+                         std::to_string(stored.detail.fitness.size()) +
+                         " fitness values, expected " +
+                         std::to_string(problem().get_nobj() + problem().get_nic()) + ")");
   if (stored.x != x)
     throw Error("resume: evaluation " + std::to_string(index) +
                 " differs from the journal (the spec, the problem or petune changed)");

@@ -104,9 +104,8 @@ struct SteadyRun {
 };
 
 SteadyRun RunSteady(const TuningProblem& problem, int threads, BatchBackend* backend,
-              std::int64_t budget, std::int64_t lag,
-              std::vector<EvaluationRecord> replay = {},
-              std::function<bool()> stop = {}) {
+                    std::int64_t budget, std::int64_t lag,
+                    std::vector<EvaluationRecord> replay = {}, std::function<bool()> stop = {}) {
   ThreadPool pool(threads);
   OptimizeOptions options;
   options.budget = budget;
@@ -193,13 +192,13 @@ TEST(EvaluateSteady, AStopKeepsAPrefixOfTheRun) {
   TimedSphere problem;
   const SteadyRun whole = RunSteady(problem, 2, nullptr, 100, 6);
   int polls = 0;
-  const SteadyRun stopped = RunSteady(problem, 2, nullptr, 100, 6, {}, [&] { return ++polls > 10; });
+  const SteadyRun stopped =
+      RunSteady(problem, 2, nullptr, 100, 6, {}, [&] { return ++polls > 10; });
   EXPECT_TRUE(stopped.stopped);
   ASSERT_LT(stopped.records.size(), whole.records.size());
-  ExpectSameRecords(std::vector<EvaluationRecord>(whole.records.begin(),
-                                                  whole.records.begin() +
-                                                      static_cast<std::ptrdiff_t>(
-                                                          stopped.records.size())),
+  ExpectSameRecords(std::vector<EvaluationRecord>(
+                        whole.records.begin(), whole.records.begin() + static_cast<std::ptrdiff_t>(
+                                                                           stopped.records.size())),
                     stopped.records);
 }
 

@@ -55,6 +55,16 @@ class CountingBackend final : public BatchBackend {
   const TuningProblem* problem_ = nullptr;
 };
 
+// The same evaluations, in the same order.
+template <typename History>
+void ExpectSameEvaluations(const History& a, const History& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].x, b[i].x) << i;
+    EXPECT_EQ(a[i].detail.fitness, b[i].detail.fitness) << i;
+  }
+}
+
 TuningSpec RandomSpec(const Problem& p, const char* objective) {
   nlohmann::json j = {{"parameters",
                        {{{"name", "iota_psi"}, {"lower", 0.1}, {"upper", 10}, {"scale", "log"}},
@@ -82,11 +92,7 @@ TEST(BatchBackend, TuneSendsEveryBatchAndMatchesThreads) {
   EXPECT_EQ(backend.attached, 1);
   EXPECT_EQ(backend.evaluations, 20);
   EXPECT_GE(backend.batches, 3);  // batches of 8: 8, 8, 4 (the start may be its own)
-  ASSERT_EQ(a.optimize.history.size(), b.optimize.history.size());
-  for (std::size_t i = 0; i < a.optimize.history.size(); ++i) {
-    EXPECT_EQ(a.optimize.history[i].x, b.optimize.history[i].x) << i;
-    EXPECT_EQ(a.optimize.history[i].detail.fitness, b.optimize.history[i].detail.fitness) << i;
-  }
+  ExpectSameEvaluations(a.optimize.history, b.optimize.history);
   EXPECT_EQ(a.best_fitness, b.best_fitness);
 }
 
@@ -134,18 +140,19 @@ TEST(BatchBackend, ParetoSendsEveryBatch) {
 // here, and still gives the threaded run's evaluations exactly.
 TEST(BatchBackend, ParetoSteadyStateStreamsThroughTheSlots) {
   const Problem p = PaperExampleProblem();
-  nlohmann::json j = {{"parameters",
-                       {{{"name", "iota_psi"}, {"lower", 0.1}, {"upper", 10}, {"scale", "log"},
-                         {"per_follower", true}},
-                        {{"name", "T_fraction"}, {"lower", 0.2}, {"upper", 0.95}}}},
-                      {"objective", {{"minimize", {"messages", "convergence_time"}}}},
-                      {"pareto",
-                       {{"algorithm", "nsga2"},
-                        {"population", 8},
-                        {"evaluation", "steady-state"},
-                        {"lag", 5}}},
-                      {"budget", 60},
-                      {"seed", 2}};
+  nlohmann::json j = {
+      {"parameters",
+       {{{"name", "iota_psi"},
+         {"lower", 0.1},
+         {"upper", 10},
+         {"scale", "log"},
+         {"per_follower", true}},
+        {{"name", "T_fraction"}, {"lower", 0.2}, {"upper", 0.95}}}},
+      {"objective", {{"minimize", {"messages", "convergence_time"}}}},
+      {"pareto",
+       {{"algorithm", "nsga2"}, {"population", 8}, {"evaluation", "steady-state"}, {"lag", 5}}},
+      {"budget", 60},
+      {"seed", 2}};
   const TuningSpec spec = ParseTuningSpec(j, p);
   ParetoOptions threaded;
   threaded.threads = 2;
@@ -157,11 +164,7 @@ TEST(BatchBackend, ParetoSteadyStateStreamsThroughTheSlots) {
   const ParetoSummary b = RunPareto(p, spec, o);
   EXPECT_EQ(backend.evaluations, 60);
   EXPECT_GT(backend.streamed, 30);  // the steady stages; the first populations are batches
-  ASSERT_EQ(a.history.size(), b.history.size());
-  for (std::size_t k = 0; k < a.history.size(); ++k) {
-    EXPECT_EQ(a.history[k].x, b.history[k].x) << k;
-    EXPECT_EQ(a.history[k].detail.fitness, b.history[k].detail.fitness) << k;
-  }
+  ExpectSameEvaluations(a.history, b.history);
 }
 
 }  // namespace

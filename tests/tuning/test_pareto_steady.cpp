@@ -38,7 +38,9 @@ json SteadySpecJson(int budget) {
   return j;
 }
 
-TuningSpec SteadySpec(int budget) { return ParseTuningSpec(SteadySpecJson(budget), PaperExampleProblem()); }
+TuningSpec SteadySpec(int budget) {
+  return ParseTuningSpec(SteadySpecJson(budget), PaperExampleProblem());
+}
 
 void ExpectSameHistory(const ParetoSummary& a, const ParetoSummary& b) {
   ASSERT_EQ(a.history.size(), b.history.size());

@@ -9,6 +9,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/moead.hpp>
 #include <pagmo/algorithms/nsga2.hpp>
@@ -81,7 +82,7 @@ Ranking RankPopulation(const pagmo::population& pop) {
   r.rank = rank;
   r.crowding.assign(pop.size(), 0.0);
   for (const auto& front : fronts) {
-    if (front.size() < 2) {
+    if (front.size() < 3) {  // as pagmo2's NSGA-II: both ends of a front are infinite
       for (auto i : front) r.crowding[i] = std::numeric_limits<double>::infinity();
       continue;
     }
@@ -101,8 +102,9 @@ Ranking RankPopulation(const pagmo::population& pop) {
 // crowding leaves, possibly the offspring itself). A round is `population`
 // points per island: the harvest (hypervolume) follows each, migration
 // every `migration_interval` of them, as in the generational loop.
-void EvolveSteady(ParetoSearchContext& c, const LogUdp& udp, std::vector<pagmo::population>& islands,
-                  std::int64_t count, unsigned seed, std::int64_t* generation) {
+void EvolveSteady(ParetoSearchContext& c, const LogUdp& udp,
+                  std::vector<pagmo::population>& islands, std::int64_t count, unsigned seed,
+                  std::int64_t* generation) {
   const ParetoSettings& settings = c.settings;
   const std::size_t pop_size = static_cast<std::size_t>(settings.population);
   const std::size_t n_islands = islands.size();
@@ -115,21 +117,34 @@ void EvolveSteady(ParetoSearchContext& c, const LogUdp& udp, std::vector<pagmo::
   for (const pagmo::population& p : islands) rankings.push_back(RankPopulation(p));
   std::deque<pagmo::vector_double> proposed;  // searched-space points not yet accepted
 
+  // Binary tournament between two distinct members, as pagmo2's NSGA-II:
+  // lower rank, then larger crowding, then a coin.
   auto tournament = [&](std::size_t island) {
     const Ranking& r = rankings[island];
-    std::uniform_int_distribution<std::size_t> pick(0, islands[island].size() - 1);
-    const std::size_t a = pick(engine), b = pick(engine);
+    const std::size_t n = islands[island].size();
+    const std::size_t a = std::uniform_int_distribution<std::size_t>(0, n - 1)(engine);
+    const std::size_t b = (a + std::uniform_int_distribution<std::size_t>(1, n - 1)(engine)) % n;
     if (r.rank[a] != r.rank[b]) return r.rank[a] < r.rank[b] ? a : b;
-    return r.crowding[a] >= r.crowding[b] ? a : b;
+    if (r.crowding[a] != r.crowding[b]) return r.crowding[a] > r.crowding[b] ? a : b;
+    return std::uniform_real_distribution<double>(0.0, 1.0)(engine) < 0.5 ? a : b;
   };
+  // SBX makes two children of a pair: the second is the island's next
+  // proposal (NSGA-II uses both).
+  std::vector<std::optional<pagmo::vector_double>> sibling(n_islands);
   auto propose = [&](std::int64_t k) {
     const std::size_t island = static_cast<std::size_t>(k) % n_islands;
-    const pagmo::population& pop = islands[island];
-    const std::size_t a = tournament(island), b = tournament(island);
-    auto children = pagmo::sbx_crossover(pop.get_x()[a], pop.get_x()[b], bounds, 0,
-                                         settings.crossover, settings.eta_c, engine);
-    pagmo::vector_double child =
-        std::uniform_int_distribution<int>(0, 1)(engine) == 0 ? children.first : children.second;
+    pagmo::vector_double child;
+    if (sibling[island]) {
+      child = std::move(*sibling[island]);
+      sibling[island].reset();
+    } else {
+      const pagmo::population& pop = islands[island];
+      const std::size_t a = tournament(island), b = tournament(island);
+      auto children = pagmo::sbx_crossover(pop.get_x()[a], pop.get_x()[b], bounds, 0,
+                                           settings.crossover, settings.eta_c, engine);
+      child = std::move(children.first);
+      sibling[island] = std::move(children.second);
+    }
     pagmo::polynomial_mutation(child, bounds, 0, 1.0 / static_cast<double>(dim), settings.eta_m,
                                engine);
     proposed.push_back(child);
