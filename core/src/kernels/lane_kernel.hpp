@@ -34,7 +34,10 @@ struct LaneDims {
 // (M = [A B; C D] and W = [E; F] of eq:5 are read from their blocks), so
 // that a large network's constants stay in cache.
 struct LaneConstLayout {
-  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, neg_degree, a_i0, sigma, rho, size;
+  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, neg_degree, a_i0, sigma, rho;
+  // The thresholds' ι and floors ῑ (eq:9, eq:10-3, eq:17-2-1, eq:26-1-1-1-1).
+  int iota_S, iota_S_bar, iota_v, iota_v_bar, iota_psi, iota_psi_bar, iota_omega, iota_omega_bar;
+  int size;
 };
 constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   LaneConstLayout o{};
@@ -65,6 +68,14 @@ constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   o.Fm = take(d.ny * d.nv);
   o.A_plant = take(d.n * d.n);
   o.B_plant = take(d.n * d.m);
+  o.iota_S = take(1);
+  o.iota_S_bar = take(1);
+  o.iota_v = take(1);
+  o.iota_v_bar = take(1);
+  o.iota_psi = take(1);
+  o.iota_psi_bar = take(1);
+  o.iota_omega = take(1);
+  o.iota_omega_bar = take(1);
   o.size = at;
   return o;
 }
@@ -128,6 +139,9 @@ struct LaneGroupArgs {
   bool petm_c = false;          // u_i is the held ω_i(ς̄_m)
   bool observer_omega = false;  // x̂_i driven by ω_i instead of what was sent
   LaneTerms terms;
+  // Per lane, the index of its thresholds' decay rates γ_S, γ_v, γ_ψ, γ_ω in
+  // the per-instant e^{−γt} values the decisions below are given.
+  int decay_S[kLanes] = {}, decay_v[kLanes] = {}, decay_psi[kLanes] = {}, decay_omega[kLanes] = {};
 };
 
 // The entries of each lane's FollowerHeld that a lane kernel reads or writes.
@@ -170,6 +184,20 @@ struct LaneKernel {
   // PETM-A's distances (eq:26) at y, as FollowerKernel::PetmADistances:
   // ‖Ŝ_i − Ŝ_i(t̄_i)‖_F into dS[l], ‖v̂_i − v̄_i‖ into dv[l].
   void (*petm_a_distances)(const LaneGroupArgs& g, const double* y, double* dS, double* dv);
+  // The decisions at instant t, given e^{−γt} of every decay rate (`decay`,
+  // indexed by LaneGroupArgs::decay_*) and the thresholds ι e^{−γt} + ῑ
+  // computed with the operations of the scalar checks: bit l of the result
+  // is set when lane l's test fires. PETM-A (eq:26): the distances as
+  // petm_a_distances, "or" or "and" of the two tests (`and_rule`).
+  int (*petm_a)(const LaneGroupArgs& g, const double* y, const double* decay, bool and_rule,
+                double* dS, double* dv);
+  // PETM-B (eq:26-1-1) without measurement noise: ψ_i and the distance as
+  // psi, then the test.
+  int (*petm_b)(const LaneGroupArgs& g, const double* y, bool output, const double* decay,
+                const LaneFollowerHeld& h, double* distance);
+  // PETM-C (eq:26-1-1-1): ‖ω_i − u_i sent‖ (from each lane's FollowerHeld)
+  // against its threshold.
+  int (*petm_c)(const double* decay, const LaneGroupArgs& g, const LaneFollowerHeld& h);
   const char* instruction_set;  // "avx512", "avx2" or "generic"
 };
 

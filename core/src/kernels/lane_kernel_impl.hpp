@@ -323,6 +323,52 @@ struct Lanes {
     }
   }
 
+  // e^{−γt} of each lane's rate (LaneGroupArgs::decay_*).
+  [[gnu::always_inline]] static V Decays(const double* decay, const int* index) {
+    static_assert(kLanes == 4);
+    return V{decay[index[0]], decay[index[1]], decay[index[2]], decay[index[3]]};
+  }
+  // The threshold ι e^{−γt} + ῑ of each lane (the scalar Threshold's operations).
+  [[gnu::always_inline]] static V Thresholds(const LaneGroupArgs& g, int iota, int floor,
+                                             const double* decay, const int* index) {
+    return Const(g, iota, 1, 0, 0) * Decays(decay, index) + Const(g, floor, 1, 0, 0);
+  }
+  // Bit l set where a[l] > b[l].
+  [[gnu::always_inline]] static int Above(const double* a, const V& b) {
+    int bits = 0;
+    for (int l = 0; l < kLanes; ++l) bits |= (a[l] > b[l] ? 1 : 0) << l;
+    return bits;
+  }
+
+  [[gnu::flatten]] static int PetmA(const LaneGroupArgs& g, const double* y, const double* decay,
+                                    bool and_rule, double* dS, double* dv) {
+    PetmADistances(g, y, dS, dv);
+    const int fire_S = Above(dS, Thresholds(g, kC.iota_S, kC.iota_S_bar, decay, g.decay_S));
+    const int fire_v = Above(dv, Thresholds(g, kC.iota_v, kC.iota_v_bar, decay, g.decay_v));
+    return and_rule ? (fire_S & fire_v) : (fire_S | fire_v);
+  }
+
+  [[gnu::flatten]] static int PetmB(const LaneGroupArgs& g, const double* y, bool output,
+                                    const double* decay, const LaneFollowerHeld& o,
+                                    double* distance) {
+    Psi(g, y, output, o, distance);
+    return Above(distance, Thresholds(g, kC.iota_psi, kC.iota_psi_bar, decay, g.decay_psi));
+  }
+
+  [[gnu::flatten]] static int PetmC(const double* decay, const LaneGroupArgs& g,
+                                    const LaneFollowerHeld& o) {
+    V omega[kM], sent[kM], d2 = Splat(0.0);
+    Gather<kM>(o.omega, omega);
+    Gather<kM>(o.u_sent, sent);
+    for (int j = 0; j < kM; ++j) {
+      const V d = omega[j] - sent[j];
+      d2 = j == 0 ? d * d : d2 + d * d;
+    }
+    double distance[kLanes];
+    for (int l = 0; l < kLanes; ++l) distance[l] = __builtin_sqrt(d2[l]);
+    return Above(distance, Thresholds(g, kC.iota_omega, kC.iota_omega_bar, decay, g.decay_omega));
+  }
+
   // Entries 0..rows−1 of each lane's vector at p[l], as lanes.
   template <int kRows>
   [[gnu::always_inline]] static void Gather(double* const* p, V* out) {
@@ -412,6 +458,9 @@ struct Lanes {
       &Psi,
       &Correction,
       &PetmADistances,
+      &PetmA,
+      &PetmB,
+      &PetmC,
       PETUNE_LANE_INSTRUCTION_SET};
 };
 

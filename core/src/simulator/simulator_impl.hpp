@@ -69,6 +69,9 @@ struct LaneGroup {
   std::vector<double> consts;                   // LaneConstLayout
   std::vector<std::ptrdiff_t> neighbour_index;  // LaneGroupArgs::neighbour_index
   LaneGroupArgs args;                           // all but `held` (per context)
+  // A member's PETM-B or PETM-C messages can be in flight (delay_b, delay_c):
+  // its channel checks then run at every sensor instant, fired or not.
+  bool delayed_b = false, delayed_c = false;
 };
 
 // A follower's states with its layout's stride (FollowerLayout): `size`

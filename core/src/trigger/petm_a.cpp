@@ -103,32 +103,51 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   const double* y = c.y.data();
   const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
   const int N = static_cast<int>(s.followers.size());
-  // Every agent's distances first (four at a time in lane groups: their
-  // copies of Ŝ_i(t̄_i) are current, broadcasts come after).
+  // The thresholds of follower i (eq:9, eq:10-3, with the floors ῑ_S, ῑ_v: 0
+  // unless set, x + 0.0 == x) and its decision.
+  const auto decide = [&](int i, bool& fire_S, bool& fire_v, double& thr_S, double& thr_v) {
+    const TriggerParams& q = s.triggers[i];
+    thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), q.iota_S_bar);
+    thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), q.iota_v_bar);
+    fire_S = c.distance_S[i] > thr_S;
+    fire_v = c.distance_v[i] > thr_v;
+    return and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
+  };
+  // Every agent decides first, on the pre-event states: a lane group four at
+  // a time (its copies of Ŝ_i(t̄_i) are current, broadcasts come after), the
+  // distances kept for the agents that fire.
+  bool any = false;
   for (size_t k = 0; k < s.groups.size(); ++k) {
-    double dS[kLanes], dv[kLanes];
-    s.groups[k].kernel->petm_a_distances(c.lane_args[k], y, dS, dv);
+    const LaneGroup& g = s.groups[k];
     for (int l = 0; l < kLanes; ++l) {
-      c.distance_S[s.groups[k].members[l]] = dS[l];
-      c.distance_v[s.groups[k].members[l]] = dv[l];
+      Decay(s, c, g.args.decay_S[l], t);
+      Decay(s, c, g.args.decay_v[l], t);
     }
+    double dS[kLanes], dv[kLanes];
+    const int fired = g.kernel->petm_a(c.lane_args[k], y, c.decay.data(), and_rule, dS, dv);
+    for (int l = 0; l < kLanes; ++l) {
+      const int i = g.members[l];
+      c.fire_a[i] = static_cast<char>((fired >> l) & 1);
+      c.distance_S[i] = dS[l];
+      c.distance_v[i] = dv[l];
+    }
+    any = any || fired != 0;
   }
   for (int i : s.solo) {
     s.followers[i].kernel->PetmADistances(y, c.held[i], c.distance_S[i], c.distance_v[i]);
+    bool fire_S, fire_v;
+    double thr_S, thr_v;
+    c.fire_a[i] = decide(i, fire_S, fire_v, thr_S, thr_v);
+    any = any || c.fire_a[i];
   }
-  bool any = false;
+  if (!any && !s.links_a) return;
+  // The agents that fire: a threshold under round-off is reported (the test
+  // that fired; the same thresholds and decisions as above).
   for (int i = 0; i < N; ++i) {
-    const TriggerParams& q = s.triggers[i];
-    // eq:9, eq:10-3, with the floors ῑ_S, ῑ_v (0 unless set: x + 0.0 == x)
-    const double thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), q.iota_S_bar);
-    const double thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), q.iota_v_bar);
-    const double dS = c.distance_S[i], dv = c.distance_v[i];
-    const bool fire_S = dS > thr_S;
-    const bool fire_v = dv > thr_v;
-    const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
-    c.fire_a[i] = fire;
-    if (!fire) continue;
-    any = true;
+    if (!c.fire_a[i]) continue;
+    bool fire_S, fire_v;
+    double thr_S, thr_v;
+    decide(i, fire_S, fire_v, thr_S, thr_v);
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
     const internal::FollowerLayout& lay = f.layout;
@@ -137,14 +156,12 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
     const auto vb = States(c.y, lay.off_vb, nv, lay.stride);
     const double noise_S = kRoundOffUlps * kEps * (Sh.norm() + h.S_b.norm());
     const double noise_v = kRoundOffUlps * kEps * (Norm(vh) + Norm(vb));
-    // The test that fired with a threshold under round-off.
     if (fire_S && thr_S < noise_S) {
       CheckRoundOff(r, Channel::kA, i, t, thr_S, noise_S, h);
     } else if (fire_v && thr_v < noise_v) {
       CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
     }
   }
-  if (!any && !s.links_a) return;
   for (int i = 0; i < N; ++i) {
     if (!c.fire_a[i]) continue;
     const FollowerData& f = s.followers[i];

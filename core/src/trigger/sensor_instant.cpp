@@ -24,17 +24,36 @@ void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& 
   const bool petm_c = s.problem.design.petm_c;
   const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;
   const bool output_b = s.problem.simulation.petm_b_signal == PetmBSignal::kOutput;
-  double distance[kLanes];
-  g.kernel->psi(c.lane_args[k], c.y.data(), output_b, c.lane_followers[k], distance);
-  // With measurement noise the distance needs the instant's draw: CheckPetmB
-  // computes it itself.
+  // Without noise and delays a sensor that does not fire does nothing
+  // besides ψ_i: the lanes decide, and CheckPetmB sees only those that fire.
   const bool noise = s.problem.simulation.measurement_noise > 0.0;
-  for (int l = 0; l < kLanes; ++l)
-    CheckPetmB(s, c, g.members[l], t, options, r, true, noise ? nullptr : &distance[l]);
+  double distance[kLanes];
+  if (!noise && !g.delayed_b) {
+    for (int l = 0; l < kLanes; ++l) Decay(s, c, g.args.decay_psi[l], t);
+    const int fired = g.kernel->petm_b(c.lane_args[k], c.y.data(), output_b, c.decay.data(),
+                                       c.lane_followers[k], distance);
+    for (int l = 0; fired != 0 && l < kLanes; ++l) {
+      if ((fired >> l) & 1) CheckPetmB(s, c, g.members[l], t, options, r, true, &distance[l]);
+    }
+  } else {
+    g.kernel->psi(c.lane_args[k], c.y.data(), output_b, c.lane_followers[k], distance);
+    // With measurement noise the distance needs the instant's draw: CheckPetmB
+    // computes it itself.
+    for (int l = 0; l < kLanes; ++l)
+      CheckPetmB(s, c, g.members[l], t, options, r, true, noise ? nullptr : &distance[l]);
+  }
   double* const held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
   g.kernel->correction(c.lane_args[k], c.y.data(), !(petm_c && !observer_omega),
                        c.lane_followers[k], held_corr);
-  if (petm_c) {
+  if (!petm_c) return;
+  // Likewise PETM-C without delays.
+  if (!g.delayed_c) {
+    for (int l = 0; l < kLanes; ++l) Decay(s, c, g.args.decay_omega[l], t);
+    const int fired = g.kernel->petm_c(c.decay.data(), c.lane_args[k], c.lane_followers[k]);
+    for (int l = 0; fired != 0 && l < kLanes; ++l) {
+      if ((fired >> l) & 1) CheckPetmC(s, c, g.members[l], t, options, r);
+    }
+  } else {
     for (int i : g.members) CheckPetmC(s, c, i, t, options, r);
   }
 }
