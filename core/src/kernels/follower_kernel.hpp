@@ -88,8 +88,7 @@ class FollowerKernel {
   virtual void Psi(const double* y, FollowerHeld& h) const = 0;
   // Held observer correction of eq:11 at a sensor instant into h.corr:
   // L (Cm x̂ + Dm u_obs + ρ F v̄ + (1 − σ) Fm v̄ + ψ(τ̄_q)).
-  virtual void Correction(const double* y, const Eigen::VectorXd& u_obs,
-                          FollowerHeld& h) const = 0;
+  virtual void Correction(const double* y, const Eigen::VectorXd& u_obs, FollowerHeld& h) const = 0;
 };
 
 struct KernelInputs {

@@ -448,10 +448,14 @@ Factory PickFixed(Eigen::Index n, Eigen::Index m, Eigen::Index ne) {
     return nullptr;
   };
   switch (n) {
-    case 1: return pick_m.template operator()<1>();
-    case 2: return pick_m.template operator()<2>();
-    case 3: return pick_m.template operator()<3>();
-    case 4: return pick_m.template operator()<4>();
+    case 1:
+      return pick_m.template operator()<1>();
+    case 2:
+      return pick_m.template operator()<2>();
+    case 3:
+      return pick_m.template operator()<3>();
+    case 4:
+      return pick_m.template operator()<4>();
   }
   return nullptr;
 }

@@ -159,14 +159,45 @@ struct LaneFollowerHeld {
   double* u_squared_norm[kLanes];
 };
 
+// What the last RK4 stage of a step also evaluates at the states it reaches
+// (LaneKernel::stage[kLast]): the divergence check, and at the instant that
+// ends an interval the channels' decisions, from the registers that hold the
+// new states (the loop fills the inputs before the step).
+struct LaneInstant {
+  double limit = 0;  // RunOptions::divergence_limit
+  // The decisions at the instant: e^{−γt} of every decay rate at it (the
+  // decay_* indices of LaneGroupArgs), or nullptr for none (a step inside
+  // an interval).
+  const double* decay = nullptr;
+  bool petm_a = false;  // on PETM-A's grid
+  bool and_rule = false;
+  // PETM-B of all four (on their sensor grids, no noise, no PETM-B delay;
+  // the input and ψ_i after PETM-A, whose broadcasts reset v̄_i to v̂_i).
+  bool petm_b = false;
+  bool output_b = false;  // PetmBSignal::kOutput
+  // The observer corrections too, when a firing sensor's ψ_i is held at
+  // once (no PETM-B loss): into the held copy at held_corr and h.corr.
+  bool correction = false;
+  bool from_omega = false;      // u_obs = ω_i (else what the controller sent)
+  double* held_corr = nullptr;  // LaneHeldLayout::corr of the group's held values
+  bool petm_c = false;          // PETM-C (no PETM-C delay)
+  // Results: every new state finite and within the limit; per channel bit
+  // l set when lane l fires; the distances (of the lanes that fire).
+  bool within = true;
+  int fire_a = 0, fire_b = 0, fire_c = 0;
+  double dS[kLanes] = {}, dv[kLanes] = {}, distance_b[kLanes] = {};
+};
+
 struct LaneKernel {
   // One RK4 stage (StageStep) of the group's states, as FollowerKernel::Stage;
   // the last also evaluates the outputs at the new states into `outputs`, as
-  // evaluate_outputs (the others ignore it). Ŝ_i, whose slope is constant on
-  // the interval, is not written to `out` and `acc`: each stage forms it from
-  // y and a_in with the operations RK4 would (see lane_kernel_impl.hpp).
+  // evaluate_outputs, and what `instant` asks for (the others ignore both).
+  // Ŝ_i, whose slope is constant on the interval, is not written to `out`
+  // and `acc`: each stage forms it from y and a_in with the operations RK4
+  // would (see lane_kernel_impl.hpp).
   using StageFn = void (*)(const LaneGroupArgs& g, const double* in, double* out, double* y,
-                           double* acc, const StageStep& step, const LaneFollowerHeld* outputs);
+                           double* acc, const StageStep& step, const LaneFollowerHeld* outputs,
+                           LaneInstant* instant);
   StageFn stage[3];  // by StageKind
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);

@@ -148,7 +148,7 @@ struct Lanes {
   template <int kKind>
   [[gnu::flatten]] static void Stage(const LaneGroupArgs& g, const double* in, double* out,
                                      double* y, double* acc, const StageStep& step,
-                                     const LaneFollowerHeld* outputs) {
+                                     const LaneFollowerHeld* outputs, LaneInstant* instant) {
     const double a = step.a, h6 = step.h6;
     constexpr bool kFirstStage = kKind == static_cast<int>(StageKind::kFirst);
     constexpr bool kLast = kKind == static_cast<int>(StageKind::kLast);
@@ -169,7 +169,7 @@ struct Lanes {
     for (int r = 0; r < kNV; ++r) {
       V s = S_b[r] * st.vb[0];
       for (int j = 1; j < kNV; ++j) s = s + S_b[j * kNV + r] * st.vb[j];
-      Update<kKind>(kS.vb + r, s, a, h6, out_b, y_b, acc_b);
+      next.vb[r] = Update<kKind>(kS.vb + r, s, a, h6, out_b, y_b, acc_b);
     }
     // eq:6-1: v̂' = Ŝ(t̄) v̂ + μ2 (−degree v̄ + a_i0 v + Σ_j a_ij v̄_j), the
     // in-neighbours gathered slot by slot (a vector built from four loads:
@@ -260,14 +260,145 @@ struct Lanes {
     if constexpr (kLast) {
       for (int j = 0; j < kNV * kNV; ++j) {
         const V sum = (dSh[j] + 2.0 * dSh[j]) + 2.0 * dSh[j];  // acc after three stages
-        Store(y_b + kLanes * (kS.Sh + j), y_Sh[j] + h6 * (sum + dSh[j]));
+        next.Sh[j] = y_Sh[j] + h6 * (sum + dSh[j]);
+        Store(y_b + kLanes * (kS.Sh + j), next.Sh[j]);
       }
-    }
-    if constexpr (kLast) {
       // The leader's states are updated before the followers'.
       V v_next[kNV];
       for (int j = 0; j < kNV; ++j) v_next[j] = Splat(y[j]);
-      OutputsOf(g, next, v_next, *outputs);
+      V omega_next[kM], ym_next[kNE];
+      OutputsOf(g, next, v_next, *outputs, omega_next, ym_next);
+      AtInstant(g, next, S_b, omega_next, ym_next, *outputs, *instant);
+    }
+  }
+
+  // What a comparison of two V gives: −1 in the lanes where it holds.
+  using Mask = decltype(V{} <= V{});
+  [[gnu::always_inline]] static bool AllOf(const Mask& m) {
+    static_assert(kLanes == 4);
+    return (m[0] & m[1] & m[2] & m[3]) != 0;
+  }
+  // A sure "no" to sqrt(d2) > thr without the square root (it is long on the
+  // path from one step to the next): true in the lanes where d2 < thr² with
+  // a margin for the rounding of thr² (2^-48 ≫ the 2^-52 of two roundings);
+  // then the exact sqrt(d2) < thr, and so is its rounding. Thresholds too
+  // small to square without underflow (and negative ones) are never "no".
+  [[gnu::always_inline]] static Mask SurelyBelow(const V& d2, const V& thr) {
+    const V q = (thr * thr) * (1.0 - 0x1p-48);
+    return (thr > Splat(0x1p-500)) & (d2 < q);
+  }
+  // sqrt of each lane (vector square roots: -fno-math-errno).
+  [[gnu::always_inline]] static void Roots(const V& d2, double* d) {
+    for (int l = 0; l < kLanes; ++l) d[l] = __builtin_sqrt(d2[l]);
+  }
+
+  // Every new state finite and at most `limit` in size (a NaN fails the
+  // comparison), then LaneInstant's decisions at the instant, with the
+  // operations of PetmA, PetmB, Correction and PetmC. The path where nothing
+  // fires needs no square root and no selection: ψ_i and the corrections
+  // are formed for it, and again only when a lane fires.
+  [[gnu::always_inline]] static void AtInstant(const LaneGroupArgs& g, const States& st,
+                                               const V* S_b, const V* omega, const V* ym,
+                                               const LaneFollowerHeld& o, LaneInstant& in) {
+    const Mask kNoSign = Mask{} + 0x7fffffffffffffffLL;
+    const V limit = Splat(in.limit);
+    const auto within = [&limit, &kNoSign](const V& x) {
+      return reinterpret_cast<V>(reinterpret_cast<Mask>(x) & kNoSign) <= limit;
+    };
+    Mask ok = within(st.x[0]);
+    for (int j = 1; j < kN; ++j) ok &= within(st.x[j]);
+    for (int j = 0; j < kN; ++j) ok &= within(st.xh[j]);
+    for (int j = 0; j < kNV; ++j) ok &= within(st.vh[j]) & within(st.vb[j]);
+    for (int j = 0; j < kZ * kNV; ++j) ok &= within(st.Z[j]);
+    for (int j = 0; j < kNV * kNV; ++j) ok &= within(st.Sh[j]);
+    in.within = AllOf(ok);
+    if (in.decay == nullptr) return;
+    // PETM-A (eq:26), as PetmADistances and PetmA.
+    in.fire_a = 0;
+    if (in.petm_a) {
+      V S2 = Splat(0.0), v2 = Splat(0.0);
+      for (int j = 0; j < kNV * kNV; ++j) {
+        const V d = st.Sh[j] - S_b[j];
+        S2 = j == 0 ? d * d : S2 + d * d;
+      }
+      for (int j = 0; j < kNV; ++j) {
+        const V d = st.vh[j] - st.vb[j];
+        v2 = j == 0 ? d * d : v2 + d * d;
+      }
+      const V thr_S = Thresholds(g, kC.iota_S, kC.iota_S_bar, in.decay, g.decay_S);
+      const V thr_v = Thresholds(g, kC.iota_v, kC.iota_v_bar, in.decay, g.decay_v);
+      const Mask quiet_S = SurelyBelow(S2, thr_S), quiet_v = SurelyBelow(v2, thr_v);
+      if (!AllOf(in.and_rule ? (quiet_S | quiet_v) : (quiet_S & quiet_v))) {
+        Roots(S2, in.dS);
+        Roots(v2, in.dv);
+        const int fire_S = Above(in.dS, thr_S), fire_v = Above(in.dv, thr_v);
+        in.fire_a = in.and_rule ? (fire_S & fire_v) : (fire_S | fire_v);
+      }
+    }
+    // PETM-B (eq:26-1-1) on ψ = σ Fm v̄ − ρ F v̄ − y_m (eq:12), v̄ after the
+    // broadcasts (which reset v̄_i to v̂_i), as Psi and PetmB.
+    in.fire_b = 0;
+    if (in.petm_b) {
+      V vb[kNV];
+      for (int j = 0; j < kNV; ++j) vb[j] = st.vb[j];
+      if (in.fire_a != 0) {
+        Mask broadcast;
+        for (int l = 0; l < kLanes; ++l) broadcast[l] = -((in.fire_a >> l) & 1);
+        for (int j = 0; j < kNV; ++j) vb[j] = broadcast ? st.vh[j] : st.vb[j];
+      }
+      V Fvb[kNE], Fmvb[kNE], psi[kNE];
+      OutputMaps(g, vb, Fvb, Fmvb);
+      const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
+      for (int r = 0; r < kNE; ++r) {
+        V s = -ym[r];
+        if (g.terms.Fm) s = s + sigma * Fmvb[r];
+        if (g.terms.F) s = s - rho * Fvb[r];
+        psi[r] = s;
+      }
+      V sent[kNE], d2 = Splat(0.0);
+      Gather<kNE>(in.output_b ? o.ym_sent : o.psi_sent, sent);
+      for (int r = 0; r < kNE; ++r) {
+        const V d = (in.output_b ? ym[r] : psi[r]) - sent[r];
+        d2 = r == 0 ? d * d : d2 + d * d;
+      }
+      const V thr = Thresholds(g, kC.iota_psi, kC.iota_psi_bar, in.decay, g.decay_psi);
+      if (!AllOf(SurelyBelow(d2, thr))) {
+        Roots(d2, in.distance_b);
+        in.fire_b = Above(in.distance_b, thr);
+        Scatter<kNE>(psi, o.psi);  // what CheckPetmB sends
+      }
+      if (in.correction) {
+        // A sensor that fires sends ψ_i, and the observer holds it at once.
+        V psi_held[kNE], u_obs[kM];
+        Gather<kNE>(o.psi_held, psi_held);
+        if (in.fire_b != 0) {
+          Mask sends;
+          for (int l = 0; l < kLanes; ++l) sends[l] = -((in.fire_b >> l) & 1);
+          for (int r = 0; r < kNE; ++r) psi_held[r] = sends ? psi[r] : psi_held[r];
+        }
+        if (in.from_omega) {
+          for (int j = 0; j < kM; ++j) u_obs[j] = omega[j];
+        } else {
+          Gather<kM>(o.u_sent, u_obs);
+        }
+        CorrectionOf(g, st.xh, vb, u_obs, psi_held, o, in.held_corr);
+      }
+    }
+    // PETM-C (eq:26-1-1-1), as PetmC.
+    in.fire_c = 0;
+    if (in.petm_c) {
+      V sent[kM], d2 = Splat(0.0);
+      Gather<kM>(o.u_sent, sent);
+      for (int j = 0; j < kM; ++j) {
+        const V d = omega[j] - sent[j];
+        d2 = j == 0 ? d * d : d2 + d * d;
+      }
+      const V thr = Thresholds(g, kC.iota_omega, kC.iota_omega_bar, in.decay, g.decay_omega);
+      if (!AllOf(SurelyBelow(d2, thr))) {
+        double distance[kLanes];
+        Roots(d2, distance);
+        in.fire_c = Above(distance, thr);
+      }
     }
   }
 
@@ -279,14 +410,15 @@ struct Lanes {
     LoadStates(y + g.block, st);
     V v[kNV];
     for (int j = 0; j < kNV; ++j) v[j] = Splat(y[j]);
-    OutputsOf(g, st, v, o);
+    V omega[kM], ym[kNE];
+    OutputsOf(g, st, v, o, omega, ym);
   }
   [[gnu::always_inline]] static void OutputsOf(const LaneGroupArgs& g, const States& st, const V* v,
-                                               const LaneFollowerHeld& o) {
-    V omega[kM], u[kM];
+                                               const LaneFollowerHeld& o, V* omega, V* ym) {
+    V u[kM];
     Omega(g, st, omega);
     for (int j = 0; j < kM; ++j) u[j] = g.petm_c ? Held(g, kH.u_held + j) : omega[j];
-    V e[kNE], ym[kNE];
+    V e[kNE];
     V e2 = Splat(0.0), u2 = Splat(0.0);
     for (int r = 0; r < kNE; ++r) {
       e[r] = OutputRow(g, kC.C, kC.D, kC.F, g.terms.D, g.terms.F, r, st.x, u, v);
@@ -426,11 +558,17 @@ struct Lanes {
   [[gnu::flatten]] static void Correction(const LaneGroupArgs& g, const double* y, bool from_omega,
                                           const LaneFollowerHeld& o, double* held_corr) {
     const double* const b = y + g.block;
-    V xh[kN], vb[kNV], u_obs[kM], psi_held[kNE], Fvb[kNE], Fmvb[kNE], innovation[kNE];
+    V xh[kN], vb[kNV], u_obs[kM], psi_held[kNE];
     for (int j = 0; j < kN; ++j) xh[j] = Load(b + kLanes * (kS.xh + j));
     for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
     Gather<kM>(from_omega ? o.omega : o.u_sent, u_obs);
     Gather<kNE>(o.psi_held, psi_held);
+    CorrectionOf(g, xh, vb, u_obs, psi_held, o, held_corr);
+  }
+  [[gnu::always_inline]] static void CorrectionOf(const LaneGroupArgs& g, const V* xh, const V* vb,
+                                                  const V* u_obs, const V* psi_held,
+                                                  const LaneFollowerHeld& o, double* held_corr) {
+    V Fvb[kNE], Fmvb[kNE], innovation[kNE];
     OutputMaps(g, vb, Fvb, Fmvb);
     const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
     for (int r = 0; r < kNE; ++r) {

@@ -248,6 +248,56 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
   return true;
 }
 
+// What the lane groups' last RK4 stage evaluates after a step: the
+// divergence check and, on the step that reaches the instant t (the
+// grid's current one), the decisions of the channels that can be decided
+// on the new states alone (LaneInstant): PETM-A on its grid; PETM-B, the
+// observer corrections and PETM-C of a group whose four followers are all
+// on their sensor grids, without noise and without delays (a sensor that
+// does not fire then does nothing else; with PETM-B loss the corrections
+// wait for the scalar checks).
+void PrepareInstants(const Simulator::Impl& s, SimulationContext::Buffers& c,
+                     const SamplingGrid* grid, double t, const RunOptions& options) {
+  const SimulationOptions& so = s.problem.simulation;
+  if (grid != nullptr && grid->on_a()) {
+    for (int k : s.rates_a) Decay(s, c, k, t);
+  }
+  for (size_t k = 0; k < s.groups.size(); ++k) {
+    const LaneGroup& g = s.groups[k];
+    LaneInstant& in = c.lane_instant[k];
+    in.limit = options.divergence_limit;
+    in.decay = nullptr;
+    if (grid == nullptr) continue;
+    in.decay = c.decay.data();
+    in.petm_a = grid->on_a();
+    in.and_rule = so.trigger_rule == TriggerRule::kAnd;
+    bool sensor = true;
+    for (int i : g.members) sensor = sensor && grid->on_sensor(i);
+    in.petm_b = sensor && !(so.measurement_noise > 0.0) && !g.delayed_b;
+    in.output_b = so.petm_b_signal == PetmBSignal::kOutput;
+    in.correction = in.petm_b && !(so.loss_b > 0.0);
+    in.from_omega = !(s.problem.design.petm_c && so.observer_input != ObserverInput::kOmega);
+    in.held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
+    in.petm_c = sensor && s.problem.design.petm_c && !g.delayed_c;
+    for (int l = 0; l < kLanes; ++l) {
+      if (in.petm_b) Decay(s, c, g.args.decay_psi[l], t);
+      if (in.petm_c) Decay(s, c, g.args.decay_omega[l], t);
+    }
+  }
+}
+
+// Whether every state is finite and within `limit`: the lane groups'
+// blocks as their last stage found them, the rest here.
+bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffers& c,
+                       double limit) {
+  for (const LaneInstant& in : c.lane_instant) {
+    if (!in.within) return false;
+  }
+  const double* y = c.y.data();
+  return WithinLimit(y, s.nv, limit) &&
+         WithinLimit(y + s.lanes_end, s.state_size - s.lanes_end, limit);
+}
+
 // Classical RK4 from t to the next instant t_next in equal steps of at most
 // max_step, y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4) (eq:1, eq:2-1 and the
 // estimators), the held values constant on the interval; the metrics after
@@ -256,7 +306,8 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
 // stopped out of scope. Inlined: the call would cost more than the paper
 // example's interval.
 [[gnu::always_inline]] inline bool IntegrateInterval(const Simulator::Impl& s,
-                                                     SimulationContext::Buffers& c, double t,
+                                                     SimulationContext::Buffers& c,
+                                                     const SamplingGrid& grid, double t,
                                                      double t_next, const RunOptions& options,
                                                      CancelWatch& watch, RunMetrics& metrics,
                                                      SimulationResult& r) {
@@ -274,12 +325,15 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
   double* const point_b = c.stage_b.data();
   for (Index k = 0; k < steps; ++k) {
     if (watch.Ends(t, k, h_step, r)) break;
+    // The lanes decide at t_next after its step (no decisions inside).
+    if (k == 0 || k + 1 == steps)
+      PrepareInstants(s, c, k + 1 == steps ? &grid : nullptr, t_next, options);
     s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
     s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
     s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
     s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
     const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
-    if (!WithinLimit(c.y, options.divergence_limit)) {
+    if (!StatesWithinLimit(s, c, options.divergence_limit)) {
       r.status = SimulationStatus::kDiverged;
       r.end_time = t_step;
       // Off the hot path: the run is over.
@@ -305,7 +359,8 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
 void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
                        const SamplingGrid& grid, double t, const RunOptions& options,
                        SimulationResult& r) {
-  if (grid.on_a()) CheckPetmA(s, c, t, options, r);
+  // The lane groups decided what they could in their last stage.
+  if (grid.on_a()) CheckPetmA(s, c, t, options, r, true);
   const bool petm_c = s.problem.design.petm_c;
   const auto sensor_instant = [&](int i) {
     if (!grid.on_sensor(i)) return;
@@ -319,7 +374,7 @@ void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
     bool all = true;
     for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
     if (all) {
-      SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r);
+      SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r, &c.lane_instant[k]);
     } else {
       for (int i : s.groups[k].members) sensor_instant(i);
     }
@@ -394,7 +449,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   r.status = SimulationStatus::kCompleted;
   while (grid.Next()) {
     const double t_next = grid.now();
-    if (!internal::IntegrateInterval(s, c, t, t_next, options, watch, metrics, r)) break;
+    if (!internal::IntegrateInterval(s, c, grid, t, t_next, options, watch, metrics, r)) break;
     t = t_next;
     internal::ChannelsAtInstant(s, c, grid, t, options, r);
     if (r.messages > options.message_limit && !r.scope_exit.out()) {

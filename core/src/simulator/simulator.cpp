@@ -289,6 +289,10 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
     f.decay_v = DecayIndex(s.decay_rates, f.design.gamma_v);
     f.decay_psi = DecayIndex(s.decay_rates, f.design.gamma_psi);
     f.decay_omega = DecayIndex(s.decay_rates, f.design.gamma_omega);
+    for (int k : {f.decay_S, f.decay_v}) {
+      if (std::find(s.rates_a.begin(), s.rates_a.end(), k) == s.rates_a.end())
+        s.rates_a.push_back(k);
+    }
     if (static_cast<int>(s.problem.simulation.initial.size()) == N) {
       f.initial = s.problem.simulation.initial[i];
     }
@@ -301,6 +305,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
       AssignLayout(s.followers[g.members[l]], nv, offset + l, internal::kLanes);
     offset += internal::kLanes * internal::StateLayoutOf(g.dims).size;
   }
+  s.lanes_end = offset;
   for (int i : s.solo) {
     AssignLayout(s.followers[i], nv, offset, 1);
     offset = s.followers[i].layout.end;
@@ -444,6 +449,7 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
       out.u_squared_norm[l] = &h.u_squared_norm;
     }
     c->lane_followers.push_back(out);
+    c->lane_instant.emplace_back();
   }
   c->lane_corr_stale.assign(s.groups.size(), 1);
   const auto pool = [](int capacity, Index size, Index size2) {

@@ -149,6 +149,10 @@ struct Simulator::Impl {
   // Lane groups, and the followers integrated by their own kernel.
   std::vector<internal::LaneGroup> groups;
   std::vector<int> solo;
+  // The lane groups' blocks are entries [nv, lanes_end) of the stacked vector.
+  Eigen::Index lanes_end = 0;
+  // The decay rates (indices into decay_rates) of PETM-A's thresholds.
+  std::vector<int> rates_a;
 
   // One RK4 stage of the whole stacked state (see internal::StageStep).
   template <internal::StageKind kKind>
@@ -167,6 +171,9 @@ struct SimulationContext::Buffers {
   std::vector<internal::LaneGroupArgs> lane_args;
   std::vector<std::vector<double>> lane_held;
   std::vector<internal::LaneFollowerHeld> lane_followers;
+  // What each group's last RK4 stage of a step evaluates at its new states
+  // (the divergence check; at an instant, the channels' decisions).
+  std::vector<internal::LaneInstant> lane_instant;
   // Per group: Ŝ_i(t̄_i) or Ŝ_i' of a follower changed since RefreshLaneHeld.
   std::vector<char> lane_slopes_stale;
   // Per group: a follower's correction changed outside the lane kernel (so

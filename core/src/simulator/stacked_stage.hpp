@@ -59,17 +59,15 @@ void LinearStageAt(const double* M, Index nv, Index off, const double* in, doubl
   }
 }
 
-// Whether every entry of y is finite and at most `limit` in size, in one
-// pass (a NaN fails the comparison).
-inline bool WithinLimit(const Eigen::VectorXd& y, double limit) {
+// Whether the n entries from p are finite and at most `limit` in size, in
+// one pass (a NaN fails the comparison).
+inline bool WithinLimit(const double* p, Index n, double limit) {
   // Two entries at a time (GCC's vector extension: the compiler leaves the
   // scalar loop a compare and a branch per entry): |x| as x without its sign
   // bit, and a comparison's lanes are −1 when true.
   typedef double Pair __attribute__((vector_size(16)));
   typedef long long Mask __attribute__((vector_size(16)));
   constexpr long long kNoSign = 0x7fffffffffffffffLL;
-  const double* p = y.data();
-  const Index n = y.size();
   const Pair bound = {limit, limit};
   const auto within = [&](Index at) -> Mask {
     Pair x;
@@ -103,7 +101,7 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
   internal::LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
   for (size_t k = 0; k < groups.size(); ++k) {
     groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step,
-                                                     &c.lane_followers[k]);
+                                                     &c.lane_followers[k], &c.lane_instant[k]);
   }
   for (int i : solo) followers[i].kernel->Stage(in, out, y, acc, step, c.held[i]);
   if (!links_a) return;

@@ -14,9 +14,10 @@ namespace petune::internal {
 
 // PETM-A (eq:26, eq:9, eq:10-3) at t: every agent decides on the pre-event
 // states, then the agents that fired broadcast Ŝ_i, v̂_i (out-degree messages
-// each) and the observers' slopes are updated.
+// each) and the observers' slopes are updated. `lanes_decided`: the lane
+// groups' decisions are in c.lane_instant (their last RK4 stage made them).
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
-                const RunOptions& options, SimulationResult& r);
+                const RunOptions& options, SimulationResult& r, bool lanes_decided = false);
 
 // Follower i's first measurement (t = 0, after Psi()): h.psi_sent = ψ_i − n,
 // h.ym_sent = y_mi + n with the instant's noise n (SimulationOptions::
@@ -48,7 +49,10 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
 // followers are independent at a sensor instant (their draws count on
 // their own streams), so ψ_i and the corrections are computed by the lane
 // kernel, four at a time.
+// `decided`: what the group's last RK4 stage decided at t (LaneInstant), or
+// nullptr.
 void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
-                          const RunOptions& options, SimulationResult& r);
+                          const RunOptions& options, SimulationResult& r,
+                          const LaneInstant* decided = nullptr);
 
 }  // namespace petune::internal

@@ -98,7 +98,7 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
 }
 
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
-                const RunOptions& options, SimulationResult& r) {
+                const RunOptions& options, SimulationResult& r, bool lanes_decided) {
   const Index nv = s.nv;
   const double* y = c.y.data();
   const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
@@ -119,19 +119,21 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   bool any = false;
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
-    for (int l = 0; l < kLanes; ++l) {
-      Decay(s, c, g.args.decay_S[l], t);
-      Decay(s, c, g.args.decay_v[l], t);
+    LaneInstant& in = c.lane_instant[k];
+    if (!lanes_decided) {
+      for (int l = 0; l < kLanes; ++l) {
+        Decay(s, c, g.args.decay_S[l], t);
+        Decay(s, c, g.args.decay_v[l], t);
+      }
+      in.fire_a = g.kernel->petm_a(c.lane_args[k], y, c.decay.data(), and_rule, in.dS, in.dv);
     }
-    double dS[kLanes], dv[kLanes];
-    const int fired = g.kernel->petm_a(c.lane_args[k], y, c.decay.data(), and_rule, dS, dv);
     for (int l = 0; l < kLanes; ++l) {
       const int i = g.members[l];
-      c.fire_a[i] = static_cast<char>((fired >> l) & 1);
-      c.distance_S[i] = dS[l];
-      c.distance_v[i] = dv[l];
+      c.fire_a[i] = static_cast<char>((in.fire_a >> l) & 1);
+      c.distance_S[i] = in.dS[l];
+      c.distance_v[i] = in.dv[l];
     }
-    any = any || fired != 0;
+    any = any || in.fire_a != 0;
   }
   for (int i : s.solo) {
     s.followers[i].kernel->PetmADistances(y, c.held[i], c.distance_S[i], c.distance_v[i]);
