@@ -136,6 +136,10 @@ struct LaneGroupArgs {
   int neighbour_slots = 0;
   const std::ptrdiff_t* neighbour_index = nullptr;
   double mu2 = 0, kappa = 0;
+  // The leader's S (nv × nv, column-major) when this group's stages also
+  // integrate the leader (eq:1; the first group does, before its own part),
+  // else nullptr.
+  const double* leader_S = nullptr;
   bool petm_c = false;          // u_i is the held ω_i(ς̄_m)
   bool observer_omega = false;  // x̂_i driven by ω_i instead of what was sent
   LaneTerms terms;

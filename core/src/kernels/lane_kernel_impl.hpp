@@ -152,6 +152,23 @@ struct Lanes {
     const double a = step.a, h6 = step.h6;
     constexpr bool kFirstStage = kKind == static_cast<int>(StageKind::kFirst);
     constexpr bool kLast = kKind == static_cast<int>(StageKind::kLast);
+    if (g.leader_S != nullptr) {
+      // eq:1, v' = S v, with the operations of the simulator's LinearStage
+      // (stacked_stage.hpp): one call fewer per stage.
+      for (int r = 0; r < kNV; ++r) {
+        double k = 0.0;
+        for (int j = 0; j < kNV; ++j) k += g.leader_S[j * kNV + r] * in[j];
+        if constexpr (kFirstStage) {
+          acc[r] = k;
+          out[r] = y[r] + a * k;
+        } else if constexpr (!kLast) {
+          acc[r] = acc[r] + 2.0 * k;
+          out[r] = y[r] + a * k;
+        } else {
+          y[r] = y[r] + h6 * (acc[r] + k);
+        }
+      }
+    }
     States next;  // kLast: the new states
     States st;
     LoadStates(in + g.block, st);

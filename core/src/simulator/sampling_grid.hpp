@@ -28,9 +28,22 @@ class SamplingGrid {
     p_.assign(Ts_.size(), 0);
     on_.assign(Ts_.size(), 0);
     merge_tol_ = 1e-9 * smallest;
+    one_period_ = Ts_.size() == 1 && Ts_[0] == T_;
   }
   // Advances to the next instant after the current one; false past the horizon.
   bool Next() {
+    if (one_period_) {
+      // T = 𝒯^i for all i: every instant is on every grid (what the loop
+      // below finds, without it).
+      const double next = static_cast<double>(k_ + 1) * T_;
+      if (next > horizon_ + merge_tol_) return false;
+      ++k_;
+      ++p_[0];
+      on_a_ = true;
+      on_[0] = 1;
+      now_ = next;
+      return true;
+    }
     double next = static_cast<double>(k_ + 1) * T_;
     for (size_t i = 0; i < Ts_.size(); ++i) next = std::min(next, (p_[i] + 1) * Ts_[i]);
     if (next > horizon_ + merge_tol_) return false;
@@ -57,6 +70,7 @@ class SamplingGrid {
   std::vector<char> on_;
   double now_ = 0;
   bool on_a_ = false;
+  bool one_period_ = false;
 };
 
 }  // namespace petune::internal

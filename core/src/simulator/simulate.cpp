@@ -313,7 +313,10 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
                                                      SimulationResult& r) {
   // The held values changed at the last instant's checks (or at t = 0).
   RefreshLaneHeld(s, c);
-  const Index steps = StepsPerInterval(t_next - t, s.problem.simulation.max_step);
+  // StepsPerInterval's common case without the call: one step.
+  const double max_step = s.problem.simulation.max_step;
+  const Index steps =
+      (t_next - t) / max_step - 1e-9 <= 1.0 ? 1 : StepsPerInterval(t_next - t, max_step);
   // (One step is the common case: no division on the way to the first stage.)
   const double h_step = steps == 1 ? t_next - t : (t_next - t) / static_cast<double>(steps);
   const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0, 0.0};

@@ -373,6 +373,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
     inputs.push_back(std::move(in));
   }
   for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs);
+  if (!s.groups.empty()) s.groups[0].args.leader_S = s.problem.system.leader.S.data();
 }
 
 Simulator::~Simulator() = default;
@@ -397,7 +398,7 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   c->acc.setZero(s.state_size);
   c->stage_a.setZero(s.state_size);  // zero_entry stays 0 in every buffer
   c->stage_b.setZero(s.state_size);
-  c->fire_a.assign(s.followers.size(), 0);
+  c->fired_a.reserve(s.followers.size());
   c->slope_marked.assign(s.followers.size(), 0);
   c->slope_followers.reserve(s.followers.size());
   c->lane_slopes_stale.assign(s.groups.size(), 1);

@@ -179,7 +179,7 @@ struct SimulationContext::Buffers {
   // Per group: a follower's correction changed outside the lane kernel (so
   // RefreshLaneHeld copies them).
   std::vector<char> lane_corr_stale;
-  std::vector<char> fire_a;  // PETM-A decisions of all agents at one instant
+  std::vector<int> fired_a;  // the agents whose PETM-A fires at one instant (capacity N)
   // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
   std::vector<char> slope_marked;
   std::vector<int> slope_followers;

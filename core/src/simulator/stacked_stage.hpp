@@ -98,7 +98,9 @@ void Simulator::Impl::Stage(SimulationContext::Buffers& c, const double* in, dou
                             const internal::StageStep& step) const {
   double* y = c.y.data();
   double* acc = c.acc.data();
-  internal::LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
+  // With lane groups the first one integrates the leader (LaneGroupArgs::leader_S).
+  if (groups.empty())
+    internal::LinearStageAt<kKind>(problem.system.leader.S.data(), nv, 0, in, out, y, acc, step);
   for (size_t k = 0; k < groups.size(); ++k) {
     groups[k].kernel->stage[static_cast<int>(kKind)](c.lane_args[k], in, out, y, acc, step,
                                                      &c.lane_followers[k], &c.lane_instant[k]);

@@ -3,6 +3,7 @@
 // and the observers' slopes Ŝ_i' (eq:5-1-1) follow the broadcasts held;
 // with loss_a or delay_a each link's delivery on its own (network_model.hpp).
 #include <Eigen/Core>
+#include <algorithm>
 
 #include "trigger/channel_checks.hpp"
 #include "trigger/event_record.hpp"
@@ -69,7 +70,7 @@ void UpdateObserverSlope(const Simulator::Impl& s, SimulationContext::Buffers& c
   if (f.group >= 0) c.lane_slopes_stale[f.group] = 1;
 }
 
-// Ŝ_i' of the followers that the broadcasts of the agents with c.fire_a set
+// Ŝ_i' of the followers that the broadcasts of the agents in c.fired_a
 // change: the agents themselves and their receivers (without per-link
 // copies, whose deliveries come later, UpdateObserverSlopes). Each from
 // scratch, as UpdateObserverSlopes computes it.
@@ -80,9 +81,8 @@ void UpdateObserverSlopesAfterBroadcasts(const Simulator::Impl& s, SimulationCon
     c.slope_marked[i] = 1;
     c.slope_followers.push_back(i);
   };
-  for (size_t i = 0; i < s.followers.size(); ++i) {
-    if (!c.fire_a[i]) continue;
-    mark(static_cast<int>(i));
+  for (int i : c.fired_a) {
+    mark(i);
     for (int j : s.followers[i].out_neighbors) mark(j);
   }
   for (int i : c.slope_followers) {
@@ -102,7 +102,6 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   const Index nv = s.nv;
   const double* y = c.y.data();
   const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
-  const int N = static_cast<int>(s.followers.size());
   // The thresholds of follower i (eq:9, eq:10-3, with the floors ῑ_S, ῑ_v: 0
   // unless set, x + 0.0 == x) and its decision.
   const auto decide = [&](int i, bool& fire_S, bool& fire_v, double& thr_S, double& thr_v) {
@@ -115,8 +114,8 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   };
   // Every agent decides first, on the pre-event states: a lane group four at
   // a time (its copies of Ŝ_i(t̄_i) are current, broadcasts come after), the
-  // distances kept for the agents that fire.
-  bool any = false;
+  // distances kept for the agents that fire, listed in c.fired_a.
+  c.fired_a.clear();
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
     LaneInstant& in = c.lane_instant[k];
@@ -127,26 +126,27 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
       }
       in.fire_a = g.kernel->petm_a(c.lane_args[k], y, c.decay.data(), and_rule, in.dS, in.dv);
     }
-    for (int l = 0; l < kLanes; ++l) {
+    for (int l = 0; in.fire_a != 0 && l < kLanes; ++l) {
+      if (!((in.fire_a >> l) & 1)) continue;
       const int i = g.members[l];
-      c.fire_a[i] = static_cast<char>((in.fire_a >> l) & 1);
+      c.fired_a.push_back(i);
       c.distance_S[i] = in.dS[l];
       c.distance_v[i] = in.dv[l];
     }
-    any = any || in.fire_a != 0;
   }
   for (int i : s.solo) {
     s.followers[i].kernel->PetmADistances(y, c.held[i], c.distance_S[i], c.distance_v[i]);
     bool fire_S, fire_v;
     double thr_S, thr_v;
-    c.fire_a[i] = decide(i, fire_S, fire_v, thr_S, thr_v);
-    any = any || c.fire_a[i];
+    if (decide(i, fire_S, fire_v, thr_S, thr_v)) c.fired_a.push_back(i);
   }
+  const bool any = !c.fired_a.empty();
   if (!any && !s.links_a) return;
+  // In follower order (the warnings' order).
+  std::sort(c.fired_a.begin(), c.fired_a.end());
   // The agents that fire: a threshold under round-off is reported (the test
   // that fired; the same thresholds and decisions as above).
-  for (int i = 0; i < N; ++i) {
-    if (!c.fire_a[i]) continue;
+  for (int i : c.fired_a) {
     bool fire_S, fire_v;
     double thr_S, thr_v;
     decide(i, fire_S, fire_v, thr_S, thr_v);
@@ -164,8 +164,7 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
       CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
     }
   }
-  for (int i = 0; i < N; ++i) {
-    if (!c.fire_a[i]) continue;
+  for (int i : c.fired_a) {
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
     const internal::FollowerLayout& lay = f.layout;
