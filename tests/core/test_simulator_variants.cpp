@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -336,6 +337,101 @@ TEST(Variants, SummaryModeEqualsRecordedMode) {
     const double a = full.convergence_time, b = summary.convergence_time;
     EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << v.name;
   }
+}
+
+// A random network of n followers: the paper's plants with random δ_i, x0_i,
+// gains and trigger parameters (decay rates shared or not, floors or not),
+// a fifth of them (with `mixed`) of three states and two inputs (followers of
+// their own among lane groups), on a random tree plus cross edges.
+Problem RandomNetwork(int n, unsigned seed, bool mixed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Problem paper = PaperExampleProblem();
+  const Problem hetero = HeterogeneousProblem();
+  Problem p = paper;
+  p.system.followers.clear();
+  p.design.followers.clear();
+  p.system.graph.edges.clear();
+  for (int i = 0; i < n; ++i) {
+    if (mixed && u(rng) < 0.2) {
+      p.system.followers.push_back(hetero.system.followers[1]);
+      p.design.followers.push_back(hetero.design.followers[1]);
+    } else {
+      FollowerModel f = paper.system.followers[0];
+      f.A(1, 1) = -0.2 - 0.4 * u(rng);
+      f.x0 = (Eigen::VectorXd(2) << u(rng) - 0.5, u(rng) - 0.5).finished();
+      p.system.followers.push_back(f);
+      FollowerDesign d = paper.design.followers[0];
+      d.K(0, 1) = -4.0 - 2.0 * u(rng);
+      p.design.followers.push_back(d);
+    }
+    FollowerDesign& d = p.design.followers.back();
+    d.iota_S = 0.5 + 2.0 * u(rng);
+    d.iota_v = 0.5 + 2.0 * u(rng);
+    d.iota_psi = 0.5 + 2.0 * u(rng);
+    d.gamma_S = u(rng) < 0.5 ? 1.0 : 0.5 + u(rng);
+    d.gamma_psi = u(rng) < 0.5 ? 1.0 : 0.5 + u(rng);
+    d.iota_psi_bar = u(rng) < 0.5 ? 0.0 : 0.01 * u(rng);
+    d.iota_omega_bar = 0.001 + 0.01 * u(rng);
+    if (i > 0) {
+      const int parent = 1 + static_cast<int>(u(rng) * i);
+      p.system.graph.edges.push_back({parent, i + 1});
+      const int other = 1 + static_cast<int>(u(rng) * i);
+      if (i > 2 && u(rng) < 0.3 && other != parent) p.system.graph.edges.push_back({other, i + 1});
+    }
+  }
+  p.system.graph.leader_to = {1};
+  p.simulation.horizon = 6.0;
+  return p;
+}
+
+TEST(Variants, LaneGroupsDecideAsTheScalarChecksOnRandomNetworks) {
+  // The lane groups decide PETM-A, PETM-B (with the observer corrections)
+  // and PETM-C in their last RK4 stage, mostly without square roots; the
+  // per-follower path decides each follower with the scalar checks. Over
+  // random networks and options the two make the same decisions at the same
+  // instants (the arithmetic differs by round-off only).
+  const std::vector<std::pair<const char*, std::function<void(Problem&)>>> options = {
+      {"default", [](Problem&) {}},
+      {"petm_c", [](Problem& p) { p.design.petm_c = true; }},
+      {"and_rule", [](Problem& p) { p.simulation.trigger_rule = TriggerRule::kAnd; }},
+      {"output_b", [](Problem& p) { p.simulation.petm_b_signal = PetmBSignal::kOutput; }},
+      {"loss_b_c",
+       [](Problem& p) {
+         p.design.petm_c = true;
+         p.simulation.loss_b = 0.2;
+         p.simulation.loss_c = 0.2;
+       }},
+      {"zero_thresholds",
+       [](Problem& p) {
+         p.simulation.horizon = 1.0;
+         for (auto& f : p.design.followers) f.iota_S = f.iota_psi = 0.0;
+       }},
+  };
+  int decisions = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    for (const auto& [what, apply] : options) {
+      Problem p = RandomNetwork(seed % 2 == 0 ? 23 : 12, seed, seed % 3 != 0);
+      apply(p);
+      const std::string name = "seed " + std::to_string(seed) + " " + what;
+      const Simulator lanes(p, KernelPath::kFastest);
+      ASSERT_GT(lanes.kernel_info().lane_groups, 0) << name;
+      const SimulationResult a = lanes.Simulate();
+      const SimulationResult b = Simulator(p, KernelPath::kPerFollower).Simulate();
+      ASSERT_EQ(a.status, SimulationStatus::kCompleted) << name;
+      for (int c = 0; c < kChannelCount; ++c) {
+        EXPECT_EQ(a.events[c].counts, b.events[c].counts) << name << " channel " << c;
+        EXPECT_EQ(a.events[c].times, b.events[c].times) << name << " channel " << c;
+        EXPECT_EQ(a.events[c].lost, b.events[c].lost) << name << " channel " << c;
+        for (int k : a.events[c].counts) decisions += k;
+      }
+      EXPECT_EQ(a.messages, b.messages) << name;
+      ExpectClose(b.iae, a.iae, 1e-10, name + " iae");
+      ExpectClose(b.control_effort, a.control_effort, 1e-10, name + " control_effort");
+      ExpectClose(b.max_error, a.max_error, 1e-10, name + " max_error");
+    }
+  }
+  EXPECT_GT(decisions, 1000);  // the comparison saw triggers, not silence
 }
 
 }  // namespace
