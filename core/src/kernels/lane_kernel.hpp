@@ -34,7 +34,10 @@ struct LaneDims {
 // (M = [A B; C D] and W = [E; F] of eq:5 are read from their blocks), so
 // that a large network's constants stay in cache.
 struct LaneConstLayout {
-  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, neg_degree, a_i0, sigma, rho, size;
+  int A, B, A_plant, B_plant, C, D, E, F, Cm, Dm, Fm, K, L, neg_degree, a_i0, sigma, rho;
+  // The thresholds' ι and floors ῑ (eq:9, eq:10-3, eq:17-2-1, eq:26-1-1-1-1).
+  int iota_S, iota_S_bar, iota_v, iota_v_bar, iota_psi, iota_psi_bar, iota_omega, iota_omega_bar;
+  int size;
 };
 constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   LaneConstLayout o{};
@@ -65,6 +68,14 @@ constexpr LaneConstLayout ConstLayoutOf(const LaneDims& d) {
   o.Fm = take(d.ny * d.nv);
   o.A_plant = take(d.n * d.n);
   o.B_plant = take(d.n * d.m);
+  o.iota_S = take(1);
+  o.iota_S_bar = take(1);
+  o.iota_v = take(1);
+  o.iota_v_bar = take(1);
+  o.iota_psi = take(1);
+  o.iota_psi_bar = take(1);
+  o.iota_omega = take(1);
+  o.iota_omega_bar = take(1);
   o.size = at;
   return o;
 }
@@ -125,9 +136,16 @@ struct LaneGroupArgs {
   int neighbour_slots = 0;
   const std::ptrdiff_t* neighbour_index = nullptr;
   double mu2 = 0, kappa = 0;
+  // The leader's S (nv × nv, column-major) when this group's stages also
+  // integrate the leader (eq:1; the first group does, before its own part),
+  // else nullptr.
+  const double* leader_S = nullptr;
   bool petm_c = false;          // u_i is the held ω_i(ς̄_m)
   bool observer_omega = false;  // x̂_i driven by ω_i instead of what was sent
   LaneTerms terms;
+  // Per lane, the index of its thresholds' decay rates γ_S, γ_v, γ_ψ, γ_ω in
+  // the per-instant e^{−γt} values the decisions below are given.
+  int decay_S[kLanes] = {}, decay_v[kLanes] = {}, decay_psi[kLanes] = {}, decay_omega[kLanes] = {};
 };
 
 // The entries of each lane's FollowerHeld that a lane kernel reads or writes.
@@ -145,14 +163,45 @@ struct LaneFollowerHeld {
   double* u_squared_norm[kLanes];
 };
 
+// What the last RK4 stage of a step also evaluates at the states it reaches
+// (LaneKernel::stage[kLast]): the divergence check, and at the instant that
+// ends an interval the channels' decisions, from the registers that hold the
+// new states (the loop fills the inputs before the step).
+struct LaneInstant {
+  double limit = 0;  // RunOptions::divergence_limit
+  // The decisions at the instant: e^{−γt} of every decay rate at it (the
+  // decay_* indices of LaneGroupArgs), or nullptr for none (a step inside
+  // an interval).
+  const double* decay = nullptr;
+  bool petm_a = false;  // on PETM-A's grid
+  bool and_rule = false;
+  // PETM-B of all four (on their sensor grids, no noise, no PETM-B delay;
+  // the input and ψ_i after PETM-A, whose broadcasts reset v̄_i to v̂_i).
+  bool petm_b = false;
+  bool output_b = false;  // PetmBSignal::kOutput
+  // The observer corrections too, when a firing sensor's ψ_i is held at
+  // once (no PETM-B loss): into the held copy at held_corr and h.corr.
+  bool correction = false;
+  bool from_omega = false;      // u_obs = ω_i (else what the controller sent)
+  double* held_corr = nullptr;  // LaneHeldLayout::corr of the group's held values
+  bool petm_c = false;          // PETM-C (no PETM-C delay)
+  // Results: every new state finite and within the limit; per channel bit
+  // l set when lane l fires; the distances (of the lanes that fire).
+  bool within = true;
+  int fire_a = 0, fire_b = 0, fire_c = 0;
+  double dS[kLanes] = {}, dv[kLanes] = {}, distance_b[kLanes] = {};
+};
+
 struct LaneKernel {
   // One RK4 stage (StageStep) of the group's states, as FollowerKernel::Stage;
   // the last also evaluates the outputs at the new states into `outputs`, as
-  // evaluate_outputs (the others ignore it). Ŝ_i, whose slope is constant on
-  // the interval, is not written to `out` and `acc`: each stage forms it from
-  // y and a_in with the operations RK4 would (see lane_kernel_impl.hpp).
+  // evaluate_outputs, and what `instant` asks for (the others ignore both).
+  // Ŝ_i, whose slope is constant on the interval, is not written to `out`
+  // and `acc`: each stage forms it from y and a_in with the operations RK4
+  // would (see lane_kernel_impl.hpp).
   using StageFn = void (*)(const LaneGroupArgs& g, const double* in, double* out, double* y,
-                           double* acc, const StageStep& step, const LaneFollowerHeld* outputs);
+                           double* acc, const StageStep& step, const LaneFollowerHeld* outputs,
+                           LaneInstant* instant);
   StageFn stage[3];  // by StageKind
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
@@ -170,6 +219,20 @@ struct LaneKernel {
   // PETM-A's distances (eq:26) at y, as FollowerKernel::PetmADistances:
   // ‖Ŝ_i − Ŝ_i(t̄_i)‖_F into dS[l], ‖v̂_i − v̄_i‖ into dv[l].
   void (*petm_a_distances)(const LaneGroupArgs& g, const double* y, double* dS, double* dv);
+  // The decisions at instant t, given e^{−γt} of every decay rate (`decay`,
+  // indexed by LaneGroupArgs::decay_*) and the thresholds ι e^{−γt} + ῑ
+  // computed with the operations of the scalar checks: bit l of the result
+  // is set when lane l's test fires. PETM-A (eq:26): the distances as
+  // petm_a_distances, "or" or "and" of the two tests (`and_rule`).
+  int (*petm_a)(const LaneGroupArgs& g, const double* y, const double* decay, bool and_rule,
+                double* dS, double* dv);
+  // PETM-B (eq:26-1-1) without measurement noise: ψ_i and the distance as
+  // psi, then the test.
+  int (*petm_b)(const LaneGroupArgs& g, const double* y, bool output, const double* decay,
+                const LaneFollowerHeld& h, double* distance);
+  // PETM-C (eq:26-1-1-1): ‖ω_i − u_i sent‖ (from each lane's FollowerHeld)
+  // against its threshold.
+  int (*petm_c)(const double* decay, const LaneGroupArgs& g, const LaneFollowerHeld& h);
   const char* instruction_set;  // "avx512", "avx2" or "generic"
 };
 

@@ -196,6 +196,22 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
     g.consts[kLanes * o.rho + l] = in.design->rho;
     g.consts[kLanes * o.neg_degree + l] = -in.degree;
     g.consts[kLanes * o.a_i0 + l] = in.a_i0;
+    const FollowerDesign& d = *in.design;
+    g.consts[kLanes * o.iota_S + l] = d.iota_S;
+    g.consts[kLanes * o.iota_S_bar + l] = d.iota_S_bar;
+    g.consts[kLanes * o.iota_v + l] = d.iota_v;
+    g.consts[kLanes * o.iota_v_bar + l] = d.iota_v_bar;
+    g.consts[kLanes * o.iota_psi + l] = d.iota_psi;
+    g.consts[kLanes * o.iota_psi_bar + l] = d.iota_psi_bar;
+    g.consts[kLanes * o.iota_omega + l] = d.iota_omega;
+    g.consts[kLanes * o.iota_omega_bar + l] = d.iota_omega_bar;
+    const FollowerData& fd = s.followers[g.members[l]];
+    g.args.decay_S[l] = fd.decay_S;
+    g.args.decay_v[l] = fd.decay_v;
+    g.args.decay_psi[l] = fd.decay_psi;
+    g.args.decay_omega[l] = fd.decay_omega;
+    g.delayed_b = g.delayed_b || s.capacity_b[g.members[l]] > 0;
+    g.delayed_c = g.delayed_c || s.capacity_c[g.members[l]] > 0;
     terms.E = terms.E || !f.E.isZero(0.0);
     terms.D = terms.D || !f.D.isZero(0.0);
     terms.F = terms.F || !f.F.isZero(0.0);
@@ -273,6 +289,10 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
     f.decay_v = DecayIndex(s.decay_rates, f.design.gamma_v);
     f.decay_psi = DecayIndex(s.decay_rates, f.design.gamma_psi);
     f.decay_omega = DecayIndex(s.decay_rates, f.design.gamma_omega);
+    for (int k : {f.decay_S, f.decay_v}) {
+      if (std::find(s.rates_a.begin(), s.rates_a.end(), k) == s.rates_a.end())
+        s.rates_a.push_back(k);
+    }
     if (static_cast<int>(s.problem.simulation.initial.size()) == N) {
       f.initial = s.problem.simulation.initial[i];
     }
@@ -285,6 +305,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
       AssignLayout(s.followers[g.members[l]], nv, offset + l, internal::kLanes);
     offset += internal::kLanes * internal::StateLayoutOf(g.dims).size;
   }
+  s.lanes_end = offset;
   for (int i : s.solo) {
     AssignLayout(s.followers[i], nv, offset, 1);
     offset = s.followers[i].layout.end;
@@ -352,6 +373,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
     inputs.push_back(std::move(in));
   }
   for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs);
+  if (!s.groups.empty()) s.groups[0].args.leader_S = s.problem.system.leader.S.data();
 }
 
 Simulator::~Simulator() = default;
@@ -376,7 +398,7 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   c->acc.setZero(s.state_size);
   c->stage_a.setZero(s.state_size);  // zero_entry stays 0 in every buffer
   c->stage_b.setZero(s.state_size);
-  c->fire_a.assign(s.followers.size(), 0);
+  c->fired_a.reserve(s.followers.size());
   c->slope_marked.assign(s.followers.size(), 0);
   c->slope_followers.reserve(s.followers.size());
   c->lane_slopes_stale.assign(s.groups.size(), 1);
@@ -428,6 +450,7 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
       out.u_squared_norm[l] = &h.u_squared_norm;
     }
     c->lane_followers.push_back(out);
+    c->lane_instant.emplace_back();
   }
   c->lane_corr_stale.assign(s.groups.size(), 1);
   const auto pool = [](int capacity, Index size, Index size2) {

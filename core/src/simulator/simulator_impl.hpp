@@ -69,6 +69,9 @@ struct LaneGroup {
   std::vector<double> consts;                   // LaneConstLayout
   std::vector<std::ptrdiff_t> neighbour_index;  // LaneGroupArgs::neighbour_index
   LaneGroupArgs args;                           // all but `held` (per context)
+  // A member's PETM-B or PETM-C messages can be in flight (delay_b, delay_c):
+  // its channel checks then run at every sensor instant, fired or not.
+  bool delayed_b = false, delayed_c = false;
 };
 
 // A follower's states with its layout's stride (FollowerLayout): `size`
@@ -146,6 +149,10 @@ struct Simulator::Impl {
   // Lane groups, and the followers integrated by their own kernel.
   std::vector<internal::LaneGroup> groups;
   std::vector<int> solo;
+  // The lane groups' blocks are entries [nv, lanes_end) of the stacked vector.
+  Eigen::Index lanes_end = 0;
+  // The decay rates (indices into decay_rates) of PETM-A's thresholds.
+  std::vector<int> rates_a;
 
   // One RK4 stage of the whole stacked state (see internal::StageStep).
   template <internal::StageKind kKind>
@@ -164,12 +171,15 @@ struct SimulationContext::Buffers {
   std::vector<internal::LaneGroupArgs> lane_args;
   std::vector<std::vector<double>> lane_held;
   std::vector<internal::LaneFollowerHeld> lane_followers;
+  // What each group's last RK4 stage of a step evaluates at its new states
+  // (the divergence check; at an instant, the channels' decisions).
+  std::vector<internal::LaneInstant> lane_instant;
   // Per group: Ŝ_i(t̄_i) or Ŝ_i' of a follower changed since RefreshLaneHeld.
   std::vector<char> lane_slopes_stale;
   // Per group: a follower's correction changed outside the lane kernel (so
   // RefreshLaneHeld copies them).
   std::vector<char> lane_corr_stale;
-  std::vector<char> fire_a;  // PETM-A decisions of all agents at one instant
+  std::vector<int> fired_a;  // the agents whose PETM-A fires at one instant (capacity N)
   // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
   std::vector<char> slope_marked;
   std::vector<int> slope_followers;

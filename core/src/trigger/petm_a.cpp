@@ -3,6 +3,7 @@
 // and the observers' slopes Ŝ_i' (eq:5-1-1) follow the broadcasts held;
 // with loss_a or delay_a each link's delivery on its own (network_model.hpp).
 #include <Eigen/Core>
+#include <algorithm>
 
 #include "trigger/channel_checks.hpp"
 #include "trigger/event_record.hpp"
@@ -69,7 +70,7 @@ void UpdateObserverSlope(const Simulator::Impl& s, SimulationContext::Buffers& c
   if (f.group >= 0) c.lane_slopes_stale[f.group] = 1;
 }
 
-// Ŝ_i' of the followers that the broadcasts of the agents with c.fire_a set
+// Ŝ_i' of the followers that the broadcasts of the agents in c.fired_a
 // change: the agents themselves and their receivers (without per-link
 // copies, whose deliveries come later, UpdateObserverSlopes). Each from
 // scratch, as UpdateObserverSlopes computes it.
@@ -80,9 +81,8 @@ void UpdateObserverSlopesAfterBroadcasts(const Simulator::Impl& s, SimulationCon
     c.slope_marked[i] = 1;
     c.slope_followers.push_back(i);
   };
-  for (size_t i = 0; i < s.followers.size(); ++i) {
-    if (!c.fire_a[i]) continue;
-    mark(static_cast<int>(i));
+  for (int i : c.fired_a) {
+    mark(i);
     for (int j : s.followers[i].out_neighbors) mark(j);
   }
   for (int i : c.slope_followers) {
@@ -98,37 +98,58 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
 }
 
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
-                const RunOptions& options, SimulationResult& r) {
+                const RunOptions& options, SimulationResult& r, bool lanes_decided) {
   const Index nv = s.nv;
   const double* y = c.y.data();
   const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
-  const int N = static_cast<int>(s.followers.size());
-  // Every agent's distances first (four at a time in lane groups: their
-  // copies of Ŝ_i(t̄_i) are current, broadcasts come after).
+  // The thresholds of follower i (eq:9, eq:10-3, with the floors ῑ_S, ῑ_v: 0
+  // unless set, x + 0.0 == x) and its decision.
+  const auto decide = [&](int i, bool& fire_S, bool& fire_v, double& thr_S, double& thr_v) {
+    const TriggerParams& q = s.triggers[i];
+    thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), q.iota_S_bar);
+    thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), q.iota_v_bar);
+    fire_S = c.distance_S[i] > thr_S;
+    fire_v = c.distance_v[i] > thr_v;
+    return and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
+  };
+  // Every agent decides first, on the pre-event states: a lane group four at
+  // a time (its copies of Ŝ_i(t̄_i) are current, broadcasts come after), the
+  // distances kept for the agents that fire, listed in c.fired_a.
+  c.fired_a.clear();
   for (size_t k = 0; k < s.groups.size(); ++k) {
-    double dS[kLanes], dv[kLanes];
-    s.groups[k].kernel->petm_a_distances(c.lane_args[k], y, dS, dv);
-    for (int l = 0; l < kLanes; ++l) {
-      c.distance_S[s.groups[k].members[l]] = dS[l];
-      c.distance_v[s.groups[k].members[l]] = dv[l];
+    const LaneGroup& g = s.groups[k];
+    LaneInstant& in = c.lane_instant[k];
+    if (!lanes_decided) {
+      for (int l = 0; l < kLanes; ++l) {
+        Decay(s, c, g.args.decay_S[l], t);
+        Decay(s, c, g.args.decay_v[l], t);
+      }
+      in.fire_a = g.kernel->petm_a(c.lane_args[k], y, c.decay.data(), and_rule, in.dS, in.dv);
+    }
+    for (int l = 0; in.fire_a != 0 && l < kLanes; ++l) {
+      if (!((in.fire_a >> l) & 1)) continue;
+      const int i = g.members[l];
+      c.fired_a.push_back(i);
+      c.distance_S[i] = in.dS[l];
+      c.distance_v[i] = in.dv[l];
     }
   }
   for (int i : s.solo) {
     s.followers[i].kernel->PetmADistances(y, c.held[i], c.distance_S[i], c.distance_v[i]);
+    bool fire_S, fire_v;
+    double thr_S, thr_v;
+    if (decide(i, fire_S, fire_v, thr_S, thr_v)) c.fired_a.push_back(i);
   }
-  bool any = false;
-  for (int i = 0; i < N; ++i) {
-    const TriggerParams& q = s.triggers[i];
-    // eq:9, eq:10-3, with the floors ῑ_S, ῑ_v (0 unless set: x + 0.0 == x)
-    const double thr_S = Threshold(q.iota_S, Decay(s, c, q.decay_S, t), q.iota_S_bar);
-    const double thr_v = Threshold(q.iota_v, Decay(s, c, q.decay_v, t), q.iota_v_bar);
-    const double dS = c.distance_S[i], dv = c.distance_v[i];
-    const bool fire_S = dS > thr_S;
-    const bool fire_v = dv > thr_v;
-    const bool fire = and_rule ? (fire_S && fire_v) : (fire_S || fire_v);
-    c.fire_a[i] = fire;
-    if (!fire) continue;
-    any = true;
+  const bool any = !c.fired_a.empty();
+  if (!any && !s.links_a) return;
+  // In follower order (the warnings' order).
+  std::sort(c.fired_a.begin(), c.fired_a.end());
+  // The agents that fire: a threshold under round-off is reported (the test
+  // that fired; the same thresholds and decisions as above).
+  for (int i : c.fired_a) {
+    bool fire_S, fire_v;
+    double thr_S, thr_v;
+    decide(i, fire_S, fire_v, thr_S, thr_v);
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
     const internal::FollowerLayout& lay = f.layout;
@@ -137,16 +158,13 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
     const auto vb = States(c.y, lay.off_vb, nv, lay.stride);
     const double noise_S = kRoundOffUlps * kEps * (Sh.norm() + h.S_b.norm());
     const double noise_v = kRoundOffUlps * kEps * (Norm(vh) + Norm(vb));
-    // The test that fired with a threshold under round-off.
     if (fire_S && thr_S < noise_S) {
       CheckRoundOff(r, Channel::kA, i, t, thr_S, noise_S, h);
     } else if (fire_v && thr_v < noise_v) {
       CheckRoundOff(r, Channel::kA, i, t, thr_v, noise_v, h);
     }
   }
-  if (!any && !s.links_a) return;
-  for (int i = 0; i < N; ++i) {
-    if (!c.fire_a[i]) continue;
+  for (int i : c.fired_a) {
     const FollowerData& f = s.followers[i];
     FollowerHeld& h = c.held[i];
     const internal::FollowerLayout& lay = f.layout;
