@@ -115,6 +115,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.CheckWarnsOfAStepSimulateWouldDivergeAt]=]
   [=[NewUser.DesignWithoutStartingGainsSaysSo]=]
   [=[NewUser.RobustnessSummaryCountsOfHowMany]=]
+  [=[NewUser.InfeasibleTuneSaysWhatHappenedAndWhatToTry]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

@@ -7,6 +7,7 @@
 // Exit status: 0 a feasible design was found; 1 none feasible or
 // interrupted (SIGINT; the journal stays consistent, resume with --resume);
 // 2 bad input.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -121,15 +122,23 @@ int RunTune(const TuneArgs& args) {
     std::cout << s.BriefReport() << "\n";
     if (!s.stages.empty())
       std::printf("stages (evaluations): %s\n", tuning::StagesText(s.stages, "-").c_str());
-    std::printf("start: messages %g, convergence_time %g s;  ",
+    if (!s.hint.empty()) std::cout << "hint: " << s.hint << "\n";
+    // "convergence_time 4.58 s", or "not converged" (it read "nan s").
+    const auto convergence = [&](const objectives::MetricValues& m) {
+      const double t = metric(m, MetricKey(MetricId::kConvergenceTime));
+      char text[64];
+      std::snprintf(text, sizeof text, "%g s", t);
+      return std::isnan(t) ? std::string("not converged") : std::string(text);
+    };
+    std::printf("start: messages %g, convergence_time %s;  ",
                 metric(s.baseline.metrics, MetricKey(MetricId::kMessages)),
-                metric(s.baseline.metrics, MetricKey(MetricId::kConvergenceTime)));
+                convergence(s.baseline.metrics).c_str());
     if (s.optimize.best_index < 0)
       std::printf("best: none yet (no evaluation was journalled)\n");
     else
-      std::printf("best: messages %g, convergence_time %g s\n",
+      std::printf("best: messages %g, convergence_time %s\n",
                   metric(s.best.metrics, MetricKey(MetricId::kMessages)),
-                  metric(s.best.metrics, MetricKey(MetricId::kConvergenceTime)));
+                  convergence(s.best.metrics).c_str());
     std::cout << "wrote " << Printable((dir / "best.json").string())
               << ", history.csv, summary.json, report.md, units.json, outputs.json, run.sqlite"
               << (page ? ", report.html" : "") << "\n";

@@ -518,6 +518,9 @@ class TuneResult:
     evaluations = property(lambda self: self.summary["evaluations"])
     best_value = property(lambda self: self.summary["best_objective"],
                           doc="The best evaluation's objective (None: undefined).")
+    hint = property(lambda self: self.summary.get("hint"),
+                    doc="A run without a feasible design: what its evaluations were and what to "
+                        "try (summary.json's hint); None otherwise.")
 
     @_functools.cached_property
     def history(self):

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -205,6 +206,78 @@ TEST(NewUser, RobustnessSummaryCountsOfHowMany) {
   EXPECT_NE(r.out.find(" of 11 certified (the paper's bounds hold for the scenario's own plant)"),
             std::string::npos)
       << r.out;
+}
+
+// A fresh temporary directory for one test (removed by the caller).
+std::string TempDir(const std::string& tag) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("petune_new_user_" + tag + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+// The paper's tune spec with one constraint and method.
+std::string WriteTuneSpec(const std::string& file, const std::string& constraint,
+                          const std::string& method) {
+  json spec =
+      json::parse(std::ifstream(std::string(PETUNE_SOURCE_DIR) + "/examples/paper/tune.json"));
+  spec["objective"]["constraints"] = json::array({constraint});
+  spec["method"] = {{"name", method}};
+  std::ofstream(file) << spec.dump();
+  return file;
+}
+
+// Item 2: sbplx ending infeasible said only "tune infeasible"; cmaes solves
+// the same problem. The run now says what its evaluations were (counted
+// here from history.csv) and what to try, in stdout, report.md and
+// summary.json, and what it suggests does find a feasible design.
+TEST(NewUser, InfeasibleTuneSaysWhatHappenedAndWhatToTry) {
+  const std::string dir = TempDir("hint");
+  // The paper's design converges in 4.58 s; 3.5 s within a 6 s horizon is
+  // out of sbplx's reach from there in 300 evaluations.
+  const std::string args =
+      " tune " + kProblem + " --set horizon=6 --budget 300 --threads 2 --spec ";
+  const std::string sbplx = WriteTuneSpec(dir + "/sbplx.json", "convergence_time <= 3.5", "sbplx");
+  const Output r =
+      Capture(std::string(PETUNE_EXE) + args + sbplx + " --out " + dir + "/sbplx 2>/dev/null");
+  ASSERT_EQ(r.status, 1) << r.out;
+  std::map<std::string, int> statuses;
+  {
+    std::ifstream csv(dir + "/sbplx/history.csv");
+    std::string line;
+    std::getline(csv, line);
+    while (std::getline(csv, line)) {
+      const std::size_t a = line.find(',');
+      ++statuses[line.substr(a + 1, line.find(',', a + 1) - a - 1)];
+    }
+  }
+  ASSERT_GT(statuses["ok"], 0);
+  const std::size_t at = r.out.find("hint: none of the 300 evaluations met every constraint: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string hint = r.out.substr(at + 6, r.out.find('\n', at) - at - 6);
+  EXPECT_NE(hint.find(std::to_string(statuses["ok"]) + " converged but missed a constraint"),
+            std::string::npos)
+      << hint;
+  EXPECT_NE(hint.find("against the limit 3.5 s (the starting design: 4.58"), std::string::npos)
+      << hint;
+  EXPECT_NE(hint.find("\"method\": \"cmaes\""), std::string::npos) << hint;
+  EXPECT_NE(hint.find("--resume --budget 600"), std::string::npos) << hint;
+  const json summary = json::parse(std::ifstream(dir + "/sbplx/summary.json"));
+  EXPECT_EQ(summary["hint"], hint);
+  std::stringstream report;
+  report << std::ifstream(dir + "/sbplx/report.md").rdbuf();
+  EXPECT_NE(report.str().find("**No feasible design.** None of the 300 evaluations"),
+            std::string::npos);
+  // The suggestion holds: cmaes, same problem and budget, is feasible and
+  // has no hint.
+  const std::string cmaes = WriteTuneSpec(dir + "/cmaes.json", "convergence_time <= 3.5", "cmaes");
+  const Output c =
+      Capture(std::string(PETUNE_EXE) + args + cmaes + " --out " + dir + "/cmaes 2>/dev/null");
+  EXPECT_EQ(c.status, 0) << c.out;
+  EXPECT_EQ(c.out.find("hint:"), std::string::npos) << c.out;
+  EXPECT_TRUE(json::parse(std::ifstream(dir + "/cmaes/summary.json"))["hint"].is_null());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

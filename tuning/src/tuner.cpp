@@ -1,8 +1,11 @@
 #include "petune/tuning/tuner.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -12,6 +15,7 @@
 #include "petune/core/metric_table.hpp"
 #include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/objectives/units.hpp"
 #include "petune/search/internal/journal.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/pareto.hpp"
@@ -50,6 +54,125 @@ const char* TuneStatusName(TuneStatus status) {
   return "not run";
 }
 
+namespace {
+
+// One status's evaluations as the hint says them (after a count).
+std::string StatusPhrase(objectives::EvaluationStatus status, const Problem& problem) {
+  using objectives::EvaluationStatus;
+  switch (status) {
+    case EvaluationStatus::kOk:
+      return "converged but missed a constraint";
+    case EvaluationStatus::kNotConverged:
+      return "did not converge within the " + Fmt(problem.simulation.horizon, "%g") + " s horizon";
+    case EvaluationStatus::kOutOfScope:
+      return "left the search's scope";
+    case EvaluationStatus::kDiverged:
+      return "diverged";
+    case EvaluationStatus::kUncertified:
+      return "were not certified";
+    case EvaluationStatus::kInvalid:
+      return "could not be built";
+  }
+  return objectives::EvaluationStatusName(status);
+}
+
+std::string WithUnit(double value, const std::string& metric) {
+  if (std::isnan(value))
+    return ParseMetricName(metric).definition != nullptr &&
+                   ParseMetricName(metric).definition->undefined == MetricUndefined::kNotConverged
+               ? "not converged"
+               : "undefined";
+  const std::string unit = objectives::UnitOf(metric.substr(0, metric.find('.')));
+  return Fmt(value, "%g") + (unit == "s" || unit == "1/s" ? " " + unit : "");
+}
+
+}  // namespace
+
+std::string InfeasibleHint(const TuneSummary& s, const TuningSpec& spec) {
+  using objectives::EvaluationStatus;
+  const std::vector<EvaluationRecord>& history = s.optimize.history;
+  if (s.best_feasible || s.status == TuneStatus::kStopped || history.empty()) return "";
+  const std::int64_t n = static_cast<std::int64_t>(history.size());
+  std::map<EvaluationStatus, std::int64_t> counts;  // in the enum's order: ok first
+  for (const EvaluationRecord& r : history) ++counts[r.detail.evaluation.status];
+  std::ostringstream os;
+  os << "none of the " << n << " evaluations met every constraint: ";
+  // The most frequent first (a stable sort keeps the enum's order on ties).
+  std::vector<std::pair<EvaluationStatus, std::int64_t>> order(counts.begin(), counts.end());
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  for (std::size_t k = 0; k < order.size(); ++k)
+    os << (k ? ", " : "") << order[k].second << " "
+       << StatusPhrase(order[k].first, s.start_problem);
+  // The nearest miss: what the least infeasible design lacks.
+  if (s.optimize.best_index >= 0 && s.best_fitness.size() > 1) {
+    std::vector<std::string> misses;
+    for (std::size_t k = 0; k < spec.objective.constraints.size() && k < s.limits.size(); ++k) {
+      if (!(s.best_fitness[1 + k] > 0.0)) continue;
+      const Constraint& c = spec.objective.constraints[k];
+      std::string miss = c.metric + " " +
+                         WithUnit(MetricOrNaN(s.best.metrics, c.metric), c.metric) +
+                         " against the limit " + WithUnit(s.limits[k], c.metric);
+      if (s.baseline_fitness.size() > 1 + k && s.baseline_fitness[1 + k] > 0.0)
+        miss += " (the starting design: " +
+                WithUnit(MetricOrNaN(s.baseline.metrics, c.metric), c.metric) + ")";
+      misses.push_back(miss);
+    }
+    if (!misses.empty()) {
+      os << "; the least infeasible, #" << s.optimize.best_index;
+      if (s.best.status != EvaluationStatus::kOk)
+        os << " (" << objectives::EvaluationStatusName(s.best.status) << ")";
+      os << ", has ";
+      for (std::size_t k = 0; k < misses.size(); ++k) os << (k ? ", " : "") << misses[k];
+    }
+  }
+  os << ". Try ";
+  // What to try: the other family of method first (a local search stays
+  // near its start; a population samples the box around it), then what
+  // the statuses point at.
+  std::vector<std::string> tries;
+  const std::string& method = spec.method.name;
+  const std::vector<std::string>& local = LocalMethodNames();
+  const bool is_local =
+      std::find(local.begin(), local.end(), method) != local.end() || method == "memetic";
+  std::string front;
+  if (method != "front" && spec.objective.weights.size() == 1)
+    for (const Constraint& c : spec.objective.constraints)
+      if (c.op == ConstraintOp::kLessEqual) {
+        front = "\"method\": \"front\" (the front of " + spec.objective.weights[0].first +
+                " against " + c.metric + ", then local solves at the limit)";
+        break;
+      }
+  if (is_local)
+    tries.push_back(
+        "a population method, which samples the whole box instead of walking from "
+        "the starting design: \"method\": \"cmaes\"" +
+        (front.empty() ? std::string() : ", or " + front));
+  else
+    tries.push_back("a local search from the starting design: \"method\": \"sbplx\"" +
+                    (front.empty() ? std::string() : ", or " + front));
+  const auto most = [&](EvaluationStatus status) {
+    const auto it = counts.find(status);
+    return it != counts.end() && 2 * it->second > n;
+  };
+  if (most(EvaluationStatus::kNotConverged))
+    tries.push_back(
+        "bounds nearer designs that converge (most of this box does not converge "
+        "within the horizon)");
+  if (most(EvaluationStatus::kUncertified))
+    tries.push_back("the periods freed as T_fraction / Ts_fraction, certified by construction");
+  if (most(EvaluationStatus::kDiverged))
+    tries.push_back(
+        "narrower bounds of the poles and gains, and petune check on the start for "
+        "the RK4 step (max_step)");
+  if (s.optimize.status == OptimizeStatus::kBudgetExhausted)
+    tries.push_back("a longer run: --resume --budget " + std::to_string(2 * s.budget));
+  for (std::size_t k = 0; k < tries.size(); ++k)
+    os << (k == 0 ? "" : k + 1 == tries.size() ? "; or " : "; ") << tries[k];
+  os << ".";
+  return os.str();
+}
+
 std::string TuneSummary::BriefReport() const {
   std::ostringstream os;
   os << "tune " << TuneStatusName(status) << ": " << optimize.BriefReport();
@@ -82,6 +205,7 @@ void FinishSummary(TuneSummary& s, const Problem& problem, const SimulationProbl
   } else {
     s.status = TuneStatus::kNoImprovement;
   }
+  s.hint = InfeasibleHint(s, sp.spec());
 }
 
 }  // namespace
@@ -220,6 +344,7 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
   j["baseline_objective"] =
       s.baseline_fitness.empty() ? nlohmann::json() : internal::NumberOrNull(s.baseline_fitness[0]);
   j["best_feasible"] = s.best_feasible;
+  j["hint"] = s.hint.empty() ? nlohmann::json() : nlohmann::json(s.hint);
   j["baseline_metrics"] = internal::MetricsJson(s.baseline.metrics);
   j["best_metrics"] = internal::MetricsJson(s.best.metrics);
   j["spec_hash"] = SpecHash(spec.source);
@@ -234,6 +359,11 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
   os << "Method `" << spec.method.name << "`, budget " << s.budget << ", seed " << s.seed
      << ", wall time " << Fmt(s.optimize.wall_time, "%.2f") << " s.\n\n";
   if (!s.stages.empty()) os << "Stages (evaluations): " << StagesText(s.stages) << ".\n\n";
+  if (!s.hint.empty()) {
+    std::string hint = s.hint;
+    hint[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(hint[0])));
+    os << "**No feasible design.** " << hint << "\n\n";
+  }
   os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";
   for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)
     os << "- subject to `" << spec.objective.constraints[k].text << "` (limit " << Fmt(s.limits[k])

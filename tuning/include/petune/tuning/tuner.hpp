@@ -74,8 +74,17 @@ struct TuneSummary {
   // The stages of a run that has them (method front: its Pareto run's,
   // "tied", "search", "refine", "target"); empty otherwise.
   std::vector<ParetoStage> stages;
+  // A run that ended without a feasible design: what its evaluations were
+  // and what to try (InfeasibleHint); empty otherwise.
+  std::string hint;
   std::string BriefReport() const;
 };
+
+// Why no evaluation of a finished run was feasible, from its statuses and
+// its least infeasible design, and what to try (another family of method,
+// bounds, a longer run): "" when the best design is feasible or the run was
+// stopped. tune's stdout, report.md and summary.json ("hint") carry it.
+std::string InfeasibleHint(const TuneSummary& summary, const TuningSpec& spec);
 
 // Runs the spec on `problem` (whose design is the starting design).
 // Throws InputError for a bad spec / options / mismatched journal, Error when
