@@ -116,6 +116,8 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.DesignWithoutStartingGainsSaysSo]=]
   [=[NewUser.RobustnessSummaryCountsOfHowMany]=]
   [=[NewUser.InfeasibleTuneSaysWhatHappenedAndWhatToTry]=]
+  [=[NewUser.CheckWarnsOfThresholdsDecayingFasterThanTheObserver]=]
+  [=[NewUser.TunedDesignsWarnWhereTheUserLooks]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

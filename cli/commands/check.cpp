@@ -96,6 +96,11 @@ void PrintReport(std::ostream& os, const std::string& file, const Problem& probl
   if (const std::string step = StepSizeWarning(problem); !step.empty())
     os << "\nNumerics\n  warning: " << step
        << "; `petune simulate` would diverge numerically at this step\n";
+  // Designs the verdict allows that behave badly (issue 27, item 4).
+  if (!r.warnings.empty()) {
+    os << "\nWarnings\n";
+    for (const std::string& w : r.warnings) os << "  warning: " << w << "\n";
+  }
   if (r.certified) {
     os << "\nVerdict: certified\n";
   } else {

@@ -28,6 +28,8 @@
 #include "petune/io/problem_io.hpp"
 #include "petune/io/result_files.hpp"
 #include "petune/io/run_outputs.hpp"
+#include "petune/objectives/certificate.hpp"
+#include "petune/theory/theory.hpp"
 #include "plots.hpp"
 
 namespace petune::cli {
@@ -114,6 +116,16 @@ std::string SimulateInto(const PickedDesign& design, const fs::path& dir) {
   options.record_event_times = true;
   const SimulationResult result = Simulator(problem).Simulate(options);
   io::WriteSimulationDirectory(dir.string(), problem, result);
+  // What `petune simulate` of the design warns of (issue 27, item 3): the
+  // figures show the design, the warnings say what they do not.
+  std::vector<std::string> warnings;
+  try {
+    warnings = objectives::DesignWarnings(problem, theory::Certify(problem), &result);
+  } catch (const Error&) {
+    for (const RoundOffWarning& w : result.warnings) warnings.push_back(w.Message());
+  }
+  for (const std::string& w : warnings)
+    std::cerr << "petune: warning: " << design.label << ": " << Printable(w) << "\n";
   std::ostringstream os;
   os << "messages " << result.messages << ", convergence time "
      << (result.converged() ? Short(result.convergence_time) + " s" : std::string("not converged"));
@@ -230,16 +242,19 @@ int RunPlot(const PlotArgs& args) {
   };
   std::vector<Job> jobs;
   WriteSet(set, context.fig_dir);
-  jobs.push_back({set, context.fig_dir, "plotted " + set.kind + " output " + set.source.string()});
+  jobs.push_back(
+      {set, context.fig_dir, Printable("plotted " + set.kind + " output " + set.source.string())});
   for (const PickedDesign& design : designs) {
     plots::FigureContext sub = context;
     sub.fig_dir = context.fig_dir / design.label;
     const std::string metrics = SimulateInto(design, sub.fig_dir);
     plots::FigureSet figures = plots::SimulationFigures(sub.fig_dir, sub);
     WriteSet(figures, sub.fig_dir);
+    // Two lines, each made printable on its own (Printable escaped the
+    // newline between them: "…s\\n  into …").
     jobs.push_back({std::move(figures), sub.fig_dir,
-                    "simulated " + design.description + ": " + metrics + "\n  into " +
-                        sub.fig_dir.string() +
+                    Printable("simulated " + design.description + ": " + metrics) + "\n  into " +
+                        Printable(sub.fig_dir.string()) +
                         "/{trajectories.csv, events.csv, summary.json, "
                         "problem.json}"});
   }
@@ -251,7 +266,7 @@ int RunPlot(const PlotArgs& args) {
     const bool plain = figdir.find_first_not_of(
                            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789/._-+") ==
                        std::string::npos;
-    for (const Job& job : jobs) std::cout << Printable(job.what) << "\n";
+    for (const Job& job : jobs) std::cout << job.what << "\n";
     std::cerr << "petune: gnuplot not found: wrote the scripts and data to " << figdir
               << (designs.empty() ? "" : " (and its subdirectories)")
               << "; install gnuplot-nox and, in that directory, run gnuplot on each *.gp (cd "
@@ -266,8 +281,8 @@ int RunPlot(const PlotArgs& args) {
   for (const Job& job : jobs) {
     const std::string figures = Render(*gnuplot, job.set, job.fig_dir, extension, &failures);
     scripts += job.set.scripts.size();
-    std::cout << Printable(job.what) << "\nwrote " << Printable(job.fig_dir.string()) << "/{"
-              << figures << "} (scripts: *.gp)\n";
+    std::cout << job.what << "\nwrote " << Printable(job.fig_dir.string()) << "/{" << figures
+              << "} (scripts: *.gp)\n";
   }
   if (failures > 0) {
     throw Error(std::to_string(failures) + " of " + std::to_string(scripts) +

@@ -213,6 +213,8 @@ int RunSimulate(const SimulateArgs& args) {
               << problem.simulation.horizon << " s horizon; nothing written\n";
     return kExitFailed;
   }
+  // The step's warning is check's (a run that diverges says so itself).
+  for (const std::string& w : certificate.warnings) std::cerr << "petune: warning: " << w << "\n";
   for (const RoundOffWarning& w : result.warnings) {
     std::cerr << "petune: warning: " << w.Message() << "\n";
   }
@@ -233,6 +235,10 @@ int RunSimulate(const SimulateArgs& args) {
   if (args.json) {
     nlohmann::json out = io::ResultToJson(problem, result);
     out["certified"] = certificate.certified;
+    // The design's warnings first, as on stderr.
+    nlohmann::json warnings = certificate.warnings;
+    for (const nlohmann::json& w : out["warnings"]) warnings.push_back(w);
+    out["warnings"] = std::move(warnings);
     std::cout << out.dump(2) << "\n";
   } else {
     PrintSummary(std::cout, problem, result);

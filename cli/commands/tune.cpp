@@ -123,6 +123,8 @@ int RunTune(const TuneArgs& args) {
     if (!s.stages.empty())
       std::printf("stages (evaluations): %s\n", tuning::StagesText(s.stages, "-").c_str());
     if (!s.hint.empty()) std::cout << "hint: " << s.hint << "\n";
+    for (const std::string& w : s.warnings)
+      std::cerr << "petune: warning: best design: " << w << "\n";
     // "convergence_time 4.58 s", or "not converged" (it read "nan s").
     const auto convergence = [&](const objectives::MetricValues& m) {
       const double t = metric(m, MetricKey(MetricId::kConvergenceTime));

@@ -106,6 +106,19 @@ json CertificateToJson(const Problem& problem, const theory::CertificationReport
   // (core::StepSizeWarning; null when the step fits).
   const std::string step = StepSizeWarning(problem);
   out["step_warning"] = step.empty() ? json() : json(step);
+  // Every warning of the design, the step's first (DesignWarnings).
+  out["warnings"] = DesignWarnings(problem, r);
+  return out;
+}
+
+std::vector<std::string> DesignWarnings(const Problem& problem,
+                                        const theory::CertificationReport& certificate,
+                                        const SimulationResult* simulation) {
+  std::vector<std::string> out;
+  if (std::string step = StepSizeWarning(problem); !step.empty()) out.push_back(std::move(step));
+  out.insert(out.end(), certificate.warnings.begin(), certificate.warnings.end());
+  if (simulation != nullptr)
+    for (const RoundOffWarning& w : simulation->warnings) out.push_back(w.Message());
   return out;
 }
 

@@ -372,13 +372,14 @@ def check(p, *, phi_reading="paper"):
 class SimulationResult:
     """One simulation: metrics as attributes, events and trajectories as
     numpy arrays (time in s). ``warnings``: what ``petune simulate`` prints
-    as ``petune: warning:`` (the design not certified, thresholds below
+    as ``petune: warning:`` (the design not certified, PETM-A thresholds
+    that decay faster than the observer can follow, thresholds below
     round-off); ``certified``: the design's certificate (None when
     simulated with ``certify=False``)."""
 
     def __init__(self, simulation):
         self._s = simulation
-        self.warnings = list(simulation.round_off_warnings)
+        self.warnings = list(simulation.design_warnings) + list(simulation.round_off_warnings)
         if simulation.certified is False:
             self.warnings.insert(0, f"design is not certified: {simulation.certificate}")
 
@@ -413,8 +414,8 @@ class SimulationResult:
         return self._s.trajectories() if self._s.has_trajectories else None
 
     def to_dict(self):
-        """The JSON of ``petune simulate --json`` ("warnings": the round-off
-        ones; "certified" when checked)."""
+        """The JSON of ``petune simulate --json`` ("warnings": the design's
+        and the round-off ones; "certified" when checked)."""
         out = self._s.to_dict()
         if self._s.certified is not None:
             out["certified"] = self._s.certified
@@ -504,7 +505,9 @@ class TuneResult:
     "feasible", "objective", "constraints" (g_k, <= 0 holds), "params",
     "metrics", "wall_time", "reason"), ``trials_dataframe()`` /
     ``to_pandas()`` (history as a pandas DataFrame, history.csv's columns)
-    and ``report`` (report.md)."""
+    and ``report`` (report.md). ``warnings``: what the best design warns of
+    (summary.json's "warnings", as ``petune simulate`` of best.json and
+    report.md say them), each also raised through ``warnings.warn``."""
 
     def __init__(self, result):
         self.summary = result.summary
@@ -512,6 +515,7 @@ class TuneResult:
         self.report = result.report
         self.best_params = result.best_params
         self.param_names = list(result.param_names)
+        self.warnings = list(self.summary.get("warnings") or [])
         self._result = result
 
     status = property(lambda self: self.summary["status"])
@@ -556,8 +560,10 @@ def tune(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=No
     seed, budget = _seed(seed), _budget(budget)
     journal = "" if journal is None else _os.fspath(journal)
     with _journal_note(journal):
-        return TuneResult(_petune.tune(p, spec, threads, journal, bool(resume), seed, budget,
-                                       progress))
+        result = TuneResult(_petune.tune(p, spec, threads, journal, bool(resume), seed, budget,
+                                         progress))
+    _warn(result.warnings)
+    return result
 
 
 class ParetoResult:
@@ -565,7 +571,9 @@ class ParetoResult:
     knee, reference), ``points``, ``pick()``, ``summary``, ``report``,
     ``history`` (every evaluation as a dict, as TuneResult.history with
     "objectives": {name: value} for "objective") and
-    ``trials_dataframe()`` / ``to_pandas()``."""
+    ``trials_dataframe()`` / ``to_pandas()``. ``warnings``: what the knee's
+    design warns of (as ``petune simulate`` of it, "knee: ..."), each also
+    raised through ``warnings.warn``."""
 
     def __init__(self, result):
         self.front = result.front
@@ -575,6 +583,11 @@ class ParetoResult:
         self.param_names = list(result.param_names)
         self.objective_names = list(result.objective_names)
         self._result = result
+        self.warnings = []
+        if self.front.get("knee") is not None:
+            knee = _petune.simulate(self.pick("knee"), False, True)
+            self.warnings = [f"knee: {w}" for w in
+                             list(knee.design_warnings) + list(knee.round_off_warnings)]
 
     @property
     def points(self):
@@ -622,8 +635,10 @@ def pareto(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=
             raise _input_error("reference", "expected a list of numbers, one per objective, "
                                             f"got {reference!r}") from None
     with _journal_note(journal):
-        return ParetoResult(_petune.pareto(p, spec, threads, journal, bool(resume), seed, budget,
-                                           reference, bool(prune), progress))
+        result = ParetoResult(_petune.pareto(p, spec, threads, journal, bool(resume), seed,
+                                             budget, reference, bool(prune), progress))
+    _warn(result.warnings)
+    return result
 
 
 def export(source, *, pick=None, format="json"):

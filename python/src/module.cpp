@@ -247,6 +247,7 @@ struct Simulation {
   bool checked = false;  // certify was asked for
   bool certified = false;
   std::string certificate;  // CertificationReport::BriefReport(), or why it could not be checked
+  std::vector<std::string> design_warnings;  // CertificationReport::warnings
 };
 
 Simulation Simulate(const Problem& problem, bool trajectories, bool certify) {
@@ -264,6 +265,7 @@ Simulation Simulate(const Problem& problem, bool trajectories, bool certify) {
         const theory::CertificationReport report = theory::Certify(problem);
         out.certified = report.certified;
         out.certificate = report.BriefReport();
+        out.design_warnings = report.warnings;
       } catch (const Error& e) {  // the theory does not apply: not certified
         out.certificate = e.what();
       }
@@ -704,7 +706,16 @@ complete problem file).)")
              return out;
            })
       .def("to_dict",
-           [](const Simulation& s) { return ToPython(io::ResultToJson(s.problem, s.result)); })
+           [](const Simulation& s) {
+             // As `petune simulate --json`: the design's warnings first.
+             nlohmann::json out = io::ResultToJson(s.problem, s.result);
+             nlohmann::json warnings = s.design_warnings;
+             for (const nlohmann::json& w : out["warnings"]) warnings.push_back(w);
+             out["warnings"] = std::move(warnings);
+             return ToPython(out);
+           })
+      .def_property_readonly("design_warnings",
+                             [](const Simulation& s) { return s.design_warnings; })
       .def_property_readonly("problem", [](const Simulation& s) { return s.problem; })
       .def_property_readonly("round_off_warnings",
                              [](const Simulation& s) {

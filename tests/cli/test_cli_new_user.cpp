@@ -280,4 +280,112 @@ TEST(NewUser, InfeasibleTuneSaysWhatHappenedAndWhatToTry) {
   std::filesystem::remove_all(dir);
 }
 
+// The sum of one channel's triggers in `simulate --json`.
+long long ChannelTotal(const json& simulated, const std::string& key) {
+  long long total = 0;
+  for (const json& n : simulated["events"][key]) total += n.get<long long>();
+  return total;
+}
+
+// Item 4: on a ring, thresholds that decay faster than the network's
+// estimation can follow (γ = 1 against μ min Re λ(H) ≈ 0.36) cost thousands
+// of broadcasts, and `check` certified it without a word. It now warns in
+// its text and --json, `simulate` too, and the γ it suggests brings PETM-A
+// down by more than an order of magnitude, without a warning.
+TEST(NewUser, CheckWarnsOfThresholdsDecayingFasterThanTheObserver) {
+  const std::string dir = TempDir("decay");
+  const std::string ring = dir + "/ring.json";
+  ASSERT_EQ(
+      Capture(std::string(PETUNE_EXE) + " generate ring -N 6 -o " + ring + " 2>/dev/null").status,
+      0);
+  const Output check = Capture(std::string(PETUNE_EXE) + " check " + ring + " 2>&1");
+  EXPECT_EQ(check.status, 0) << check.out;  // certified all the same
+  EXPECT_NE(check.out.find("\nWarnings\n  warning: PETM-A: gamma_S = 1 1/s (every follower)"),
+            std::string::npos)
+      << check.out;
+  const json warnings =
+      json::parse(Capture(std::string(PETUNE_EXE) + " check " + ring + " --json").out)["warnings"];
+  ASSERT_EQ(warnings.size(), 2u) << warnings;  // gamma_S and gamma_v
+  const std::string text = warnings[0].get<std::string>();
+  const std::size_t at = text.find("--set gamma_S=");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::string gamma = text.substr(at + 14, text.find(')', at) - at - 14);
+  const json fast = json::parse(
+      Capture(std::string(PETUNE_EXE) + " simulate " + ring + " --json 2>/dev/null").out);
+  EXPECT_EQ(fast["warnings"].size(), 2u) << fast["warnings"];
+  const std::string slow_args = " --set gamma_S=" + gamma + " --set gamma_v=" + gamma;
+  const json slow = json::parse(
+      Capture(std::string(PETUNE_EXE) + " simulate " + ring + slow_args + " --json 2>/dev/null")
+          .out);
+  EXPECT_LT(10 * ChannelTotal(slow, "petm_a"), ChannelTotal(fast, "petm_a"))
+      << ChannelTotal(slow, "petm_a") << " against " << ChannelTotal(fast, "petm_a");
+  EXPECT_TRUE(slow["warnings"].empty()) << slow["warnings"];
+  const json fixed =
+      json::parse(Capture(std::string(PETUNE_EXE) + " check " + ring + slow_args + " --json").out);
+  EXPECT_TRUE(fixed["warnings"].empty()) << fixed["warnings"];
+  std::filesystem::remove_all(dir);
+}
+
+// The lines of `text` that start with `prefix`, without it.
+std::vector<std::string> LinesAfter(const std::string& text, const std::string& prefix) {
+  std::vector<std::string> out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind(prefix, 0) == 0) out.push_back(line.substr(prefix.size()));
+  return out;
+}
+
+// Item 3: the paper's tune spec at 600 evaluations gives follower 4 (no
+// receivers) a γ_S of 2.5 and thresholds below round-off late in the run:
+// `simulate best.json` warned, tune's report.md, summary.json and `petune
+// plot` said nothing, nor that minimising messages let follower 4
+// broadcast for free. Each now says what simulate says, and the free
+// broadcasts with the numbers of the run's own metrics.
+TEST(NewUser, TunedDesignsWarnWhereTheUserLooks) {
+  const std::string dir = TempDir("warn");
+  const Output tune = Capture(std::string(PETUNE_EXE) + " tune " + kProblem + " --spec " +
+                              PETUNE_SOURCE_DIR + "/examples/paper/tune.json --budget 600 " +
+                              "--threads 2 --out " + dir + "/tune 2>&1");
+  ASSERT_EQ(tune.status, 0) << tune.out;
+  const Output simulate =
+      Capture(std::string(PETUNE_EXE) + " simulate " + dir + "/tune/best.json 2>&1 >/dev/null");
+  const std::vector<std::string> simulated = LinesAfter(simulate.out, "petune: warning: ");
+  ASSERT_FALSE(simulated.empty()) << "the case itself: simulate warns";
+  bool round_off = false;
+  for (const std::string& w : simulated)
+    round_off = round_off || (w.find("below the round-off level") != std::string::npos &&
+                              w.find("iota_S_bar / iota_v_bar") != std::string::npos);
+  EXPECT_TRUE(round_off) << simulate.out;
+  const json summary = json::parse(std::ifstream(dir + "/tune/summary.json"));
+  std::vector<std::string> listed = summary["warnings"].get<std::vector<std::string>>();
+  // simulate's warnings first, then the objective's.
+  ASSERT_EQ(listed.size(), simulated.size() + 1) << summary["warnings"];
+  EXPECT_EQ(std::vector<std::string>(listed.begin(), listed.end() - 1), simulated);
+  const json& start = summary["baseline_metrics"];
+  const json& best = summary["best_metrics"];
+  ASSERT_GT(best["events_a.4"].get<double>(), start["events_a.4"].get<double>());
+  const auto count = [](const json& v) { return std::to_string(v.get<long long>()); };
+  EXPECT_EQ(listed.back(),
+            "follower 4 has no receivers: its PETM-A broadcasts cost no message, "
+            "so minimising messages let them rise (" +
+                count(start["events_a.4"]) + " -> " + count(best["events_a.4"]) +
+                " broadcasts; events_total " + count(start["events_total"]) + " -> " +
+                count(best["events_total"]) +
+                "); to count them, minimise events_total or add the constraint "
+                "\"events_a.4 <= " +
+                count(start["events_a.4"]) + "\"");
+  EXPECT_EQ(LinesAfter(tune.out, "petune: warning: best design: "), listed);
+  std::stringstream report;
+  report << std::ifstream(dir + "/tune/report.md").rdbuf();
+  const std::size_t section = report.str().find("## Warnings about the best design");
+  ASSERT_NE(section, std::string::npos);
+  const std::string warnings =
+      report.str().substr(section, report.str().find("\n## ", section + 1) - section);
+  EXPECT_EQ(LinesAfter(warnings, "- "), listed);
+  // plot simulates best.json for its figures: the same warnings, labelled.
+  const Output plot = Capture(std::string(PETUNE_EXE) + " plot " + dir + "/tune 2>&1 >/dev/null");
+  EXPECT_EQ(LinesAfter(plot.out, "petune: warning: best: "), simulated) << plot.out;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

@@ -720,6 +720,38 @@ def test_warnings_are_warnings_and_kept_on_the_result():
     assert r.certified is None and r.warnings == []
 
 
+def test_tuned_and_pareto_designs_warn_like_simulate(tmp_path):
+    # Issue 27, item 3: a tuned design whose PETM-A thresholds fall below
+    # round-off (Table 1's third row, kept by a spec that frees only mu1)
+    # warned in `petune simulate best.json` only.
+    low = petune.examples.paper().set(iota_S=0.5, iota_v=0.5, gamma_S=2.5, gamma_v=2.5)
+    spec = {"parameters": [{"name": "mu1", "lower": 2.9, "upper": 3.1}],
+            "objective": {"minimize": "events_total"}, "method": "sbplx", "budget": 3}
+    with pytest.warns(petune.PetuneWarning, match="below the round-off level") as caught:
+        t = petune.tune(low, spec, threads=1)
+    assert t.warnings and t.warnings == t.summary["warnings"]
+    assert [str(w.message) for w in caught if w.category is petune.PetuneWarning] == t.warnings
+    # The same as simulate of the best design says, and the floors named.
+    with pytest.warns(petune.PetuneWarning):
+        again = petune.simulate(t.best, trajectories=False)
+    assert t.warnings == again.warnings
+    assert all("iota_S_bar / iota_v_bar" in w for w in t.warnings)
+    assert "## Warnings about the best design" in t.report
+    # The paper's design tuned for messages: follower 4 (no receivers)
+    # broadcasts for free, and says so.
+    with pytest.warns(petune.PetuneWarning, match="follower 4 has no receivers"):
+        free = petune.tune(petune.examples.paper(), EXAMPLES / "paper" / "tune.json", budget=600,
+                           threads=2)
+    assert any(w.startswith("follower 4 has no receivers") for w in free.warnings)
+    # A Pareto run's knee, likewise.
+    pspec = json.loads((EXAMPLES / "paper" / "pareto.json").read_text())
+    pspec["parameters"] = spec["parameters"]
+    pspec["budget"] = 16
+    with pytest.warns(petune.PetuneWarning, match="knee: PETM-A"):
+        r = petune.pareto(low, pspec, threads=1)
+    assert r.warnings and all(w.startswith("knee: ") for w in r.warnings)
+
+
 def shared_spec(budget):
     # Two parameters shared by every follower (docs/library.md's spec).
     return {"parameters": [{"name": "iota_psi", "lower": 0.1, "upper": 10, "scale": "log"},

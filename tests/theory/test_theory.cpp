@@ -788,3 +788,32 @@ TEST(Parameterisation, EveryProposedPointIsCertified) {
 
 }  // namespace
 }  // namespace petune::theory
+
+namespace petune::theory {
+namespace {
+
+// Issue 27, item 4: thresholds that decay faster than the distributed
+// observer can follow. The paper's graph has min Re λ(H) = 1 (H is lower
+// triangular with diagonal 1, 1, 1, 2), so with μ1 = μ2 = 3 the rates are 3.
+TEST(ThresholdDecay, WarnsAboveTheObserverRateOnly) {
+  Problem p = PaperExampleProblem();
+  const CertificationReport paper = Certify(p);
+  EXPECT_TRUE(paper.warnings.empty());  // γ = 1 < 3
+  for (FollowerDesign& f : p.design.followers) f.gamma_S = 2.9;
+  EXPECT_TRUE(Certify(p).warnings.empty());
+  p.design.followers[1].gamma_S = 3.1;  // follower 2 only
+  p.design.mu2 = 0.5;                   // v: min(μ1, μ2) λ = 0.5 < γ_v = 1
+  const CertificationReport r = Certify(p);
+  EXPECT_TRUE(r.certified);  // a warning, not a failed check
+  ASSERT_EQ(r.warnings.size(), 2u);
+  EXPECT_NE(r.warnings[0].find("gamma_S = 3.1 1/s (follower 2)"), std::string::npos)
+      << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("= 3 * 1 = 3 1/s"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[1].find("gamma_v = 1 1/s (every follower)"), std::string::npos)
+      << r.warnings[1];
+  EXPECT_NE(r.warnings[1].find("--set gamma_v=0.497"), std::string::npos) << r.warnings[1];
+  EXPECT_NE(r.warnings[1].find("raise mu2"), std::string::npos) << r.warnings[1];
+}
+
+}  // namespace
+}  // namespace petune::theory

@@ -1,6 +1,7 @@
 // The verdict (Certify) and the helpers shared by the theory sources.
 #include "petune/theory/theory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -205,7 +206,71 @@ CertificationReport Certify(const Problem& problem, PhiReading reading,
   report.checks.insert(report.checks.end(), report.bounds.checks.begin(),
                        report.bounds.checks.end());
   report.certified = internal::AllRequiredPassed(report.checks);
+  report.warnings = ThresholdDecayWarnings(problem, -report.assumptions.graph.abscissa_minus_H);
   return report;
+}
+
+namespace {
+
+// "followers 1, 2 and 4", or "12 of 100 followers" for a long list.
+std::string FollowersText(const std::vector<int>& followers, int N) {
+  if (followers.size() == static_cast<std::size_t>(N) && N > 1) return "every follower";
+  if (followers.size() > 8)
+    return std::to_string(followers.size()) + " of " + std::to_string(N) + " followers";
+  return (followers.size() == 1 ? "follower " : "followers ") + internal::JoinFollowers(followers);
+}
+
+// A rate to stay below, in 3 digits that do not round above it.
+std::string Below(double rate) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", rate * (1.0 - 5e-3));
+  return text;
+}
+
+}  // namespace
+
+std::vector<std::string> ThresholdDecayWarnings(const Problem& problem, double min_re_lambda_H) {
+  std::vector<std::string> out;
+  if (!(min_re_lambda_H > 0.0) || !std::isfinite(min_re_lambda_H)) return out;
+  const Design& d = problem.design;
+  const int N = static_cast<int>(d.followers.size());
+  struct Rate {
+    const char* parameter;
+    double FollowerDesign::*gamma;
+    double mu;
+    std::string mu_text;
+    const char* estimate;
+    const char* raise;  // the μ that sets the rate
+  };
+  const Rate rates[] = {
+      {"gamma_S", &FollowerDesign::gamma_S, d.mu1, "mu1", "S_hat_i", "mu1"},
+      {"gamma_v", &FollowerDesign::gamma_v, std::min(d.mu1, d.mu2),
+       d.mu2 <= d.mu1 ? "mu2" : "min(mu1, mu2) = mu1", "v_hat_i", d.mu2 <= d.mu1 ? "mu2" : "mu1"},
+  };
+  for (const Rate& r : rates) {
+    const double rate = r.mu * min_re_lambda_H;
+    std::vector<int> fast;
+    double fastest = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const double gamma = d.followers[i].*r.gamma;
+      if (gamma > rate) {
+        fast.push_back(i + 1);
+        fastest = std::max(fastest, gamma);
+      }
+    }
+    if (fast.empty()) continue;
+    out.push_back(std::string("PETM-A: ") + r.parameter + " = " + internal::Fmt(fastest) +
+                  " 1/s (" + FollowersText(fast, N) + ") decays faster than the observer's " +
+                  r.estimate + " can follow, " + r.mu_text +
+                  " * min Re eig(H) = " + internal::Fmt(r.mu) + " * " +
+                  internal::Fmt(min_re_lambda_H) + " = " + internal::Fmt(rate) +
+                  " 1/s (eq:9, eq:10-3; Appendix A, step 2): late in the "
+                  "run the estimates' changes outgrow the threshold and PETM-A broadcasts at "
+                  "almost every instant; take " +
+                  r.parameter + " <= " + Below(rate) + " (--set " + r.parameter + "=" +
+                  Below(rate) + ") or raise " + r.raise);
+  }
+  return out;
 }
 
 }  // namespace petune::theory

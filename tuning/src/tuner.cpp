@@ -13,8 +13,10 @@
 #include "format.hpp"
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/objectives/certificate.hpp"
 #include "petune/objectives/units.hpp"
 #include "petune/search/internal/journal.hpp"
 #include "petune/theory/theory.hpp"
@@ -173,6 +175,50 @@ std::string InfeasibleHint(const TuneSummary& s, const TuningSpec& spec) {
   return os.str();
 }
 
+std::vector<std::string> TunedDesignWarnings(const TuneSummary& s, const TuningSpec& spec,
+                                             const std::atomic<bool>* cancel) {
+  std::vector<std::string> out;
+  if (s.optimize.best_index < 0) return out;
+  const Problem& best = s.best_problem;
+  try {
+    RunOptions run;
+    run.record_trajectories = false;
+    run.record_event_times = false;
+    run.cancel = cancel;
+    const SimulationResult result = Simulator(best).Simulate(run);
+    if (result.status == SimulationStatus::kCancelled) return out;
+    out = objectives::DesignWarnings(best, theory::Certify(best), &result);
+  } catch (const Error&) {
+    // Not simulated or not certifiable: the evaluation's status says why.
+  }
+  // Table 1's count weighs a broadcast by its receivers: a follower without
+  // any broadcasts for free when the objective counts only messages.
+  bool counts_messages = false, counts_events = false;
+  for (const std::string& m : spec.objective.Metrics()) {
+    counts_messages = counts_messages || m == MetricKey(MetricId::kMessages);
+    counts_events = counts_events || m.rfind("events_a", 0) == 0 || m == "events_total";
+  }
+  if (!counts_messages || counts_events) return out;
+  std::vector<int> receivers(static_cast<std::size_t>(best.system.N()), 0);
+  for (const std::array<int, 2>& edge : best.system.graph.edges) ++receivers[edge[0] - 1];
+  for (int i = 1; i <= best.system.N(); ++i) {
+    if (receivers[i - 1] > 0) continue;
+    const std::string key = "events_a." + std::to_string(i);
+    const double start = MetricOrNaN(s.baseline.metrics, key);
+    const double tuned = MetricOrNaN(s.best.metrics, key);
+    if (!(tuned > start)) continue;
+    out.push_back("follower " + std::to_string(i) +
+                  " has no receivers: its PETM-A broadcasts cost no message, so minimising "
+                  "messages let them rise (" +
+                  Fmt(start, "%g") + " -> " + Fmt(tuned, "%g") + " broadcasts; events_total " +
+                  Fmt(MetricOrNaN(s.baseline.metrics, "events_total"), "%g") + " -> " +
+                  Fmt(MetricOrNaN(s.best.metrics, "events_total"), "%g") +
+                  "); to count them, minimise events_total or add the constraint \"" + key +
+                  " <= " + Fmt(start, "%g") + "\"");
+  }
+  return out;
+}
+
 std::string TuneSummary::BriefReport() const {
   std::ostringstream os;
   os << "tune " << TuneStatusName(status) << ": " << optimize.BriefReport();
@@ -206,6 +252,8 @@ void FinishSummary(TuneSummary& s, const Problem& problem, const SimulationProbl
     s.status = TuneStatus::kNoImprovement;
   }
   s.hint = InfeasibleHint(s, sp.spec());
+  if (s.status != TuneStatus::kStopped)
+    s.warnings = TunedDesignWarnings(s, sp.spec(), options.cancel);
 }
 
 }  // namespace
@@ -345,6 +393,7 @@ nlohmann::json TuneSummaryJson(const TuneSummary& s, const TuningSpec& spec) {
       s.baseline_fitness.empty() ? nlohmann::json() : internal::NumberOrNull(s.baseline_fitness[0]);
   j["best_feasible"] = s.best_feasible;
   j["hint"] = s.hint.empty() ? nlohmann::json() : nlohmann::json(s.hint);
+  j["warnings"] = s.warnings;
   j["baseline_metrics"] = internal::MetricsJson(s.baseline.metrics);
   j["best_metrics"] = internal::MetricsJson(s.best.metrics);
   j["spec_hash"] = SpecHash(spec.source);
@@ -363,6 +412,13 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
     std::string hint = s.hint;
     hint[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(hint[0])));
     os << "**No feasible design.** " << hint << "\n\n";
+  }
+  if (!s.warnings.empty()) {
+    // Where a user looks (issue 27, item 3): `simulate best.json` prints
+    // the same on stderr.
+    os << "## Warnings about the best design\n\n";
+    for (const std::string& w : s.warnings) os << "- " << w << "\n";
+    os << "\n";
   }
   os << "## Objective\n\nminimise `" << ObjectiveText(spec) << "`\n\n";
   for (std::size_t k = 0; k < spec.objective.constraints.size(); ++k)

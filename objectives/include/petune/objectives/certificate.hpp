@@ -5,8 +5,10 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "petune/core/model.hpp"
+#include "petune/core/simulator.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::objectives {
@@ -19,10 +21,24 @@ namespace petune::objectives {
 // required, value, limit, label, message; bounds also margin_percent), the
 // failed checks' messages ("failures") and, with PETM-C, "phi8",
 // "phi8_max" and the "ultimate_bound" terms; "step_warning", the RK4 step
-// `simulate` would diverge at (StepSizeWarning; null when it fits).
+// `simulate` would diverge at (StepSizeWarning; null when it fits), and
+// "warnings", every warning of the design (DesignWarnings).
 // Non-finite numbers are null.
 nlohmann::json CertificateToJson(const Problem& problem, const theory::CertificationReport& report,
                                  const std::string& problem_file = "");
+
+// Everything a user should be warned of about one design, one line each,
+// as `check` and `simulate` print them after "warning:" (issue 27, items 3
+// and 4): the RK4 step `simulate` would diverge at (StepSizeWarning), the
+// theory's warnings (CertificationReport::warnings: PETM-A thresholds that
+// decay faster than the observer can follow) and, given a simulation of the
+// design, its thresholds below round-off (RoundOffWarning). tune's
+// report.md and summary.json, `petune plot` and Python's results list the
+// same for the designs they return. CertificateToJson's "warnings" is this
+// list without a simulation.
+std::vector<std::string> DesignWarnings(const Problem& problem,
+                                        const theory::CertificationReport& certificate,
+                                        const SimulationResult* simulation = nullptr);
 
 // "paper", "printed" or "derived" (`--phi-reading`); InputError naming
 // `path` otherwise.

@@ -298,6 +298,9 @@ struct CertificationReport {
   BoundsReport bounds;
   std::vector<Check> checks;  // assumptions' checks, then the bounds'
   bool certified = false;     // every required check passed
+  // Outside the verdict: designs the paper's bounds allow that behave
+  // badly (ThresholdDecayWarnings); one line each.
+  std::vector<std::string> warnings;
 
   // The required checks that failed (empty when certified).
   std::vector<Check> Failures() const;
@@ -305,6 +308,19 @@ struct CertificationReport {
   std::string BriefReport() const;
 };
 CertificationReport Certify(const Problem& problem, PhiReading reading = PhiReading::kPaper);
+
+// PETM-A's thresholds ι_S e^{−γ_S t}, ι_v e^{−γ_v t} (eq:9, eq:10-3) shrink
+// at rate γ; the distributed observer's errors at most at μ1 · min Re λ(H)
+// for Ŝ_i (Appendix A, step 2: s̃' = −μ1 (H ⊗ I) s̃ + event errors) and
+// min(μ1, μ2) · min Re λ(H) for v̂_i (eq:6-1, driven by Ŝ_i's error). A γ
+// above its rate lets the estimates' changes outgrow the threshold, and
+// PETM-A then broadcasts at nearly every instant late in a run (a ring of 6:
+// 17 196 messages with γ = 1 against μ λ = 0.36). Theorem 1 holds for any
+// γ > 0, so this is a warning, not a check: one line per decay rate that
+// some follower exceeds, naming the followers and the rate to stay below.
+// `min_re_lambda_H` is −GraphTest::abscissa_minus_H; NaN (not computed)
+// gives none.
+std::vector<std::string> ThresholdDecayWarnings(const Problem& problem, double min_re_lambda_H);
 CertificationReport Certify(const Problem& problem, PhiReading reading,
                             const GraphAlgebraOptions& algebra);
 

@@ -3,11 +3,13 @@
 // `petune tune` (best.json, history.csv, report.md).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "petune/core/model.hpp"
 #include "petune/objectives/metrics.hpp"
@@ -77,6 +79,10 @@ struct TuneSummary {
   // A run that ended without a feasible design: what its evaluations were
   // and what to try (InfeasibleHint); empty otherwise.
   std::string hint;
+  // What the user should know of the best design, one line each
+  // (TunedDesignWarnings): what `petune simulate best.json` and `check`
+  // warn of, and a follower whose broadcasts the objective does not count.
+  std::vector<std::string> warnings;
   std::string BriefReport() const;
 };
 
@@ -85,6 +91,18 @@ struct TuneSummary {
 // bounds, a longer run): "" when the best design is feasible or the run was
 // stopped. tune's stdout, report.md and summary.json ("hint") carry it.
 std::string InfeasibleHint(const TuneSummary& summary, const TuningSpec& spec);
+
+// The warnings of a run's best design (issue 27, item 3): the design's own
+// (objectives::DesignWarnings over one simulation of best_problem: the RK4
+// step, PETM-A thresholds decaying faster than the observer, thresholds
+// below round-off) and, when the objective counts `messages` but not
+// events, each follower without receivers whose PETM-A broadcasts rose
+// (they cost no message, so the search spends them freely). Empty for a
+// run without a best design; a design that cannot be simulated or
+// certified adds nothing (its evaluation said why). `cancel` as in
+// TuneOptions: once set, the simulation stops and nothing is added.
+std::vector<std::string> TunedDesignWarnings(const TuneSummary& summary, const TuningSpec& spec,
+                                             const std::atomic<bool>* cancel = nullptr);
 
 // Runs the spec on `problem` (whose design is the starting design).
 // Throws InputError for a bad spec / options / mismatched journal, Error when
