@@ -8,6 +8,7 @@ add_library(petune_objectives
   src/scenario_spec.cpp
   src/robustness.cpp
   src/certificate.cpp
+  src/design_quantities.cpp
 )
 if(PETUNE_WITH_CERES)
   target_sources(petune_objectives PRIVATE src/decay_fit.cpp)

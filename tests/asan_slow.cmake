@@ -118,6 +118,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.InfeasibleTuneSaysWhatHappenedAndWhatToTry]=]
   [=[NewUser.CheckWarnsOfThresholdsDecayingFasterThanTheObserver]=]
   [=[NewUser.TunedDesignsWarnWhereTheUserLooks]=]
+  [=[NewUser.ConstraintsOnDesignQuantities]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "petune/core/metric_table.hpp"
+#include "petune/objectives/design_quantities.hpp"
 
 namespace petune::objectives {
 namespace {
@@ -83,8 +84,15 @@ std::string UnitOf(std::string_view name) {
     return std::string(d->unit);
   for (const auto& [key, unit] : kUnits)
     if (key == name) return std::string(unit);
+  // Design quantities (K_norm, K_abscissa, ...; T and Ts are kUnits' too).
+  for (const DesignQuantityDefinition& d : DesignQuantityTable())
+    if (d.name == name) return std::string(d.unit);
   for (const auto& [key, unit] : kHypervolume)
     if (key == name) return std::string(unit);
+  // A design quantity over every follower: max(NAME), min(NAME).
+  if (name.size() > 5 && (name.substr(0, 4) == "max(" || name.substr(0, 4) == "min(") &&
+      name.back() == ')')
+    return UnitOf(name.substr(4, name.size() - 5));
   // Tuning variables: NAME, NAME.i, NAME[w], NAME.i[w].
   std::string_view base = name;
   if (const auto bracket = base.find('['); bracket != std::string_view::npos)

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -385,6 +387,52 @@ TEST(NewUser, TunedDesignsWarnWhereTheUserLooks) {
   // plot simulates best.json for its figures: the same warnings, labelled.
   const Output plot = Capture(std::string(PETUNE_EXE) + " plot " + dir + "/tune 2>&1 >/dev/null");
   EXPECT_EQ(LinesAfter(plot.out, "petune: warning: best: "), simulated) << plot.out;
+  std::filesystem::remove_all(dir);
+}
+
+// Item 5: `T >= 0.005` got "unknown metric 'T'"; a period and a gain's norm
+// are what embedded users bound. The paper's start (T = 0.01 s) violates
+// T >= 0.015; the tuned design meets both bounds, as read here from
+// best.json itself, and history.csv keeps the values it was held to.
+TEST(NewUser, ConstraintsOnDesignQuantities) {
+  const std::string dir = TempDir("quantities");
+  json spec =
+      json::parse(std::ifstream(std::string(PETUNE_SOURCE_DIR) + "/examples/paper/tune.json"));
+  spec["objective"]["constraints"] = {"convergence_time <= baseline", "T >= 0.015", "K_norm <= 8"};
+  std::ofstream(dir + "/spec.json") << spec.dump();
+  const Output r = Capture(std::string(PETUNE_EXE) + " tune " + kProblem + " --spec " + dir +
+                           "/spec.json --budget 400 --threads 2 --out " + dir + "/out 2>&1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json best = json::parse(std::ifstream(dir + "/out/best.json"));
+  EXPECT_GE(best["design"]["T"].get<double>(), 0.015);
+  for (const json& f : best["design"]["followers"]) {
+    const json& K = f["K"][0];  // 1 x 2: ‖K‖₂ is the row's length
+    EXPECT_LE(std::hypot(K[0].get<double>(), K[1].get<double>()), 8.0) << f;
+  }
+  std::ifstream csv(dir + "/out/history.csv");
+  std::string header, start;
+  std::getline(csv, header);
+  std::getline(csv, start);
+  std::vector<std::string> names, values;
+  for (std::istringstream h(header); std::getline(h, header, ',');) names.push_back(header);
+  for (std::istringstream v(start); std::getline(v, start, ',');) values.push_back(start);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? std::string("absent") : values[it - names.begin()];
+  };
+  EXPECT_EQ(std::stod(column("T")), 0.01);                                   // the start's
+  EXPECT_NEAR(std::stod(column("max(K_norm)")), 5 * std::sqrt(2.0), 1e-12);  // K = [-5 -5]
+  EXPECT_GT(std::stod(column("g1")), 0.0);  // the start violates T >= 0.015
+  // A design parameter that is not a design quantity says where to bound it.
+  spec["objective"]["constraints"] = {"mu1 <= 3"};
+  std::ofstream(dir + "/mu.json") << spec.dump();
+  const Output mu = Capture(std::string(PETUNE_EXE) + " tune " + kProblem + " --spec " + dir +
+                            "/mu.json --out " + dir + "/mu 2>&1");
+  EXPECT_EQ(mu.status, 2);
+  EXPECT_NE(mu.out.find("'mu1' is a design parameter, not a metric: bound it by the lower and "
+                        "upper of its entry in parameters"),
+            std::string::npos)
+      << mu.out;
   std::filesystem::remove_all(dir);
 }
 

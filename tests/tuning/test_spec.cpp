@@ -1,13 +1,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include "petune/core/errors.hpp"
 #include "petune/core/paper_example.hpp"
 #include "petune/design/design.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/objectives/design_quantities.hpp"
+#include "petune/objectives/units.hpp"
 #include "petune/theory/theory.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "petune/tuning/simulation_problem.hpp"
@@ -391,14 +395,16 @@ TEST(SpecIsValid, HandBuiltSpecsBreakingAnInvariant) {
   // Every metric is listed, so the user sees what can be constrained.
   for (const std::string_view metric : objectives::MetricNames())
     EXPECT_NE(r.find(metric), std::string::npos) << metric << " not in: " << r;
-  // A design quantity is named as one, with where it is bounded (issue 27,
-  // item 5: "unknown metric 'T'" said neither).
-  // (assign: GCC 12 reports a false -Wrestrict on `= "T"`)
-  r = reason([](TuningSpec& s) { s.objective.constraints[0].metric.assign(1, 'T'); });
-  EXPECT_NE(r.find("'T' is a design parameter, not a metric: bound it by the lower and upper"),
+  // A design parameter is named as one, with where it is bounded (issue 27,
+  // item 5: "unknown metric 'T'" said neither); T is a design quantity now,
+  // which a constraint bounds (SpecDesignQuantities below).
+  r = reason([](TuningSpec& s) { s.objective.constraints[0].metric = "mu1"; });
+  EXPECT_NE(r.find("'mu1' is a design parameter, not a metric: bound it by the lower and upper"),
             std::string::npos)
       << r;
   EXPECT_EQ(r.find("did you mean"), std::string::npos) << r;
+  for (const std::string& q : objectives::DesignQuantityNames())
+    EXPECT_NE(r.find(q), std::string::npos) << q << " not in: " << r;
   r = reason([](TuningSpec& s) { s.method.name = "ceres"; });
   EXPECT_TRUE(starts(r, "objective.constraints: the ceres method")) << r;
   r = reason([](TuningSpec& s) { s.budget = 0; });
@@ -461,6 +467,87 @@ TEST(Spec, ACandidateBeyondTheMemoryLimitIsInvalid) {
   } catch (const WorkLimitError& error) {
     EXPECT_EQ(error.path(), "simulation.delay_a") << error.what();
   }
+}
+
+}  // namespace
+}  // namespace petune::tuning
+
+namespace petune::tuning {
+namespace {
+
+json DesignQuantitySpec(const std::string& constraint) {
+  json j = Minimal();
+  j["objective"]["constraints"] = json::array({constraint});
+  return j;
+}
+
+// Issue 27, item 5: the design quantities (T, Ts, the gains' norms, the
+// poles) are constraints of a spec, per follower or for every follower;
+// they are not objectives, and a follower number must exist.
+TEST(SpecDesignQuantities, ConstraintsOnEveryRowOfTheTable) {
+  const Problem paper = PaperExampleProblem();
+  for (const objectives::DesignQuantityDefinition& d : objectives::DesignQuantityTable()) {
+    const std::string name(d.name);
+    const TuningSpec s = ParseTuningSpec(DesignQuantitySpec(name + " >= 0.005"), paper);
+    EXPECT_EQ(s.objective.constraints[0].metric, name);
+    EXPECT_TRUE(s.IsValid(nullptr)) << name;
+    const std::string one = name + ".2 <= baseline";
+    if (d.per_follower) {
+      EXPECT_NO_THROW(ParseTuningSpec(DesignQuantitySpec(one), paper)) << one;
+      EXPECT_NE(ErrorOf(DesignQuantitySpec(name + ".5 <= 1"))
+                    .find("'" + name + ".5' names no design quantity: " + name +
+                          ".i takes a follower i from 1 to 4"),
+                std::string::npos)
+          << name << ".5: the paper has 4 followers";
+    } else {
+      EXPECT_NE(ErrorOf(DesignQuantitySpec(one)), "") << one << ": one value for the network";
+    }
+    json objective = Minimal();
+    objective["objective"]["minimize"] = name;
+    EXPECT_NE(ErrorOf(objective).find("'" + name + "' is a design quantity: it bounds the design"),
+              std::string::npos)
+        << ErrorOf(objective);
+  }
+}
+
+// The table's rows evaluate what they say on the paper's design: K = [-5 -5]
+// on A = [0 1; 0 -d] has ‖K‖ = 5√2 and closed-loop poles from
+// s² + (d + 5) s + 5; every follower's binding value is the extreme one.
+TEST(SpecDesignQuantities, ValuesOfThePaperDesign) {
+  Problem p = PaperExampleProblem();
+  p.design.followers[2].Ts = 0.02;
+  const auto value = [&](const std::string& name, bool upper) {
+    return objectives::DesignQuantityValue(objectives::ParseDesignQuantityName(name, 4), p, upper);
+  };
+  EXPECT_EQ(value("T", true), 0.01);
+  EXPECT_EQ(value("Ts", true), 0.02);  // max over followers
+  EXPECT_EQ(value("Ts", false), 0.01);
+  EXPECT_EQ(value("Ts.3", false), 0.02);
+  EXPECT_NEAR(value("K_norm.1", true), 5 * std::sqrt(2.0), 1e-12);
+  for (int i = 1; i <= 4; ++i) {
+    const double d = -p.system.followers[i - 1].A(1, 1);
+    const double b = d + 5, disc = b * b - 20;  // s² + b s + 5
+    const std::string k = ".";
+    const double slow = disc >= 0 ? (-b + std::sqrt(disc)) / 2 : -b / 2;
+    const double fast = disc >= 0 ? (b + std::sqrt(disc)) / 2 : std::sqrt(5.0);
+    EXPECT_NEAR(value("K_abscissa" + k + std::to_string(i), true), slow, 1e-9) << i;
+    EXPECT_NEAR(value("K_radius" + k + std::to_string(i), true), fast, 1e-9) << i;
+  }
+  EXPECT_EQ(
+      objectives::DesignQuantityKey("Ts", objectives::ParseDesignQuantityName("Ts", 4), false),
+      "min(Ts)");
+  EXPECT_EQ(objectives::UnitOf("max(K_abscissa)"), "1/s");
+}
+
+// docs/tuning.md lists every row of the table with its unit.
+TEST(SpecDesignQuantities, DocumentedInTuningMd) {
+  std::ifstream in(std::string(PETUNE_SOURCE_DIR) + "/docs/tuning.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  for (const objectives::DesignQuantityDefinition& d : objectives::DesignQuantityTable())
+    EXPECT_NE(doc.str().find("| `" + std::string(d.name) + "` | " + std::string(d.unit) + " |"),
+              std::string::npos)
+        << d.name;
 }
 
 }  // namespace

@@ -51,6 +51,15 @@ SimulationProblem::SimulationProblem(const Problem& base, const TuningSpec& spec
                                      const objectives::MetricValues& baseline, SearchScope scope)
     : scope_(std::move(scope)), space_(base, spec.parameters), spec_(spec) {
   for (const Constraint& c : spec_.objective.constraints) {
+    const objectives::DesignQuantityName q =
+        objectives::ParseDesignQuantityName(c.metric, base.system.N());
+    if (q.definition != nullptr) {
+      // Not simulated: read off each decoded design (issue 27, item 5).
+      const bool upper = c.op == ConstraintOp::kLessEqual;
+      quantities_.push_back({limits_.size(), q, objectives::DesignQuantityKey(c.metric, q, upper)});
+      limits_.push_back(c.baseline ? objectives::DesignQuantityValue(q, base, upper) : c.limit);
+      continue;
+    }
     if (c.baseline) {
       if (baseline.find(c.metric) == baseline.end())
         throw InputError("objective.constraints", "no baseline value of '" + c.metric + "'");
@@ -103,7 +112,15 @@ Vector SimulationProblem::Fitness(const Evaluation& m) const {
   for (std::size_t k = 0; k < limits_.size(); ++k) {
     const Constraint& c = spec_.objective.constraints[k];
     const double scale = std::abs(limits_[k]) > 0 ? std::abs(limits_[k]) : 1.0;
-    const double value = Metric(m, c.metric);
+    double value = Metric(m, c.metric);
+    for (const QuantityConstraint& q : quantities_) {
+      if (q.constraint != k) continue;
+      // A design that was never decoded has no value: violated.
+      const auto it = m.metrics.find(q.key);
+      value = it != m.metrics.end() && !std::isnan(it->second) ? it->second
+              : c.op == ConstraintOp::kLessEqual               ? spec_.metrics.failure_value
+                                                               : -spec_.metrics.failure_value;
+    }
     f.push_back((c.op == ConstraintOp::kLessEqual ? value - limits_[k] : limits_[k] - value) /
                 scale);
   }
@@ -261,6 +278,18 @@ void SimulationProblem::PlaceOutOfScope(EvaluationDetail& d) const {
   for (std::size_t k = nobj; k < d.fitness.size(); ++k) d.fitness[k] = 0.0;
 }
 
+void SimulationProblem::AddDesignQuantities(const Problem& problem,
+                                            objectives::MetricValues* metrics) const {
+  for (const QuantityConstraint& q : quantities_) {
+    const bool upper = spec_.objective.constraints[q.constraint].op == ConstraintOp::kLessEqual;
+    try {
+      (*metrics)[q.key] = objectives::DesignQuantityValue(q.quantity, problem, upper);
+    } catch (const std::exception&) {
+      // An eigenvalue solve that fails leaves it undefined: violated.
+    }
+  }
+}
+
 Problem SimulationProblem::DesignAt(const Vector& x) const {
   return !start_exact_ && x == initial_ ? space_.base() : space_.Decode(x);
 }
@@ -280,6 +309,7 @@ EvaluationDetail SimulationProblem::Evaluate(const Vector& x) const {
     return d;
   }
   d.evaluation = EvaluateProblem(problem, residual_count_ > 0 ? &d.residuals : nullptr);
+  AddDesignQuantities(problem, &d.evaluation.metrics);
   d.fitness = Fitness(d.evaluation);
   PlaceOutOfScope(d);
   if (residual_count_ > 0) {
@@ -298,7 +328,17 @@ objectives::Evaluation EvaluateBaseline(const Problem& problem, const TuningSpec
   s.objective.constraints.clear();
   SimulationProblem sp(problem, s, {});
   sp.set_cancel(cancel);
-  return sp.EvaluateProblem(problem);
+  objectives::Evaluation e = sp.EvaluateProblem(problem);
+  // The design quantities the spec bounds, as every evaluation has them.
+  for (const Constraint& c : spec.objective.constraints) {
+    const objectives::DesignQuantityName q =
+        objectives::ParseDesignQuantityName(c.metric, problem.system.N());
+    const bool upper = c.op == ConstraintOp::kLessEqual;
+    if (q.definition != nullptr)
+      e.metrics[objectives::DesignQuantityKey(c.metric, q, upper)] =
+          objectives::DesignQuantityValue(q, problem, upper);
+  }
+  return e;
 }
 
 }  // namespace petune::tuning

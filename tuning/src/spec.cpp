@@ -10,6 +10,7 @@
 #include "petune/core/metric_table.hpp"
 #include "petune/io/internal/spec_values.hpp"
 #include "petune/io/parameters.hpp"
+#include "petune/objectives/design_quantities.hpp"
 #include "petune/objectives/scenario_spec.hpp"
 #include "petune/tuning/pareto.hpp"
 
@@ -194,24 +195,51 @@ Constraint ParseConstraintText(const std::string& text, const std::string& path)
 
 namespace {
 
-// "unknown metric 'X'", with the closest names or, for a design quantity
-// (T, Ts, mu1, …, bounded where it is freed), where to bound it, and the
-// list of metrics (issue 27, item 5: "unknown metric 'T'" said neither).
-std::string UnknownMetricMessage(const std::string& name) {
+// "unknown metric 'X'", with the closest names or, for a design parameter
+// (mu1, iota_S, …, bounded where it is freed), where to bound it, and the
+// lists of metrics and design quantities (issue 27, item 5: "unknown metric
+// 'T'" said neither). A design quantity used as an objective says that it
+// is for constraints.
+std::string UnknownMetricMessage(const std::string& name, bool constraint = false,
+                                 int followers = -1) {
   std::vector<std::string_view> names(objectives::MetricNames().begin(),
                                       objectives::MetricNames().end());
+  const std::vector<std::string> quantities = objectives::DesignQuantityNames();
+  for (const std::string& q : quantities) names.push_back(q);
   const std::string parameter = name.substr(0, name.find('.'));
   std::string message = "unknown metric '" + name + "'";
-  if (io::FindParameter(parameter) != nullptr) {
+  if (const objectives::DesignQuantityDefinition* q =
+          objectives::ParseDesignQuantityName(parameter, -1).definition;
+      q != nullptr && constraint) {
+    message = "'" + name + "' names no design quantity: " +
+              (q->per_follower ? parameter + ".i takes a follower i from 1 to " +
+                                     (followers >= 0 ? std::to_string(followers) : "N") + " (" +
+                                     parameter + " alone bounds every follower)"
+                               : parameter + " is one value for the network");
+  } else if (q != nullptr) {
+    message = "'" + name + "' is a design quantity: it bounds the design in a constraint (\"" +
+              parameter +
+              " <= value\" or \">= value\"), it is not simulated and cannot be "
+              "minimised";
+  } else if (io::FindParameter(parameter) != nullptr) {
     message += "; '" + parameter +
                "' is a design parameter, not a metric: bound it by the lower and upper of its "
                "entry in parameters (or fix it in the problem file)";
   } else if (const auto close = io::ClosestNames(name, names); !close.empty()) {
     message += "; did you mean " + io::JoinNames(close) + "?";
   }
-  return message +
-         "; the metrics: " + io::JoinNames(std::vector<std::string>(names.begin(), names.end())) +
-         " (per follower: NAME.i, e.g. events_a.2)";
+  std::vector<std::string> metrics(objectives::MetricNames().begin(),
+                                   objectives::MetricNames().end());
+  return message + "; the metrics: " + io::JoinNames(metrics) +
+         " (per follower: NAME.i, e.g. events_a.2); the design quantities, for constraints: " +
+         io::JoinNames(quantities) +
+         " (per follower but T: NAME.i, e.g. Ts.2; NAME alone bounds "
+         "every follower)";
+}
+
+bool IsConstraintName(const std::string& name, int followers) {
+  return objectives::IsMetricName(name, followers) ||
+         objectives::ParseDesignQuantityName(name, followers).definition != nullptr;
 }
 
 }  // namespace
@@ -219,6 +247,11 @@ std::string UnknownMetricMessage(const std::string& name) {
 void CheckMetric(const std::string& name, const std::string& path, const Problem& problem) {
   if (objectives::IsMetricName(name, problem.system.N())) return;
   throw InputError(path, UnknownMetricMessage(name));
+}
+
+void CheckConstraintName(const std::string& name, const std::string& path, const Problem& problem) {
+  if (IsConstraintName(name, problem.system.N())) return;
+  throw InputError(path, UnknownMetricMessage(name, true, problem.system.N()));
 }
 
 ObjectiveSpec ParseObjective(const json& j, const Problem& problem) {
@@ -256,7 +289,7 @@ ObjectiveSpec ParseObjective(const json& j, const Problem& problem) {
     for (std::size_t k = 0; k < cs.size(); ++k) {
       const std::string path = "objective.constraints[" + std::to_string(k) + "]";
       Constraint c = ParseConstraintText(String(cs[k], path), path);
-      CheckMetric(c.metric, path, problem);
+      CheckConstraintName(c.metric, path, problem);
       o.constraints.push_back(std::move(c));
     }
   }
@@ -381,6 +414,10 @@ std::string MetricError(const std::string& name, const std::string& path) {
   return objectives::IsMetricName(name, -1) ? "" : path + ": " + UnknownMetricMessage(name);
 }
 
+std::string ConstraintError(const std::string& name, const std::string& path) {
+  return IsConstraintName(name, -1) ? "" : path + ": " + UnknownMetricMessage(name, true);
+}
+
 }  // namespace
 
 bool TuningSpec::IsValid(std::string* error) const {
@@ -415,7 +452,7 @@ bool TuningSpec::IsValid(std::string* error) const {
   }
   for (std::size_t k = 0; k < o.constraints.size(); ++k) {
     const std::string path = "objective.constraints[" + std::to_string(k) + "]";
-    if (std::string e = MetricError(o.constraints[k].metric, path); !e.empty()) return fail(e);
+    if (std::string e = ConstraintError(o.constraints[k].metric, path); !e.empty()) return fail(e);
     if (!o.constraints[k].baseline && !std::isfinite(o.constraints[k].limit))
       return fail(path + ": the limit must be finite");
   }

@@ -17,6 +17,7 @@
 #include "petune/io/internal/files.hpp"
 #include "petune/io/problem_io.hpp"
 #include "petune/objectives/certificate.hpp"
+#include "petune/objectives/design_quantities.hpp"
 #include "petune/objectives/units.hpp"
 #include "petune/search/internal/journal.hpp"
 #include "petune/theory/theory.hpp"
@@ -445,6 +446,17 @@ std::string ReportMarkdown(const TuneSummary& s, const TuningSpec& spec) {
       continue;
     os << "| `" << m.name << "` | " << cell(s.baseline.metrics, m.name) << " | "
        << cell(s.best.metrics, m.name) << " |\n";
+  }
+  // The design quantities the constraints bound (T, K_norm, ...), by key.
+  for (const Constraint& c : spec.objective.constraints) {
+    const objectives::DesignQuantityName q =
+        objectives::ParseDesignQuantityName(c.metric, s.start_problem.system.N());
+    if (q.definition == nullptr) continue;
+    const std::string key =
+        objectives::DesignQuantityKey(c.metric, q, c.op == ConstraintOp::kLessEqual);
+    if (s.baseline.metrics.count(key) == 0 || s.best.metrics.count(key) == 0) continue;
+    os << "| `" << key << "` (design) | " << cell(s.baseline.metrics, key) << " | "
+       << cell(s.best.metrics, key) << " |\n";
   }
   os << "\nBaseline status: " << objectives::EvaluationStatusName(s.baseline.status)
      << "; best status: " << objectives::EvaluationStatusName(s.best.status) << "\n\n";

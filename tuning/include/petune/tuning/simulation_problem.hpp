@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "petune/core/model.hpp"
+#include "petune/objectives/design_quantities.hpp"
 #include "petune/objectives/metrics.hpp"
 #include "petune/search/problem.hpp"
 #include "petune/tuning/space.hpp"
@@ -76,6 +77,8 @@ class SimulationProblem final : public TuningProblem {
 
  private:
   void MarkOutOfScope(objectives::Evaluation& e, double horizon) const;
+  // The bounded design quantities of `problem` into *metrics (by key).
+  void AddDesignQuantities(const Problem& problem, objectives::MetricValues* metrics) const;
   // An out-of-scope design that left during its simulation is placed outside
   // the scope's box where what is known at the exit puts it (the search can
   // approach the box from outside): messages so far extrapolated to the
@@ -90,6 +93,14 @@ class SimulationProblem final : public TuningProblem {
   ParameterSpace space_;
   TuningSpec spec_;
   std::vector<double> limits_;
+  // The constraints on design quantities (T, Ts, K_norm, ...): their
+  // index, row and metric key, evaluated from each decoded design.
+  struct QuantityConstraint {
+    std::size_t constraint;
+    objectives::DesignQuantityName quantity;
+    std::string key;
+  };
+  std::vector<QuantityConstraint> quantities_;
   bool trajectories_ = false;
   const std::atomic<bool>* cancel_ = nullptr;
   std::size_t residual_count_ = 0;
