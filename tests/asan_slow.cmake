@@ -119,6 +119,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.CheckWarnsOfThresholdsDecayingFasterThanTheObserver]=]
   [=[NewUser.TunedDesignsWarnWhereTheUserLooks]=]
   [=[NewUser.ConstraintsOnDesignQuantities]=]
+  [=[NewUser.FrontFigureKeepsTheFrontReadableAndMarksTheStages]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

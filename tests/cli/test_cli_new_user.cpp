@@ -436,4 +436,69 @@ TEST(NewUser, ConstraintsOnDesignQuantities) {
   std::filesystem::remove_all(dir);
 }
 
+// The numbers of the first "set NAME [a:b]" line of a gnuplot script.
+std::pair<double, double> ScriptRange(const std::string& script, const std::string& name) {
+  const std::size_t at = script.find("set " + name + " [");
+  if (at == std::string::npos) return {NAN, NAN};
+  const std::size_t open = script.find('[', at), colon = script.find(':', open);
+  return {std::stod(script.substr(open + 1, colon - open - 1)),
+          std::stod(script.substr(colon + 1))};
+}
+
+// Item 6: the front's axes included a far starting design (x 0–13 000 for a
+// front at 368–1293), squashing the front; the hypervolume had no mark where
+// the tied stage ends. A start of ~11 600 messages (thresholds near zero)
+// against a front below 2000 (the spec's reference): the frame now holds
+// the front, the start is marked on its edge with its value, and each
+// stage of front.json begins at a marked line.
+TEST(NewUser, FrontFigureKeepsTheFrontReadableAndMarksTheStages) {
+  const std::string dir = TempDir("front");
+  json spec =
+      json::parse(std::ifstream(std::string(PETUNE_SOURCE_DIR) + "/examples/paper/pareto.json"));
+  spec["pareto"]["reference"] = {2000, 10};
+  std::ofstream(dir + "/spec.json") << spec.dump();
+  const std::string start =
+      " --set iota_S=0.002 --set iota_v=0.002 --set iota_psi=0.002 "
+      "--set T=0.005 --set Ts=0.005";
+  const Output r = Capture(std::string(PETUNE_EXE) + " pareto " + kProblem + start + " --spec " +
+                           dir + "/spec.json --budget 400 --threads 2 --out " + dir + "/p 2>&1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Output plot = Capture(std::string(PETUNE_EXE) + " plot " + dir + "/p --pick none 2>&1");
+  ASSERT_EQ(plot.status, 0) << plot.out;
+  const json front = json::parse(std::ifstream(dir + "/p/front.json"));
+  double low = INFINITY, high = -INFINITY;
+  for (const json& p : front["points"]) {
+    low = std::min(low, p["objectives"]["messages"].get<double>());
+    high = std::max(high, p["objectives"]["messages"].get<double>());
+  }
+  const double start_x = front["baseline"]["objectives"][0].get<double>();
+  ASSERT_GT(start_x, 3 * high) << "the case itself: a far start";
+  std::stringstream gp;
+  gp << std::ifstream(dir + "/p/figures/front.gp").rdbuf();
+  const auto [x0, x1] = ScriptRange(gp.str(), "xrange");
+  EXPECT_LE(x0, low);
+  EXPECT_GE(x1, high);
+  EXPECT_LT(x1, start_x);                // the start is not in the frame…
+  EXPECT_GE(3 * (high - low), x1 - x0);  // …so the front fills a third of it at least
+  char value[32];
+  std::snprintf(value, sizeof value, "%.6g", start_x);
+  EXPECT_NE(gp.str().find("start beyond the frame: messages " + std::string(value)),
+            std::string::npos)
+      << gp.str();
+  std::stringstream hv;
+  hv << std::ifstream(dir + "/p/figures/hypervolume.gp").rdbuf();
+  ASSERT_GE(front["stages"].size(), 2u);
+  for (const json& st : front["stages"]) {
+    const std::string first = std::to_string(st["first"].get<long long>());
+    std::ostringstream line, label;
+    line << " from " << first << ", graph 0 to " << first << ", graph 1";
+    label << "'" << st["name"].get<std::string>() << "' at " << first << ", graph";
+    if (st["first"] != 0) {
+      EXPECT_NE(hv.str().find(line.str()), std::string::npos) << st << "\n" << hv.str();
+    }
+    EXPECT_NE(hv.str().find(label.str()), std::string::npos) << st;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
