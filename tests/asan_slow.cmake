@@ -120,6 +120,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.TunedDesignsWarnWhereTheUserLooks]=]
   [=[NewUser.ConstraintsOnDesignQuantities]=]
   [=[NewUser.FrontFigureKeepsTheFrontReadableAndMarksTheStages]=]
+  [=[NewUser.GainsLeftOutStartFromTheSpecForEveryFollower]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

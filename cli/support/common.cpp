@@ -161,7 +161,7 @@ Problem LoadProblem(const ProblemArgs& args) {
   if (args.gains_spec == nullptr || io::MissingGains(problem).empty()) return problem;
   // A gain the file leaves out starts where the spec's free parameter says,
   // and the user is told so (a start nobody chose must not pass unseen).
-  return WithSpecStartingGains(std::move(problem), *args.gains_spec);
+  return WithSpecStartingGains(std::move(problem), *args.gains_spec, document);
 }
 
 // Every message is printed as one line with its control characters escaped:

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -50,9 +51,14 @@ int RunGuarded(const std::function<int()>& body);
 
 // `problem` with the gains it leaves out started where the tuning spec's
 // free parameters say (tuning::WithStartingGains; a note on stderr for each).
+// `document` is the file as read: a follower of the paper's plant whose
+// gain it leaves out got the paper's K = [-5 -5] / L from the parser; when
+// the spec starts another follower's missing gain from a free parameter,
+// that follower starts from it too (one start for all, said in a note).
 // support/starting_gains.cpp, or its unavailable answer without the tuning
 // wing (PETUNE_BUILD_TUNING=OFF).
-Problem WithSpecStartingGains(Problem problem, const std::string& spec_file);
+Problem WithSpecStartingGains(Problem problem, const std::string& spec_file,
+                              const nlohmann::json& document);
 
 // The arguments of the search commands (tune, pareto): PROBLEM [--set ...]
 // A path or other user text as printed: control characters escaped ("\x1b",

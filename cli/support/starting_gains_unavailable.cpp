@@ -7,7 +7,7 @@
 
 namespace petune::cli {
 
-Problem WithSpecStartingGains(Problem, const std::string&) {
+Problem WithSpecStartingGains(Problem, const std::string&, const nlohmann::json&) {
   ThrowUnavailable("--spec", "starting gains from a tuning spec", "the tuning wing",
                    "PETUNE_BUILD_TUNING");
 }

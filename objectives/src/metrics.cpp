@@ -7,6 +7,7 @@
 
 #include "petune/core/errors.hpp"
 #include "petune/core/metric_table.hpp"
+#include "petune/objectives/internal/format.hpp"
 #include "petune/theory/theory.hpp"
 
 namespace petune::objectives {
@@ -207,13 +208,14 @@ Evaluation EvaluateResult(const Problem& problem, const SimulationResult& result
     e.reason = result.scope_exit.reason == ScopeExitReason::kMessages
                    ? "out of scope: over the message limit at t = "
                    : "out of scope: not converged by the deadline (max_i |e_i| >= tol at t = ";
-    e.reason += std::to_string(result.scope_exit.time) +
+    e.reason += internal::Fmt(result.scope_exit.time, "%g") +
                 (result.scope_exit.reason == ScopeExitReason::kMessages ? " s" : " s)");
     if (result.status == SimulationStatus::kStopped) e.reason += "; pruned there";
   } else if (!result.converged()) {
     e.status = EvaluationStatus::kNotConverged;
-    e.reason = "max_i |e_i| not below " + std::to_string(problem.simulation.convergence_tol) +
-               " at the horizon";
+    // "%g": "0.02", not std::to_string's "0.020000" (issue 27, item 6).
+    e.reason = "max_i |e_i| not below " + internal::Fmt(problem.simulation.convergence_tol, "%g") +
+               " at the " + internal::Fmt(problem.simulation.horizon, "%g") + " s horizon";
   } else {
     e.status = EvaluationStatus::kOk;
   }

@@ -501,4 +501,59 @@ TEST(NewUser, FrontFigureKeepsTheFrontReadableAndMarksTheStages) {
   std::filesystem::remove_all(dir);
 }
 
+// Item 6: in a file without K and L, a follower of the paper's plant got
+// the paper's K = [-5 -5] from the parser and started there silently while
+// the others started mid-box. Now every follower the spec's K_poles and
+// L_poles cover starts from them, each with its note, and the starting
+// problem (summary.json) has one K for the paper's plants.
+TEST(NewUser, GainsLeftOutStartFromTheSpecForEveryFollower) {
+  const std::string dir = TempDir("gains");
+  json problem = json::parse(std::ifstream(kProblem));
+  problem["design"]["followers"].erase("K");
+  problem["design"]["followers"].erase("L");
+  problem["system"]["followers"][1]["A"] = {{0, 1}, {0, -0.77}};  // not one of the paper's
+  std::ofstream(dir + "/mix.json") << problem.dump();
+  std::ofstream(dir + "/spec.json") << R"({"parameters": [
+      {"name": "K_poles", "lower": -6, "upper": -1, "per_follower": true},
+      {"name": "L_poles", "lower": -8, "upper": -2, "per_follower": true}],
+    "objective": {"minimize": "messages"}, "method": "sbplx", "budget": 1})";
+  const Output r = Capture(std::string(PETUNE_EXE) + " tune " + dir + "/mix.json --spec " + dir +
+                           "/spec.json --threads 1 --out " + dir + "/out 2>&1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (int i = 0; i < 4; ++i)
+    for (const char* gain : {"K", "L"}) {
+      const std::string note = "petune: note: design.followers[" + std::to_string(i) + "]." + gain +
+                               " (follower " + std::to_string(i + 1) +
+                               ") is not in the problem file: the search starts from";
+      EXPECT_NE(r.out.find(note), std::string::npos) << note << "\nin:\n" << r.out;
+    }
+  const json start = json::parse(std::ifstream(dir + "/out/summary.json"))["problem"];
+  const json& followers = start["design"]["followers"];
+  // The paper's plants (followers 1, 3, 4) start from the spec's poles too,
+  // not from the paper's K = [-5 -5].
+  for (int i : {0, 2, 3}) EXPECT_NE(followers[i]["K"], json::parse("[[-5, -5]]")) << i + 1;
+  // A design the file gives keeps it: with K in the file, no note for K.
+  problem["design"]["followers"]["K"] = {{-5, -5}};
+  problem["system"]["followers"][1]["A"] = {{0, 1}, {0, -0.4}};
+  std::ofstream(dir + "/given.json") << problem.dump();
+  const Output g = Capture(std::string(PETUNE_EXE) + " tune " + dir + "/given.json --spec " + dir +
+                           "/spec.json --threads 1 --out " + dir + "/given 2>&1");
+  EXPECT_EQ(g.out.find("].K (follower"), std::string::npos) << g.out;
+  std::filesystem::remove_all(dir);
+}
+
+// Item 6: "max_i |e_i| not below 0.020000 at the horizon" (std::to_string)
+// in a failing start's message.
+TEST(NewUser, NotConvergedReasonWritesItsNumbersPlainly) {
+  const Output r =
+      Capture(std::string(PETUNE_EXE) + " tune " + kProblem + " --set horizon=2 --spec " +
+              PETUNE_SOURCE_DIR + "/examples/paper/tune.json --budget 1 --out " +
+              TempDir("reason") + "/out 2>&1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("(not_converged: max_i |e_i| not below 0.02 at the 2 s horizon)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("0.020000"), std::string::npos) << r.out;
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <new>
 
@@ -237,7 +238,9 @@ void SimulationProblem::MarkOutOfScope(objectives::Evaluation& e, double horizon
     const std::string& name = spec_.objective.objectives.at(k);
     if (Metric(e, name) > scope_.objective_limits[k]) {
       e.status = EvaluationStatus::kOutOfScope;
-      e.reason = "out of scope: " + name + " above " + std::to_string(scope_.objective_limits[k]);
+      char limit[32];
+      std::snprintf(limit, sizeof limit, "%g", scope_.objective_limits[k]);
+      e.reason = "out of scope: " + name + " above " + limit;
       e.metrics[MetricKey(MetricId::kScopeExitTime)] = horizon;
       return;
     }
