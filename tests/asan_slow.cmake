@@ -121,6 +121,7 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.ConstraintsOnDesignQuantities]=]
   [=[NewUser.FrontFigureKeepsTheFrontReadableAndMarksTheStages]=]
   [=[NewUser.GainsLeftOutStartFromTheSpecForEveryFollower]=]
+  [=[NewUser.DesignWarnsOfItsDesignedDesign]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

@@ -61,6 +61,8 @@ int RunDesign(const DesignArgs& args) {
                     i + 1, s.Ts_max[i], s.problem.design.followers[i].Ts);
     }
     std::cout << "start: " << s.start_run.Describe() << ";  designed: " << s.run.Describe() << "\n";
+    for (const std::string& w : s.run.warnings)
+      std::cerr << "petune: warning: designed design: " << Printable(w) << "\n";
     if (!args.out.empty()) std::cout << "wrote " << Printable(args.out) << "\n";
   }
   if (!s.success) {

@@ -10,6 +10,7 @@
 #include "petune/core/errors.hpp"
 #include "petune/core/simulator.hpp"
 #include "petune/io/problem_io.hpp"
+#include "petune/theory/theory.hpp"
 
 namespace petune::design {
 namespace {
@@ -30,6 +31,16 @@ SimulationOutcome SimulateOnce(const Problem& problem) {
     o.convergence_time = j["metrics"]["convergence_time"];
     o.status = SimulationStatusName(result.status);
     o.not_simulated.clear();
+    // The designed design's warnings where it is reported (issue 27, item
+    // 4): design links no objectives, so objectives::DesignWarnings' list
+    // in its order here.
+    if (std::string step = StepSizeWarning(problem); !step.empty()) o.warnings.push_back(step);
+    try {
+      for (const std::string& w : theory::Certify(problem).warnings) o.warnings.push_back(w);
+    } catch (const Error&) {
+      // Not certifiable: the design's own checks say why.
+    }
+    for (const RoundOffWarning& w : result.warnings) o.warnings.push_back(w.Message());
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception& e) {  // e.g. over the work limit: the design still stands
@@ -141,6 +152,7 @@ nlohmann::json DesignToJson(const DesignSummary& s) {
           {"messages_start", s.start_run.messages},
           {"convergence_time_start", s.start_run.convergence_time},
           {"not_simulated", not_simulated},
+          {"warnings", s.run.warnings},
           {"problem", io::ProblemToJson(s.problem)}};
 }
 

@@ -697,10 +697,11 @@ def design(p, spec=None, **settings):
     --json``: {"status", "success", "reason", "iterations", "mu", "T_max",
     "T_max_start", "Ts_max", "Ts_max_start", "T", "K_poles", "L_poles",
     "messages", "convergence_time", "messages_start",
-    "convergence_time_start", "not_simulated", "problem"} where "problem"
-    is the designed problem file (``petune.problem(d["problem"])``) and
+    "convergence_time_start", "not_simulated", "warnings", "problem"} where "problem"
+    is the designed problem file (``petune.problem(d["problem"])``),
     messages / convergence_time are one simulation of it (``_start``: of
-    ``p``; null when not simulated, see "not_simulated").
+    ``p``; null when not simulated, see "not_simulated") and "warnings"
+    what that simulation warns of (each also a PetuneWarning).
     ``p`` may leave out K and L (a path or dict); ``spec``: a design spec
     (dict, JSON text or file; docs/tuning.md), ``settings`` its keys
     (decay_rate=1.0, ...) on top."""
@@ -715,4 +716,6 @@ def design(p, spec=None, **settings):
         raise TypeError(f"cannot make a problem from {type(p).__name__}")
     document = {} if spec is None else _json.loads(_spec_text(spec))
     document.update(settings)
-    return _petune.design(text, _dumps(document) if document else "")
+    result = _petune.design(text, _dumps(document) if document else "")
+    _warn(result.get("warnings") or [])
+    return result

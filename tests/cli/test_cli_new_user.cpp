@@ -556,4 +556,33 @@ TEST(NewUser, NotConvergedReasonWritesItsNumbersPlainly) {
   EXPECT_EQ(r.out.find("0.020000"), std::string::npos) << r.out;
 }
 
+// Item 4, "where designs are reported": `petune design` on the paper's
+// example lowers μ to 0.8 at γ = 1, which is above μ min Re λ(H) = 0.8 —
+// the designed design's 630 messages against the start's 173 came without
+// a word. It now warns (stderr and --json), and the γ it names cuts PETM-A.
+TEST(NewUser, DesignWarnsOfItsDesignedDesign) {
+  const std::string dir = TempDir("design");
+  const std::string args = " design " + kProblem + " --spec " + PETUNE_SOURCE_DIR +
+                           "/examples/paper/design.json --out " + dir + "/designed.json";
+  const Output text = Capture(std::string(PETUNE_EXE) + args + " 2>&1");
+  ASSERT_EQ(text.status, 0) << text.out;
+  EXPECT_NE(text.out.find("petune: warning: designed design: PETM-A: gamma_S = 1 1/s"),
+            std::string::npos)
+      << text.out;
+  const json j = json::parse(Capture(std::string(PETUNE_EXE) + args + " --json").out);
+  ASSERT_EQ(j["warnings"].size(), 2u) << j["warnings"];
+  const std::string w = j["warnings"][0].get<std::string>();
+  const std::size_t at = w.find("--set gamma_S=");
+  ASSERT_NE(at, std::string::npos) << w;
+  const std::string gamma = w.substr(at + 14, w.find(')', at) - at - 14);
+  const auto petm_a = [&](const std::string& set) {
+    return ChannelTotal(json::parse(Capture(std::string(PETUNE_EXE) + " simulate " + dir +
+                                            "/designed.json" + set + " --json 2>/dev/null")
+                                        .out),
+                        "petm_a");
+  };
+  EXPECT_LT(petm_a(" --set gamma_S=" + gamma + " --set gamma_v=" + gamma), petm_a(""));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

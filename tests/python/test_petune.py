@@ -743,6 +743,11 @@ def test_tuned_and_pareto_designs_warn_like_simulate(tmp_path):
         free = petune.tune(petune.examples.paper(), EXAMPLES / "paper" / "tune.json", budget=600,
                            threads=2)
     assert any(w.startswith("follower 4 has no receivers") for w in free.warnings)
+    # petune.design() of the paper's example (mu 0.8 at gamma 1): as
+    # `petune design` says it.
+    with pytest.warns(petune.PetuneWarning, match="gamma_S = 1 1/s"):
+        d = petune.design(PAPER, EXAMPLES / "paper" / "design.json")
+    assert len(d["warnings"]) == 2
     # A Pareto run's knee, likewise.
     pspec = json.loads((EXAMPLES / "paper" / "pareto.json").read_text())
     pspec["parameters"] = spec["parameters"]

@@ -44,6 +44,10 @@ struct SimulationOutcome {
   std::string not_simulated = "not simulated";  // why; "" when simulated
   nlohmann::json messages = nullptr, convergence_time = nullptr;
   std::string status;  // the run's status ("completed", "diverged", ...)
+  // What `petune simulate` of the problem warns of, in its order (as
+  // objectives::DesignWarnings: the RK4 step, the theory's warnings,
+  // thresholds below round-off); empty when none or not simulated.
+  std::vector<std::string> warnings;
   // "messages 173, convergence_time 4.58246 s" (the house style of `petune
   // tune`'s start/best line), or the reason it was not simulated.
   std::string Describe() const;
