@@ -308,8 +308,19 @@ PageData TuneData(const fs::path& dir, const ReportOptions& options) {
                {"counts", FollowerCounts(best_metrics, options.max_followers)},
                {"export", "petune export " + ShellWord(name) + " -o best-export.json"},
                {"sim", Simulated(best_problem, options, "the tuned design", &page)}};
-  if (Value(summary, "best_feasible") != true)
-    warnings.push_back("no feasible design was found: best.json is the least infeasible");
+  if (Value(summary, "best_feasible") != true) {
+    const json hint = Value(summary, "hint");  // what happened and what to try
+    warnings.push_back("no feasible design was found: best.json is the least infeasible" +
+                       (hint.is_string() ? "; " + hint.get<std::string>() : std::string()));
+  }
+  // The run's warnings about its best design (summary.json, as report.md
+  // lists them) but the round-off ones, which this page's own simulation of
+  // best.json adds.
+  if (const json listed = Value(summary, "warnings"); listed.is_array())
+    for (const json& w : listed)
+      if (w.is_string() &&
+          w.get<std::string>().find("below the round-off level") == std::string::npos)
+        warnings.push_back("the tuned design: " + w.get<std::string>());
   CertificateWarning(best_metrics, "the tuned design", &warnings);
   CertificateWarning(start_metrics, "the starting design", &warnings);
   d["tune"] = std::move(t);

@@ -384,6 +384,13 @@ TEST(NewUser, TunedDesignsWarnWhereTheUserLooks) {
   const std::string warnings =
       report.str().substr(section, report.str().find("\n## ", section + 1) - section);
   EXPECT_EQ(LinesAfter(warnings, "- "), listed);
+  // report.html lists the objective's note too (the round-off ones come from
+  // its own simulation of best.json).
+  std::stringstream page;
+  page << std::ifstream(dir + "/tune/report.html").rdbuf();
+  EXPECT_NE(page.str().find("the tuned design: follower 4 has no receivers: its PETM-A broadcasts "
+                            "cost no message"),
+            std::string::npos);
   // plot simulates best.json for its figures: the same warnings, labelled.
   const Output plot = Capture(std::string(PETUNE_EXE) + " plot " + dir + "/tune 2>&1 >/dev/null");
   EXPECT_EQ(LinesAfter(plot.out, "petune: warning: best: "), simulated) << plot.out;
