@@ -115,6 +115,13 @@ set(PETUNE_ASAN_SLOW_TESTS
   [=[NewUser.CheckWarnsOfAStepSimulateWouldDivergeAt]=]
   [=[NewUser.DesignWithoutStartingGainsSaysSo]=]
   [=[NewUser.RobustnessSummaryCountsOfHowMany]=]
+  [=[NewUser.InfeasibleTuneSaysWhatHappenedAndWhatToTry]=]
+  [=[NewUser.CheckWarnsOfThresholdsDecayingFasterThanTheObserver]=]
+  [=[NewUser.TunedDesignsWarnWhereTheUserLooks]=]
+  [=[NewUser.ConstraintsOnDesignQuantities]=]
+  [=[NewUser.FrontFigureKeepsTheFrontReadableAndMarksTheStages]=]
+  [=[NewUser.GainsLeftOutStartFromTheSpecForEveryFollower]=]
+  [=[NewUser.DesignWarnsOfItsDesignedDesign]=]
 )
 foreach(name IN LISTS PETUNE_ASAN_SLOW_TESTS)
   set_tests_properties("${name}" PROPERTIES LABELS asan_slow)

@@ -372,13 +372,14 @@ def check(p, *, phi_reading="paper"):
 class SimulationResult:
     """One simulation: metrics as attributes, events and trajectories as
     numpy arrays (time in s). ``warnings``: what ``petune simulate`` prints
-    as ``petune: warning:`` (the design not certified, thresholds below
+    as ``petune: warning:`` (the design not certified, PETM-A thresholds
+    that decay faster than the observer can follow, thresholds below
     round-off); ``certified``: the design's certificate (None when
     simulated with ``certify=False``)."""
 
     def __init__(self, simulation):
         self._s = simulation
-        self.warnings = list(simulation.round_off_warnings)
+        self.warnings = list(simulation.design_warnings) + list(simulation.round_off_warnings)
         if simulation.certified is False:
             self.warnings.insert(0, f"design is not certified: {simulation.certificate}")
 
@@ -413,8 +414,8 @@ class SimulationResult:
         return self._s.trajectories() if self._s.has_trajectories else None
 
     def to_dict(self):
-        """The JSON of ``petune simulate --json`` ("warnings": the round-off
-        ones; "certified" when checked)."""
+        """The JSON of ``petune simulate --json`` ("warnings": the design's
+        and the round-off ones; "certified" when checked)."""
         out = self._s.to_dict()
         if self._s.certified is not None:
             out["certified"] = self._s.certified
@@ -504,7 +505,9 @@ class TuneResult:
     "feasible", "objective", "constraints" (g_k, <= 0 holds), "params",
     "metrics", "wall_time", "reason"), ``trials_dataframe()`` /
     ``to_pandas()`` (history as a pandas DataFrame, history.csv's columns)
-    and ``report`` (report.md)."""
+    and ``report`` (report.md). ``warnings``: what the best design warns of
+    (summary.json's "warnings", as ``petune simulate`` of best.json and
+    report.md say them), each also raised through ``warnings.warn``."""
 
     def __init__(self, result):
         self.summary = result.summary
@@ -512,12 +515,16 @@ class TuneResult:
         self.report = result.report
         self.best_params = result.best_params
         self.param_names = list(result.param_names)
+        self.warnings = list(self.summary.get("warnings") or [])
         self._result = result
 
     status = property(lambda self: self.summary["status"])
     evaluations = property(lambda self: self.summary["evaluations"])
     best_value = property(lambda self: self.summary["best_objective"],
                           doc="The best evaluation's objective (None: undefined).")
+    hint = property(lambda self: self.summary.get("hint"),
+                    doc="A run without a feasible design: what its evaluations were and what to "
+                        "try (summary.json's hint); None otherwise.")
 
     @_functools.cached_property
     def history(self):
@@ -553,8 +560,10 @@ def tune(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=No
     seed, budget = _seed(seed), _budget(budget)
     journal = "" if journal is None else _os.fspath(journal)
     with _journal_note(journal):
-        return TuneResult(_petune.tune(p, spec, threads, journal, bool(resume), seed, budget,
-                                       progress))
+        result = TuneResult(_petune.tune(p, spec, threads, journal, bool(resume), seed, budget,
+                                         progress))
+    _warn(result.warnings)
+    return result
 
 
 class ParetoResult:
@@ -562,7 +571,9 @@ class ParetoResult:
     knee, reference), ``points``, ``pick()``, ``summary``, ``report``,
     ``history`` (every evaluation as a dict, as TuneResult.history with
     "objectives": {name: value} for "objective") and
-    ``trials_dataframe()`` / ``to_pandas()``."""
+    ``trials_dataframe()`` / ``to_pandas()``. ``warnings``: what the knee's
+    design warns of (as ``petune simulate`` of it, "knee: ..."), each also
+    raised through ``warnings.warn``."""
 
     def __init__(self, result):
         self.front = result.front
@@ -572,6 +583,11 @@ class ParetoResult:
         self.param_names = list(result.param_names)
         self.objective_names = list(result.objective_names)
         self._result = result
+        self.warnings = []
+        if self.front.get("knee") is not None:
+            knee = _petune.simulate(self.pick("knee"), False, True)
+            self.warnings = [f"knee: {w}" for w in
+                             list(knee.design_warnings) + list(knee.round_off_warnings)]
 
     @property
     def points(self):
@@ -619,8 +635,10 @@ def pareto(p, spec, *, threads=0, journal=None, resume=False, seed=None, budget=
             raise _input_error("reference", "expected a list of numbers, one per objective, "
                                             f"got {reference!r}") from None
     with _journal_note(journal):
-        return ParetoResult(_petune.pareto(p, spec, threads, journal, bool(resume), seed, budget,
-                                           reference, bool(prune), progress))
+        result = ParetoResult(_petune.pareto(p, spec, threads, journal, bool(resume), seed,
+                                             budget, reference, bool(prune), progress))
+    _warn(result.warnings)
+    return result
 
 
 def export(source, *, pick=None, format="json"):
@@ -679,10 +697,11 @@ def design(p, spec=None, **settings):
     --json``: {"status", "success", "reason", "iterations", "mu", "T_max",
     "T_max_start", "Ts_max", "Ts_max_start", "T", "K_poles", "L_poles",
     "messages", "convergence_time", "messages_start",
-    "convergence_time_start", "not_simulated", "problem"} where "problem"
-    is the designed problem file (``petune.problem(d["problem"])``) and
+    "convergence_time_start", "not_simulated", "warnings", "problem"} where "problem"
+    is the designed problem file (``petune.problem(d["problem"])``),
     messages / convergence_time are one simulation of it (``_start``: of
-    ``p``; null when not simulated, see "not_simulated").
+    ``p``; null when not simulated, see "not_simulated") and "warnings"
+    what that simulation warns of (each also a PetuneWarning).
     ``p`` may leave out K and L (a path or dict); ``spec``: a design spec
     (dict, JSON text or file; docs/tuning.md), ``settings`` its keys
     (decay_rate=1.0, ...) on top."""
@@ -697,4 +716,6 @@ def design(p, spec=None, **settings):
         raise TypeError(f"cannot make a problem from {type(p).__name__}")
     document = {} if spec is None else _json.loads(_spec_text(spec))
     document.update(settings)
-    return _petune.design(text, _dumps(document) if document else "")
+    result = _petune.design(text, _dumps(document) if document else "")
+    _warn(result.get("warnings") or [])
+    return result
