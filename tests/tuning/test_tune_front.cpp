@@ -154,6 +154,22 @@ TEST(TuneFront, AsynchronousIsTheSameOnAnyThreadCount) {
   EXPECT_TRUE(differs);
 }
 
+// A bound on a design quantity first (issue 27, item 5) is no objective to
+// trade against: the front takes the first metric constraint and keeps the
+// bound a constraint of every design.
+TEST(TuneFront, ABoundOnADesignQuantityStaysAConstraint) {
+  json j = FrontSpecJson();
+  j["objective"]["constraints"] = {"Ts <= 0.02", "convergence_time <= baseline"};
+  j["budget"] = 60;
+  const TuneSummary s =
+      Tune(PaperExampleProblem(), ParseTuningSpec(j, PaperExampleProblem()), TuneOptions{});
+  ASSERT_GE(s.optimize.best_index, 0);
+  EXPECT_TRUE(s.optimize.best_feasible);
+  const EvaluationRecord& best =
+      s.optimize.history[static_cast<std::size_t>(s.optimize.best_index)];
+  EXPECT_LE(RecordMetric(best, "max(Ts)"), 0.02 + 1e-12);
+}
+
 TEST(TuneFront, NeedsAConstraintToTradeAgainst) {
   json j = FrontSpecJson();
   j["objective"].erase("constraints");

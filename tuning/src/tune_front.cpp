@@ -14,6 +14,7 @@
 
 #include "format.hpp"
 #include "petune/core/errors.hpp"
+#include "petune/objectives/design_quantities.hpp"
 #include "petune/tuning/pareto.hpp"
 #include "run_setup.hpp"
 
@@ -54,10 +55,13 @@ TuneSummary TuneThroughFront(const Problem& problem, const TuningSpec& spec,
                      "front needs one objective metric with a positive weight (it becomes the "
                      "front's first objective)");
   // The first "metric <= limit" constraint is the front's second objective;
-  // the others stay constraints of the Pareto run.
+  // the others (and bounds on design quantities, which are no objective)
+  // stay constraints of the Pareto run.
   std::size_t constrained = objective.constraints.size();
   for (std::size_t k = 0; k < objective.constraints.size(); ++k)
-    if (objective.constraints[k].op == ConstraintOp::kLessEqual) {
+    if (objective.constraints[k].op == ConstraintOp::kLessEqual &&
+        objectives::ParseDesignQuantityName(objective.constraints[k].metric, -1).definition ==
+            nullptr) {
       constrained = k;
       break;
     }
