@@ -245,7 +245,9 @@ TEST(EvaluateSteady, AFreeWorkerDoesNotWaitForTheSlowest) {
   EXPECT_EQ(r.accepted, 30);
   EXPECT_GE(problem.peak.load(), 2);
   EXPECT_GE(problem.started_while_slow.load(), 8);
-  EXPECT_LE(problem.started_while_slow.load(), 15);  // no more than the lag allows
+  // No more than the lag allows: while point 2 is out, points < 2 + 16 can
+  // be handed out, and 0 and 1 may start after 2 (17 in all).
+  EXPECT_LE(problem.started_while_slow.load(), 17);
 }
 
 }  // namespace
