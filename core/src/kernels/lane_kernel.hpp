@@ -216,23 +216,8 @@ struct LaneKernel {
   // (`held_corr`, LaneHeldLayout::corr of the context's held values).
   void (*correction)(const LaneGroupArgs& g, const double* y, bool from_omega,
                      const LaneFollowerHeld& h, double* held_corr);
-  // PETM-A's distances (eq:26) at y, as FollowerKernel::PetmADistances:
-  // ‖Ŝ_i − Ŝ_i(t̄_i)‖_F into dS[l], ‖v̂_i − v̄_i‖ into dv[l].
-  void (*petm_a_distances)(const LaneGroupArgs& g, const double* y, double* dS, double* dv);
-  // The decisions at instant t, given e^{−γt} of every decay rate (`decay`,
-  // indexed by LaneGroupArgs::decay_*) and the thresholds ι e^{−γt} + ῑ
-  // computed with the operations of the scalar checks: bit l of the result
-  // is set when lane l's test fires. PETM-A (eq:26): the distances as
-  // petm_a_distances, "or" or "and" of the two tests (`and_rule`).
-  int (*petm_a)(const LaneGroupArgs& g, const double* y, const double* decay, bool and_rule,
-                double* dS, double* dv);
-  // PETM-B (eq:26-1-1) without measurement noise: ψ_i and the distance as
-  // psi, then the test.
-  int (*petm_b)(const LaneGroupArgs& g, const double* y, bool output, const double* decay,
-                const LaneFollowerHeld& h, double* distance);
-  // PETM-C (eq:26-1-1-1): ‖ω_i − u_i sent‖ (from each lane's FollowerHeld)
-  // against its threshold.
-  int (*petm_c)(const double* decay, const LaneGroupArgs& g, const LaneFollowerHeld& h);
+  // (PETM-A and, without noise and delays, PETM-B and PETM-C are decided
+  // by the last stage: LaneInstant.)
   const char* instruction_set;  // "avx512", "avx2" or "generic"
 };
 

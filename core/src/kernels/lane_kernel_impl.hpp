@@ -333,15 +333,8 @@ struct Lanes {
     // PETM-A (eq:26), as PetmADistances and PetmA.
     in.fire_a = 0;
     if (in.petm_a) {
-      V S2 = Splat(0.0), v2 = Splat(0.0);
-      for (int j = 0; j < kNV * kNV; ++j) {
-        const V d = st.Sh[j] - S_b[j];
-        S2 = j == 0 ? d * d : S2 + d * d;
-      }
-      for (int j = 0; j < kNV; ++j) {
-        const V d = st.vh[j] - st.vb[j];
-        v2 = j == 0 ? d * d : v2 + d * d;
-      }
+      const V S2 = SquaredDistance<kNV * kNV>(st.Sh, S_b);
+      const V v2 = SquaredDistance<kNV>(st.vh, st.vb);
       const V thr_S = Thresholds(g, kC.iota_S, kC.iota_S_bar, in.decay, g.decay_S);
       const V thr_v = Thresholds(g, kC.iota_v, kC.iota_v_bar, in.decay, g.decay_v);
       const Mask quiet_S = SurelyBelow(S2, thr_S), quiet_v = SurelyBelow(v2, thr_v);
@@ -359,25 +352,11 @@ struct Lanes {
       V vb[kNV];
       for (int j = 0; j < kNV; ++j) vb[j] = st.vb[j];
       if (in.fire_a != 0) {
-        Mask broadcast;
-        for (int l = 0; l < kLanes; ++l) broadcast[l] = -((in.fire_a >> l) & 1);
+        const Mask broadcast = MaskOf(in.fire_a);
         for (int j = 0; j < kNV; ++j) vb[j] = broadcast ? st.vh[j] : st.vb[j];
       }
-      V Fvb[kNE], Fmvb[kNE], psi[kNE];
-      OutputMaps(g, vb, Fvb, Fmvb);
-      const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
-      for (int r = 0; r < kNE; ++r) {
-        V s = -ym[r];
-        if (g.terms.Fm) s = s + sigma * Fmvb[r];
-        if (g.terms.F) s = s - rho * Fvb[r];
-        psi[r] = s;
-      }
-      V sent[kNE], d2 = Splat(0.0);
-      Gather<kNE>(in.output_b ? o.ym_sent : o.psi_sent, sent);
-      for (int r = 0; r < kNE; ++r) {
-        const V d = (in.output_b ? ym[r] : psi[r]) - sent[r];
-        d2 = r == 0 ? d * d : d2 + d * d;
-      }
+      V psi[kNE];
+      const V d2 = PsiOf(g, vb, ym, in.output_b, o, psi);
       const V thr = Thresholds(g, kC.iota_psi, kC.iota_psi_bar, in.decay, g.decay_psi);
       if (!AllOf(SurelyBelow(d2, thr))) {
         Roots(d2, in.distance_b);
@@ -389,8 +368,7 @@ struct Lanes {
         V psi_held[kNE], u_obs[kM];
         Gather<kNE>(o.psi_held, psi_held);
         if (in.fire_b != 0) {
-          Mask sends;
-          for (int l = 0; l < kLanes; ++l) sends[l] = -((in.fire_b >> l) & 1);
+          const Mask sends = MaskOf(in.fire_b);
           for (int r = 0; r < kNE; ++r) psi_held[r] = sends ? psi[r] : psi_held[r];
         }
         if (in.from_omega) {
@@ -404,12 +382,9 @@ struct Lanes {
     // PETM-C (eq:26-1-1-1), as PetmC.
     in.fire_c = 0;
     if (in.petm_c) {
-      V sent[kM], d2 = Splat(0.0);
+      V sent[kM];
       Gather<kM>(o.u_sent, sent);
-      for (int j = 0; j < kM; ++j) {
-        const V d = omega[j] - sent[j];
-        d2 = j == 0 ? d * d : d2 + d * d;
-      }
+      const V d2 = SquaredDistance<kM>(omega, sent);
       const V thr = Thresholds(g, kC.iota_omega, kC.iota_omega_bar, in.decay, g.decay_omega);
       if (!AllOf(SurelyBelow(d2, thr))) {
         double distance[kLanes];
@@ -454,24 +429,6 @@ struct Lanes {
     }
   }
 
-  [[gnu::flatten]] static void PetmADistances(const LaneGroupArgs& g, const double* y, double* dS,
-                                              double* dv) {
-    const double* const b = y + g.block;
-    V S2 = Splat(0.0), v2 = Splat(0.0);
-    for (int j = 0; j < kNV * kNV; ++j) {
-      const V d = Load(b + kLanes * (kS.Sh + j)) - Held(g, kH.S_b + j);
-      S2 = j == 0 ? d * d : S2 + d * d;
-    }
-    for (int j = 0; j < kNV; ++j) {
-      const V d = Load(b + kLanes * (kS.vh + j)) - Load(b + kLanes * (kS.vb + j));
-      v2 = j == 0 ? d * d : v2 + d * d;
-    }
-    for (int l = 0; l < kLanes; ++l) {
-      dS[l] = __builtin_sqrt(S2[l]);
-      dv[l] = __builtin_sqrt(v2[l]);
-    }
-  }
-
   // e^{−γt} of each lane's rate (LaneGroupArgs::decay_*).
   [[gnu::always_inline]] static V Decays(const double* decay, const int* index) {
     static_assert(kLanes == 4);
@@ -482,40 +439,27 @@ struct Lanes {
                                              const double* decay, const int* index) {
     return Const(g, iota, 1, 0, 0) * Decays(decay, index) + Const(g, floor, 1, 0, 0);
   }
+  // Σ_r (a_r − b_r)², the sum in r order (as the scalar checks' norms).
+  template <int kRows>
+  [[gnu::always_inline]] static V SquaredDistance(const V* a, const V* b) {
+    V d2 = Splat(0.0);
+    for (int r = 0; r < kRows; ++r) {
+      const V d = a[r] - b[r];
+      d2 = r == 0 ? d * d : d2 + d * d;
+    }
+    return d2;
+  }
+  // All ones in lane l where bit l of `bits` is set.
+  [[gnu::always_inline]] static Mask MaskOf(int bits) {
+    Mask m;
+    for (int l = 0; l < kLanes; ++l) m[l] = -((bits >> l) & 1);
+    return m;
+  }
   // Bit l set where a[l] > b[l].
   [[gnu::always_inline]] static int Above(const double* a, const V& b) {
     int bits = 0;
     for (int l = 0; l < kLanes; ++l) bits |= (a[l] > b[l] ? 1 : 0) << l;
     return bits;
-  }
-
-  [[gnu::flatten]] static int PetmA(const LaneGroupArgs& g, const double* y, const double* decay,
-                                    bool and_rule, double* dS, double* dv) {
-    PetmADistances(g, y, dS, dv);
-    const int fire_S = Above(dS, Thresholds(g, kC.iota_S, kC.iota_S_bar, decay, g.decay_S));
-    const int fire_v = Above(dv, Thresholds(g, kC.iota_v, kC.iota_v_bar, decay, g.decay_v));
-    return and_rule ? (fire_S & fire_v) : (fire_S | fire_v);
-  }
-
-  [[gnu::flatten]] static int PetmB(const LaneGroupArgs& g, const double* y, bool output,
-                                    const double* decay, const LaneFollowerHeld& o,
-                                    double* distance) {
-    Psi(g, y, output, o, distance);
-    return Above(distance, Thresholds(g, kC.iota_psi, kC.iota_psi_bar, decay, g.decay_psi));
-  }
-
-  [[gnu::flatten]] static int PetmC(const double* decay, const LaneGroupArgs& g,
-                                    const LaneFollowerHeld& o) {
-    V omega[kM], sent[kM], d2 = Splat(0.0);
-    Gather<kM>(o.omega, omega);
-    Gather<kM>(o.u_sent, sent);
-    for (int j = 0; j < kM; ++j) {
-      const V d = omega[j] - sent[j];
-      d2 = j == 0 ? d * d : d2 + d * d;
-    }
-    double distance[kLanes];
-    for (int l = 0; l < kLanes; ++l) distance[l] = __builtin_sqrt(d2[l]);
-    return Above(distance, Thresholds(g, kC.iota_omega, kC.iota_omega_bar, decay, g.decay_omega));
   }
 
   // Entries 0..rows−1 of each lane's vector at p[l], as lanes.
@@ -546,13 +490,11 @@ struct Lanes {
     }
   }
 
-  // ψ = σ Fm v̄ − ρ F v̄ − y_m (eq:12).
-  [[gnu::flatten]] static void Psi(const LaneGroupArgs& g, const double* y, bool output,
-                                   const LaneFollowerHeld& o, double* distance) {
-    const double* const b = y + g.block;
-    V vb[kNV], ym[kNE], Fvb[kNE], Fmvb[kNE], psi[kNE];
-    for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
-    Gather<kNE>(o.ym, ym);
+  // ψ = σ Fm v̄ − ρ F v̄ − y_m (eq:12) into psi, and PETM-B's squared
+  // distance without noise: ‖ψ − ψ sent‖², or ‖y_m − y_m sent‖² (`output`).
+  [[gnu::always_inline]] static V PsiOf(const LaneGroupArgs& g, const V* vb, const V* ym,
+                                        bool output, const LaneFollowerHeld& o, V* psi) {
+    V Fvb[kNE], Fmvb[kNE];
     OutputMaps(g, vb, Fvb, Fmvb);
     const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
     for (int r = 0; r < kNE; ++r) {
@@ -561,14 +503,20 @@ struct Lanes {
       if (g.terms.F) s = s - rho * Fvb[r];
       psi[r] = s;
     }
-    Scatter<kNE>(psi, o.psi);
-    V sent[kNE], d2 = Splat(0.0);
+    V sent[kNE];
     Gather<kNE>(output ? o.ym_sent : o.psi_sent, sent);
-    for (int r = 0; r < kNE; ++r) {
-      const V d = (output ? ym[r] : psi[r]) - sent[r];
-      d2 = r == 0 ? d * d : d2 + d * d;
-    }
-    for (int l = 0; l < kLanes; ++l) distance[l] = __builtin_sqrt(d2[l]);
+    return SquaredDistance<kNE>(output ? ym : psi, sent);
+  }
+  // ψ_i at y into each lane's FollowerHeld, and the distance.
+  [[gnu::flatten]] static void Psi(const LaneGroupArgs& g, const double* y, bool output,
+                                   const LaneFollowerHeld& o, double* distance) {
+    const double* const b = y + g.block;
+    V vb[kNV], ym[kNE], psi[kNE];
+    for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
+    Gather<kNE>(o.ym, ym);
+    const V d2 = PsiOf(g, vb, ym, output, o, psi);
+    Scatter<kNE>(psi, o.psi);
+    Roots(d2, distance);
   }
 
   // L (Cm x̂ + Dm u_obs + ρ F v̄ + (1 − σ) Fm v̄ + ψ(τ̄_q)) (eq:11).
@@ -612,10 +560,6 @@ struct Lanes {
       &EvaluateOutputs,
       &Psi,
       &Correction,
-      &PetmADistances,
-      &PetmA,
-      &PetmB,
-      &PetmC,
       PETUNE_LANE_INSTRUCTION_SET};
 };
 

@@ -248,37 +248,44 @@ bool StopsOutOfScope(const RunOptions& options, SimulationResult& r) {
   return true;
 }
 
-// What the lane groups' last RK4 stage evaluates after a step: the
-// divergence check and, on the step that reaches the instant t (the
-// grid's current one), the decisions of the channels that can be decided
-// on the new states alone (LaneInstant): PETM-A on its grid; PETM-B, the
-// observer corrections and PETM-C of a group whose four followers are all
-// on their sensor grids, without noise and without delays (a sensor that
-// does not fire then does nothing else; with PETM-B loss the corrections
-// wait for the scalar checks).
-void PrepareInstants(const Simulator::Impl& s, SimulationContext::Buffers& c,
-                     const SamplingGrid* grid, double t, const RunOptions& options) {
+// What the lane groups' last RK4 stage evaluates after a step
+// (LaneInstant): the divergence check and, on the step that reaches the
+// instant t, the decisions of the channels that can be decided on the new
+// states alone: PETM-A on its grid; PETM-B, the observer corrections and
+// PETM-C of a group whose four followers are all on their sensor grids
+// (LaneGroup::decides_b, corrects, decides_c say which; a sensor that does
+// not fire then does nothing else). The run's constants once per run:
+void InitLaneInstants(const Simulator::Impl& s, SimulationContext::Buffers& c,
+                      const RunOptions& options) {
   const SimulationOptions& so = s.problem.simulation;
+  for (size_t k = 0; k < s.groups.size(); ++k) {
+    LaneInstant& in = c.lane_instant[k];
+    in.limit = options.divergence_limit;
+    in.and_rule = so.trigger_rule == TriggerRule::kAnd;
+    in.output_b = so.petm_b_signal == PetmBSignal::kOutput;
+    in.from_omega = !(s.problem.design.petm_c && so.observer_input != ObserverInput::kOmega);
+    in.held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(s.groups[k].dims).corr;
+  }
+}
+// and per step: at t (`grid` non-null: the step reaches the instant) or
+// nothing but the divergence check.
+void PrepareInstants(const Simulator::Impl& s, SimulationContext::Buffers& c,
+                     const SamplingGrid* grid, double t) {
   if (grid != nullptr && grid->on_a()) {
     for (int k : s.rates_a) Decay(s, c, k, t);
   }
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
     LaneInstant& in = c.lane_instant[k];
-    in.limit = options.divergence_limit;
     in.decay = nullptr;
     if (grid == nullptr) continue;
     in.decay = c.decay.data();
     in.petm_a = grid->on_a();
-    in.and_rule = so.trigger_rule == TriggerRule::kAnd;
     bool sensor = true;
     for (int i : g.members) sensor = sensor && grid->on_sensor(i);
-    in.petm_b = sensor && !(so.measurement_noise > 0.0) && !g.delayed_b;
-    in.output_b = so.petm_b_signal == PetmBSignal::kOutput;
-    in.correction = in.petm_b && !(so.loss_b > 0.0);
-    in.from_omega = !(s.problem.design.petm_c && so.observer_input != ObserverInput::kOmega);
-    in.held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
-    in.petm_c = sensor && s.problem.design.petm_c && !g.delayed_c;
+    in.petm_b = sensor && g.decides_b;
+    in.correction = sensor && g.corrects;
+    in.petm_c = sensor && g.decides_c;
     for (int l = 0; l < kLanes; ++l) {
       if (in.petm_b) Decay(s, c, g.args.decay_psi[l], t);
       if (in.petm_c) Decay(s, c, g.args.decay_omega[l], t);
@@ -329,8 +336,7 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
   for (Index k = 0; k < steps; ++k) {
     if (watch.Ends(t, k, h_step, r)) break;
     // The lanes decide at t_next after its step (no decisions inside).
-    if (k == 0 || k + 1 == steps)
-      PrepareInstants(s, c, k + 1 == steps ? &grid : nullptr, t_next, options);
+    if (k == 0 || k + 1 == steps) PrepareInstants(s, c, k + 1 == steps ? &grid : nullptr, t_next);
     s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
     s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
     s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
@@ -363,7 +369,7 @@ void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
                        const SamplingGrid& grid, double t, const RunOptions& options,
                        SimulationResult& r) {
   // The lane groups decided what they could in their last stage.
-  if (grid.on_a()) CheckPetmA(s, c, t, options, r, true);
+  if (grid.on_a()) CheckPetmA(s, c, t, options, r);
   const bool petm_c = s.problem.design.petm_c;
   const auto sensor_instant = [&](int i) {
     if (!grid.on_sensor(i)) return;
@@ -377,7 +383,7 @@ void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
     bool all = true;
     for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
     if (all) {
-      SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r, &c.lane_instant[k]);
+      SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r, c.lane_instant[k]);
     } else {
       for (int i : s.groups[k].members) sensor_instant(i);
     }
@@ -439,6 +445,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   const internal::SamplingGrid grid0(s.problem);
   internal::SizeResult(s, options, grid0, r);
   internal::SetInitialState(s, c);
+  internal::InitLaneInstants(s, c, options);
   internal::EventsAtZero(s, c);
   internal::RunMetrics metrics(s, options, r);
   internal::EvaluateOutputs(s, c, true);

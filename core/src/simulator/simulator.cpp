@@ -170,6 +170,7 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
       for (Index r = 0; r < M.rows(); ++r) g.consts[kLanes * (at + c * M.rows() + r) + l] = M(r, c);
   };
   internal::LaneTerms terms{false, false, false, false, false};
+  bool delayed_b = false, delayed_c = false;
   int slots = 0;
   for (int l = 0; l < kLanes; ++l)
     slots = std::max(slots, static_cast<int>(inputs[g.members[l]].neighbour_vb_offsets.size()));
@@ -210,8 +211,8 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
     g.args.decay_v[l] = fd.decay_v;
     g.args.decay_psi[l] = fd.decay_psi;
     g.args.decay_omega[l] = fd.decay_omega;
-    g.delayed_b = g.delayed_b || s.capacity_b[g.members[l]] > 0;
-    g.delayed_c = g.delayed_c || s.capacity_c[g.members[l]] > 0;
+    delayed_b = delayed_b || s.capacity_b[g.members[l]] > 0;
+    delayed_c = delayed_c || s.capacity_c[g.members[l]] > 0;
     terms.E = terms.E || !f.E.isZero(0.0);
     terms.D = terms.D || !f.D.isZero(0.0);
     terms.F = terms.F || !f.F.isZero(0.0);
@@ -224,6 +225,10 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
       }
     }
   }
+  const SimulationOptions& so = s.problem.simulation;
+  g.decides_b = !(so.measurement_noise > 0.0) && !delayed_b;
+  g.corrects = g.decides_b && !(so.loss_b > 0.0);
+  g.decides_c = s.problem.design.petm_c && !delayed_c;
   g.args.neighbour_slots = slots;
   g.args.consts = g.consts.data();
   // The plants' A and B from the models' when all four are the models.

@@ -69,9 +69,12 @@ struct LaneGroup {
   std::vector<double> consts;                   // LaneConstLayout
   std::vector<std::ptrdiff_t> neighbour_index;  // LaneGroupArgs::neighbour_index
   LaneGroupArgs args;                           // all but `held` (per context)
-  // A member's PETM-B or PETM-C messages can be in flight (delay_b, delay_c):
-  // its channel checks then run at every sensor instant, fired or not.
-  bool delayed_b = false, delayed_c = false;
+  // What the group's last RK4 stage can decide at an instant where all four
+  // are on their sensor grids (LaneInstant): PETM-B without measurement
+  // noise and without a member's PETM-B messages in flight (delay_b: the
+  // checks then run at every sensor instant, fired or not), the observer
+  // corrections too without PETM-B loss, PETM-C (when on) without delay_c.
+  bool decides_b = false, corrects = false, decides_c = false;
 };
 
 // A follower's states with its layout's stride (FollowerLayout): `size`

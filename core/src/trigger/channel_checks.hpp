@@ -14,10 +14,10 @@ namespace petune::internal {
 
 // PETM-A (eq:26, eq:9, eq:10-3) at t: every agent decides on the pre-event
 // states, then the agents that fired broadcast Ŝ_i, v̂_i (out-degree messages
-// each) and the observers' slopes are updated. `lanes_decided`: the lane
-// groups' decisions are in c.lane_instant (their last RK4 stage made them).
+// each) and the observers' slopes are updated. The lane groups' decisions
+// are in c.lane_instant (their last RK4 stage made them at t).
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
-                const RunOptions& options, SimulationResult& r, bool lanes_decided = false);
+                const RunOptions& options, SimulationResult& r);
 
 // Follower i's first measurement (t = 0, after Psi()): h.psi_sent = ψ_i − n,
 // h.ym_sent = y_mi + n with the instant's noise n (SimulationOptions::
@@ -49,10 +49,11 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
 // followers are independent at a sensor instant (their draws count on
 // their own streams), so ψ_i and the corrections are computed by the lane
 // kernel, four at a time.
-// `decided`: what the group's last RK4 stage decided at t (LaneInstant), or
-// nullptr.
+// `decided`: what the group's last RK4 stage decided at t (LaneInstant:
+// PETM-B and PETM-C there unless noise or delays leave them to the scalar
+// checks).
 void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
                           const RunOptions& options, SimulationResult& r,
-                          const LaneInstant* decided = nullptr);
+                          const LaneInstant& decided);
 
 }  // namespace petune::internal

@@ -98,7 +98,7 @@ void UpdateObserverSlopes(const Simulator::Impl& s, SimulationContext::Buffers& 
 }
 
 void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double t,
-                const RunOptions& options, SimulationResult& r, bool lanes_decided) {
+                const RunOptions& options, SimulationResult& r) {
   const Index nv = s.nv;
   const double* y = c.y.data();
   const bool and_rule = s.problem.simulation.trigger_rule == TriggerRule::kAnd;
@@ -118,14 +118,7 @@ void CheckPetmA(const Simulator::Impl& s, SimulationContext::Buffers& c, double 
   c.fired_a.clear();
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
-    LaneInstant& in = c.lane_instant[k];
-    if (!lanes_decided) {
-      for (int l = 0; l < kLanes; ++l) {
-        Decay(s, c, g.args.decay_S[l], t);
-        Decay(s, c, g.args.decay_v[l], t);
-      }
-      in.fire_a = g.kernel->petm_a(c.lane_args[k], y, c.decay.data(), and_rule, in.dS, in.dv);
-    }
+    const LaneInstant& in = c.lane_instant[k];
     for (int l = 0; in.fire_a != 0 && l < kLanes; ++l) {
       if (!((in.fire_a >> l) & 1)) continue;
       const int i = g.members[l];

@@ -20,53 +20,36 @@ void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, in
 
 void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
                           const RunOptions& options, SimulationResult& r,
-                          const LaneInstant* decided) {
+                          const LaneInstant& decided) {
   const LaneGroup& g = s.groups[k];
   const bool petm_c = s.problem.design.petm_c;
   const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;
   const bool output_b = s.problem.simulation.petm_b_signal == PetmBSignal::kOutput;
-  // Without noise and delays a sensor that does not fire does nothing
-  // besides ψ_i: the lanes decide, and CheckPetmB sees only those that fire.
-  const bool noise = s.problem.simulation.measurement_noise > 0.0;
-  double distance[kLanes];
-  const bool decided_b = decided != nullptr && decided->petm_b;
-  if (decided_b || (!noise && !g.delayed_b)) {
-    int fired;
-    if (decided_b) {
-      fired = decided->fire_b;
-      for (int l = 0; l < kLanes; ++l) distance[l] = decided->distance_b[l];
-    } else {
-      for (int l = 0; l < kLanes; ++l) Decay(s, c, g.args.decay_psi[l], t);
-      fired = g.kernel->petm_b(c.lane_args[k], c.y.data(), output_b, c.decay.data(),
-                               c.lane_followers[k], distance);
-    }
-    for (int l = 0; fired != 0 && l < kLanes; ++l) {
-      if ((fired >> l) & 1) CheckPetmB(s, c, g.members[l], t, options, r, true, &distance[l]);
+  // Decided in the lanes (no noise, no delay): a sensor that does not fire
+  // does nothing besides ψ_i, and CheckPetmB sees only those that fire.
+  if (decided.petm_b) {
+    for (int l = 0; decided.fire_b != 0 && l < kLanes; ++l) {
+      if ((decided.fire_b >> l) & 1)
+        CheckPetmB(s, c, g.members[l], t, options, r, true, &decided.distance_b[l]);
     }
   } else {
+    double distance[kLanes];
     g.kernel->psi(c.lane_args[k], c.y.data(), output_b, c.lane_followers[k], distance);
     // With measurement noise the distance needs the instant's draw: CheckPetmB
     // computes it itself.
+    const bool noise = s.problem.simulation.measurement_noise > 0.0;
     for (int l = 0; l < kLanes; ++l)
       CheckPetmB(s, c, g.members[l], t, options, r, true, noise ? nullptr : &distance[l]);
   }
-  if (!(decided_b && decided->correction)) {
+  if (!decided.correction) {
     double* const held_corr = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
     g.kernel->correction(c.lane_args[k], c.y.data(), !(petm_c && !observer_omega),
                          c.lane_followers[k], held_corr);
   }
   if (!petm_c) return;
-  // Likewise PETM-C without delays.
-  if ((decided != nullptr && decided->petm_c) || !g.delayed_c) {
-    int fired;
-    if (decided != nullptr && decided->petm_c) {
-      fired = decided->fire_c;
-    } else {
-      for (int l = 0; l < kLanes; ++l) Decay(s, c, g.args.decay_omega[l], t);
-      fired = g.kernel->petm_c(c.decay.data(), c.lane_args[k], c.lane_followers[k]);
-    }
-    for (int l = 0; fired != 0 && l < kLanes; ++l) {
-      if ((fired >> l) & 1) CheckPetmC(s, c, g.members[l], t, options, r);
+  if (decided.petm_c) {
+    for (int l = 0; decided.fire_c != 0 && l < kLanes; ++l) {
+      if ((decided.fire_c >> l) & 1) CheckPetmC(s, c, g.members[l], t, options, r);
     }
   } else {
     for (int i : g.members) CheckPetmC(s, c, i, t, options, r);
