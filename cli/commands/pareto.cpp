@@ -192,11 +192,7 @@ int RunPareto(const ParetoArgs& args) {
   if (s.stages.size() > 1) {
     std::printf("\nstages (evaluations): %s", tuning::StagesText(s.stages, "-").c_str());
   }
-  if (s.lag > 0)
-    std::printf(
-        "\nevaluation: asynchronous (steady-state; each point bred from the population "
-        "as it stood %d points earlier)",
-        s.lag);
+  if (s.lag > 0) std::printf("\nevaluation: %s", tuning::EvaluationText(s.lag).c_str());
   std::printf("\nstarting design:");
   for (std::size_t k = 0; k < s.objective_names.size(); ++k)
     std::printf(" %s %g", s.objective_names[k].c_str(), s.baseline_objectives[k]);

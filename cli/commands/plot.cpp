@@ -29,6 +29,7 @@
 #include "petune/io/result_files.hpp"
 #include "petune/io/run_outputs.hpp"
 #include "petune/objectives/certificate.hpp"
+#include "petune/report/report.hpp"
 #include "petune/theory/theory.hpp"
 #include "plots.hpp"
 
@@ -148,19 +149,6 @@ std::optional<fs::path> FindOnPath(const std::string& program) {
   return std::nullopt;
 }
 
-// `text` single-quoted for /bin/sh.
-std::string ShellQuote(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
 struct RunOutput {
   int status = -1;   // exit status, -1 when it did not exit normally
   std::string text;  // stdout and stderr
@@ -209,8 +197,9 @@ std::string Render(const fs::path& gnuplot, const plots::FigureSet& set, const f
     const fs::path figure = fig_dir / (stem + "." + extension);
     fs::remove(figure, ec);
     // The scripts name their files relative to the figure directory.
-    const RunOutput run = Run("cd " + ShellQuote(fig_dir.string()) + " && " +
-                              ShellQuote(gnuplot.string()) + " " + ShellQuote(file.name));
+    const RunOutput run =
+        Run("cd " + report::ShellWord(fig_dir.string()) + " && " +
+            report::ShellWord(gnuplot.string()) + " " + report::ShellWord(file.name));
     Relay(file.name, run.text);
     if (run.status != 0 || !fs::is_regular_file(figure, ec)) {
       std::cerr << "petune: gnuplot failed on " << script.string()
@@ -263,15 +252,11 @@ int RunPlot(const PlotArgs& args) {
   if (!gnuplot) {
     const std::string figdir = context.fig_dir.string();
     // The suggested command, with the directory quoted for the shell when needed.
-    const bool plain = figdir.find_first_not_of(
-                           "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789/._-+") ==
-                       std::string::npos;
     for (const Job& job : jobs) std::cout << job.what << "\n";
     std::cerr << "petune: gnuplot not found: wrote the scripts and data to " << figdir
               << (designs.empty() ? "" : " (and its subdirectories)")
               << "; install gnuplot-nox and, in that directory, run gnuplot on each *.gp (cd "
-              << (plain ? figdir : ShellQuote(figdir))
-              << " && for f in *.gp; do gnuplot \"$f\"; done)\n";
+              << report::ShellWord(figdir) << " && for f in *.gp; do gnuplot \"$f\"; done)\n";
     return kExitOk;
   }
 

@@ -74,10 +74,6 @@ std::vector<EvaluationDetail> BatchEvaluator::Evaluate(const std::vector<Vector>
   return out;
 }
 
-int BatchEvaluator::slots() const {
-  return backend_ != nullptr ? std::max(1, backend_->Slots()) : pool_.size();
-}
-
 void BatchEvaluator::Stream(const StreamControl& control) const {
   if (backend_ != nullptr) {
     StreamToBackend(*backend_, control);

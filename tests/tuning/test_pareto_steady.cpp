@@ -102,7 +102,8 @@ TEST(ParetoSteady, ResumeEqualsTheUninterruptedRun) {
   first.stop = [&] { return ++polls > 30; };
   const ParetoSummary stopped = RunPareto(PaperExampleProblem(), spec, first);
   EXPECT_EQ(stopped.status, ParetoStatus::kStopped);
-  EXPECT_GT(stopped.evaluations, 0);
+  // Past the two islands' first populations (batches): inside the stream.
+  EXPECT_GT(stopped.evaluations, 2 * 8 + 1);
   EXPECT_LT(stopped.evaluations, 120);
   ParetoOptions again;
   again.threads = 1;

@@ -117,6 +117,14 @@ std::string StagesText(const std::vector<ParetoStage>& stages, std::string_view 
   return text;
 }
 
+std::string EvaluationText(int lag) {
+  if (lag <= 0) return "";
+  const std::string n = std::to_string(lag);
+  return "asynchronous (steady-state, lag " + n +
+         "): each point bred from the population as it stood " + n +
+         " points earlier, the same run on any thread or rank count";
+}
+
 bool ParetoSettings::IsValid(std::string* error) const {
   ParetoAlgorithm kind{};
   if (!StringToParetoAlgorithm(algorithm, &kind)) {
@@ -418,8 +426,7 @@ ParetoSummary RunPareto(const Problem& problem, const TuningSpec& spec_in,
   ParetoSummary s;
   s.algorithm = settings.algorithm;
   s.evaluation = settings.evaluation;
-  if (settings.evaluation == "steady-state")
-    s.lag = settings.lag > 0 ? settings.lag : settings.population;
+  if (settings.evaluation == "steady-state") s.lag = settings.SteadyLag();
   s.seed = spec.seed;
   s.objective_names = spec.objective.objectives;
   s.start_problem = problem;

@@ -227,10 +227,7 @@ std::string ParetoReportMarkdown(const ParetoSummary& s, const TuningSpec& spec)
   if (s.stages.size() > 1) {
     os << "- stages (evaluations): " << StagesText(s.stages) << "\n";
   }
-  if (s.lag > 0)
-    os << "- evaluation: asynchronous (steady-state, lag " << s.lag
-       << "): each point bred from the population as it stood " << s.lag
-       << " points earlier, the same run on any thread or rank count\n";
+  if (s.lag > 0) os << "- evaluation: " << EvaluationText(s.lag) << "\n";
   std::size_t dominating = 0;
   for (const ParetoPoint& p : s.front)
     if (Dominates(p.objectives, s.baseline_objectives)) ++dominating;

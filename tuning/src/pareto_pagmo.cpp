@@ -110,7 +110,7 @@ void EvolveSteady(ParetoSearchContext& c, const LogUdp& udp,
   const std::size_t n_islands = islands.size();
   const std::size_t dim = udp.lower.size();
   const std::pair<pagmo::vector_double, pagmo::vector_double> bounds{udp.lower, udp.upper};
-  const std::int64_t lag = settings.lag > 0 ? settings.lag : settings.population;
+  const std::int64_t lag = settings.SteadyLag();
   const auto round = static_cast<std::int64_t>(pop_size * n_islands);
   pagmo::detail::random_engine_type engine(seed);
   std::vector<Ranking> rankings;

@@ -77,8 +77,6 @@ class BatchEvaluator {
   // handed out is in flight; rethrows what the controller threw (after the
   // evaluations in flight have ended).
   void Stream(const StreamControl& control) const;
-  // The evaluations that run at once under Stream.
-  int slots() const;
   const TuningProblem& problem() const { return problem_; }
   int threads() const { return pool_.size(); }
 

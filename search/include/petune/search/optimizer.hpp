@@ -80,8 +80,6 @@ class EvaluationLog {
   std::int64_t EvaluateSteady(std::int64_t count, std::int64_t lag,
                               const std::function<Vector(std::int64_t k)>& propose,
                               const std::function<void(const EvaluationRecord&)>& accept);
-  // The evaluations that run at once under EvaluateSteady.
-  int slots() const { return evaluator_.slots(); }
   bool Exhausted() const;
   bool StopRequested() const { return stopped_; }
   std::int64_t size() const { return static_cast<std::int64_t>(records_.size()); }

@@ -38,6 +38,10 @@ struct ParetoStage {
 // their evaluations, `dash` between the bounds.
 std::string StagesText(const std::vector<ParetoStage>& stages, std::string_view dash = "–");
 
+// "asynchronous (steady-state, lag 40): …" for a steady-state run (lag > 0),
+// "" for a generational one.
+std::string EvaluationText(int lag);
+
 // The "pareto" section of a spec.
 struct ParetoSettings {
   // "nsga2", "moead", "nspso" (pagmo2), "epsilon" (NLopt ε-constraint sweep) or
@@ -106,6 +110,8 @@ struct ParetoSettings {
   // thread or rank count; up to `lag` evaluations run at once.
   std::string evaluation = "generational";
   int lag = 0;  // steady-state: 0 means `population`
+  // The lag a steady-state run uses (`lag`, or `population` for 0).
+  int SteadyLag() const { return lag > 0 ? lag : population; }
   bool IsValid(std::string* error) const;
 };
 
