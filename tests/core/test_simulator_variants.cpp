@@ -244,6 +244,30 @@ TEST(Variants, LaneKernelsAreTheSameInEveryInstructionSet) {
   }
 }
 
+TEST(Variants, StructuredLaneKernelsGiveTheDenseKernelsNumbers) {
+  // A group whose constants have a known structure (the paper's companion
+  // followers) gets a kernel that skips the products with exact zeros and
+  // ±1: the dense lane kernel's numbers (a zero's sign aside, which == does
+  // not see).
+  int structured = 0;
+  for (Variant v : Variants()) {
+    if (v.kernels != KernelPath::kFastest) continue;
+    structured += Simulator(v.make(), v.kernels).kernel_info().structured_groups;
+    const Fingerprint fastest = Measure(v.name, RunVariant(v));
+    v.kernels = KernelPath::kDenseLanes;
+    ExpectIdentical(fastest, Measure(v.name, RunVariant(v)), std::string(v.name) + " (dense)");
+  }
+  EXPECT_GT(structured, 0);
+  EXPECT_EQ(Simulator(PaperExampleProblem()).kernel_info().structured_groups, 1);
+  EXPECT_EQ(
+      Simulator(PaperExampleProblem(), KernelPath::kDenseLanes).kernel_info().structured_groups,
+      0);
+  // E, D, Dm, Fm not zero in one lane: that group stays dense.
+  Problem dense = PaperExampleProblem();
+  dense.system.followers[2].E = (Eigen::MatrixXd(2, 2) << 0.0, 0.1, -0.05, 0.02).finished();
+  EXPECT_EQ(Simulator(dense).kernel_info().structured_groups, 0);
+}
+
 TEST(Variants, EveryKernelPathMatchesTheDynamicKernels) {
   for (Variant v : Variants()) {
     if (v.kernels != KernelPath::kFastest) continue;  // the Dynamic variants are references
@@ -311,7 +335,8 @@ TEST(Variants, DivergenceEndsTheRunAtTheSameStepOnEveryPath) {
     const SimulationResult lanes = Simulator(p, KernelPath::kFastest).Simulate();
     ASSERT_EQ(lanes.status, SimulationStatus::kDiverged);
     for (KernelPath path : {KernelPath::kGenericLanes, KernelPath::kAvx2Lanes,
-                            KernelPath::kPerFollower, KernelPath::kDynamic}) {
+                            KernelPath::kDenseLanes, KernelPath::kPerFollower,
+                            KernelPath::kDynamic}) {
       const SimulationResult r = Simulator(p, path).Simulate();
       EXPECT_EQ(r.status, SimulationStatus::kDiverged);
       EXPECT_EQ(r.end_time, lanes.end_time);

@@ -218,7 +218,14 @@ struct LaneKernel {
                      const LaneFollowerHeld& h, double* held_corr);
   // (PETM-A and, without noise and delays, PETM-B and PETM-C are decided
   // by the last stage: LaneInstant.)
+  // The kernel of the same instruction set and dimensions specialised for
+  // the structure of this group's constants (g.consts, A_plant, B_plant),
+  // or this one when no structure fits: it skips the products with entries
+  // that are exactly 0 in every lane, and multiplies by none for ±1
+  // (lane_kernel_impl.hpp, Structure).
+  const LaneKernel* (*structured)(const LaneGroupArgs& g);
   const char* instruction_set;  // "avx512", "avx2" or "generic"
+  const char* structure;        // "dense" or "companion"
 };
 
 // The lane kernel for these dimensions, nullptr when there is none (n ≤ 4,

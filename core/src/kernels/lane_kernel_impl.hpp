@@ -39,8 +39,25 @@ typedef double V __attribute__((vector_size(kLanes * sizeof(double))));
 }
 [[gnu::always_inline]] inline V Splat(double s) { return V{} + s; }
 
-// Kernel for n states, m inputs, ne = ny outputs, nv = dim v.
-template <int kN, int kM, int kNE, int kNV>
+// The constant matrices of a group (LaneConstLayout).
+enum class Mat { kA, kB, kAPlant, kBPlant, kC, kD, kE, kF, kCm, kDm, kFm, kK, kL };
+// What a kernel knows of an entry of a constant matrix before the run, the
+// same in all four lanes: nothing, or that it is exactly 0, 1 or −1.
+enum class Entry { kAny, kZero, kOne, kMinusOne };
+// The structures of the constants the kernels are specialised for. A
+// product with an exact 0 adds ±0 to a finite sum, which leaves it as it is
+// (up to the sign of a zero, which no comparison sees), and x · 1 = x,
+// x · (−1) = −x exactly: skipping them gives the dense kernel's numbers.
+//   kDense: nothing known (the terms of LaneTerms off when all zero).
+//   kCompanion (m = ne = 1): A and the plant's A in companion form (row r <
+//     n − 1 is e_{r+1}ᵀ), B = e_n, C = Cm = e_1ᵀ, F = −e_1ᵀ (e = y − v_1),
+//     D = Dm = E = Fm = 0; K, L anything. The paper's followers, and
+//     petune::generate's.
+enum class Structure { kDense, kCompanion };
+
+// Kernel for n states, m inputs, ne = ny outputs, nv = dim v, and the
+// structure of the constants.
+template <int kN, int kM, int kNE, int kNV, Structure kSt = Structure::kDense>
 struct Lanes {
   static constexpr LaneDims kDims{kN, kM, kNE, kNE, kNV};
   static constexpr LaneConstLayout kC = ConstLayoutOf(kDims);
@@ -53,39 +70,214 @@ struct Lanes {
   [[gnu::always_inline]] static V Const(const LaneGroupArgs& g, int at, int rows, int r, int c) {
     return Load(g.consts + kLanes * (at + c * rows + r));
   }
-  // Entry (r, c) of M = [A B; C D] (eq:5); r, c are compile-time constants
-  // once the loops are unrolled, so is the block.
-  [[gnu::always_inline]] static V MEntry(const LaneGroupArgs& g, int r, int c) {
-    if (r < kN) return c < kN ? Const(g, kC.A, kN, r, c) : Const(g, kC.B, kN, r, c - kN);
-    return c < kN ? Const(g, kC.C, kNE, r - kN, c) : Const(g, kC.D, kNE, r - kN, c - kN);
+  static constexpr int RowsOf(Mat m) {
+    switch (m) {
+      case Mat::kC:
+      case Mat::kD:
+      case Mat::kF:
+      case Mat::kCm:
+      case Mat::kDm:
+      case Mat::kFm:
+        return kNE;
+      case Mat::kK:
+        return kM;
+      default:
+        return kN;
+    }
   }
-  // Entry (r, c) of W = [E; F].
-  [[gnu::always_inline]] static V WEntry(const LaneGroupArgs& g, int r, int c) {
-    return r < kN ? Const(g, kC.E, kN, r, c) : Const(g, kC.F, kNE, r - kN, c);
+  static constexpr int ColsOf(Mat m) {
+    switch (m) {
+      case Mat::kB:
+      case Mat::kBPlant:
+      case Mat::kD:
+      case Mat::kDm:
+        return kM;
+      case Mat::kE:
+      case Mat::kF:
+      case Mat::kFm:
+        return kNV;
+      case Mat::kL:
+        return kNE;
+      default:
+        return kN;
+    }
+  }
+  [[gnu::always_inline]] static int AtOf(const LaneGroupArgs& g, Mat m) {
+    switch (m) {
+      case Mat::kA:
+        return kC.A;
+      case Mat::kB:
+        return kC.B;
+      case Mat::kAPlant:
+        return g.A_plant;
+      case Mat::kBPlant:
+        return g.B_plant;
+      case Mat::kC:
+        return kC.C;
+      case Mat::kD:
+        return kC.D;
+      case Mat::kE:
+        return kC.E;
+      case Mat::kF:
+        return kC.F;
+      case Mat::kCm:
+        return kC.Cm;
+      case Mat::kDm:
+        return kC.Dm;
+      case Mat::kFm:
+        return kC.Fm;
+      case Mat::kK:
+        return kC.K;
+      case Mat::kL:
+        return kC.L;
+    }
+    return 0;
+  }
+  // What the structure says of entry (r, c) of m.
+  static constexpr Entry EntryOf(Mat m, int r, int c) {
+    if constexpr (kSt == Structure::kCompanion) {
+      switch (m) {
+        case Mat::kA:
+        case Mat::kAPlant:
+          if (r == kN - 1) return Entry::kAny;
+          return c == r + 1 ? Entry::kOne : Entry::kZero;
+        case Mat::kB:
+        case Mat::kBPlant:
+          return r == kN - 1 ? Entry::kOne : Entry::kZero;
+        case Mat::kC:
+        case Mat::kCm:
+          return c == 0 ? Entry::kOne : Entry::kZero;
+        case Mat::kF:
+          return c == 0 ? Entry::kMinusOne : Entry::kZero;
+        case Mat::kD:
+        case Mat::kDm:
+        case Mat::kE:
+        case Mat::kFm:
+          return Entry::kZero;
+        default:
+          return Entry::kAny;
+      }
+    }
+    return Entry::kAny;
+  }
+  static constexpr bool AllZero(Mat m) {
+    for (int c = 0; c < ColsOf(m); ++c)
+      for (int r = 0; r < RowsOf(m); ++r)
+        if (EntryOf(m, r, c) != Entry::kZero) return false;
+    return true;
+  }
+  // Whether the group has m's term: not when the structure or LaneTerms
+  // says that every lane's m is zero.
+  [[gnu::always_inline]] static bool Has(const LaneGroupArgs& g, Mat m) {
+    if (AllZero(m)) return false;
+    switch (m) {
+      case Mat::kD:
+        return g.terms.D;
+      case Mat::kE:
+        return g.terms.E;
+      case Mat::kF:
+        return g.terms.F;
+      case Mat::kDm:
+        return g.terms.Dm;
+      case Mat::kFm:
+        return g.terms.Fm;
+      default:
+        return true;
+    }
+  }
+  // Whether the group's constants have the structure (every lane).
+  static bool Fits(const LaneGroupArgs& g) {
+    for (int k = 0; k <= static_cast<int>(Mat::kL); ++k) {
+      const Mat m = static_cast<Mat>(k);
+      for (int c = 0; c < ColsOf(m); ++c) {
+        for (int r = 0; r < RowsOf(m); ++r) {
+          const Entry e = EntryOf(m, r, c);
+          if (e == Entry::kAny) continue;
+          const double want = e == Entry::kZero ? 0.0 : e == Entry::kOne ? 1.0 : -1.0;
+          const double* at = g.consts + kLanes * (AtOf(g, m) + c * RowsOf(m) + r);
+          for (int l = 0; l < kLanes; ++l)
+            if (at[l] != want) return false;
+        }
+      }
+    }
+    return true;
+  }
+
+  // A sum formed term by term in a fixed order, 0 before the first term;
+  // `any` false: no term yet (once the loops are unrolled, mostly a
+  // compile-time constant).
+  struct Sum {
+    V v{};
+    bool any = false;
+  };
+  [[gnu::always_inline]] static V Value(const Sum& s) { return s.v; }
+  // s + m(r, c) x, with what the structure knows of m(r, c): nothing for a
+  // 0 (or a term the group lacks), no product for ±1.
+  [[gnu::always_inline]] static void Add(Sum& s, const LaneGroupArgs& g, Mat m, int r, int c,
+                                         const V& x) {
+    if (!Has(g, m)) return;
+    switch (EntryOf(m, r, c)) {
+      case Entry::kZero:
+        return;
+      case Entry::kOne:
+        s.v = s.any ? s.v + x : x;
+        break;
+      case Entry::kMinusOne:
+        s.v = s.any ? s.v - x : -x;
+        break;
+      case Entry::kAny: {
+        const V p = Const(g, AtOf(g, m), RowsOf(m), r, c) * x;
+        s.v = s.any ? s.v + p : p;
+        break;
+      }
+    }
+    s.any = true;
+  }
+  // s + row r of m times x (ColsOf(m) entries), term by term.
+  template <int kCols>
+  [[gnu::always_inline]] static void AddRow(Sum& s, const LaneGroupArgs& g, Mat m, int r,
+                                            const V* x) {
+    static_assert(kCols > 0);
+    for (int j = 0; j < kCols; ++j) Add(s, g, m, r, j, x[j]);
+  }
+  // s + entry (r, c) of M = [A B; C D] (eq:5) times x.
+  [[gnu::always_inline]] static void AddM(Sum& s, const LaneGroupArgs& g, int r, int c,
+                                          const V& x) {
+    if (r < kN) {
+      if (c < kN)
+        Add(s, g, Mat::kA, r, c, x);
+      else
+        Add(s, g, Mat::kB, r, c - kN, x);
+    } else {
+      if (c < kN)
+        Add(s, g, Mat::kC, r - kN, c, x);
+      else
+        Add(s, g, Mat::kD, r - kN, c - kN, x);
+    }
+  }
+  // s − entry (r, c) of W = [E; F] (nothing for a 0).
+  [[gnu::always_inline]] static V SubW(const LaneGroupArgs& g, int r, int c, const V& s) {
+    const Mat m = r < kN ? Mat::kE : Mat::kF;
+    const int rm = r < kN ? r : r - kN;
+    if (!Has(g, m) || EntryOf(m, rm, c) == Entry::kZero) return s;
+    return s - Const(g, AtOf(g, m), RowsOf(m), rm, c);
   }
   // Row r of the matrix at `at` (kRows × kCols) times x: M(r, 0) x[0] + …,
-  // in that order; AddRow adds it to s term by term.
+  // in that order (K and L, of no structure).
   template <int kRows, int kCols>
   [[gnu::always_inline]] static V Row(const LaneGroupArgs& g, int at, int r, const V* x) {
     V s = Const(g, at, kRows, r, 0) * x[0];
     for (int j = 1; j < kCols; ++j) s = s + Const(g, at, kRows, r, j) * x[j];
     return s;
   }
-  template <int kRows, int kCols>
-  [[gnu::always_inline]] static V AddRow(const LaneGroupArgs& g, int at, int r, const V* x,
-                                         const V& s0) {
-    V s = s0;
-    for (int j = 0; j < kCols; ++j) s = s + Const(g, at, kRows, r, j) * x[j];
-    return s;
-  }
-  // Row r of C x + D u + F v (eq:2), or of Cm x + Dm u + Fm v (eq:2-2):
-  // the matrices at c, d, f; d and f only when the group has them.
-  [[gnu::always_inline]] static V OutputRow(const LaneGroupArgs& g, int c, int d, int f, bool has_d,
-                                            bool has_f, int r, const V* x, const V* u, const V* v) {
-    V s = Row<kNE, kN>(g, c, r, x);
-    if (has_d) s = AddRow<kNE, kM>(g, d, r, u, s);
-    if (has_f) s = AddRow<kNE, kNV>(g, f, r, v, s);
-    return s;
+  // Row r of C x + D u + F v (eq:2), or of Cm x + Dm u + Fm v (eq:2-2).
+  [[gnu::always_inline]] static V OutputRow(const LaneGroupArgs& g, Mat c, Mat d, Mat f, int r,
+                                            const V* x, const V* u, const V* v) {
+    Sum s;
+    AddRow<kN>(s, g, c, r, x);
+    AddRow<kM>(s, g, d, r, u);
+    AddRow<kNV>(s, g, f, r, v);
+    return Value(s);
   }
   [[gnu::always_inline]] static V Held(const LaneGroupArgs& g, int at) {
     return Load(g.held + kLanes * at);
@@ -222,25 +414,25 @@ struct Lanes {
     V R[kR * kNV];
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kR; ++r) {
-        V s = MEntry(g, r, 0) * st.Z[c * kZ + 0];
-        for (int k = 1; k < kZ; ++k) {
-          if (r >= kN && k >= kN && !g.terms.D) continue;  // a zero D block adds nothing
-          s = s + MEntry(g, r, k) * st.Z[c * kZ + k];
-        }
-        s = -s;
+        Sum MZ;
+        for (int k = 0; k < kZ; ++k) AddM(MZ, g, r, k, st.Z[c * kZ + k]);
+        V s;
         if (r < kN) {
-          for (int j = 0; j < kNV; ++j) s = s + st.Z[j * kZ + r] * st.Sh[c * kNV + j];
+          // −M Ẑ + (Ẑ Ŝ)(r, c): p − MZ is the number (−MZ) + p, one operation fewer.
+          s = st.Z[r] * st.Sh[c * kNV];
+          if (MZ.any) s = s - MZ.v;
+          for (int j = 1; j < kNV; ++j) s = s + st.Z[j * kZ + r] * st.Sh[c * kNV + j];
+        } else {
+          s = -Value(MZ);
         }
-        R[c * kR + r] = (r < kN ? g.terms.E : g.terms.F) ? s - WEntry(g, r, c) : s;
+        R[c * kR + r] = SubW(g, r, c, s);
       }
     }
     for (int c = 0; c < kNV; ++c) {
       for (int r = 0; r < kZ; ++r) {
-        V s = MEntry(g, 0, r) * R[c * kR + 0];
-        for (int k = 1; k < kR; ++k) {
-          if (k >= kN && r >= kN && !g.terms.D) continue;
-          s = s + MEntry(g, k, r) * R[c * kR + k];
-        }
+        Sum MR;  // (Mᵀ R)(r, c)
+        for (int k = 0; k < kR; ++k) AddM(MR, g, k, r, R[c * kR + k]);
+        V s = Value(MR);
         if (r < kN) {
           for (int j = 0; j < kNV; ++j) s = s - R[j * kR + r] * st.Sh[j * kNV + c];
         }
@@ -258,21 +450,20 @@ struct Lanes {
     }
     // eq:2-1: x' = A x + B u + E v (the simulated plant's A, B).
     for (int r = 0; r < kN; ++r) {
-      V s = Row<kN, kN>(g, g.A_plant, r, st.x);
-      s = AddRow<kN, kM>(g, g.B_plant, r, u, s);
-      if (g.terms.E) {
-        s = AddRow<kN, kNV>(g, kC.E, r, v, s);
-      }
-      next.x[r] = Update<kKind>(kS.x + r, s, a, h6, out_b, y_b, acc_b);
+      Sum s;
+      AddRow<kN>(s, g, Mat::kAPlant, r, st.x);
+      AddRow<kM>(s, g, Mat::kBPlant, r, u);
+      AddRow<kNV>(s, g, Mat::kE, r, v);
+      next.x[r] = Update<kKind>(kS.x + r, Value(s), a, h6, out_b, y_b, acc_b);
     }
     // eq:11: x̂' = A x̂ + B u_obs + E v̂ + (the correction held since τ_p).
     for (int r = 0; r < kN; ++r) {
-      V s = Row<kN, kN>(g, kC.A, r, st.xh);
-      s = AddRow<kN, kM>(g, kC.B, r, u_obs, s);
-      if (g.terms.E) {
-        s = AddRow<kN, kNV>(g, kC.E, r, st.vh, s);
-      }
-      next.xh[r] = Update<kKind>(kS.xh + r, s + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
+      Sum s;
+      AddRow<kN>(s, g, Mat::kA, r, st.xh);
+      AddRow<kM>(s, g, Mat::kB, r, u_obs);
+      AddRow<kNV>(s, g, Mat::kE, r, st.vh);
+      next.xh[r] =
+          Update<kKind>(kS.xh + r, Value(s) + Held(g, kH.corr + r), a, h6, out_b, y_b, acc_b);
     }
     if constexpr (kLast) {
       for (int j = 0; j < kNV * kNV; ++j) {
@@ -413,18 +604,22 @@ struct Lanes {
     V e[kNE];
     V e2 = Splat(0.0), u2 = Splat(0.0);
     for (int r = 0; r < kNE; ++r) {
-      e[r] = OutputRow(g, kC.C, kC.D, kC.F, g.terms.D, g.terms.F, r, st.x, u, v);
+      e[r] = OutputRow(g, Mat::kC, Mat::kD, Mat::kF, r, st.x, u, v);
       e2 = r == 0 ? e[r] * e[r] : e2 + e[r] * e[r];
-      ym[r] = OutputRow(g, kC.Cm, kC.Dm, kC.Fm, g.terms.Dm, g.terms.Fm, r, st.x, u, v);
+      ym[r] = OutputRow(g, Mat::kCm, Mat::kDm, Mat::kFm, r, st.x, u, v);
     }
     for (int j = 0; j < kM; ++j) u2 = j == 0 ? u[j] * u[j] : u2 + u[j] * u[j];
+    // One vector square root for the four ‖e_i‖ (four scalar ones were a
+    // twentieth of the run: each waits for the last).
+    V e_norm;
+    for (int l = 0; l < kLanes; ++l) e_norm[l] = __builtin_sqrt(e2[l]);
     for (int l = 0; l < kLanes; ++l) {
       for (int j = 0; j < kM; ++j) o.omega[l][j] = omega[j][l];
       for (int r = 0; r < kNE; ++r) {
         o.e[l][r] = e[r][l];
         o.ym[l][r] = ym[r][l];
       }
-      *o.e_norm[l] = __builtin_sqrt(e2[l]);
+      *o.e_norm[l] = e_norm[l];
       *o.u_squared_norm[l] = u2[l];
     }
   }
@@ -478,15 +673,11 @@ struct Lanes {
   [[gnu::always_inline]] static void OutputMaps(const LaneGroupArgs& g, const V* vb, V* Fvb,
                                                 V* Fmvb) {
     for (int r = 0; r < kNE; ++r) {
-      V f = Splat(0.0), fm = Splat(0.0);
-      if (g.terms.F) {
-        f = Row<kNE, kNV>(g, kC.F, r, vb);
-      }
-      if (g.terms.Fm) {
-        fm = Row<kNE, kNV>(g, kC.Fm, r, vb);
-      }
-      Fvb[r] = f;
-      Fmvb[r] = fm;
+      Sum f, fm;
+      AddRow<kNV>(f, g, Mat::kF, r, vb);
+      AddRow<kNV>(fm, g, Mat::kFm, r, vb);
+      Fvb[r] = Value(f);
+      Fmvb[r] = Value(fm);
     }
   }
 
@@ -499,8 +690,8 @@ struct Lanes {
     const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
     for (int r = 0; r < kNE; ++r) {
       V s = -ym[r];
-      if (g.terms.Fm) s = s + sigma * Fmvb[r];
-      if (g.terms.F) s = s - rho * Fvb[r];
+      if (Has(g, Mat::kFm)) s = s + sigma * Fmvb[r];
+      if (Has(g, Mat::kF)) s = s - rho * Fvb[r];
       psi[r] = s;
     }
     V sent[kNE];
@@ -537,12 +728,12 @@ struct Lanes {
     OutputMaps(g, vb, Fvb, Fmvb);
     const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
     for (int r = 0; r < kNE; ++r) {
-      V s = Row<kNE, kN>(g, kC.Cm, r, xh);
-      if (g.terms.Dm) {
-        s = AddRow<kNE, kM>(g, kC.Dm, r, u_obs, s);
-      }
-      if (g.terms.F) s = s + rho * Fvb[r];
-      if (g.terms.Fm) s = s + (1.0 - sigma) * Fmvb[r];
+      Sum Cx;
+      AddRow<kN>(Cx, g, Mat::kCm, r, xh);
+      AddRow<kM>(Cx, g, Mat::kDm, r, u_obs);
+      V s = Value(Cx);
+      if (Has(g, Mat::kF)) s = s + rho * Fvb[r];
+      if (Has(g, Mat::kFm)) s = s + (1.0 - sigma) * Fmvb[r];
       innovation[r] = s + psi_held[r];
     }
     V corr[kN];
@@ -554,14 +745,30 @@ struct Lanes {
     Scatter<kN>(corr, o.corr);
   }
 
+  // The kernels with a structure for these dimensions (none specialises
+  // another's: the dense kernel is the one they are looked up from).
+  static constexpr bool kCompanionKernel = kM == 1 && kNE == 1 && (kN == 2 || kN == 3);
+  static const LaneKernel* Structured(const LaneGroupArgs& g);
+
   static constexpr LaneKernel kKernel{
       {&Stage<static_cast<int>(StageKind::kFirst)>, &Stage<static_cast<int>(StageKind::kMiddle)>,
        &Stage<static_cast<int>(StageKind::kLast)>},
       &EvaluateOutputs,
       &Psi,
       &Correction,
-      PETUNE_LANE_INSTRUCTION_SET};
+      &Structured,
+      PETUNE_LANE_INSTRUCTION_SET,
+      kSt == Structure::kCompanion ? "companion" : "dense"};
 };
+
+template <int kN, int kM, int kNE, int kNV, Structure kSt>
+const LaneKernel* Lanes<kN, kM, kNE, kNV, kSt>::Structured(const LaneGroupArgs& g) {
+  if constexpr (kSt == Structure::kDense && kCompanionKernel) {
+    using Companion = Lanes<kN, kM, kNE, kNV, Structure::kCompanion>;
+    if (Companion::Fits(g)) return &Companion::kKernel;
+  }
+  return &kKernel;
+}
 
 template <int kNV>
 const LaneKernel* FindForNv(const LaneDims& d) {

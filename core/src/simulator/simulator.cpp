@@ -105,7 +105,7 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
   std::vector<internal::LaneDims> pending_dims;
   std::vector<char> grouped(static_cast<std::size_t>(N), 0);
   const bool lanes = kernels == KernelPath::kFastest || kernels == KernelPath::kGenericLanes ||
-                     kernels == KernelPath::kAvx2Lanes;
+                     kernels == KernelPath::kAvx2Lanes || kernels == KernelPath::kDenseLanes;
   for (int i = 0; i < N && lanes; ++i) {
     const FollowerData& f = s.followers[i];
     const internal::LaneDims d = DimsOf(f, s.nv);
@@ -160,7 +160,7 @@ void AssignLayout(FollowerData& f, Index nv, Index offset, Index stride) {
 // A lane group's constants (LaneConstLayout) and the arguments of its
 // kernel, once the layout and the followers' kernel inputs are known.
 void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
-                      const std::vector<internal::KernelInputs>& inputs) {
+                      const std::vector<internal::KernelInputs>& inputs, KernelPath kernels) {
   using internal::kLanes;
   const internal::LaneConstLayout o = internal::ConstLayoutOf(g.dims);
   g.consts.assign(static_cast<std::size_t>(kLanes * o.size), 0.0);
@@ -246,6 +246,8 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
   g.args.petm_c = inputs[g.members[0]].settings.petm_c;
   g.args.observer_omega = inputs[g.members[0]].settings.observer_omega;
   g.args.terms = terms;
+  // The kernel that skips what the constants' structure makes zero.
+  if (kernels != KernelPath::kDenseLanes) g.kernel = g.kernel->structured(g.args);
 }
 
 }  // namespace
@@ -377,7 +379,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
                                                : internal::MakeFollowerKernel(in);
     inputs.push_back(std::move(in));
   }
-  for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs);
+  for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs, kernels);
   if (!s.groups.empty()) s.groups[0].args.leader_S = s.problem.system.leader.S.data();
 }
 
@@ -392,6 +394,8 @@ KernelInfo Simulator::kernel_info() const {
   info.lane_groups = static_cast<int>(impl_->groups.size());
   info.own_kernels = static_cast<int>(impl_->solo.size());
   if (!impl_->groups.empty()) info.lane_instruction_set = impl_->groups[0].kernel->instruction_set;
+  for (const internal::LaneGroup& g : impl_->groups)
+    info.structured_groups += std::string(g.kernel->structure) != "dense" ? 1 : 0;
   return info;
 }
 

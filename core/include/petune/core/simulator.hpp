@@ -274,6 +274,10 @@ enum class KernelPath {
   // bit for bit.
   kGenericLanes,
   kAvx2Lanes,
+  // kFastest's lane kernels without their specialisations for the structure
+  // of a group's constants (exact zeros and ±1 skipped): the same numbers
+  // (up to the sign of a zero).
+  kDenseLanes,
   // No lane groups: a fixed-size (or Dynamic) kernel per follower.
   kPerFollower,
   // The Eigen::Dynamic kernel for every follower.
@@ -285,6 +289,7 @@ struct KernelInfo {
   int lane_groups = 0;               // groups of four followers in SIMD lanes
   int own_kernels = 0;               // followers with a kernel of their own
   std::string lane_instruction_set;  // "avx512", "avx2" or "generic"; "" without groups
+  int structured_groups = 0;         // lane groups whose kernel knows their constants' structure
 };
 
 class Simulator {
