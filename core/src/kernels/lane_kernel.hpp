@@ -148,19 +148,35 @@ struct LaneGroupArgs {
   int decay_S[kLanes] = {}, decay_v[kLanes] = {}, decay_psi[kLanes] = {}, decay_omega[kLanes] = {};
 };
 
-// The entries of each lane's FollowerHeld that a lane kernel reads or writes.
+// The outputs a group's last RK4 stage evaluates (ω_i, e_i, y_mi, ‖e_i‖,
+// ‖u_i‖²), in lanes: entry j of lane l at kLanes j + l. They stay there
+// (the metrics read ‖e_i‖, ‖u_i‖² from there) and are copied into the
+// followers' FollowerHeld only when a scalar check or a recorded trajectory
+// reads them (SyncLaneOutputs): four followers' outputs are four scattered
+// cache lines each.
+struct LaneOutLayout {
+  int omega, e, ym, e_norm, u_squared_norm, size;
+};
+constexpr LaneOutLayout OutLayoutOf(const LaneDims& d) {
+  LaneOutLayout o{};
+  o.omega = 0;
+  o.e = o.omega + d.m;
+  o.ym = o.e + d.ne;
+  o.e_norm = o.ym + d.ny;
+  o.u_squared_norm = o.e_norm + 1;
+  o.size = o.u_squared_norm + 1;
+  return o;
+}
+
+// Where a lane kernel's outputs go (LaneOutLayout), and the entries of each
+// lane's FollowerHeld that it reads or writes.
 struct LaneFollowerHeld {
-  double* omega[kLanes];
-  double* e[kLanes];
-  double* ym[kLanes];
+  double* out;
   double* psi[kLanes];
   double* psi_sent[kLanes];
   double* ym_sent[kLanes];
   double* psi_held[kLanes];
   double* u_sent[kLanes];
-  double* corr[kLanes];
-  double* e_norm[kLanes];
-  double* u_squared_norm[kLanes];
 };
 
 // What the last RK4 stage of a step also evaluates at the states it reaches
@@ -203,7 +219,8 @@ struct LaneKernel {
                            double* acc, const StageStep& step, const LaneFollowerHeld* outputs,
                            LaneInstant* instant);
   StageFn stage[3];  // by StageKind
-  // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs.
+  // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs
+  // (into h.out).
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
   // ψ_i from y and the held y_mi, as FollowerKernel::Psi, and PETM-B's
   // distance without measurement noise (eq:26-1-1): ‖ψ_i − ψ_i sent‖, or
@@ -212,8 +229,9 @@ struct LaneKernel {
               double* distance);
   // The observer correction of eq:11 at a sensor instant, as
   // FollowerKernel::Correction, for the observer input ω_i (from_omega) or
-  // what the controller last sent: into h.corr and the group's held copy
-  // (`held_corr`, LaneHeldLayout::corr of the context's held values).
+  // what the controller last sent: into the group's held copy (`held_corr`,
+  // LaneHeldLayout::corr of the context's held values; the followers'
+  // FollowerHeld::corr are not read for a lane group's followers).
   void (*correction)(const LaneGroupArgs& g, const double* y, bool from_omega,
                      const LaneFollowerHeld& h, double* held_corr);
   // (PETM-A and, without noise and delays, PETM-B and PETM-C are decided

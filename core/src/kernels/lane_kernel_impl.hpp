@@ -63,6 +63,7 @@ struct Lanes {
   static constexpr LaneConstLayout kC = ConstLayoutOf(kDims);
   static constexpr LaneHeldLayout kH = HeldLayoutOf(kDims);
   static constexpr LaneStateLayout kS = StateLayoutOf(kDims);
+  static constexpr LaneOutLayout kO = OutLayoutOf(kDims);
   static constexpr int kZ = kN + kM;   // rows of Ẑ = col(X̂, Û)
   static constexpr int kR = kN + kNE;  // rows of the residual R
 
@@ -484,7 +485,12 @@ struct Lanes {
   using Mask = decltype(V{} <= V{});
   [[gnu::always_inline]] static bool AllOf(const Mask& m) {
     static_assert(kLanes == 4);
+#if defined(__AVX__)
+    // The lanes' sign bits in one instruction (GCC extracts each lane).
+    return __builtin_ia32_movmskpd256(reinterpret_cast<V>(m)) == 0xf;
+#else
     return (m[0] & m[1] & m[2] & m[3]) != 0;
+#endif
   }
   // A sure "no" to sqrt(d2) > thr without the square root (it is long on the
   // path from one step to the next): true in the lanes where d2 < thr² with
@@ -567,7 +573,7 @@ struct Lanes {
         } else {
           Gather<kM>(o.u_sent, u_obs);
         }
-        CorrectionOf(g, st.xh, vb, u_obs, psi_held, o, in.held_corr);
+        CorrectionOf(g, st.xh, vb, u_obs, psi_held, in.held_corr);
       }
     }
     // PETM-C (eq:26-1-1-1), as PetmC.
@@ -613,15 +619,13 @@ struct Lanes {
     // twentieth of the run: each waits for the last).
     V e_norm;
     for (int l = 0; l < kLanes; ++l) e_norm[l] = __builtin_sqrt(e2[l]);
-    for (int l = 0; l < kLanes; ++l) {
-      for (int j = 0; j < kM; ++j) o.omega[l][j] = omega[j][l];
-      for (int r = 0; r < kNE; ++r) {
-        o.e[l][r] = e[r][l];
-        o.ym[l][r] = ym[r][l];
-      }
-      *o.e_norm[l] = e_norm[l];
-      *o.u_squared_norm[l] = u2[l];
+    for (int j = 0; j < kM; ++j) Store(o.out + kLanes * (kO.omega + j), omega[j]);
+    for (int r = 0; r < kNE; ++r) {
+      Store(o.out + kLanes * (kO.e + r), e[r]);
+      Store(o.out + kLanes * (kO.ym + r), ym[r]);
     }
+    Store(o.out + kLanes * kO.e_norm, e_norm);
+    Store(o.out + kLanes * kO.u_squared_norm, u2);
   }
 
   // e^{−γt} of each lane's rate (LaneGroupArgs::decay_*).
@@ -704,7 +708,7 @@ struct Lanes {
     const double* const b = y + g.block;
     V vb[kNV], ym[kNE], psi[kNE];
     for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
-    Gather<kNE>(o.ym, ym);
+    for (int r = 0; r < kNE; ++r) ym[r] = Load(o.out + kLanes * (kO.ym + r));
     const V d2 = PsiOf(g, vb, ym, output, o, psi);
     Scatter<kNE>(psi, o.psi);
     Roots(d2, distance);
@@ -717,13 +721,17 @@ struct Lanes {
     V xh[kN], vb[kNV], u_obs[kM], psi_held[kNE];
     for (int j = 0; j < kN; ++j) xh[j] = Load(b + kLanes * (kS.xh + j));
     for (int j = 0; j < kNV; ++j) vb[j] = Load(b + kLanes * (kS.vb + j));
-    Gather<kM>(from_omega ? o.omega : o.u_sent, u_obs);
+    if (from_omega) {
+      for (int j = 0; j < kM; ++j) u_obs[j] = Load(o.out + kLanes * (kO.omega + j));
+    } else {
+      Gather<kM>(o.u_sent, u_obs);
+    }
     Gather<kNE>(o.psi_held, psi_held);
-    CorrectionOf(g, xh, vb, u_obs, psi_held, o, held_corr);
+    CorrectionOf(g, xh, vb, u_obs, psi_held, held_corr);
   }
   [[gnu::always_inline]] static void CorrectionOf(const LaneGroupArgs& g, const V* xh, const V* vb,
                                                   const V* u_obs, const V* psi_held,
-                                                  const LaneFollowerHeld& o, double* held_corr) {
+                                                  double* held_corr) {
     V Fvb[kNE], Fmvb[kNE], innovation[kNE];
     OutputMaps(g, vb, Fvb, Fmvb);
     const V sigma = Const(g, kC.sigma, 1, 0, 0), rho = Const(g, kC.rho, 1, 0, 0);
@@ -736,13 +744,7 @@ struct Lanes {
       if (Has(g, Mat::kFm)) s = s + (1.0 - sigma) * Fmvb[r];
       innovation[r] = s + psi_held[r];
     }
-    V corr[kN];
-    for (int r = 0; r < kN; ++r) {
-      V s = Row<kN, kNE>(g, kC.L, r, innovation);
-      corr[r] = s;
-      Store(held_corr + kLanes * r, s);
-    }
-    Scatter<kN>(corr, o.corr);
+    for (int r = 0; r < kN; ++r) Store(held_corr + kLanes * r, Row<kN, kNE>(g, kC.L, r, innovation));
   }
 
   // The kernels with a structure for these dimensions (none specialises

@@ -22,11 +22,11 @@ void RunMetrics::Sample(const SimulationContext::Buffers& c, double t) {
   for (int i = 0; i < n_followers_; ++i) {
     const FollowerHeld& h = c.held[i];
     const Eigen::VectorXd& u = petm_c_ ? h.u_held : h.omega;
-    const double en = h.e_norm;
+    const double en = *c.e_norm_of[i];
     max_e = std::max(max_e, en);
     sum_e += en;
     sum_e2 += en * en;
-    sum_u2 += h.u_squared_norm;
+    sum_u2 += *c.u_squared_norm_of[i];
     if (options_.record_trajectories) {
       const Index k = static_cast<Index>(tr.t.size());
       tr.y[i].col(k) = h.ym;

@@ -15,8 +15,10 @@ class RunMetrics {
  public:
   RunMetrics(const Simulator::Impl& s, const RunOptions& options, SimulationResult& r);
 
-  // The sample at t of the outputs just evaluated (ω_i, e_i, y_mi of every
-  // follower in c.held, for the applied input).
+  // The sample at t of the outputs just evaluated: ‖e_i‖, ‖u_i‖² where
+  // c.e_norm_of, c.u_squared_norm_of say; recorded trajectories read ω_i,
+  // e_i, y_mi of c.held (the caller copies a lane group's there first:
+  // SyncLaneOutputs).
   void Sample(const SimulationContext::Buffers& c, double t);
 
   // The last downward crossing of tol by max_i ‖e_i‖ so far, NaN while above.

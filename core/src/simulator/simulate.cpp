@@ -211,6 +211,16 @@ void EvaluateOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, bo
   for (int i : s.solo) s.followers[i].kernel->EvaluateOutputs(c.y.data(), c.held[i]);
 }
 
+// The metrics' sample at t; a recorded one reads the lane groups' outputs
+// from their followers' FollowerHeld.
+void Sample(const Simulator::Impl& s, SimulationContext::Buffers& c, const RunOptions& options,
+            RunMetrics& metrics, double t) {
+  if (options.record_trajectories) {
+    for (size_t k = 0; k < s.groups.size(); ++k) SyncLaneOutputs(s, c, k);
+  }
+  metrics.Sample(c, t);
+}
+
 // RunOptions::cancel and deadline, looked at every kCancelCheckSteps RK4
 // steps (and before the first).
 class CancelWatch {
@@ -353,7 +363,7 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
     }
     EvaluateOutputs(s, c, false);
     if (k + 1 < steps) {
-      metrics.Sample(c, t_step);
+      Sample(s, c, options, metrics, t_step);
       if (options.stop_out_of_scope && r.scope_exit.out()) break;
     }
   }
@@ -379,9 +389,18 @@ void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
   };
   // A lane group with all four followers on their grids does its
   // followers' part four at a time (the followers are independent here).
+  // Its outputs are copied to its followers unless its last stage decided
+  // everything and none of them fired.
   for (size_t k = 0; k < s.groups.size(); ++k) {
-    bool all = true;
-    for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
+    bool all = true, any = false;
+    for (int i : s.groups[k].members) {
+      all = all && grid.on_sensor(i);
+      any = any || grid.on_sensor(i);
+    }
+    const LaneInstant& in = c.lane_instant[k];
+    const bool quiet = all && in.petm_b && in.fire_b == 0 && in.correction &&
+                       (!petm_c || (in.petm_c && in.fire_c == 0));
+    if (any && !quiet) SyncLaneOutputs(s, c, k);
     if (all) {
       SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r, c.lane_instant[k]);
     } else {
@@ -449,7 +468,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   internal::EventsAtZero(s, c);
   internal::RunMetrics metrics(s, options, r);
   internal::EvaluateOutputs(s, c, true);
-  metrics.Sample(c, 0.0);
+  internal::Sample(s, c, options, metrics, 0.0);
 
   // The loop over the merged sampling grid: RK4 to the next instant, the
   // channels' decisions there, then the instant's sample of the metrics.
@@ -466,7 +485,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       r.scope_exit = {ScopeExitReason::kMessages, t, r.messages, metrics.last_max_error(),
                       metrics.convergence_time()};
     }
-    metrics.Sample(c, t);
+    internal::Sample(s, c, options, metrics, t);
     if (internal::StopsOutOfScope(options, r)) break;
   }
   internal::RecordFinalState(s, c, r);

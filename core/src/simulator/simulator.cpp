@@ -437,26 +437,29 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   each([&s](const FollowerData&, FollowerHeld& h) { h.S_b.resize(s.nv, s.nv); });
   each([&s](const FollowerData&, FollowerHeld& h) { h.dS.resize(s.nv, s.nv); });
   each([](const FollowerData& f, FollowerHeld& h) { h.scratch.resize(f.kernel->ScratchSize()); });
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    c->e_norm_of.push_back(&c->held[i].e_norm);
+    c->u_squared_norm_of.push_back(&c->held[i].u_squared_norm);
+  }
   for (const internal::LaneGroup& g : s.groups) {
     c->lane_held.emplace_back(
         static_cast<std::size_t>(internal::kLanes * internal::HeldLayoutOf(g.dims).size), 0.0);
     internal::LaneGroupArgs args = g.args;
     args.held = c->lane_held.back().data();
     c->lane_args.push_back(args);
+    const internal::LaneOutLayout o = internal::OutLayoutOf(g.dims);
+    c->lane_out.emplace_back(static_cast<std::size_t>(internal::kLanes * o.size), 0.0);
     internal::LaneFollowerHeld out{};
+    out.out = c->lane_out.back().data();
     for (int l = 0; l < internal::kLanes; ++l) {
       FollowerHeld& h = c->held[g.members[l]];
-      out.omega[l] = h.omega.data();
-      out.e[l] = h.e.data();
-      out.ym[l] = h.ym.data();
       out.psi[l] = h.psi.data();
       out.psi_sent[l] = h.psi_sent.data();
       out.ym_sent[l] = h.ym_sent.data();
       out.psi_held[l] = h.psi_held.data();
       out.u_sent[l] = h.u_sent.data();
-      out.corr[l] = h.corr.data();
-      out.e_norm[l] = &h.e_norm;
-      out.u_squared_norm[l] = &h.u_squared_norm;
+      c->e_norm_of[g.members[l]] = out.out + internal::kLanes * o.e_norm + l;
+      c->u_squared_norm_of[g.members[l]] = out.out + internal::kLanes * o.u_squared_norm + l;
     }
     c->lane_followers.push_back(out);
     c->lane_instant.emplace_back();

@@ -174,13 +174,17 @@ struct SimulationContext::Buffers {
   std::vector<internal::LaneGroupArgs> lane_args;
   std::vector<std::vector<double>> lane_held;
   std::vector<internal::LaneFollowerHeld> lane_followers;
+  std::vector<std::vector<double>> lane_out;  // per group: its outputs (LaneOutLayout)
+  // Per follower: where its ‖e_i‖ and ‖u_i‖² of the last step are (its
+  // FollowerHeld, or its lane of its group's lane_out).
+  std::vector<const double*> e_norm_of, u_squared_norm_of;
   // What each group's last RK4 stage of a step evaluates at its new states
   // (the divergence check; at an instant, the channels' decisions).
   std::vector<internal::LaneInstant> lane_instant;
   // Per group: Ŝ_i(t̄_i) or Ŝ_i' of a follower changed since RefreshLaneHeld.
   std::vector<char> lane_slopes_stale;
-  // Per group: a follower's correction changed outside the lane kernel (so
-  // RefreshLaneHeld copies them).
+  // Per group: its followers' corrections are to be copied from FollowerHeld
+  // (t = 0's, from their own kernels; later ones are written to the lanes).
   std::vector<char> lane_corr_stale;
   std::vector<int> fired_a;  // the agents whose PETM-A fires at one instant (capacity N)
   // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
@@ -215,6 +219,14 @@ inline double Norm(const T& x) {
 
 // The threshold ι e^{−γt} + ῑ, given e^{−γt}.
 inline double Threshold(double iota, double decay, double floor) { return iota * decay + floor; }
+
+// Lane group k's outputs of the last step (LaneOutLayout) into its
+// followers' FollowerHeld, for what reads them there: the scalar checks, the
+// recorded trajectories.
+void SyncLaneOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, size_t k);
+// And back: follower i's outputs, evaluated by its own kernel (a new input
+// held), into its lane of its group's outputs, if it is in a group.
+void StoreLaneOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, int i);
 
 // Ŝ_i' on the next interval from the broadcasts held (eq:5-1-1), of every
 // follower.

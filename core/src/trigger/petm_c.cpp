@@ -27,6 +27,7 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
       h.u_held = h.omega;
       // The metrics see the new input (‖u_i‖², and e_i, y_mi through D_i, Dm_i).
       f.kernel->Outputs(c.y.data(), h.u_held, h);
+      StoreLaneOutputs(s, c, i);
       return;
     } else {
       q.value[Push(q, t, Delay(s, Channel::kC, i, q))] = h.omega;
@@ -37,6 +38,7 @@ void CheckPetmC(const Simulator::Impl& s, SimulationContext::Buffers& c, int i, 
   if (const int k = Arrived(q, t, s.instant_tol); k >= 0) {
     h.u_held = q.value[k];
     f.kernel->Outputs(c.y.data(), h.u_held, h);
+    StoreLaneOutputs(s, c, i);
   }
 }
 

@@ -7,6 +7,43 @@
 
 namespace petune::internal {
 
+void SyncLaneOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, size_t k) {
+  const LaneGroup& g = s.groups[k];
+  const LaneOutLayout o = OutLayoutOf(g.dims);
+  const double* const out = c.lane_out[k].data();
+  for (int l = 0; l < kLanes; ++l) {
+    FollowerHeld& h = c.held[g.members[l]];
+    const auto get = [&](int at, Eigen::VectorXd& values) {
+      for (Eigen::Index j = 0; j < values.size(); ++j) values[j] = out[kLanes * (at + j) + l];
+    };
+    get(o.omega, h.omega);
+    get(o.e, h.e);
+    get(o.ym, h.ym);
+    h.e_norm = out[kLanes * o.e_norm + l];
+    h.u_squared_norm = out[kLanes * o.u_squared_norm + l];
+  }
+}
+
+void StoreLaneOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
+  const int k = s.followers[i].group;
+  if (k < 0) return;
+  const LaneGroup& g = s.groups[k];
+  const LaneOutLayout o = OutLayoutOf(g.dims);
+  double* const out = c.lane_out[k].data();
+  const FollowerHeld& h = c.held[i];
+  for (int l = 0; l < kLanes; ++l) {
+    if (g.members[l] != i) continue;
+    const auto put = [&](int at, const Eigen::VectorXd& values) {
+      for (Eigen::Index j = 0; j < values.size(); ++j) out[kLanes * (at + j) + l] = values[j];
+    };
+    put(o.omega, h.omega);
+    put(o.e, h.e);
+    put(o.ym, h.ym);
+    out[kLanes * o.e_norm + l] = h.e_norm;
+    out[kLanes * o.u_squared_norm + l] = h.u_squared_norm;
+  }
+}
+
 void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
   const bool petm_c = s.problem.design.petm_c;
   const bool observer_omega = s.problem.simulation.observer_input == ObserverInput::kOmega;
@@ -15,7 +52,16 @@ void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, in
   // message was lost); the left limit: PETM-C has not decided yet.
   const Eigen::VectorXd& u_obs = petm_c && !observer_omega ? h.u_sent : h.omega;
   s.followers[i].kernel->Correction(c.y.data(), u_obs, h);
-  if (s.followers[i].group >= 0) c.lane_corr_stale[s.followers[i].group] = 1;
+  // A lane group's copy of it: in this follower's lane (the others' h.corr
+  // are not kept).
+  const int k = s.followers[i].group;
+  if (k < 0) return;
+  const LaneGroup& g = s.groups[k];
+  double* const held = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
+  for (int l = 0; l < kLanes; ++l) {
+    if (g.members[l] != i) continue;
+    for (Eigen::Index j = 0; j < h.corr.size(); ++j) held[kLanes * j + l] = h.corr[j];
+  }
 }
 
 void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
