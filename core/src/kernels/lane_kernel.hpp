@@ -219,6 +219,12 @@ struct LaneKernel {
                            double* acc, const StageStep& step, const LaneFollowerHeld* outputs,
                            LaneInstant* instant);
   StageFn stage[3];  // by StageKind
+  // A whole RK4 step, the four stages above in one call (k1 at y into
+  // point_a, k2 into point_b, k3 into point_a, k4 into y; `steps` the four
+  // StageStep), when this group is all the stacked state has besides the
+  // leader: no stage waits for another group's.
+  void (*step)(const LaneGroupArgs& g, double* y, double* acc, double* point_a, double* point_b,
+               const StageStep* steps, const LaneFollowerHeld* outputs, LaneInstant* instant);
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs
   // (into h.out).
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);

@@ -751,10 +751,22 @@ struct Lanes {
   // another's: the dense kernel is the one they are looked up from).
   static constexpr bool kCompanionKernel = kM == 1 && kNE == 1 && (kN == 2 || kN == 3);
   static const LaneKernel* Structured(const LaneGroupArgs& g);
+  [[gnu::flatten]] static void Step(const LaneGroupArgs& g, double* y, double* acc,
+                                    double* point_a, double* point_b, const StageStep* steps,
+                                    const LaneFollowerHeld* outputs, LaneInstant* instant) {
+    Stage<static_cast<int>(StageKind::kFirst)>(g, y, point_a, y, acc, steps[0], outputs, instant);
+    Stage<static_cast<int>(StageKind::kMiddle)>(g, point_a, point_b, y, acc, steps[1], outputs,
+                                                instant);
+    Stage<static_cast<int>(StageKind::kMiddle)>(g, point_b, point_a, y, acc, steps[2], outputs,
+                                                instant);
+    Stage<static_cast<int>(StageKind::kLast)>(g, point_a, nullptr, y, acc, steps[3], outputs,
+                                              instant);
+  }
 
   static constexpr LaneKernel kKernel{
       {&Stage<static_cast<int>(StageKind::kFirst)>, &Stage<static_cast<int>(StageKind::kMiddle)>,
        &Stage<static_cast<int>(StageKind::kLast)>},
+      &Step,
       &EvaluateOutputs,
       &Psi,
       &Correction,

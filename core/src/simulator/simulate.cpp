@@ -340,6 +340,7 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
   const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0, stage1.a};
   const StageStep stage3{StageKind::kMiddle, h_step, 0.0, stage2.a};
   const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0, stage3.a};
+  const StageStep stages[4] = {stage1, stage2, stage3, stage4};
   double* const y = c.y.data();
   double* const point_a = c.stage_a.data();
   double* const point_b = c.stage_b.data();
@@ -347,10 +348,16 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
     if (watch.Ends(t, k, h_step, r)) break;
     // The lanes decide at t_next after its step (no decisions inside).
     if (k == 0 || k + 1 == steps) PrepareInstants(s, c, k + 1 == steps ? &grid : nullptr, t_next);
-    s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
-    s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
-    s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
-    s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
+    if (s.one_group) {
+      // The same four stages in one call.
+      s.groups[0].kernel->step(c.lane_args[0], y, c.acc.data(), point_a, point_b, stages,
+                               &c.lane_followers[0], &c.lane_instant[0]);
+    } else {
+      s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
+      s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
+      s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
+      s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
+    }
     const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
     if (!StatesWithinLimit(s, c, options.divergence_limit)) {
       r.status = SimulationStatus::kDiverged;

@@ -381,6 +381,7 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
   }
   for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs, kernels);
   if (!s.groups.empty()) s.groups[0].args.leader_S = s.problem.system.leader.S.data();
+  s.one_group = s.groups.size() == 1 && s.solo.empty() && !s.links_a;
 }
 
 Simulator::~Simulator() = default;

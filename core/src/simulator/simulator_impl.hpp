@@ -154,6 +154,9 @@ struct Simulator::Impl {
   std::vector<int> solo;
   // The lane groups' blocks are entries [nv, lanes_end) of the stacked vector.
   Eigen::Index lanes_end = 0;
+  // One lane group, no other follower, no PETM-A link states: its kernel's
+  // step integrates everything (LaneKernel::step).
+  bool one_group = false;
   // The decay rates (indices into decay_rates) of PETM-A's thresholds.
   std::vector<int> rates_a;
 
