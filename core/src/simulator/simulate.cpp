@@ -336,11 +336,15 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
       (t_next - t) / max_step - 1e-9 <= 1.0 ? 1 : StepsPerInterval(t_next - t, max_step);
   // (One step is the common case: no division on the way to the first stage.)
   const double h_step = steps == 1 ? t_next - t : (t_next - t) / static_cast<double>(steps);
-  const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0, 0.0};
-  const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0, stage1.a};
-  const StageStep stage3{StageKind::kMiddle, h_step, 0.0, stage2.a};
-  const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0, stage3.a};
-  const StageStep stages[4] = {stage1, stage2, stage3, stage4};
+  // Built in place (copies of them read back in whole what was just stored
+  // in halves, which stalls).
+  const double half = 0.5 * h_step;
+  const StageStep stages[4] = {{StageKind::kFirst, half, 0.0, 0.0},
+                               {StageKind::kMiddle, half, 0.0, half},
+                               {StageKind::kMiddle, h_step, 0.0, half},
+                               {StageKind::kLast, 0.0, h_step / 6.0, h_step}};
+  const StageStep &stage1 = stages[0], &stage2 = stages[1], &stage3 = stages[2],
+                  &stage4 = stages[3];
   double* const y = c.y.data();
   double* const point_a = c.stage_a.data();
   double* const point_b = c.stage_b.data();
