@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <tuple>
@@ -341,6 +342,21 @@ TEST(Variants, DivergenceEndsTheRunAtTheSameStepOnEveryPath) {
       EXPECT_EQ(r.status, SimulationStatus::kDiverged);
       EXPECT_EQ(r.end_time, lanes.end_time);
     }
+  }
+  // Without a limit the first NaN ends it (∞ is within an infinite limit):
+  // a gain far outside RK4's stability region overflows within steps.
+  Problem p = PaperExampleProblem();
+  for (auto& f : p.design.followers) f.K = (Eigen::MatrixXd(1, 2) << 1e6, 1e6).finished();
+  RunOptions unlimited;
+  unlimited.divergence_limit = std::numeric_limits<double>::infinity();
+  const SimulationResult lanes = Simulator(p, KernelPath::kFastest).Simulate(unlimited);
+  ASSERT_EQ(lanes.status, SimulationStatus::kDiverged);
+  EXPECT_LT(lanes.end_time, 1.0);
+  for (KernelPath path : {KernelPath::kGenericLanes, KernelPath::kDenseLanes,
+                          KernelPath::kPerFollower, KernelPath::kDynamic}) {
+    const SimulationResult r = Simulator(p, path).Simulate(unlimited);
+    EXPECT_EQ(r.status, SimulationStatus::kDiverged);
+    EXPECT_EQ(r.end_time, lanes.end_time);
   }
 }
 

@@ -514,18 +514,25 @@ struct Lanes {
   [[gnu::always_inline]] static void AtInstant(const LaneGroupArgs& g, const States& st,
                                                const V* S_b, const V* omega, const V* ym,
                                                const LaneFollowerHeld& o, LaneInstant& in) {
+    // The largest |x| of each lane, taken on the bit patterns without the
+    // sign (non-negative integers ordered as the doubles they are, a NaN
+    // above ∞; one instruction per state with AVX-512), then one
+    // comparison: false for a NaN, else max |x| <= limit.
     const Mask kNoSign = Mask{} + 0x7fffffffffffffffLL;
-    const V limit = Splat(in.limit);
-    const auto within = [&limit, &kNoSign](const V& x) {
-      return reinterpret_cast<V>(reinterpret_cast<Mask>(x) & kNoSign) <= limit;
+    Mask big[2] = {reinterpret_cast<Mask>(st.x[0]) & kNoSign, Mask{}};
+    int n = 1;
+    const auto take = [&big, &n, &kNoSign](const V& x) {
+      const Mask b = reinterpret_cast<Mask>(x) & kNoSign;
+      Mask& m = big[n++ & 1];  // two chains
+      m = m > b ? m : b;
     };
-    Mask ok = within(st.x[0]);
-    for (int j = 1; j < kN; ++j) ok &= within(st.x[j]);
-    for (int j = 0; j < kN; ++j) ok &= within(st.xh[j]);
-    for (int j = 0; j < kNV; ++j) ok &= within(st.vh[j]) & within(st.vb[j]);
-    for (int j = 0; j < kZ * kNV; ++j) ok &= within(st.Z[j]);
-    for (int j = 0; j < kNV * kNV; ++j) ok &= within(st.Sh[j]);
-    in.within = AllOf(ok);
+    for (int j = 1; j < kN; ++j) take(st.x[j]);
+    for (int j = 0; j < kN; ++j) take(st.xh[j]);
+    for (int j = 0; j < kNV; ++j) take(st.vh[j]), take(st.vb[j]);
+    for (int j = 0; j < kZ * kNV; ++j) take(st.Z[j]);
+    for (int j = 0; j < kNV * kNV; ++j) take(st.Sh[j]);
+    const Mask largest = big[0] > big[1] ? big[0] : big[1];
+    in.within = AllOf(reinterpret_cast<V>(largest) <= Splat(in.limit));
     if (in.decay == nullptr) return;
     // PETM-A (eq:26), as PetmADistances and PetmA.
     in.fire_a = 0;
