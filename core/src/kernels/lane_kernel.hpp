@@ -228,7 +228,7 @@ struct LaneKernel {
   // ω_i, e_i, y_mi, ‖e_i‖, ‖u_i‖² at y, as FollowerKernel::EvaluateOutputs
   // (into h.out).
   void (*evaluate_outputs)(const LaneGroupArgs& g, const double* y, const LaneFollowerHeld& h);
-  // ψ_i from y and the held y_mi, as FollowerKernel::Psi, and PETM-B's
+  // ψ_i from y and the last step's y_mi (h.out), as FollowerKernel::Psi, and PETM-B's
   // distance without measurement noise (eq:26-1-1): ‖ψ_i − ψ_i sent‖, or
   // ‖y_mi − y_mi sent‖ with `output` (PetmBSignal::kOutput), into distance[l].
   void (*psi)(const LaneGroupArgs& g, const double* y, bool output, const LaneFollowerHeld& h,
