@@ -211,6 +211,16 @@ void EvaluateOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, bo
   for (int i : s.solo) s.followers[i].kernel->EvaluateOutputs(c.y.data(), c.held[i]);
 }
 
+// The metrics' sample at t; a recorded one reads the lane groups' outputs
+// from their followers' FollowerHeld.
+void Sample(const Simulator::Impl& s, SimulationContext::Buffers& c, const RunOptions& options,
+            RunMetrics& metrics, double t) {
+  if (options.record_trajectories) {
+    for (size_t k = 0; k < s.groups.size(); ++k) SyncLaneOutputs(s, c, k);
+  }
+  metrics.Sample(c, t);
+}
+
 // RunOptions::cancel and deadline, looked at every kCancelCheckSteps RK4
 // steps (and before the first).
 class CancelWatch {
@@ -326,10 +336,15 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
       (t_next - t) / max_step - 1e-9 <= 1.0 ? 1 : StepsPerInterval(t_next - t, max_step);
   // (One step is the common case: no division on the way to the first stage.)
   const double h_step = steps == 1 ? t_next - t : (t_next - t) / static_cast<double>(steps);
-  const StageStep stage1{StageKind::kFirst, 0.5 * h_step, 0.0, 0.0};
-  const StageStep stage2{StageKind::kMiddle, 0.5 * h_step, 0.0, stage1.a};
-  const StageStep stage3{StageKind::kMiddle, h_step, 0.0, stage2.a};
-  const StageStep stage4{StageKind::kLast, 0.0, h_step / 6.0, stage3.a};
+  // Built in place (copies of them read back in whole what was just stored
+  // in halves, which stalls).
+  const double half = 0.5 * h_step;
+  const StageStep stages[4] = {{StageKind::kFirst, half, 0.0, 0.0},
+                               {StageKind::kMiddle, half, 0.0, half},
+                               {StageKind::kMiddle, h_step, 0.0, half},
+                               {StageKind::kLast, 0.0, h_step / 6.0, h_step}};
+  const StageStep &stage1 = stages[0], &stage2 = stages[1], &stage3 = stages[2],
+                  &stage4 = stages[3];
   double* const y = c.y.data();
   double* const point_a = c.stage_a.data();
   double* const point_b = c.stage_b.data();
@@ -337,10 +352,16 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
     if (watch.Ends(t, k, h_step, r)) break;
     // The lanes decide at t_next after its step (no decisions inside).
     if (k == 0 || k + 1 == steps) PrepareInstants(s, c, k + 1 == steps ? &grid : nullptr, t_next);
-    s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
-    s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
-    s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
-    s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
+    if (s.one_group) {
+      // The same four stages in one call.
+      s.groups[0].kernel->step(c.lane_args[0], y, c.acc.data(), point_a, point_b, stages,
+                               &c.lane_followers[0], &c.lane_instant[0]);
+    } else {
+      s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
+      s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
+      s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
+      s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
+    }
     const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
     if (!StatesWithinLimit(s, c, options.divergence_limit)) {
       r.status = SimulationStatus::kDiverged;
@@ -353,7 +374,7 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
     }
     EvaluateOutputs(s, c, false);
     if (k + 1 < steps) {
-      metrics.Sample(c, t_step);
+      Sample(s, c, options, metrics, t_step);
       if (options.stop_out_of_scope && r.scope_exit.out()) break;
     }
   }
@@ -379,9 +400,18 @@ void ChannelsAtInstant(const Simulator::Impl& s, SimulationContext::Buffers& c,
   };
   // A lane group with all four followers on their grids does its
   // followers' part four at a time (the followers are independent here).
+  // Its outputs are copied to its followers unless its last stage decided
+  // everything and none of them fired.
   for (size_t k = 0; k < s.groups.size(); ++k) {
-    bool all = true;
-    for (int i : s.groups[k].members) all = all && grid.on_sensor(i);
+    bool all = true, any = false;
+    for (int i : s.groups[k].members) {
+      all = all && grid.on_sensor(i);
+      any = any || grid.on_sensor(i);
+    }
+    const LaneInstant& in = c.lane_instant[k];
+    const bool quiet = all && in.petm_b && in.fire_b == 0 && in.correction &&
+                       (!petm_c || (in.petm_c && in.fire_c == 0));
+    if (any && !quiet) SyncLaneOutputs(s, c, k);
     if (all) {
       SensorInstantOfGroup(s, c, static_cast<int>(k), t, options, r, c.lane_instant[k]);
     } else {
@@ -449,7 +479,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
   internal::EventsAtZero(s, c);
   internal::RunMetrics metrics(s, options, r);
   internal::EvaluateOutputs(s, c, true);
-  metrics.Sample(c, 0.0);
+  internal::Sample(s, c, options, metrics, 0.0);
 
   // The loop over the merged sampling grid: RK4 to the next instant, the
   // channels' decisions there, then the instant's sample of the metrics.
@@ -466,7 +496,7 @@ SimulationResult Simulator::Simulate(SimulationContext& context, const RunOption
       r.scope_exit = {ScopeExitReason::kMessages, t, r.messages, metrics.last_max_error(),
                       metrics.convergence_time()};
     }
-    metrics.Sample(c, t);
+    internal::Sample(s, c, options, metrics, t);
     if (internal::StopsOutOfScope(options, r)) break;
   }
   internal::RecordFinalState(s, c, r);

@@ -105,7 +105,7 @@ void FormLaneGroups(Simulator::Impl& s, KernelPath kernels) {
   std::vector<internal::LaneDims> pending_dims;
   std::vector<char> grouped(static_cast<std::size_t>(N), 0);
   const bool lanes = kernels == KernelPath::kFastest || kernels == KernelPath::kGenericLanes ||
-                     kernels == KernelPath::kAvx2Lanes;
+                     kernels == KernelPath::kAvx2Lanes || kernels == KernelPath::kDenseLanes;
   for (int i = 0; i < N && lanes; ++i) {
     const FollowerData& f = s.followers[i];
     const internal::LaneDims d = DimsOf(f, s.nv);
@@ -160,7 +160,7 @@ void AssignLayout(FollowerData& f, Index nv, Index offset, Index stride) {
 // A lane group's constants (LaneConstLayout) and the arguments of its
 // kernel, once the layout and the followers' kernel inputs are known.
 void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
-                      const std::vector<internal::KernelInputs>& inputs) {
+                      const std::vector<internal::KernelInputs>& inputs, KernelPath kernels) {
   using internal::kLanes;
   const internal::LaneConstLayout o = internal::ConstLayoutOf(g.dims);
   g.consts.assign(static_cast<std::size_t>(kLanes * o.size), 0.0);
@@ -246,6 +246,8 @@ void PrepareLaneGroup(const Simulator::Impl& s, internal::LaneGroup& g,
   g.args.petm_c = inputs[g.members[0]].settings.petm_c;
   g.args.observer_omega = inputs[g.members[0]].settings.observer_omega;
   g.args.terms = terms;
+  // The kernel that skips what the constants' structure makes zero.
+  if (kernels != KernelPath::kDenseLanes) g.kernel = g.kernel->structured(g.args);
 }
 
 }  // namespace
@@ -377,8 +379,9 @@ Simulator::Simulator(Problem problem, KernelPath kernels) : impl_(std::make_uniq
                                                : internal::MakeFollowerKernel(in);
     inputs.push_back(std::move(in));
   }
-  for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs);
+  for (internal::LaneGroup& g : s.groups) PrepareLaneGroup(s, g, inputs, kernels);
   if (!s.groups.empty()) s.groups[0].args.leader_S = s.problem.system.leader.S.data();
+  s.one_group = s.groups.size() == 1 && s.solo.empty() && !s.links_a;
 }
 
 Simulator::~Simulator() = default;
@@ -392,6 +395,8 @@ KernelInfo Simulator::kernel_info() const {
   info.lane_groups = static_cast<int>(impl_->groups.size());
   info.own_kernels = static_cast<int>(impl_->solo.size());
   if (!impl_->groups.empty()) info.lane_instruction_set = impl_->groups[0].kernel->instruction_set;
+  for (const internal::LaneGroup& g : impl_->groups)
+    info.structured_groups += std::string(g.kernel->structure) != "dense" ? 1 : 0;
   return info;
 }
 
@@ -433,26 +438,29 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
   each([&s](const FollowerData&, FollowerHeld& h) { h.S_b.resize(s.nv, s.nv); });
   each([&s](const FollowerData&, FollowerHeld& h) { h.dS.resize(s.nv, s.nv); });
   each([](const FollowerData& f, FollowerHeld& h) { h.scratch.resize(f.kernel->ScratchSize()); });
+  for (size_t i = 0; i < s.followers.size(); ++i) {
+    c->e_norm_of.push_back(&c->held[i].e_norm);
+    c->u_squared_norm_of.push_back(&c->held[i].u_squared_norm);
+  }
   for (const internal::LaneGroup& g : s.groups) {
     c->lane_held.emplace_back(
         static_cast<std::size_t>(internal::kLanes * internal::HeldLayoutOf(g.dims).size), 0.0);
     internal::LaneGroupArgs args = g.args;
     args.held = c->lane_held.back().data();
     c->lane_args.push_back(args);
+    const internal::LaneOutLayout o = internal::OutLayoutOf(g.dims);
+    c->lane_out.emplace_back(static_cast<std::size_t>(internal::kLanes * o.size), 0.0);
     internal::LaneFollowerHeld out{};
+    out.out = c->lane_out.back().data();
     for (int l = 0; l < internal::kLanes; ++l) {
       FollowerHeld& h = c->held[g.members[l]];
-      out.omega[l] = h.omega.data();
-      out.e[l] = h.e.data();
-      out.ym[l] = h.ym.data();
       out.psi[l] = h.psi.data();
       out.psi_sent[l] = h.psi_sent.data();
       out.ym_sent[l] = h.ym_sent.data();
       out.psi_held[l] = h.psi_held.data();
       out.u_sent[l] = h.u_sent.data();
-      out.corr[l] = h.corr.data();
-      out.e_norm[l] = &h.e_norm;
-      out.u_squared_norm[l] = &h.u_squared_norm;
+      c->e_norm_of[g.members[l]] = out.out + internal::kLanes * o.e_norm + l;
+      c->u_squared_norm_of[g.members[l]] = out.out + internal::kLanes * o.u_squared_norm + l;
     }
     c->lane_followers.push_back(out);
     c->lane_instant.emplace_back();
