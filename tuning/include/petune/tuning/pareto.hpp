@@ -71,7 +71,8 @@ struct ParetoSettings {
   // distribution indices (mutation probability 1 / dimension).
   double crossover = 0.95, eta_c = 10.0, eta_m = 50.0;
   // With a reference point: designs outside its box are out of scope (never
-  // on the front; the search sees them as worse than any point inside), and
+  // on the front; the search sees each where what its simulation knew puts
+  // it, beyond the box in at least one objective: PlaceOutOfScope), and
   // with `prune` their simulations stop as soon as that is certain.
   bool scope = true;
   bool prune = true;
