@@ -123,15 +123,14 @@ void SetInitialState(const Simulator::Impl& s, SimulationContext::Buffers& c) {
 // before an interval of the sampling grid.
 void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
   // Ŝ_i(t̄_i) and Ŝ_i' change with PETM-A events only, u_i's held and sent
-  // values with PETM-C only; the observer's correction at every sensor instant.
+  // values with PETM-C only (the observer's correction is written to the
+  // lanes where it is made: CorrectObserver and the lane kernels).
   const bool inputs = s.problem.design.petm_c;
   for (size_t k = 0; k < s.groups.size(); ++k) {
     const LaneGroup& g = s.groups[k];
     const bool slopes = c.lane_slopes_stale[k];
-    const bool corr = c.lane_corr_stale[k];
     c.lane_slopes_stale[k] = 0;
-    c.lane_corr_stale[k] = 0;
-    if (!slopes && !corr && !inputs) continue;
+    if (!slopes && !inputs) continue;
     const LaneHeldLayout o = HeldLayoutOf(g.dims);
     double* const held = c.lane_held[k].data();
     for (int l = 0; l < kLanes; ++l) {
@@ -143,7 +142,6 @@ void RefreshLaneHeld(const Simulator::Impl& s, SimulationContext::Buffers& c) {
         put(o.S_b, h.S_b);
         put(o.dS, h.dS);
       }
-      if (corr) put(o.corr, h.corr);
       if (inputs) {
         put(o.u_held, h.u_held);
         put(o.u_sent, h.u_sent);
@@ -196,9 +194,8 @@ void EventsAtZero(const Simulator::Impl& s, SimulationContext::Buffers& c) {
     MeasurementAtSensorInstant(s, i, h);
     h.psi_held = h.psi_sent;
     h.ym_held = h.ym_sent;
-    f.kernel->Correction(y.data(), h.omega, h);
+    CorrectObserver(s, c, i);  // u_sent = ω_i(0): the observer input either way
   }
-  std::fill(c.lane_corr_stale.begin(), c.lane_corr_stale.end(), 1);
   RefreshLaneHeld(s, c);
 }
 
@@ -343,8 +340,6 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
                                {StageKind::kMiddle, half, 0.0, half},
                                {StageKind::kMiddle, h_step, 0.0, half},
                                {StageKind::kLast, 0.0, h_step / 6.0, h_step}};
-  const StageStep &stage1 = stages[0], &stage2 = stages[1], &stage3 = stages[2],
-                  &stage4 = stages[3];
   double* const y = c.y.data();
   double* const point_a = c.stage_a.data();
   double* const point_b = c.stage_b.data();
@@ -357,10 +352,10 @@ bool StatesWithinLimit(const Simulator::Impl& s, const SimulationContext::Buffer
       s.groups[0].kernel->step(c.lane_args[0], y, c.acc.data(), point_a, point_b, stages,
                                &c.lane_followers[0], &c.lane_instant[0]);
     } else {
-      s.Stage<StageKind::kFirst>(c, y, point_a, stage1);         // k1 at y
-      s.Stage<StageKind::kMiddle>(c, point_a, point_b, stage2);  // k2 at y + (h/2) k1
-      s.Stage<StageKind::kMiddle>(c, point_b, point_a, stage3);  // k3 at y + (h/2) k2
-      s.Stage<StageKind::kLast>(c, point_a, nullptr, stage4);    // k4 at y + h k3
+      s.Stage<StageKind::kFirst>(c, y, point_a, stages[0]);         // k1 at y
+      s.Stage<StageKind::kMiddle>(c, point_a, point_b, stages[1]);  // k2 at y + (h/2) k1
+      s.Stage<StageKind::kMiddle>(c, point_b, point_a, stages[2]);  // k3 at y + (h/2) k2
+      s.Stage<StageKind::kLast>(c, point_a, nullptr, stages[3]);    // k4 at y + h k3
     }
     const double t_step = (k + 1 == steps) ? t_next : t + (k + 1) * h_step;
     if (!StatesWithinLimit(s, c, options.divergence_limit)) {

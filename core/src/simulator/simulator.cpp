@@ -465,7 +465,6 @@ std::unique_ptr<SimulationContext> Simulator::CreateContext() const {
     c->lane_followers.push_back(out);
     c->lane_instant.emplace_back();
   }
-  c->lane_corr_stale.assign(s.groups.size(), 1);
   const auto pool = [](int capacity, Index size, Index size2) {
     internal::InFlight q;
     q.capacity = capacity;

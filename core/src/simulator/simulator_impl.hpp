@@ -75,6 +75,12 @@ struct LaneGroup {
   // checks then run at every sensor instant, fired or not), the observer
   // corrections too without PETM-B loss, PETM-C (when on) without delay_c.
   bool decides_b = false, corrects = false, decides_c = false;
+  // The lane of follower i (a member).
+  int LaneOf(int i) const {
+    int l = 0;
+    while (members[l] != i) ++l;
+    return l;
+  }
 };
 
 // A follower's states with its layout's stride (FollowerLayout): `size`
@@ -186,9 +192,6 @@ struct SimulationContext::Buffers {
   std::vector<internal::LaneInstant> lane_instant;
   // Per group: Ŝ_i(t̄_i) or Ŝ_i' of a follower changed since RefreshLaneHeld.
   std::vector<char> lane_slopes_stale;
-  // Per group: its followers' corrections are to be copied from FollowerHeld
-  // (t = 0's, from their own kernels; later ones are written to the lanes).
-  std::vector<char> lane_corr_stale;
   std::vector<int> fired_a;  // the agents whose PETM-A fires at one instant (capacity N)
   // The followers whose Ŝ_i' an instant's broadcasts change (marked once).
   std::vector<char> slope_marked;

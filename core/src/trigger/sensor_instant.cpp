@@ -31,17 +31,15 @@ void StoreLaneOutputs(const Simulator::Impl& s, SimulationContext::Buffers& c, i
   const LaneOutLayout o = OutLayoutOf(g.dims);
   double* const out = c.lane_out[k].data();
   const FollowerHeld& h = c.held[i];
-  for (int l = 0; l < kLanes; ++l) {
-    if (g.members[l] != i) continue;
-    const auto put = [&](int at, const Eigen::VectorXd& values) {
-      for (Eigen::Index j = 0; j < values.size(); ++j) out[kLanes * (at + j) + l] = values[j];
-    };
-    put(o.omega, h.omega);
-    put(o.e, h.e);
-    put(o.ym, h.ym);
-    out[kLanes * o.e_norm + l] = h.e_norm;
-    out[kLanes * o.u_squared_norm + l] = h.u_squared_norm;
-  }
+  const int l = g.LaneOf(i);
+  const auto put = [&](int at, const Eigen::VectorXd& values) {
+    for (Eigen::Index j = 0; j < values.size(); ++j) out[kLanes * (at + j) + l] = values[j];
+  };
+  put(o.omega, h.omega);
+  put(o.e, h.e);
+  put(o.ym, h.ym);
+  out[kLanes * o.e_norm + l] = h.e_norm;
+  out[kLanes * o.u_squared_norm + l] = h.u_squared_norm;
 }
 
 void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, int i) {
@@ -58,10 +56,8 @@ void CorrectObserver(const Simulator::Impl& s, SimulationContext::Buffers& c, in
   if (k < 0) return;
   const LaneGroup& g = s.groups[k];
   double* const held = c.lane_held[k].data() + kLanes * HeldLayoutOf(g.dims).corr;
-  for (int l = 0; l < kLanes; ++l) {
-    if (g.members[l] != i) continue;
-    for (Eigen::Index j = 0; j < h.corr.size(); ++j) held[kLanes * j + l] = h.corr[j];
-  }
+  const int l = g.LaneOf(i);
+  for (Eigen::Index j = 0; j < h.corr.size(); ++j) held[kLanes * j + l] = h.corr[j];
 }
 
 void SensorInstantOfGroup(const Simulator::Impl& s, SimulationContext::Buffers& c, int k, double t,
